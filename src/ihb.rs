@@ -40,6 +40,19 @@ pub struct Response {
     pub mean: Vec<f64>,
 }
 
+impl Response {
+    /// The states at time `t` (s), `x_i = C(omega t) A_i` (eq. (16)).
+    pub fn at(&self, t: f64) -> Vec<f64> {
+        let (c, _) = basis(self.harmonics, self.omega * t);
+        self.coefficients.iter().map(|a| c.iter().zip(a).map(|(x, y)| x * y).sum()).collect()
+    }
+
+    /// Period of the response, s.
+    pub fn period(&self) -> f64 {
+        2.0 * std::f64::consts::PI / self.omega
+    }
+}
+
 /// The action matrix `Gamma(phi)` of eq. (19): `C(theta - phi) = C(theta) Gamma(phi)`.
 pub fn gamma(n: usize, phi: f64) -> DMatrix<f64> {
     let m = 2 * n + 1;

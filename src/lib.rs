@@ -17,3 +17,4 @@ pub mod hurwitz;
 pub mod charts;
 pub mod orbit;
 pub mod ihb;
+pub mod floquet;

@@ -291,7 +291,7 @@ pub fn chebyshev(n: usize) -> (Vec<f64>, DMatrix<f64>) {
 }
 
 /// Lagrange basis values at `s` for Chebyshev points (barycentric form).
-fn lagrange_at(x: &[f64], s: f64) -> Vec<f64> {
+pub(crate) fn lagrange_at(x: &[f64], s: f64) -> Vec<f64> {
     let n = x.len() - 1;
     let w = |j: usize| {
         let sign = if j % 2 == 0 { 1.0 } else { -1.0 };

@@ -1,0 +1,334 @@
+//! Floquet multipliers of linear delay systems with periodic coefficients,
+//!
+//! ```text
+//! y'(t) = A_0(t) y(t) + sum_k A_k(t) y(t - tau_k),   A_k(t + T) = A_k(t),
+//! ```
+//!
+//! the variational equation of a periodic solution (Wu, Zeng, Gao 2021,
+//! eqs. (26)-(28)). The monodromy operator acts on the history segment; it is
+//! replaced by a matrix in one of two independent ways, each turning the delay
+//! system into an ODE `p' = Psi(t) p` whose state holds the history at a set of
+//! points, and the fundamental matrix `Phi(T)` with `Phi(0) = I` is integrated
+//! by classical RK4 (eqs. (33), (34)):
+//!
+//! - [`Discretisation::FiniteDifference`]: the paper's continuous-time
+//!   approximation (eqs. (29)-(32)): each delay `tau_k` gets its own chain of
+//!   `N` stages `q(t - i tau_k / N)` coupled by the backward difference of
+//!   eq. (29). First order: the multipliers converge like `1/N`.
+//! - [`Discretisation::Chebyshev`]: the history on `[-tau_max, 0]` at `N + 1`
+//!   Chebyshev points, differentiated spectrally (Butcher & Bobrenkov's
+//!   Chebyshev spectral continuous-time approximation; the same collocation
+//!   as [`crate::spectrum`] for constant coefficients). Converges faster than
+//!   any power of `1/N` for smooth periodic solutions.
+//!
+//! Delays equal to zero are folded into `A_0`. Without positive delays both
+//! reduce to the ODE monodromy matrix.
+//!
+//! ```
+//! use maglev::floquet::{Discretisation, PeriodicSystem};
+//! use nalgebra::DMatrix;
+//! // y' = -y(t - 1) has the root lambda = -0.318 + 1.337i (principal branch
+//! // of the Lambert W function); with period 1 its Floquet multiplier is e^lambda.
+//! let sys = PeriodicSystem::new(1.0, vec![1.0], 1, |_t: f64| {
+//!     vec![DMatrix::zeros(1, 1), DMatrix::from_element(1, 1, -1.0)]
+//! });
+//! let m = sys.multipliers(Discretisation::Chebyshev { nodes: 16 }).unwrap();
+//! let lambda = num_complex::Complex64::new(-0.3181315052, 1.3372357014);
+//! assert!((m.values[0] - lambda.exp()).norm() < 1e-8);
+//! ```
+
+use nalgebra::DMatrix;
+
+use crate::model::{Model, C64};
+
+/// Errors of the Floquet computation.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum FloquetError {
+    #[error("the period must be positive and finite (got {0})")]
+    Period(f64),
+    #[error("delay {0} must be non-negative and finite (got {1})")]
+    Delay(usize, f64),
+    #[error("the discretisation needs at least {min} stages or nodes (got {got})")]
+    Resolution { min: usize, got: usize },
+    #[error("the coefficients are not finite at t = {0} s")]
+    NonFinite(f64),
+    #[error("the periodic solution has not been found: {0}")]
+    Solution(String),
+}
+
+/// How the history segment is discretised.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Discretisation {
+    /// Wu et al. 2021, eqs. (29)-(32): `stages` backward-difference stages per delay.
+    FiniteDifference { stages: usize },
+    /// Chebyshev collocation of the history on `nodes + 1` points of `[-tau_max, 0]`.
+    Chebyshev { nodes: usize },
+}
+
+impl Discretisation {
+    pub fn name(self) -> &'static str {
+        match self {
+            Discretisation::FiniteDifference { .. } => "finite-difference",
+            Discretisation::Chebyshev { .. } => "chebyshev",
+        }
+    }
+
+    pub fn resolution(self) -> usize {
+        match self {
+            Discretisation::FiniteDifference { stages } => stages,
+            Discretisation::Chebyshev { nodes } => nodes,
+        }
+    }
+}
+
+/// Multipliers of one discretisation.
+#[derive(Clone, Debug)]
+pub struct Multipliers {
+    /// Eigenvalues of `Phi(T)`, largest modulus first.
+    pub values: Vec<C64>,
+    pub discretisation: Discretisation,
+    /// Dimension of the ODE approximation.
+    pub dimension: usize,
+    /// RK4 steps over the period.
+    pub steps: usize,
+}
+
+impl Multipliers {
+    /// Largest modulus.
+    pub fn spectral_radius(&self) -> f64 {
+        self.values.first().map_or(0.0, |v| v.norm())
+    }
+
+    /// The multipliers without the one closest to 1 (the trivial multiplier
+    /// of an autonomous periodic orbit, the direction along the orbit).
+    pub fn nontrivial(&self) -> (C64, Vec<C64>) {
+        let k = self.values.iter().enumerate().min_by(|a, b| (a.1 - 1.0).norm().total_cmp(&(b.1 - 1.0).norm())).map_or(0, |(k, _)| k);
+        let mut rest = self.values.clone();
+        let trivial = rest.remove(k);
+        (trivial, rest)
+    }
+}
+
+type Coefficients<'a> = Box<dyn Fn(f64) -> Vec<DMatrix<f64>> + Sync + 'a>;
+
+/// A linear delay system with `T`-periodic coefficients
+/// `[A_0(t), A_1(t), ..., A_K(t)]`, each `n x n`.
+pub struct PeriodicSystem<'a> {
+    pub period: f64,
+    pub delays: Vec<f64>,
+    pub n: usize,
+    coefficients: Coefficients<'a>,
+}
+
+/// Structure of `Psi(t)` below the first block row.
+struct Chain {
+    /// Node count after the current state (each node is an `n`-vector).
+    nodes: usize,
+    /// Rows of the constant part: for node `i >= 1`, `(j, weight)` pairs.
+    rows: Vec<Vec<(usize, f64)>>,
+    /// For every positive delay, the weights of the nodes that give `y(t - tau_k)`.
+    taps: Vec<Vec<(usize, f64)>>,
+    /// Index into the coefficient list of each positive delay.
+    which: Vec<usize>,
+    /// Largest modulus of the eigenvalues of the constant part.
+    stiffness: f64,
+}
+
+impl<'a> PeriodicSystem<'a> {
+    pub fn new(period: f64, delays: Vec<f64>, n: usize, coefficients: impl Fn(f64) -> Vec<DMatrix<f64>> + Sync + 'a) -> Self {
+        PeriodicSystem { period, delays, n, coefficients: Box::new(coefficients) }
+    }
+
+    /// The variational equation of `model` along the periodic solution
+    /// `x(t)` (a function of time with period `period`): `A_k(t)` are the
+    /// generated Jacobians `df/dx(t - tau_k)` at `(t, x(t), x(t - tau_k))`.
+    pub fn along(model: &'a dyn Model, p: &[f64], period: f64, x: impl Fn(f64) -> Vec<f64> + Sync + 'a) -> Self {
+        let info = model.info();
+        let n = info.n_states();
+        let delays: Vec<f64> = info.delays.iter().map(|&i| p[i]).collect();
+        let pd = model.pd(p);
+        let u = info.default_inputs();
+        let taus = delays.clone();
+        PeriodicSystem::new(period, delays, n, move |t| {
+            let xt = x(t);
+            let xd: Vec<f64> = taus.iter().flat_map(|&tau| x(t - tau)).collect();
+            let j = model.jacobian_v(t, &xt, &xd, &u, &pd);
+            (0..=taus.len()).map(|k| j.columns(k * n, n).into_owned()).collect()
+        })
+    }
+
+    fn check(&self) -> Result<(), FloquetError> {
+        if !(self.period.is_finite() && self.period > 0.0) {
+            return Err(FloquetError::Period(self.period));
+        }
+        for (k, &tau) in self.delays.iter().enumerate() {
+            if !(tau.is_finite() && tau >= 0.0) {
+                return Err(FloquetError::Delay(k, tau));
+            }
+        }
+        Ok(())
+    }
+
+    fn chain(&self, d: Discretisation) -> Result<Chain, FloquetError> {
+        let positive: Vec<usize> = (0..self.delays.len()).filter(|&k| self.delays[k] > 0.0).collect();
+        match d {
+            Discretisation::FiniteDifference { stages } => {
+                if stages < 1 {
+                    return Err(FloquetError::Resolution { min: 1, got: stages });
+                }
+                // eq. (30): p = [q, chain of delay 1 (N nodes), chain of delay 2, ...]
+                let mut rows = Vec::new();
+                let mut taps = Vec::new();
+                let mut stiffness: f64 = 0.0;
+                for (c, &k) in positive.iter().enumerate() {
+                    let dt = self.delays[k] / stages as f64;
+                    // the chain is a non-normal bidiagonal block: its
+                    // pseudospectra fill the disc |z + 1/dt| <= 1/dt
+                    stiffness = stiffness.max(2.0 / dt);
+                    let first = 1 + c * stages;
+                    for i in 0..stages {
+                        let prev = if i == 0 { 0 } else { first + i - 1 };
+                        // eq. (31): d/dt q(t - i dt) = (q(t - (i-1) dt) - q(t - i dt)) / dt
+                        rows.push(vec![(prev, 1.0 / dt), (first + i, -1.0 / dt)]);
+                    }
+                    taps.push(vec![(first + stages - 1, 1.0)]);
+                }
+                Ok(Chain { nodes: rows.len(), rows, taps, which: positive.iter().map(|k| k + 1).collect(), stiffness })
+            }
+            Discretisation::Chebyshev { nodes } => {
+                if positive.is_empty() {
+                    return Ok(Chain { nodes: 0, rows: vec![], taps: vec![], which: vec![], stiffness: 0.0 });
+                }
+                if nodes < 2 {
+                    return Err(FloquetError::Resolution { min: 2, got: nodes });
+                }
+                let tau_max = positive.iter().map(|&k| self.delays[k]).fold(0.0, f64::max);
+                let (x, dm) = crate::spectrum::chebyshev(nodes);
+                // theta = tau_max (x - 1) / 2; node 0 is theta = 0 (the current state)
+                let scale = 2.0 / tau_max;
+                let rows: Vec<Vec<(usize, f64)>> = (1..=nodes).map(|i| (0..=nodes).map(|j| (j, scale * dm[(i, j)])).collect()).collect();
+                let taps = positive
+                    .iter()
+                    .map(|&k| {
+                        let s = 1.0 - 2.0 * self.delays[k] / tau_max;
+                        crate::spectrum::lagrange_at(&x, s).into_iter().enumerate().filter(|(_, w)| *w != 0.0).collect()
+                    })
+                    .collect();
+                // the constant part's spectrum: eigenvalues of the differentiation rows
+                // with the first node held (scalar problem)
+                let sub = DMatrix::from_fn(nodes, nodes, |i, j| scale * dm[(i + 1, j + 1)]);
+                let stiffness = crate::spectrum::eigenvalues(&sub).iter().map(|v| v.norm()).fold(0.0, f64::max);
+                Ok(Chain { nodes, rows, taps, which: positive.iter().map(|k| k + 1).collect(), stiffness })
+            }
+        }
+    }
+
+    /// Coefficients with zero delays folded into `A_0`.
+    fn coefficients_at(&self, t: f64) -> Result<Vec<DMatrix<f64>>, FloquetError> {
+        let mut a = (self.coefficients)(t);
+        if a.iter().any(|m| m.iter().any(|v| !v.is_finite())) {
+            return Err(FloquetError::NonFinite(t));
+        }
+        for k in 0..self.delays.len() {
+            if self.delays[k] == 0.0 {
+                let ak = a[k + 1].clone();
+                a[0] += ak;
+            }
+        }
+        Ok(a)
+    }
+
+    /// `(Psi(t) Phi)^T` from `x = Phi^T` for the block structure of `chain`:
+    /// working on the transpose makes every block row of `Phi` a contiguous
+    /// column block.
+    fn apply(&self, chain: &Chain, at: &[DMatrix<f64>], x: &DMatrix<f64>, out: &mut DMatrix<f64>) {
+        let n = self.n;
+        out.fill(0.0);
+        // first block row: A_0 y(t) + sum_k A_k y(t - tau_k); `at` holds A_k^T
+        let mut top = x.columns(0, n) * &at[0];
+        for (taps, &k) in chain.taps.iter().zip(&chain.which) {
+            let mut yd = DMatrix::<f64>::zeros(x.nrows(), n);
+            for &(j, w) in taps {
+                for c in 0..n {
+                    yd.column_mut(c).axpy(w, &x.column(j * n + c), 1.0);
+                }
+            }
+            top += yd * &at[k];
+        }
+        out.columns_mut(0, n).copy_from(&top);
+        for (i, row) in chain.rows.iter().enumerate() {
+            for c in 0..n {
+                let mut dst = out.column_mut((i + 1) * n + c);
+                for &(j, w) in row {
+                    dst.axpy(w, &x.column(j * n + c), 1.0);
+                }
+            }
+        }
+    }
+
+    /// Floquet multipliers with the given discretisation, RK4 over one period
+    /// with steps small enough for the chain's stiffness and the coefficients.
+    pub fn multipliers(&self, d: Discretisation) -> Result<Multipliers, FloquetError> {
+        self.check()?;
+        let chain = self.chain(d)?;
+        let dim = self.n * (1 + chain.nodes);
+        let t_end = self.period;
+        // step: RK4 is stable on the negative real axis up to |h lambda| = 2.78
+        // and resolves the fastest motion of the frozen-delay system
+        let mut rate: f64 = 0.0;
+        for j in 0..16 {
+            let a = self.coefficients_at(t_end * j as f64 / 16.0)?;
+            let mut sum = a[0].clone();
+            for ak in &a[1..] {
+                sum += ak;
+            }
+            rate = rate.max(crate::spectrum::eigenvalues(&sum).iter().map(|v| v.norm()).fold(0.0, f64::max));
+        }
+        let mut h_max = t_end / 256.0;
+        if chain.stiffness > 0.0 {
+            h_max = h_max.min(2.0 / chain.stiffness);
+        }
+        if rate > 0.0 {
+            h_max = h_max.min(0.25 / rate);
+        }
+        let steps = (t_end / h_max).ceil() as usize;
+        let h = t_end / steps as f64;
+        // x = Phi^T, RK4 on x' = x Psi^T
+        let mut x = DMatrix::<f64>::identity(dim, dim);
+        let mut k = DMatrix::<f64>::zeros(dim, dim);
+        let mut stage = DMatrix::<f64>::zeros(dim, dim);
+        let mut acc = DMatrix::<f64>::zeros(dim, dim);
+        let transposed = |t: f64| -> Result<Vec<DMatrix<f64>>, FloquetError> { Ok(self.coefficients_at(t)?.into_iter().map(|m| m.transpose()).collect()) };
+        for s in 0..steps {
+            let t = s as f64 * h;
+            let a0 = transposed(t)?;
+            let am = transposed(t + h / 2.0)?;
+            let a1 = transposed(t + h)?;
+            self.apply(&chain, &a0, &x, &mut k);
+            acc.copy_from(&k);
+            stage.copy_from(&x);
+            axpy(&mut stage, h / 2.0, &k);
+            self.apply(&chain, &am, &stage, &mut k);
+            axpy(&mut acc, 2.0, &k);
+            stage.copy_from(&x);
+            axpy(&mut stage, h / 2.0, &k);
+            self.apply(&chain, &am, &stage, &mut k);
+            axpy(&mut acc, 2.0, &k);
+            stage.copy_from(&x);
+            axpy(&mut stage, h, &k);
+            self.apply(&chain, &a1, &stage, &mut k);
+            acc += &k;
+            axpy(&mut x, h / 6.0, &acc);
+        }
+        let mut values = crate::spectrum::eigenvalues(&x.transpose());
+        values.sort_by(|a, b| b.norm().total_cmp(&a.norm()));
+        Ok(Multipliers { values, discretisation: d, dimension: dim, steps })
+    }
+}
+
+/// `y += a x` over whole matrices.
+fn axpy(y: &mut DMatrix<f64>, a: f64, x: &DMatrix<f64>) {
+    for (yi, xi) in y.as_mut_slice().iter_mut().zip(x.as_slice()) {
+        *yi += a * xi;
+    }
+}
