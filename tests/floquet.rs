@@ -1,0 +1,131 @@
+//! Floquet multipliers of seed 002's periodic responses (Wu, Zeng, Gao 2021,
+//! sec. 4), each checked a second way: against the characteristic roots of
+//! the equilibrium (H = 0: the multipliers are exp(lambda T)), between the two
+//! discretisations, and against the growth of a perturbation in direct
+//! simulation.
+
+use maglev::dde::{Options, Simulator};
+use maglev::floquet::{Discretisation, PeriodicSystem};
+use maglev::ihb;
+use maglev::model::{Model, C64};
+use maglev::models;
+use maglev::reproduce::params_with;
+use maglev::spectrum::{Linearization, SpectrumOptions};
+
+const F: f64 = 10.0;
+
+fn response(set: &[(&str, f64)]) -> (Vec<f64>, ihb::Response) {
+    let m = models::find("aero_lift", Some("paper")).unwrap();
+    let mut s = vec![("f", F)];
+    s.extend_from_slice(set);
+    let p = params_with(m, &s);
+    let r = ihb::converged(m, &p, 2.0 * std::f64::consts::PI * F, 1e-10, 16).unwrap();
+    (p, r)
+}
+
+fn system<'a>(p: &[f64], r: &'a ihb::Response) -> PeriodicSystem<'a> {
+    let m = models::find("aero_lift", Some("paper")).unwrap();
+    PeriodicSystem::along(m, p, r.period(), move |t| r.at(t))
+}
+
+/// Distance from `z` to the nearest of `set`.
+fn nearest(set: &[C64], z: C64) -> f64 {
+    set.iter().map(|v| (v - z).norm()).fold(f64::INFINITY, f64::min)
+}
+
+#[test]
+fn equilibrium_multipliers_are_exp_lambda_t() {
+    let m = models::find("aero_lift", Some("paper")).unwrap();
+    for (tp, td) in [(0.005, 0.0), (0.011, 0.0), (0.004, 0.002)] {
+        let (p, r) = response(&[("H", 0.0), ("t_p", tp), ("t_d", td)]);
+        assert!(r.amplitude[0] < 1e-14, "H = 0 has the equilibrium as its response");
+        let lin = Linearization::of(m, &p).unwrap();
+        let roots = lin.roots(SpectrumOptions { nodes: 40, count: 4 });
+        let sys = system(&p, &r);
+        let t = r.period();
+        let cheb = sys.multipliers(Discretisation::Chebyshev { nodes: 16 }).unwrap();
+        // the rightmost pair gives the largest multipliers
+        for lambda in [roots[0].lambda, roots[0].lambda.conj()] {
+            let expected = (lambda * t).exp();
+            let err = nearest(&cheb.values[..4], expected);
+            println!("t_p {tp} t_d {td}: lambda {lambda:.6} -> {expected:.8}, chebyshev off by {err:.2e}");
+            assert!(err < 1e-9, "chebyshev at t_p = {tp}");
+        }
+        // the paper's finite differences converge to the same at first order
+        let expected = (roots[0].lambda * t).exp();
+        let e: Vec<f64> = [25, 50, 100]
+            .iter()
+            .map(|&n| nearest(&sys.multipliers(Discretisation::FiniteDifference { stages: n }).unwrap().values[..4], expected))
+            .collect();
+        println!("  finite differences N = 25, 50, 100 off by {:.2e}, {:.2e}, {:.2e}", e[0], e[1], e[2]);
+        for w in e.windows(2) {
+            let order = (w[0] / w[1]).log2();
+            assert!((0.8..1.2).contains(&order), "first order: {order}");
+        }
+    }
+}
+
+#[test]
+fn forced_response_two_discretisations_agree() {
+    // Fig. 2's case under 25 kN, with both delays
+    let (p, r) = response(&[("H", 25000.0), ("t_p", 0.005), ("t_d", 0.001)]);
+    assert!(r.amplitude[0] > 1e-4);
+    let sys = system(&p, &r);
+    let c12 = sys.multipliers(Discretisation::Chebyshev { nodes: 12 }).unwrap();
+    let c24 = sys.multipliers(Discretisation::Chebyshev { nodes: 24 }).unwrap();
+    let f50 = sys.multipliers(Discretisation::FiniteDifference { stages: 50 }).unwrap();
+    let f100 = sys.multipliers(Discretisation::FiniteDifference { stages: 100 }).unwrap();
+    let (a, b) = (c12.values[0], c24.values[0]);
+    // the dominant pair: compare the one in the upper half plane
+    let up = |v: &[C64]| v[..2].iter().copied().find(|z| z.im >= 0.0).unwrap();
+    let rich = up(&f100.values) * 2.0 - up(&f50.values);
+    println!("chebyshev 12: {:.10}, 24: {:.10}; fd 50 {:.8}, 100 {:.8}, extrapolated {:.8}", a, b, up(&f50.values), up(&f100.values), rich);
+    assert!((c12.spectral_radius() - c24.spectral_radius()).abs() < 1e-9);
+    assert!((up(&c24.values) - rich).norm() < 2e-6, "Richardson-extrapolated finite differences = Chebyshev");
+    assert!((up(&c24.values) - up(&f100.values)).norm() > (up(&c24.values) - rich).norm() * 10.0);
+}
+
+/// The largest multiplier predicts how a perturbation of the periodic
+/// response grows or decays per period; a direct simulation (method of
+/// steps, DOPRI5) started on the response plus a perturbation measures it.
+#[test]
+fn verdict_equals_perturbation_growth_in_simulation() {
+    let m = models::find("aero_lift", Some("paper")).unwrap();
+    for tp in [0.009, 0.0105] {
+        let (p, r) = response(&[("H", 25000.0), ("t_p", tp)]);
+        let sys = system(&p, &r);
+        let rho = sys.multipliers(Discretisation::Chebyshev { nodes: 16 }).unwrap().spectral_radius();
+        let t = r.period();
+        let eps = 1e-6;
+        let past = |s: f64, out: &mut [f64]| {
+            let x = r.at(s);
+            out.copy_from_slice(&x);
+            out[0] += eps;
+        };
+        let mut sim = Simulator::with_past(m, &p, &past, 0.0, 64, Options { rtol: 1e-11, atol: 1e-15, h_max: 1e-3, ..Options::default() }).unwrap();
+        // the deviation at whole periods, d_k = x(kT) - x_0(kT), is dominated
+        // by a complex pair of multipliers: d_(k+2) = a d_(k+1) + b d_k
+        // (Prony), the pair are the roots of z^2 - a z - b, |mu|^2 = -b
+        let periods = 40;
+        let mut d = Vec::new();
+        for k in 0..=periods {
+            let s = k as f64 * t;
+            sim.advance(s).unwrap();
+            let x0 = r.at(s);
+            d.push([sim.state()[0] - x0[0], (sim.state()[1] - x0[1]) * t]);
+        }
+        let (mut ata, mut atb) = (nalgebra::Matrix2::<f64>::zeros(), nalgebra::Vector2::<f64>::zeros());
+        for k in 5..periods - 1 {
+            for c in 0..2 {
+                let row = nalgebra::Vector2::new(d[k + 1][c], d[k][c]);
+                ata += row * row.transpose();
+                atb += row * d[k + 2][c];
+            }
+        }
+        let ab = ata.lu().solve(&atb).unwrap();
+        let measured = (-ab[1]).sqrt();
+        println!("t_p = {tp}: largest multiplier {rho:.6}, simulated growth per period {measured:.6}");
+        assert!((measured - rho).abs() < 1e-4 * rho, "t_p = {tp}");
+        assert_eq!(measured > 1.0, rho > 1.0);
+    }
+}
