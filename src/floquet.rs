@@ -289,7 +289,7 @@ impl<'a> PeriodicSystem<'a> {
             h_max = h_max.min(2.0 / chain.stiffness);
         }
         if rate > 0.0 {
-            h_max = h_max.min(0.25 / rate);
+            h_max = h_max.min(0.02 / rate);
         }
         let steps = (t_end / h_max).ceil() as usize;
         let h = t_end / steps as f64;

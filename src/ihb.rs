@@ -84,42 +84,63 @@ fn basis(n: usize, theta: f64) -> (Vec<f64>, Vec<f64>) {
     (c, d)
 }
 
-/// Harmonic balance with `n` harmonics at angular frequency `omega` (the
-/// forcing's), Newton from `guess` (zero coefficients when `None`).
-pub fn solve(model: &dyn Model, p: &[f64], omega: f64, n: usize, guess: Option<&[Vec<f64>]>) -> Result<Response, IhbError> {
-    let info = model.info();
-    let ns = info.n_states();
-    let nk = info.n_delays();
-    let nb = 2 * n + 1;
-    let m = 8 * n + 16;
-    let pd = model.pd(p);
-    let u = info.default_inputs();
-    let delays: Vec<f64> = info.delays.iter().map(|&i| p[i]).collect();
-    let gammas: Vec<DMatrix<f64>> = delays.iter().map(|&tau| gamma(n, omega * tau)).collect();
-    let thetas: Vec<f64> = (0..m).map(|j| 2.0 * std::f64::consts::PI * j as f64 / m as f64).collect();
-    // basis rows: current and delayed values, derivative
-    let rows: Vec<(DMatrix<f64>, Vec<DMatrix<f64>>, DMatrix<f64>)> = thetas
-        .iter()
-        .map(|&th| {
-            let (c, d) = basis(n, th);
-            let c = DMatrix::from_row_slice(1, nb, &c);
-            let d = DMatrix::from_row_slice(1, nb, &d);
-            let cd: Vec<DMatrix<f64>> = gammas.iter().map(|g| &c * g).collect();
-            (c, cd, d)
-        })
-        .collect();
-    let mut a: Vec<DVector<f64>> = match guess {
-        Some(g) => g.iter().map(|v| DVector::from_column_slice(v)).collect(),
-        None => vec![DVector::zeros(nb); ns],
-    };
-    let unknowns = ns * nb;
-    let mut last = f64::INFINITY;
-    for it in 0..50 {
+/// The Galerkin form of the balance with `n` harmonics: residual and
+/// Jacobian of `omega x' - f(t, x, x(t - tau_k), u, p)` tested against `C^T`
+/// on `M = 8 n + 16` points of the period (eqs. (20)-(24)).
+struct Balance<'m> {
+    model: &'m dyn Model,
+    n: usize,
+    thetas: Vec<f64>,
+    /// `C(theta_j)` and `C'(theta_j)` as row matrices.
+    rows: Vec<(DMatrix<f64>, DMatrix<f64>)>,
+}
+
+/// Residual, its Jacobian in the coefficients, and the scale of the terms.
+struct Evaluated {
+    r: DVector<f64>,
+    jac: DMatrix<f64>,
+    scale: f64,
+}
+
+impl<'m> Balance<'m> {
+    fn new(model: &'m dyn Model, n: usize) -> Self {
+        let nb = 2 * n + 1;
+        let m = 8 * n + 16;
+        let thetas: Vec<f64> = (0..m).map(|j| 2.0 * std::f64::consts::PI * j as f64 / m as f64).collect();
+        let rows = thetas
+            .iter()
+            .map(|&th| {
+                let (c, d) = basis(n, th);
+                (DMatrix::from_row_slice(1, nb, &c), DMatrix::from_row_slice(1, nb, &d))
+            })
+            .collect();
+        Balance { model, n, thetas, rows }
+    }
+
+    fn nb(&self) -> usize {
+        2 * self.n + 1
+    }
+
+    /// At coefficients `a` (state-major, `[a0, a1..aN, b1..bN]` per state),
+    /// angular frequency `omega` and parameters `p`; `jac` only when asked.
+    fn eval(&self, p: &[f64], omega: f64, a: &[DVector<f64>], jac: bool) -> Evaluated {
+        let info = self.model.info();
+        let ns = info.n_states();
+        let nk = info.n_delays();
+        let nb = self.nb();
+        let m = self.thetas.len();
+        let pd = self.model.pd(p);
+        let u = info.default_inputs();
+        // eq. (19): the delayed basis C(theta - omega tau_k) = C(theta) Gamma(omega tau_k)
+        let gammas: Vec<DMatrix<f64>> = info.delays.iter().map(|&i| gamma(self.n, omega * p[i])).collect();
+        let unknowns = ns * nb;
         let mut r = DVector::<f64>::zeros(unknowns);
-        let mut jac = DMatrix::<f64>::zeros(unknowns, unknowns);
+        let mut jm = if jac { DMatrix::<f64>::zeros(unknowns, unknowns) } else { DMatrix::zeros(0, 0) };
         let mut scale: f64 = 0.0;
-        for (j, (c, cd, d)) in rows.iter().enumerate() {
-            let t = thetas[j] / omega;
+        let w = 2.0 / m as f64;
+        for (j, (c, d)) in self.rows.iter().enumerate() {
+            let t = self.thetas[j] / omega;
+            let cd: Vec<DMatrix<f64>> = gammas.iter().map(|g| c * g).collect();
             let x: Vec<f64> = (0..ns).map(|i| (c * &a[i])[(0, 0)]).collect();
             let mut xd = vec![0.0; ns * nk];
             for k in 0..nk {
@@ -128,36 +149,69 @@ pub fn solve(model: &dyn Model, p: &[f64], omega: f64, n: usize, guess: Option<&
                 }
             }
             let mut f = vec![0.0; ns];
-            model.rhs(t, &x, &xd, &u, &pd, &mut f);
-            let jv = model.jacobian_v(t, &x, &xd, &u, &pd);
-            let w = 2.0 / m as f64;
+            self.model.rhs(t, &x, &xd, &u, &pd, &mut f);
+            let jv = if jac { Some(self.model.jacobian_v(t, &x, &xd, &u, &pd)) } else { None };
             for i in 0..ns {
                 let dx = omega * (d * &a[i])[(0, 0)];
                 let res = dx - f[i];
                 scale = scale.max(f[i].abs()).max(dx.abs());
+                let rows_i: Option<Vec<DMatrix<f64>>> = jv.as_ref().map(|jv| {
+                    // d res_i / d A_l: omega C' (l == i) - J_il C - sum_k J_i,(k,l) C Gamma_k
+                    (0..ns)
+                        .map(|l| {
+                            let mut row = if l == i { d * omega } else { DMatrix::zeros(1, nb) };
+                            row -= c * jv[(i, l)];
+                            for k in 0..nk {
+                                row -= &cd[k] * jv[(i, (k + 1) * ns + l)];
+                            }
+                            row
+                        })
+                        .collect()
+                });
                 for q in 0..nb {
                     let cq = c[(0, q)] * w;
                     r[i * nb + q] += cq * res;
-                    // d res / d A_l: omega d (l == i) - sum over stacked arguments
-                    for l in 0..ns {
-                        let mut row = if l == i { d * omega } else { DMatrix::zeros(1, nb) };
-                        row -= c * jv[(i, l)];
-                        for k in 0..nk {
-                            row -= &cd[k] * jv[(i, (k + 1) * ns + l)];
-                        }
-                        for s in 0..nb {
-                            jac[(i * nb + q, l * nb + s)] += cq * row[(0, s)];
+                    if let Some(rows_i) = &rows_i {
+                        for (l, row) in rows_i.iter().enumerate() {
+                            for s in 0..nb {
+                                jm[(i * nb + q, l * nb + s)] += cq * row[(0, s)];
+                            }
                         }
                     }
                 }
             }
         }
-        let norm = r.amax();
+        Evaluated { r, jac: jm, scale }
+    }
+}
+
+fn flat(a: &[DVector<f64>]) -> DVector<f64> {
+    DVector::from_iterator(a.iter().map(|v| v.len()).sum(), a.iter().flat_map(|v| v.iter().copied()))
+}
+
+fn unflat(y: &DVector<f64>, ns: usize, nb: usize) -> Vec<DVector<f64>> {
+    (0..ns).map(|i| y.rows(i * nb, nb).into_owned()).collect()
+}
+
+/// Harmonic balance with `n` harmonics at angular frequency `omega` (the
+/// forcing's), Newton from `guess` (zero coefficients when `None`).
+pub fn solve(model: &dyn Model, p: &[f64], omega: f64, n: usize, guess: Option<&[Vec<f64>]>) -> Result<Response, IhbError> {
+    let ns = model.info().n_states();
+    let bal = Balance::new(model, n);
+    let nb = bal.nb();
+    let mut a: Vec<DVector<f64>> = match guess {
+        Some(g) => g.iter().map(|v| DVector::from_column_slice(v)).collect(),
+        None => vec![DVector::zeros(nb); ns],
+    };
+    let mut last = f64::INFINITY;
+    for it in 0..50 {
+        let e = bal.eval(p, omega, &a, true);
+        let norm = e.r.amax();
         last = norm;
-        if norm <= 1e-12 * scale.max(1e-300) {
+        if norm <= 1e-12 * e.scale.max(1e-300) {
             return Ok(finish(model, omega, n, a));
         }
-        let delta = jac.lu().solve(&(-&r)).ok_or(IhbError::Singular)?;
+        let delta = e.jac.lu().solve(&(-&e.r)).ok_or(IhbError::Singular)?;
         for i in 0..ns {
             for q in 0..nb {
                 a[i][q] += delta[i * nb + q];
@@ -168,6 +222,31 @@ pub fn solve(model: &dyn Model, p: &[f64], omega: f64, n: usize, guess: Option<&
         }
     }
     Err(IhbError::NoConvergence(last, 50))
+}
+
+/// Central difference of the residual in one scalar (`omega` or a parameter).
+fn column(bal: &Balance, p: &[f64], omega: f64, a: &[DVector<f64>], which: Extra, h: f64) -> DVector<f64> {
+    let at = |s: f64| {
+        let (mut q, mut w) = (p.to_vec(), omega);
+        match which {
+            Extra::Omega { forcing } => {
+                w += s;
+                if let Some(fi) = forcing {
+                    q[fi] = w / (2.0 * std::f64::consts::PI);
+                }
+            }
+            Extra::Param(i) => q[i] += s,
+        }
+        bal.eval(&q, w, a, false).r
+    };
+    (at(h) - at(-h)) / (2.0 * h)
+}
+
+#[derive(Clone, Copy)]
+enum Extra {
+    /// The response frequency; for a forced model also the forcing parameter (Hz).
+    Omega { forcing: Option<usize> },
+    Param(usize),
 }
 
 fn finish(model: &dyn Model, omega: f64, n: usize, a: Vec<DVector<f64>>) -> Response {
@@ -239,6 +318,291 @@ pub fn sweep(model: &dyn Model, p: &[f64], f_index: usize, frequencies: &[f64], 
         let guess = out.last().map(|s| s.response.coefficients.clone());
         let r = solve(model, &q, omega, harmonics, guess.as_deref())?;
         out.push(SweepPoint { frequency: f, response: r });
+    }
+    Ok(out)
+}
+
+/// Settings of the arc-length continuation.
+#[derive(Clone, Copy, Debug)]
+pub struct TraceOptions {
+    /// Harmonics (fixed along the branch).
+    pub harmonics: usize,
+    /// First and largest step in scaled arc length (frequency scaled by the
+    /// range, coefficients by their size at the start).
+    pub step: f64,
+    pub max_step: f64,
+    /// Stop after this many points.
+    pub max_points: usize,
+}
+
+impl Default for TraceOptions {
+    fn default() -> Self {
+        TraceOptions { harmonics: 4, step: 0.01, max_step: 0.05, max_points: 2000 }
+    }
+}
+
+/// Amplitude-frequency curve of the periodic response from `f_lo` to `f_hi`
+/// (Hz, the model's parameter `f_index`) by pseudo-arc-length continuation:
+/// eq. (25), `K_mc Delta A = R + R_mc Delta omega`, closed by the
+/// arc-length condition `t . (y - y_pred) = 0` on `y = (A, omega)` so that
+/// the curve is followed through turning points, where the frequency
+/// alone cannot parameterise it. `R_mc` (the residual's derivative in
+/// `omega`, which also moves the forcing) is a central difference of the
+/// residual; `K_mc` is assembled from the generated Jacobian.
+pub fn trace(model: &dyn Model, p: &[f64], f_index: usize, f_lo: f64, f_hi: f64, opts: TraceOptions) -> Result<Vec<SweepPoint>, IhbError> {
+    use std::f64::consts::PI;
+    let ns = model.info().n_states();
+    let n = opts.harmonics;
+    let bal = Balance::new(model, n);
+    let nb = bal.nb();
+    let dim = ns * nb + 1;
+    let mut q = p.to_vec();
+    q[f_index] = f_lo;
+    let first = solve(model, &q, 2.0 * PI * f_lo, n, None)?;
+    // scales: coefficients by their size at the start, omega by the range
+    let mut sc = DVector::<f64>::zeros(dim);
+    for i in 0..ns {
+        let s = first.coefficients[i].iter().fold(0.0_f64, |m, v| m.max(v.abs())).max(1e-300);
+        for k in 0..nb {
+            sc[i * nb + k] = s;
+        }
+    }
+    sc[ns * nb] = 2.0 * PI * (f_hi - f_lo).abs().max(1e-9);
+    let pack = |a: &[DVector<f64>], omega: f64| {
+        let mut y = DVector::<f64>::zeros(dim);
+        y.rows_mut(0, ns * nb).copy_from(&flat(a));
+        y[ns * nb] = omega;
+        y.component_div(&sc)
+    };
+    let unpack = |z: &DVector<f64>| {
+        let y = z.component_mul(&sc);
+        (unflat(&y.rows(0, ns * nb).into_owned(), ns, nb), y[ns * nb])
+    };
+    let params_at = |omega: f64| {
+        let mut q = p.to_vec();
+        q[f_index] = omega / (2.0 * PI);
+        q
+    };
+    // Jacobian in scaled unknowns, (ns nb) x (ns nb + 1)
+    let jacobian = |a: &[DVector<f64>], omega: f64| -> (Evaluated, DMatrix<f64>) {
+        let q = params_at(omega);
+        let e = bal.eval(&q, omega, a, true);
+        let mut j = DMatrix::<f64>::zeros(ns * nb, dim);
+        j.columns_mut(0, ns * nb).copy_from(&e.jac);
+        let col = column(&bal, &q, omega, a, Extra::Omega { forcing: Some(f_index) }, 1e-6 * omega.abs().max(1.0));
+        j.set_column(ns * nb, &col);
+        for c in 0..dim {
+            let s = sc[c];
+            j.column_mut(c).scale_mut(s);
+        }
+        (e, j)
+    };
+    let tangent = |j: &DMatrix<f64>, prev: &DVector<f64>| -> Result<DVector<f64>, IhbError> {
+        let mut m = DMatrix::<f64>::zeros(dim, dim);
+        m.rows_mut(0, dim - 1).copy_from(j);
+        m.row_mut(dim - 1).copy_from(&prev.transpose());
+        let mut rhs = DVector::<f64>::zeros(dim);
+        rhs[dim - 1] = 1.0;
+        let t = m.lu().solve(&rhs).ok_or(IhbError::Singular)?;
+        Ok(&t / t.norm())
+    };
+    let mut a = first.coefficients.iter().map(|v| DVector::from_column_slice(v)).collect::<Vec<_>>();
+    let mut omega = 2.0 * PI * f_lo;
+    let mut z = pack(&a, omega);
+    let dir = (f_hi - f_lo).signum();
+    let mut e_omega = DVector::<f64>::zeros(dim);
+    e_omega[dim - 1] = dir;
+    let (_, j0) = jacobian(&a, omega);
+    let mut t = tangent(&j0, &e_omega)?;
+    let mut out = vec![SweepPoint { frequency: f_lo, response: finish(model, omega, n, a.clone()) }];
+    let mut ds = opts.step;
+    while out.len() < opts.max_points {
+        let pred = &z + &t * ds;
+        let mut y = pred.clone();
+        let mut ok = false;
+        let mut iters = 0;
+        for it in 0..12 {
+            iters = it + 1;
+            let (aa, w) = unpack(&y);
+            if !(w > 0.0) {
+                break;
+            }
+            let (e, j) = jacobian(&aa, w);
+            let arc = t.dot(&(&y - &pred));
+            if e.r.amax() <= 1e-11 * e.scale.max(1e-300) && arc.abs() < 1e-12 {
+                ok = true;
+                break;
+            }
+            let mut m = DMatrix::<f64>::zeros(dim, dim);
+            m.rows_mut(0, dim - 1).copy_from(&j);
+            m.row_mut(dim - 1).copy_from(&t.transpose());
+            let mut rhs = DVector::<f64>::zeros(dim);
+            rhs.rows_mut(0, dim - 1).copy_from(&(-&e.r));
+            rhs[dim - 1] = -arc;
+            let Some(dy) = m.lu().solve(&rhs) else { break };
+            y += &dy;
+            if dy.amax() < 1e-13 {
+                ok = true;
+                break;
+            }
+        }
+        if !ok {
+            ds /= 2.0;
+            if ds < 1e-7 {
+                return Err(IhbError::NoConvergence(f64::NAN, 12));
+            }
+            continue;
+        }
+        let (aa, w) = unpack(&y);
+        let (_, j) = jacobian(&aa, w);
+        t = tangent(&j, &t)?;
+        z = y;
+        a = aa;
+        omega = w;
+        let f = omega / (2.0 * PI);
+        out.push(SweepPoint { frequency: f, response: finish(model, omega, n, a.clone()) });
+        if (f - f_hi) * dir >= 0.0 || (f - f_lo) * dir < -(f_hi - f_lo).abs() {
+            break;
+        }
+        if iters <= 3 {
+            ds = (ds * 1.5).min(opts.max_step);
+        }
+    }
+    Ok(out)
+}
+
+/// Rotates the time origin so that the first harmonic of `state` is a pure cosine.
+fn phase_shift(r: &Response, state: usize) -> Vec<DVector<f64>> {
+    let n = r.harmonics;
+    let c = &r.coefficients[state];
+    let phi = c[n + 1].atan2(c[1]);
+    r.coefficients
+        .iter()
+        .map(|v| {
+            let mut w = DVector::from_column_slice(v);
+            for k in 1..=n {
+                let (cs, sn) = ((k as f64 * phi).cos(), (k as f64 * phi).sin());
+                w[k] = v[k] * cs + v[n + k] * sn;
+                w[n + k] = -v[k] * sn + v[n + k] * cs;
+            }
+            w
+        })
+        .collect()
+}
+
+/// Newton on the balance with some coefficients pinned and `omega` and
+/// possibly one parameter free; `pinned` are indices into the flattened
+/// coefficients. Returns coefficients, omega and the parameter vector.
+fn solve_free(bal: &Balance, p: &[f64], mut a: Vec<DVector<f64>>, mut omega: f64, pinned: &[usize], param: Option<usize>) -> Result<(Vec<DVector<f64>>, f64, Vec<f64>), IhbError> {
+    let ns = bal.model.info().n_states();
+    let nb = bal.nb();
+    let free: Vec<usize> = (0..ns * nb).filter(|k| !pinned.contains(k)).collect();
+    let mut q = p.to_vec();
+    let mut last = f64::INFINITY;
+    for _ in 0..40 {
+        let e = bal.eval(&q, omega, &a, true);
+        last = e.r.amax();
+        if last <= 1e-11 * e.scale.max(1e-300) {
+            return Ok((a, omega, q));
+        }
+        let cols = free.len() + 1 + usize::from(param.is_some());
+        let mut j = DMatrix::<f64>::zeros(ns * nb, cols);
+        for (c, &k) in free.iter().enumerate() {
+            j.set_column(c, &e.jac.column(k));
+        }
+        j.set_column(free.len(), &column(bal, &q, omega, &a, Extra::Omega { forcing: None }, 1e-6 * omega.abs().max(1.0)));
+        if let Some(pi) = param {
+            j.set_column(free.len() + 1, &column(bal, &q, omega, &a, Extra::Param(pi), 1e-6 * q[pi].abs().max(1e-6)));
+        }
+        if j.nrows() != j.ncols() {
+            return Err(IhbError::Singular);
+        }
+        let d = j.lu().solve(&(-&e.r)).ok_or(IhbError::Singular)?;
+        for (c, &k) in free.iter().enumerate() {
+            a[k / nb][k % nb] += d[c];
+        }
+        omega += d[free.len()];
+        if let Some(pi) = param {
+            q[pi] += d[free.len() + 1];
+        }
+        if !(omega > 0.0) || q.iter().any(|v| !v.is_finite()) {
+            return Err(IhbError::NoConvergence(last, 40));
+        }
+    }
+    Err(IhbError::NoConvergence(last, 40))
+}
+
+/// A periodic orbit of an autonomous model (ODE or delay) by harmonic
+/// balance with the frequency unknown (the `R_mc Delta omega` term of
+/// eq. (25)) and the phase fixed by a zero sine coefficient of the first
+/// harmonic of `state`. `guess` is a nearby response, e.g. fitted to a
+/// simulation.
+pub fn orbit(model: &dyn Model, p: &[f64], guess: &Response, state: usize) -> Result<Response, IhbError> {
+    let n = guess.harmonics;
+    let bal = Balance::new(model, n);
+    let nb = bal.nb();
+    let a = phase_shift(guess, state);
+    let (a, omega, _) = solve_free(&bal, p, a, guess.omega, &[state * nb + n + 1], None)?;
+    Ok(finish(model, omega, n, a))
+}
+
+/// One point of a branch of periodic orbits.
+#[derive(Clone, Debug)]
+pub struct BranchPoint {
+    /// Value of the continuation parameter.
+    pub param: f64,
+    pub response: Response,
+}
+
+/// The branch of periodic orbits born at a Hopf point, continued in its
+/// parameter with the first-harmonic amplitude of `state` as the control
+/// increment (sec. 3: "we could choose the amplitude of a certain harmonic
+/// ... as the control increment"): for each value in `amplitudes` (the
+/// cosine coefficient of `state`, in its unit) the coefficients, the
+/// frequency and the parameter are solved for. Started from the Hopf
+/// eigenvector and the normal form's amplitude law.
+pub fn branch(model: &dyn Model, hopf: &crate::hopf::HopfPoint, state: usize, amplitudes: &[f64], harmonics: usize) -> Result<Vec<BranchPoint>, IhbError> {
+    let ns = model.info().n_states();
+    let n = harmonics;
+    let bal = Balance::new(model, n);
+    let nb = bal.nb();
+    let qj = hopf.q[state];
+    let mut out: Vec<BranchPoint> = Vec::new();
+    let mut prev: Option<(Vec<DVector<f64>>, f64, f64)> = None;
+    for &amp in amplitudes {
+        let (mut a, omega, mu) = match &prev {
+            Some((a, w, mu)) => (a.clone(), *w, *mu),
+            None => {
+                let mut a = vec![DVector::zeros(nb); ns];
+                for i in 0..ns {
+                    let r = hopf.q[i] / qj;
+                    a[i][0] = hopf.equilibrium[i];
+                    a[i][1] = amp * r.re;
+                    a[i][n + 1] = -amp * r.im;
+                }
+                // half peak-to-peak of `state` ~ amplitude[state] sqrt|mu - mu_c|
+                let d = (amp / hopf.amplitude[state].max(1e-300)).powi(2);
+                let mu = hopf.critical + if hopf.above { d } else { -d };
+                (a, hopf.omega, mu)
+            }
+        };
+        // scale the first harmonic of the guess to the new amplitude
+        let s = amp / a[state][1];
+        if s.is_finite() && prev.is_some() {
+            for v in a.iter_mut() {
+                for k in 1..nb {
+                    v[k] *= s;
+                }
+            }
+        }
+        a[state][1] = amp;
+        a[state][n + 1] = 0.0;
+        let mut p = hopf.params.clone();
+        p[hopf.param_index] = mu;
+        let (a, omega, q) = solve_free(&bal, &p, a, omega, &[state * nb + 1, state * nb + n + 1], Some(hopf.param_index))?;
+        let mu = q[hopf.param_index];
+        out.push(BranchPoint { param: mu, response: finish(model, omega, n, a.clone()) });
+        prev = Some((a, omega, mu));
     }
     Ok(out)
 }
