@@ -3,7 +3,6 @@
 
 use maglev::dde::{Options, Simulator};
 use maglev::ihb;
-use maglev::model::Model;
 use maglev::models;
 use maglev::reproduce::params_with;
 
@@ -57,4 +56,79 @@ fn a_runaway_fails_fast() {
     let err = sim.advance(2.0).unwrap_err();
     assert!(matches!(err, maglev::dde::SimError::TooManySteps { .. }), "{err}");
     assert!(err.to_string().contains("blowing up"));
+}
+
+/// Arc-length continuation (eq. (25)) follows the amplitude-frequency curve
+/// through its folds: at H = 900 N, t_p = 8 ms the softening resonance near
+/// 0.6 Hz bends the curve back. Between the two turning points three
+/// responses coexist; the middle one must have a real Floquet multiplier
+/// above 1 (a saddle between two folds: at a fold a real multiplier passes
+/// through +1), the lower one is stable, and a long direct simulation from
+/// the equilibrium settles on the lower one.
+#[test]
+fn arc_length_goes_round_the_fold_of_the_resonance() {
+    use maglev::floquet::{Discretisation, PeriodicSystem};
+    let m = models::find("aero_lift", Some("paper")).unwrap();
+    let fi = m.info().param_index("f").unwrap();
+    let p = params_with(m, &[("H", 900.0), ("t_p", 0.008)]);
+    let tr = ihb::trace(m, &p, fi, 0.5, 4.0, ihb::TraceOptions { harmonics: 10, ..Default::default() }).unwrap();
+    let turns: Vec<usize> = (1..tr.len() - 1).filter(|&k| (tr[k].frequency - tr[k - 1].frequency) * (tr[k + 1].frequency - tr[k].frequency) < 0.0).collect();
+    println!("{} points, turning points at {:?} Hz", tr.len(), turns.iter().map(|&k| tr[k].frequency).collect::<Vec<_>>());
+    assert!(turns.len() >= 2, "the curve folds back and forth");
+    let (f_hi, f_lo) = (tr[turns[0]].frequency, tr[turns[1]].frequency);
+    assert!(f_lo < 0.6 && 0.6 < f_hi, "0.6 Hz lies between the folds ({f_lo}, {f_hi})");
+    assert!(tr.last().unwrap().frequency >= 4.0, "the curve reaches the end of the range");
+    // the three responses at 0.6 Hz, each re-solved there from the nearest traced point
+    let fs = 0.6;
+    let mut q = p.clone();
+    q[fi] = fs;
+    let mut found = Vec::new();
+    for w in tr.windows(2) {
+        if (w[0].frequency - fs) * (w[1].frequency - fs) <= 0.0 {
+            let r = ihb::solve(m, &q, 2.0 * std::f64::consts::PI * fs, 10, Some(&w[0].response.coefficients)).unwrap();
+            let rr = r.clone();
+            let sys = PeriodicSystem::along(m, &q, r.period(), move |t| rr.at(t));
+            let mu = sys.multipliers(Discretisation::Chebyshev { nodes: 12 }).unwrap();
+            println!("  amplitude {:.6e} m, multipliers {:.4} {:.4}", r.amplitude[0], mu.values[0], mu.values[1]);
+            found.push((r, mu));
+            if found.len() == 3 {
+                break;
+            }
+        }
+    }
+    assert_eq!(found.len(), 3, "three coexisting responses");
+    assert!(found[0].0.amplitude[0] < found[1].0.amplitude[0]);
+    assert!(found[0].1.spectral_radius() < 1.0, "lower response stable");
+    let top = found[1].1.values[0];
+    assert!(top.im.abs() < 1e-9 && top.re > 1.0, "middle response is a saddle: {top}");
+    // direct simulation from the equilibrium settles on the lower response
+    let x0 = m.equilibrium_point(&m.pd(&q));
+    let mut sim = Simulator::new(m, &q, &x0, 0.0, Options { rtol: 1e-9, atol: 1e-12, ..Options::default() }).unwrap();
+    sim.advance(30.0).unwrap();
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for k in 1..=2000 {
+        sim.advance(30.0 + k as f64 * 1e-3).unwrap();
+        lo = lo.min(sim.state()[0]);
+        hi = hi.max(sim.state()[0]);
+    }
+    let a_sim = (hi - lo) / 2.0;
+    println!("  simulation settles at {a_sim:.6e} m");
+    assert!((a_sim - found[0].0.amplitude[0]).abs() < 1e-3 * a_sim);
+}
+
+/// Where the curve does not fold (t_p = 2 ms, H = 25 kN, 5-25 Hz), the
+/// arc-length continuation and the frequency-stepped natural continuation
+/// give the same responses.
+#[test]
+fn arc_length_equals_natural_continuation_without_folds() {
+    let m = models::find("aero_lift", Some("paper")).unwrap();
+    let fi = m.info().param_index("f").unwrap();
+    let p = params_with(m, &[("H", 25000.0), ("t_p", 0.002)]);
+    let tr = ihb::trace(m, &p, fi, 5.0, 25.0, ihb::TraceOptions { harmonics: 6, ..Default::default() }).unwrap();
+    assert!(tr.windows(2).all(|w| w[1].frequency > w[0].frequency));
+    let fs: Vec<f64> = tr.iter().map(|s| s.frequency).filter(|&f| f <= 25.0).collect();
+    let sw = ihb::sweep(m, &p, fi, &fs, 6).unwrap();
+    for (a, b) in tr.iter().zip(&sw) {
+        assert!((a.response.amplitude[0] - b.response.amplitude[0]).abs() < 1e-9 * b.response.amplitude[0], "f = {}", a.frequency);
+    }
 }

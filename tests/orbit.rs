@@ -49,3 +49,91 @@ fn seed_001_cycles_near_kp0_match_the_normal_form_and_are_stable() {
         }
     }
 }
+
+/// Seed 000 (`paper` variant, a delay model): the branch of periodic orbits
+/// from tau_c by harmonic balance with the frequency and tau unknown. Its
+/// amplitude follows the normal form of the Hopf issue, a direct simulation
+/// started on an orbit stays on it, the trivial Floquet multiplier is 1
+/// within 1e-6 (Chebyshev collocation) and the others lie inside the unit
+/// circle, the radial one at exp(-2 Re(dlambda/dtau) (tau - tau_c) T).
+#[test]
+fn seed_000_delay_cycles_match_the_normal_form_and_are_stable() {
+    use maglev::dde::{Options, Simulator};
+    use maglev::floquet::{Discretisation, PeriodicSystem};
+    let m = models::find("delayed_pd", Some("paper")).unwrap();
+    let p = m.info().default_params();
+    let h = Tracker::new(m, &p, "tau").unwrap().crossings(0.001, 0.1, 20).unwrap().remove(0);
+    let amps = [5e-5, 2e-4, 1e-3, 2e-3, 5e-3];
+    let b = maglev::ihb::branch(m, &h, 0, &amps, 7).unwrap();
+    for pt in &b {
+        let dmu = pt.param - h.critical;
+        assert!(dmu > 0.0, "supercritical: the cycles exist above tau_c");
+        let predicted = h.amplitude[0] * dmu.sqrt();
+        let rel = (pt.response.amplitude[0] - predicted).abs() / predicted;
+        let mut q = p.clone();
+        q[h.param_index] = pt.param;
+        let r = pt.response.clone();
+        let t = r.period();
+        let sys = PeriodicSystem::along(m, &q, t, move |s| r.at(s));
+        let mu = sys.multipliers(Discretisation::Chebyshev { nodes: 16 }).unwrap();
+        let (trivial, rest) = mu.nontrivial();
+        let radial = rest[0].norm();
+        let want = (-2.0 * h.dlambda.re * dmu * t).exp();
+        println!(
+            "tau - tau_c = {dmu:.3e} s: amplitude {:.6e} m, normal form {predicted:.6e} ({rel:.1e}); |trivial - 1| = {:.1e}, radial {radial:.9} (normal form {want:.9}), next {:.3e}",
+            pt.response.amplitude[0],
+            (trivial - 1.0).norm(),
+            rest[1].norm()
+        );
+        // the normal form's relative error grows like the amplitude squared
+        assert!(rel < 1e-3 + 0.1 * (pt.response.amplitude[0] / 1e-2).powi(2), "normal form off by {rel}");
+        assert!((trivial - 1.0).norm() < 1e-6, "trivial multiplier {trivial}");
+        assert!(rest.iter().all(|z| z.norm() < 1.0), "stable cycle");
+        // (near the Hopf point the radial multiplier is as close to 1 as the trivial one's error)
+        if 1.0 - want > 1e-5 {
+            assert!((radial - want).abs() < 0.05 * (1.0 - want), "radial multiplier {radial} vs {want}");
+        }
+    }
+    // the largest orbit is a solution of the delay equation: started on it, a
+    // direct simulation stays on it for 20 periods
+    let pt = b.last().unwrap();
+    let mut q = p.clone();
+    q[h.param_index] = pt.param;
+    let r = &pt.response;
+    let past = |s: f64, out: &mut [f64]| out.copy_from_slice(&r.at(s));
+    let mut sim = Simulator::with_past(m, &q, &past, 0.0, 64, Options { rtol: 1e-11, atol: 1e-14, h_max: 1e-3, ..Options::default() }).unwrap();
+    let mut worst: f64 = 0.0;
+    for k in 1..=2000 {
+        let s = k as f64 * 20.0 * r.period() / 2000.0;
+        sim.advance(s).unwrap();
+        worst = worst.max((sim.state()[0] - r.at(s)[0]).abs());
+    }
+    println!("simulation stays within {worst:.2e} m of the orbit (amplitude {:.3e} m)", r.amplitude[0]);
+    assert!(worst < 1e-5 * r.amplitude[0]);
+}
+
+/// Seed 001 (an ODE): the harmonic-balance branch and single shooting are
+/// two independent ways to the same periodic orbit.
+#[test]
+fn seed_001_harmonic_balance_branch_equals_shooting() {
+    let m = models::find("beam_mode", None).unwrap();
+    let base = params_with(m, &[("kd", 100.0)]);
+    let h = Tracker::new(m, &base, "kp").unwrap().crossings(1500.0, 1900.0, 20).unwrap().remove(0);
+    let state = 2;
+    // first-harmonic amplitude of the gap state for k_p - k_p0 of about 1 and 4
+    let amps = [h.amplitude[state] * 1.0, h.amplitude[state] * 2.0];
+    let b = maglev::ihb::branch(m, &h, state, &amps, 9).unwrap();
+    for pt in &b {
+        let p = params_with(m, &[("kd", 100.0), ("kp", pt.param)]);
+        let x_eq = m.equilibrium_point(&m.pd(&p));
+        let rho = (h.dlambda.re * (pt.param - h.critical) / -h.c1.re).sqrt();
+        let guess: Vec<f64> = (0..5).map(|i| x_eq[i] + 2.0 * (h.q[i] * C64::new(0.0, rho)).re).collect();
+        let o = shoot(m, &p, &guess, h.period, state).unwrap();
+        let r = &pt.response;
+        println!("kp = {:.6}: harmonic balance amplitude {:.9e}, T {:.9}; shooting {:.9e}, T {:.9}", pt.param, r.amplitude[state], r.period(), o.amplitude[state], o.period);
+        // the shooting amplitude comes from 400 samples of the period: it may
+        // fall short of the peak by 1 - cos(pi / 400) = 3e-5
+        assert!((r.amplitude[state] - o.amplitude[state]).abs() < 5e-5 * o.amplitude[state]);
+        assert!((r.period() - o.period).abs() < 1e-8 * o.period);
+    }
+}
