@@ -18,3 +18,4 @@ pub mod charts;
 pub mod orbit;
 pub mod ihb;
 pub mod floquet;
+pub mod critical;
