@@ -100,12 +100,69 @@ enum AnalyzeCommand {
         param: String,
         #[arg(long, num_args = 2, value_names = ["LO", "HI"])]
         range: Vec<f64>,
-        /// Number of frequencies.
-        #[arg(long, default_value_t = 41)]
-        points: usize,
+        /// Natural continuation on this many equally spaced frequencies
+        /// (default: arc-length continuation, which follows folds).
+        #[arg(long)]
+        points: Option<usize>,
         /// Harmonics per state.
         #[arg(long, default_value_t = 6)]
         harmonics: usize,
+        #[arg(long = "set", value_name = "NAME=VALUE")]
+        set: Vec<String>,
+        #[arg(long)]
+        json: bool,
+    },
+    /// Floquet multipliers of the periodic response of a forced model, or of the periodic orbit
+    /// of an autonomous one near a Hopf point in --param, by two discretisations.
+    Floquet {
+        model: String,
+        #[arg(long)]
+        variant: Option<String>,
+        /// The forcing-frequency parameter (Hz) of a forced model.
+        #[arg(long, default_value = "f")]
+        forcing: String,
+        /// For an autonomous model: the parameter of the Hopf point the orbit is born at.
+        #[arg(long)]
+        param: Option<String>,
+        /// Chebyshev nodes of the collocation.
+        #[arg(long, default_value_t = 16)]
+        nodes: usize,
+        /// Stages per delay of the paper's finite-difference approximation (also run with twice as
+        /// many, and extrapolated).
+        #[arg(long, default_value_t = 50)]
+        stages: usize,
+        /// How many multipliers to print.
+        #[arg(long, default_value_t = 6)]
+        count: usize,
+        #[arg(long = "set", value_name = "NAME=VALUE")]
+        set: Vec<String>,
+        #[arg(long)]
+        json: bool,
+    },
+    /// The delay at which the periodic response of a forced model loses stability (Floquet), or
+    /// at which the equilibrium of an autonomous model does (Hopf).
+    CriticalDelay {
+        model: String,
+        #[arg(long)]
+        variant: Option<String>,
+        /// The delay parameter.
+        #[arg(long)]
+        delay: String,
+        /// Search range, s (default: 0 to 0.1 s, starting just above 0).
+        #[arg(long, num_args = 2, value_names = ["LO", "HI"])]
+        range: Option<Vec<f64>>,
+        /// The forcing-frequency parameter (Hz) of a forced model.
+        #[arg(long, default_value = "f")]
+        forcing: String,
+        /// Grid steps that bracket the crossing.
+        #[arg(long, default_value_t = 40)]
+        samples: usize,
+        /// Chebyshev nodes of the collocation.
+        #[arg(long, default_value_t = 12)]
+        nodes: usize,
+        /// Also find it with the paper's finite differences (N and 2N stages, extrapolated).
+        #[arg(long, value_name = "N")]
+        check: Option<usize>,
         #[arg(long = "set", value_name = "NAME=VALUE")]
         set: Vec<String>,
         #[arg(long)]
@@ -229,6 +286,24 @@ fn main() -> ExitCode {
                 }
             }
         }
+        Command::Analyze { command: AnalyzeCommand::Floquet { model, variant, forcing, param, nodes, stages, count, set, json } } => {
+            match analyze_floquet(&model, variant.as_deref(), &forcing, param.as_deref(), nodes, stages, count, &set, json) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    ExitCode::FAILURE
+                }
+            }
+        }
+        Command::Analyze { command: AnalyzeCommand::CriticalDelay { model, variant, delay, range, forcing, samples, nodes, check, set, json } } => {
+            match analyze_critical(&model, variant.as_deref(), &delay, range.as_deref(), &forcing, samples, nodes, check, &set, json) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    ExitCode::FAILURE
+                }
+            }
+        }
         Command::Analyze { command: AnalyzeCommand::Hopf { model, variant, param, range, set, samples, json } } => {
             match analyze_hopf(&model, variant.as_deref(), &param, range.as_deref(), &set, samples, json) {
                 Ok(()) => ExitCode::SUCCESS,
@@ -264,36 +339,243 @@ enum CliError {
     Hopf(#[from] maglev::hopf::HopfError),
     #[error(transparent)]
     Ihb(#[from] maglev::ihb::IhbError),
+    #[error(transparent)]
+    Floquet(#[from] maglev::floquet::FloquetError),
+    #[error(transparent)]
+    Critical(#[from] maglev::critical::CriticalError),
 }
 
 #[allow(clippy::too_many_arguments)]
-fn analyze_ihb(model: &str, variant: Option<&str>, param: &str, range: &[f64], points: usize, harmonics: usize, set: &[String], json: bool) -> Result<(), CliError> {
+fn analyze_ihb(model: &str, variant: Option<&str>, param: &str, range: &[f64], points: Option<usize>, harmonics: usize, set: &[String], json: bool) -> Result<(), CliError> {
     let m = maglev::scenario::find_model(model, variant)?;
     let sc = maglev::scenario::Scenario::new(m, set)?;
     let info = m.info();
     let fi = info.param_index(param).ok_or_else(|| CliError::Usage(format!("`{param}` is not a parameter of {}", info.full_name())))?;
-    if range.len() != 2 || !(range[1] > range[0] && range[0] > 0.0) || points < 2 || harmonics < 1 {
+    if range.len() != 2 || !(range[1] > range[0] && range[0] > 0.0) || points.is_some_and(|n| n < 2) || harmonics < 1 {
         return Err(CliError::Usage("--range LO HI needs 0 < LO < HI, --points at least 2, --harmonics at least 1".into()));
     }
-    let fs: Vec<f64> = (0..points).map(|k| range[0] + (range[1] - range[0]) * k as f64 / (points - 1) as f64).collect();
-    let sweep = maglev::ihb::sweep(m, &sc.params, fi, &fs, harmonics)?;
+    let sweep = match points {
+        Some(points) => {
+            let fs: Vec<f64> = (0..points).map(|k| range[0] + (range[1] - range[0]) * k as f64 / (points - 1) as f64).collect();
+            maglev::ihb::sweep(m, &sc.params, fi, &fs, harmonics)?
+        }
+        None => maglev::ihb::trace(m, &sc.params, fi, range[0], range[1], maglev::ihb::TraceOptions { harmonics, ..Default::default() })?,
+    };
+    // stability of every point (Chebyshev collocation, 12 nodes)
+    let radius: Vec<f64> = sweep
+        .iter()
+        .map(|s| {
+            let mut q = sc.params.clone();
+            q[fi] = s.frequency;
+            let r = s.response.clone();
+            maglev::floquet::PeriodicSystem::along(m, &q, r.period(), move |t| r.at(t)).multipliers(maglev::floquet::Discretisation::Chebyshev { nodes: 12 }).map(|mu| mu.spectral_radius())
+        })
+        .collect::<Result<_, _>>()?;
+    let method = if points.is_some() { "natural" } else { "arc-length" };
     if json {
         let pts: Vec<serde_json::Value> = sweep
             .iter()
-            .map(|s| {
+            .zip(&radius)
+            .map(|(s, rho)| {
                 let amp: serde_json::Map<String, serde_json::Value> = info.states.iter().zip(&s.response.amplitude).map(|(q, a)| (q.name.to_string(), serde_json::json!(a))).collect();
-                serde_json::json!({"frequency": s.frequency, "amplitude": amp, "harmonics": s.response.harmonics})
+                let mean: serde_json::Map<String, serde_json::Value> = info.states.iter().zip(&s.response.mean).map(|(q, a)| (q.name.to_string(), serde_json::json!(a))).collect();
+                serde_json::json!({"frequency": s.frequency, "amplitude": amp, "mean": mean, "harmonics": s.response.harmonics, "spectral_radius": rho, "stable": *rho < 1.0})
             })
             .collect();
-        let v = serde_json::json!({"model": info.name, "variant": info.variant, "param": param, "points": pts});
+        let v = serde_json::json!({"model": info.name, "variant": info.variant, "param": param, "continuation": method, "points": pts});
         sayln!("{}", serde_json::to_string_pretty(&v).expect("JSON values serialise"));
         return Ok(());
     }
-    sayln!("Periodic response of {} by harmonic balance ({harmonics} harmonics), half peak-to-peak amplitude:", info.full_name());
+    sayln!("Periodic response of {} by harmonic balance ({harmonics} harmonics, {method} continuation), half peak-to-peak amplitude:", info.full_name());
     let head: Vec<String> = info.states.iter().map(|s| format!("{} [{}]", s.name, s.unit)).collect();
-    sayln!("  {:>12} {}", format!("{param} [Hz]"), head.iter().map(|h| format!("{h:>16}")).collect::<String>());
-    for s in &sweep {
-        sayln!("  {:>12.4} {}", s.frequency, s.response.amplitude.iter().map(|a| format!("{a:>16.6e}")).collect::<String>());
+    sayln!("  {:>12} {} {:>12}", format!("{param} [Hz]"), head.iter().map(|h| format!("{h:>16}")).collect::<String>(), "|mu|max");
+    for (s, rho) in sweep.iter().zip(&radius) {
+        sayln!("  {:>12.4} {} {:>12.6}{}", s.frequency, s.response.amplitude.iter().map(|a| format!("{a:>16.6e}")).collect::<String>(), rho, if *rho < 1.0 { "" } else { "  unstable" });
+    }
+    Ok(())
+}
+
+fn multipliers_json(mu: &[maglev::model::C64], count: usize) -> serde_json::Value {
+    serde_json::json!(mu.iter().take(count).map(|z| [z.re, z.im]).collect::<Vec<_>>())
+}
+
+fn state_map(info: &maglev::model::ModelInfo, v: &[f64]) -> serde_json::Map<String, serde_json::Value> {
+    info.states.iter().zip(v).map(|(q, a)| (q.name.to_string(), serde_json::json!(a))).collect()
+}
+
+#[allow(clippy::too_many_arguments)]
+fn analyze_floquet(model: &str, variant: Option<&str>, forcing: &str, param: Option<&str>, nodes: usize, stages: usize, count: usize, set: &[String], json: bool) -> Result<(), CliError> {
+    use maglev::floquet::{Discretisation, PeriodicSystem};
+    let m = maglev::scenario::find_model(model, variant)?;
+    let sc = maglev::scenario::Scenario::new(m, set)?;
+    let info = m.info();
+    let p = sc.params.clone();
+    // the periodic solution: forced response, or orbit near a Hopf point
+    let (response, autonomous) = match (info.param_index(forcing), param) {
+        (Some(fi), None) => {
+            let f = p[fi];
+            if !(f > 0.0 && f.is_finite()) {
+                return Err(CliError::Usage(format!("the forcing frequency {forcing} = {f} Hz must be positive")));
+            }
+            (maglev::ihb::converged(m, &p, 2.0 * std::f64::consts::PI * f, 1e-9, 24)?, false)
+        }
+        (_, Some(name)) => (orbit_near_hopf(m, &p, name)?, true),
+        (None, None) => {
+            return Err(CliError::Usage(format!("{} has no forcing parameter `{forcing}`; for a periodic orbit name the parameter of its Hopf point with --param", info.full_name())));
+        }
+    };
+    let r = response.clone();
+    let sys = PeriodicSystem::along(m, &p, response.period(), move |t| r.at(t));
+    let cheb = sys.multipliers(Discretisation::Chebyshev { nodes })?;
+    let fd1 = sys.multipliers(Discretisation::FiniteDifference { stages })?;
+    let fd2 = sys.multipliers(Discretisation::FiniteDifference { stages: 2 * stages })?;
+    let verdict = |mu: &maglev::floquet::Multipliers| if autonomous { mu.nontrivial().1.first().map_or(0.0, |z| z.norm()) } else { mu.spectral_radius() };
+    let (rc, r1, r2) = (verdict(&cheb), verdict(&fd1), verdict(&fd2));
+    let rex = maglev::critical::richardson(r1, r2);
+    let trivial = autonomous.then(|| (cheb.nontrivial().0 - 1.0).norm());
+    if json {
+        let v = serde_json::json!({
+            "model": info.name,
+            "variant": info.variant,
+            "kind": if autonomous { "orbit" } else { "forced response" },
+            "period": response.period(),
+            "harmonics": response.harmonics,
+            "amplitude": state_map(info, &response.amplitude),
+            "mean": state_map(info, &response.mean),
+            "multipliers": multipliers_json(&cheb.values, count),
+            "largest": rc,
+            "stable": rc < 1.0,
+            "trivial_error": trivial,
+            "chebyshev": {"nodes": nodes, "largest": rc},
+            "finite_difference": {"stages": [stages, 2 * stages], "largest": [r1, r2], "extrapolated": rex, "multipliers": multipliers_json(&fd2.values, count)},
+        });
+        sayln!("{}", serde_json::to_string_pretty(&v).expect("JSON values serialise"));
+        return Ok(());
+    }
+    let what = if autonomous { "periodic orbit" } else { "periodic response" };
+    sayln!("Floquet multipliers of the {what} of {} (period {:.6} s, {} harmonics):", info.full_name(), response.period(), response.harmonics);
+    for (q, (a, mu)) in info.states.iter().zip(response.amplitude.iter().zip(&response.mean)) {
+        sayln!("  {:<10} amplitude {a:.6e} {u}, mean {mu:.6e} {u}", q.name, u = q.unit);
+    }
+    sayln!("  {:>4} {:>28} {:>14}", "", "multiplier (Chebyshev)", "modulus");
+    for (k, z) in cheb.values.iter().take(count).enumerate() {
+        sayln!("  {:>4} {:>28} {:>14.9}", k + 1, format!("{:.9} {:+.9}i", z.re, z.im), z.norm());
+    }
+    if let Some(e) = trivial {
+        sayln!("  trivial multiplier |mu - 1| = {e:.2e}; largest of the others:");
+    } else {
+        sayln!("  largest modulus:");
+    }
+    sayln!("    Chebyshev collocation, {nodes} nodes:          {rc:.9}");
+    sayln!("    finite differences (Wu et al. eqs. 29-32), N = {stages}: {r1:.9}, N = {}: {r2:.9}, extrapolated {rex:.9}", 2 * stages);
+    sayln!("  {}", if rc < 1.0 { "stable" } else { "unstable" });
+    Ok(())
+}
+
+/// The periodic orbit of an autonomous model near the Hopf point in `name`
+/// closest to its current value: a guess from the eigenvector and the normal
+/// form's amplitude, then harmonic balance with the frequency unknown.
+fn orbit_near_hopf(m: &'static dyn maglev::model::Model, p: &[f64], name: &str) -> Result<maglev::ihb::Response, CliError> {
+    let t = maglev::hopf::Tracker::new(m, p, name)?;
+    let v = p[t.index];
+    let (lo, hi) = if v > 0.0 { (0.5 * v, 1.5 * v) } else { (-1.0, 1.0) };
+    let hs = t.crossings(lo, hi, 40)?;
+    let h = hs.iter().min_by(|a, b| (a.critical - v).abs().total_cmp(&(b.critical - v).abs())).ok_or_else(|| CliError::Usage(format!("no Hopf point in {name} within [{lo}, {hi}]")))?;
+    if (v > h.critical) != h.above {
+        return Err(CliError::Usage(format!(
+            "{name} = {v} is on the side of the Hopf point at {} without cycles ({}: they exist {})",
+            h.critical,
+            h.direction.name(),
+            if h.above { "above" } else { "below" }
+        )));
+    }
+    let state = (0..h.q.len()).max_by(|&a, &b| (h.q[a].norm() / h.amplitude[a].max(1e-300)).total_cmp(&(h.q[b].norm() / h.amplitude[b].max(1e-300)))).unwrap_or(0);
+    let amp = h.amplitude[state] * (v - h.critical).abs().sqrt();
+    let n = 7;
+    let coefficients: Vec<Vec<f64>> = (0..h.q.len())
+        .map(|i| {
+            let r = h.q[i] / h.q[state];
+            let mut c = vec![0.0; 2 * n + 1];
+            c[0] = h.equilibrium[i];
+            c[1] = amp * r.re;
+            c[n + 1] = -amp * r.im;
+            c
+        })
+        .collect();
+    let guess = maglev::ihb::Response { omega: h.omega, harmonics: n, coefficients, amplitude: vec![], mean: vec![] };
+    Ok(maglev::ihb::orbit(m, p, &guess, state)?)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn analyze_critical(model: &str, variant: Option<&str>, delay: &str, range: Option<&[f64]>, forcing: &str, samples: usize, nodes: usize, check: Option<usize>, set: &[String], json: bool) -> Result<(), CliError> {
+    use maglev::floquet::Discretisation;
+    let m = maglev::scenario::find_model(model, variant)?;
+    let sc = maglev::scenario::Scenario::new(m, set)?;
+    let info = m.info();
+    let di = info.param_index(delay).filter(|i| info.delays.contains(i)).ok_or_else(|| {
+        CliError::Usage(format!("`{delay}` is not a delay of {} (delays: {})", info.full_name(), info.delays.iter().map(|&i| info.params[i].name).collect::<Vec<_>>().join(", ")))
+    })?;
+    let (lo, hi) = match range {
+        Some(r) if r.len() == 2 && r[0] >= 0.0 && r[1] > r[0] => (r[0], r[1]),
+        Some(_) => return Err(CliError::Usage("--range LO HI needs 0 <= LO < HI".into())),
+        None => (1e-4, 0.1),
+    };
+    // the equilibrium's critical delay (spectral method), for comparison or as the answer
+    let eq = maglev::hopf::Tracker::new(m, &sc.params, delay)?.crossings(lo, hi, samples.max(10)).ok().and_then(|v| v.into_iter().next());
+    let forced = info.param_index(forcing);
+    let mut out = serde_json::json!({
+        "model": info.name,
+        "variant": info.variant,
+        "delay": delay,
+        "range": [lo, hi],
+        "equilibrium_critical": eq.as_ref().map(|h| h.critical),
+        "equilibrium_omega": eq.as_ref().map(|h| h.omega),
+    });
+    let mut lines = Vec::new();
+    match forced {
+        Some(fi) => {
+            let d = Discretisation::Chebyshev { nodes };
+            let c = maglev::critical::critical_delay(m, &sc.params, fi, di, lo, hi, samples, 1e-10, d)?;
+            out["kind"] = serde_json::json!("forced response");
+            out["method"] = serde_json::json!(format!("floquet, chebyshev collocation with {nodes} nodes"));
+            out["critical"] = serde_json::json!(c.as_ref().map(|c| c.delay));
+            match &c {
+                Some(c) => {
+                    out["multiplier"] = serde_json::json!([c.multiplier.re, c.multiplier.im]);
+                    out["amplitude"] = serde_json::Value::Object(state_map(info, &c.response.amplitude));
+                    lines.push(format!("The periodic response of {} loses stability at {delay} = {:.9} s", info.full_name(), c.delay));
+                    lines.push(format!("  (largest Floquet multiplier {:.6} {:+.6}i crosses the unit circle; response amplitude {:.6e} {})", c.multiplier.re, c.multiplier.im, c.response.amplitude[0], info.states[0].unit));
+                    if let Some(n) = check {
+                        eprintln!("checking with finite differences, N = {n} and {} stages ...", 2 * n);
+                        let (a, b) = (0.98 * c.delay, 1.02 * c.delay);
+                        let fd = |n| -> Result<Option<f64>, CliError> { Ok(maglev::critical::critical_delay(m, &sc.params, fi, di, a, b, 1, 1e-10, Discretisation::FiniteDifference { stages: n })?.map(|c| c.delay)) };
+                        let (f1, f2) = (fd(n)?, fd(2 * n)?);
+                        let ex = f1.zip(f2).map(|(x, y)| maglev::critical::richardson(x, y));
+                        out["finite_difference"] = serde_json::json!({"stages": [n, 2 * n], "critical": [f1, f2], "extrapolated": ex});
+                        let show = |v: Option<f64>| v.map_or("none in +-2 %".to_string(), |x| format!("{x:.9}"));
+                        lines.push(format!("  finite differences (Wu et al. eqs. 29-32): N = {n}: {}, N = {}: {}, extrapolated {} s", show(f1), 2 * n, show(f2), show(ex)));
+                    }
+                }
+                None => lines.push(format!("The periodic response of {} does not lose stability for {delay} in [{lo}, {hi}] s (stable throughout, or unstable from the start)", info.full_name())),
+            }
+        }
+        None => {
+            out["kind"] = serde_json::json!("equilibrium");
+            out["method"] = serde_json::json!("hopf, spectral method");
+            out["critical"] = serde_json::json!(eq.as_ref().map(|h| h.critical));
+            lines.push(format!("{} has no forcing `{forcing}`: its equilibrium is the response.", info.full_name()));
+        }
+    }
+    match &eq {
+        Some(h) => lines.push(format!("The equilibrium alone (spectral method) loses stability at {delay} = {:.9} s, omega = {:.6} rad/s.", h.critical, h.omega)),
+        None => lines.push(format!("The equilibrium has no Hopf point for {delay} in [{lo}, {hi}] s.")),
+    }
+    if json {
+        sayln!("{}", serde_json::to_string_pretty(&out).expect("JSON values serialise"));
+    } else {
+        for l in lines {
+            sayln!("{l}");
+        }
     }
     Ok(())
 }

@@ -60,3 +60,77 @@ fn ihb_sweep_json_and_agreement_with_the_library() {
     let (ok, _, err) = maglev(&["analyze", "ihb", "aero_lift", "--range", "12", "8"]);
     assert!(!ok && err.contains("needs 0 < LO < HI"), "{err}");
 }
+
+#[test]
+fn floquet_json_for_a_forced_response_and_an_orbit() {
+    let (ok, out, err) = maglev(&["analyze", "floquet", "aero_lift", "--set", "H=25000", "--set", "t_p=0.009", "--json"]);
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    for k in ["model", "variant", "kind", "period", "harmonics", "amplitude", "mean", "multipliers", "largest", "stable", "chebyshev", "finite_difference"] {
+        assert!(v.get(k).is_some(), "missing {k}");
+    }
+    // the library's verdict for the same response (tests/floquet.rs checks it against simulation)
+    let m = maglev::models::find("aero_lift", Some("paper")).unwrap();
+    let p = maglev::reproduce::params_with(m, &[("H", 25000.0), ("t_p", 0.009)]);
+    let fi = m.info().param_index("f").unwrap();
+    let s = maglev::critical::stability(m, &p, fi, maglev::floquet::Discretisation::Chebyshev { nodes: 16 }).unwrap();
+    assert!((v["largest"].as_f64().unwrap() - s.multipliers.spectral_radius()).abs() < 1e-9);
+    assert_eq!(v["stable"].as_bool().unwrap(), true);
+    let mods: Vec<f64> = v["multipliers"].as_array().unwrap().iter().map(|z| z[0].as_f64().unwrap().hypot(z[1].as_f64().unwrap())).collect();
+    assert!(mods.windows(2).all(|w| w[0] >= w[1]), "largest modulus first");
+    let ex = v["finite_difference"]["extrapolated"].as_f64().unwrap();
+    assert!((ex - s.multipliers.spectral_radius()).abs() < 1e-5);
+
+    // an autonomous delay model: the orbit near its Hopf point, trivial multiplier 1
+    let (ok, out, err) = maglev(&["analyze", "floquet", "delayed_pd", "--param", "tau", "--set", "tau=0.04731", "--json"]);
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["kind"], "orbit");
+    assert!(v["trivial_error"].as_f64().unwrap() < 1e-6);
+    assert_eq!(v["stable"].as_bool().unwrap(), true, "supercritical: the cycle is stable");
+    // below tau_c there is no cycle
+    let (ok, _, err) = maglev(&["analyze", "floquet", "delayed_pd", "--param", "tau", "--set", "tau=0.047"]);
+    assert!(!ok && err.contains("without cycles"), "{err}");
+    let (ok, _, err) = maglev(&["analyze", "floquet", "delayed_pd"]);
+    assert!(!ok && err.contains("--param"), "{err}");
+}
+
+#[test]
+fn critical_delay_json_and_errors() {
+    let (ok, out, err) = maglev(&["analyze", "critical-delay", "aero_lift", "--delay", "t_p", "--set", "H=25000", "--range", "0.001", "0.03", "--json"]);
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    for k in ["model", "variant", "delay", "range", "kind", "method", "critical", "multiplier", "amplitude", "equilibrium_critical", "equilibrium_omega"] {
+        assert!(v.get(k).is_some(), "missing {k}");
+    }
+    let c = v["critical"].as_f64().unwrap();
+    let e = v["equilibrium_critical"].as_f64().unwrap();
+    // tests/critical.rs: the forced response moves the equilibrium's 10.0095 ms by less than 0.1 %
+    assert!((c - e).abs() < 1e-3 * e, "{c} vs {e}");
+    let z = &v["multiplier"];
+    assert!((z[0].as_f64().unwrap().hypot(z[1].as_f64().unwrap()) - 1.0).abs() < 1e-8);
+    let (ok, _, err) = maglev(&["analyze", "critical-delay", "aero_lift", "--delay", "kp"]);
+    assert!(!ok && err.contains("is not a delay") && err.contains("t_p, t_d"), "{err}");
+    let (ok, _, err) = maglev(&["analyze", "critical-delay", "aero_lift", "--delay", "t_p", "--range", "0.02", "0.01"]);
+    assert!(!ok && err.contains("0 <= LO < HI"), "{err}");
+    // an autonomous model: the equilibrium's Hopf point (seed 000: 0.0472906 s)
+    let (ok, out, err) = maglev(&["analyze", "critical-delay", "delayed_pd", "--delay", "tau", "--json"]);
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["kind"], "equilibrium");
+    assert!((v["critical"].as_f64().unwrap() - 0.0472784).abs() < 1e-3 * 0.0472784);
+}
+
+#[test]
+fn ihb_arc_length_by_default_with_stability() {
+    let (ok, out, err) = maglev(&["analyze", "ihb", "aero_lift", "--range", "5", "25", "--set", "H=25000", "--set", "t_p=0.002", "--json"]);
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["continuation"], "arc-length");
+    let pts = v["points"].as_array().unwrap();
+    assert!(pts.len() > 10);
+    assert_eq!(pts[0]["frequency"].as_f64().unwrap(), 5.0);
+    assert!(pts.last().unwrap()["frequency"].as_f64().unwrap() >= 25.0);
+    // t_p = 2 ms is far below the critical 10 ms: every response stable
+    assert!(pts.iter().all(|p| p["stable"].as_bool().unwrap() && p["spectral_radius"].as_f64().unwrap() < 1.0));
+}
