@@ -145,3 +145,86 @@ pub fn region_files(csv: &Path, svg: &Path, title: &str, (xlabel, xs): (&str, &[
     root.present().map_err(|e| err(e.to_string()))?;
     Ok(())
 }
+
+/// A curve whose points carry a stability verdict: `(x, y, stable)`.
+pub type Branch = Vec<(f64, Option<f64>, bool)>;
+
+/// CSV of branches: `series,x,y,stable` rows (y empty where there is no value).
+pub fn branches_csv(path: &Path, xlabel: &str, ylabel: &str, series: &[(String, Branch)]) -> Result<(), ChartError> {
+    let mut s = format!("series,{xlabel},{ylabel},stable\n");
+    for (name, pts) in series {
+        for (x, y, st) in pts {
+            let _ = writeln!(s, "{name},{x},{},{}", y.map(|v| v.to_string()).unwrap_or_default(), *st as u8);
+        }
+    }
+    write(path, &s)
+}
+
+/// A line chart of branches: stable stretches drawn thick, unstable ones
+/// thin and faint (the legend says which is which).
+pub fn branches_svg(path: &Path, title: &str, xlabel: &str, ylabel: &str, series: &[(String, Branch)]) -> Result<(), ChartError> {
+    let pts: Vec<(f64, f64)> = series.iter().flat_map(|s| s.1.iter().filter_map(|(x, y, _)| y.map(|y| (*x, y)))).collect();
+    let err = |e: String| ChartError::Draw(path.display().to_string(), e);
+    if pts.is_empty() {
+        return Err(err("no points to draw".into()));
+    }
+    let (x0, x1) = pts.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.0), b.max(p.0)));
+    let (y0, y1) = pts.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.1), b.max(p.1)));
+    let pad = 0.05 * (y1 - y0).max(1e-12 * y1.abs().max(1e-300));
+    let x1 = if x1 > x0 { x1 } else { x0 + 1.0 };
+    let root = SVGBackend::new(path, (720, 480)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 18))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(72)
+        .build_cartesian_2d(x0..x1, (y0 - pad)..(y1 + pad))
+        .map_err(|e| err(e.to_string()))?;
+    chart.configure_mesh().x_desc(xlabel).y_desc(ylabel).draw().map_err(|e| err(e.to_string()))?;
+    let colors = [RED, BLUE, GREEN, MAGENTA, CYAN, BLACK];
+    for (k, (name, data)) in series.iter().enumerate() {
+        let c = colors[k % colors.len()];
+        // runs of equal stability, each joined to the next run's first point
+        let mut runs: Vec<(bool, Vec<(f64, f64)>)> = Vec::new();
+        for &(x, y, st) in data {
+            let Some(y) = y else {
+                runs.push((st, Vec::new()));
+                continue;
+            };
+            match runs.last_mut() {
+                Some((s, run)) if *s == st => run.push((x, y)),
+                Some((_, run)) => {
+                    if !run.is_empty() {
+                        run.push((x, y));
+                    }
+                    runs.push((st, vec![(x, y)]));
+                }
+                None => runs.push((st, vec![(x, y)])),
+            }
+        }
+        let mut labelled = false;
+        for (st, run) in runs {
+            if run.is_empty() {
+                continue;
+            }
+            let style = if st { c.stroke_width(2) } else { c.mix(0.45).stroke_width(1) };
+            let s = chart.draw_series(LineSeries::new(run, style)).map_err(|e| err(e.to_string()))?;
+            if !labelled {
+                s.label(name.clone()).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+                labelled = true;
+            }
+        }
+        if !labelled {
+            chart
+                .draw_series(LineSeries::new(Vec::<(f64, f64)>::new(), c.stroke_width(2)))
+                .map_err(|e| err(e.to_string()))?
+                .label(format!("{name} (no value)"))
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(1)));
+        }
+    }
+    chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).draw().map_err(|e| err(e.to_string()))?;
+    root.draw(&Text::new("thick: stable, thin: unstable (Floquet)", (90, 455), ("sans-serif", 13))).map_err(|e| err(e.to_string()))?;
+    root.present().map_err(|e| err(e.to_string()))?;
+    Ok(())
+}

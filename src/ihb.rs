@@ -211,12 +211,15 @@ pub fn solve(model: &dyn Model, p: &[f64], omega: f64, n: usize, guess: Option<&
         if norm <= 1e-12 * e.scale.max(1e-300) {
             return Ok(finish(model, omega, n, a));
         }
-        let delta = e.jac.lu().solve(&(-&e.r)).ok_or(IhbError::Singular)?;
-        for i in 0..ns {
-            for q in 0..nb {
-                a[i][q] += delta[i * nb + q];
-            }
+        let mut delta = e.jac.lu().solve(&(-&e.r)).ok_or(IhbError::Singular)?;
+        // backtracking: halve the increment while it does not reduce the residual
+        let step = |a: &[DVector<f64>], d: &DVector<f64>, s: f64| -> Vec<DVector<f64>> { (0..ns).map(|i| &a[i] + d.rows(i * nb, nb) * s).collect() };
+        let mut s = 1.0;
+        while s > 1.0 / 64.0 && bal.eval(p, omega, &step(&a, &delta, s), false).r.norm() >= e.r.norm() {
+            s /= 2.0;
         }
+        delta *= s;
+        a = step(&a, &delta, 1.0);
         if it > 0 && delta.amax() <= 1e-14 * a.iter().map(|v| v.amax()).fold(1e-300, f64::max) {
             return Ok(finish(model, omega, n, a));
         }
@@ -264,27 +267,40 @@ fn finish(model: &dyn Model, omega: f64, n: usize, a: Vec<DVector<f64>>) -> Resp
     Response { omega, harmonics: n, mean: a.iter().map(|v| v[0]).collect(), coefficients: a.into_iter().map(|v| v.iter().copied().collect()).collect(), amplitude }
 }
 
+/// The coefficients of `r` with `n` harmonics (truncated or padded with zeros).
+fn pad(r: &Response, n: usize) -> Vec<Vec<f64>> {
+    r.coefficients
+        .iter()
+        .map(|c| {
+            let k = r.harmonics;
+            let mut g = vec![0.0; 2 * n + 1];
+            g[0] = c[0];
+            for h in 1..=k.min(n) {
+                g[h] = c[h];
+                g[n + h] = c[k + h];
+            }
+            g
+        })
+        .collect()
+}
+
+/// `n` harmonics reached from one, each solve started from the last (more
+/// robust than starting with all of them from rest).
+fn ramp(model: &dyn Model, p: &[f64], omega: f64, n: usize) -> Result<Response, IhbError> {
+    let mut r = solve(model, p, omega, 1, None)?;
+    for k in 2..=n {
+        r = solve(model, p, omega, k, Some(&pad(&r, k)))?;
+    }
+    Ok(r)
+}
+
 /// Raises the number of harmonics from 1 until the amplitude of every state
 /// changes by less than `tol` (relative), continuing each solve from the last.
 pub fn converged(model: &dyn Model, p: &[f64], omega: f64, tol: f64, max_harmonics: usize) -> Result<Response, IhbError> {
     let mut prev: Option<Response> = None;
     let mut change = f64::INFINITY;
     for n in 1..=max_harmonics {
-        let guess = prev.as_ref().map(|r| {
-            r.coefficients
-                .iter()
-                .map(|c| {
-                    let k = r.harmonics;
-                    let mut g = vec![0.0; 2 * n + 1];
-                    g[0] = c[0];
-                    for h in 1..=k.min(n) {
-                        g[h] = c[h];
-                        g[n + h] = c[k + h];
-                    }
-                    g
-                })
-                .collect::<Vec<_>>()
-        });
+        let guess = prev.as_ref().map(|r| pad(r, n));
         let r = solve(model, p, omega, n, guess.as_deref())?;
         if let Some(pr) = &prev {
             change = r.amplitude.iter().zip(&pr.amplitude).map(|(a, b)| (a - b).abs() / a.abs().max(1e-300)).fold(0.0, f64::max);
@@ -358,32 +374,35 @@ pub fn trace(model: &dyn Model, p: &[f64], f_index: usize, f_lo: f64, f_hi: f64,
     let dim = ns * nb + 1;
     let mut q = p.to_vec();
     q[f_index] = f_lo;
-    let first = solve(model, &q, 2.0 * PI * f_lo, n, None)?;
-    // scales: coefficients by their size at the start, omega by the range
-    let mut sc = DVector::<f64>::zeros(dim);
-    for i in 0..ns {
-        let s = first.coefficients[i].iter().fold(0.0_f64, |m, v| m.max(v.abs())).max(1e-300);
-        for k in 0..nb {
-            sc[i * nb + k] = s;
+    let first = ramp(model, &q, 2.0 * PI * f_lo, n)?;
+    // scales of the unknowns, renewed at every point: each state's
+    // coefficients by their current size, omega by the range
+    let omega_scale = 2.0 * PI * (f_hi - f_lo).abs().max(1e-9);
+    let scales = |a: &[DVector<f64>]| {
+        let mut sc = DVector::<f64>::zeros(dim);
+        let biggest = a.iter().map(|v| v.rows(1, nb - 1).amax()).fold(0.0, f64::max).max(1e-300);
+        for i in 0..ns {
+            let s = a[i].rows(1, nb - 1).amax().max(1e-6 * biggest);
+            for k in 0..nb {
+                sc[i * nb + k] = s;
+            }
         }
-    }
-    sc[ns * nb] = 2.0 * PI * (f_hi - f_lo).abs().max(1e-9);
+        sc[ns * nb] = omega_scale;
+        sc
+    };
     let pack = |a: &[DVector<f64>], omega: f64| {
         let mut y = DVector::<f64>::zeros(dim);
         y.rows_mut(0, ns * nb).copy_from(&flat(a));
         y[ns * nb] = omega;
-        y.component_div(&sc)
+        y
     };
-    let unpack = |z: &DVector<f64>| {
-        let y = z.component_mul(&sc);
-        (unflat(&y.rows(0, ns * nb).into_owned(), ns, nb), y[ns * nb])
-    };
+    let unpack = |y: &DVector<f64>| (unflat(&y.rows(0, ns * nb).into_owned(), ns, nb), y[ns * nb]);
     let params_at = |omega: f64| {
         let mut q = p.to_vec();
         q[f_index] = omega / (2.0 * PI);
         q
     };
-    // Jacobian in scaled unknowns, (ns nb) x (ns nb + 1)
+    // [K_mc, R_mc] of eq. (25), (ns nb) x (ns nb + 1)
     let jacobian = |a: &[DVector<f64>], omega: f64| -> (Evaluated, DMatrix<f64>) {
         let q = params_at(omega);
         let e = bal.eval(&q, omega, a, true);
@@ -391,57 +410,57 @@ pub fn trace(model: &dyn Model, p: &[f64], f_index: usize, f_lo: f64, f_hi: f64,
         j.columns_mut(0, ns * nb).copy_from(&e.jac);
         let col = column(&bal, &q, omega, a, Extra::Omega { forcing: Some(f_index) }, 1e-6 * omega.abs().max(1.0));
         j.set_column(ns * nb, &col);
-        for c in 0..dim {
-            let s = sc[c];
-            j.column_mut(c).scale_mut(s);
-        }
         (e, j)
     };
-    let tangent = |j: &DMatrix<f64>, prev: &DVector<f64>| -> Result<DVector<f64>, IhbError> {
+    // the tangent: J t = 0, oriented along `prev`, unit length in the scaled norm
+    let tangent = |j: &DMatrix<f64>, prev: &DVector<f64>, sc: &DVector<f64>| -> Result<DVector<f64>, IhbError> {
         let mut m = DMatrix::<f64>::zeros(dim, dim);
         m.rows_mut(0, dim - 1).copy_from(j);
-        m.row_mut(dim - 1).copy_from(&prev.transpose());
+        m.row_mut(dim - 1).copy_from(&prev.component_div(sc).component_div(sc).transpose());
         let mut rhs = DVector::<f64>::zeros(dim);
         rhs[dim - 1] = 1.0;
         let t = m.lu().solve(&rhs).ok_or(IhbError::Singular)?;
-        Ok(&t / t.norm())
+        let len = t.component_div(sc).norm();
+        Ok(t / len)
     };
     let mut a = first.coefficients.iter().map(|v| DVector::from_column_slice(v)).collect::<Vec<_>>();
     let mut omega = 2.0 * PI * f_lo;
-    let mut z = pack(&a, omega);
+    let mut y = pack(&a, omega);
+    let mut sc = scales(&a);
     let dir = (f_hi - f_lo).signum();
     let mut e_omega = DVector::<f64>::zeros(dim);
-    e_omega[dim - 1] = dir;
+    e_omega[dim - 1] = dir * omega_scale * omega_scale;
     let (_, j0) = jacobian(&a, omega);
-    let mut t = tangent(&j0, &e_omega)?;
+    let mut t = tangent(&j0, &e_omega, &sc)?;
     let mut out = vec![SweepPoint { frequency: f_lo, response: finish(model, omega, n, a.clone()) }];
     let mut ds = opts.step;
     while out.len() < opts.max_points {
-        let pred = &z + &t * ds;
-        let mut y = pred.clone();
+        let pred = &y + &t * ds;
+        let w = t.component_div(&sc).component_div(&sc);
+        let mut z = pred.clone();
         let mut ok = false;
         let mut iters = 0;
         for it in 0..12 {
             iters = it + 1;
-            let (aa, w) = unpack(&y);
-            if !(w > 0.0) {
+            let (aa, om) = unpack(&z);
+            if !(om > 0.0) {
                 break;
             }
-            let (e, j) = jacobian(&aa, w);
-            let arc = t.dot(&(&y - &pred));
+            let (e, j) = jacobian(&aa, om);
+            let arc = w.dot(&(&z - &pred));
             if e.r.amax() <= 1e-11 * e.scale.max(1e-300) && arc.abs() < 1e-12 {
                 ok = true;
                 break;
             }
             let mut m = DMatrix::<f64>::zeros(dim, dim);
             m.rows_mut(0, dim - 1).copy_from(&j);
-            m.row_mut(dim - 1).copy_from(&t.transpose());
+            m.row_mut(dim - 1).copy_from(&w.transpose());
             let mut rhs = DVector::<f64>::zeros(dim);
             rhs.rows_mut(0, dim - 1).copy_from(&(-&e.r));
             rhs[dim - 1] = -arc;
-            let Some(dy) = m.lu().solve(&rhs) else { break };
-            y += &dy;
-            if dy.amax() < 1e-13 {
+            let Some(dz) = m.lu().solve(&rhs) else { break };
+            z += &dz;
+            if dz.component_div(&sc).amax() < 1e-12 {
                 ok = true;
                 break;
             }
@@ -453,12 +472,13 @@ pub fn trace(model: &dyn Model, p: &[f64], f_index: usize, f_lo: f64, f_hi: f64,
             }
             continue;
         }
-        let (aa, w) = unpack(&y);
-        let (_, j) = jacobian(&aa, w);
-        t = tangent(&j, &t)?;
-        z = y;
+        let (aa, om) = unpack(&z);
+        let (_, j) = jacobian(&aa, om);
+        sc = scales(&aa);
+        t = tangent(&j, &t, &sc)?;
+        y = z;
         a = aa;
-        omega = w;
+        omega = om;
         let f = omega / (2.0 * PI);
         out.push(SweepPoint { frequency: f, response: finish(model, omega, n, a.clone()) });
         if (f - f_hi) * dir >= 0.0 || (f - f_lo) * dir < -(f_hi - f_lo).abs() {

@@ -10,6 +10,8 @@ use crate::models;
 use crate::spectrum::{self, fmt_num};
 
 /// Parameter values with some overridden by name.
+mod wu2021;
+
 pub fn params_with(m: &dyn Model, set: &[(&str, f64)]) -> Vec<f64> {
     let info = m.info();
     let mut p = info.default_params();
@@ -348,6 +350,7 @@ pub fn report() -> String {
     cascade_pid(&mut out);
     hopf_section(&mut out);
     harmonic_balance(&mut out);
+    wu2021::table2(&mut out);
     simulations(&mut out);
     out
 }
@@ -376,5 +379,6 @@ pub fn figures(dir: &std::path::Path) -> Result<String, crate::charts::ChartErro
         let stable = grid.iter().flatten().filter(|&&b| b).count();
         row(&mut out, "stable cells of 100 x 100", &format!("{stable}"), "below the Hopf boundary, k_p > 1451.8 (a5 > 0)");
     }
+    out.push_str(&wu2021::figures(dir)?);
     Ok(out)
 }

@@ -75,7 +75,7 @@ fn floquet_json_for_a_forced_response_and_an_orbit() {
     let fi = m.info().param_index("f").unwrap();
     let s = maglev::critical::stability(m, &p, fi, maglev::floquet::Discretisation::Chebyshev { nodes: 16 }).unwrap();
     assert!((v["largest"].as_f64().unwrap() - s.multipliers.spectral_radius()).abs() < 1e-9);
-    assert_eq!(v["stable"].as_bool().unwrap(), true);
+    assert!(v["stable"].as_bool().unwrap());
     let mods: Vec<f64> = v["multipliers"].as_array().unwrap().iter().map(|z| z[0].as_f64().unwrap().hypot(z[1].as_f64().unwrap())).collect();
     assert!(mods.windows(2).all(|w| w[0] >= w[1]), "largest modulus first");
     let ex = v["finite_difference"]["extrapolated"].as_f64().unwrap();
@@ -87,7 +87,7 @@ fn floquet_json_for_a_forced_response_and_an_orbit() {
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert_eq!(v["kind"], "orbit");
     assert!(v["trivial_error"].as_f64().unwrap() < 1e-6);
-    assert_eq!(v["stable"].as_bool().unwrap(), true, "supercritical: the cycle is stable");
+    assert!(v["stable"].as_bool().unwrap(), "supercritical: the cycle is stable");
     // below tau_c there is no cycle
     let (ok, _, err) = maglev(&["analyze", "floquet", "delayed_pd", "--param", "tau", "--set", "tau=0.047"]);
     assert!(!ok && err.contains("without cycles"), "{err}");

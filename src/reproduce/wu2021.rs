@@ -1,0 +1,214 @@
+//! Seed 002 (Wu, Zeng, Gao, IJSSD 2021): Table 2 and Figs. 3-11 from the
+//! generated `aero_lift/paper` model. Every response is found by harmonic
+//! balance and judged by its Floquet multipliers (Chebyshev collocation);
+//! every critical delay is the Floquet crossing of the forced response.
+//! The paper's case throughout: k_p = 2000 A/m, k_d = 20 A s/m,
+//! H = 25 kN, f = 10 Hz unless a figure varies them; v = 600 km/h (not
+//! printed in the paper, see `models/aero_lift.toml`).
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use rayon::prelude::*;
+
+use super::{params_with, row};
+use crate::charts::{branches_csv, branches_svg, linspace, Branch, ChartError};
+use crate::critical::{critical_delay, richardson, stability};
+use crate::floquet::Discretisation;
+use crate::model::Model;
+
+const CHEB: Discretisation = Discretisation::Chebyshev { nodes: 12 };
+const LIFT: [f64; 3] = [1.2, 0.0, -1.2];
+
+fn base(m: &dyn Model, set: &[(&str, f64)]) -> Vec<f64> {
+    let mut s = vec![("H", 25000.0), ("kp", 2000.0), ("kd", 20.0), ("f", 10.0), ("t_p", 0.0), ("t_d", 0.0)];
+    s.extend_from_slice(set);
+    params_with(m, &s)
+}
+
+fn index(m: &dyn Model, name: &str) -> usize {
+    m.info().param_index(name).expect("aero_lift has the parameters of Wu et al. 2021")
+}
+
+/// Half peak-to-peak amplitude of s (m) and stability of the response at `p`.
+fn response(m: &dyn Model, p: &[f64]) -> (Option<f64>, bool) {
+    match stability(m, p, index(m, "f"), CHEB) {
+        Ok(s) => (Some(s.response.amplitude[0]), s.stable()),
+        Err(_) => (None, false),
+    }
+}
+
+fn critical(m: &dyn Model, p: &[f64], delay: &str, hi: f64) -> Option<f64> {
+    critical_delay(m, p, index(m, "f"), index(m, delay), 1e-4, hi, 24, 1e-8, CHEB).ok().flatten().map(|c| c.delay)
+}
+
+/// Table 2: the critical t_p for C_L = 1.2, 0, -1.2 at f = 10 and 20 Hz.
+pub fn table2(out: &mut String) {
+    let Some(m) = crate::models::find("aero_lift", Some("paper")) else { return };
+    let _ = writeln!(out, "\n== Table 2 of seed 002: critical t_p of the forced response (H = 25 kN, k_p = 2000, k_d = 20; Floquet, Chebyshev 12 nodes; check: finite differences N = 50, 100 extrapolated)");
+    let paper = [[0.01195, 0.01195], [0.01230, 0.0123], [0.01225, 0.01225]];
+    for (i, cl) in LIFT.iter().enumerate() {
+        for (j, f) in [10.0, 20.0].iter().enumerate() {
+            let p = base(m, &[("C_L", *cl), ("f", *f)]);
+            let (fi, ti) = (index(m, "f"), index(m, "t_p"));
+            let ours = match critical_delay(m, &p, fi, ti, 1e-3, 0.03, 29, 1e-10, CHEB) {
+                Ok(Some(c)) => {
+                    let fd = |n| critical_delay(m, &p, fi, ti, 0.98 * c.delay, 1.02 * c.delay, 1, 1e-10, Discretisation::FiniteDifference { stages: n }).ok().flatten().map(|c| c.delay);
+                    let check = match (fd(50), fd(100)) {
+                        (Some(a), Some(b)) => format!("{:.6}", richardson(a, b)),
+                        _ => "-".into(),
+                    };
+                    let rel = (c.delay - paper[i][j]) / paper[i][j];
+                    format!("{:.6} s (FD {check}; {:+.1} %)", c.delay, 100.0 * rel)
+                }
+                Ok(None) => "none: unstable at every t_p (I0 > k_p delta0)".into(),
+                Err(e) => e.to_string(),
+            };
+            row(out, &format!("C_L = {cl:+.1}, f = {f} Hz"), &ours, &format!("{} s", paper[i][j]));
+        }
+    }
+    let _ = writeln!(
+        out,
+        "  The forced response moves the equilibrium's critical t_p (10.0095 / 10.0704 ms for C_L = 0 / -1.2, spectral method) by < 0.01 %: the\n  paper's 'no effect of f' holds. The 20 % gap to the paper is in the equilibrium itself: its static stiffness k1 (k_p - I0/delta0)\n  with I0 from F0 = m g + F_L0 (sec. 2) is small, and C_L = +1.2 at 600 km/h makes it negative. Not tuned (see the model file)."
+    );
+}
+
+/// Figs. 3-11 as CSV and SVG in `dir`; returns a summary.
+pub fn figures(dir: &Path) -> Result<String, ChartError> {
+    let mut out = String::new();
+    let Some(m) = crate::models::find("aero_lift", Some("paper")) else { return Ok(out) };
+    let _ = writeln!(out, "\n== seed 002 (Wu et al. 2021) Figs. 3-11, written to {}", dir.display());
+    let freqs = [5.0, 10.0, 15.0, 20.0, 25.0];
+    let panels = ["a", "b", "c"];
+    let mm = |b: Branch| -> Branch { b.into_iter().map(|(x, y, s)| (x, y.map(|v| v * 1e3), s)).collect() };
+    // Figs. 3 and 7: amplitude against one delay, one panel per lift coefficient
+    for (fig, delay, hi) in [(3, "t_p", 0.05), (7, "t_d", 0.1)] {
+        eprintln!("seed 002: Fig. {fig} (amplitude against {delay}) ...");
+        for (k, cl) in LIFT.iter().enumerate() {
+            let xs = linspace(0.0, hi, 51);
+            let series: Vec<(String, Branch)> = freqs
+                .par_iter()
+                .map(|&f| {
+                    let b: Branch = xs
+                        .iter()
+                        .map(|&x| {
+                            let (y, s) = response(m, &base(m, &[("C_L", *cl), ("f", f), (delay, x)]));
+                            (x, y, s)
+                        })
+                        .collect();
+                    (format!("f = {f} Hz"), mm(b))
+                })
+                .collect();
+            let name = format!("seed002_fig{fig}{}_amplitude_vs_{delay}", panels[k]);
+            branches_csv(&dir.join(format!("{name}.csv")), &format!("{delay} [s]"), "amplitude [mm]", &series)?;
+            branches_svg(&dir.join(format!("{name}.svg")), &format!("Seed 002 Fig. {fig}{}: amplitude of s against {delay}, C_L = {cl}", panels[k]), &format!("{delay} [s]"), "amplitude [mm]", &series)?;
+            let at10 = &series[1].1;
+            let first_unstable = at10.iter().find(|p| !p.2).map(|p| format!("{:.3} s", p.0)).unwrap_or("none".into());
+            row(&mut out, &format!("Fig. {fig}{} (C_L = {cl:+.1}), f = 10 Hz", panels[k]), &format!("{delay} = 0: {}, first unstable {delay}: {first_unstable}", at10[0].1.map_or("-".into(), |v| format!("{v:.4} mm"))), "");
+        }
+    }
+    // Figs. 4 and 8: amplitude-frequency curves at three delays, arc-length continuation
+    for (fig, delay, values) in [(4, "t_p", [0.002, 0.005, 0.01]), (8, "t_d", [0.002, 0.01, 0.08])] {
+        eprintln!("seed 002: Fig. {fig} (amplitude-frequency curves at three {delay}) ...");
+        for (k, &d) in values.iter().enumerate() {
+            let series: Vec<(String, Branch)> = LIFT
+                .par_iter()
+                .map(|&cl| {
+                    let p = base(m, &[("C_L", cl), (delay, d)]);
+                    let fi = index(m, "f");
+                    let b: Branch = match crate::ihb::trace(m, &p, fi, 30.0, 5.0, crate::ihb::TraceOptions { harmonics: 6, max_points: 1000, ..Default::default() }) {
+                        // from the small responses at 30 Hz down to 5 Hz, kept within the range
+                        Ok(tr) => tr
+                            .iter()
+                            .filter(|s| (5.0..=30.0).contains(&s.frequency))
+                            .map(|s| {
+                                let mut q = p.clone();
+                                q[fi] = s.frequency;
+                                let r = s.response.clone();
+                                let st = crate::floquet::PeriodicSystem::along(m, &q, r.period(), move |t| r.at(t)).multipliers(CHEB).map(|mu| mu.spectral_radius() < 1.0).unwrap_or(false);
+                                (s.frequency, Some(s.response.amplitude[0] * 1e3), st)
+                            })
+                            .collect(),
+                        Err(_) => Vec::new(),
+                    };
+                    (format!("C_L = {cl}"), b)
+                })
+                .collect();
+            let name = format!("seed002_fig{fig}{}_amplitude_vs_f_{delay}_{}ms", panels[k], d * 1e3);
+            if series.iter().all(|s| s.1.is_empty()) {
+                row(&mut out, &format!("Fig. {fig}{} ({delay} = {d} s)", panels[k]), "no response found", "");
+                continue;
+            }
+            branches_csv(&dir.join(format!("{name}.csv")), "f [Hz]", "amplitude [mm]", &series)?;
+            branches_svg(&dir.join(format!("{name}.svg")), &format!("Seed 002 Fig. {fig}{}: amplitude-frequency, {delay} = {d} s", panels[k]), "f [Hz]", "amplitude [mm]", &series)?;
+            let c0 = &series[1].1;
+            if c0.is_empty() {
+                row(&mut out, &format!("Fig. {fig}{} ({delay} = {d} s), C_L = 0", panels[k]), "the continuation found no response from 5 Hz", "");
+                continue;
+            }
+            let peak = c0.iter().filter_map(|p| p.1.map(|y| (p.0, y))).fold((0.0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
+            let stable = c0.iter().all(|p| p.2);
+            row(&mut out, &format!("Fig. {fig}{} ({delay} = {d} s), C_L = 0", panels[k]), &format!("largest {:.4} mm at {:.2} Hz, {}", peak.1, peak.0, if stable { "stable" } else { "partly unstable" }), if fig == 4 { "peak near 15 Hz" } else { "peak near 10 Hz" });
+        }
+    }
+    // Figs. 5, 6, 9, 10: critical delay against a gain
+    for (fig, delay, gain, lo, hi, hi_delay) in [(5, "t_p", "kp", 1500.0, 4000.0, 0.03), (6, "t_p", "kd", 5.0, 60.0, 0.03), (9, "t_d", "kp", 1500.0, 4000.0, 0.15), (10, "t_d", "kd", 5.0, 60.0, 0.15)] {
+        eprintln!("seed 002: Fig. {fig} (critical {delay} against {gain}) ...");
+        let xs = linspace(lo, hi, 21);
+        let series: Vec<(String, Branch)> = LIFT
+            .iter()
+            .map(|&cl| {
+                let b: Branch = xs
+                    .par_iter()
+                    .map(|&g| {
+                        let p = base(m, &[("C_L", cl), (gain, g)]);
+                        let c = critical(m, &p, delay, hi_delay);
+                        (g, c, true)
+                    })
+                    .collect();
+                (format!("C_L = {cl}"), b)
+            })
+            .collect();
+        let name = format!("seed002_fig{fig}_critical_{delay}_vs_{gain}");
+        let unit = if gain == "kp" { "A/m" } else { "A s/m" };
+        branches_csv(&dir.join(format!("{name}.csv")), &format!("{gain} [{unit}]"), &format!("critical {delay} [s]"), &series)?;
+        branches_svg(&dir.join(format!("{name}.svg")), &format!("Seed 002 Fig. {fig}: critical {delay} against {gain}"), &format!("{gain} [{unit}]"), &format!("critical {delay} [s]"), &series)?;
+        let c0: Vec<(f64, f64)> = series[1].1.iter().filter_map(|p| p.1.map(|y| (p.0, y))).collect();
+        let trend = match (c0.first(), c0.last()) {
+            (Some(a), Some(b)) => format!("{gain} = {}: {:.5} s -> {gain} = {}: {:.5} s", a.0, a.1, b.0, b.1),
+            _ => "none".into(),
+        };
+        let paper = match fig {
+            5 => "decreases with k_p",
+            6 => "increases with k_d",
+            _ => "decreases",
+        };
+        row(&mut out, &format!("Fig. {fig}: C_L = 0"), &trend, paper);
+    }
+    // Fig. 11: the (t_p, t_d) stability boundary
+    eprintln!("seed 002: Fig. 11 (stability boundary in (t_p, t_d)) ...");
+    let tds = linspace(0.0, 0.06, 25);
+    let series: Vec<(String, Branch)> = LIFT
+        .iter()
+        .map(|&cl| {
+            let b: Branch = tds
+                .par_iter()
+                .map(|&td| {
+                    let p = base(m, &[("C_L", cl), ("t_d", td)]);
+                    (td, critical(m, &p, "t_p", 0.03), true)
+                })
+                .collect();
+            (format!("C_L = {cl}"), b)
+        })
+        .collect();
+    // plotted with t_p across, t_d up: stable below-left
+    let swapped: Vec<(String, Branch)> = series
+        .iter()
+        .map(|(n, b)| (n.clone(), b.iter().filter_map(|&(td, tp, s)| tp.map(|tp| (tp, Some(td), s))).collect()))
+        .collect();
+    branches_csv(&dir.join("seed002_fig11_boundary_tp_td.csv"), "critical t_p [s]", "t_d [s]", &swapped)?;
+    branches_svg(&dir.join("seed002_fig11_boundary_tp_td.svg"), "Seed 002 Fig. 11: stability boundary (stable below-left)", "t_p [s]", "t_d [s]", &swapped)?;
+    let c0 = &series[1].1;
+    row(&mut out, "Fig. 11: C_L = 0 critical t_p", &format!("t_d = 0: {}, t_d = 0.06 s: {}", c0[0].1.map_or("-".into(), |v| format!("{v:.5} s")), c0.last().and_then(|p| p.1).map_or("none".into(), |v| format!("{v:.5} s"))), "boundary falls as t_d grows");
+    Ok(out)
+}
