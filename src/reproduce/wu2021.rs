@@ -69,7 +69,7 @@ pub fn table2(out: &mut String) {
     }
     let _ = writeln!(
         out,
-        "  The forced response moves the equilibrium's critical t_p (10.0095 / 10.0704 ms for C_L = 0 / -1.2, spectral method) by < 0.01 %: the\n  paper's 'no effect of f' holds. The 20 % gap to the paper is in the equilibrium itself: its static stiffness k1 (k_p - I0/delta0)\n  with I0 from F0 = m g + F_L0 (sec. 2) is small, and C_L = +1.2 at 600 km/h makes it negative. Not tuned (see the model file)."
+        "  The forced response moves the equilibrium's critical t_p (10.0095 / 10.0704 ms for C_L = 0 / -1.2, spectral method) by < 0.01 %: the\n  paper's 'no effect of f' holds. The gap to the paper is in the equilibrium itself: its static stiffness k1 (k_p - I0/delta0) with I0\n  from F0 = m g + F_L0 (sec. 2) is nearly zero, so the delay only has to cancel the damping, k_p s(t - t_p) ~ k_p s - k_p t_p s': t_p,c ~ k_d/k_p\n  = 10 ms (Fig. 6: 2.50 ms at k_d = 5 ... 28.8 ms at 57). At C_L = 0 neither v nor the sign of the lift enters, so 12.3 ms cannot come from\n  them; it would take k_d ~ 24.6. C_L = +1.2 at 600 km/h makes k1 negative (statically unstable). Not tuned (see the model file)."
     );
 }
 
