@@ -491,6 +491,28 @@ pub fn trace(model: &dyn Model, p: &[f64], f_index: usize, f_lo: f64, f_hi: f64,
     Ok(out)
 }
 
+/// [`trace`] with the number of harmonics chosen by a convergence check:
+/// starting from `opts.harmonics`, raised by two until the point of largest
+/// amplitude, re-solved with two more harmonics, changes no state's
+/// amplitude by more than `tol` (relative); at most `max_harmonics`.
+pub fn trace_converged(model: &dyn Model, p: &[f64], f_index: usize, f_lo: f64, f_hi: f64, tol: f64, max_harmonics: usize, opts: TraceOptions) -> Result<Vec<SweepPoint>, IhbError> {
+    let mut n = opts.harmonics.max(1);
+    let mut change = f64::INFINITY;
+    while n <= max_harmonics {
+        let tr = trace(model, p, f_index, f_lo, f_hi, TraceOptions { harmonics: n, ..opts })?;
+        let Some(big) = tr.iter().max_by(|a, b| a.response.amplitude[0].total_cmp(&b.response.amplitude[0])) else { return Ok(tr) };
+        let mut q = p.to_vec();
+        q[f_index] = big.frequency;
+        let finer = solve(model, &q, big.response.omega, n + 2, Some(&pad(&big.response, n + 2)))?;
+        change = finer.amplitude.iter().zip(&big.response.amplitude).map(|(a, b)| (a - b).abs() / a.abs().max(1e-300)).fold(0.0, f64::max);
+        if change < tol {
+            return Ok(tr);
+        }
+        n += 2;
+    }
+    Err(IhbError::Harmonics(max_harmonics, change))
+}
+
 /// Rotates the time origin so that the first harmonic of `state` is a pure cosine.
 fn phase_shift(r: &Response, state: usize) -> Vec<DVector<f64>> {
     let n = r.harmonics;

@@ -104,7 +104,8 @@ enum AnalyzeCommand {
         /// (default: arc-length continuation, which follows folds).
         #[arg(long)]
         points: Option<usize>,
-        /// Harmonics per state.
+        /// Harmonics per state (with arc-length continuation: the first number tried, raised until
+        /// the largest response changes by less than 1e-6 with two more).
         #[arg(long, default_value_t = 6)]
         harmonics: usize,
         #[arg(long = "set", value_name = "NAME=VALUE")]
@@ -359,7 +360,7 @@ fn analyze_ihb(model: &str, variant: Option<&str>, param: &str, range: &[f64], p
             let fs: Vec<f64> = (0..points).map(|k| range[0] + (range[1] - range[0]) * k as f64 / (points - 1) as f64).collect();
             maglev::ihb::sweep(m, &sc.params, fi, &fs, harmonics)?
         }
-        None => maglev::ihb::trace(m, &sc.params, fi, range[0], range[1], maglev::ihb::TraceOptions { harmonics, ..Default::default() })?,
+        None => maglev::ihb::trace_converged(m, &sc.params, fi, range[0], range[1], 1e-6, 24, maglev::ihb::TraceOptions { harmonics, ..Default::default() })?,
     };
     // stability of every point (Chebyshev collocation, 12 nodes)
     let radius: Vec<f64> = sweep
@@ -386,7 +387,8 @@ fn analyze_ihb(model: &str, variant: Option<&str>, param: &str, range: &[f64], p
         sayln!("{}", serde_json::to_string_pretty(&v).expect("JSON values serialise"));
         return Ok(());
     }
-    sayln!("Periodic response of {} by harmonic balance ({harmonics} harmonics, {method} continuation), half peak-to-peak amplitude:", info.full_name());
+    let used = sweep.first().map_or(harmonics, |s| s.response.harmonics);
+    sayln!("Periodic response of {} by harmonic balance ({used} harmonics, {method} continuation), half peak-to-peak amplitude:", info.full_name());
     let head: Vec<String> = info.states.iter().map(|s| format!("{} [{}]", s.name, s.unit)).collect();
     sayln!("  {:>12} {} {:>12}", format!("{param} [Hz]"), head.iter().map(|h| format!("{h:>16}")).collect::<String>(), "|mu|max");
     for (s, rho) in sweep.iter().zip(&radius) {

@@ -132,3 +132,19 @@ fn arc_length_equals_natural_continuation_without_folds() {
         assert!((a.response.amplitude[0] - b.response.amplitude[0]).abs() < 1e-9 * b.response.amplitude[0], "f = {}", a.frequency);
     }
 }
+
+/// The harmonics of a traced curve come from a convergence check: at its
+/// largest response (5 Hz) the curve agrees with the harmonic balance whose
+/// harmonics were raised one by one until converged.
+#[test]
+fn traced_harmonics_are_converged() {
+    let m = models::find("aero_lift", Some("paper")).unwrap();
+    let fi = m.info().param_index("f").unwrap();
+    let p = params_with(m, &[("H", 25000.0), ("t_p", 0.002)]);
+    let tr = ihb::trace_converged(m, &p, fi, 5.0, 25.0, 1e-7, 24, ihb::TraceOptions { harmonics: 1, ..Default::default() }).unwrap();
+    let q = params_with(m, &[("H", 25000.0), ("t_p", 0.002), ("f", 5.0)]);
+    let r = ihb::converged(m, &q, 2.0 * std::f64::consts::PI * 5.0, 1e-10, 24).unwrap();
+    println!("trace: {} harmonics, {:.9e} m; converged: {} harmonics, {:.9e} m", tr[0].response.harmonics, tr[0].response.amplitude[0], r.harmonics, r.amplitude[0]);
+    assert!(tr[0].response.harmonics > 1, "one harmonic is not enough at 3.7 mm");
+    assert!((tr[0].response.amplitude[0] - r.amplitude[0]).abs() < 1e-6 * r.amplitude[0]);
+}

@@ -137,3 +137,47 @@ fn seed_001_harmonic_balance_branch_equals_shooting() {
         assert!((r.period() - o.period).abs() < 1e-8 * o.period);
     }
 }
+
+/// The branch's stability agrees with the Lyapunov coefficient's sign: the
+/// `physical` variant of seed 000 and seed 003 are subcritical (l1 > 0), so
+/// their cycles born at the Hopf point are unstable, a real multiplier above
+/// 1 next to the trivial one, at exp(-2 Re(dlambda/dmu) (mu - mu_c) T).
+#[test]
+fn subcritical_branches_are_unstable() {
+    use maglev::floquet::{Discretisation, PeriodicSystem};
+    use maglev::hopf::Direction;
+    let cases: [(&str, Option<&str>, &str, Vec<(&str, f64)>, (f64, f64)); 2] = [("delayed_pd", Some("physical"), "tau", vec![], (0.001, 0.1)), ("cascade_pid", None, "kd", vec![("kp", 2000.0)], (1.0, 2000.0))];
+    for (name, variant, param, set, (lo, hi)) in cases {
+        let m = models::find(name, variant).unwrap();
+        let p = params_with(m, &set);
+        let h = Tracker::new(m, &p, param).unwrap().crossings(lo, hi, 40).unwrap().remove(0);
+        assert_eq!(h.direction, Direction::Subcritical, "{name}");
+        let state = (0..h.q.len()).max_by(|&a, &b| h.q[a].norm().total_cmp(&h.q[b].norm())).unwrap();
+        // far enough from the Hopf point that the radial multiplier stands 2e-4 clear of 1
+        let dmu = 1e-4 / (h.dlambda.re.abs() * h.period);
+        let amp = h.amplitude[state] * dmu.sqrt();
+        let b = maglev::ihb::branch(m, &h, state, &[amp / 8.0, amp], 7).unwrap_or_else(|e| panic!("{name}: {e} (amplitude {amp}, state {state}, dmu {dmu})"));
+        for pt in &b {
+            let dmu = pt.param - h.critical;
+            assert_eq!(dmu > 0.0, h.above, "{name}: the cycles lie on the side the normal form says (dmu {dmu}, amplitude {:?})", pt.response.amplitude);
+            let tol = if pt.response.amplitude[state] < amp / 2.0 { 0.01 } else { 0.15 };
+            assert!((pt.response.amplitude[state] - h.amplitude[state] * dmu.abs().sqrt()).abs() < tol * pt.response.amplitude[state], "{name}: amplitude {} vs normal form {}", pt.response.amplitude[state], h.amplitude[state] * dmu.abs().sqrt());
+            if pt.response.amplitude[state] < amp / 2.0 {
+                // so close to the Hopf point the radial and trivial multipliers form a
+                // near-double eigenvalue that rounding splits by ~1e-6: judged further out
+                continue;
+            }
+            let mut q = h.params.clone();
+            q[h.param_index] = pt.param;
+            let r = pt.response.clone();
+            let t = r.period();
+            let mu = PeriodicSystem::along(m, &q, t, move |s| r.at(s)).multipliers(Discretisation::Chebyshev { nodes: 16 }).unwrap();
+            let (trivial, rest) = mu.nontrivial();
+            let want = (-2.0 * h.dlambda.re * dmu * t).exp();
+            println!("{name}: {param} - critical = {dmu:.3e}, |trivial - 1| = {:.1e}, largest other {:.9} (normal form {want:.9})", (trivial - 1.0).norm(), rest[0]);
+            assert!((trivial - 1.0).norm() < 1e-6);
+            assert!(rest[0].norm() > 1.0, "{name}: unstable cycle");
+            assert!((rest[0].norm() - want).abs() < 0.2 * (want - 1.0), "{name}: radial multiplier");
+        }
+    }
+}

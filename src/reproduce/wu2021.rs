@@ -116,7 +116,7 @@ pub fn figures(dir: &Path) -> Result<String, ChartError> {
                 .map(|&cl| {
                     let p = base(m, &[("C_L", cl), (delay, d)]);
                     let fi = index(m, "f");
-                    let b: Branch = match crate::ihb::trace(m, &p, fi, 30.0, 5.0, crate::ihb::TraceOptions { harmonics: 6, max_points: 1000, ..Default::default() }) {
+                    let b: Branch = match crate::ihb::trace_converged(m, &p, fi, 30.0, 5.0, 1e-4, 16, crate::ihb::TraceOptions { harmonics: 6, max_points: 1000, ..Default::default() }) {
                         // from the small responses at 30 Hz down to 5 Hz, kept within the range
                         Ok(tr) => tr
                             .iter()
