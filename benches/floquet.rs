@@ -9,7 +9,6 @@
 
 use std::time::{Duration, Instant};
 
-use maglev::dde::{Options, Simulator};
 use maglev::floquet::{Discretisation, PeriodicSystem};
 use maglev::ihb;
 use maglev::models;
@@ -39,36 +38,9 @@ fn main() {
         let sys = PeriodicSystem::along(m, &p, r.period(), move |t| rr.at(t));
         let (t_cheb, rho_c) = best(5, || sys.multipliers(Discretisation::Chebyshev { nodes: 12 }).expect("multipliers").spectral_radius());
         let (t_fd, rho_f) = best(5, || sys.multipliers(Discretisation::FiniteDifference { stages: 50 }).expect("multipliers").spectral_radius());
-        let (t_sim, rho_s) = best(5, || growth(m, &p, &r));
+        let (t_sim, rho_s) = best(5, || maglev::floquet::growth_by_simulation(m, &p, r.period(), &|s| r.at(s), 1e-6, 40).expect("the perturbed motion stays bounded over 40 periods"));
         let show = |t: Duration, rho: f64| format!("{:.6} {}, {:>9.2?} ({:.1}x)", rho, if rho < 1.0 { "stable  " } else { "unstable" }, t, t.as_secs_f64() / t_cheb.as_secs_f64());
         println!("{tp:>8} {:>12.2?} {:>34} {:>34} {:>34}", t_ihb, show(t_cheb, rho_c), show(t_fd, rho_f), show(t_sim, rho_s));
     }
 }
 
-/// Largest multiplier from the deviation of a perturbed simulation at whole
-/// periods, d_(k+2) = a d_(k+1) + b d_k (Prony), |mu| = sqrt(-b).
-fn growth(m: &'static dyn maglev::model::Model, p: &[f64], r: &ihb::Response) -> f64 {
-    let t = r.period();
-    let past = |s: f64, out: &mut [f64]| {
-        out.copy_from_slice(&r.at(s));
-        out[0] += 1e-6;
-    };
-    let mut sim = Simulator::with_past(m, p, &past, 0.0, 64, Options { rtol: 1e-11, atol: 1e-15, h_max: 1e-3, ..Options::default() }).expect("valid start");
-    let mut d = Vec::new();
-    for k in 0..=40 {
-        let s = k as f64 * t;
-        sim.advance(s).expect("the perturbed motion stays bounded over 40 periods");
-        let x = r.at(s);
-        d.push([sim.state()[0] - x[0], (sim.state()[1] - x[1]) * t]);
-    }
-    let (mut ata, mut atb) = (nalgebra::Matrix2::<f64>::zeros(), nalgebra::Vector2::<f64>::zeros());
-    for k in 5..39 {
-        for c in 0..2 {
-            let row = nalgebra::Vector2::new(d[k + 1][c], d[k][c]);
-            ata += row * row.transpose();
-            atb += row * d[k + 2][c];
-        }
-    }
-    let ab = ata.lu().solve(&atb).expect("a dominant pair");
-    (-ab[1]).sqrt()
-}

@@ -89,34 +89,8 @@ pub fn curves_csv(path: &Path, xlabel: &str, ylabel: &str, series: &[(String, Ve
 
 /// A line chart of several series, each with its own x values.
 pub fn curves_svg(path: &Path, title: &str, xlabel: &str, ylabel: &str, series: &[(String, Vec<(f64, Option<f64>)>)]) -> Result<(), ChartError> {
-    let pts: Vec<(f64, f64)> = series.iter().flat_map(|s| s.1.iter().filter_map(|(x, y)| y.map(|y| (*x, y)))).collect();
-    let (x0, x1) = pts.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.0), b.max(p.0)));
-    let (y0, y1) = pts.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.1), b.max(p.1)));
-    let pad = 0.05 * (y1 - y0).max(1e-12);
-    let root = SVGBackend::new(path, (720, 480)).into_drawing_area();
-    let err = |e: String| ChartError::Draw(path.display().to_string(), e);
-    root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 20))
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(64)
-        .build_cartesian_2d(x0..x1, (y0 - pad)..(y1 + pad))
-        .map_err(|e| err(e.to_string()))?;
-    chart.configure_mesh().x_desc(xlabel).y_desc(ylabel).draw().map_err(|e| err(e.to_string()))?;
-    let colors = [RED, BLUE, GREEN, MAGENTA, CYAN, BLACK];
-    for (k, (name, data)) in series.iter().enumerate() {
-        let c = colors[k % colors.len()];
-        let line: Vec<(f64, f64)> = data.iter().filter_map(|(x, y)| y.map(|y| (*x, y))).collect();
-        chart
-            .draw_series(LineSeries::new(line, c.stroke_width(2)))
-            .map_err(|e| err(e.to_string()))?
-            .label(name.clone())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
-    }
-    chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).draw().map_err(|e| err(e.to_string()))?;
-    root.present().map_err(|e| err(e.to_string()))?;
-    Ok(())
+    let branches: Vec<(String, Branch)> = series.iter().map(|(n, pts)| (n.clone(), pts.iter().map(|&(x, y)| (x, y, true)).collect())).collect();
+    lines_svg(path, title, xlabel, ylabel, &branches, None)
 }
 
 /// CSV and SVG of a stability region: `x,y,stable` rows, stable cells shaded.
@@ -163,6 +137,10 @@ pub fn branches_csv(path: &Path, xlabel: &str, ylabel: &str, series: &[(String, 
 /// A line chart of branches: stable stretches drawn thick, unstable ones
 /// thin and faint (the legend says which is which).
 pub fn branches_svg(path: &Path, title: &str, xlabel: &str, ylabel: &str, series: &[(String, Branch)]) -> Result<(), ChartError> {
+    lines_svg(path, title, xlabel, ylabel, series, Some("thick: stable, thin: unstable (Floquet)"))
+}
+
+fn lines_svg(path: &Path, title: &str, xlabel: &str, ylabel: &str, series: &[(String, Branch)], footer: Option<&str>) -> Result<(), ChartError> {
     let pts: Vec<(f64, f64)> = series.iter().flat_map(|s| s.1.iter().filter_map(|(x, y, _)| y.map(|y| (*x, y)))).collect();
     let err = |e: String| ChartError::Draw(path.display().to_string(), e);
     if pts.is_empty() {
@@ -224,7 +202,9 @@ pub fn branches_svg(path: &Path, title: &str, xlabel: &str, ylabel: &str, series
         }
     }
     chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).draw().map_err(|e| err(e.to_string()))?;
-    root.draw(&Text::new("thick: stable, thin: unstable (Floquet)", (90, 455), ("sans-serif", 13))).map_err(|e| err(e.to_string()))?;
+    if let Some(text) = footer {
+        root.draw(&Text::new(text, (90, 455), ("sans-serif", 13))).map_err(|e| err(e.to_string()))?;
+    }
     root.present().map_err(|e| err(e.to_string()))?;
     Ok(())
 }

@@ -332,3 +332,38 @@ fn axpy(y: &mut DMatrix<f64>, a: f64, x: &DMatrix<f64>) {
         *yi += a * xi;
     }
 }
+
+/// A third way to the largest multiplier, for checks: simulate the delay
+/// model from the periodic solution `x(t)` (period `period`) with `x_0`
+/// raised by `eps` on the whole initial history, and fit the deviation at
+/// whole periods, `d_k = x(kT) - x_0(kT)`, to a complex pair (Prony):
+/// `d_(k+2) = a d_(k+1) + b d_k`, so `|mu|^2 = -b`. Valid when one pair (or
+/// a real multiplier) dominates after the first five periods.
+pub fn growth_by_simulation(model: &dyn Model, p: &[f64], period: f64, x: &dyn Fn(f64) -> Vec<f64>, eps: f64, periods: usize) -> Result<f64, crate::dde::SimError> {
+    use crate::dde::{Options, Simulator};
+    let past = |s: f64, out: &mut [f64]| {
+        out.copy_from_slice(&x(s));
+        out[0] += eps;
+    };
+    let mut sim = Simulator::with_past(model, p, &past, 0.0, 64, Options { rtol: 1e-11, atol: 1e-15, h_max: period / 100.0, ..Options::default() })?;
+    let n = model.info().n_states();
+    let mut d: Vec<Vec<f64>> = Vec::new();
+    for k in 0..=periods {
+        let s = k as f64 * period;
+        sim.advance(s)?;
+        let x0 = x(s);
+        // states in comparable units: the k-th state scaled by T^k (s, s' T, ...)
+        d.push((0..n).map(|i| (sim.state()[i] - x0[i]) * period.powi(i as i32)).collect());
+    }
+    let (mut ata, mut atb) = (nalgebra::Matrix2::<f64>::zeros(), nalgebra::Vector2::<f64>::zeros());
+    for k in 5..periods.saturating_sub(1) {
+        for c in 0..n {
+            let row = nalgebra::Vector2::new(d[k + 1][c], d[k][c]);
+            ata += row * row.transpose();
+            atb += row * d[k + 2][c];
+        }
+    }
+    let ab = ata.lu().solve(&atb).unwrap_or_else(nalgebra::Vector2::zeros);
+    // a real dominant multiplier gives b ~ 0 and a ~ mu
+    Ok(if ab[1] < 0.0 { (-ab[1]).sqrt() } else { ab[0].abs() })
+}

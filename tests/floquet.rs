@@ -4,7 +4,6 @@
 //! discretisations, and against the growth of a perturbation in direct
 //! simulation.
 
-use maglev::dde::{Options, Simulator};
 use maglev::floquet::{Discretisation, PeriodicSystem};
 use maglev::ihb;
 use maglev::model::{Model, C64};
@@ -95,35 +94,7 @@ fn verdict_equals_perturbation_growth_in_simulation() {
         let (p, r) = response(&[("H", 25000.0), ("t_p", tp)]);
         let sys = system(&p, &r);
         let rho = sys.multipliers(Discretisation::Chebyshev { nodes: 16 }).unwrap().spectral_radius();
-        let t = r.period();
-        let eps = 1e-6;
-        let past = |s: f64, out: &mut [f64]| {
-            let x = r.at(s);
-            out.copy_from_slice(&x);
-            out[0] += eps;
-        };
-        let mut sim = Simulator::with_past(m, &p, &past, 0.0, 64, Options { rtol: 1e-11, atol: 1e-15, h_max: 1e-3, ..Options::default() }).unwrap();
-        // the deviation at whole periods, d_k = x(kT) - x_0(kT), is dominated
-        // by a complex pair of multipliers: d_(k+2) = a d_(k+1) + b d_k
-        // (Prony), the pair are the roots of z^2 - a z - b, |mu|^2 = -b
-        let periods = 40;
-        let mut d = Vec::new();
-        for k in 0..=periods {
-            let s = k as f64 * t;
-            sim.advance(s).unwrap();
-            let x0 = r.at(s);
-            d.push([sim.state()[0] - x0[0], (sim.state()[1] - x0[1]) * t]);
-        }
-        let (mut ata, mut atb) = (nalgebra::Matrix2::<f64>::zeros(), nalgebra::Vector2::<f64>::zeros());
-        for k in 5..periods - 1 {
-            for c in 0..2 {
-                let row = nalgebra::Vector2::new(d[k + 1][c], d[k][c]);
-                ata += row * row.transpose();
-                atb += row * d[k + 2][c];
-            }
-        }
-        let ab = ata.lu().solve(&atb).unwrap();
-        let measured = (-ab[1]).sqrt();
+        let measured = maglev::floquet::growth_by_simulation(m, &p, r.period(), &|s| r.at(s), 1e-6, 40).unwrap();
         println!("t_p = {tp}: largest multiplier {rho:.6}, simulated growth per period {measured:.6}");
         assert!((measured - rho).abs() < 1e-4 * rho, "t_p = {tp}");
         assert_eq!(measured > 1.0, rho > 1.0);
