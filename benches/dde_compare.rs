@@ -9,7 +9,6 @@ mod common;
 use std::time::Instant;
 
 use maglev::dde::{Options, Simulator};
-use maglev::model::Model;
 
 fn main() {
     let scenarios: [(&str, &str, &[(&str, f64)], &str); 2] = [

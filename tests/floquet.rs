@@ -6,7 +6,7 @@
 
 use maglev::floquet::{Discretisation, PeriodicSystem};
 use maglev::ihb;
-use maglev::model::{Model, C64};
+use maglev::model::C64;
 use maglev::models;
 use maglev::reproduce::params_with;
 use maglev::spectrum::{Linearization, SpectrumOptions};

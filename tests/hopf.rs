@@ -2,7 +2,7 @@
 
 use maglev::dde::{Options, Simulator};
 use maglev::hopf::{Direction, Tracker};
-use maglev::model::{Model, C64};
+use maglev::model::C64;
 use maglev::models;
 use maglev::reproduce::{linearization, params_with, wang_crossing};
 use maglev::{hassard, hurwitz, spectrum};
