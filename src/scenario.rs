@@ -19,6 +19,8 @@ pub enum ScenarioError {
     UnknownName(String, String, String),
     #[error("{0} = {1} is not finite")]
     NotFinite(String, f64),
+    #[error("{name} = {value} {unit} is outside its range [{min}, {max}] (model file)")]
+    OutOfRange { name: String, value: f64, unit: String, min: f64, max: f64 },
 }
 
 /// A model with values for everything a simulation needs.
@@ -65,6 +67,11 @@ impl Scenario {
         let mut inputs = info.default_inputs();
         for (k, v) in &assigns {
             if let Some(i) = info.param_index(k) {
+                let q = &info.params[i];
+                let (min, max) = (q.min.unwrap_or(f64::NEG_INFINITY), q.max.unwrap_or(f64::INFINITY));
+                if *v < min || *v > max {
+                    return Err(ScenarioError::OutOfRange { name: k.clone(), value: *v, unit: q.unit.to_string(), min, max });
+                }
                 params[i] = *v;
             } else if let Some(i) = info.inputs.iter().position(|q| q.name == k) {
                 inputs[i] = *v;

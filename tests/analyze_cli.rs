@@ -134,3 +134,12 @@ fn ihb_arc_length_by_default_with_stability() {
     // t_p = 2 ms is far below the critical 10 ms: every response stable
     assert!(pts.iter().all(|p| p["stable"].as_bool().unwrap() && p["spectral_radius"].as_f64().unwrap() < 1.0));
 }
+
+#[test]
+fn parameters_outside_their_declared_range_are_refused() {
+    // aero_lift.toml declares t_p with min = 0
+    let (ok, _, err) = maglev(&["analyze", "floquet", "aero_lift", "--set", "t_p=-0.001"]);
+    assert!(!ok && err.contains("t_p = -0.001 s is outside its range"), "{err}");
+    let (ok, _, err) = maglev(&["simulate", "aero_lift", "--set", "t_p=-0.001", "--stop", "0.1"]);
+    assert!(!ok && err.contains("outside its range"), "{err}");
+}
