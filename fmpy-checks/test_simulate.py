@@ -104,3 +104,40 @@ def test_seed_002_forced_response_matches_the_harmonic_balance(fmus):
     ihb = json.loads(out)["points"][0]["amplitude"]["s"]
     a_fmu = amplitude(res["time"], res["s"], 38, 40)
     assert abs(a_fmu - ihb) < 1e-3 * ihb, (a_fmu, ihb)
+
+
+@pytest.mark.parametrize("tp,h", [(0.009, 10000.0), (0.0105, 1000.0)])
+def test_seed_002_floquet_verdict_seen_through_fmpy(fmus, tp, h):
+    """`maglev analyze floquet` judges the forced response at t_p = 9 ms
+    stable and at 10.5 ms unstable (critical about 10.01 ms); the FMU run
+    from the equilibrium settles on the response in the first case and
+    departs from it in the second, its free oscillation growing by about the
+    largest multiplier per period. (Under 25 kN the start from rest at 9 ms
+    already leaves the stable response's basin: tests/ihb.rs, a_runaway_fails_fast.)"""
+    import json
+    import subprocess
+
+    from conftest import maglev_exe
+
+    out = subprocess.run([str(maglev_exe()), "analyze", "floquet", "aero_lift", "--set", f"H={h}", "--set", f"t_p={tp}", "--json"],
+                         check=True, capture_output=True, text=True).stdout
+    v = json.loads(out)
+    stop = 30.0 if v["stable"] else 7.0
+    res = simulate_fmu(fmus["aero_lift_paper"], start_values={"H": h, "f": 10.0, "t_p": tp}, stop_time=stop, output_interval=1e-3, output=["s"])
+    t, s = res["time"], res["s"]
+    assert t[-1] >= stop - 1e-9, f"the run stopped at {t[-1]} s"
+    a = v["amplitude"]["s"]
+    if v["stable"]:
+        assert v["largest"] < 1.0
+        a_late = amplitude(t, s, 28, 30)
+        # 1 ms samples of a 10 Hz motion may miss the peak by 1 - cos(pi / 100) = 5e-4
+        assert abs(a_late - a) < 1e-3 * a_late, (a_late, a)
+    else:
+        assert v["largest"] > 1.0
+        # what grows beyond the response is the unstable mode
+        # (windows of 2 s: the free oscillation is at about 1.2 Hz)
+        early, later = amplitude(t, s, 1, 3), amplitude(t, s, 4, 6)
+        assert later > early > a, (early, later, a)
+        growth = (later - a) / (early - a)
+        predicted = v["largest"] ** 30  # 30 periods of 0.1 s
+        assert 0.7 * predicted < growth < 1.4 * predicted, (growth, predicted)
