@@ -46,9 +46,7 @@ pub fn stability(model: &dyn Model, p: &[f64], f_index: usize, d: Discretisation
     }
     let omega = 2.0 * std::f64::consts::PI * f;
     let response = ihb::converged(model, p, omega, 1e-9, 24).map_err(|source| CriticalError::Response { name: model.info().params[f_index].name.to_string(), value: f, source })?;
-    let r = response.clone();
-    let sys = PeriodicSystem::along(model, p, response.period(), move |t| r.at(t));
-    let multipliers = sys.multipliers(d)?;
+    let multipliers = PeriodicSystem::of_response(model, p, &response).multipliers(d)?;
     Ok(Stability { response, multipliers })
 }
 

@@ -157,6 +157,12 @@ impl<'a> PeriodicSystem<'a> {
         })
     }
 
+    /// The variational equation along a harmonic-balance response (forced
+    /// response or orbit), borrowed for the system's lifetime.
+    pub fn of_response(model: &'a dyn Model, p: &[f64], r: &'a crate::ihb::Response) -> Self {
+        Self::along(model, p, r.period(), move |t| r.at(t))
+    }
+
     fn check(&self) -> Result<(), FloquetError> {
         if !(self.period.is_finite() && self.period > 0.0) {
             return Err(FloquetError::Period(self.period));
@@ -299,9 +305,10 @@ impl<'a> PeriodicSystem<'a> {
         let mut stage = DMatrix::<f64>::zeros(dim, dim);
         let mut acc = DMatrix::<f64>::zeros(dim, dim);
         let transposed = |t: f64| -> Result<Vec<DMatrix<f64>>, FloquetError> { Ok(self.coefficients_at(t)?.into_iter().map(|m| m.transpose()).collect()) };
+        // the coefficients at the end of a step start the next one
+        let mut a0 = transposed(0.0)?;
         for s in 0..steps {
             let t = s as f64 * h;
-            let a0 = transposed(t)?;
             let am = transposed(t + h / 2.0)?;
             let a1 = transposed(t + h)?;
             self.apply(&chain, &a0, &x, &mut k);
@@ -319,6 +326,7 @@ impl<'a> PeriodicSystem<'a> {
             self.apply(&chain, &a1, &stage, &mut k);
             acc += &k;
             axpy(&mut x, h / 6.0, &acc);
+            a0 = a1;
         }
         let mut values = crate::spectrum::eigenvalues(&x.transpose());
         values.sort_by(|a, b| b.norm().total_cmp(&a.norm()));

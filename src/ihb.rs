@@ -440,6 +440,8 @@ pub fn trace(model: &dyn Model, p: &[f64], f_index: usize, f_lo: f64, f_hi: f64,
         let mut z = pred.clone();
         let mut ok = false;
         let mut iters = 0;
+        // the Jacobian at the converged point, when the corrector ends on it
+        let mut at_z: Option<DMatrix<f64>> = None;
         for it in 0..12 {
             iters = it + 1;
             let (aa, om) = unpack(&z);
@@ -450,6 +452,7 @@ pub fn trace(model: &dyn Model, p: &[f64], f_index: usize, f_lo: f64, f_hi: f64,
             let arc = w.dot(&(&z - &pred));
             if e.r.amax() <= 1e-11 * e.scale.max(1e-300) && arc.abs() < 1e-12 {
                 ok = true;
+                at_z = Some(j);
                 break;
             }
             let mut m = DMatrix::<f64>::zeros(dim, dim);
@@ -473,7 +476,10 @@ pub fn trace(model: &dyn Model, p: &[f64], f_index: usize, f_lo: f64, f_hi: f64,
             continue;
         }
         let (aa, om) = unpack(&z);
-        let (_, j) = jacobian(&aa, om);
+        let j = match at_z {
+            Some(j) => j,
+            None => jacobian(&aa, om).1,
+        };
         sc = scales(&aa);
         t = tangent(&j, &t, &sc)?;
         y = z;
@@ -588,6 +594,24 @@ pub fn orbit(model: &dyn Model, p: &[f64], guess: &Response, state: usize) -> Re
     Ok(finish(model, omega, n, a))
 }
 
+/// The first-harmonic guess of the orbit near a Hopf point: the equilibrium
+/// plus `amplitude * Re(q / q_state e^(i theta))`, so that `state` has the
+/// cosine coefficient `amplitude` and no sine part.
+pub fn hopf_guess(hopf: &crate::hopf::HopfPoint, state: usize, amplitude: f64, harmonics: usize) -> Response {
+    let n = harmonics;
+    let coefficients: Vec<Vec<f64>> = (0..hopf.q.len())
+        .map(|i| {
+            let r = hopf.q[i] / hopf.q[state];
+            let mut c = vec![0.0; 2 * n + 1];
+            c[0] = hopf.equilibrium[i];
+            c[1] = amplitude * r.re;
+            c[n + 1] = -amplitude * r.im;
+            c
+        })
+        .collect();
+    Response { omega: hopf.omega, harmonics: n, coefficients, amplitude: vec![], mean: vec![] }
+}
+
 /// One point of a branch of periodic orbits.
 #[derive(Clone, Debug)]
 pub struct BranchPoint {
@@ -604,24 +628,16 @@ pub struct BranchPoint {
 /// frequency and the parameter are solved for. Started from the Hopf
 /// eigenvector and the normal form's amplitude law.
 pub fn branch(model: &dyn Model, hopf: &crate::hopf::HopfPoint, state: usize, amplitudes: &[f64], harmonics: usize) -> Result<Vec<BranchPoint>, IhbError> {
-    let ns = model.info().n_states();
     let n = harmonics;
     let bal = Balance::new(model, n);
     let nb = bal.nb();
-    let qj = hopf.q[state];
     let mut out: Vec<BranchPoint> = Vec::new();
     let mut prev: Option<(Vec<DVector<f64>>, f64, f64)> = None;
     for &amp in amplitudes {
         let (mut a, omega, mu) = match &prev {
             Some((a, w, mu)) => (a.clone(), *w, *mu),
             None => {
-                let mut a = vec![DVector::zeros(nb); ns];
-                for i in 0..ns {
-                    let r = hopf.q[i] / qj;
-                    a[i][0] = hopf.equilibrium[i];
-                    a[i][1] = amp * r.re;
-                    a[i][n + 1] = -amp * r.im;
-                }
+                let a: Vec<DVector<f64>> = hopf_guess(hopf, state, amp, n).coefficients.iter().map(|c| DVector::from_column_slice(c)).collect();
                 // half peak-to-peak of `state` ~ amplitude[state] sqrt|mu - mu_c|
                 let d = (amp / hopf.amplitude[state].max(1e-300)).powi(2);
                 let mu = hopf.critical + if hopf.above { d } else { -d };

@@ -368,8 +368,7 @@ fn analyze_ihb(model: &str, variant: Option<&str>, param: &str, range: &[f64], p
         .map(|s| {
             let mut q = sc.params.clone();
             q[fi] = s.frequency;
-            let r = s.response.clone();
-            maglev::floquet::PeriodicSystem::along(m, &q, r.period(), move |t| r.at(t)).multipliers(maglev::floquet::Discretisation::Chebyshev { nodes: 12 }).map(|mu| mu.spectral_radius())
+            maglev::floquet::PeriodicSystem::of_response(m, &q, &s.response).multipliers(maglev::floquet::Discretisation::Chebyshev { nodes: 12 }).map(|mu| mu.spectral_radius())
         })
         .collect::<Result<_, _>>()?;
     let method = if points.is_some() { "natural" } else { "arc-length" };
@@ -426,8 +425,7 @@ fn analyze_floquet(model: &str, variant: Option<&str>, forcing: &str, param: Opt
             return Err(CliError::Usage(format!("{} has no forcing parameter `{forcing}`; for a periodic orbit name the parameter of its Hopf point with --param", info.full_name())));
         }
     };
-    let r = response.clone();
-    let sys = PeriodicSystem::along(m, &p, response.period(), move |t| r.at(t));
+    let sys = PeriodicSystem::of_response(m, &p, &response);
     let cheb = sys.multipliers(Discretisation::Chebyshev { nodes })?;
     let fd1 = sys.multipliers(Discretisation::FiniteDifference { stages })?;
     let fd2 = sys.multipliers(Discretisation::FiniteDifference { stages: 2 * stages })?;
@@ -493,19 +491,7 @@ fn orbit_near_hopf(m: &'static dyn maglev::model::Model, p: &[f64], name: &str) 
     }
     let state = (0..h.q.len()).max_by(|&a, &b| (h.q[a].norm() / h.amplitude[a].max(1e-300)).total_cmp(&(h.q[b].norm() / h.amplitude[b].max(1e-300)))).unwrap_or(0);
     let amp = h.amplitude[state] * (v - h.critical).abs().sqrt();
-    let n = 7;
-    let coefficients: Vec<Vec<f64>> = (0..h.q.len())
-        .map(|i| {
-            let r = h.q[i] / h.q[state];
-            let mut c = vec![0.0; 2 * n + 1];
-            c[0] = h.equilibrium[i];
-            c[1] = amp * r.re;
-            c[n + 1] = -amp * r.im;
-            c
-        })
-        .collect();
-    let guess = maglev::ihb::Response { omega: h.omega, harmonics: n, coefficients, amplitude: vec![], mean: vec![] };
-    Ok(maglev::ihb::orbit(m, p, &guess, state)?)
+    Ok(maglev::ihb::orbit(m, p, &maglev::ihb::hopf_guess(h, state, amp, 7), state)?)
 }
 
 #[allow(clippy::too_many_arguments)]

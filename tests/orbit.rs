@@ -72,9 +72,8 @@ fn seed_000_delay_cycles_match_the_normal_form_and_are_stable() {
         let rel = (pt.response.amplitude[0] - predicted).abs() / predicted;
         let mut q = p.clone();
         q[h.param_index] = pt.param;
-        let r = pt.response.clone();
-        let t = r.period();
-        let sys = PeriodicSystem::along(m, &q, t, move |s| r.at(s));
+        let t = pt.response.period();
+        let sys = PeriodicSystem::of_response(m, &q, &pt.response);
         let mu = sys.multipliers(Discretisation::Chebyshev { nodes: 16 }).unwrap();
         let (trivial, rest) = mu.nontrivial();
         let radial = rest[0].norm();
@@ -169,9 +168,8 @@ fn subcritical_branches_are_unstable() {
             }
             let mut q = h.params.clone();
             q[h.param_index] = pt.param;
-            let r = pt.response.clone();
-            let t = r.period();
-            let mu = PeriodicSystem::along(m, &q, t, move |s| r.at(s)).multipliers(Discretisation::Chebyshev { nodes: 16 }).unwrap();
+            let t = pt.response.period();
+            let mu = PeriodicSystem::of_response(m, &q, &pt.response).multipliers(Discretisation::Chebyshev { nodes: 16 }).unwrap();
             let (trivial, rest) = mu.nontrivial();
             let want = (-2.0 * h.dlambda.re * dmu * t).exp();
             println!("{name}: {param} - critical = {dmu:.3e}, |trivial - 1| = {:.1e}, largest other {:.9} (normal form {want:.9})", (trivial - 1.0).norm(), rest[0]);

@@ -124,8 +124,7 @@ pub fn figures(dir: &Path) -> Result<String, ChartError> {
                             .map(|s| {
                                 let mut q = p.clone();
                                 q[fi] = s.frequency;
-                                let r = s.response.clone();
-                                let st = crate::floquet::PeriodicSystem::along(m, &q, r.period(), move |t| r.at(t)).multipliers(CHEB).map(|mu| mu.spectral_radius() < 1.0).unwrap_or(false);
+                                let st = crate::floquet::PeriodicSystem::of_response(m, &q, &s.response).multipliers(CHEB).map(|mu| mu.spectral_radius() < 1.0).unwrap_or(false);
                                 (s.frequency, Some(s.response.amplitude[0] * 1e3), st)
                             })
                             .collect(),
