@@ -8,7 +8,7 @@ mod common;
 
 use std::time::Instant;
 
-use maglev::dde::{Options, Simulator};
+use maglev::dynamics::dde::{Options, Simulator};
 
 fn main() {
     let scenarios: [(&str, &str, &[(&str, f64)], &str); 2] = [
@@ -17,7 +17,7 @@ fn main() {
     ];
     for (name, id, sets, var) in scenarios {
         let (model, variant) = id.split_once('_').map(|(a, b)| if a == "delayed" { ("delayed_pd", &b[3..]) } else { ("aero_lift", &b[5..]) }).unwrap();
-        let m = maglev::models::find(model, Some(variant)).unwrap();
+        let m = maglev::dynamics::models::find(model, Some(variant)).unwrap();
         let mut p = m.info().default_params();
         let mut x0 = m.equilibrium_point(&m.pd(&p));
         for (k, v) in sets.iter() {
@@ -29,7 +29,7 @@ fn main() {
         }
         let idx = m.info().state_index(var).unwrap();
         // another method as the reference: fixed-step RK4 with h = 1e-5 s
-        let mut reference = Simulator::new(m, &p, &x0, 0.0, Options { method: maglev::dde::Method::Rk4 { step: 1e-5 }, ..Options::default() }).unwrap();
+        let mut reference = Simulator::new(m, &p, &x0, 0.0, Options { method: maglev::dynamics::dde::Method::Rk4 { step: 1e-5 }, ..Options::default() }).unwrap();
         let refs: Vec<f64> = (1..=10000).map(|k| {
             reference.advance(k as f64 * 1e-3).unwrap();
             reference.state()[idx]

@@ -7,8 +7,8 @@
 use std::hint::black_box;
 use std::time::Instant;
 
-use maglev::model::{GenericModel, Model, Scalar};
-use maglev::models::beam_mode::BeamMode;
+use maglev::dynamics::model::{GenericModel, Model, Scalar};
+use maglev::dynamics::models::beam_mode::BeamMode;
 use num_dual::{Dual64, HyperDual64, HyperHyperDual64};
 
 type M = BeamMode;

@@ -9,10 +9,10 @@
 
 use std::time::{Duration, Instant};
 
-use maglev::floquet::{Discretisation, PeriodicSystem};
-use maglev::ihb;
-use maglev::models;
-use maglev::reproduce::params_with;
+use maglev::analysis::floquet::{Discretisation, PeriodicSystem};
+use maglev::analysis::ihb;
+use maglev::dynamics::models;
+use maglev::report::params_with;
 
 fn best<T>(reps: usize, mut f: impl FnMut() -> T) -> (Duration, T) {
     let mut out = None;
@@ -37,7 +37,7 @@ fn main() {
         let sys = PeriodicSystem::of_response(m, &p, &r);
         let (t_cheb, rho_c) = best(5, || sys.multipliers(Discretisation::Chebyshev { nodes: 12 }).expect("multipliers").spectral_radius());
         let (t_fd, rho_f) = best(5, || sys.multipliers(Discretisation::FiniteDifference { stages: 50 }).expect("multipliers").spectral_radius());
-        let (t_sim, rho_s) = best(5, || maglev::floquet::growth_by_simulation(m, &p, r.period(), &|s| r.at(s), 1e-6, 40).expect("the perturbed motion stays bounded over 40 periods"));
+        let (t_sim, rho_s) = best(5, || maglev::analysis::floquet::growth_by_simulation(m, &p, r.period(), &|s| r.at(s), 1e-6, 40).expect("the perturbed motion stays bounded over 40 periods"));
         let show = |t: Duration, rho: f64| format!("{:.6} {}, {:>9.2?} ({:.1}x)", rho, if rho < 1.0 { "stable  " } else { "unstable" }, t, t.as_secs_f64() / t_cheb.as_secs_f64());
         println!("{tp:>8} {:>12.2?} {:>34} {:>34} {:>34}", t_ihb, show(t_cheb, rho_c), show(t_fd, rho_f), show(t_sim, rho_s));
     }

@@ -7,10 +7,10 @@
 
 use std::time::Instant;
 
-use maglev::charts::{linspace, stability_region};
-use maglev::hopf::Tracker;
-use maglev::model::{Model, ModelInfo, C64};
-use maglev::models;
+use maglev::report::charts::{linspace, stability_region};
+use maglev::analysis::hopf::Tracker;
+use maglev::dynamics::model::{Model, ModelInfo, C64};
+use maglev::dynamics::models;
 
 /// A model whose derivatives are central differences of its right-hand side.
 struct Fd(&'static dyn Model);

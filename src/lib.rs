@@ -1,21 +1,17 @@
-//! Nonlinear levitation dynamics of maglev vehicles: the generated models of
-//! four papers and the analysis built on their exact derivatives.
+//! Nonlinear levitation dynamics of maglev vehicles: models generated from
+//! model files with exact derivatives, their analysis, and FMI 2.0 export.
+//!
+//! Layers, each knowing only the ones above it in this list:
+//! - [`dynamics`]: the `Model` trait, the generated models, the delay integrator;
+//! - [`analysis`]: equilibria, spectra, Hopf points, harmonic balance, Floquet multipliers;
+//! - [`fmi`]: the FMI 2.0 model description and FMU packaging, generic over `Model`;
+//! - [`report`]: the reproduction of the four papers and the stability charts.
+//!
+//! The command line (`src/cli`) is a thin shell over these.
 
-pub mod bytes;
-pub mod dde;
+pub mod analysis;
+pub mod dynamics;
 pub mod fmi;
-pub mod history;
-pub mod model;
-pub mod models;
-pub mod reproduce;
-pub mod spectrum;
-pub mod scenario;
-pub mod equilibrium;
-pub mod hopf;
-pub mod hassard;
-pub mod hurwitz;
-pub mod charts;
-pub mod orbit;
-pub mod ihb;
-pub mod floquet;
-pub mod critical;
+pub mod report;
+
+pub use dynamics::model::Model;

@@ -237,8 +237,8 @@ fn main() -> ExitCode {
             }
         },
         Command::Reproduce { figures } => {
-            say!("{}", maglev::reproduce::report());
-            match maglev::reproduce::figures(std::path::Path::new(&figures)) {
+            say!("{}", maglev::report::report());
+            match maglev::report::figures(std::path::Path::new(&figures)) {
                 Ok(s) => {
                     say!("{s}");
                     ExitCode::SUCCESS
@@ -258,7 +258,7 @@ fn main() -> ExitCode {
         },
         Command::Fmu { command: FmuCommand::CrossCheck { out, binary } } => {
             let binary = binary.map(std::path::PathBuf::from).unwrap_or_else(maglev::fmi::package::default_binary);
-            match maglev::fmi::crosscheck::write_tree(maglev::models::ALL, &binary, std::path::Path::new(&out)) {
+            match maglev::fmi::crosscheck::write_tree(maglev::dynamics::models::ALL, &binary, std::path::Path::new(&out)) {
                 Ok(dirs) => {
                     for d in dirs {
                         sayln!("{}", d.display());
@@ -315,7 +315,7 @@ fn main() -> ExitCode {
             }
         }
         Command::Models => {
-            for m in maglev::models::ALL {
+            for m in maglev::dynamics::models::ALL {
                 let i = m.info();
                 sayln!("{:<24} {} states, {} delays, {} inputs  {}", i.full_name(), i.n_states(), i.n_delays(), i.inputs.len(), i.description);
             }
@@ -327,9 +327,9 @@ fn main() -> ExitCode {
 #[derive(Debug, thiserror::Error)]
 enum CliError {
     #[error(transparent)]
-    Scenario(#[from] maglev::scenario::ScenarioError),
+    Scenario(#[from] maglev::dynamics::scenario::ScenarioError),
     #[error(transparent)]
-    Sim(#[from] maglev::dde::SimError),
+    Sim(#[from] maglev::dynamics::dde::SimError),
     #[error("cannot write {0}: {1}")]
     Write(String, std::io::Error),
     #[error("{0}")]
@@ -337,19 +337,19 @@ enum CliError {
     #[error(transparent)]
     Package(#[from] maglev::fmi::package::PackageError),
     #[error(transparent)]
-    Hopf(#[from] maglev::hopf::HopfError),
+    Hopf(#[from] maglev::analysis::hopf::HopfError),
     #[error(transparent)]
-    Ihb(#[from] maglev::ihb::IhbError),
+    Ihb(#[from] maglev::analysis::ihb::IhbError),
     #[error(transparent)]
-    Floquet(#[from] maglev::floquet::FloquetError),
+    Floquet(#[from] maglev::analysis::floquet::FloquetError),
     #[error(transparent)]
-    Critical(#[from] maglev::critical::CriticalError),
+    Critical(#[from] maglev::analysis::critical::CriticalError),
 }
 
 #[allow(clippy::too_many_arguments)]
 fn analyze_ihb(model: &str, variant: Option<&str>, param: &str, range: &[f64], points: Option<usize>, harmonics: usize, set: &[String], json: bool) -> Result<(), CliError> {
-    let m = maglev::scenario::find_model(model, variant)?;
-    let sc = maglev::scenario::Scenario::new(m, set)?;
+    let m = maglev::dynamics::scenario::find_model(model, variant)?;
+    let sc = maglev::dynamics::scenario::Scenario::new(m, set)?;
     let info = m.info();
     let fi = info.param_index(param).ok_or_else(|| CliError::Usage(format!("`{param}` is not a parameter of {}", info.full_name())))?;
     if range.len() != 2 || !(range[1] > range[0] && range[0] > 0.0) || points.is_some_and(|n| n < 2) || harmonics < 1 {
@@ -358,9 +358,9 @@ fn analyze_ihb(model: &str, variant: Option<&str>, param: &str, range: &[f64], p
     let sweep = match points {
         Some(points) => {
             let fs: Vec<f64> = (0..points).map(|k| range[0] + (range[1] - range[0]) * k as f64 / (points - 1) as f64).collect();
-            maglev::ihb::sweep(m, &sc.params, fi, &fs, harmonics)?
+            maglev::analysis::ihb::sweep(m, &sc.params, fi, &fs, harmonics)?
         }
-        None => maglev::ihb::trace_converged(m, &sc.params, fi, range[0], range[1], 1e-6, 24, maglev::ihb::TraceOptions { harmonics, ..Default::default() })?,
+        None => maglev::analysis::ihb::trace_converged(m, &sc.params, fi, range[0], range[1], 1e-6, 24, maglev::analysis::ihb::TraceOptions { harmonics, ..Default::default() })?,
     };
     // stability of every point (Chebyshev collocation, 12 nodes)
     let radius: Vec<f64> = sweep
@@ -368,7 +368,7 @@ fn analyze_ihb(model: &str, variant: Option<&str>, param: &str, range: &[f64], p
         .map(|s| {
             let mut q = sc.params.clone();
             q[fi] = s.frequency;
-            maglev::floquet::PeriodicSystem::of_response(m, &q, &s.response).multipliers(maglev::floquet::Discretisation::Chebyshev { nodes: 12 }).map(|mu| mu.spectral_radius())
+            maglev::analysis::floquet::PeriodicSystem::of_response(m, &q, &s.response).multipliers(maglev::analysis::floquet::Discretisation::Chebyshev { nodes: 12 }).map(|mu| mu.spectral_radius())
         })
         .collect::<Result<_, _>>()?;
     let method = if points.is_some() { "natural" } else { "arc-length" };
@@ -396,19 +396,19 @@ fn analyze_ihb(model: &str, variant: Option<&str>, param: &str, range: &[f64], p
     Ok(())
 }
 
-fn multipliers_json(mu: &[maglev::model::C64], count: usize) -> serde_json::Value {
+fn multipliers_json(mu: &[maglev::dynamics::model::C64], count: usize) -> serde_json::Value {
     serde_json::json!(mu.iter().take(count).map(|z| [z.re, z.im]).collect::<Vec<_>>())
 }
 
-fn state_map(info: &maglev::model::ModelInfo, v: &[f64]) -> serde_json::Map<String, serde_json::Value> {
+fn state_map(info: &maglev::dynamics::model::ModelInfo, v: &[f64]) -> serde_json::Map<String, serde_json::Value> {
     info.states.iter().zip(v).map(|(q, a)| (q.name.to_string(), serde_json::json!(a))).collect()
 }
 
 #[allow(clippy::too_many_arguments)]
 fn analyze_floquet(model: &str, variant: Option<&str>, forcing: &str, param: Option<&str>, nodes: usize, stages: usize, count: usize, set: &[String], json: bool) -> Result<(), CliError> {
-    use maglev::floquet::{Discretisation, PeriodicSystem};
-    let m = maglev::scenario::find_model(model, variant)?;
-    let sc = maglev::scenario::Scenario::new(m, set)?;
+    use maglev::analysis::floquet::{Discretisation, PeriodicSystem};
+    let m = maglev::dynamics::scenario::find_model(model, variant)?;
+    let sc = maglev::dynamics::scenario::Scenario::new(m, set)?;
     let info = m.info();
     let p = sc.params.clone();
     // the periodic solution: forced response, or orbit near a Hopf point
@@ -418,7 +418,7 @@ fn analyze_floquet(model: &str, variant: Option<&str>, forcing: &str, param: Opt
             if !(f > 0.0 && f.is_finite()) {
                 return Err(CliError::Usage(format!("the forcing frequency {forcing} = {f} Hz must be positive")));
             }
-            (maglev::ihb::converged(m, &p, 2.0 * std::f64::consts::PI * f, 1e-9, 24)?, false)
+            (maglev::analysis::ihb::converged(m, &p, 2.0 * std::f64::consts::PI * f, 1e-9, 24)?, false)
         }
         (_, Some(name)) => (orbit_near_hopf(m, &p, name)?, true),
         (None, None) => {
@@ -429,9 +429,9 @@ fn analyze_floquet(model: &str, variant: Option<&str>, forcing: &str, param: Opt
     let cheb = sys.multipliers(Discretisation::Chebyshev { nodes })?;
     let fd1 = sys.multipliers(Discretisation::FiniteDifference { stages })?;
     let fd2 = sys.multipliers(Discretisation::FiniteDifference { stages: 2 * stages })?;
-    let verdict = |mu: &maglev::floquet::Multipliers| if autonomous { mu.nontrivial().1.first().map_or(0.0, |z| z.norm()) } else { mu.spectral_radius() };
+    let verdict = |mu: &maglev::analysis::floquet::Multipliers| if autonomous { mu.nontrivial().1.first().map_or(0.0, |z| z.norm()) } else { mu.spectral_radius() };
     let (rc, r1, r2) = (verdict(&cheb), verdict(&fd1), verdict(&fd2));
-    let rex = maglev::critical::richardson(r1, r2);
+    let rex = maglev::analysis::critical::richardson(r1, r2);
     let trivial = autonomous.then(|| (cheb.nontrivial().0 - 1.0).norm());
     if json {
         let v = serde_json::json!({
@@ -475,8 +475,8 @@ fn analyze_floquet(model: &str, variant: Option<&str>, forcing: &str, param: Opt
 /// The periodic orbit of an autonomous model near the Hopf point in `name`
 /// closest to its current value: a guess from the eigenvector and the normal
 /// form's amplitude, then harmonic balance with the frequency unknown.
-fn orbit_near_hopf(m: &'static dyn maglev::model::Model, p: &[f64], name: &str) -> Result<maglev::ihb::Response, CliError> {
-    let t = maglev::hopf::Tracker::new(m, p, name)?;
+fn orbit_near_hopf(m: &'static dyn maglev::dynamics::model::Model, p: &[f64], name: &str) -> Result<maglev::analysis::ihb::Response, CliError> {
+    let t = maglev::analysis::hopf::Tracker::new(m, p, name)?;
     let v = p[t.index];
     let (lo, hi) = if v > 0.0 { (0.5 * v, 1.5 * v) } else { (-1.0, 1.0) };
     let hs = t.crossings(lo, hi, 40)?;
@@ -491,14 +491,14 @@ fn orbit_near_hopf(m: &'static dyn maglev::model::Model, p: &[f64], name: &str) 
     }
     let state = (0..h.q.len()).max_by(|&a, &b| (h.q[a].norm() / h.amplitude[a].max(1e-300)).total_cmp(&(h.q[b].norm() / h.amplitude[b].max(1e-300)))).unwrap_or(0);
     let amp = h.amplitude[state] * (v - h.critical).abs().sqrt();
-    Ok(maglev::ihb::orbit(m, p, &maglev::ihb::hopf_guess(h, state, amp, 7), state)?)
+    Ok(maglev::analysis::ihb::orbit(m, p, &maglev::analysis::ihb::hopf_guess(h, state, amp, 7), state)?)
 }
 
 #[allow(clippy::too_many_arguments)]
 fn analyze_critical(model: &str, variant: Option<&str>, delay: &str, range: Option<&[f64]>, forcing: &str, samples: usize, nodes: usize, check: Option<usize>, set: &[String], json: bool) -> Result<(), CliError> {
-    use maglev::floquet::Discretisation;
-    let m = maglev::scenario::find_model(model, variant)?;
-    let sc = maglev::scenario::Scenario::new(m, set)?;
+    use maglev::analysis::floquet::Discretisation;
+    let m = maglev::dynamics::scenario::find_model(model, variant)?;
+    let sc = maglev::dynamics::scenario::Scenario::new(m, set)?;
     let info = m.info();
     let di = info.param_index(delay).filter(|i| info.delays.contains(i)).ok_or_else(|| {
         CliError::Usage(format!("`{delay}` is not a delay of {} (delays: {})", info.full_name(), info.delays.iter().map(|&i| info.params[i].name).collect::<Vec<_>>().join(", ")))
@@ -509,7 +509,7 @@ fn analyze_critical(model: &str, variant: Option<&str>, delay: &str, range: Opti
         None => (1e-4, 0.1),
     };
     // the equilibrium's critical delay (spectral method), for comparison or as the answer
-    let eq = maglev::hopf::Tracker::new(m, &sc.params, delay)?.crossings(lo, hi, samples.max(10)).ok().and_then(|v| v.into_iter().next());
+    let eq = maglev::analysis::hopf::Tracker::new(m, &sc.params, delay)?.crossings(lo, hi, samples.max(10)).ok().and_then(|v| v.into_iter().next());
     let forced = info.param_index(forcing);
     let mut out = serde_json::json!({
         "model": info.name,
@@ -523,7 +523,7 @@ fn analyze_critical(model: &str, variant: Option<&str>, delay: &str, range: Opti
     match forced {
         Some(fi) => {
             let d = Discretisation::Chebyshev { nodes };
-            let c = maglev::critical::critical_delay(m, &sc.params, fi, di, lo, hi, samples, 1e-10, d)?;
+            let c = maglev::analysis::critical::critical_delay(m, &sc.params, fi, di, lo, hi, samples, 1e-10, d)?;
             out["kind"] = serde_json::json!("forced response");
             out["method"] = serde_json::json!(format!("floquet, chebyshev collocation with {nodes} nodes"));
             out["critical"] = serde_json::json!(c.as_ref().map(|c| c.delay));
@@ -536,9 +536,9 @@ fn analyze_critical(model: &str, variant: Option<&str>, delay: &str, range: Opti
                     if let Some(n) = check {
                         eprintln!("checking with finite differences, N = {n} and {} stages ...", 2 * n);
                         let (a, b) = (0.98 * c.delay, 1.02 * c.delay);
-                        let fd = |n| -> Result<Option<f64>, CliError> { Ok(maglev::critical::critical_delay(m, &sc.params, fi, di, a, b, 1, 1e-10, Discretisation::FiniteDifference { stages: n })?.map(|c| c.delay)) };
+                        let fd = |n| -> Result<Option<f64>, CliError> { Ok(maglev::analysis::critical::critical_delay(m, &sc.params, fi, di, a, b, 1, 1e-10, Discretisation::FiniteDifference { stages: n })?.map(|c| c.delay)) };
                         let (f1, f2) = (fd(n)?, fd(2 * n)?);
-                        let ex = f1.zip(f2).map(|(x, y)| maglev::critical::richardson(x, y));
+                        let ex = f1.zip(f2).map(|(x, y)| maglev::analysis::critical::richardson(x, y));
                         out["finite_difference"] = serde_json::json!({"stages": [n, 2 * n], "critical": [f1, f2], "extrapolated": ex});
                         let show = |v: Option<f64>| v.map_or("none in +-2 %".to_string(), |x| format!("{x:.9}"));
                         lines.push(format!("  finite differences (Wu et al. eqs. 29-32): N = {n}: {}, N = {}: {}, extrapolated {} s", show(f1), 2 * n, show(f2), show(ex)));
@@ -568,7 +568,7 @@ fn analyze_critical(model: &str, variant: Option<&str>, delay: &str, range: Opti
     Ok(())
 }
 
-fn hopf_json(h: &maglev::hopf::HopfPoint, info: &maglev::model::ModelInfo) -> serde_json::Value {
+fn hopf_json(h: &maglev::analysis::hopf::HopfPoint, info: &maglev::dynamics::model::ModelInfo) -> serde_json::Value {
     let amp: serde_json::Map<String, serde_json::Value> = info.states.iter().zip(&h.amplitude).map(|(s, a)| (s.name.to_string(), serde_json::json!(a))).collect();
     serde_json::json!({
         "model": info.name,
@@ -579,7 +579,7 @@ fn hopf_json(h: &maglev::hopf::HopfPoint, info: &maglev::model::ModelInfo) -> se
         "period": h.period,
         "dlambda_dparam": [h.dlambda.re, h.dlambda.im],
         "c1": [h.c1.re, h.c1.im],
-        "normalization": maglev::hopf::HopfPoint::normalization(),
+        "normalization": maglev::analysis::hopf::HopfPoint::normalization(),
         "l1": h.l1,
         "direction": h.direction.name(),
         "side": if h.above { "above" } else { "below" },
@@ -589,9 +589,9 @@ fn hopf_json(h: &maglev::hopf::HopfPoint, info: &maglev::model::ModelInfo) -> se
 }
 
 fn analyze_hopf(model: &str, variant: Option<&str>, param: &str, range: Option<&[f64]>, set: &[String], samples: usize, json: bool) -> Result<(), CliError> {
-    let m = maglev::scenario::find_model(model, variant)?;
-    let sc = maglev::scenario::Scenario::new(m, set)?;
-    let t = maglev::hopf::Tracker::new(m, &sc.params, param)?;
+    let m = maglev::dynamics::scenario::find_model(model, variant)?;
+    let sc = maglev::dynamics::scenario::Scenario::new(m, set)?;
+    let t = maglev::analysis::hopf::Tracker::new(m, &sc.params, param)?;
     let info = m.info();
     let v = sc.params[t.index];
     let (lo, hi) = match range {
@@ -626,7 +626,7 @@ fn analyze_hopf(model: &str, variant: Option<&str>, param: &str, range: Option<&
         for (s, a) in info.states.iter().zip(&h.amplitude) {
             sayln!("    {:<26} {:.6e} {} per sqrt({unit})", s.name, a, s.unit);
         }
-        sayln!("  normalisation: {}", maglev::hopf::HopfPoint::normalization());
+        sayln!("  normalisation: {}", maglev::analysis::hopf::HopfPoint::normalization());
     }
     Ok(())
 }
@@ -634,12 +634,12 @@ fn analyze_hopf(model: &str, variant: Option<&str>, param: &str, range: Option<&
 fn fmu_build(model: Option<&str>, all: bool, out: &str, binary: Option<&str>) -> Result<(), CliError> {
     use maglev::fmi::package::{build_fmu, default_binary};
     let binary = binary.map(std::path::PathBuf::from).unwrap_or_else(default_binary);
-    let selected: Vec<&'static dyn maglev::model::Model> = match (model, all) {
-        (None, true) => maglev::models::ALL.to_vec(),
+    let selected: Vec<&'static dyn maglev::dynamics::model::Model> = match (model, all) {
+        (None, true) => maglev::dynamics::models::ALL.to_vec(),
         (Some(m), false) => {
-            let first = maglev::scenario::find_model(m, None)?;
+            let first = maglev::dynamics::scenario::find_model(m, None)?;
             let name = first.info().name;
-            maglev::models::ALL.iter().copied().filter(|x| x.info().name == name).collect()
+            maglev::dynamics::models::ALL.iter().copied().filter(|x| x.info().name == name).collect()
         }
         _ => return Err(CliError::Usage("give a model file or --all".into())),
     };
@@ -651,10 +651,10 @@ fn fmu_build(model: Option<&str>, all: bool, out: &str, binary: Option<&str>) ->
 }
 
 fn simulate(a: &SimulateArgs) -> Result<(), CliError> {
-    use maglev::dde::{Method, Options, Simulator};
+    use maglev::dynamics::dde::{Method, Options, Simulator};
     use std::io::Write;
-    let model = maglev::scenario::find_model(&a.model, a.variant.as_deref())?;
-    let sc = maglev::scenario::Scenario::new(model, &a.set)?;
+    let model = maglev::dynamics::scenario::find_model(&a.model, a.variant.as_deref())?;
+    let sc = maglev::dynamics::scenario::Scenario::new(model, &a.set)?;
     if !(a.stop > 0.0 && a.stop.is_finite()) || !(a.dt > 0.0 && a.dt.is_finite()) {
         return Err(CliError::Usage(format!("--stop ({}) and --dt ({}) must be positive", a.stop, a.dt)));
     }

@@ -52,9 +52,9 @@ fn ihb_sweep_json_and_agreement_with_the_library() {
     assert_eq!(pts.len(), 3);
     assert_eq!(pts[1]["frequency"].as_f64().unwrap(), 10.0);
     // the 10 Hz point equals the converged harmonic balance of tests/ihb.rs
-    let m = maglev::models::find("aero_lift", Some("paper")).unwrap();
-    let p = maglev::reproduce::params_with(m, &[("H", 25000.0), ("t_p", 0.004)]);
-    let r = maglev::ihb::converged(m, &p, 2.0 * std::f64::consts::PI * 10.0, 1e-8, 12).unwrap();
+    let m = maglev::dynamics::models::find("aero_lift", Some("paper")).unwrap();
+    let p = maglev::report::params_with(m, &[("H", 25000.0), ("t_p", 0.004)]);
+    let r = maglev::analysis::ihb::converged(m, &p, 2.0 * std::f64::consts::PI * 10.0, 1e-8, 12).unwrap();
     let a = pts[1]["amplitude"]["s"].as_f64().unwrap();
     assert!((a - r.amplitude[0]).abs() < 1e-6 * a, "{a} vs {}", r.amplitude[0]);
     let (ok, _, err) = maglev(&["analyze", "ihb", "aero_lift", "--range", "12", "8"]);
@@ -70,10 +70,10 @@ fn floquet_json_for_a_forced_response_and_an_orbit() {
         assert!(v.get(k).is_some(), "missing {k}");
     }
     // the library's verdict for the same response (tests/floquet.rs checks it against simulation)
-    let m = maglev::models::find("aero_lift", Some("paper")).unwrap();
-    let p = maglev::reproduce::params_with(m, &[("H", 25000.0), ("t_p", 0.009)]);
+    let m = maglev::dynamics::models::find("aero_lift", Some("paper")).unwrap();
+    let p = maglev::report::params_with(m, &[("H", 25000.0), ("t_p", 0.009)]);
     let fi = m.info().param_index("f").unwrap();
-    let s = maglev::critical::stability(m, &p, fi, maglev::floquet::Discretisation::Chebyshev { nodes: 16 }).unwrap();
+    let s = maglev::analysis::critical::stability(m, &p, fi, maglev::analysis::floquet::Discretisation::Chebyshev { nodes: 16 }).unwrap();
     assert!((v["largest"].as_f64().unwrap() - s.multipliers.spectral_radius()).abs() < 1e-9);
     assert!(v["stable"].as_bool().unwrap());
     let mods: Vec<f64> = v["multipliers"].as_array().unwrap().iter().map(|z| z[0].as_f64().unwrap().hypot(z[1].as_f64().unwrap())).collect();

@@ -3,11 +3,11 @@
 //! finite-difference approximation (Richardson-extrapolated) and against the
 //! spectral method's critical delay of the equilibrium alone.
 
-use maglev::critical::{critical_delay, richardson};
-use maglev::floquet::Discretisation;
-use maglev::hopf::Tracker;
-use maglev::models;
-use maglev::reproduce::params_with;
+use maglev::analysis::critical::{critical_delay, richardson};
+use maglev::analysis::floquet::Discretisation;
+use maglev::analysis::hopf::Tracker;
+use maglev::dynamics::models;
+use maglev::report::params_with;
 
 const CHEB: Discretisation = Discretisation::Chebyshev { nodes: 12 };
 
@@ -51,6 +51,6 @@ fn upward_lift_at_600_kmh_is_unstable_at_every_delay() {
     let i0 = pd[info.params.len() + info.derived.iter().position(|d| d.name == "I0").unwrap()];
     assert!(i0 > 2000.0 * 0.01, "I0 = {i0} A");
     assert!(critical_delay(m, &p, fi, ti, 0.0, 0.03, 30, 1e-9, CHEB).unwrap().is_none());
-    let s = maglev::critical::stability(m, &p, fi, CHEB).unwrap();
+    let s = maglev::analysis::critical::stability(m, &p, fi, CHEB).unwrap();
     assert!(s.multipliers.values[0].im.abs() < 1e-9 && s.multipliers.values[0].re > 1.0, "a real multiplier above 1: {}", s.multipliers.values[0]);
 }

@@ -2,9 +2,9 @@
 //! with x = 1 for t <= 0, solved by steps: 1 - t on [0, 1],
 //! t^2/2 - 2t + 3/2 on [1, 2], and -1/2 + (t-1)^2 - (t-1)^3/6 - 3t/2 + 13/6 on [2, 3].
 
-use maglev::bytes::{Reader, Writer};
-use maglev::dde::{Method, Options, Simulator};
-use maglev::model::*;
+use maglev::dynamics::bytes::{Reader, Writer};
+use maglev::dynamics::dde::{Method, Options, Simulator};
+use maglev::dynamics::model::*;
 
 struct Lag;
 

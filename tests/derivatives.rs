@@ -2,8 +2,8 @@
 //! (num-dual's hyper-hyper-dual numbers), at 100 random points near the
 //! equilibrium of every model variant.
 
-use maglev::model::{GenericModel, Model, Scalar, C64};
-use maglev::models::{aero_lift, beam_mode, cascade_pid, delayed_pd};
+use maglev::dynamics::model::{GenericModel, Model, Scalar, C64};
+use maglev::dynamics::models::{aero_lift, beam_mode, cascade_pid, delayed_pd};
 use num_dual::HyperHyperDual64 as H3;
 use rand::{Rng, SeedableRng};
 
@@ -248,7 +248,7 @@ fn cascade_pid() {
 /// relative to the size of the terms that cancel in each equation.
 #[test]
 fn equilibria_are_exact() {
-    for m in maglev::models::ALL {
+    for m in maglev::dynamics::models::ALL {
         let info = m.info();
         assert!(info.equilibrium_exact, "{}", info.full_name());
         let pd = m.pd(&info.default_params());

@@ -4,12 +4,12 @@
 //! discretisations, and against the growth of a perturbation in direct
 //! simulation.
 
-use maglev::floquet::{Discretisation, PeriodicSystem};
-use maglev::ihb;
-use maglev::model::C64;
-use maglev::models;
-use maglev::reproduce::params_with;
-use maglev::spectrum::{Linearization, SpectrumOptions};
+use maglev::analysis::floquet::{Discretisation, PeriodicSystem};
+use maglev::analysis::ihb;
+use maglev::dynamics::model::C64;
+use maglev::dynamics::models;
+use maglev::report::params_with;
+use maglev::analysis::spectrum::{Linearization, SpectrumOptions};
 
 const F: f64 = 10.0;
 
@@ -94,7 +94,7 @@ fn verdict_equals_perturbation_growth_in_simulation() {
         let (p, r) = response(&[("H", 25000.0), ("t_p", tp)]);
         let sys = system(&p, &r);
         let rho = sys.multipliers(Discretisation::Chebyshev { nodes: 16 }).unwrap().spectral_radius();
-        let measured = maglev::floquet::growth_by_simulation(m, &p, r.period(), &|s| r.at(s), 1e-6, 40).unwrap();
+        let measured = maglev::analysis::floquet::growth_by_simulation(m, &p, r.period(), &|s| r.at(s), 1e-6, 40).unwrap();
         println!("t_p = {tp}: largest multiplier {rho:.6}, simulated growth per period {measured:.6}");
         assert!((measured - rho).abs() < 1e-4 * rho, "t_p = {tp}");
         assert_eq!(measured > 1.0, rho > 1.0);

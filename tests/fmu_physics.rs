@@ -59,7 +59,7 @@ fn fmu_matches_maglev_simulate_at_a_1000x_tighter_tolerance() {
 /// delayed velocity at the half steps from cubic Hermite interpolation of
 /// the stored grid values, written here without the project's integrator.
 fn rk4_method_of_steps(tau: f64, n_per_tau: usize, t_end: f64, za0: f64) -> Vec<(f64, f64)> {
-    let m = maglev::models::find("delayed_pd", Some("paper")).unwrap();
+    let m = maglev::dynamics::models::find("delayed_pd", Some("paper")).unwrap();
     let p = {
         let mut p = m.info().default_params();
         p[m.info().param_index("tau").unwrap()] = tau;

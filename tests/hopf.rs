@@ -1,11 +1,11 @@
 //! Hopf points and normal forms against the papers, each checked a second way.
 
-use maglev::dde::{Options, Simulator};
-use maglev::hopf::{Direction, Tracker};
-use maglev::model::C64;
-use maglev::models;
-use maglev::reproduce::{linearization, params_with, wang_crossing};
-use maglev::{hassard, hurwitz, spectrum};
+use maglev::dynamics::dde::{Options, Simulator};
+use maglev::analysis::hopf::{Direction, Tracker};
+use maglev::dynamics::model::C64;
+use maglev::dynamics::models;
+use maglev::report::{linearization, params_with, wang_crossing};
+use maglev::analysis::{hassard, hurwitz, spectrum};
 
 fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()
@@ -192,7 +192,7 @@ fn seed_003_table_rows_and_the_subcritical_threshold() {
 /// seed 001's stable region at k_d = 100 with k_p0.
 #[test]
 fn stability_charts_agree_with_closed_forms() {
-    use maglev::charts::{critical_delay_curve, stability_region};
+    use maglev::report::charts::{critical_delay_curve, stability_region};
     let m = models::find("delayed_pd", Some("paper")).unwrap();
     let base = m.info().default_params();
     for gain in ["kp", "kd", "ka"] {

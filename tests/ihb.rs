@@ -1,10 +1,10 @@
 //! Harmonic balance of seed 002 against long direct simulation (Wu et al.
 //! 2021, Fig. 2: k_p = 2000, k_d = 20, f = 10 Hz, a range of t_p, H = 25 kN).
 
-use maglev::dde::{Options, Simulator};
-use maglev::ihb;
-use maglev::models;
-use maglev::reproduce::params_with;
+use maglev::dynamics::dde::{Options, Simulator};
+use maglev::analysis::ihb;
+use maglev::dynamics::models;
+use maglev::report::params_with;
 
 #[test]
 fn gamma_shifts_the_basis() {
@@ -54,7 +54,7 @@ fn a_runaway_fails_fast() {
     let x0 = m.equilibrium_point(&m.pd(&p));
     let mut sim = Simulator::new(m, &p, &x0, 0.0, Options::default()).unwrap();
     let err = sim.advance(2.0).unwrap_err();
-    assert!(matches!(err, maglev::dde::SimError::TooManySteps { .. }), "{err}");
+    assert!(matches!(err, maglev::dynamics::dde::SimError::TooManySteps { .. }), "{err}");
     assert!(err.to_string().contains("blowing up"));
 }
 
@@ -67,7 +67,7 @@ fn a_runaway_fails_fast() {
 /// the equilibrium settles on the lower one.
 #[test]
 fn arc_length_goes_round_the_fold_of_the_resonance() {
-    use maglev::floquet::{Discretisation, PeriodicSystem};
+    use maglev::analysis::floquet::{Discretisation, PeriodicSystem};
     let m = models::find("aero_lift", Some("paper")).unwrap();
     let fi = m.info().param_index("f").unwrap();
     let p = params_with(m, &[("H", 900.0), ("t_p", 0.008)]);

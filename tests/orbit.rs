@@ -2,11 +2,11 @@
 //! against the normal form and against simulation, Floquet multipliers by
 //! two methods.
 
-use maglev::hopf::Tracker;
-use maglev::model::C64;
-use maglev::models;
-use maglev::orbit::shoot;
-use maglev::reproduce::params_with;
+use maglev::analysis::hopf::Tracker;
+use maglev::dynamics::model::C64;
+use maglev::dynamics::models;
+use maglev::analysis::orbit::shoot;
+use maglev::report::params_with;
 
 #[test]
 fn seed_001_cycles_near_kp0_match_the_normal_form_and_are_stable() {
@@ -43,7 +43,7 @@ fn seed_001_cycles_near_kp0_match_the_normal_form_and_are_stable() {
             // a long simulation from a disturbed equilibrium settles on the same cycle
             let mut x0 = x_eq.clone();
             x0[2] += 1e-4;
-            let (sim_amp, sim_period) = maglev::reproduce::cycle(m, &p, &x0, 2, 290.0, 300.0).unwrap();
+            let (sim_amp, sim_period) = maglev::report::cycle(m, &p, &x0, 2, 290.0, 300.0).unwrap();
             assert!((o.amplitude[2] - sim_amp).abs() < 2e-3 * sim_amp, "orbit {} vs simulation {sim_amp}", o.amplitude[2]);
             assert!((o.period - sim_period).abs() < 1e-4 * o.period, "period {} vs simulation {sim_period}", o.period);
         }
@@ -58,13 +58,13 @@ fn seed_001_cycles_near_kp0_match_the_normal_form_and_are_stable() {
 /// circle, the radial one at exp(-2 Re(dlambda/dtau) (tau - tau_c) T).
 #[test]
 fn seed_000_delay_cycles_match_the_normal_form_and_are_stable() {
-    use maglev::dde::{Options, Simulator};
-    use maglev::floquet::{Discretisation, PeriodicSystem};
+    use maglev::dynamics::dde::{Options, Simulator};
+    use maglev::analysis::floquet::{Discretisation, PeriodicSystem};
     let m = models::find("delayed_pd", Some("paper")).unwrap();
     let p = m.info().default_params();
     let h = Tracker::new(m, &p, "tau").unwrap().crossings(0.001, 0.1, 20).unwrap().remove(0);
     let amps = [5e-5, 2e-4, 1e-3, 2e-3, 5e-3];
-    let b = maglev::ihb::branch(m, &h, 0, &amps, 7).unwrap();
+    let b = maglev::analysis::ihb::branch(m, &h, 0, &amps, 7).unwrap();
     for pt in &b {
         let dmu = pt.param - h.critical;
         assert!(dmu > 0.0, "supercritical: the cycles exist above tau_c");
@@ -121,7 +121,7 @@ fn seed_001_harmonic_balance_branch_equals_shooting() {
     let state = 2;
     // first-harmonic amplitude of the gap state for k_p - k_p0 of about 1 and 4
     let amps = [h.amplitude[state] * 1.0, h.amplitude[state] * 2.0];
-    let b = maglev::ihb::branch(m, &h, state, &amps, 9).unwrap();
+    let b = maglev::analysis::ihb::branch(m, &h, state, &amps, 9).unwrap();
     for pt in &b {
         let p = params_with(m, &[("kd", 100.0), ("kp", pt.param)]);
         let x_eq = m.equilibrium_point(&m.pd(&p));
@@ -143,8 +143,8 @@ fn seed_001_harmonic_balance_branch_equals_shooting() {
 /// 1 next to the trivial one, at exp(-2 Re(dlambda/dmu) (mu - mu_c) T).
 #[test]
 fn subcritical_branches_are_unstable() {
-    use maglev::floquet::{Discretisation, PeriodicSystem};
-    use maglev::hopf::Direction;
+    use maglev::analysis::floquet::{Discretisation, PeriodicSystem};
+    use maglev::analysis::hopf::Direction;
     let cases: [(&str, Option<&str>, &str, Vec<(&str, f64)>, (f64, f64)); 2] = [("delayed_pd", Some("physical"), "tau", vec![], (0.001, 0.1)), ("cascade_pid", None, "kd", vec![("kp", 2000.0)], (1.0, 2000.0))];
     for (name, variant, param, set, (lo, hi)) in cases {
         let m = models::find(name, variant).unwrap();
@@ -155,7 +155,7 @@ fn subcritical_branches_are_unstable() {
         // far enough from the Hopf point that the radial multiplier stands 2e-4 clear of 1
         let dmu = 1e-4 / (h.dlambda.re.abs() * h.period);
         let amp = h.amplitude[state] * dmu.sqrt();
-        let b = maglev::ihb::branch(m, &h, state, &[amp / 8.0, amp], 7).unwrap_or_else(|e| panic!("{name}: {e} (amplitude {amp}, state {state}, dmu {dmu})"));
+        let b = maglev::analysis::ihb::branch(m, &h, state, &[amp / 8.0, amp], 7).unwrap_or_else(|e| panic!("{name}: {e} (amplitude {amp}, state {state}, dmu {dmu})"));
         for pt in &b {
             let dmu = pt.param - h.critical;
             assert_eq!(dmu > 0.0, h.above, "{name}: the cycles lie on the side the normal form says (dmu {dmu}, amplitude {:?})", pt.response.amplitude);

@@ -1,9 +1,9 @@
 //! Characteristic roots of the delay models: the spectral (collocation)
 //! method at two resolutions and the Newton refinement agree.
 
-use maglev::models;
-use maglev::reproduce::params_with;
-use maglev::spectrum::{Linearization, SpectrumOptions};
+use maglev::dynamics::models;
+use maglev::report::params_with;
+use maglev::analysis::spectrum::{Linearization, SpectrumOptions};
 
 /// Seed 000 at tau = 0.03, 0.045, 0.05 s: the rightmost roots from
 /// Chebyshev collocation with 24 and 32 nodes and their Newton refinements

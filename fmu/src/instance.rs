@@ -2,10 +2,10 @@
 //! generated model and the shared delay integrator. Nothing here is C: the
 //! ABI wrappers in `lib.rs` translate pointers and catch panics.
 
-use maglev::bytes::{BytesError, Reader, Writer};
-use maglev::dde::{Method, Options, SimError, Simulator};
+use maglev::dynamics::bytes::{BytesError, Reader, Writer};
+use maglev::dynamics::dde::{Method, Options, SimError, Simulator};
 use maglev::fmi::{Layout, Role, SolverVar, METHOD_NAME, VR_METHOD};
-use maglev::model::Model;
+use maglev::dynamics::model::Model;
 
 /// fmi2Status values.
 pub const OK: i32 = 0;

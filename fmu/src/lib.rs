@@ -224,7 +224,7 @@ unsafe fn instantiate(
     let Some(guid) = (unsafe { string(guid) }) else {
         return fail("fmi2Instantiate: fmuGUID is NULL".into());
     };
-    let Some(model) = maglev::models::ALL.iter().copied().find(|m| m.info().guid == guid) else {
+    let Some(model) = maglev::dynamics::models::ALL.iter().copied().find(|m| m.info().guid == guid) else {
         return fail(format!("fmi2Instantiate: wrong GUID {guid}: it matches no model of this binary (rebuild the FMU with `maglev fmu build`)"));
     };
     if let Some(loc) = unsafe { string(resources) } {

@@ -726,7 +726,7 @@ pub fn emit_file(mod_name: &str, models: &mut [Resolved]) -> Result<(String, Vec
     };
     let _ = writeln!(
         items,
-        "#[doc = {first_doc:?}] #[allow(non_snake_case, clippy::all)] pub mod {mod_name} {{ use crate::model::*;"
+        "#[doc = {first_doc:?}] #[allow(non_snake_case, clippy::all)] pub mod {mod_name} {{ use crate::dynamics::model::*;"
     );
     let mut types = Vec::new();
     for r in models.iter_mut() {

@@ -75,7 +75,7 @@ pub fn generate_str(file: &str, text: &str) -> Result<Generated, GenError> {
 
 /// Source of the registry listing every generated model variant.
 pub fn registry(files: &[Generated]) -> String {
-    let mut s = String::from("/// Every generated model variant, in file order.\npub static ALL: &[&dyn crate::model::Model] = &[\n");
+    let mut s = String::from("/// Every generated model variant, in file order.\npub static ALL: &[&dyn crate::dynamics::model::Model] = &[\n");
     for g in files {
         for t in &g.types {
             s.push_str(&format!("    &{}::{},\n", g.module, t));

@@ -8,8 +8,8 @@ use std::path::{Path, PathBuf};
 
 use super::model_identifier;
 use super::package::{build_fmu, PackageError};
-use crate::dde::{Options, Simulator};
-use crate::model::Model;
+use crate::dynamics::dde::{Options, Simulator};
+use crate::dynamics::model::Model;
 
 const START: f64 = 0.0;
 const STOP: f64 = 2.0;

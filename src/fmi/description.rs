@@ -9,7 +9,7 @@ use fmi_schema::fmi2::{
 };
 
 use super::{model_identifier, units, Layout, Role, METHOD_NAME, VR_METHOD};
-use crate::model::Model;
+use crate::dynamics::model::Model;
 
 /// Log categories the FMUs declare.
 pub const LOG_CATEGORIES: [(&str, &str); 5] = [

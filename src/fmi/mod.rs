@@ -8,7 +8,7 @@ pub mod description;
 pub mod package;
 pub mod units;
 
-use crate::model::{Model, ModelInfo};
+use crate::dynamics::model::{Model, ModelInfo};
 
 /// What an FMI variable stands for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

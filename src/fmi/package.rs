@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use super::description::{default_start_states, model_description, DescriptionError};
 use super::{model_identifier, Layout, Role};
-use crate::model::Model;
+use crate::dynamics::model::Model;
 
 /// Errors of `maglev fmu build`.
 #[derive(Debug, thiserror::Error)]

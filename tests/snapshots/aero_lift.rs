@@ -4,7 +4,7 @@
 /// `aero_lift`: current-controlled electromagnet with delayed PD feedback under aerodynamic lift (Wu, Zeng, Gao, IJSSD 2021, eqs. (1)-(8), Table 1)
 #[allow(non_snake_case, clippy::all)]
 pub mod aero_lift {
-    use crate::model::*;
+    use crate::dynamics::model::*;
     /// `aero_lift`, variant `paper`: current-controlled electromagnet with delayed PD feedback under aerodynamic lift
     ///
     /// eq. (8): the electromagnetic force expanded to second order

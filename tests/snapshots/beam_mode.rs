@@ -4,7 +4,7 @@
 /// `beam_mode`: electromagnet with PD control on an elastic track beam (first bending mode) (Hu, Ma, Chen, Luo, Math. Probl. Eng. 2020, eqs. (10)-(13), Table 1)
 #[allow(non_snake_case, clippy::all)]
 pub mod beam_mode {
-    use crate::model::*;
+    use crate::dynamics::model::*;
     /// `beam_mode`: electromagnet with PD control on an elastic track beam (first bending mode)
     ///
     /// Source: Hu, Ma, Chen, Luo, Math. Probl. Eng. 2020, eqs. (10)-(13), Table 1

@@ -4,7 +4,7 @@
 /// `cascade_pid`: single electromagnet under cascade PID voltage control (Shi, She, J. Dynamics and Control 3(3) 2005, eqs. (1)-(3), Table 1)
 #[allow(non_snake_case, clippy::all)]
 pub mod cascade_pid {
-    use crate::model::*;
+    use crate::dynamics::model::*;
     /// `cascade_pid`: single electromagnet under cascade PID voltage control
     ///
     /// Source: Shi, She, J. Dynamics and Control 3(3) 2005, eqs. (1)-(3), Table 1

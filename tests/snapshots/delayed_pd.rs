@@ -4,7 +4,7 @@
 /// `delayed_pd`: single electromagnet, third-order model with delayed velocity feedback (Wang, Li, Zhang, Acta Automatica Sinica 33(8) 2007, eqs. (1)-(8), sec. 5)
 #[allow(non_snake_case, clippy::all)]
 pub mod delayed_pd {
-    use crate::model::*;
+    use crate::dynamics::model::*;
     /// `delayed_pd`, variant `paper`: single electromagnet, third-order model with delayed velocity feedback
     ///
     /// eq. (5) without its constant term: linearization eq. (7), nonlinear terms f of eq. (6)

@@ -8,8 +8,8 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::dde::{Options, Simulator};
-use crate::model::{Model, C64};
+use crate::dynamics::dde::{Options, Simulator};
+use crate::dynamics::model::{Model, C64};
 
 /// Errors of the orbit computation.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -53,7 +53,7 @@ fn flow(model: &dyn Model, p: &[f64], x0: &[f64], t: f64, samples: Option<&mut V
 }
 
 fn sorted_eigs(m: &DMatrix<f64>) -> Vec<C64> {
-    let mut ev = crate::spectrum::eigenvalues(m);
+    let mut ev = crate::analysis::spectrum::eigenvalues(m);
     ev.sort_by(|a, b| b.norm().total_cmp(&a.norm()));
     ev
 }

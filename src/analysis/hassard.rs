@@ -5,13 +5,13 @@
 //! eigenvector of `+i omega_0` and every eigenvector scaled so that its last
 //! component is -1 (the paper's eq. (23), (25)).
 //!
-//! The invariant result is the same as [`crate::hopf`]'s `c1` for
+//! The invariant result is the same as [`crate::analysis::hopf`]'s `c1` for
 //! `q = v1 / 2`; computing it this way reproduces the paper's procedure and
 //! checks the invariant formula a second way.
 
 use nalgebra::DMatrix;
 
-use crate::model::{Model, C64};
+use crate::dynamics::model::{Model, C64};
 
 /// The paper's quantities (eq. (27), (28), Table 3).
 #[derive(Clone, Debug)]
@@ -51,7 +51,7 @@ pub fn hassard(model: &dyn Model, params: &[f64], x: &[f64], omega: f64, dlambda
     let u = info.default_inputs();
     let a = model.jacobian_x(0.0, x, &pd);
     // the other eigenvalues, by closeness to none of +-i omega
-    let ev = crate::spectrum::eigenvalues(&a);
+    let ev = crate::analysis::spectrum::eigenvalues(&a);
     let mut rest: Vec<C64> = ev.into_iter().filter(|z| (z - C64::new(0.0, omega)).norm() > 1e-6 * omega && (z + C64::new(0.0, omega)).norm() > 1e-6 * omega).collect();
     rest.sort_by(|a, b| b.im.total_cmp(&a.im));
     let v1 = eigvec(&a, C64::new(0.0, omega));

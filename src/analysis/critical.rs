@@ -4,13 +4,13 @@
 //! Table 2).
 //!
 //! At every trial delay the response is recomputed by harmonic balance
-//! ([`crate::ihb::converged`]) and its multipliers by [`crate::floquet`]; the
+//! ([`crate::analysis::ihb::converged`]) and its multipliers by [`crate::analysis::floquet`]; the
 //! crossing of `|mu|_max = 1` is bracketed on a grid and then refined by the
 //! Illinois variant of regula falsi.
 
-use crate::floquet::{Discretisation, FloquetError, Multipliers, PeriodicSystem};
-use crate::ihb::{self, IhbError, Response};
-use crate::model::Model;
+use crate::analysis::floquet::{Discretisation, FloquetError, Multipliers, PeriodicSystem};
+use crate::analysis::ihb::{self, IhbError, Response};
+use crate::dynamics::model::Model;
 
 /// Errors of the critical-delay search.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -56,7 +56,7 @@ pub struct Critical {
     /// The delay, s.
     pub delay: f64,
     /// The largest multiplier there (on the unit circle to `tol`).
-    pub multiplier: crate::model::C64,
+    pub multiplier: crate::dynamics::model::C64,
     /// The response at the critical delay.
     pub response: Response,
     /// Floquet evaluations spent.

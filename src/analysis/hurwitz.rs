@@ -6,7 +6,7 @@
 use nalgebra::DMatrix;
 
 /// `a = [a_1, ..., a_n]` from monic coefficients in ascending order
-/// (`c[0] + c[1] lambda + ... + c[n] lambda^n`, as [`crate::spectrum::char_poly`] returns).
+/// (`c[0] + c[1] lambda + ... + c[n] lambda^n`, as [`crate::analysis::spectrum::char_poly`] returns).
 pub fn from_ascending(c: &[f64]) -> Vec<f64> {
     let n = c.len() - 1;
     (1..=n).map(|k| c[n - k] / c[n]).collect()

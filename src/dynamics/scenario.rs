@@ -1,8 +1,8 @@
 //! A model with chosen parameter values, initial state and inputs, resolved
 //! from the command line's `MODEL [--variant V] [--set NAME=VALUE]...`.
 
-use crate::model::Model;
-use crate::models;
+use crate::dynamics::model::Model;
+use crate::dynamics::models;
 
 /// Errors of user input naming models and variables.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

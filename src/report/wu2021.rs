@@ -12,10 +12,10 @@ use std::path::Path;
 use rayon::prelude::*;
 
 use super::{params_with, row};
-use crate::charts::{branches_csv, branches_svg, linspace, Branch, ChartError};
-use crate::critical::{critical_delay, richardson, stability};
-use crate::floquet::Discretisation;
-use crate::model::Model;
+use crate::report::charts::{branches_csv, branches_svg, linspace, Branch, ChartError};
+use crate::analysis::critical::{critical_delay, richardson, stability};
+use crate::analysis::floquet::Discretisation;
+use crate::dynamics::model::Model;
 
 const CHEB: Discretisation = Discretisation::Chebyshev { nodes: 12 };
 const LIFT: [f64; 3] = [1.2, 0.0, -1.2];
@@ -44,7 +44,7 @@ fn critical(m: &dyn Model, p: &[f64], delay: &str, hi: f64) -> Option<f64> {
 
 /// Table 2: the critical t_p for C_L = 1.2, 0, -1.2 at f = 10 and 20 Hz.
 pub fn table2(out: &mut String) {
-    let Some(m) = crate::models::find("aero_lift", Some("paper")) else { return };
+    let Some(m) = crate::dynamics::models::find("aero_lift", Some("paper")) else { return };
     let _ = writeln!(out, "\n== Table 2 of seed 002: critical t_p of the forced response (H = 25 kN, k_p = 2000, k_d = 20; Floquet, Chebyshev 12 nodes; check: finite differences N = 50, 100 extrapolated)");
     let paper = [[0.01195, 0.01195], [0.01230, 0.0123], [0.01225, 0.01225]];
     for (i, cl) in LIFT.iter().enumerate() {
@@ -76,7 +76,7 @@ pub fn table2(out: &mut String) {
 /// Figs. 3-11 as CSV and SVG in `dir`; returns a summary.
 pub fn figures(dir: &Path) -> Result<String, ChartError> {
     let mut out = String::new();
-    let Some(m) = crate::models::find("aero_lift", Some("paper")) else { return Ok(out) };
+    let Some(m) = crate::dynamics::models::find("aero_lift", Some("paper")) else { return Ok(out) };
     let _ = writeln!(out, "\n== seed 002 (Wu et al. 2021) Figs. 3-11, written to {}", dir.display());
     let freqs = [5.0, 10.0, 15.0, 20.0, 25.0];
     let panels = ["a", "b", "c"];
@@ -116,7 +116,7 @@ pub fn figures(dir: &Path) -> Result<String, ChartError> {
                 .map(|&cl| {
                     let p = base(m, &[("C_L", cl), (delay, d)]);
                     let fi = index(m, "f");
-                    let b: Branch = match crate::ihb::trace_converged(m, &p, fi, 30.0, 5.0, 1e-4, 16, crate::ihb::TraceOptions { harmonics: 6, max_points: 1000, ..Default::default() }) {
+                    let b: Branch = match crate::analysis::ihb::trace_converged(m, &p, fi, 30.0, 5.0, 1e-4, 16, crate::analysis::ihb::TraceOptions { harmonics: 6, max_points: 1000, ..Default::default() }) {
                         // from the small responses at 30 Hz down to 5 Hz, kept within the range
                         Ok(tr) => tr
                             .iter()
@@ -124,7 +124,7 @@ pub fn figures(dir: &Path) -> Result<String, ChartError> {
                             .map(|s| {
                                 let mut q = p.clone();
                                 q[fi] = s.frequency;
-                                let st = crate::floquet::PeriodicSystem::of_response(m, &q, &s.response).multipliers(CHEB).map(|mu| mu.spectral_radius() < 1.0).unwrap_or(false);
+                                let st = crate::analysis::floquet::PeriodicSystem::of_response(m, &q, &s.response).multipliers(CHEB).map(|mu| mu.spectral_radius() < 1.0).unwrap_or(false);
                                 (s.frequency, Some(s.response.amplitude[0] * 1e3), st)
                             })
                             .collect(),

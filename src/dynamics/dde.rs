@@ -11,9 +11,9 @@
 //! this integrator.
 //!
 //! ```
-//! use maglev::dde::{Options, Simulator};
-//! use maglev::model::Model;
-//! let m = maglev::models::find("delayed_pd", Some("paper")).unwrap();
+//! use maglev::dynamics::dde::{Options, Simulator};
+//! use maglev::dynamics::model::Model;
+//! let m = maglev::dynamics::models::find("delayed_pd", Some("paper")).unwrap();
 //! let p = m.info().default_params(); // tau = 0.045 s: stable
 //! let mut x0 = m.equilibrium_point(&m.pd(&p));
 //! x0[0] = 1e-3; // 1 mm below the working point
@@ -22,9 +22,9 @@
 //! assert!(sim.state()[0].abs() < 1e-4);
 //! ```
 
-use crate::bytes::{BytesError, Reader, Writer};
-use crate::history::{History, Segment};
-use crate::model::Model;
+use crate::dynamics::bytes::{BytesError, Reader, Writer};
+use crate::dynamics::history::{History, Segment};
+use crate::dynamics::model::Model;
 
 /// Integration method.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -5,13 +5,14 @@ use std::fmt::Write;
 
 use nalgebra::DMatrix;
 
-use crate::model::{Model, C64};
-use crate::models;
-use crate::spectrum::{self, fmt_num};
+use crate::dynamics::model::{Model, C64};
+use crate::dynamics::models;
+use crate::analysis::spectrum::{self, fmt_num};
 
-/// Parameter values with some overridden by name.
+pub mod charts;
 mod wu2021;
 
+/// Parameter values with some overridden by name.
 pub fn params_with(m: &dyn Model, set: &[(&str, f64)]) -> Vec<f64> {
     let info = m.info();
     let mut p = info.default_params();
@@ -187,8 +188,8 @@ fn cascade_pid(out: &mut String) {
 
 /// Half peak-to-peak amplitude and mean period of state `idx` over `[t0, t1]`
 /// of a simulation from `x0`, or the failure that stopped it.
-pub fn cycle(m: &'static dyn Model, p: &[f64], x0: &[f64], idx: usize, t0: f64, t1: f64) -> Result<(f64, f64), crate::dde::SimError> {
-    use crate::dde::{Options, Simulator};
+pub fn cycle(m: &'static dyn Model, p: &[f64], x0: &[f64], idx: usize, t0: f64, t1: f64) -> Result<(f64, f64), crate::dynamics::dde::SimError> {
+    use crate::dynamics::dde::{Options, Simulator};
     let mut sim = Simulator::new(m, p, x0, 0.0, Options::default())?;
     sim.advance(t0)?;
     let dt = 1e-3;
@@ -216,7 +217,7 @@ fn harmonic_balance(out: &mut String) {
     let omega = 2.0 * std::f64::consts::PI * 10.0;
     for tp in [0.001, 0.004, 0.007] {
         let p = params_with(m, &[("H", 25000.0), ("f", 10.0), ("t_p", tp)]);
-        match crate::ihb::converged(m, &p, omega, 1e-8, 12) {
+        match crate::analysis::ihb::converged(m, &p, omega, 1e-8, 12) {
             Ok(r) => {
                 let x0 = m.equilibrium_point(&m.pd(&p));
                 let sim = cycle(m, &p, &x0, 0, 58.0, 60.0).map(|(a, _)| format!("{} m", fmt_num(a))).unwrap_or_else(|e| e.to_string());
@@ -254,7 +255,7 @@ fn simulations(out: &mut String) {
     }
 }
 
-fn hopf_rows(out: &mut String, h: &crate::hopf::HopfPoint, unit: &str, paper_crit: &str, paper_omega: &str, paper_dir: &str) {
+fn hopf_rows(out: &mut String, h: &crate::analysis::hopf::HopfPoint, unit: &str, paper_crit: &str, paper_omega: &str, paper_dir: &str) {
     row(out, &format!("critical {} [{unit}]", h.param), &format!("{:.7}", h.critical), paper_crit);
     row(out, "omega [rad/s]", &format!("{:.6}", h.omega), paper_omega);
     row(out, &format!("d lambda / d {}", h.param), &fmt_c(h.dlambda), "");
@@ -263,7 +264,7 @@ fn hopf_rows(out: &mut String, h: &crate::hopf::HopfPoint, unit: &str, paper_cri
 }
 
 fn hopf_section(out: &mut String) {
-    use crate::hopf::Tracker;
+    use crate::analysis::hopf::Tracker;
     let _ = writeln!(out, "\n== Hopf points (collocation + Newton, normal form through the characteristic matrix)");
     for (variant, dir) in [("paper", "supercritical (Delta = -14980.3 < 0)"), ("physical", "")] {
         let Some(m) = models::find("delayed_pd", Some(variant)) else { continue };
@@ -292,7 +293,7 @@ fn hopf_section(out: &mut String) {
         if let Ok(h) = Tracker::new(m, &p, "kp").and_then(|t| t.crossings(1500.0, 1900.0, 20)).map(|mut v| v.remove(0)) {
             hopf_rows(out, &h, "V/m", "1690.681", "20.044", "supercritical (mu2 > 0, beta2 < 0)");
             row(out, "d lambda / d k_p (paper's UBV)", &fmt_c(h.dlambda), "0.0049 + 0.0006i");
-            let hs = crate::hassard::hassard(m, &h.params, &h.equilibrium, h.omega, h.dlambda);
+            let hs = crate::analysis::hassard::hassard(m, &h.params, &h.equilibrium, h.omega, h.dlambda);
             row(out, "Hassard basis P (eqs. 24-25): g20", &fmt_c(hs.g20), "0.696 - 0.0417i (Table 3)");
             row(out, "g11", &fmt_c(hs.g11), "0.655");
             row(out, "g02", &fmt_c(hs.g02), "0.613 + 0.0417i");
@@ -312,7 +313,7 @@ fn hopf_section(out: &mut String) {
             let ours = match Tracker::new(m, &p, "t_p").and_then(|t| t.crossings(0.0005, 0.05, 60)) {
                 Ok(hs) => format!("{:.6} s, omega {:.3} rad/s, {}", hs[0].critical, hs[0].omega, hs[0].direction.name()),
                 Err(e) => match e {
-                    crate::hopf::HopfError::NoCrossing { .. } => "none: statically unstable (I0 > k_p delta0)".to_string(),
+                    crate::analysis::hopf::HopfError::NoCrossing { .. } => "none: statically unstable (I0 > k_p delta0)".to_string(),
                     e => e.to_string(),
                 },
             };
@@ -356,8 +357,8 @@ pub fn report() -> String {
 }
 
 /// Writes the stability charts (CSV and SVG) into `dir`; returns a summary.
-pub fn figures(dir: &std::path::Path) -> Result<String, crate::charts::ChartError> {
-    use crate::charts::*;
+pub fn figures(dir: &std::path::Path) -> Result<String, crate::report::charts::ChartError> {
+    use crate::report::charts::*;
     let mut out = String::new();
     let _ = writeln!(out, "\n== stability charts (rayon), written to {}", dir.display());
     if let Some(m) = models::find("delayed_pd", Some("paper")) {

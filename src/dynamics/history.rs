@@ -8,7 +8,7 @@
 //! `x(t + theta h) = r1 + theta (r2 + (1 - theta) (r3 + theta (r4 + (1 - theta) r5)))`.
 //! A cubic Hermite interpolant (for fixed-step RK4) is the same form with `r5 = 0`.
 
-use crate::bytes::{Reader, Writer};
+use crate::dynamics::bytes::{Reader, Writer};
 
 /// One accepted step with its dense output.
 #[derive(Clone, Debug, PartialEq)]
@@ -114,7 +114,7 @@ impl History {
         }
     }
 
-    pub fn read(r: &mut Reader) -> Result<Self, crate::bytes::BytesError> {
+    pub fn read(r: &mut Reader) -> Result<Self, crate::dynamics::bytes::BytesError> {
         let n = r.usize()?;
         let t_start = r.f64()?;
         let initial = r.f64s()?;
@@ -125,12 +125,12 @@ impl History {
             let h = r.f64()?;
             let rr = r.f64s()?;
             if rr.len() != 5 * n {
-                return Err(crate::bytes::BytesError::Malformed("history segment of the wrong size"));
+                return Err(crate::dynamics::bytes::BytesError::Malformed("history segment of the wrong size"));
             }
             segments.push_back(Segment { t, h, r: rr });
         }
         if initial.len() != n {
-            return Err(crate::bytes::BytesError::Malformed("initial history of the wrong size"));
+            return Err(crate::dynamics::bytes::BytesError::Malformed("initial history of the wrong size"));
         }
         Ok(History { n, t_start, initial, segments })
     }

@@ -1,9 +1,9 @@
 //! The generated models: one module per file in `models/`, one type per
-//! variant, all implementing [`Model`](crate::model::Model).
+//! variant, all implementing [`Model`](crate::dynamics::model::Model).
 
 include!(concat!(env!("OUT_DIR"), "/models.rs"));
 
-use crate::model::Model;
+use crate::dynamics::model::Model;
 
 /// Finds a model by name and variant (`None`: the model's first variant).
 pub fn find(name: &str, variant: Option<&str>) -> Option<&'static dyn Model> {

@@ -18,14 +18,14 @@
 //! - [`Discretisation::Chebyshev`]: the history on `[-tau_max, 0]` at `N + 1`
 //!   Chebyshev points, differentiated spectrally (Butcher & Bobrenkov's
 //!   Chebyshev spectral continuous-time approximation; the same collocation
-//!   as [`crate::spectrum`] for constant coefficients). Converges faster than
+//!   as [`crate::analysis::spectrum`] for constant coefficients). Converges faster than
 //!   any power of `1/N` for smooth periodic solutions.
 //!
 //! Delays equal to zero are folded into `A_0`. Without positive delays both
 //! reduce to the ODE monodromy matrix.
 //!
 //! ```
-//! use maglev::floquet::{Discretisation, PeriodicSystem};
+//! use maglev::analysis::floquet::{Discretisation, PeriodicSystem};
 //! use nalgebra::DMatrix;
 //! // y' = -y(t - 1) has the root lambda = -0.318 + 1.337i (principal branch
 //! // of the Lambert W function); with period 1 its Floquet multiplier is e^lambda.
@@ -39,7 +39,7 @@
 
 use nalgebra::DMatrix;
 
-use crate::model::{Model, C64};
+use crate::dynamics::model::{Model, C64};
 
 /// Errors of the Floquet computation.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -159,7 +159,7 @@ impl<'a> PeriodicSystem<'a> {
 
     /// The variational equation along a harmonic-balance response (forced
     /// response or orbit), borrowed for the system's lifetime.
-    pub fn of_response(model: &'a dyn Model, p: &[f64], r: &'a crate::ihb::Response) -> Self {
+    pub fn of_response(model: &'a dyn Model, p: &[f64], r: &'a crate::analysis::ihb::Response) -> Self {
         Self::along(model, p, r.period(), move |t| r.at(t))
     }
 
@@ -209,7 +209,7 @@ impl<'a> PeriodicSystem<'a> {
                     return Err(FloquetError::Resolution { min: 2, got: nodes });
                 }
                 let tau_max = positive.iter().map(|&k| self.delays[k]).fold(0.0, f64::max);
-                let (x, dm) = crate::spectrum::chebyshev(nodes);
+                let (x, dm) = crate::analysis::spectrum::chebyshev(nodes);
                 // theta = tau_max (x - 1) / 2; node 0 is theta = 0 (the current state)
                 let scale = 2.0 / tau_max;
                 let rows: Vec<Vec<(usize, f64)>> = (1..=nodes).map(|i| (0..=nodes).map(|j| (j, scale * dm[(i, j)])).collect()).collect();
@@ -217,13 +217,13 @@ impl<'a> PeriodicSystem<'a> {
                     .iter()
                     .map(|&k| {
                         let s = 1.0 - 2.0 * self.delays[k] / tau_max;
-                        crate::spectrum::lagrange_at(&x, s).into_iter().enumerate().filter(|(_, w)| *w != 0.0).collect()
+                        crate::analysis::spectrum::lagrange_at(&x, s).into_iter().enumerate().filter(|(_, w)| *w != 0.0).collect()
                     })
                     .collect();
                 // the constant part's spectrum: eigenvalues of the differentiation rows
                 // with the first node held (scalar problem)
                 let sub = DMatrix::from_fn(nodes, nodes, |i, j| scale * dm[(i + 1, j + 1)]);
-                let stiffness = crate::spectrum::eigenvalues(&sub).iter().map(|v| v.norm()).fold(0.0, f64::max);
+                let stiffness = crate::analysis::spectrum::eigenvalues(&sub).iter().map(|v| v.norm()).fold(0.0, f64::max);
                 Ok(Chain { nodes, rows, taps, which: positive.iter().map(|k| k + 1).collect(), stiffness })
             }
         }
@@ -288,7 +288,7 @@ impl<'a> PeriodicSystem<'a> {
             for ak in &a[1..] {
                 sum += ak;
             }
-            rate = rate.max(crate::spectrum::eigenvalues(&sum).iter().map(|v| v.norm()).fold(0.0, f64::max));
+            rate = rate.max(crate::analysis::spectrum::eigenvalues(&sum).iter().map(|v| v.norm()).fold(0.0, f64::max));
         }
         let mut h_max = t_end / 256.0;
         if chain.stiffness > 0.0 {
@@ -328,7 +328,7 @@ impl<'a> PeriodicSystem<'a> {
             axpy(&mut x, h / 6.0, &acc);
             a0 = a1;
         }
-        let mut values = crate::spectrum::eigenvalues(&x.transpose());
+        let mut values = crate::analysis::spectrum::eigenvalues(&x.transpose());
         values.sort_by(|a, b| b.norm().total_cmp(&a.norm()));
         Ok(Multipliers { values, discretisation: d, dimension: dim, steps })
     }
@@ -347,8 +347,8 @@ fn axpy(y: &mut DMatrix<f64>, a: f64, x: &DMatrix<f64>) {
 /// whole periods, `d_k = x(kT) - x_0(kT)`, to a complex pair (Prony):
 /// `d_(k+2) = a d_(k+1) + b d_k`, so `|mu|^2 = -b`. Valid when one pair (or
 /// a real multiplier) dominates after the first five periods.
-pub fn growth_by_simulation(model: &dyn Model, p: &[f64], period: f64, x: &dyn Fn(f64) -> Vec<f64>, eps: f64, periods: usize) -> Result<f64, crate::dde::SimError> {
-    use crate::dde::{Options, Simulator};
+pub fn growth_by_simulation(model: &dyn Model, p: &[f64], period: f64, x: &dyn Fn(f64) -> Vec<f64>, eps: f64, periods: usize) -> Result<f64, crate::dynamics::dde::SimError> {
+    use crate::dynamics::dde::{Options, Simulator};
     let past = |s: f64, out: &mut [f64]| {
         out.copy_from_slice(&x(s));
         out[0] += eps;

@@ -275,8 +275,8 @@ impl ModelInfo {
 /// `dx/dt = f(t, x(t), x(t - tau_1), ..., u, p)` and its exact derivatives.
 ///
 /// ```
-/// use maglev::model::Model;
-/// let m = maglev::models::find("beam_mode", None).unwrap();
+/// use maglev::dynamics::model::Model;
+/// let m = maglev::dynamics::models::find("beam_mode", None).unwrap();
 /// let pd = m.pd(&m.info().default_params());
 /// let x = m.equilibrium_point(&pd);
 /// let a = m.jacobian_x(0.0, &x, &pd);

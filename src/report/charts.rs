@@ -8,9 +8,9 @@ use std::path::Path;
 use plotters::prelude::*;
 use rayon::prelude::*;
 
-use crate::hopf::Tracker;
-use crate::model::Model;
-use crate::spectrum::Linearization;
+use crate::analysis::hopf::Tracker;
+use crate::dynamics::model::Model;
+use crate::analysis::spectrum::Linearization;
 
 /// Errors writing a chart.
 #[derive(Debug, thiserror::Error)]
@@ -56,7 +56,7 @@ pub fn stability_region(model: &dyn Model, base: &[f64], x: &str, xs: &[f64], y:
                     p[xi] = xv;
                     p[yi] = yv;
                     Linearization::of(model, &p)
-                        .map(|l| l.roots(crate::spectrum::SpectrumOptions { nodes: 24, count: 2 }).first().is_some_and(|r| r.lambda.re < 0.0))
+                        .map(|l| l.roots(crate::analysis::spectrum::SpectrumOptions { nodes: 24, count: 2 }).first().is_some_and(|r| r.lambda.re < 0.0))
                         .unwrap_or(false)
                 })
                 .collect()

@@ -13,7 +13,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::model::Model;
+use crate::dynamics::model::Model;
 
 /// Errors of the harmonic balance.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -597,7 +597,7 @@ pub fn orbit(model: &dyn Model, p: &[f64], guess: &Response, state: usize) -> Re
 /// The first-harmonic guess of the orbit near a Hopf point: the equilibrium
 /// plus `amplitude * Re(q / q_state e^(i theta))`, so that `state` has the
 /// cosine coefficient `amplitude` and no sine part.
-pub fn hopf_guess(hopf: &crate::hopf::HopfPoint, state: usize, amplitude: f64, harmonics: usize) -> Response {
+pub fn hopf_guess(hopf: &crate::analysis::hopf::HopfPoint, state: usize, amplitude: f64, harmonics: usize) -> Response {
     let n = harmonics;
     let coefficients: Vec<Vec<f64>> = (0..hopf.q.len())
         .map(|i| {
@@ -627,7 +627,7 @@ pub struct BranchPoint {
 /// cosine coefficient of `state`, in its unit) the coefficients, the
 /// frequency and the parameter are solved for. Started from the Hopf
 /// eigenvector and the normal form's amplitude law.
-pub fn branch(model: &dyn Model, hopf: &crate::hopf::HopfPoint, state: usize, amplitudes: &[f64], harmonics: usize) -> Result<Vec<BranchPoint>, IhbError> {
+pub fn branch(model: &dyn Model, hopf: &crate::analysis::hopf::HopfPoint, state: usize, amplitudes: &[f64], harmonics: usize) -> Result<Vec<BranchPoint>, IhbError> {
     let n = harmonics;
     let bal = Balance::new(model, n);
     let nb = bal.nb();

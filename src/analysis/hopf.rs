@@ -2,7 +2,7 @@
 //! the bifurcating oscillation.
 //!
 //! Crossings are found by following the rightmost characteristic roots
-//! (collocation + Newton, [`crate::spectrum`]) along the parameter and
+//! (collocation + Newton, [`crate::analysis::spectrum`]) along the parameter and
 //! refined by Newton on `Re lambda(mu) = 0` with `d lambda / d mu` from the
 //! eigenvector formula. At the crossing `lambda = i omega`:
 //!
@@ -21,9 +21,9 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::equilibrium::{equilibrium, EquilibriumError};
-use crate::model::{Model, C64};
-use crate::spectrum::{Linearization, SpectrumOptions};
+use crate::analysis::equilibrium::{equilibrium, EquilibriumError};
+use crate::dynamics::model::{Model, C64};
+use crate::analysis::spectrum::{Linearization, SpectrumOptions};
 
 /// Errors of the Hopf analysis.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -184,7 +184,7 @@ impl<'m> Tracker<'m> {
             prev = next;
         }
         if found.is_empty() {
-            let lead = |r: &[crate::spectrum::Root]| r.first().map(|r| r.lambda).unwrap_or_default();
+            let lead = |r: &[crate::analysis::spectrum::Root]| r.first().map(|r| r.lambda).unwrap_or_default();
             let (l0, l1) = (lead(&first), lead(&prev));
             let side = match (l0.re < 0.0, l1.re < 0.0) {
                 (true, true) => "stable throughout".to_string(),
@@ -204,8 +204,8 @@ impl<'m> Tracker<'m> {
         Ok(found)
     }
 
-    fn scan(&self, a: f64, b: f64, ra: &[crate::spectrum::Root], rb: &[crate::spectrum::Root], depth: usize, found: &mut Vec<HopfPoint>) -> Result<(), HopfError> {
-        let unstable = |r: &[crate::spectrum::Root]| r.iter().map(|x| if x.lambda.re > 0.0 { if x.lambda.im > 0.0 { 2 } else { 1 } } else { 0 }).sum::<usize>();
+    fn scan(&self, a: f64, b: f64, ra: &[crate::analysis::spectrum::Root], rb: &[crate::analysis::spectrum::Root], depth: usize, found: &mut Vec<HopfPoint>) -> Result<(), HopfError> {
+        let unstable = |r: &[crate::analysis::spectrum::Root]| r.iter().map(|x| if x.lambda.re > 0.0 { if x.lambda.im > 0.0 { 2 } else { 1 } } else { 0 }).sum::<usize>();
         let lin_b = self.lin(b)?;
         let mut tracked_all = true;
         let mut hit = false;

@@ -4,7 +4,7 @@
 
 use nalgebra::DMatrix;
 
-use crate::model::C64;
+use crate::dynamics::model::C64;
 
 /// Eigenvalues, rightmost first (ties: larger imaginary part first). A
 /// matrix with non-finite entries, or one whose Schur iteration does not
@@ -309,13 +309,13 @@ pub(crate) fn lagrange_at(x: &[f64], s: f64) -> Vec<f64> {
 
 impl Linearization {
     /// At the equilibrium of `model` for parameters `p` (default inputs).
-    pub fn of(model: &dyn crate::model::Model, p: &[f64]) -> Result<Self, crate::equilibrium::EquilibriumError> {
+    pub fn of(model: &dyn crate::dynamics::model::Model, p: &[f64]) -> Result<Self, crate::analysis::equilibrium::EquilibriumError> {
         let info = model.info();
-        let x = crate::equilibrium::equilibrium(model, p, &info.default_inputs())?;
+        let x = crate::analysis::equilibrium::equilibrium(model, p, &info.default_inputs())?;
         let pd = model.pd(p);
         let a = model.linearization(&x, &pd);
         if a.iter().any(|m| m.iter().any(|v| !v.is_finite())) {
-            return Err(crate::equilibrium::EquilibriumError::NonFinite { model: info.full_name() });
+            return Err(crate::analysis::equilibrium::EquilibriumError::NonFinite { model: info.full_name() });
         }
         Ok(Linearization { a, delays: info.delays.iter().map(|&i| p[i]).collect() })
     }

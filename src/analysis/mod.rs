@@ -1,0 +1,14 @@
+//! Stability and bifurcation analysis on the exact derivatives of a
+//! [`Model`](crate::dynamics::model::Model): equilibria, characteristic roots,
+//! Hopf points with their normal forms, periodic responses and orbits,
+//! Floquet multipliers and critical delays.
+
+pub mod critical;
+pub mod equilibrium;
+pub mod floquet;
+pub mod hassard;
+pub mod hopf;
+pub mod hurwitz;
+pub mod ihb;
+pub mod orbit;
+pub mod spectrum;
