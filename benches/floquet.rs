@@ -34,7 +34,7 @@ fn main() {
     for tp in [0.009, 0.0105] {
         let p = params_with(m, &[("H", 25000.0), ("f", 10.0), ("t_p", tp)]);
         let (t_ihb, r) = best(5, || ihb::converged(m, &p, omega, 1e-9, 24).expect("the response exists"));
-        let sys = PeriodicSystem::of_response(m, &p, &r);
+        let sys = PeriodicSystem::of(m, &p, &r);
         let (t_cheb, rho_c) = best(5, || sys.multipliers(Discretisation::Chebyshev { nodes: 12 }).expect("multipliers").spectral_radius());
         let (t_fd, rho_f) = best(5, || sys.multipliers(Discretisation::FiniteDifference { stages: 50 }).expect("multipliers").spectral_radius());
         let (t_sim, rho_s) = best(5, || maglev::analysis::floquet::growth_by_simulation(m, &p, r.period(), &|s| r.at(s), 1e-6, 40).expect("the perturbed motion stays bounded over 40 periods"));

@@ -24,7 +24,7 @@ fn response(set: &[(&str, f64)]) -> (Vec<f64>, ihb::Response) {
 
 fn system<'a>(p: &[f64], r: &'a ihb::Response) -> PeriodicSystem<'a> {
     let m = models::find("aero_lift", Some("paper")).unwrap();
-    PeriodicSystem::of_response(m, p, r)
+    PeriodicSystem::of(m, p, r)
 }
 
 /// Distance from `z` to the nearest of `set`.

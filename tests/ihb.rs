@@ -86,7 +86,7 @@ fn arc_length_goes_round_the_fold_of_the_resonance() {
     for w in tr.windows(2) {
         if (w[0].frequency - fs) * (w[1].frequency - fs) <= 0.0 {
             let r = ihb::solve(m, &q, 2.0 * std::f64::consts::PI * fs, 10, Some(&w[0].response.coefficients)).unwrap();
-            let mu = PeriodicSystem::of_response(m, &q, &r).multipliers(Discretisation::Chebyshev { nodes: 12 }).unwrap();
+            let mu = PeriodicSystem::of(m, &q, &r).multipliers(Discretisation::Chebyshev { nodes: 12 }).unwrap();
             println!("  amplitude {:.6e} m, multipliers {:.4} {:.4}", r.amplitude[0], mu.values[0], mu.values[1]);
             found.push((r, mu));
             if found.len() == 3 {

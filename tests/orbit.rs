@@ -73,7 +73,7 @@ fn seed_000_delay_cycles_match_the_normal_form_and_are_stable() {
         let mut q = p.clone();
         q[h.param_index] = pt.param;
         let t = pt.response.period();
-        let sys = PeriodicSystem::of_response(m, &q, &pt.response);
+        let sys = PeriodicSystem::of(m, &q, &pt.response);
         let mu = sys.multipliers(Discretisation::Chebyshev { nodes: 16 }).unwrap();
         let (trivial, rest) = mu.nontrivial();
         let radial = rest[0].norm();
@@ -169,7 +169,7 @@ fn subcritical_branches_are_unstable() {
             let mut q = h.params.clone();
             q[h.param_index] = pt.param;
             let t = pt.response.period();
-            let mu = PeriodicSystem::of_response(m, &q, &pt.response).multipliers(Discretisation::Chebyshev { nodes: 16 }).unwrap();
+            let mu = PeriodicSystem::of(m, &q, &pt.response).multipliers(Discretisation::Chebyshev { nodes: 16 }).unwrap();
             let (trivial, rest) = mu.nontrivial();
             let want = (-2.0 * h.dlambda.re * dmu * t).exp();
             println!("{name}: {param} - critical = {dmu:.3e}, |trivial - 1| = {:.1e}, largest other {:.9} (normal form {want:.9})", (trivial - 1.0).norm(), rest[0]);

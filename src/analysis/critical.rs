@@ -11,6 +11,7 @@
 use crate::analysis::floquet::{Discretisation, FloquetError, Multipliers, PeriodicSystem};
 use crate::analysis::ihb::{self, IhbError, Response};
 use crate::dynamics::model::Model;
+use crate::dynamics::params::with;
 
 /// Errors of the critical-delay search.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -46,7 +47,7 @@ pub fn stability(model: &dyn Model, p: &[f64], f_index: usize, d: Discretisation
     }
     let omega = 2.0 * std::f64::consts::PI * f;
     let response = ihb::converged(model, p, omega, 1e-9, 24).map_err(|source| CriticalError::Response { name: model.info().params[f_index].name.to_string(), value: f, source })?;
-    let multipliers = PeriodicSystem::of_response(model, p, &response).multipliers(d)?;
+    let multipliers = PeriodicSystem::of(model, p, &response).multipliers(d)?;
     Ok(Stability { response, multipliers })
 }
 
@@ -71,8 +72,7 @@ pub struct Critical {
 pub fn critical_delay(model: &dyn Model, p: &[f64], f_index: usize, delay: usize, lo: f64, hi: f64, samples: usize, tol: f64, d: Discretisation) -> Result<Option<Critical>, CriticalError> {
     let mut evaluations = 0;
     let mut g = |tau: f64| -> Result<(f64, Stability), CriticalError> {
-        let mut q = p.to_vec();
-        q[delay] = tau;
+        let q = with(p, delay, tau);
         evaluations += 1;
         let s = stability(model, &q, f_index, d)?;
         Ok((s.multipliers.spectral_radius() - 1.0, s))

@@ -109,6 +109,15 @@ impl Multipliers {
     }
 }
 
+/// A periodic solution `x(t) = x(t + T)` of a model: all the linear theory
+/// needs of whichever method found it (harmonic balance, shooting, collocation).
+pub trait PeriodicSolution: Sync {
+    /// The period `T`, s.
+    fn period(&self) -> f64;
+    /// The states at time `t` (s), in the model's state units.
+    fn state_at(&self, t: f64) -> Vec<f64>;
+}
+
 type Coefficients<'a> = Box<dyn Fn(f64) -> Vec<DMatrix<f64>> + Sync + 'a>;
 
 /// A linear delay system with `T`-periodic coefficients
@@ -157,10 +166,10 @@ impl<'a> PeriodicSystem<'a> {
         })
     }
 
-    /// The variational equation along a harmonic-balance response (forced
-    /// response or orbit), borrowed for the system's lifetime.
-    pub fn of_response(model: &'a dyn Model, p: &[f64], r: &'a crate::analysis::ihb::Response) -> Self {
-        Self::along(model, p, r.period(), move |t| r.at(t))
+    /// The variational equation along a periodic solution (a forced response
+    /// or an orbit, from any method), borrowed for the system's lifetime.
+    pub fn of(model: &'a dyn Model, p: &[f64], x: &'a dyn PeriodicSolution) -> Self {
+        Self::along(model, p, x.period(), move |t| x.state_at(t))
     }
 
     fn check(&self) -> Result<(), FloquetError> {

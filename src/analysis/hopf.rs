@@ -23,13 +23,14 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::analysis::equilibrium::{equilibrium, EquilibriumError};
 use crate::dynamics::model::{Model, C64};
+use crate::dynamics::params::{with, UnknownName};
 use crate::analysis::spectrum::{Linearization, SpectrumOptions};
 
 /// Errors of the Hopf analysis.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum HopfError {
-    #[error("`{0}` is not a parameter of {1}; its parameters are: {2}")]
-    UnknownParam(String, String, String),
+    #[error(transparent)]
+    UnknownParam(#[from] UnknownName),
     #[error("the range [{0}, {1}] is empty or not finite")]
     BadRange(f64, f64),
     #[error("no Hopf crossing of {param} in [{lo}, {hi}]: the rightmost root stays {side} (at {lo}: {at_lo}; at {hi}: {at_hi})")]
@@ -98,18 +99,6 @@ impl HopfPoint {
     }
 }
 
-fn param_index(model: &dyn Model, name: &str) -> Result<usize, HopfError> {
-    let info = model.info();
-    info.param_index(name).ok_or_else(|| {
-        HopfError::UnknownParam(name.to_string(), info.full_name(), info.params.iter().map(|p| p.name).collect::<Vec<_>>().join(", "))
-    })
-}
-
-fn with(p: &[f64], i: usize, v: f64) -> Vec<f64> {
-    let mut q = p.to_vec();
-    q[i] = v;
-    q
-}
 
 /// Right null vector of a (numerically) singular complex matrix: the right
 /// singular vector of the smallest singular value.
@@ -130,7 +119,7 @@ pub struct Tracker<'m> {
 
 impl<'m> Tracker<'m> {
     pub fn new(model: &'m dyn Model, base: &[f64], param: &str) -> Result<Self, HopfError> {
-        let index = param_index(model, param)?;
+        let index = model.info().param(param)?;
         Ok(Tracker { model, base: base.to_vec(), index, opts: SpectrumOptions::default() })
     }
 

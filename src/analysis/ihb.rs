@@ -14,6 +14,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::dynamics::model::Model;
+use crate::dynamics::params::with;
 
 /// Errors of the harmonic balance.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -50,6 +51,15 @@ impl Response {
     /// Period of the response, s.
     pub fn period(&self) -> f64 {
         2.0 * std::f64::consts::PI / self.omega
+    }
+}
+
+impl crate::analysis::floquet::PeriodicSolution for Response {
+    fn period(&self) -> f64 {
+        Response::period(self)
+    }
+    fn state_at(&self, t: f64) -> Vec<f64> {
+        self.at(t)
     }
 }
 
@@ -328,8 +338,7 @@ pub struct SweepPoint {
 pub fn sweep(model: &dyn Model, p: &[f64], f_index: usize, frequencies: &[f64], harmonics: usize) -> Result<Vec<SweepPoint>, IhbError> {
     let mut out: Vec<SweepPoint> = Vec::new();
     for &f in frequencies {
-        let mut q = p.to_vec();
-        q[f_index] = f;
+        let q = with(p, f_index, f);
         let omega = 2.0 * std::f64::consts::PI * f;
         let guess = out.last().map(|s| s.response.coefficients.clone());
         let r = solve(model, &q, omega, harmonics, guess.as_deref())?;
@@ -372,8 +381,7 @@ pub fn trace(model: &dyn Model, p: &[f64], f_index: usize, f_lo: f64, f_hi: f64,
     let bal = Balance::new(model, n);
     let nb = bal.nb();
     let dim = ns * nb + 1;
-    let mut q = p.to_vec();
-    q[f_index] = f_lo;
+    let q = with(p, f_index, f_lo);
     let first = ramp(model, &q, 2.0 * PI * f_lo, n)?;
     // scales of the unknowns, renewed at every point: each state's
     // coefficients by their current size, omega by the range
@@ -397,11 +405,7 @@ pub fn trace(model: &dyn Model, p: &[f64], f_index: usize, f_lo: f64, f_hi: f64,
         y
     };
     let unpack = |y: &DVector<f64>| (unflat(&y.rows(0, ns * nb).into_owned(), ns, nb), y[ns * nb]);
-    let params_at = |omega: f64| {
-        let mut q = p.to_vec();
-        q[f_index] = omega / (2.0 * PI);
-        q
-    };
+    let params_at = |omega: f64| with(p, f_index, omega / (2.0 * PI));
     // [K_mc, R_mc] of eq. (25), (ns nb) x (ns nb + 1)
     let jacobian = |a: &[DVector<f64>], omega: f64| -> (Evaluated, DMatrix<f64>) {
         let q = params_at(omega);
@@ -507,8 +511,7 @@ pub fn trace_converged(model: &dyn Model, p: &[f64], f_index: usize, f_lo: f64, 
     while n <= max_harmonics {
         let tr = trace(model, p, f_index, f_lo, f_hi, TraceOptions { harmonics: n, ..opts })?;
         let Some(big) = tr.iter().max_by(|a, b| a.response.amplitude[0].total_cmp(&b.response.amplitude[0])) else { return Ok(tr) };
-        let mut q = p.to_vec();
-        q[f_index] = big.frequency;
+        let q = with(p, f_index, big.frequency);
         let finer = solve(model, &q, big.response.omega, n + 2, Some(&pad(&big.response, n + 2)))?;
         change = finer.amplitude.iter().zip(&big.response.amplitude).map(|(a, b)| (a - b).abs() / a.abs().max(1e-300)).fold(0.0, f64::max);
         if change < tol {

@@ -12,3 +12,4 @@ pub mod hurwitz;
 pub mod ihb;
 pub mod orbit;
 pub mod spectrum;
+pub mod summary;

@@ -8,4 +8,5 @@ pub mod dde;
 pub mod history;
 pub mod model;
 pub mod models;
+pub mod params;
 pub mod scenario;

@@ -10,6 +10,7 @@ use rayon::prelude::*;
 
 use crate::analysis::hopf::Tracker;
 use crate::dynamics::model::Model;
+use crate::dynamics::params::with;
 use crate::analysis::spectrum::Linearization;
 
 /// Errors writing a chart.
@@ -19,12 +20,12 @@ pub enum ChartError {
     Io(String, std::io::Error),
     #[error("cannot draw {0}: {1}")]
     Draw(String, String),
-    #[error("`{0}` is not a parameter of {1}")]
-    UnknownParam(String, String),
+    #[error(transparent)]
+    UnknownParam(#[from] crate::dynamics::params::UnknownName),
 }
 
 fn index(model: &dyn Model, name: &str) -> Result<usize, ChartError> {
-    model.info().param_index(name).ok_or_else(|| ChartError::UnknownParam(name.into(), model.info().full_name()))
+    Ok(model.info().param(name)?)
 }
 
 /// The first Hopf crossing of `delay` in `(0, tau_max]` for each value of
@@ -35,8 +36,7 @@ pub fn critical_delay_curve(model: &dyn Model, base: &[f64], gain: &str, values:
     Ok(values
         .par_iter()
         .map(|&g| {
-            let mut p = base.to_vec();
-            p[gi] = g;
+            let p = with(base, gi, g);
             let tc = Tracker::new(model, &p, delay).ok().and_then(|t| t.crossings(tau_max * 1e-3, tau_max, 30).ok()).map(|hs| hs[0].critical);
             (g, tc)
         })
@@ -52,9 +52,7 @@ pub fn stability_region(model: &dyn Model, base: &[f64], x: &str, xs: &[f64], y:
         .map(|&yv| {
             xs.iter()
                 .map(|&xv| {
-                    let mut p = base.to_vec();
-                    p[xi] = xv;
-                    p[yi] = yv;
+                    let p = with(&with(base, xi, xv), yi, yv);
                     Linearization::of(model, &p)
                         .map(|l| l.roots(crate::analysis::spectrum::SpectrumOptions { nodes: 24, count: 2 }).first().is_some_and(|r| r.lambda.re < 0.0))
                         .unwrap_or(false)

@@ -14,13 +14,7 @@ mod wu2021;
 
 /// Parameter values with some overridden by name.
 pub fn params_with(m: &dyn Model, set: &[(&str, f64)]) -> Vec<f64> {
-    let info = m.info();
-    let mut p = info.default_params();
-    for (name, v) in set {
-        let i = info.param_index(name).unwrap_or_else(|| panic!("{} has no parameter {name}", info.full_name()));
-        p[i] = *v;
-    }
-    p
+    m.info().params_with(set).unwrap_or_else(|e| panic!("the report names its parameters: {e}"))
 }
 
 /// `[A_0, A_1, ...]` at the equilibrium for the given parameters.
@@ -92,8 +86,8 @@ fn delayed_pd(out: &mut String, variant: &str) {
     let p = m.info().default_params();
     equilibrium_rows(out, m, &p);
     let pd = m.pd(&p);
-    let get = |n: &str| pd[m.info().param_index(n).expect("delayed_pd parameter")];
-    let d = |n: &str| pd[m.info().params.len() + m.info().derived.iter().position(|q| q.name == n).expect("delayed_pd derived")];
+    let get = |n: &str| pd[m.info().param(n).expect("delayed_pd parameter")];
+    let d = |n: &str| pd[m.info().derived(n).expect("delayed_pd derived")];
     let (a2, a3, ze, g, kp, kd, ka) = (d("A2"), d("A3"), get("ze"), get("g"), get("kp"), get("kd"), get("ka"));
     let q = spectrum::quasi_polynomial(&linearization(m, &p));
     let _ = writeln!(out, "  characteristic quasi-polynomial (from the generated Jacobians):\n    {}", spectrum::format_quasi(&q, &["τ"]));
@@ -155,7 +149,7 @@ fn aero_lift(out: &mut String) {
         let p = params_with(m, &[("C_L", cl)]);
         let pd = m.pd(&p);
         let info = m.info();
-        let d = |n: &str| pd[info.params.len() + info.derived.iter().position(|q| q.name == n).expect("aero_lift derived")];
+        let d = |n: &str| pd[info.derived(n).expect("aero_lift derived")];
         row(out, &format!("C_L = {cl:+.1}: F_L0 [N]"), &fmt_num(d("F_L0")), "");
         row(out, &format!("C_L = {cl:+.1}: I0 [A]"), &fmt_num(d("I0")), "");
         let q = spectrum::quasi_polynomial(&linearization(m, &p));
@@ -177,7 +171,7 @@ fn cascade_pid(out: &mut String) {
     for z in ev {
         row(out, "eigenvalue", &fmt_c(z), "");
     }
-    let get = |n: &str| pd[m.info().param_index(n).expect("cascade_pid parameter")];
+    let get = |n: &str| pd[m.info().param(n).expect("cascade_pid parameter")];
     let (k, r, mm, z0, g, kc1, kc2, kp) = (get("k"), get("R"), get("m"), get("z0"), get("g"), get("kc1"), get("kc2"), get("kp"));
     let kpp = kc1 * (kp - (r / kc1 + kc2) * (mm * g / k).sqrt()) / (2.0 * k);
     let rr = (r + kc1 * kc2) * z0 / (2.0 * k);

@@ -27,7 +27,7 @@ fn base(m: &dyn Model, set: &[(&str, f64)]) -> Vec<f64> {
 }
 
 fn index(m: &dyn Model, name: &str) -> usize {
-    m.info().param_index(name).expect("aero_lift has the parameters of Wu et al. 2021")
+    m.info().param(name).expect("aero_lift has the parameters of Wu et al. 2021")
 }
 
 /// Half peak-to-peak amplitude of s (m) and stability of the response at `p`.
@@ -124,7 +124,7 @@ pub fn figures(dir: &Path) -> Result<String, ChartError> {
                             .map(|s| {
                                 let mut q = p.clone();
                                 q[fi] = s.frequency;
-                                let st = crate::analysis::floquet::PeriodicSystem::of_response(m, &q, &s.response).multipliers(CHEB).map(|mu| mu.spectral_radius() < 1.0).unwrap_or(false);
+                                let st = crate::analysis::floquet::PeriodicSystem::of(m, &q, &s.response).multipliers(CHEB).map(|mu| mu.spectral_radius() < 1.0).unwrap_or(false);
                                 (s.frequency, Some(s.response.amplitude[0] * 1e3), st)
                             })
                             .collect(),

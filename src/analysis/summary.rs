@@ -1,0 +1,445 @@
+//! The analyses as a user runs them: each one library call that checks its
+//! arguments, runs the methods of the modules beside this one and returns a
+//! serialisable summary with the model's names and SI values. The command
+//! line prints these summaries (`--json` is their serialisation) and the
+//! Python package returns them, so both speak with one set of names.
+//!
+//! ```
+//! use maglev::analysis::summary;
+//! let m = maglev::dynamics::models::find("beam_mode", None).unwrap();
+//! let p = m.info().params_with(&[("kd", 100.0)]).unwrap();
+//! let h = summary::hopf(m, &p, "kp", Some((1500.0, 1900.0)), 40).unwrap();
+//! assert!((h.critical - 1690.681).abs() < 1e-2); // Hu et al. 2020, Table 1
+//! let json = serde_json::to_value(&h).unwrap();
+//! assert_eq!(json["direction"], "supercritical");
+//! ```
+
+use std::collections::BTreeMap;
+use std::f64::consts::PI;
+
+use serde::Serialize;
+
+use crate::analysis::critical::{self, CriticalError};
+use crate::analysis::floquet::{Discretisation, FloquetError, Multipliers, PeriodicSystem};
+use crate::analysis::hopf::{HopfError, HopfPoint, Tracker};
+use crate::analysis::ihb::{self, IhbError, Response, TraceOptions};
+use crate::dynamics::model::{Model, ModelInfo, C64};
+use crate::dynamics::params::{with, UnknownName};
+
+/// Errors of an analysis: a bad argument, a name the model lacks, or a
+/// method that failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum AnalysisError {
+    #[error("{0}")]
+    Argument(String),
+    #[error(transparent)]
+    Name(#[from] UnknownName),
+    #[error(transparent)]
+    Hopf(#[from] HopfError),
+    #[error(transparent)]
+    Ihb(#[from] IhbError),
+    #[error(transparent)]
+    Floquet(#[from] FloquetError),
+    #[error(transparent)]
+    Critical(#[from] CriticalError),
+}
+
+/// Values per state, keyed by the state's name, in the state's unit.
+pub type StateValues = BTreeMap<String, f64>;
+
+fn pair(z: C64) -> [f64; 2] {
+    [z.re, z.im]
+}
+
+fn pairs(mu: &[C64], count: usize) -> Vec<[f64; 2]> {
+    mu.iter().take(count).map(|&z| pair(z)).collect()
+}
+
+// ---------------------------------------------------------------- Hopf
+
+/// A Hopf point of the equilibrium with the normal form of its cycle
+/// (`maglev analyze hopf --json`).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct HopfSummary {
+    pub model: String,
+    pub variant: String,
+    pub param: String,
+    /// Critical value, in the parameter's unit.
+    pub critical: f64,
+    /// Crossing frequency, rad/s.
+    pub omega: f64,
+    /// `2 pi / omega`, s.
+    pub period: f64,
+    /// `d lambda / d param` at the crossing, `[re, im]`, 1/s per unit of the parameter.
+    pub dlambda_dparam: [f64; 2],
+    /// Poincare normal-form coefficient `[re, im]` in the normalisation `normalization`.
+    pub c1: [f64; 2],
+    pub normalization: String,
+    /// First Lyapunov coefficient `Re c1 / omega`, s.
+    pub l1: f64,
+    /// "supercritical" or "subcritical".
+    pub direction: String,
+    /// "above" or "below": the side of the critical value the cycles lie on.
+    pub side: String,
+    /// Half peak-to-peak amplitude of each state is about `coefficient * sqrt(|mu - mu_c|)`.
+    pub amplitude: StateValues,
+    /// `dT / d param` on the cycle, s per unit of the parameter.
+    pub period_slope: f64,
+    /// Further crossings in the range, in the order found.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub others: Vec<HopfSummary>,
+}
+
+impl HopfSummary {
+    pub fn of(info: &ModelInfo, h: &HopfPoint) -> Self {
+        HopfSummary {
+            model: info.name.to_string(),
+            variant: info.variant.to_string(),
+            param: h.param.clone(),
+            critical: h.critical,
+            omega: h.omega,
+            period: h.period,
+            dlambda_dparam: pair(h.dlambda),
+            c1: pair(h.c1),
+            normalization: HopfPoint::normalization().to_string(),
+            l1: h.l1,
+            direction: h.direction.name().to_string(),
+            side: if h.above { "above" } else { "below" }.to_string(),
+            amplitude: info.state_map(&h.amplitude),
+            period_slope: h.period_slope,
+            others: Vec::new(),
+        }
+    }
+}
+
+/// Every Hopf point of the equilibrium in `param` over `range` (default: half
+/// to twice the parameter's value), bracketed on `samples` steps; the first
+/// found, with the others in [`HopfSummary::others`].
+pub fn hopf(model: &dyn Model, p: &[f64], param: &str, range: Option<(f64, f64)>, samples: usize) -> Result<HopfSummary, AnalysisError> {
+    let t = Tracker::new(model, p, param)?;
+    let v = p[t.index];
+    let (lo, hi) = match range {
+        Some(r) => r,
+        None if v != 0.0 => (0.5 * v.min(2.0 * v), 2.0 * v.max(0.5 * v)),
+        None => (0.0, 1.0),
+    };
+    if samples < 2 {
+        return Err(AnalysisError::Argument("--samples must be at least 2".into()));
+    }
+    let points = t.crossings(lo, hi, samples)?;
+    let info = model.info();
+    let mut first = HopfSummary::of(info, &points[0]);
+    first.others = points[1..].iter().map(|h| HopfSummary::of(info, h)).collect();
+    Ok(first)
+}
+
+// ---------------------------------------------------------------- frequency response
+
+/// One periodic response on an amplitude-frequency curve.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ResponsePoint {
+    /// Forcing frequency, Hz.
+    pub frequency: f64,
+    /// Half peak-to-peak amplitude of every state.
+    pub amplitude: StateValues,
+    pub mean: StateValues,
+    pub harmonics: usize,
+    /// Largest Floquet multiplier modulus (Chebyshev collocation, 12 nodes).
+    pub spectral_radius: f64,
+    pub stable: bool,
+}
+
+/// The periodic response of a forced model along its forcing frequency
+/// (`maglev analyze ihb --json`).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct FrequencyResponse {
+    pub model: String,
+    pub variant: String,
+    pub param: String,
+    /// "arc-length" or "natural".
+    pub continuation: String,
+    pub points: Vec<ResponsePoint>,
+}
+
+/// The periodic response from `lo` to `hi` Hz in the frequency parameter
+/// `param` by harmonic balance: arc-length continuation with the harmonics
+/// raised from `harmonics` until the largest response changes by less than
+/// 1e-6, or natural continuation on `points` equally spaced frequencies with
+/// `harmonics` fixed; every point judged by its Floquet multipliers.
+pub fn frequency_response(
+    model: &dyn Model,
+    p: &[f64],
+    param: &str,
+    (lo, hi): (f64, f64),
+    points: Option<usize>,
+    harmonics: usize,
+) -> Result<FrequencyResponse, AnalysisError> {
+    let info = model.info();
+    let fi = info.param(param)?;
+    if !(hi > lo && lo > 0.0) || points.is_some_and(|n| n < 2) || harmonics < 1 {
+        return Err(AnalysisError::Argument("--range LO HI needs 0 < LO < HI, --points at least 2, --harmonics at least 1".into()));
+    }
+    let sweep = match points {
+        Some(points) => {
+            let fs: Vec<f64> = (0..points).map(|k| lo + (hi - lo) * k as f64 / (points - 1) as f64).collect();
+            ihb::sweep(model, p, fi, &fs, harmonics)?
+        }
+        None => ihb::trace_converged(model, p, fi, lo, hi, 1e-6, 24, TraceOptions { harmonics, ..Default::default() })?,
+    };
+    let points_out = sweep
+        .iter()
+        .map(|s| {
+            let q = with(p, fi, s.frequency);
+            let rho = PeriodicSystem::of(model, &q, &s.response).multipliers(Discretisation::Chebyshev { nodes: 12 })?.spectral_radius();
+            Ok(ResponsePoint {
+                frequency: s.frequency,
+                amplitude: info.state_map(&s.response.amplitude),
+                mean: info.state_map(&s.response.mean),
+                harmonics: s.response.harmonics,
+                spectral_radius: rho,
+                stable: rho < 1.0,
+            })
+        })
+        .collect::<Result<Vec<_>, AnalysisError>>()?;
+    Ok(FrequencyResponse {
+        model: info.name.to_string(),
+        variant: info.variant.to_string(),
+        param: param.to_string(),
+        continuation: if points.is_some() { "natural" } else { "arc-length" }.to_string(),
+        points: points_out,
+    })
+}
+
+// ---------------------------------------------------------------- Floquet
+
+/// The Chebyshev side of a Floquet summary.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ChebyshevVerdict {
+    pub nodes: usize,
+    pub largest: f64,
+}
+
+/// The finite-difference side (Wu et al. 2021, eqs. (29)-(32)) at N and 2N stages.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct FiniteDifferenceVerdict {
+    pub stages: [usize; 2],
+    pub largest: [f64; 2],
+    /// Richardson extrapolation of the two (first-order method).
+    pub extrapolated: f64,
+    /// At 2N stages.
+    pub multipliers: Vec<[f64; 2]>,
+}
+
+/// Floquet multipliers of a periodic solution (`maglev analyze floquet --json`).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct FloquetSummary {
+    pub model: String,
+    pub variant: String,
+    /// "forced response" or "orbit".
+    pub kind: String,
+    /// s.
+    pub period: f64,
+    pub harmonics: usize,
+    pub amplitude: StateValues,
+    pub mean: StateValues,
+    /// Chebyshev multipliers `[re, im]`, largest modulus first.
+    pub multipliers: Vec<[f64; 2]>,
+    /// Largest modulus (of an orbit: without the trivial multiplier).
+    pub largest: f64,
+    pub stable: bool,
+    /// `|mu - 1|` of an orbit's trivial multiplier.
+    pub trivial_error: Option<f64>,
+    pub chebyshev: ChebyshevVerdict,
+    pub finite_difference: FiniteDifferenceVerdict,
+}
+
+/// Floquet multipliers of the periodic response of a forced model (forcing
+/// frequency parameter `forcing`, Hz) or, with `param`, of the periodic orbit
+/// of an autonomous model born at the Hopf point in `param` nearest to its
+/// value; by Chebyshev collocation with `nodes` nodes and by finite
+/// differences with `stages` and twice as many stages; `count` multipliers kept.
+pub fn floquet(
+    model: &dyn Model,
+    p: &[f64],
+    forcing: &str,
+    param: Option<&str>,
+    nodes: usize,
+    stages: usize,
+    count: usize,
+) -> Result<FloquetSummary, AnalysisError> {
+    let info = model.info();
+    let (response, autonomous) = match (info.param_index(forcing), param) {
+        (Some(fi), None) => {
+            let f = p[fi];
+            if !(f > 0.0 && f.is_finite()) {
+                return Err(AnalysisError::Argument(format!("the forcing frequency {forcing} = {f} Hz must be positive")));
+            }
+            (ihb::converged(model, p, 2.0 * PI * f, 1e-9, 24)?, false)
+        }
+        (_, Some(name)) => (orbit_near_hopf(model, p, name)?, true),
+        (None, None) => {
+            return Err(AnalysisError::Argument(format!(
+                "{} has no forcing parameter `{forcing}`; for a periodic orbit name the parameter of its Hopf point with --param",
+                info.full_name()
+            )))
+        }
+    };
+    let sys = PeriodicSystem::of(model, p, &response);
+    let cheb = sys.multipliers(Discretisation::Chebyshev { nodes })?;
+    let fd1 = sys.multipliers(Discretisation::FiniteDifference { stages })?;
+    let fd2 = sys.multipliers(Discretisation::FiniteDifference { stages: 2 * stages })?;
+    let verdict = |mu: &Multipliers| {
+        if autonomous {
+            mu.nontrivial().1.first().map_or(0.0, |z| z.norm())
+        } else {
+            mu.spectral_radius()
+        }
+    };
+    let (rc, r1, r2) = (verdict(&cheb), verdict(&fd1), verdict(&fd2));
+    Ok(FloquetSummary {
+        model: info.name.to_string(),
+        variant: info.variant.to_string(),
+        kind: if autonomous { "orbit" } else { "forced response" }.to_string(),
+        period: response.period(),
+        harmonics: response.harmonics,
+        amplitude: info.state_map(&response.amplitude),
+        mean: info.state_map(&response.mean),
+        multipliers: pairs(&cheb.values, count),
+        largest: rc,
+        stable: rc < 1.0,
+        trivial_error: autonomous.then(|| (cheb.nontrivial().0 - 1.0).norm()),
+        chebyshev: ChebyshevVerdict { nodes, largest: rc },
+        finite_difference: FiniteDifferenceVerdict {
+            stages: [stages, 2 * stages],
+            largest: [r1, r2],
+            extrapolated: critical::richardson(r1, r2),
+            multipliers: pairs(&fd2.values, count),
+        },
+    })
+}
+
+/// The periodic orbit of an autonomous model near the Hopf point in `name`
+/// closest to its current value: a guess from the eigenvector and the normal
+/// form's amplitude, then harmonic balance with the frequency unknown.
+pub fn orbit_near_hopf(model: &dyn Model, p: &[f64], name: &str) -> Result<Response, AnalysisError> {
+    let t = Tracker::new(model, p, name)?;
+    let v = p[t.index];
+    let (lo, hi) = if v > 0.0 { (0.5 * v, 1.5 * v) } else { (-1.0, 1.0) };
+    let hs = t.crossings(lo, hi, 40)?;
+    let h = hs
+        .iter()
+        .min_by(|a, b| (a.critical - v).abs().total_cmp(&(b.critical - v).abs()))
+        .ok_or_else(|| AnalysisError::Argument(format!("no Hopf point in {name} within [{lo}, {hi}]")))?;
+    if (v > h.critical) != h.above {
+        return Err(AnalysisError::Argument(format!(
+            "{name} = {v} is on the side of the Hopf point at {} without cycles ({}: they exist {})",
+            h.critical,
+            h.direction.name(),
+            if h.above { "above" } else { "below" }
+        )));
+    }
+    let ratio = |k: usize| h.q[k].norm() / h.amplitude[k].max(1e-300);
+    let state = (0..h.q.len()).max_by(|&a, &b| ratio(a).total_cmp(&ratio(b))).unwrap_or(0);
+    let amp = h.amplitude[state] * (v - h.critical).abs().sqrt();
+    Ok(ihb::orbit(model, p, &ihb::hopf_guess(h, state, amp, 7), state)?)
+}
+
+// ---------------------------------------------------------------- critical delay
+
+/// The finite-difference check of a critical delay (N and 2N stages).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct FiniteDifferenceCritical {
+    pub stages: [usize; 2],
+    /// s, `None` when not found within 2 % of the Chebyshev value.
+    pub critical: [Option<f64>; 2],
+    pub extrapolated: Option<f64>,
+}
+
+/// The delay at which a response loses stability (`maglev analyze critical-delay --json`).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CriticalSummary {
+    pub model: String,
+    pub variant: String,
+    pub delay: String,
+    /// Search range, s.
+    pub range: [f64; 2],
+    /// "forced response" or "equilibrium".
+    pub kind: String,
+    pub method: String,
+    /// s; `None` when stability does not change in the range.
+    pub critical: Option<f64>,
+    /// The largest Floquet multiplier at the critical delay, `[re, im]`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub multiplier: Option<[f64; 2]>,
+    /// Half peak-to-peak amplitude of the response at the critical delay.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub amplitude: Option<StateValues>,
+    /// The equilibrium's Hopf point in the same delay (spectral method), s.
+    pub equilibrium_critical: Option<f64>,
+    /// rad/s.
+    pub equilibrium_omega: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub finite_difference: Option<FiniteDifferenceCritical>,
+}
+
+/// The smallest delay `delay` in `range` (default 0.1 ms to 0.1 s) at which the
+/// forced response (forcing frequency parameter `forcing`) loses stability,
+/// by Floquet multipliers with Chebyshev collocation (`nodes`) bracketed on
+/// `samples` steps; with `check = Some(n)` also by finite differences with n
+/// and 2n stages. For a model without forcing, the equilibrium's Hopf point.
+#[allow(clippy::too_many_arguments)]
+pub fn critical_delay(
+    model: &dyn Model,
+    p: &[f64],
+    delay: &str,
+    range: Option<(f64, f64)>,
+    forcing: &str,
+    samples: usize,
+    nodes: usize,
+    check: Option<usize>,
+) -> Result<CriticalSummary, AnalysisError> {
+    let info = model.info();
+    let di = info.delay(delay)?;
+    let (lo, hi) = match range {
+        Some((lo, hi)) if lo >= 0.0 && hi > lo => (lo, hi),
+        Some(_) => return Err(AnalysisError::Argument("--range LO HI needs 0 <= LO < HI".into())),
+        None => (1e-4, 0.1),
+    };
+    let eq = Tracker::new(model, p, delay)?.crossings(lo, hi, samples.max(10)).ok().and_then(|v| v.into_iter().next());
+    let mut out = CriticalSummary {
+        model: info.name.to_string(),
+        variant: info.variant.to_string(),
+        delay: delay.to_string(),
+        range: [lo, hi],
+        kind: "equilibrium".to_string(),
+        method: "hopf, spectral method".to_string(),
+        critical: eq.as_ref().map(|h| h.critical),
+        multiplier: None,
+        amplitude: None,
+        equilibrium_critical: eq.as_ref().map(|h| h.critical),
+        equilibrium_omega: eq.as_ref().map(|h| h.omega),
+        finite_difference: None,
+    };
+    let Some(fi) = info.param_index(forcing) else { return Ok(out) };
+    let c = critical::critical_delay(model, p, fi, di, lo, hi, samples, 1e-10, Discretisation::Chebyshev { nodes })?;
+    out.kind = "forced response".to_string();
+    out.method = format!("floquet, chebyshev collocation with {nodes} nodes");
+    out.critical = c.as_ref().map(|c| c.delay);
+    if let Some(c) = &c {
+        out.multiplier = Some(pair(c.multiplier));
+        out.amplitude = Some(info.state_map(&c.response.amplitude));
+        if let Some(n) = check {
+            let (a, b) = (0.98 * c.delay, 1.02 * c.delay);
+            let fd = |n| -> Result<Option<f64>, AnalysisError> {
+                Ok(critical::critical_delay(model, p, fi, di, a, b, 1, 1e-10, Discretisation::FiniteDifference { stages: n })?.map(|c| c.delay))
+            };
+            let (f1, f2) = (fd(n)?, fd(2 * n)?);
+            out.finite_difference = Some(FiniteDifferenceCritical {
+                stages: [n, 2 * n],
+                critical: [f1, f2],
+                extrapolated: f1.zip(f2).map(|(x, y)| critical::richardson(x, y)),
+            });
+        }
+    }
+    Ok(out)
+}

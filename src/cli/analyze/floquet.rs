@@ -1,0 +1,66 @@
+//! `maglev analyze floquet`: Floquet multipliers of a periodic solution, two ways.
+
+use maglev::analysis::summary;
+
+use crate::cli::{print_json, sayln, CliError, ModelArgs};
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    #[command(flatten)]
+    pub model: ModelArgs,
+    /// The forcing-frequency parameter (Hz) of a forced model.
+    #[arg(long, default_value = "f")]
+    pub forcing: String,
+    /// For an autonomous model: the parameter of the Hopf point the orbit is born at.
+    #[arg(long)]
+    pub param: Option<String>,
+    /// Chebyshev nodes of the collocation.
+    #[arg(long, default_value_t = 16)]
+    pub nodes: usize,
+    /// Stages per delay of the paper's finite-difference approximation (also run with twice as
+    /// many, and extrapolated).
+    #[arg(long, default_value_t = 50)]
+    pub stages: usize,
+    /// How many multipliers to print.
+    #[arg(long, default_value_t = 6)]
+    pub count: usize,
+    #[arg(long)]
+    pub json: bool,
+}
+
+impl Args {
+    pub fn run(&self) -> Result<(), CliError> {
+        let sc = self.model.scenario()?;
+        let s = summary::floquet(sc.model, &sc.params, &self.forcing, self.param.as_deref(), self.nodes, self.stages, self.count)?;
+        if self.json {
+            print_json(&s);
+            return Ok(());
+        }
+        let info = sc.model.info();
+        let what = if s.kind == "orbit" { "periodic orbit" } else { "periodic response" };
+        sayln!("Floquet multipliers of the {what} of {} (period {:.6} s, {} harmonics):", info.full_name(), s.period, s.harmonics);
+        for q in info.states {
+            sayln!("  {:<10} amplitude {:.6e} {u}, mean {:.6e} {u}", q.name, s.amplitude[q.name], s.mean[q.name], u = q.unit);
+        }
+        sayln!("  {:>4} {:>28} {:>14}", "", "multiplier (Chebyshev)", "modulus");
+        for (k, z) in s.multipliers.iter().enumerate() {
+            sayln!("  {:>4} {:>28} {:>14.9}", k + 1, format!("{:.9} {:+.9}i", z[0], z[1]), z[0].hypot(z[1]));
+        }
+        match s.trivial_error {
+            Some(e) => sayln!("  trivial multiplier |mu - 1| = {e:.2e}; largest of the others:"),
+            None => sayln!("  largest modulus:"),
+        }
+        let fd = &s.finite_difference;
+        sayln!("    Chebyshev collocation, {} nodes:          {:.9}", s.chebyshev.nodes, s.chebyshev.largest);
+        sayln!(
+            "    finite differences (Wu et al. eqs. 29-32), N = {}: {:.9}, N = {}: {:.9}, extrapolated {:.9}",
+            fd.stages[0],
+            fd.largest[0],
+            fd.stages[1],
+            fd.largest[1],
+            fd.extrapolated
+        );
+        sayln!("  {}", if s.stable { "stable" } else { "unstable" });
+        Ok(())
+    }
+}

@@ -1,0 +1,34 @@
+//! `maglev analyze ...`: bifurcation analysis, one module per analysis.
+
+pub mod critical;
+pub mod floquet;
+pub mod hopf;
+pub mod ihb;
+
+use super::CliError;
+
+/// Bifurcation analysis.
+#[derive(clap::Subcommand, Debug)]
+pub enum Command {
+    /// Periodic responses of a forced model by harmonic balance along the forcing frequency.
+    Ihb(ihb::Args),
+    /// Floquet multipliers of the periodic response of a forced model, or of the periodic orbit
+    /// of an autonomous one near a Hopf point in --param, by two discretisations.
+    Floquet(floquet::Args),
+    /// The delay at which the periodic response of a forced model loses stability (Floquet), or
+    /// at which the equilibrium of an autonomous model does (Hopf).
+    CriticalDelay(critical::Args),
+    /// Hopf points of the equilibrium in one parameter, with the normal form of the cycle.
+    Hopf(hopf::Args),
+}
+
+impl Command {
+    pub fn run(&self) -> Result<(), CliError> {
+        match self {
+            Command::Ihb(a) => a.run(),
+            Command::Floquet(a) => a.run(),
+            Command::CriticalDelay(a) => a.run(),
+            Command::Hopf(a) => a.run(),
+        }
+    }
+}

@@ -1,0 +1,101 @@
+//! The subcommands of `maglev`, one module each: a clap `Args` struct with a
+//! `run()` that calls the library and prints its result. No analysis lives
+//! here: what a command computes is a library call (mostly
+//! [`maglev::analysis::summary`]) whose serialisable result the command prints
+//! as a table or, with `--json`, as JSON.
+
+pub mod analyze;
+pub mod fmu;
+pub mod gen;
+pub mod models;
+pub mod reproduce;
+pub mod simulate;
+
+/// `print!` that ends the program quietly when stdout is closed (`maglev ... | head`).
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let mut out = std::io::stdout().lock();
+        if write!(out, $($arg)*).is_err() {
+            std::process::exit(0);
+        }
+    }};
+}
+
+/// `println!` with the same behaviour.
+macro_rules! sayln {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let mut out = std::io::stdout().lock();
+        if writeln!(out, $($arg)*).is_err() {
+            std::process::exit(0);
+        }
+    }};
+}
+
+pub(crate) use {say, sayln};
+
+/// Everything a command can fail with; each names the offending input.
+#[derive(Debug, thiserror::Error)]
+pub enum CliError {
+    /// The generator's message, already `file:line:col: error: ...`.
+    #[error(transparent)]
+    Gen(#[from] maglev_gen::GenError),
+    #[error(transparent)]
+    Scenario(#[from] maglev::dynamics::scenario::ScenarioError),
+    #[error(transparent)]
+    Sim(#[from] maglev::dynamics::dde::SimError),
+    #[error("cannot write {0}: {1}")]
+    Write(String, std::io::Error),
+    #[error("{0}")]
+    Usage(String),
+    #[error(transparent)]
+    Package(#[from] maglev::fmi::package::PackageError),
+    #[error(transparent)]
+    Analysis(#[from] maglev::analysis::summary::AnalysisError),
+    #[error(transparent)]
+    Chart(#[from] maglev::report::charts::ChartError),
+}
+
+impl CliError {
+    /// The line printed on stderr.
+    pub fn message(&self) -> String {
+        match self {
+            CliError::Gen(e) => e.to_string(),
+            e => format!("error: {e}"),
+        }
+    }
+}
+
+/// Prints a result as pretty JSON.
+pub fn print_json(value: &impl serde::Serialize) {
+    match serde_json::to_string_pretty(value) {
+        Ok(s) => sayln!("{s}"),
+        Err(e) => eprintln!("error: the result does not serialise: {e}"),
+    }
+}
+
+/// The model and its parameters, states and inputs from `MODEL [--variant V] [--set NAME=VALUE]...`.
+pub fn scenario(model: &str, variant: Option<&str>, set: &[String]) -> Result<maglev::dynamics::scenario::Scenario, CliError> {
+    let m = maglev::dynamics::scenario::find_model(model, variant)?;
+    Ok(maglev::dynamics::scenario::Scenario::new(m, set)?)
+}
+
+/// The arguments every analysis takes to name its model.
+#[derive(clap::Args, Debug)]
+pub struct ModelArgs {
+    /// Model name (see `maglev models`) or its model file.
+    pub model: String,
+    /// Variant (default: the model's first).
+    #[arg(long)]
+    pub variant: Option<String>,
+    /// NAME=VALUE for a parameter, an initial state or an input (repeatable).
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    pub set: Vec<String>,
+}
+
+impl ModelArgs {
+    pub fn scenario(&self) -> Result<maglev::dynamics::scenario::Scenario, CliError> {
+        scenario(&self.model, self.variant.as_deref(), &self.set)
+    }
+}
