@@ -12,8 +12,8 @@ use maglev::dynamics::dde::{Options, Simulator};
 
 fn main() {
     let scenarios: [(&str, &str, &[(&str, f64)], &str); 2] = [
-        ("seed000", "delayed_pd_paper", &[("tau", 0.045), ("za", 0.001)], "za"),
-        ("seed002", "aero_lift_paper", &[("H", 25000.0), ("f", 10.0), ("t_p", 0.005)], "s"),
+        ("wang2007", "delayed_pd_paper", &[("tau", 0.045), ("za", 0.001)], "za"),
+        ("wu2021", "aero_lift_paper", &[("H", 25000.0), ("f", 10.0), ("t_p", 0.005)], "s"),
     ];
     for (name, id, sets, var) in scenarios {
         let (model, variant) = id.split_once('_').map(|(a, b)| if a == "delayed" { ("delayed_pd", &b[3..]) } else { ("aero_lift", &b[5..]) }).unwrap();

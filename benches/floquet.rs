@@ -1,4 +1,4 @@
-//! Seed 002 (Wu et al. 2021, H = 25 kN, f = 10 Hz): the time for one
+//! Wu et al. 2021 (H = 25 kN, f = 10 Hz): the time for one
 //! harmonic-balance solve and one Floquet verdict (Chebyshev collocation and
 //! the paper's finite differences), against a direct simulation (method of
 //! steps, DOPRI5) of a perturbation of the response that reaches the same
@@ -29,7 +29,7 @@ fn best<T>(reps: usize, mut f: impl FnMut() -> T) -> (Duration, T) {
 fn main() {
     let m = models::find("aero_lift", Some("paper")).expect("aero_lift is built in");
     let omega = 2.0 * std::f64::consts::PI * 10.0;
-    println!("seed 002, H = 25 kN, f = 10 Hz: times are the best of 5 runs");
+    println!("aero_lift, H = 25 kN, f = 10 Hz: times are the best of 5 runs");
     println!("{:>8} {:>12} {:>34} {:>34} {:>34}", "t_p [s]", "IHB", "Floquet, Chebyshev 12 nodes", "Floquet, finite differences N=50", "simulated growth (40 periods)");
     for tp in [0.009, 0.0105] {
         let p = params_with(m, &[("H", 25000.0), ("f", 10.0), ("t_p", tp)]);

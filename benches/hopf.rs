@@ -1,5 +1,5 @@
-//! Time to find tau_c and the Lyapunov coefficient of seed 000, and to
-//! compute a 100 x 100 stability chart of seed 001, with the generated
+//! Time to find tau_c and the Lyapunov coefficient of delayed_pd, and to
+//! compute a 100 x 100 stability chart of beam_mode, with the generated
 //! derivatives against the same computation with central finite
 //! differences of the right-hand side, in one run.
 //!
@@ -157,7 +157,7 @@ fn main() {
     let hopf = |model: &dyn Model| Tracker::new(model, &p, "tau").unwrap().crossings(0.001, 0.1, 20).unwrap().remove(0);
     let (tg, hg) = time(|| hopf(m));
     let (tf, hf) = time(|| hopf(fd));
-    println!("seed 000 tau_c and l1: generated {:.1} ms, finite differences {:.1} ms ({:.2}x)", tg * 1e3, tf * 1e3, tf / tg);
+    println!("delayed_pd tau_c and l1: generated {:.1} ms, finite differences {:.1} ms ({:.2}x)", tg * 1e3, tf * 1e3, tf / tg);
     println!("  tau_c {:.10} vs {:.10}; c1 {:.6e} vs {:.6e} (relative difference {:.1e})", hg.critical, hf.critical, hg.c1, hf.c1, (hg.c1 - hf.c1).norm() / hg.c1.norm());
     let b = models::find("beam_mode", None).unwrap();
     let bfd: &'static dyn Model = Box::leak(Box::new(Fd(b)));
@@ -166,5 +166,5 @@ fn main() {
     let (cg, gg) = time(|| stability_region(b, &base, "kp", &xs, "kd", &ys).unwrap());
     let (cf, gf) = time(|| stability_region(bfd, &base, "kp", &xs, "kd", &ys).unwrap());
     let differ = gg.iter().flatten().zip(gf.iter().flatten()).filter(|(a, b)| a != b).count();
-    println!("seed 001 100 x 100 stability chart: generated {:.1} ms, finite differences {:.1} ms ({:.2}x); cells that differ: {differ}", cg * 1e3, cf * 1e3, cf / cg);
+    println!("beam_mode 100 x 100 stability chart: generated {:.1} ms, finite differences {:.1} ms ({:.2}x); cells that differ: {differ}", cg * 1e3, cf * 1e3, cf / cg);
 }

@@ -1,4 +1,4 @@
-"""Benchmark (not a test): seed 000 and seed 002 simulated for 10 s by this
+"""Benchmark (not a test): delayed_pd and aero_lift simulated for 10 s by this
 project's FMU through fmpy, by the FMU through the raw C ABI from Rust
 (benches/dde_compare.rs) and by jitcdde on the same equations, each with its
 error against a reference by another method (fixed-step RK4, h = 1e-5 s): the FMU at its default tolerance with 1 ms
@@ -32,7 +32,7 @@ def rust_abi():
     rows = {}
     for line in out.splitlines():
         parts = line.split(",")
-        if len(parts) == 3 and parts[0].startswith("seed"):
+        if len(parts) == 3 and parts[0] in ("wang2007", "wu2021"):
             rows[parts[0]] = (float(parts[1]), float(parts[2]))
     return rows
 
@@ -42,7 +42,7 @@ def reference(model, variant, sets, var):
     return ref["time"], ref[var]
 
 
-def jit_seed000(rtol):
+def jit_wang2007(rtol):
     from jitcdde import jitcdde, y, t
     import symengine
 
@@ -56,7 +56,7 @@ def jit_seed000(rtol):
     return dde, 0
 
 
-def jit_seed002(rtol):
+def jit_wu2021(rtol):
     from jitcdde import jitcdde, y, t
     import symengine
 
@@ -91,8 +91,8 @@ def main():
         subprocess.run([str(ROOT / "target/release/maglev"), "fmu", "build", "--all", "--out", d], check=True, capture_output=True)
         abi = rust_abi()
         cases = [
-            ("seed000", "delayed_pd", "paper", {"tau": 0.045, "za": 0.001}, "za", jit_seed000),
-            ("seed002", "aero_lift", "paper", {"H": 25000.0, "f": 10.0, "t_p": 0.005}, "s", jit_seed002),
+            ("wang2007", "delayed_pd", "paper", {"tau": 0.045, "za": 0.001}, "za", jit_wang2007),
+            ("wu2021", "aero_lift", "paper", {"H": 25000.0, "f": 10.0, "t_p": 0.005}, "s", jit_wu2021),
         ]
         print(f"{'scenario':<9} {'method':<26} {'wall [s]':>9} {'max error':>11} {'ratio to C ABI':>15}")
         for name, model, variant, sets, var, jit in cases:

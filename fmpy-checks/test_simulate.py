@@ -49,7 +49,7 @@ def test_a_track_step_moves_the_gap(fmus):
 
 
 @pytest.mark.parametrize("tau,fate", [(0.045, "decays"), (0.048, "grows")])
-def test_seed_000_delay(fmus, tau, fate):
+def test_wang2007_delay(fmus, tau, fate):
     za0 = 1e-3 if fate == "decays" else 1e-4
     res = simulate_fmu(fmus["delayed_pd_paper"], start_values={"tau": tau, "za": za0}, stop_time=20.0, output_interval=1e-3, output=["za"])
     a_early, a_late = amplitude(res["time"], res["za"], 5, 6), amplitude(res["time"], res["za"], 19, 20)
@@ -59,7 +59,7 @@ def test_seed_000_delay(fmus, tau, fate):
         assert a_late > 3 * a_early
 
 
-def test_seed_000_gap_closes_at_0_05_s_and_fmpy_stops_there(fmus):
+def test_wang2007_gap_closes_at_0_05_s_and_fmpy_stops_there(fmus):
     messages = []
     res = simulate_fmu(fmus["delayed_pd_paper"], start_values={"tau": 0.05, "za": 1e-3}, stop_time=20.0, output_interval=1e-3,
                        output=["gap"], logger=lambda *a: messages.append(a))
@@ -69,7 +69,7 @@ def test_seed_000_gap_closes_at_0_05_s_and_fmpy_stops_there(fmus):
 
 
 @pytest.mark.parametrize("kp,fate", [(1650.0, "decays"), (1700.0, "cycle"), (1800.0, "cycle")])
-def test_seed_001_gain(fmus, kp, fate):
+def test_hu2020_gain(fmus, kp, fate):
     res = simulate_fmu(fmus["beam_mode"], start_values={"kp": kp, "kd": 100.0, "delta": 0.0081}, stop_time=200.0, output_interval=2e-3, output=["delta"])
     late = amplitude(res["time"], res["delta"], 190, 200)
     if fate == "decays":
@@ -78,7 +78,7 @@ def test_seed_001_gain(fmus, kp, fate):
         assert late > 1e-3 and abs(late - amplitude(res["time"], res["delta"], 170, 180)) < 1e-3 * late
 
 
-def test_seed_002_forced_response_matches_the_rust_simulation(fmus):
+def test_wu2021_forced_response_matches_the_rust_simulation(fmus):
     """H = 25000 N at f = 10 Hz (Wu et al. 2021, sec. 5), t_p = 5 ms: the
     steady periodic response through fmpy equals the Rust simulation's."""
     sets = {"H": 25000.0, "f": 10.0, "t_p": 0.005}
@@ -90,7 +90,7 @@ def test_seed_002_forced_response_matches_the_rust_simulation(fmus):
     assert abs(a_fmu - a_ref) < 1e-4 * a_ref, (a_fmu, a_ref)
 
 
-def test_seed_002_forced_response_matches_the_harmonic_balance(fmus):
+def test_wu2021_forced_response_matches_the_harmonic_balance(fmus):
     """The same forced response through fmpy equals `maglev analyze ihb` at 10 Hz."""
     import json
     import subprocess
@@ -107,7 +107,7 @@ def test_seed_002_forced_response_matches_the_harmonic_balance(fmus):
 
 
 @pytest.mark.parametrize("tp,h", [(0.009, 10000.0), (0.0105, 1000.0)])
-def test_seed_002_floquet_verdict_seen_through_fmpy(fmus, tp, h):
+def test_wu2021_floquet_verdict_seen_through_fmpy(fmus, tp, h):
     """`maglev analyze floquet` judges the forced response at t_p = 9 ms
     stable and at 10.5 ms unstable (critical about 10.01 ms); the FMU run
     from the equilibrium settles on the response in the first case and

@@ -113,7 +113,7 @@ fn critical_delay_json_and_errors() {
     assert!(!ok && err.contains("is not a delay") && err.contains("t_p, t_d"), "{err}");
     let (ok, _, err) = maglev(&["analyze", "critical-delay", "aero_lift", "--delay", "t_p", "--range", "0.02", "0.01"]);
     assert!(!ok && err.contains("0 <= LO < HI"), "{err}");
-    // an autonomous model: the equilibrium's Hopf point (seed 000: 0.0472906 s)
+    // an autonomous model: the equilibrium's Hopf point (delayed_pd: 0.0472906 s)
     let (ok, out, err) = maglev(&["analyze", "critical-delay", "delayed_pd", "--delay", "tau", "--json"]);
     assert!(ok, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();

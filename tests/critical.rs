@@ -1,4 +1,4 @@
-//! Critical delay of seed 002's forced response (Wu, Zeng, Gao 2021,
+//! Critical delay of aero_lift's forced response (Wu, Zeng, Gao 2021,
 //! Table 2): Floquet by Chebyshev collocation, checked against the paper's
 //! finite-difference approximation (Richardson-extrapolated) and against the
 //! spectral method's critical delay of the equilibrium alone.

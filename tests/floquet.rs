@@ -1,4 +1,4 @@
-//! Floquet multipliers of seed 002's periodic responses (Wu, Zeng, Gao 2021,
+//! Floquet multipliers of aero_lift's periodic responses (Wu, Zeng, Gao 2021,
 //! sec. 4), each checked a second way: against the characteristic roots of
 //! the equilibrium (H = 0: the multipliers are exp(lambda T)), between the two
 //! discretisations, and against the growth of a perturbation in direct

@@ -21,7 +21,7 @@ fn every_fmu_runs_two_instances_and_restores_its_state_bit_identically() {
         let b = fmu.instantiate("b");
         a.init(&[]);
         b.init(&[]);
-        // both start at the equilibrium and stay there (seed 002 is forced by H sin(2 pi f t))
+        // both start at the equilibrium and stay there (aero_lift is forced by H sin(2 pi f t))
         let first = a.get_all();
         for k in 0..50 {
             let t = k as f64 * 1e-3;
@@ -170,7 +170,7 @@ fn instantiation_checks_guid_type_and_resources() {
 
 #[test]
 fn a_closing_gap_ends_the_step_with_discard_and_the_time() {
-    // Seed 000, paper variant, tau = 0.05 s > tau_c: the oscillation grows until the magnet reaches the guideway.
+    // delayed_pd, paper variant, tau = 0.05 s > tau_c: the oscillation grows until the magnet reaches the guideway.
     let fmu = Fmu::load("delayed_pd_paper");
     let i = fmu.instantiate("closing");
     i.init(&[("tau", 0.05), ("za", 0.001)]);

@@ -6,7 +6,7 @@ mod common;
 
 use common::*;
 
-/// za of seed 000 (paper) from 1 mm at tau = 0.045 s, sampled every `h` up to 2 s.
+/// za of delayed_pd (paper) from 1 mm at tau = 0.045 s, sampled every `h` up to 2 s.
 fn delayed_pd_run(h: f64, sets: &[(&str, f64)]) -> Vec<(f64, f64)> {
     let fmu = Fmu::load("delayed_pd_paper");
     let i = fmu.instantiate("run");
@@ -147,10 +147,10 @@ fn amplitude(traj: &[(f64, f64)], t0: f64, t1: f64) -> f64 {
     (hi - lo) / 2.0
 }
 
-/// Seed 000 (Wang et al. 2007, sec. 5): from a 1 mm disturbance the motion
+/// Wang et al. 2007 (sec. 5): from a 1 mm disturbance the motion
 /// decays at tau = 0.045 s < tau_c = 0.0472784 s and grows at 0.048 s > tau_c.
 #[test]
-fn seed_000_decays_below_and_grows_above_the_critical_delay() {
+fn wang2007_decays_below_and_grows_above_the_critical_delay() {
     let fmu = Fmu::load("delayed_pd_paper");
     let below = fmu.instantiate("below");
     below.init(&[("tau", 0.045), ("za", 0.001)]);
@@ -180,10 +180,10 @@ fn period(traj: &[(f64, f64)], t0: f64) -> f64 {
     (crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f64
 }
 
-/// Seed 001 (Hu et al. 2020, Figs. 4-7, k_d = 100): k_p = 1650 decays;
+/// Hu et al. 2020 (Figs. 4-7, k_d = 100): k_p = 1650 decays;
 /// k_p = 1700 and 1800 settle on limit cycles; the period at 1800 is longer.
 #[test]
-fn seed_001_limit_cycles_above_kp0_and_their_periods() {
+fn hu2020_limit_cycles_above_kp0_and_their_periods() {
     let fmu = Fmu::load("beam_mode");
     let mut periods = Vec::new();
     for kp in [1650.0, 1700.0, 1800.0] {

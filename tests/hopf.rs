@@ -11,14 +11,14 @@ fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()
 }
 
-/// Seed 000 `paper` (Wang et al. 2007, sec. 5): beta_0 = 20.3126 rad/s,
+/// delayed_pd `paper` (Wang et al. 2007, sec. 5): beta_0 = 20.3126 rad/s,
 /// tau_c = 0.0472784 s within 0.1 %, supercritical (the paper's Delta < 0).
 /// Second way: eqs. (12) and (14) on the coefficients a1, b1, c1 of the
 /// generated quasi-polynomial give the same crossing to 1e-9; the whole
 /// sequence tau_n = tau_0 + 2 n pi / beta_0 of eq. (14) is found, every
 /// crossing destabilising (no stability switch back).
 #[test]
-fn seed_000_paper_critical_delay_and_direction() {
+fn wang2007_paper_critical_delay_and_direction() {
     let m = models::find("delayed_pd", Some("paper")).unwrap();
     let p = m.info().default_params();
     let t = Tracker::new(m, &p, "tau").unwrap();
@@ -44,7 +44,7 @@ fn seed_000_paper_critical_delay_and_direction() {
 /// by A2 z_e / 2, the critical delay falls to 0.04529 s and the Hopf turns
 /// subcritical. Second way for the crossing: eqs. (12)/(14).
 #[test]
-fn seed_000_physical_critical_delay_and_direction() {
+fn wang2007_physical_critical_delay_and_direction() {
     let m = models::find("delayed_pd", Some("physical")).unwrap();
     let p = m.info().default_params();
     let hs = Tracker::new(m, &p, "tau").unwrap().crossings(0.001, 1.0, 100).unwrap();
@@ -65,13 +65,13 @@ fn beam(kp: f64) -> Vec<f64> {
     params_with(models::find("beam_mode", None).unwrap(), &[("kp", kp), ("kd", 100.0)])
 }
 
-/// Seed 001 (Hu et al. 2020): k_p0 = 1690.681 and omega_0 = 20.044 within
+/// Hu et al. 2020: k_p0 = 1690.681 and omega_0 = 20.044 within
 /// 0.01 %, by the eigenvalue route and by the Hurwitz route (Delta_4 = 0,
 /// eq. (20)), which agree; d lambda / d k_p = 0.0049 + 0.0006i (the paper's
 /// UBV), checked against the tracked root by central differences;
 /// supercritical with the period growing with k_p.
 #[test]
-fn seed_001_kp0_two_routes_transversality_direction() {
+fn hu2020_kp0_two_routes_transversality_direction() {
     let m = models::find("beam_mode", None).unwrap();
     let t = Tracker::new(m, &beam(1690.0), "kp").unwrap();
     let h = t.crossings(1500.0, 1900.0, 20).unwrap().remove(0);
@@ -128,10 +128,10 @@ fn half_p2p(sim: &mut Simulator, idx: usize, t0: f64, t1: f64) -> f64 {
     (hi - lo) / 2.0
 }
 
-/// Second way for seed 001's Lyapunov coefficient: at k_p = 1700 the
+/// Second way for beam_mode's Lyapunov coefficient: at k_p = 1700 the
 /// simulated cycle's gap amplitude is within 5 % of the normal form's.
 #[test]
-fn seed_001_predicted_amplitude_matches_simulation() {
+fn hu2020_predicted_amplitude_matches_simulation() {
     let m = models::find("beam_mode", None).unwrap();
     let h = Tracker::new(m, &beam(1690.0), "kp").unwrap().crossings(1500.0, 1900.0, 20).unwrap().remove(0);
     let kp = 1700.0;
@@ -144,14 +144,14 @@ fn seed_001_predicted_amplitude_matches_simulation() {
     assert!(rel(predicted, simulated) < 0.05, "predicted {predicted:.4e} m, simulated {simulated:.4e} m");
 }
 
-/// Seed 003, rebuilt from eqs. (1)-(3): for every row of Table 1 the gain
+/// cascade_pid, rebuilt from eqs. (1)-(3): for every row of Table 1 the gain
 /// K_p of eq. (6) is negative (k_p < (R/k_c1 + k_c2) sqrt(m g / k) =
 /// 1380.5 V/m), so there is no Hopf point in k_d; where k_p exceeds that
 /// bound (k_p = 2000 V/m) the Hopf point in k_d is subcritical, as the
 /// paper concludes (a > 0), and a simulation shows the unstable cycle's
 /// threshold: started inside it the motion decays, outside it grows.
 #[test]
-fn seed_003_table_rows_and_the_subcritical_threshold() {
+fn shi2005_table_rows_and_the_subcritical_threshold() {
     let m = models::find("cascade_pid", None).unwrap();
     let rows = [(10.0, 300.0), (110.0, 600.0), (510.0, 1800.0), (910.0, 3000.0)];
     for (kp, ki) in rows {
@@ -188,8 +188,8 @@ fn seed_003_table_rows_and_the_subcritical_threshold() {
 }
 
 /// The stability charts agree with the closed forms: the critical-delay
-/// curve of seed 000 with eqs. (12)/(14) at every gain, and the boundary of
-/// seed 001's stable region at k_d = 100 with k_p0.
+/// curve of delayed_pd with eqs. (12)/(14) at every gain, and the boundary of
+/// beam_mode's stable region at k_d = 100 with k_p0.
 #[test]
 fn stability_charts_agree_with_closed_forms() {
     use maglev::report::charts::{critical_delay_curve, stability_region};
@@ -236,13 +236,13 @@ fn p2p_interpolated(sim: &mut Simulator, idx: usize, t0: f64, t1: f64, dt: f64) 
     (hi - lo) / 2.0
 }
 
-/// Second way for seed 000's Lyapunov coefficient, where a simulation cannot
+/// Second way for delayed_pd's Lyapunov coefficient, where a simulation cannot
 /// wait for the cycle to settle: just above tau_c the normal form gives
 /// d ln r / dt = sigma (1 - (r / r*)^2). Started on the predicted cycle
 /// scaled by 0.5 and by 2 (a past on [-tau, 0]), the simulated amplitude
 /// grows at 0.75 sigma and decays at -3 sigma (within 5 %).
 #[test]
-fn seed_000_growth_rates_around_the_predicted_cycle() {
+fn wang2007_growth_rates_around_the_predicted_cycle() {
     let m = models::find("delayed_pd", Some("paper")).unwrap();
     let base = m.info().default_params();
     let h = Tracker::new(m, &base, "tau").unwrap().crossings(0.001, 0.1, 20).unwrap().remove(0);

@@ -1,4 +1,4 @@
-//! Harmonic balance of seed 002 against long direct simulation (Wu et al.
+//! Harmonic balance of aero_lift against long direct simulation (Wu et al.
 //! 2021, Fig. 2: k_p = 2000, k_d = 20, f = 10 Hz, a range of t_p, H = 25 kN).
 
 use maglev::dynamics::dde::{Options, Simulator};
@@ -23,7 +23,7 @@ fn gamma_shifts_the_basis() {
 }
 
 #[test]
-fn seed_002_ihb_amplitude_equals_simulation_within_1_percent() {
+fn wu2021_ihb_amplitude_equals_simulation_within_1_percent() {
     let m = models::find("aero_lift", Some("paper")).unwrap();
     let omega = 2.0 * std::f64::consts::PI * 10.0;
     for tp in [0.001, 0.004, 0.007] {

@@ -8,7 +8,7 @@ fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()
 }
 
-/// Seed 001, eq. (26): at k_d = 100, k_p = k_p0 = 1690.681 the Jacobian has
+/// beam_mode, eq. (26): at k_d = 100, k_p = k_p0 = 1690.681 the Jacobian has
 /// +-20.044i, -1.379 +- 60.098i and -2.389 (4 significant digits).
 #[test]
 fn beam_mode_eigenvalues_at_kp0() {
@@ -29,7 +29,7 @@ fn beam_mode_eigenvalues_at_kp0() {
     assert!(rel(c[0], 3.468e6) < 5e-4 && rel(c[1], 1.455e6) < 5e-4 && rel(c[4], 5.147) < 5e-4);
 }
 
-/// Seed 000, eq. (8): the quasi-polynomial of the `paper` variant is
+/// delayed_pd, eq. (8): the quasi-polynomial of the `paper` variant is
 /// lambda^3 + a1 lambda^2 + b1 + c1 lambda exp(-lambda tau) with the paper's
 /// a1, b1, c1 (S = 0.047 m^2), and eqs. (12)/(14) on these coefficients give
 /// beta_0 = 20.3126 rad/s and tau_0 = 0.0472784 s within 0.1 %.
@@ -76,7 +76,7 @@ fn delayed_pd_physical_a1_is_halved_in_its_ze_part() {
     assert!(rel(a1(&qa) - a1(&qb), a2 * get("ze") / 2.0) < 1e-10);
 }
 
-/// Seed 002: the static stiffness of the linearization is
+/// aero_lift: the static stiffness of the linearization is
 /// -2 (m g + F_L0) / (m delta0) (the negative magnetic stiffness, from
 /// F0 = m g + F_L0 and F ~ 1/delta^2).
 #[test]

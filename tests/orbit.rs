@@ -1,4 +1,4 @@
-//! Periodic orbits of seed 001 continued from the Hopf point: amplitude
+//! Periodic orbits of beam_mode continued from the Hopf point: amplitude
 //! against the normal form and against simulation, Floquet multipliers by
 //! two methods.
 
@@ -9,7 +9,7 @@ use maglev::analysis::orbit::shoot;
 use maglev::report::params_with;
 
 #[test]
-fn seed_001_cycles_near_kp0_match_the_normal_form_and_are_stable() {
+fn hu2020_cycles_near_kp0_match_the_normal_form_and_are_stable() {
     let m = models::find("beam_mode", None).unwrap();
     let base = params_with(m, &[("kd", 100.0)]);
     let h = Tracker::new(m, &base, "kp").unwrap().crossings(1500.0, 1900.0, 20).unwrap().remove(0);
@@ -50,14 +50,14 @@ fn seed_001_cycles_near_kp0_match_the_normal_form_and_are_stable() {
     }
 }
 
-/// Seed 000 (`paper` variant, a delay model): the branch of periodic orbits
+/// delayed_pd (`paper` variant, a delay model): the branch of periodic orbits
 /// from tau_c by harmonic balance with the frequency and tau unknown. Its
 /// amplitude follows the normal form of the Hopf issue, a direct simulation
 /// started on an orbit stays on it, the trivial Floquet multiplier is 1
 /// within 1e-6 (Chebyshev collocation) and the others lie inside the unit
 /// circle, the radial one at exp(-2 Re(dlambda/dtau) (tau - tau_c) T).
 #[test]
-fn seed_000_delay_cycles_match_the_normal_form_and_are_stable() {
+fn wang2007_delay_cycles_match_the_normal_form_and_are_stable() {
     use maglev::dynamics::dde::{Options, Simulator};
     use maglev::analysis::floquet::{Discretisation, PeriodicSystem};
     let m = models::find("delayed_pd", Some("paper")).unwrap();
@@ -111,10 +111,10 @@ fn seed_000_delay_cycles_match_the_normal_form_and_are_stable() {
     assert!(worst < 1e-5 * r.amplitude[0]);
 }
 
-/// Seed 001 (an ODE): the harmonic-balance branch and single shooting are
+/// beam_mode (an ODE): the harmonic-balance branch and single shooting are
 /// two independent ways to the same periodic orbit.
 #[test]
-fn seed_001_harmonic_balance_branch_equals_shooting() {
+fn hu2020_harmonic_balance_branch_equals_shooting() {
     let m = models::find("beam_mode", None).unwrap();
     let base = params_with(m, &[("kd", 100.0)]);
     let h = Tracker::new(m, &base, "kp").unwrap().crossings(1500.0, 1900.0, 20).unwrap().remove(0);
@@ -138,7 +138,7 @@ fn seed_001_harmonic_balance_branch_equals_shooting() {
 }
 
 /// The branch's stability agrees with the Lyapunov coefficient's sign: the
-/// `physical` variant of seed 000 and seed 003 are subcritical (l1 > 0), so
+/// `physical` variant of delayed_pd and cascade_pid are subcritical (l1 > 0), so
 /// their cycles born at the Hopf point are unstable, a real multiplier above
 /// 1 next to the trivial one, at exp(-2 Re(dlambda/dmu) (mu - mu_c) T).
 #[test]

@@ -5,11 +5,11 @@ use maglev::dynamics::models;
 use maglev::report::params_with;
 use maglev::analysis::spectrum::{Linearization, SpectrumOptions};
 
-/// Seed 000 at tau = 0.03, 0.045, 0.05 s: the rightmost roots from
+/// delayed_pd at tau = 0.03, 0.045, 0.05 s: the rightmost roots from
 /// Chebyshev collocation with 24 and 32 nodes and their Newton refinements
 /// agree to 1e-10; each refined root solves det Delta = 0.
 #[test]
-fn seed_000_roots_two_resolutions_and_newton_agree() {
+fn wang2007_roots_two_resolutions_and_newton_agree() {
     let m = models::find("delayed_pd", Some("paper")).unwrap();
     for tau in [0.03, 0.045, 0.05] {
         let lin = Linearization::of(m, &params_with(m, &[("tau", tau)])).unwrap();

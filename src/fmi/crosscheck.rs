@@ -19,7 +19,7 @@ const REL_TOL: f64 = 1e-6;
 const T_STEP: f64 = 0.5;
 
 /// The input scenario: a 0.5 mm rail step for the magnets with a track
-/// input, a 500 N lift gust for seed 002, defaults before `T_STEP`.
+/// input, a 500 N lift gust for aero_lift, defaults before `T_STEP`.
 fn step_inputs(model: &dyn Model) -> Vec<f64> {
     let info = model.info();
     info.inputs

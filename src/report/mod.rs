@@ -54,7 +54,7 @@ fn equilibrium_rows(out: &mut String, m: &dyn Model, p: &[f64]) {
     }
 }
 
-/// Positive roots beta of eq. (12) of seed 000 and the first delay tau_0 of
+/// Positive roots beta of eq. (12) of Wang et al. 2007 and the first delay tau_0 of
 /// eq. (14), from the coefficients a1, b1, c1 of eq. (8).
 pub fn wang_crossing(a1: f64, b1: f64, c1: f64) -> Vec<(f64, f64)> {
     // g(gamma) = gamma^3 + a1^2 gamma^2 - (2 a1 b1 + c1^2) gamma + b1^2
@@ -207,7 +207,7 @@ pub fn cycle(m: &'static dyn Model, p: &[f64], x0: &[f64], idx: usize, t0: f64, 
 
 fn harmonic_balance(out: &mut String) {
     let Some(m) = models::find("aero_lift", Some("paper")) else { return };
-    let _ = writeln!(out, "\n== periodic response of seed 002 (incremental harmonic balance, Fig. 2 cases: k_p = 2000, k_d = 20, f = 10 Hz, H = 25 kN)");
+    let _ = writeln!(out, "\n== periodic response of aero_lift (Wu et al. 2021, incremental harmonic balance, Fig. 2 cases: k_p = 2000, k_d = 20, f = 10 Hz, H = 25 kN)");
     let omega = 2.0 * std::f64::consts::PI * 10.0;
     for tp in [0.001, 0.004, 0.007] {
         let p = params_with(m, &[("H", 25000.0), ("f", 10.0), ("t_p", tp)]);
@@ -357,11 +357,11 @@ pub fn figures(dir: &std::path::Path) -> Result<String, crate::report::charts::C
     let _ = writeln!(out, "\n== stability charts (rayon), written to {}", dir.display());
     if let Some(m) = models::find("delayed_pd", Some("paper")) {
         let base = m.info().default_params();
-        for (gain, lo, hi, unit, file) in [("kp", 1200.0, 4000.0, "V/m", "seed000_fig2a_tau_c_vs_kp"), ("kd", 100.0, 400.0, "V s/m", "seed000_fig2b_tau_c_vs_kd"), ("ka", 2.0, 30.0, "V s2/m", "seed000_fig2c_tau_c_vs_ka")] {
+        for (gain, lo, hi, unit, file) in [("kp", 1200.0, 4000.0, "V/m", "wang2007_fig2a_tau_c_vs_kp"), ("kd", 100.0, 400.0, "V s/m", "wang2007_fig2b_tau_c_vs_kd"), ("ka", 2.0, 30.0, "V s2/m", "wang2007_fig2c_tau_c_vs_ka")] {
             let curve = critical_delay_curve(m, &base, gain, &linspace(lo, hi, 41), "tau", 0.3)?;
             let series = vec![(format!("tau_c({gain})"), curve.clone())];
             curves_csv(&dir.join(format!("{file}.csv")), gain, "tau_c [s]", &series)?;
-            curves_svg(&dir.join(format!("{file}.svg")), &format!("Seed 000 (Wang et al. 2007, Fig. 2): critical delay against {gain}"), &format!("{gain} [{unit}]"), "tau_c [s]", &series)?;
+            curves_svg(&dir.join(format!("{file}.svg")), &format!("Wang et al. 2007, Fig. 2: critical delay against {gain}"), &format!("{gain} [{unit}]"), "tau_c [s]", &series)?;
             let ends: Vec<String> = [curve.first(), curve.last()].iter().flatten().map(|(g, t)| format!("{gain} = {g}: {}", t.map(|v| format!("{v:.6} s")).unwrap_or("none".into()))).collect();
             row(&mut out, &format!("tau_c against {gain}"), &ends.join("; "), if gain == "kp" { "increases with k_p" } else { "decreases" });
         }
@@ -370,7 +370,7 @@ pub fn figures(dir: &std::path::Path) -> Result<String, crate::report::charts::C
         let base = m.info().default_params();
         let (xs, ys) = (linspace(1300.0, 2500.0, 100), linspace(0.0, 400.0, 100));
         let grid = stability_region(m, &base, "kp", &xs, "kd", &ys)?;
-        region_files(&dir.join("seed001_fig2_stable_region.csv"), &dir.join("seed001_fig2_stable_region.svg"), "Seed 001 (Hu et al. 2020, Fig. 2): stable (shaded) in the (k_p, k_d) plane", ("k_p [V/m]", &xs), ("k_d [V s/m]", &ys), &grid)?;
+        region_files(&dir.join("hu2020_fig2_stable_region.csv"), &dir.join("hu2020_fig2_stable_region.svg"), "Hu et al. 2020, Fig. 2: stable (shaded) in the (k_p, k_d) plane", ("k_p [V/m]", &xs), ("k_d [V s/m]", &ys), &grid)?;
         let stable = grid.iter().flatten().filter(|&&b| b).count();
         row(&mut out, "stable cells of 100 x 100", &format!("{stable}"), "below the Hopf boundary, k_p > 1451.8 (a5 > 0)");
     }

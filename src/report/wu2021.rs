@@ -1,4 +1,4 @@
-//! Seed 002 (Wu, Zeng, Gao, IJSSD 2021): Table 2 and Figs. 3-11 from the
+//! Wu, Zeng, Gao (IJSSD 2021): Table 2 and Figs. 3-11 from the
 //! generated `aero_lift/paper` model. Every response is found by harmonic
 //! balance and judged by its Floquet multipliers (Chebyshev collocation);
 //! every critical delay is the Floquet crossing of the forced response.
@@ -45,7 +45,7 @@ fn critical(m: &dyn Model, p: &[f64], delay: &str, hi: f64) -> Option<f64> {
 /// Table 2: the critical t_p for C_L = 1.2, 0, -1.2 at f = 10 and 20 Hz.
 pub fn table2(out: &mut String) {
     let Some(m) = crate::dynamics::models::find("aero_lift", Some("paper")) else { return };
-    let _ = writeln!(out, "\n== Table 2 of seed 002: critical t_p of the forced response (H = 25 kN, k_p = 2000, k_d = 20; Floquet, Chebyshev 12 nodes; check: finite differences N = 50, 100 extrapolated)");
+    let _ = writeln!(out, "\n== Table 2 of Wu et al. 2021 (aero_lift): critical t_p of the forced response (H = 25 kN, k_p = 2000, k_d = 20; Floquet, Chebyshev 12 nodes; check: finite differences N = 50, 100 extrapolated)");
     let paper = [[0.01195, 0.01195], [0.01230, 0.0123], [0.01225, 0.01225]];
     for (i, cl) in LIFT.iter().enumerate() {
         for (j, f) in [10.0, 20.0].iter().enumerate() {
@@ -77,13 +77,13 @@ pub fn table2(out: &mut String) {
 pub fn figures(dir: &Path) -> Result<String, ChartError> {
     let mut out = String::new();
     let Some(m) = crate::dynamics::models::find("aero_lift", Some("paper")) else { return Ok(out) };
-    let _ = writeln!(out, "\n== seed 002 (Wu et al. 2021) Figs. 3-11, written to {}", dir.display());
+    let _ = writeln!(out, "\n== Wu et al. 2021 Figs. 3-11, written to {}", dir.display());
     let freqs = [5.0, 10.0, 15.0, 20.0, 25.0];
     let panels = ["a", "b", "c"];
     let mm = |b: Branch| -> Branch { b.into_iter().map(|(x, y, s)| (x, y.map(|v| v * 1e3), s)).collect() };
     // Figs. 3 and 7: amplitude against one delay, one panel per lift coefficient
     for (fig, delay, hi) in [(3, "t_p", 0.05), (7, "t_d", 0.1)] {
-        eprintln!("seed 002: Fig. {fig} (amplitude against {delay}) ...");
+        eprintln!("wu2021: Fig. {fig} (amplitude against {delay}) ...");
         for (k, cl) in LIFT.iter().enumerate() {
             let xs = linspace(0.0, hi, 51);
             let series: Vec<(String, Branch)> = freqs
@@ -99,9 +99,9 @@ pub fn figures(dir: &Path) -> Result<String, ChartError> {
                     (format!("f = {f} Hz"), mm(b))
                 })
                 .collect();
-            let name = format!("seed002_fig{fig}{}_amplitude_vs_{delay}", panels[k]);
+            let name = format!("wu2021_fig{fig}{}_amplitude_vs_{delay}", panels[k]);
             branches_csv(&dir.join(format!("{name}.csv")), &format!("{delay} [s]"), "amplitude [mm]", &series)?;
-            branches_svg(&dir.join(format!("{name}.svg")), &format!("Seed 002 Fig. {fig}{}: amplitude of s against {delay}, C_L = {cl}", panels[k]), &format!("{delay} [s]"), "amplitude [mm]", &series)?;
+            branches_svg(&dir.join(format!("{name}.svg")), &format!("Wu et al. 2021, Fig. {fig}{}: amplitude of s against {delay}, C_L = {cl}", panels[k]), &format!("{delay} [s]"), "amplitude [mm]", &series)?;
             let at10 = &series[1].1;
             let first_unstable = at10.iter().find(|p| !p.2).map(|p| format!("{:.3} s", p.0)).unwrap_or("none".into());
             row(&mut out, &format!("Fig. {fig}{} (C_L = {cl:+.1}), f = 10 Hz", panels[k]), &format!("{delay} = 0: {}, first unstable {delay}: {first_unstable}", at10[0].1.map_or("-".into(), |v| format!("{v:.4} mm"))), "");
@@ -109,7 +109,7 @@ pub fn figures(dir: &Path) -> Result<String, ChartError> {
     }
     // Figs. 4 and 8: amplitude-frequency curves at three delays, arc-length continuation
     for (fig, delay, values) in [(4, "t_p", [0.002, 0.005, 0.01]), (8, "t_d", [0.002, 0.01, 0.08])] {
-        eprintln!("seed 002: Fig. {fig} (amplitude-frequency curves at three {delay}) ...");
+        eprintln!("wu2021: Fig. {fig} (amplitude-frequency curves at three {delay}) ...");
         for (k, &d) in values.iter().enumerate() {
             let series: Vec<(String, Branch)> = LIFT
                 .par_iter()
@@ -133,13 +133,13 @@ pub fn figures(dir: &Path) -> Result<String, ChartError> {
                     (format!("C_L = {cl}"), b)
                 })
                 .collect();
-            let name = format!("seed002_fig{fig}{}_amplitude_vs_f_{delay}_{}ms", panels[k], d * 1e3);
+            let name = format!("wu2021_fig{fig}{}_amplitude_vs_f_{delay}_{}ms", panels[k], d * 1e3);
             if series.iter().all(|s| s.1.is_empty()) {
                 row(&mut out, &format!("Fig. {fig}{} ({delay} = {d} s)", panels[k]), "no response found", "");
                 continue;
             }
             branches_csv(&dir.join(format!("{name}.csv")), "f [Hz]", "amplitude [mm]", &series)?;
-            branches_svg(&dir.join(format!("{name}.svg")), &format!("Seed 002 Fig. {fig}{}: amplitude-frequency, {delay} = {d} s", panels[k]), "f [Hz]", "amplitude [mm]", &series)?;
+            branches_svg(&dir.join(format!("{name}.svg")), &format!("Wu et al. 2021, Fig. {fig}{}: amplitude-frequency, {delay} = {d} s", panels[k]), "f [Hz]", "amplitude [mm]", &series)?;
             let c0 = &series[1].1;
             if c0.is_empty() {
                 row(&mut out, &format!("Fig. {fig}{} ({delay} = {d} s), C_L = 0", panels[k]), "the continuation found no response from 5 Hz", "");
@@ -152,7 +152,7 @@ pub fn figures(dir: &Path) -> Result<String, ChartError> {
     }
     // Figs. 5, 6, 9, 10: critical delay against a gain
     for (fig, delay, gain, lo, hi, hi_delay) in [(5, "t_p", "kp", 1500.0, 4000.0, 0.03), (6, "t_p", "kd", 5.0, 60.0, 0.03), (9, "t_d", "kp", 1500.0, 4000.0, 0.15), (10, "t_d", "kd", 5.0, 60.0, 0.15)] {
-        eprintln!("seed 002: Fig. {fig} (critical {delay} against {gain}) ...");
+        eprintln!("wu2021: Fig. {fig} (critical {delay} against {gain}) ...");
         let xs = linspace(lo, hi, 21);
         let series: Vec<(String, Branch)> = LIFT
             .iter()
@@ -168,10 +168,10 @@ pub fn figures(dir: &Path) -> Result<String, ChartError> {
                 (format!("C_L = {cl}"), b)
             })
             .collect();
-        let name = format!("seed002_fig{fig}_critical_{delay}_vs_{gain}");
+        let name = format!("wu2021_fig{fig}_critical_{delay}_vs_{gain}");
         let unit = if gain == "kp" { "A/m" } else { "A s/m" };
         branches_csv(&dir.join(format!("{name}.csv")), &format!("{gain} [{unit}]"), &format!("critical {delay} [s]"), &series)?;
-        branches_svg(&dir.join(format!("{name}.svg")), &format!("Seed 002 Fig. {fig}: critical {delay} against {gain}"), &format!("{gain} [{unit}]"), &format!("critical {delay} [s]"), &series)?;
+        branches_svg(&dir.join(format!("{name}.svg")), &format!("Wu et al. 2021, Fig. {fig}: critical {delay} against {gain}"), &format!("{gain} [{unit}]"), &format!("critical {delay} [s]"), &series)?;
         let c0: Vec<(f64, f64)> = series[1].1.iter().filter_map(|p| p.1.map(|y| (p.0, y))).collect();
         let trend = match (c0.first(), c0.last()) {
             (Some(a), Some(b)) => format!("{gain} = {}: {:.5} s -> {gain} = {}: {:.5} s", a.0, a.1, b.0, b.1),
@@ -185,7 +185,7 @@ pub fn figures(dir: &Path) -> Result<String, ChartError> {
         row(&mut out, &format!("Fig. {fig}: C_L = 0"), &trend, paper);
     }
     // Fig. 11: the (t_p, t_d) stability boundary
-    eprintln!("seed 002: Fig. 11 (stability boundary in (t_p, t_d)) ...");
+    eprintln!("wu2021: Fig. 11 (stability boundary in (t_p, t_d)) ...");
     let tds = linspace(0.0, 0.06, 25);
     let series: Vec<(String, Branch)> = LIFT
         .iter()
@@ -205,8 +205,8 @@ pub fn figures(dir: &Path) -> Result<String, ChartError> {
         .iter()
         .map(|(n, b)| (n.clone(), b.iter().filter_map(|&(td, tp, s)| tp.map(|tp| (tp, Some(td), s))).collect()))
         .collect();
-    branches_csv(&dir.join("seed002_fig11_boundary_tp_td.csv"), "critical t_p [s]", "t_d [s]", &swapped)?;
-    branches_svg(&dir.join("seed002_fig11_boundary_tp_td.svg"), "Seed 002 Fig. 11: stability boundary (stable below-left)", "t_p [s]", "t_d [s]", &swapped)?;
+    branches_csv(&dir.join("wu2021_fig11_boundary_tp_td.csv"), "critical t_p [s]", "t_d [s]", &swapped)?;
+    branches_svg(&dir.join("wu2021_fig11_boundary_tp_td.svg"), "Wu et al. 2021, Fig. 11: stability boundary (stable below-left)", "t_p [s]", "t_d [s]", &swapped)?;
     let c0 = &series[1].1;
     row(&mut out, "Fig. 11: C_L = 0 critical t_p", &format!("t_d = 0: {}, t_d = 0.06 s: {}", c0[0].1.map_or("-".into(), |v| format!("{v:.5} s")), c0.last().and_then(|p| p.1).map_or("none".into(), |v| format!("{v:.5} s"))), "boundary falls as t_d grows");
     Ok(out)
