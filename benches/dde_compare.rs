@@ -16,7 +16,10 @@ fn main() {
         ("wu2021", "aero_lift_paper", &[("H", 25000.0), ("f", 10.0), ("t_p", 0.005)], "s"),
     ];
     for (name, id, sets, var) in scenarios {
-        let (model, variant) = id.split_once('_').map(|(a, b)| if a == "delayed" { ("delayed_pd", &b[3..]) } else { ("aero_lift", &b[5..]) }).unwrap();
+        let (model, variant) = id
+            .split_once('_')
+            .map(|(a, b)| if a == "delayed" { ("delayed_pd", &b[3..]) } else { ("aero_lift", &b[5..]) })
+            .unwrap();
         let m = maglev::dynamics::models::find(model, Some(variant)).unwrap();
         let mut p = m.info().default_params();
         let mut x0 = m.equilibrium_point(&m.pd(&p));
@@ -29,11 +32,20 @@ fn main() {
         }
         let idx = m.info().state_index(var).unwrap();
         // another method as the reference: fixed-step RK4 with h = 1e-5 s
-        let mut reference = Simulator::new(m, &p, &x0, 0.0, Options { method: maglev::dynamics::dde::Method::Rk4 { step: 1e-5 }, ..Options::default() }).unwrap();
-        let refs: Vec<f64> = (1..=10000).map(|k| {
-            reference.advance(k as f64 * 1e-3).unwrap();
-            reference.state()[idx]
-        }).collect();
+        let mut reference = Simulator::new(
+            m,
+            &p,
+            &x0,
+            0.0,
+            Options { method: maglev::dynamics::dde::Method::Rk4 { step: 1e-5 }, ..Options::default() },
+        )
+        .unwrap();
+        let refs: Vec<f64> = (1..=10000)
+            .map(|k| {
+                reference.advance(k as f64 * 1e-3).unwrap();
+                reference.state()[idx]
+            })
+            .collect();
         let fmu = common::Fmu::load(id);
         let inst = fmu.instantiate("bench");
         inst.init(sets);

@@ -167,8 +167,13 @@ fn main() {
     });
 
     println!("beam_mode (beam_mode, 5 states): ns per evaluation, ratio to the generated code");
-    println!("{:<26} {:>12} {:>12} {:>12} {:>10} {:>10}", "quantity", "generated", "num-dual", "central FD", "AD/gen", "FD/gen");
-    for (q, g, a, d) in [("Jacobian df/dx (5x5)", gen_j, ad_j, fd_j), ("B(a, b)", gen_b, ad_b, fd_b), ("C(a, b, c)", gen_c, ad_c, fd_c)] {
+    println!(
+        "{:<26} {:>12} {:>12} {:>12} {:>10} {:>10}",
+        "quantity", "generated", "num-dual", "central FD", "AD/gen", "FD/gen"
+    );
+    for (q, g, a, d) in
+        [("Jacobian df/dx (5x5)", gen_j, ad_j, fd_j), ("B(a, b)", gen_b, ad_b, fd_b), ("C(a, b, c)", gen_c, ad_c, fd_c)]
+    {
         println!("{q:<26} {g:>12.1} {a:>12.1} {d:>12.1} {:>10.1} {:>10.1}", a / g, d / g);
     }
 }

@@ -7,10 +7,10 @@
 
 use std::time::Instant;
 
-use maglev::report::charts::{linspace, stability_region};
 use maglev::analysis::hopf::Tracker;
 use maglev::dynamics::model::{Model, ModelInfo, C64};
 use maglev::dynamics::models;
+use maglev::report::charts::{linspace, stability_region};
 
 /// A model whose derivatives are central differences of its right-hand side.
 struct Fd(&'static dyn Model);
@@ -123,7 +123,18 @@ impl Model for Fd {
             out[i] = C64::new(rr[i] - ii[i], ri[i] + ir[i]);
         }
     }
-    fn trilinear(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], a: &[C64], b: &[C64], c: &[C64], out: &mut [C64]) {
+    fn trilinear(
+        &self,
+        t: f64,
+        x: &[f64],
+        xd: &[f64],
+        u: &[f64],
+        pd: &[f64],
+        a: &[C64],
+        b: &[C64],
+        c: &[C64],
+        out: &mut [C64],
+    ) {
         let v = Self::stack(x, xd);
         let parts = |w: &[C64]| unscale(&v, w);
         let (pa, pb, pc) = (parts(a), parts(b), parts(c));
@@ -132,7 +143,8 @@ impl Model for Fd {
         }
         // expand (ar + i ai)(br + i bi)(cr + i ci) over the 8 real combinations
         for mask in 0..8u32 {
-            let pick = |p: &(Vec<f64>, Vec<f64>), bit: u32| if mask >> bit & 1 == 1 { p.1.clone() } else { p.0.clone() };
+            let pick =
+                |p: &(Vec<f64>, Vec<f64>), bit: u32| if mask >> bit & 1 == 1 { p.1.clone() } else { p.0.clone() };
             let (x1, x2, x3) = (pick(&pa, 0), pick(&pb, 1), pick(&pc, 2));
             let d = self.dir(t, &v, u, pd, &[&x1, &x2, &x3]);
             let k = mask.count_ones();
@@ -157,8 +169,20 @@ fn main() {
     let hopf = |model: &dyn Model| Tracker::new(model, &p, "tau").unwrap().crossings(0.001, 0.1, 20).unwrap().remove(0);
     let (tg, hg) = time(|| hopf(m));
     let (tf, hf) = time(|| hopf(fd));
-    println!("delayed_pd tau_c and l1: generated {:.1} ms, finite differences {:.1} ms ({:.2}x)", tg * 1e3, tf * 1e3, tf / tg);
-    println!("  tau_c {:.10} vs {:.10}; c1 {:.6e} vs {:.6e} (relative difference {:.1e})", hg.critical, hf.critical, hg.c1, hf.c1, (hg.c1 - hf.c1).norm() / hg.c1.norm());
+    println!(
+        "delayed_pd tau_c and l1: generated {:.1} ms, finite differences {:.1} ms ({:.2}x)",
+        tg * 1e3,
+        tf * 1e3,
+        tf / tg
+    );
+    println!(
+        "  tau_c {:.10} vs {:.10}; c1 {:.6e} vs {:.6e} (relative difference {:.1e})",
+        hg.critical,
+        hf.critical,
+        hg.c1,
+        hf.c1,
+        (hg.c1 - hf.c1).norm() / hg.c1.norm()
+    );
     let b = models::find("beam_mode", None).unwrap();
     let bfd: &'static dyn Model = Box::leak(Box::new(Fd(b)));
     let (xs, ys) = (linspace(1300.0, 2500.0, 100), linspace(0.0, 400.0, 100));

@@ -3,15 +3,45 @@
 
 fn maglev(args: &[&str]) -> (bool, String, String) {
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_maglev")).args(args).output().unwrap();
-    (out.status.success(), String::from_utf8_lossy(&out.stdout).to_string(), String::from_utf8_lossy(&out.stderr).to_string())
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).to_string(),
+        String::from_utf8_lossy(&out.stderr).to_string(),
+    )
 }
 
 #[test]
 fn hopf_json_has_the_documented_keys() {
-    let (ok, out, err) = maglev(&["analyze", "hopf", "beam_mode", "--param", "kp", "--range", "1500", "1900", "--set", "kd=100", "--json"]);
+    let (ok, out, err) = maglev(&[
+        "analyze",
+        "hopf",
+        "beam_mode",
+        "--param",
+        "kp",
+        "--range",
+        "1500",
+        "1900",
+        "--set",
+        "kd=100",
+        "--json",
+    ]);
     assert!(ok, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
-    for k in ["model", "variant", "param", "critical", "omega", "period", "dlambda_dparam", "c1", "normalization", "l1", "direction", "side", "amplitude"] {
+    for k in [
+        "model",
+        "variant",
+        "param",
+        "critical",
+        "omega",
+        "period",
+        "dlambda_dparam",
+        "c1",
+        "normalization",
+        "l1",
+        "direction",
+        "side",
+        "amplitude",
+    ] {
         assert!(v.get(k).is_some(), "missing key {k}");
     }
     assert_eq!(v["model"], "beam_mode");
@@ -19,16 +49,26 @@ fn hopf_json_has_the_documented_keys() {
     assert_eq!(v["side"], "above");
     assert!((v["critical"].as_f64().unwrap() - 1690.681).abs() < 0.01);
     assert_eq!(v["amplitude"].as_object().unwrap().len(), 5);
-    let (ok, table, _) = maglev(&["analyze", "hopf", "delayed_pd", "--variant", "paper", "--param", "tau", "--range", "0.01", "0.1"]);
+    let (ok, table, _) =
+        maglev(&["analyze", "hopf", "delayed_pd", "--variant", "paper", "--param", "tau", "--range", "0.01", "0.1"]);
     assert!(ok && table.contains("critical value") && table.contains("supercritical") && table.contains(" s"));
 }
 
 #[test]
 fn bad_input_fails_with_a_message() {
     let cases: [(&[&str], &str); 5] = [
-        (&["analyze", "hopf", "beam_mode", "--param", "kq"], "`kq` is not a parameter of beam_mode; its parameters are: mu0,"),
-        (&["analyze", "hopf", "delayed_pd", "--param", "tau", "--range", "0.01", "0.04"], "no Hopf crossing of tau in [0.01, 0.04]: the rightmost root stays stable throughout"),
-        (&["analyze", "hopf", "cascade_pid", "--param", "kd", "--set", "ki=0"], "cascade_pid: the residual is not finite at the guess"),
+        (
+            &["analyze", "hopf", "beam_mode", "--param", "kq"],
+            "`kq` is not a parameter of beam_mode; its parameters are: mu0,",
+        ),
+        (
+            &["analyze", "hopf", "delayed_pd", "--param", "tau", "--range", "0.01", "0.04"],
+            "no Hopf crossing of tau in [0.01, 0.04]: the rightmost root stays stable throughout",
+        ),
+        (
+            &["analyze", "hopf", "cascade_pid", "--param", "kd", "--set", "ki=0"],
+            "cascade_pid: the residual is not finite at the guess",
+        ),
         (&["analyze", "hopf", "nosuch", "--param", "kp"], "unknown model `nosuch`"),
         (&["analyze", "hopf", "beam_mode", "--param", "kp", "--range", "2", "1"], "the range [2, 1] is empty"),
     ];
@@ -42,7 +82,21 @@ fn bad_input_fails_with_a_message() {
 
 #[test]
 fn ihb_sweep_json_and_agreement_with_the_library() {
-    let (ok, out, err) = maglev(&["analyze", "ihb", "aero_lift", "--range", "8", "12", "--points", "3", "--set", "H=25000", "--set", "t_p=0.004", "--json"]);
+    let (ok, out, err) = maglev(&[
+        "analyze",
+        "ihb",
+        "aero_lift",
+        "--range",
+        "8",
+        "12",
+        "--points",
+        "3",
+        "--set",
+        "H=25000",
+        "--set",
+        "t_p=0.004",
+        "--json",
+    ]);
     assert!(ok, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     for k in ["model", "variant", "param", "points"] {
@@ -63,26 +117,52 @@ fn ihb_sweep_json_and_agreement_with_the_library() {
 
 #[test]
 fn floquet_json_for_a_forced_response_and_an_orbit() {
-    let (ok, out, err) = maglev(&["analyze", "floquet", "aero_lift", "--set", "H=25000", "--set", "t_p=0.009", "--json"]);
+    let (ok, out, err) =
+        maglev(&["analyze", "floquet", "aero_lift", "--set", "H=25000", "--set", "t_p=0.009", "--json"]);
     assert!(ok, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
-    for k in ["model", "variant", "kind", "period", "harmonics", "amplitude", "mean", "multipliers", "largest", "stable", "chebyshev", "finite_difference"] {
+    for k in [
+        "model",
+        "variant",
+        "kind",
+        "period",
+        "harmonics",
+        "amplitude",
+        "mean",
+        "multipliers",
+        "largest",
+        "stable",
+        "chebyshev",
+        "finite_difference",
+    ] {
         assert!(v.get(k).is_some(), "missing {k}");
     }
     // the library's verdict for the same response (tests/floquet.rs checks it against simulation)
     let m = maglev::dynamics::models::find("aero_lift", Some("paper")).unwrap();
     let p = maglev::report::params_with(m, &[("H", 25000.0), ("t_p", 0.009)]);
     let fi = m.info().param_index("f").unwrap();
-    let s = maglev::analysis::critical::stability(m, &p, fi, maglev::analysis::floquet::Discretisation::Chebyshev { nodes: 16 }).unwrap();
+    let s = maglev::analysis::critical::stability(
+        m,
+        &p,
+        fi,
+        maglev::analysis::floquet::Discretisation::Chebyshev { nodes: 16 },
+    )
+    .unwrap();
     assert!((v["largest"].as_f64().unwrap() - s.multipliers.spectral_radius()).abs() < 1e-9);
     assert!(v["stable"].as_bool().unwrap());
-    let mods: Vec<f64> = v["multipliers"].as_array().unwrap().iter().map(|z| z[0].as_f64().unwrap().hypot(z[1].as_f64().unwrap())).collect();
+    let mods: Vec<f64> = v["multipliers"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|z| z[0].as_f64().unwrap().hypot(z[1].as_f64().unwrap()))
+        .collect();
     assert!(mods.windows(2).all(|w| w[0] >= w[1]), "largest modulus first");
     let ex = v["finite_difference"]["extrapolated"].as_f64().unwrap();
     assert!((ex - s.multipliers.spectral_radius()).abs() < 1e-5);
 
     // an autonomous delay model: the orbit near its Hopf point, trivial multiplier 1
-    let (ok, out, err) = maglev(&["analyze", "floquet", "delayed_pd", "--param", "tau", "--set", "tau=0.04731", "--json"]);
+    let (ok, out, err) =
+        maglev(&["analyze", "floquet", "delayed_pd", "--param", "tau", "--set", "tau=0.04731", "--json"]);
     assert!(ok, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert_eq!(v["kind"], "orbit");
@@ -97,10 +177,34 @@ fn floquet_json_for_a_forced_response_and_an_orbit() {
 
 #[test]
 fn critical_delay_json_and_errors() {
-    let (ok, out, err) = maglev(&["analyze", "critical-delay", "aero_lift", "--delay", "t_p", "--set", "H=25000", "--range", "0.001", "0.03", "--json"]);
+    let (ok, out, err) = maglev(&[
+        "analyze",
+        "critical-delay",
+        "aero_lift",
+        "--delay",
+        "t_p",
+        "--set",
+        "H=25000",
+        "--range",
+        "0.001",
+        "0.03",
+        "--json",
+    ]);
     assert!(ok, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
-    for k in ["model", "variant", "delay", "range", "kind", "method", "critical", "multiplier", "amplitude", "equilibrium_critical", "equilibrium_omega"] {
+    for k in [
+        "model",
+        "variant",
+        "delay",
+        "range",
+        "kind",
+        "method",
+        "critical",
+        "multiplier",
+        "amplitude",
+        "equilibrium_critical",
+        "equilibrium_omega",
+    ] {
         assert!(v.get(k).is_some(), "missing {k}");
     }
     let c = v["critical"].as_f64().unwrap();
@@ -123,7 +227,19 @@ fn critical_delay_json_and_errors() {
 
 #[test]
 fn ihb_arc_length_by_default_with_stability() {
-    let (ok, out, err) = maglev(&["analyze", "ihb", "aero_lift", "--range", "5", "25", "--set", "H=25000", "--set", "t_p=0.002", "--json"]);
+    let (ok, out, err) = maglev(&[
+        "analyze",
+        "ihb",
+        "aero_lift",
+        "--range",
+        "5",
+        "25",
+        "--set",
+        "H=25000",
+        "--set",
+        "t_p=0.002",
+        "--json",
+    ]);
     assert!(ok, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert_eq!(v["continuation"], "arc-length");

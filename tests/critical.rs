@@ -18,10 +18,17 @@ fn forced_critical_delay_two_discretisations_and_the_equilibrium() {
     let (fi, ti) = (info.param_index("f").unwrap(), info.param_index("t_p").unwrap());
     for (cl, h) in [(0.0, 25000.0), (-1.2, 25000.0), (0.0, 1.0)] {
         let p = params_with(m, &[("H", h), ("f", 10.0), ("C_L", cl)]);
-        let c = critical_delay(m, &p, fi, ti, 0.001, 0.03, 29, 1e-10, CHEB).unwrap().expect("loses stability in (1, 30) ms");
+        let c = critical_delay(m, &p, fi, ti, 0.001, 0.03, 29, 1e-10, CHEB)
+            .unwrap()
+            .expect("loses stability in (1, 30) ms");
         assert!((c.multiplier.norm() - 1.0).abs() < 1e-8);
         let (lo, hi) = (0.98 * c.delay, 1.02 * c.delay);
-        let fd = |n| critical_delay(m, &p, fi, ti, lo, hi, 1, 1e-10, Discretisation::FiniteDifference { stages: n }).unwrap().unwrap().delay;
+        let fd = |n| {
+            critical_delay(m, &p, fi, ti, lo, hi, 1, 1e-10, Discretisation::FiniteDifference { stages: n })
+                .unwrap()
+                .unwrap()
+                .delay
+        };
         let (f50, f100) = (fd(50), fd(100));
         let rich = richardson(f50, f100);
         let eq = Tracker::new(m, &p, "t_p").unwrap().crossings(0.0005, 0.03, 30).unwrap()[0].critical;
@@ -52,5 +59,9 @@ fn upward_lift_at_600_kmh_is_unstable_at_every_delay() {
     assert!(i0 > 2000.0 * 0.01, "I0 = {i0} A");
     assert!(critical_delay(m, &p, fi, ti, 0.0, 0.03, 30, 1e-9, CHEB).unwrap().is_none());
     let s = maglev::analysis::critical::stability(m, &p, fi, CHEB).unwrap();
-    assert!(s.multipliers.values[0].im.abs() < 1e-9 && s.multipliers.values[0].re > 1.0, "a real multiplier above 1: {}", s.multipliers.values[0]);
+    assert!(
+        s.multipliers.values[0].im.abs() < 1e-9 && s.multipliers.values[0].re > 1.0,
+        "a real multiplier above 1: {}",
+        s.multipliers.values[0]
+    );
 }

@@ -17,7 +17,17 @@ static INFO: ModelInfo = ModelInfo {
     variant_description: "",
     source: "test",
     file: "",
-    params: &[ParamInfo { name: "tau", symbol: "tau", unit: "s", description: "", value: 1.0, tunable: false, is_delay: true, min: None, max: None }],
+    params: &[ParamInfo {
+        name: "tau",
+        symbol: "tau",
+        unit: "s",
+        description: "",
+        value: 1.0,
+        tunable: false,
+        is_delay: true,
+        min: None,
+        max: None,
+    }],
     derived: &[],
     states: &[QuantityInfo { name: "x", symbol: "x", unit: "1", description: "" }],
     inputs: &[],
@@ -63,7 +73,18 @@ impl Model for Lag {
     fn bilinear(&self, _: f64, _: &[f64], _: &[f64], _: &[f64], _: &[f64], _: &[C64], _: &[C64], out: &mut [C64]) {
         out[0] = C64::new(0.0, 0.0);
     }
-    fn trilinear(&self, _: f64, _: &[f64], _: &[f64], _: &[f64], _: &[f64], _: &[C64], _: &[C64], _: &[C64], out: &mut [C64]) {
+    fn trilinear(
+        &self,
+        _: f64,
+        _: &[f64],
+        _: &[f64],
+        _: &[f64],
+        _: &[f64],
+        _: &[C64],
+        _: &[C64],
+        _: &[C64],
+        out: &mut [C64],
+    ) {
         out[0] = C64::new(0.0, 0.0);
     }
 }

@@ -33,7 +33,11 @@ fn random_point<M: Model>(m: &M, rng: &mut impl Rng) -> Point {
     // amount when its equilibrium is zero (deviation coordinates).
     let scale = |v: f64, small: f64| if v.abs() > 0.0 { 0.05 * v.abs() } else { small };
     let small = [1e-3, 1e-2, 1e-1, 1.0];
-    let x: Vec<f64> = x0.iter().enumerate().map(|(i, &v)| v + rng.random_range(-1.0..1.0) * scale(v, small[i.min(3)] * 1e-1)).collect();
+    let x: Vec<f64> = x0
+        .iter()
+        .enumerate()
+        .map(|(i, &v)| v + rng.random_range(-1.0..1.0) * scale(v, small[i.min(3)] * 1e-1))
+        .collect();
     let xd: Vec<f64> = (0..info.n_delays())
         .flat_map(|_| x0.clone())
         .enumerate()
@@ -103,7 +107,12 @@ fn check_model<M: GenericModel + Default>() {
         for i in 0..n {
             let row = first_ad[i].iter().fold(0.0f64, |a, b| a.max(b.abs()));
             for j in 0..nv {
-                assert!(close(dense[i][j], first_ad[i][j], row), "{name}: df{i}/dv{j}: {} vs AD {}", dense[i][j], first_ad[i][j]);
+                assert!(
+                    close(dense[i][j], first_ad[i][j], row),
+                    "{name}: df{i}/dv{j}: {} vs AD {}",
+                    dense[i][j],
+                    first_ad[i][j]
+                );
             }
         }
 
@@ -142,7 +151,9 @@ fn check_model<M: GenericModel + Default>() {
         }
 
         // multilinear forms with complex arguments against the AD tensors
-        let rc = |rng: &mut rand::rngs::StdRng| -> Vec<C64> { (0..nv).map(|_| C64::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0))).collect() };
+        let rc = |rng: &mut rand::rngs::StdRng| -> Vec<C64> {
+            (0..nv).map(|_| C64::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0))).collect()
+        };
         let (a, b, c) = (rc(&mut rng), rc(&mut rng), rc(&mut rng));
         let mut bo = vec![C64::new(0.0, 0.0); n];
         let mut co = vec![C64::new(0.0, 0.0); n];
@@ -208,7 +219,12 @@ fn check_model<M: GenericModel + Default>() {
                 let mut sc = vec![0.0; n];
                 m.rhs_scale(pt.t, &pt.x, &pt.xd, &pt.u, &pt.pd, &mut sc);
                 let s = sc[i] / pt.p[j].abs().max(1e-300);
-                assert!(close(g, f[i].eps1, s), "{name}: df{i}/dp{j} ({}): {g} vs AD {}", info.params[j].name, f[i].eps1);
+                assert!(
+                    close(g, f[i].eps1, s),
+                    "{name}: df{i}/dp{j} ({}): {g} vs AD {}",
+                    info.params[j].name,
+                    f[i].eps1
+                );
             }
         }
     }
@@ -261,7 +277,14 @@ fn equilibria_are_exact() {
         m.rhs_scale(0.0, &x, &xd, &u, &pd, &mut s);
         for i in 0..x.len() {
             let scaled = if s[i] == 0.0 { f[i].abs() } else { f[i].abs() / s[i] };
-            assert!(scaled < 1e-12, "{}: residual of {} = {} (scale {})", info.full_name(), info.states[i].name, f[i], s[i]);
+            assert!(
+                scaled < 1e-12,
+                "{}: residual of {} = {} (scale {})",
+                info.full_name(),
+                info.states[i].name,
+                f[i],
+                s[i]
+            );
         }
     }
 }

@@ -6,10 +6,10 @@
 
 use maglev::analysis::floquet::{Discretisation, PeriodicSystem};
 use maglev::analysis::ihb;
+use maglev::analysis::spectrum::{Linearization, SpectrumOptions};
 use maglev::dynamics::model::C64;
 use maglev::dynamics::models;
 use maglev::report::params_with;
-use maglev::analysis::spectrum::{Linearization, SpectrumOptions};
 
 const F: f64 = 10.0;
 
@@ -54,7 +54,9 @@ fn equilibrium_multipliers_are_exp_lambda_t() {
         let expected = (roots[0].lambda * t).exp();
         let e: Vec<f64> = [25, 50, 100]
             .iter()
-            .map(|&n| nearest(&sys.multipliers(Discretisation::FiniteDifference { stages: n }).unwrap().values[..4], expected))
+            .map(|&n| {
+                nearest(&sys.multipliers(Discretisation::FiniteDifference { stages: n }).unwrap().values[..4], expected)
+            })
             .collect();
         println!("  finite differences N = 25, 50, 100 off by {:.2e}, {:.2e}, {:.2e}", e[0], e[1], e[2]);
         for w in e.windows(2) {
@@ -78,7 +80,14 @@ fn forced_response_two_discretisations_agree() {
     // the dominant pair: compare the one in the upper half plane
     let up = |v: &[C64]| v[..2].iter().copied().find(|z| z.im >= 0.0).unwrap();
     let rich = up(&f100.values) * 2.0 - up(&f50.values);
-    println!("chebyshev 12: {:.10}, 24: {:.10}; fd 50 {:.8}, 100 {:.8}, extrapolated {:.8}", a, b, up(&f50.values), up(&f100.values), rich);
+    println!(
+        "chebyshev 12: {:.10}, 24: {:.10}; fd 50 {:.8}, 100 {:.8}, extrapolated {:.8}",
+        a,
+        b,
+        up(&f50.values),
+        up(&f100.values),
+        rich
+    );
     assert!((c12.spectral_radius() - c24.spectral_radius()).abs() < 1e-9);
     assert!((up(&c24.values) - rich).norm() < 2e-6, "Richardson-extrapolated finite differences = Chebyshev");
     assert!((up(&c24.values) - up(&f100.values)).norm() > (up(&c24.values) - rich).norm() * 10.0);
@@ -94,7 +103,8 @@ fn verdict_equals_perturbation_growth_in_simulation() {
         let (p, r) = response(&[("H", 25000.0), ("t_p", tp)]);
         let sys = system(&p, &r);
         let rho = sys.multipliers(Discretisation::Chebyshev { nodes: 16 }).unwrap().spectral_radius();
-        let measured = maglev::analysis::floquet::growth_by_simulation(m, &p, r.period(), &|s| r.at(s), 1e-6, 40).unwrap();
+        let measured =
+            maglev::analysis::floquet::growth_by_simulation(m, &p, r.period(), &|s| r.at(s), 1e-6, 40).unwrap();
         println!("t_p = {tp}: largest multiplier {rho:.6}, simulated growth per period {measured:.6}");
         assert!((measured - rho).abs() < 1e-4 * rho, "t_p = {tp}");
         assert_eq!(measured > 1.0, rho > 1.0);

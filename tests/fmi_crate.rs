@@ -10,13 +10,19 @@ use fmi::traits::{FmiImport, FmiStatus};
 
 #[test]
 fn rust_fmi_loads_and_steps_every_fmu() {
-    let ids = ["aero_lift_paper", "aero_lift_full", "beam_mode", "cascade_pid", "delayed_pd_paper", "delayed_pd_physical"];
+    let ids =
+        ["aero_lift_paper", "aero_lift_full", "beam_mode", "cascade_pid", "delayed_pd_paper", "delayed_pd_physical"];
     for id in ids {
         let path = common::fmu_dir().join(format!("{id}.fmu"));
         let import: Fmi2Import = fmi::import::from_path(&path).unwrap_or_else(|e| panic!("{id}: {e}"));
         let md = import.model_description();
         assert_eq!(md.fmi_version, "2.0");
-        let state = md.model_variables.variables.iter().find(|v| v.description.as_deref().is_some_and(|d| d.starts_with("state:"))).unwrap();
+        let state = md
+            .model_variables
+            .variables
+            .iter()
+            .find(|v| v.description.as_deref().is_some_and(|d| d.starts_with("state:")))
+            .unwrap();
         let vr = state.value_reference;
         let mut inst = import.instantiate_cs("rust-fmi", false, true).unwrap_or_else(|e| panic!("{id}: {e}"));
         inst.setup_experiment(Some(1e-6), 0.0, Some(1.0)).unwrap();

@@ -7,7 +7,8 @@ mod common;
 
 use common::*;
 
-const IDS: [&str; 6] = ["aero_lift_paper", "aero_lift_full", "beam_mode", "cascade_pid", "delayed_pd_paper", "delayed_pd_physical"];
+const IDS: [&str; 6] =
+    ["aero_lift_paper", "aero_lift_full", "beam_mode", "cascade_pid", "delayed_pd_paper", "delayed_pd_physical"];
 
 #[test]
 fn every_fmu_runs_two_instances_and_restores_its_state_bit_identically() {
@@ -83,7 +84,12 @@ fn bad_calls_get_errors_with_messages() {
     expect(&i, i.step(0.0, 1e-3), ERROR, "fmi2DoStep is not allowed in state `instantiated`");
     let mut v = 0.0;
     let vr = fmu.vr("za");
-    expect(&i, unsafe { (api.fmi2GetReal)(i.c, &vr, 1, &mut v) }, ERROR, "fmi2GetReal is not allowed in state `instantiated`");
+    expect(
+        &i,
+        unsafe { (api.fmi2GetReal)(i.c, &vr, 1, &mut v) },
+        ERROR,
+        "fmi2GetReal is not allowed in state `instantiated`",
+    );
     expect(&i, i.exit_init(), ERROR, "fmi2ExitInitializationMode is not allowed in state `instantiated`");
     // NULL pointers
     expect(&i, unsafe { (api.fmi2SetReal)(i.c, std::ptr::null(), 1, &v) }, ERROR, "fmi2SetReal: vr is NULL");
@@ -93,7 +99,12 @@ fn bad_calls_get_errors_with_messages() {
     let bad = 9999u32;
     expect(&i, unsafe { (api.fmi2SetReal)(i.c, &bad, 1, &v) }, ERROR, "unknown value reference 9999");
     let mut iv = 0;
-    expect(&i, unsafe { (api.fmi2SetInteger)(i.c, &bad, 1, &iv) }, ERROR, "unknown value reference 9999 for an Integer variable");
+    expect(
+        &i,
+        unsafe { (api.fmi2SetInteger)(i.c, &bad, 1, &iv) },
+        ERROR,
+        "unknown value reference 9999 for an Integer variable",
+    );
     expect(&i, unsafe { (api.fmi2SetBoolean)(i.c, &bad, 1, &iv) }, ERROR, "this FMU has no Boolean variables");
     // non-finite values
     expect(&i, i.set("z_h", f64::NAN), ERROR, "z_h (vr");
@@ -113,7 +124,12 @@ fn bad_calls_get_errors_with_messages() {
     assert_eq!(i.set("kp", 2000.0), OK, "kp is tunable: {}", i.log.last());
     expect(&i, i.set("za", 0.001), ERROR, "state za can only be set before fmi2ExitInitializationMode");
     expect(&i, i.set("N", 300.0), ERROR, "parameter N (vr 0) is fixed and cannot change after initialisation");
-    expect(&i, unsafe { (api.fmi2EnterInitializationMode)(i.c) }, ERROR, "fmi2EnterInitializationMode is not allowed in state `step complete`");
+    expect(
+        &i,
+        unsafe { (api.fmi2EnterInitializationMode)(i.c) },
+        ERROR,
+        "fmi2EnterInitializationMode is not allowed in state `step complete`",
+    );
     // Model Exchange functions and unsupported CS functions
     expect(&i, unsafe { (api.fmi2SetTime)(i.c, 0.0) }, ERROR, "Model Exchange is not supported");
     expect(&i, unsafe { (api.fmi2GetDerivatives)(i.c, &mut v, 1) }, ERROR, "Model Exchange is not supported");
@@ -124,7 +140,12 @@ fn bad_calls_get_errors_with_messages() {
     assert_eq!(unsafe { (api.fmi2GetDirectionalDerivative)(i.c, &gap, 1, &zh, 1, &dk, &mut du) }, OK);
     assert_eq!(du, -1.0, "d gap / d z_h");
     let kp = fmu.vr("kp");
-    expect(&i, unsafe { (api.fmi2GetDirectionalDerivative)(i.c, &gap, 1, &kp, 1, &dk, &mut du) }, ERROR, "is not an input");
+    expect(
+        &i,
+        unsafe { (api.fmi2GetDirectionalDerivative)(i.c, &gap, 1, &kp, 1, &dk, &mut du) },
+        ERROR,
+        "is not an input",
+    );
     // a corrupt serialised state
     let s = i.get_state();
     let mut bytes = i.serialize(s);
@@ -154,7 +175,10 @@ fn instantiation_checks_guid_type_and_resources() {
     let good = uri(&res);
     assert!(good.contains("%20"), "the unzip folder has a space: {good}");
     assert!(fmu.instantiate_with("x", &fmu.guid, Some(&good)).is_ok());
-    assert!(fmu.instantiate_with("x", &fmu.guid, Some(&format!("file:{}", res.display()))).is_ok(), "file:/path without //");
+    assert!(
+        fmu.instantiate_with("x", &fmu.guid, Some(&format!("file:{}", res.display()))).is_ok(),
+        "file:/path without //"
+    );
     assert!(fmu.instantiate_with("x", &fmu.guid, None).is_ok(), "no resources given");
     let e = fmu.instantiate_with("x", "{00000000-0000-0000-0000-000000000000}", Some(&good)).err().unwrap();
     assert!(e.contains("wrong GUID"), "{e}");

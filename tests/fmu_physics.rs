@@ -38,13 +38,30 @@ fn fmu_matches_maglev_simulate_at_a_1000x_tighter_tolerance() {
     let fmu = delayed_pd_run(1e-3, &[]);
     let csv = std::env::temp_dir().join(format!("maglev-ref-{}.csv", std::process::id()));
     let st = std::process::Command::new(env!("CARGO_BIN_EXE_maglev"))
-        .args(["simulate", "delayed_pd", "--variant", "paper", "--set", "za=0.001", "--stop", "2", "--dt", "0.001", "--rtol", "1e-9", "--atol", "1e-12", "--csv"])
+        .args([
+            "simulate",
+            "delayed_pd",
+            "--variant",
+            "paper",
+            "--set",
+            "za=0.001",
+            "--stop",
+            "2",
+            "--dt",
+            "0.001",
+            "--rtol",
+            "1e-9",
+            "--atol",
+            "1e-12",
+            "--csv",
+        ])
         .arg(&csv)
         .output()
         .unwrap();
     assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
     let text = std::fs::read_to_string(&csv).unwrap();
-    let rows: Vec<Vec<f64>> = text.lines().skip(1).map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+    let rows: Vec<Vec<f64>> =
+        text.lines().skip(1).map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
     let scale = rows.iter().fold(0.0f64, |m, r| m.max(r[1].abs()));
     let mut worst = 0.0f64;
     for (t, x) in &fmu {

@@ -1,11 +1,11 @@
 //! Hopf points and normal forms against the papers, each checked a second way.
 
-use maglev::dynamics::dde::{Options, Simulator};
 use maglev::analysis::hopf::{Direction, Tracker};
+use maglev::analysis::{hassard, hurwitz, spectrum};
+use maglev::dynamics::dde::{Options, Simulator};
 use maglev::dynamics::model::C64;
 use maglev::dynamics::models;
 use maglev::report::{linearization, params_with, wang_crossing};
-use maglev::analysis::{hassard, hurwitz, spectrum};
 
 fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()
@@ -31,7 +31,12 @@ fn wang2007_paper_critical_delay_and_direction() {
     let q = spectrum::quasi_polynomial(&linearization(m, &p));
     let c = |e: u32, i: usize| q.iter().find(|t| t.exponents == vec![e]).unwrap().coeffs[i];
     let (beta, tau0) = wang_crossing(c(0, 2), c(0, 0), c(1, 1))[0];
-    assert!(rel(h.omega, beta) < 1e-9 && rel(h.critical, tau0) < 1e-9, "tracker vs eq. (14): {} {} / {beta} {tau0}", h.critical, h.omega);
+    assert!(
+        rel(h.omega, beta) < 1e-9 && rel(h.critical, tau0) < 1e-9,
+        "tracker vs eq. (14): {} {} / {beta} {tau0}",
+        h.critical,
+        h.omega
+    );
     assert_eq!(hs.len(), 4, "tau_0..tau_3 in (0, 1] s: {:?}", hs.iter().map(|h| h.critical).collect::<Vec<_>>());
     for (n, hn) in hs.iter().enumerate() {
         let want = tau0 + 2.0 * n as f64 * std::f64::consts::PI / beta;
@@ -93,7 +98,8 @@ fn hu2020_kp0_two_routes_transversality_direction() {
         }
     }
     assert!(rel(lo, h.critical) < 1e-9, "Hurwitz {lo} vs eigenvalues {}", h.critical);
-    let a = hurwitz::from_ascending(&spectrum::char_poly(&spectrum::Linearization::of(m, &beam(lo)).unwrap().undelayed()));
+    let a =
+        hurwitz::from_ascending(&spectrum::char_poly(&spectrum::Linearization::of(m, &beam(lo)).unwrap().undelayed()));
     let w2 = hurwitz::hopf_omega2(&a);
     assert!(rel(w2, 401.766) < 2e-4, "omega^2 (eq. 20) = {w2}");
     assert!(rel(w2.sqrt(), h.omega) < 1e-7);
@@ -176,14 +182,18 @@ fn shi2005_table_rows_and_the_subcritical_threshold() {
         for i in 0..4 {
             x0[i] += scale * 2.0 * (h.q[i] * rho).re;
         }
-        let mut sim = Simulator::new(m, &p, &x0, 0.0, Options { rtol: 1e-9, atol: 1e-12, ..Options::default() }).unwrap();
+        let mut sim =
+            Simulator::new(m, &p, &x0, 0.0, Options { rtol: 1e-9, atol: 1e-12, ..Options::default() }).unwrap();
         let a10 = half_p2p(&mut sim, 0, 10.0, 12.0);
         let a50 = half_p2p(&mut sim, 0, 50.0, 52.0);
         (a10 / predicted, a50 / a10)
     };
     let (inside, fate_in) = run(1.1);
     let (outside, fate_out) = run(1.6);
-    assert!(inside < 0.96 && fate_in < 1.0, "at {inside:.3} of the predicted amplitude the motion decays ({fate_in:.3})");
+    assert!(
+        inside < 0.96 && fate_in < 1.0,
+        "at {inside:.3} of the predicted amplitude the motion decays ({fate_in:.3})"
+    );
     assert!(outside > 1.04 && fate_out > 1.0, "at {outside:.3} of the predicted amplitude it grows ({fate_out:.3})");
 }
 
@@ -209,7 +219,11 @@ fn stability_charts_agree_with_closed_forms() {
     let m = models::find("beam_mode", None).unwrap();
     let xs: Vec<f64> = vec![1680.0, 1690.0, 1691.0, 1700.0];
     let grid = stability_region(m, &m.info().default_params(), "kp", &xs, "kd", &[100.0]).unwrap();
-    assert_eq!(grid[0], vec![true, true, false, false], "the boundary at k_d = 100 lies between 1690 and 1691 (k_p0 = 1690.681)");
+    assert_eq!(
+        grid[0],
+        vec![true, true, false, false],
+        "the boundary at k_d = 100 lies between 1690 and 1691 (k_p0 = 1690.681)"
+    );
 }
 
 /// Peak-to-peak amplitude of state `idx` over [t0, t1] with parabolic
@@ -260,13 +274,29 @@ fn wang2007_growth_rates_around_the_predicted_cycle() {
                 out[i] = 2.0 * (q[i] * e * (scale * rho)).re;
             }
         };
-        let mut sim = Simulator::with_past(m, &p, &past, 0.0, 400, Options { rtol: 1e-10, atol: 1e-13, h_max: 1e-3, ..Options::default() }).unwrap();
+        let mut sim = Simulator::with_past(
+            m,
+            &p,
+            &past,
+            0.0,
+            400,
+            Options { rtol: 1e-10, atol: 1e-13, h_max: 1e-3, ..Options::default() },
+        )
+        .unwrap();
         let a1 = p2p_interpolated(&mut sim, 0, 3.0, 5.0, 2e-4);
         let a2 = p2p_interpolated(&mut sim, 0, 23.0, 25.0, 2e-4);
         (a2 / a1).ln() / 20.0
     };
     let (inside, outside) = (rate(0.5), rate(2.0));
     println!("sigma = {sigma:.4e}: rate at r*/2 = {inside:.4e} (0.75 sigma = {:.4e}), at 2 r* = {outside:.4e} (-3 sigma = {:.4e})", 0.75 * sigma, -3.0 * sigma);
-    assert!((inside / (0.75 * sigma) - 1.0).abs() < 0.05, "r = r*/2: rate {inside:.4e} vs 0.75 sigma = {:.4e}", 0.75 * sigma);
-    assert!((outside / (-3.0 * sigma) - 1.0).abs() < 0.05, "r = 2 r*: rate {outside:.4e} vs -3 sigma = {:.4e}", -3.0 * sigma);
+    assert!(
+        (inside / (0.75 * sigma) - 1.0).abs() < 0.05,
+        "r = r*/2: rate {inside:.4e} vs 0.75 sigma = {:.4e}",
+        0.75 * sigma
+    );
+    assert!(
+        (outside / (-3.0 * sigma) - 1.0).abs() < 0.05,
+        "r = 2 r*: rate {outside:.4e} vs -3 sigma = {:.4e}",
+        -3.0 * sigma
+    );
 }

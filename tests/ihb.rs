@@ -1,8 +1,8 @@
 //! Harmonic balance of aero_lift against long direct simulation (Wu et al.
 //! 2021, Fig. 2: k_p = 2000, k_d = 20, f = 10 Hz, a range of t_p, H = 25 kN).
 
-use maglev::dynamics::dde::{Options, Simulator};
 use maglev::analysis::ihb;
+use maglev::dynamics::dde::{Options, Simulator};
 use maglev::dynamics::models;
 use maglev::report::params_with;
 
@@ -30,7 +30,8 @@ fn wu2021_ihb_amplitude_equals_simulation_within_1_percent() {
         let p = params_with(m, &[("H", 25000.0), ("f", 10.0), ("t_p", tp), ("kp", 2000.0), ("kd", 20.0)]);
         let r = ihb::converged(m, &p, omega, 1e-8, 12).unwrap_or_else(|e| panic!("t_p = {tp}: {e}"));
         let x0 = m.equilibrium_point(&m.pd(&p));
-        let mut sim = Simulator::new(m, &p, &x0, 0.0, Options { rtol: 1e-9, atol: 1e-12, ..Options::default() }).unwrap();
+        let mut sim =
+            Simulator::new(m, &p, &x0, 0.0, Options { rtol: 1e-9, atol: 1e-12, ..Options::default() }).unwrap();
         sim.advance(60.0).unwrap();
         let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
         for k in 1..=2000 {
@@ -39,7 +40,10 @@ fn wu2021_ihb_amplitude_equals_simulation_within_1_percent() {
             hi = hi.max(sim.state()[0]);
         }
         let a_sim = (hi - lo) / 2.0;
-        println!("t_p = {tp}: IHB amplitude {:.6e} m ({} harmonics), simulation {a_sim:.6e} m", r.amplitude[0], r.harmonics);
+        println!(
+            "t_p = {tp}: IHB amplitude {:.6e} m ({} harmonics), simulation {a_sim:.6e} m",
+            r.amplitude[0], r.harmonics
+        );
         assert!((r.amplitude[0] - a_sim).abs() < 0.01 * a_sim, "t_p = {tp}");
     }
 }
@@ -72,8 +76,14 @@ fn arc_length_goes_round_the_fold_of_the_resonance() {
     let fi = m.info().param_index("f").unwrap();
     let p = params_with(m, &[("H", 900.0), ("t_p", 0.008)]);
     let tr = ihb::trace(m, &p, fi, 0.5, 4.0, ihb::TraceOptions { harmonics: 10, ..Default::default() }).unwrap();
-    let turns: Vec<usize> = (1..tr.len() - 1).filter(|&k| (tr[k].frequency - tr[k - 1].frequency) * (tr[k + 1].frequency - tr[k].frequency) < 0.0).collect();
-    println!("{} points, turning points at {:?} Hz", tr.len(), turns.iter().map(|&k| tr[k].frequency).collect::<Vec<_>>());
+    let turns: Vec<usize> = (1..tr.len() - 1)
+        .filter(|&k| (tr[k].frequency - tr[k - 1].frequency) * (tr[k + 1].frequency - tr[k].frequency) < 0.0)
+        .collect();
+    println!(
+        "{} points, turning points at {:?} Hz",
+        tr.len(),
+        turns.iter().map(|&k| tr[k].frequency).collect::<Vec<_>>()
+    );
     assert!(turns.len() >= 2, "the curve folds back and forth");
     let (f_hi, f_lo) = (tr[turns[0]].frequency, tr[turns[1]].frequency);
     assert!(f_lo < 0.6 && 0.6 < f_hi, "0.6 Hz lies between the folds ({f_lo}, {f_hi})");
@@ -127,7 +137,11 @@ fn arc_length_equals_natural_continuation_without_folds() {
     let fs: Vec<f64> = tr.iter().map(|s| s.frequency).filter(|&f| f <= 25.0).collect();
     let sw = ihb::sweep(m, &p, fi, &fs, 6).unwrap();
     for (a, b) in tr.iter().zip(&sw) {
-        assert!((a.response.amplitude[0] - b.response.amplitude[0]).abs() < 1e-9 * b.response.amplitude[0], "f = {}", a.frequency);
+        assert!(
+            (a.response.amplitude[0] - b.response.amplitude[0]).abs() < 1e-9 * b.response.amplitude[0],
+            "f = {}",
+            a.frequency
+        );
     }
 }
 
@@ -139,10 +153,15 @@ fn traced_harmonics_are_converged() {
     let m = models::find("aero_lift", Some("paper")).unwrap();
     let fi = m.info().param_index("f").unwrap();
     let p = params_with(m, &[("H", 25000.0), ("t_p", 0.002)]);
-    let tr = ihb::trace_converged(m, &p, fi, 5.0, 25.0, 1e-7, 24, ihb::TraceOptions { harmonics: 1, ..Default::default() }).unwrap();
+    let tr =
+        ihb::trace_converged(m, &p, fi, 5.0, 25.0, 1e-7, 24, ihb::TraceOptions { harmonics: 1, ..Default::default() })
+            .unwrap();
     let q = params_with(m, &[("H", 25000.0), ("t_p", 0.002), ("f", 5.0)]);
     let r = ihb::converged(m, &q, 2.0 * std::f64::consts::PI * 5.0, 1e-10, 24).unwrap();
-    println!("trace: {} harmonics, {:.9e} m; converged: {} harmonics, {:.9e} m", tr[0].response.harmonics, tr[0].response.amplitude[0], r.harmonics, r.amplitude[0]);
+    println!(
+        "trace: {} harmonics, {:.9e} m; converged: {} harmonics, {:.9e} m",
+        tr[0].response.harmonics, tr[0].response.amplitude[0], r.harmonics, r.amplitude[0]
+    );
     assert!(tr[0].response.harmonics > 1, "one harmonic is not enough at 3.7 mm");
     assert!((tr[0].response.amplitude[0] - r.amplitude[0]).abs() < 1e-6 * r.amplitude[0]);
 }

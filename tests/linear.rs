@@ -1,8 +1,8 @@
 //! Linearisations from the generated Jacobians against the papers.
 
+use maglev::analysis::spectrum;
 use maglev::dynamics::models;
 use maglev::report::{linearization, params_with, wang_crossing};
-use maglev::analysis::spectrum;
 
 fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()

@@ -3,9 +3,9 @@
 //! two methods.
 
 use maglev::analysis::hopf::Tracker;
+use maglev::analysis::orbit::shoot;
 use maglev::dynamics::model::C64;
 use maglev::dynamics::models;
-use maglev::analysis::orbit::shoot;
 use maglev::report::params_with;
 
 #[test]
@@ -23,7 +23,10 @@ fn hu2020_cycles_near_kp0_match_the_normal_form_and_are_stable() {
         let o = shoot(m, &p, &guess, h.period, section).unwrap_or_else(|e| panic!("kp = {kp}: {e}"));
         let predicted = h.amplitude[2] * (kp - h.critical).sqrt();
         let rel = (o.amplitude[2] - predicted).abs() / predicted;
-        println!("kp = {kp}: orbit amplitude {:.6e}, normal form {predicted:.6e} ({rel:.2e}), T = {:.6}, multipliers {:?}", o.amplitude[2], o.period, o.multipliers);
+        println!(
+            "kp = {kp}: orbit amplitude {:.6e}, normal form {predicted:.6e} ({rel:.2e}), T = {:.6}, multipliers {:?}",
+            o.amplitude[2], o.period, o.multipliers
+        );
         // the normal form's error grows like |mu - mu_c|
         assert!(rel < 0.01 + 0.003 * (kp - h.critical), "kp = {kp}: {rel}");
         // trivial multiplier 1, the others inside the unit circle, two methods agree
@@ -44,7 +47,11 @@ fn hu2020_cycles_near_kp0_match_the_normal_form_and_are_stable() {
             let mut x0 = x_eq.clone();
             x0[2] += 1e-4;
             let (sim_amp, sim_period) = maglev::report::cycle(m, &p, &x0, 2, 290.0, 300.0).unwrap();
-            assert!((o.amplitude[2] - sim_amp).abs() < 2e-3 * sim_amp, "orbit {} vs simulation {sim_amp}", o.amplitude[2]);
+            assert!(
+                (o.amplitude[2] - sim_amp).abs() < 2e-3 * sim_amp,
+                "orbit {} vs simulation {sim_amp}",
+                o.amplitude[2]
+            );
             assert!((o.period - sim_period).abs() < 1e-4 * o.period, "period {} vs simulation {sim_period}", o.period);
         }
     }
@@ -58,8 +65,8 @@ fn hu2020_cycles_near_kp0_match_the_normal_form_and_are_stable() {
 /// circle, the radial one at exp(-2 Re(dlambda/dtau) (tau - tau_c) T).
 #[test]
 fn wang2007_delay_cycles_match_the_normal_form_and_are_stable() {
-    use maglev::dynamics::dde::{Options, Simulator};
     use maglev::analysis::floquet::{Discretisation, PeriodicSystem};
+    use maglev::dynamics::dde::{Options, Simulator};
     let m = models::find("delayed_pd", Some("paper")).unwrap();
     let p = m.info().default_params();
     let h = Tracker::new(m, &p, "tau").unwrap().crossings(0.001, 0.1, 20).unwrap().remove(0);
@@ -100,7 +107,15 @@ fn wang2007_delay_cycles_match_the_normal_form_and_are_stable() {
     q[h.param_index] = pt.param;
     let r = &pt.response;
     let past = |s: f64, out: &mut [f64]| out.copy_from_slice(&r.at(s));
-    let mut sim = Simulator::with_past(m, &q, &past, 0.0, 64, Options { rtol: 1e-11, atol: 1e-14, h_max: 1e-3, ..Options::default() }).unwrap();
+    let mut sim = Simulator::with_past(
+        m,
+        &q,
+        &past,
+        0.0,
+        64,
+        Options { rtol: 1e-11, atol: 1e-14, h_max: 1e-3, ..Options::default() },
+    )
+    .unwrap();
     let mut worst: f64 = 0.0;
     for k in 1..=2000 {
         let s = k as f64 * 20.0 * r.period() / 2000.0;
@@ -129,7 +144,14 @@ fn hu2020_harmonic_balance_branch_equals_shooting() {
         let guess: Vec<f64> = (0..5).map(|i| x_eq[i] + 2.0 * (h.q[i] * C64::new(0.0, rho)).re).collect();
         let o = shoot(m, &p, &guess, h.period, state).unwrap();
         let r = &pt.response;
-        println!("kp = {:.6}: harmonic balance amplitude {:.9e}, T {:.9}; shooting {:.9e}, T {:.9}", pt.param, r.amplitude[state], r.period(), o.amplitude[state], o.period);
+        println!(
+            "kp = {:.6}: harmonic balance amplitude {:.9e}, T {:.9}; shooting {:.9e}, T {:.9}",
+            pt.param,
+            r.amplitude[state],
+            r.period(),
+            o.amplitude[state],
+            o.period
+        );
         // the shooting amplitude comes from 400 samples of the period: it may
         // fall short of the peak by 1 - cos(pi / 400) = 3e-5
         assert!((r.amplitude[state] - o.amplitude[state]).abs() < 5e-5 * o.amplitude[state]);
@@ -145,7 +167,10 @@ fn hu2020_harmonic_balance_branch_equals_shooting() {
 fn subcritical_branches_are_unstable() {
     use maglev::analysis::floquet::{Discretisation, PeriodicSystem};
     use maglev::analysis::hopf::Direction;
-    let cases: [(&str, Option<&str>, &str, Vec<(&str, f64)>, (f64, f64)); 2] = [("delayed_pd", Some("physical"), "tau", vec![], (0.001, 0.1)), ("cascade_pid", None, "kd", vec![("kp", 2000.0)], (1.0, 2000.0))];
+    let cases: [(&str, Option<&str>, &str, Vec<(&str, f64)>, (f64, f64)); 2] = [
+        ("delayed_pd", Some("physical"), "tau", vec![], (0.001, 0.1)),
+        ("cascade_pid", None, "kd", vec![("kp", 2000.0)], (1.0, 2000.0)),
+    ];
     for (name, variant, param, set, (lo, hi)) in cases {
         let m = models::find(name, variant).unwrap();
         let p = params_with(m, &set);
@@ -155,12 +180,24 @@ fn subcritical_branches_are_unstable() {
         // far enough from the Hopf point that the radial multiplier stands 2e-4 clear of 1
         let dmu = 1e-4 / (h.dlambda.re.abs() * h.period);
         let amp = h.amplitude[state] * dmu.sqrt();
-        let b = maglev::analysis::ihb::branch(m, &h, state, &[amp / 8.0, amp], 7).unwrap_or_else(|e| panic!("{name}: {e} (amplitude {amp}, state {state}, dmu {dmu})"));
+        let b = maglev::analysis::ihb::branch(m, &h, state, &[amp / 8.0, amp], 7)
+            .unwrap_or_else(|e| panic!("{name}: {e} (amplitude {amp}, state {state}, dmu {dmu})"));
         for pt in &b {
             let dmu = pt.param - h.critical;
-            assert_eq!(dmu > 0.0, h.above, "{name}: the cycles lie on the side the normal form says (dmu {dmu}, amplitude {:?})", pt.response.amplitude);
+            assert_eq!(
+                dmu > 0.0,
+                h.above,
+                "{name}: the cycles lie on the side the normal form says (dmu {dmu}, amplitude {:?})",
+                pt.response.amplitude
+            );
             let tol = if pt.response.amplitude[state] < amp / 2.0 { 0.01 } else { 0.15 };
-            assert!((pt.response.amplitude[state] - h.amplitude[state] * dmu.abs().sqrt()).abs() < tol * pt.response.amplitude[state], "{name}: amplitude {} vs normal form {}", pt.response.amplitude[state], h.amplitude[state] * dmu.abs().sqrt());
+            assert!(
+                (pt.response.amplitude[state] - h.amplitude[state] * dmu.abs().sqrt()).abs()
+                    < tol * pt.response.amplitude[state],
+                "{name}: amplitude {} vs normal form {}",
+                pt.response.amplitude[state],
+                h.amplitude[state] * dmu.abs().sqrt()
+            );
             if pt.response.amplitude[state] < amp / 2.0 {
                 // so close to the Hopf point the radial and trivial multipliers form a
                 // near-double eigenvalue that rounding splits by ~1e-6: judged further out
@@ -169,7 +206,8 @@ fn subcritical_branches_are_unstable() {
             let mut q = h.params.clone();
             q[h.param_index] = pt.param;
             let t = pt.response.period();
-            let mu = PeriodicSystem::of(m, &q, &pt.response).multipliers(Discretisation::Chebyshev { nodes: 16 }).unwrap();
+            let mu =
+                PeriodicSystem::of(m, &q, &pt.response).multipliers(Discretisation::Chebyshev { nodes: 16 }).unwrap();
             let (trivial, rest) = mu.nontrivial();
             let want = (-2.0 * h.dlambda.re * dmu * t).exp();
             println!("{name}: {param} - critical = {dmu:.3e}, |trivial - 1| = {:.1e}, largest other {:.9} (normal form {want:.9})", (trivial - 1.0).norm(), rest[0]);

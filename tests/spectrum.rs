@@ -1,9 +1,9 @@
 //! Characteristic roots of the delay models: the spectral (collocation)
 //! method at two resolutions and the Newton refinement agree.
 
+use maglev::analysis::spectrum::{Linearization, SpectrumOptions};
 use maglev::dynamics::models;
 use maglev::report::params_with;
-use maglev::analysis::spectrum::{Linearization, SpectrumOptions};
 
 /// delayed_pd at tau = 0.03, 0.045, 0.05 s: the rightmost roots from
 /// Chebyshev collocation with 24 and 32 nodes and their Newton refinements
@@ -24,7 +24,10 @@ fn wang2007_roots_two_resolutions_and_newton_agree() {
             let nearest = ev60.iter().map(|z| (z - b.lambda).norm()).fold(f64::INFINITY, f64::min);
             let nearest30 = ev30.iter().map(|z| (z - b.lambda).norm()).fold(f64::INFINITY, f64::min);
             println!("tau {tau}: root {} collocation(32) off by {nearest:.3e}, (24) by {nearest30:.3e}, err est {:.3e} {:.3e}", b.lambda, a.error, b.error);
-            assert!(nearest < 1e-10 * b.lambda.norm() && nearest30 < 1e-10 * b.lambda.norm(), "tau {tau}: collocation off by {nearest:.3e} / {nearest30:.3e}");
+            assert!(
+                nearest < 1e-10 * b.lambda.norm() && nearest30 < 1e-10 * b.lambda.norm(),
+                "tau {tau}: collocation off by {nearest:.3e} / {nearest30:.3e}"
+            );
         }
         let lead = fine[0].lambda;
         println!("tau = {tau}: rightmost root {lead}");

@@ -4,8 +4,8 @@
 
 use maglev::dynamics::bytes::{BytesError, Reader, Writer};
 use maglev::dynamics::dde::{Method, Options, SimError, Simulator};
-use maglev::fmi::{Layout, Role, SolverVar, METHOD_NAME, VR_METHOD};
 use maglev::dynamics::model::Model;
+use maglev::fmi::{Layout, Role, SolverVar, METHOD_NAME, VR_METHOD};
 
 /// fmi2Status values.
 pub const OK: i32 = 0;
@@ -157,7 +157,8 @@ impl Instance {
     pub fn exit_initialization(&mut self) -> Outcome {
         self.require(&[Phase::Initialization], "fmi2ExitInitializationMode")?;
         let x0 = self.initial_state();
-        let mut sim = Simulator::new(self.model, &self.p, &x0, self.t_start, self.options()).map_err(|e| error(format!("fmi2ExitInitializationMode: {e}")))?;
+        let mut sim = Simulator::new(self.model, &self.p, &x0, self.t_start, self.options())
+            .map_err(|e| error(format!("fmi2ExitInitializationMode: {e}")))?;
         sim.set_inputs(&self.u).map_err(|e| error(format!("fmi2ExitInitializationMode: {e}")))?;
         // the initial state must itself be admissible (an open gap, say)
         if let Err(e) = sim.advance(self.t_start) {
@@ -184,7 +185,12 @@ impl Instance {
     }
 
     fn role(&self, vr: u32) -> Result<Role, Message> {
-        self.layout.role(vr).ok_or_else(|| error(format!("unknown value reference {vr} for a Real variable (valid: 0..{})", self.layout.roles.len() - 1)))
+        self.layout.role(vr).ok_or_else(|| {
+            error(format!(
+                "unknown value reference {vr} for a Real variable (valid: 0..{})",
+                self.layout.roles.len() - 1
+            ))
+        })
     }
 
     /// The current state and delayed states for evaluating outputs.
@@ -204,7 +210,10 @@ impl Instance {
     }
 
     pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Outcome {
-        self.require(&[Phase::Initialization, Phase::StepComplete, Phase::StepFailed, Phase::Terminated, Phase::Error], "fmi2GetReal")?;
+        self.require(
+            &[Phase::Initialization, Phase::StepComplete, Phase::StepFailed, Phase::Terminated, Phase::Error],
+            "fmi2GetReal",
+        )?;
         let roles: Vec<Role> = vrs.iter().map(|&v| self.role(v)).collect::<Result<_, _>>()?;
         let need_y = roles.iter().any(|r| matches!(r, Role::State(_) | Role::Output(_)));
         let (x, y) = if need_y { self.current_outputs() } else { (vec![], vec![]) };
@@ -237,35 +246,54 @@ impl Instance {
                 Role::Param(k) => {
                     let p = &info.params[k];
                     if running && !p.tunable {
-                        return Err(error(format!("fmi2SetReal: parameter {name} (vr {vr}) is fixed and cannot change after initialisation")));
+                        return Err(error(format!(
+                            "fmi2SetReal: parameter {name} (vr {vr}) is fixed and cannot change after initialisation"
+                        )));
                     }
                     if p.min.is_some_and(|m| v < m) || p.max.is_some_and(|m| v > m) {
-                        return Err(error(format!("fmi2SetReal: {name} = {v} lies outside [{}, {}]", p.min.unwrap_or(f64::NEG_INFINITY), p.max.unwrap_or(f64::INFINITY))));
+                        return Err(error(format!(
+                            "fmi2SetReal: {name} = {v} lies outside [{}, {}]",
+                            p.min.unwrap_or(f64::NEG_INFINITY),
+                            p.max.unwrap_or(f64::INFINITY)
+                        )));
                     }
                     new_p[k] = v;
                     params_changed = true;
                 }
                 Role::Solver(s) => {
                     if running {
-                        return Err(error(format!("fmi2SetReal: {name} is fixed and cannot change after initialisation")));
+                        return Err(error(format!(
+                            "fmi2SetReal: {name} is fixed and cannot change after initialisation"
+                        )));
                     }
                     if !(v > 0.0) || (s == SolverVar::Rtol && v >= 1.0) {
-                        return Err(error(format!("fmi2SetReal: {name} = {v} must be positive{}", if s == SolverVar::Rtol { " and below 1" } else { "" })));
+                        return Err(error(format!(
+                            "fmi2SetReal: {name} = {v} must be positive{}",
+                            if s == SolverVar::Rtol { " and below 1" } else { "" }
+                        )));
                     }
                 }
                 Role::State(_) => {
                     if running {
-                        return Err(error(format!("fmi2SetReal: state {name} can only be set before fmi2ExitInitializationMode")));
+                        return Err(error(format!(
+                            "fmi2SetReal: state {name} can only be set before fmi2ExitInitializationMode"
+                        )));
                     }
                 }
-                Role::Output(_) => return Err(error(format!("fmi2SetReal: {name} (vr {vr}) is a calculated output and cannot be set"))),
+                Role::Output(_) => {
+                    return Err(error(format!(
+                        "fmi2SetReal: {name} (vr {vr}) is a calculated output and cannot be set"
+                    )))
+                }
                 Role::Input(_) => {}
             }
         }
         if params_changed {
             let pd = self.model.pd(&new_p);
             if pd.iter().any(|v| !v.is_finite()) {
-                return Err(error("fmi2SetReal: these parameter values make a derived constant non-finite".to_string()));
+                return Err(error(
+                    "fmi2SetReal: these parameter values make a derived constant non-finite".to_string(),
+                ));
             }
         }
         for (&vr, &v) in vrs.iter().zip(vals) {
@@ -292,10 +320,15 @@ impl Instance {
     }
 
     pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> Outcome {
-        self.require(&[Phase::Initialization, Phase::StepComplete, Phase::StepFailed, Phase::Terminated, Phase::Error], "fmi2GetInteger")?;
+        self.require(
+            &[Phase::Initialization, Phase::StepComplete, Phase::StepFailed, Phase::Terminated, Phase::Error],
+            "fmi2GetInteger",
+        )?;
         for (o, &vr) in out.iter_mut().zip(vrs) {
             if vr != VR_METHOD {
-                return Err(error(format!("unknown value reference {vr} for an Integer variable (valid: {VR_METHOD}, {METHOD_NAME})")));
+                return Err(error(format!(
+                    "unknown value reference {vr} for an Integer variable (valid: {VR_METHOD}, {METHOD_NAME})"
+                )));
             }
             *o = self.method;
         }
@@ -306,7 +339,9 @@ impl Instance {
         self.require(&[Phase::Instantiated, Phase::Initialization], "fmi2SetInteger")?;
         for (&vr, &v) in vrs.iter().zip(vals) {
             if vr != VR_METHOD {
-                return Err(error(format!("unknown value reference {vr} for an Integer variable (valid: {VR_METHOD}, {METHOD_NAME})")));
+                return Err(error(format!(
+                    "unknown value reference {vr} for an Integer variable (valid: {VR_METHOD}, {METHOD_NAME})"
+                )));
             }
             if !(0..=1).contains(&v) {
                 return Err(error(format!("fmi2SetInteger: {METHOD_NAME} = {v}; use 0 (Dormand-Prince) or 1 (RK4)")));
@@ -331,7 +366,9 @@ impl Instance {
         }
         self.require(&[Phase::StepComplete], "fmi2DoStep")?;
         if !t.is_finite() || !h.is_finite() {
-            return Err(error(format!("fmi2DoStep: currentCommunicationPoint = {t} and communicationStepSize = {h} must be finite")));
+            return Err(error(format!(
+                "fmi2DoStep: currentCommunicationPoint = {t} and communicationStepSize = {h} must be finite"
+            )));
         }
         if h <= 0.0 {
             return Err(error(format!("fmi2DoStep: communicationStepSize = {h} must be positive")));
@@ -352,7 +389,10 @@ impl Instance {
                 self.last_step_status = DISCARD;
                 let text = match &e {
                     SimError::Invalid(_) => format!("fmi2DoStep: {e}"),
-                    _ => format!("fmi2DoStep from t = {now} s: {e}; the simulation cannot continue past t = {} s", sim.time()),
+                    _ => format!(
+                        "fmi2DoStep from t = {now} s: {e}; the simulation cannot continue past t = {} s",
+                        sim.time()
+                    ),
                 };
                 Err(Message { status: DISCARD, category: "logStatusDiscard", text })
             }
@@ -372,8 +412,17 @@ impl Instance {
     }
 
     /// d(unknowns)/d(knowns) * dv for outputs and states by inputs.
-    pub fn directional_derivative(&mut self, unknowns: &[u32], knowns: &[u32], dv_known: &[f64], dv_unknown: &mut [f64]) -> Outcome {
-        self.require(&[Phase::Initialization, Phase::StepComplete, Phase::StepFailed, Phase::Terminated], "fmi2GetDirectionalDerivative")?;
+    pub fn directional_derivative(
+        &mut self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        dv_known: &[f64],
+        dv_unknown: &mut [f64],
+    ) -> Outcome {
+        self.require(
+            &[Phase::Initialization, Phase::StepComplete, Phase::StepFailed, Phase::Terminated],
+            "fmi2GetDirectionalDerivative",
+        )?;
         let mut kin = Vec::new();
         for &k in knowns {
             match self.role(k)? {
@@ -385,7 +434,12 @@ impl Instance {
         for &k in unknowns {
             match self.role(k)? {
                 r @ (Role::Output(_) | Role::State(_)) => uin.push(r),
-                r => return Err(error(format!("fmi2GetDirectionalDerivative: unknown {} (vr {k}) is not an output", self.layout.name(r)))),
+                r => {
+                    return Err(error(format!(
+                        "fmi2GetDirectionalDerivative: unknown {} (vr {k}) is not an output",
+                        self.layout.name(r)
+                    )))
+                }
             }
         }
         let info = self.model.info();
@@ -478,7 +532,12 @@ impl Instance {
             return Err(BytesError::Malformed("trailing bytes"));
         }
         let info = self.model.info();
-        if p.len() != info.params.len() || solver.len() != 4 || x_start.len() != info.n_states() || x_set.len() != info.n_states() || u.len() != info.inputs.len() {
+        if p.len() != info.params.len()
+            || solver.len() != 4
+            || x_start.len() != info.n_states()
+            || x_set.len() != info.n_states()
+            || u.len() != info.inputs.len()
+        {
             return Err(BytesError::Malformed("sizes do not match the model"));
         }
         self.phase = phase;

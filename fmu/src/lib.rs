@@ -27,7 +27,8 @@ pub type fmi2String = *const c_char;
 pub type fmi2Byte = c_char;
 pub type fmi2Status = c_int;
 
-pub type fmi2CallbackLogger = Option<unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...)>;
+pub type fmi2CallbackLogger =
+    Option<unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...)>;
 
 #[repr(C)]
 #[derive(Clone, Copy)]
@@ -66,7 +67,16 @@ impl Component {
             let cat = CString::new(category).unwrap_or_default();
             let msg = CString::new(text.replace('\0', " ")).unwrap_or_default();
             // SAFETY: the importer's logger, called with a "%s" format and one string argument.
-            unsafe { logger(self.callbacks.componentEnvironment, self.name.as_ptr(), status, cat.as_ptr(), c"%s".as_ptr(), msg.as_ptr()) };
+            unsafe {
+                logger(
+                    self.callbacks.componentEnvironment,
+                    self.name.as_ptr(),
+                    status,
+                    cat.as_ptr(),
+                    c"%s".as_ptr(),
+                    msg.as_ptr(),
+                )
+            };
         }
     }
 
@@ -153,8 +163,10 @@ pub fn resource_path(uri: &str) -> Result<std::path::PathBuf, String> {
     let mut i = 0;
     while i < bytes.len() {
         if bytes[i] == b'%' {
-            let hex = path.get(i + 1..i + 3).ok_or_else(|| format!("resourceLocation `{uri}` has a broken %-escape"))?;
-            let v = u8::from_str_radix(hex, 16).map_err(|_| format!("resourceLocation `{uri}` has a broken %-escape `%{hex}`"))?;
+            let hex =
+                path.get(i + 1..i + 3).ok_or_else(|| format!("resourceLocation `{uri}` has a broken %-escape"))?;
+            let v = u8::from_str_radix(hex, 16)
+                .map_err(|_| format!("resourceLocation `{uri}` has a broken %-escape `%{hex}`"))?;
             out.push(v);
             i += 3;
         } else {
@@ -188,7 +200,9 @@ pub unsafe extern "C" fn fmi2Instantiate(
     _visible: fmi2Boolean,
     loggingOn: fmi2Boolean,
 ) -> fmi2Component {
-    let r = catch_unwind(|| unsafe { instantiate(instanceName, fmuType, fmuGUID, fmuResourceLocation, functions, loggingOn) });
+    let r = catch_unwind(|| unsafe {
+        instantiate(instanceName, fmuType, fmuGUID, fmuResourceLocation, functions, loggingOn)
+    });
     r.unwrap_or(std::ptr::null_mut())
 }
 
@@ -211,7 +225,16 @@ unsafe fn instantiate(
             let n = CString::new(name).unwrap_or_default();
             let m = CString::new(msg).unwrap_or_default();
             // SAFETY: the importer's logger with a "%s" format.
-            unsafe { logger(callbacks.componentEnvironment, n.as_ptr(), ERROR, c"logStatusError".as_ptr(), c"%s".as_ptr(), m.as_ptr()) };
+            unsafe {
+                logger(
+                    callbacks.componentEnvironment,
+                    n.as_ptr(),
+                    ERROR,
+                    c"logStatusError".as_ptr(),
+                    c"%s".as_ptr(),
+                    m.as_ptr(),
+                )
+            };
         }
         std::ptr::null_mut()
     };
@@ -219,7 +242,9 @@ unsafe fn instantiate(
         return fail("fmi2Instantiate: instanceName is NULL or empty".into());
     }
     if fmu_type != FMI2_COSIMULATION {
-        return fail(format!("fmi2Instantiate: fmuType {fmu_type} requested; this FMU supports Co-Simulation (1) only"));
+        return fail(format!(
+            "fmi2Instantiate: fmuType {fmu_type} requested; this FMU supports Co-Simulation (1) only"
+        ));
     }
     let Some(guid) = (unsafe { string(guid) }) else {
         return fail("fmi2Instantiate: fmuGUID is NULL".into());
@@ -230,7 +255,12 @@ unsafe fn instantiate(
     if let Some(loc) = unsafe { string(resources) } {
         match resource_path(loc) {
             Ok(p) if p.is_dir() => {}
-            Ok(p) => return fail(format!("fmi2Instantiate: resourceLocation {loc} decodes to {}, which is not a directory", p.display())),
+            Ok(p) => {
+                return fail(format!(
+                    "fmi2Instantiate: resourceLocation {loc} decodes to {}, which is not a directory",
+                    p.display()
+                ))
+            }
             Err(e) => return fail(format!("fmi2Instantiate: {e}")),
         }
     }
@@ -256,14 +286,22 @@ pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SetDebugLogging(c: fmi2Component, loggingOn: fmi2Boolean, nCategories: usize, categories: *const fmi2String) -> fmi2Status {
+pub unsafe extern "C" fn fmi2SetDebugLogging(
+    c: fmi2Component,
+    loggingOn: fmi2Boolean,
+    nCategories: usize,
+    categories: *const fmi2String,
+) -> fmi2Status {
     unsafe {
         with(c, "fmi2SetDebugLogging", |comp| {
             let cats = slice(categories, nCategories, "categories")?;
             let mut idx = Vec::new();
             for &p in cats {
                 let name = string(p).ok_or_else(|| error("fmi2SetDebugLogging: a category is NULL"))?;
-                idx.push(category_index(name).ok_or_else(|| error(format!("fmi2SetDebugLogging: unknown log category `{name}`")))?);
+                idx.push(
+                    category_index(name)
+                        .ok_or_else(|| error(format!("fmi2SetDebugLogging: unknown log category `{name}`")))?,
+                );
             }
             comp.logging_on = loggingOn != 0;
             if idx.is_empty() {
@@ -289,7 +327,11 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
 ) -> fmi2Status {
     unsafe {
         with(c, "fmi2SetupExperiment", |comp| {
-            comp.inst.setup_experiment((toleranceDefined != 0).then_some(tolerance), startTime, (stopTimeDefined != 0).then_some(stopTime))
+            comp.inst.setup_experiment(
+                (toleranceDefined != 0).then_some(tolerance),
+                startTime,
+                (stopTimeDefined != 0).then_some(stopTime),
+            )
         })
     }
 }
@@ -315,7 +357,12 @@ pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetReal(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2Real) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetReal(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Real,
+) -> fmi2Status {
     unsafe {
         with(c, "fmi2GetReal", |comp| {
             let vr = slice(vr, nvr, "fmi2GetReal: vr")?;
@@ -326,7 +373,12 @@ pub unsafe extern "C" fn fmi2GetReal(c: fmi2Component, vr: *const fmi2ValueRefer
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetInteger(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2Integer) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetInteger(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Integer,
+) -> fmi2Status {
     unsafe {
         with(c, "fmi2GetInteger", |comp| {
             let vr = slice(vr, nvr, "fmi2GetInteger: vr")?;
@@ -337,7 +389,12 @@ pub unsafe extern "C" fn fmi2GetInteger(c: fmi2Component, vr: *const fmi2ValueRe
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetBoolean(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2Boolean) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetBoolean(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
     unsafe {
         with(c, "fmi2GetBoolean", |comp| {
             let vr = slice(vr, nvr, "fmi2GetBoolean: vr")?;
@@ -348,7 +405,12 @@ pub unsafe extern "C" fn fmi2GetBoolean(c: fmi2Component, vr: *const fmi2ValueRe
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetString(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2String) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetString(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2String,
+) -> fmi2Status {
     unsafe {
         with(c, "fmi2GetString", |comp| {
             let vr = slice(vr, nvr, "fmi2GetString: vr")?;
@@ -359,7 +421,12 @@ pub unsafe extern "C" fn fmi2GetString(c: fmi2Component, vr: *const fmi2ValueRef
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SetReal(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2Real) -> fmi2Status {
+pub unsafe extern "C" fn fmi2SetReal(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Real,
+) -> fmi2Status {
     unsafe {
         with(c, "fmi2SetReal", |comp| {
             let vr = slice(vr, nvr, "fmi2SetReal: vr")?;
@@ -370,7 +437,12 @@ pub unsafe extern "C" fn fmi2SetReal(c: fmi2Component, vr: *const fmi2ValueRefer
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SetInteger(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2Integer) -> fmi2Status {
+pub unsafe extern "C" fn fmi2SetInteger(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Integer,
+) -> fmi2Status {
     unsafe {
         with(c, "fmi2SetInteger", |comp| {
             let vr = slice(vr, nvr, "fmi2SetInteger: vr")?;
@@ -381,7 +453,12 @@ pub unsafe extern "C" fn fmi2SetInteger(c: fmi2Component, vr: *const fmi2ValueRe
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SetBoolean(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2Boolean) -> fmi2Status {
+pub unsafe extern "C" fn fmi2SetBoolean(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Boolean,
+) -> fmi2Status {
     unsafe {
         with(c, "fmi2SetBoolean", |comp| {
             let vr = slice(vr, nvr, "fmi2SetBoolean: vr")?;
@@ -392,7 +469,12 @@ pub unsafe extern "C" fn fmi2SetBoolean(c: fmi2Component, vr: *const fmi2ValueRe
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SetString(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2String) -> fmi2Status {
+pub unsafe extern "C" fn fmi2SetString(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2String,
+) -> fmi2Status {
     unsafe {
         with(c, "fmi2SetString", |comp| {
             let vr = slice(vr, nvr, "fmi2SetString: vr")?;
@@ -455,7 +537,11 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, state: *mut fmi2FMUs
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: fmi2Component, state: fmi2FMUstate, size: *mut usize) -> fmi2Status {
+pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+    c: fmi2Component,
+    state: fmi2FMUstate,
+    size: *mut usize,
+) -> fmi2Status {
     unsafe {
         with(c, "fmi2SerializedFMUstateSize", |_| {
             if state.is_null() || size.is_null() {
@@ -468,7 +554,12 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: fmi2Component, state: fmi
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SerializeFMUstate(c: fmi2Component, state: fmi2FMUstate, bytes: *mut fmi2Byte, size: usize) -> fmi2Status {
+pub unsafe extern "C" fn fmi2SerializeFMUstate(
+    c: fmi2Component,
+    state: fmi2FMUstate,
+    bytes: *mut fmi2Byte,
+    size: usize,
+) -> fmi2Status {
     unsafe {
         with(c, "fmi2SerializeFMUstate", |_| {
             if state.is_null() {
@@ -476,7 +567,10 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(c: fmi2Component, state: fmi2FMUs
             }
             let data = &*(state as *const Vec<u8>);
             if size < data.len() {
-                return Err(error(format!("fmi2SerializeFMUstate: buffer of {size} bytes is smaller than the state ({} bytes)", data.len())));
+                return Err(error(format!(
+                    "fmi2SerializeFMUstate: buffer of {size} bytes is smaller than the state ({} bytes)",
+                    data.len()
+                )));
             }
             let out = slice_mut(bytes as *mut u8, data.len(), "fmi2SerializeFMUstate: serializedState")?;
             out.copy_from_slice(data);
@@ -486,7 +580,12 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(c: fmi2Component, state: fmi2FMUs
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2DeSerializeFMUstate(c: fmi2Component, bytes: *const fmi2Byte, size: usize, state: *mut fmi2FMUstate) -> fmi2Status {
+pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
+    c: fmi2Component,
+    bytes: *const fmi2Byte,
+    size: usize,
+    state: *mut fmi2FMUstate,
+) -> fmi2Status {
     unsafe {
         with(c, "fmi2DeSerializeFMUstate", |comp| {
             if state.is_null() {
@@ -539,7 +638,11 @@ pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
     _order: *const fmi2Integer,
     _value: *const fmi2Real,
 ) -> fmi2Status {
-    unsafe { with(c, "fmi2SetRealInputDerivatives", |_| Err(error("fmi2SetRealInputDerivatives: inputs cannot be interpolated (canInterpolateInputs = false)"))) }
+    unsafe {
+        with(c, "fmi2SetRealInputDerivatives", |_| {
+            Err(error("fmi2SetRealInputDerivatives: inputs cannot be interpolated (canInterpolateInputs = false)"))
+        })
+    }
 }
 
 #[no_mangle]
@@ -550,11 +653,22 @@ pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
     _order: *const fmi2Integer,
     _value: *mut fmi2Real,
 ) -> fmi2Status {
-    unsafe { with(c, "fmi2GetRealOutputDerivatives", |_| Err(error("fmi2GetRealOutputDerivatives: output derivatives are not provided (maxOutputDerivativeOrder = 0)"))) }
+    unsafe {
+        with(c, "fmi2GetRealOutputDerivatives", |_| {
+            Err(error(
+                "fmi2GetRealOutputDerivatives: output derivatives are not provided (maxOutputDerivativeOrder = 0)",
+            ))
+        })
+    }
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2DoStep(c: fmi2Component, currentCommunicationPoint: fmi2Real, communicationStepSize: fmi2Real, _noSetFMUStatePriorToCurrentPoint: fmi2Boolean) -> fmi2Status {
+pub unsafe extern "C" fn fmi2DoStep(
+    c: fmi2Component,
+    currentCommunicationPoint: fmi2Real,
+    communicationStepSize: fmi2Real,
+    _noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
+) -> fmi2Status {
     unsafe { with(c, "fmi2DoStep", |comp| comp.inst.do_step(currentCommunicationPoint, communicationStepSize)) }
 }
 
@@ -598,7 +712,9 @@ pub unsafe extern "C" fn fmi2GetRealStatus(c: fmi2Component, s: c_int, value: *m
                     *value = comp.inst.time();
                     Ok(OK)
                 }
-                _ => Err(error(format!("fmi2GetRealStatus: status kind {s} has no Real value (use fmi2LastSuccessfulTime = 2)"))),
+                _ => Err(error(format!(
+                    "fmi2GetRealStatus: status kind {s} has no Real value (use fmi2LastSuccessfulTime = 2)"
+                ))),
             }
         })
     }
@@ -606,7 +722,11 @@ pub unsafe extern "C" fn fmi2GetRealStatus(c: fmi2Component, s: c_int, value: *m
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetIntegerStatus(c: fmi2Component, s: c_int, _value: *mut fmi2Integer) -> fmi2Status {
-    unsafe { with(c, "fmi2GetIntegerStatus", |_| Err(error(format!("fmi2GetIntegerStatus: status kind {s} has no Integer value")))) }
+    unsafe {
+        with(c, "fmi2GetIntegerStatus", |_| {
+            Err(error(format!("fmi2GetIntegerStatus: status kind {s} has no Integer value")))
+        })
+    }
 }
 
 #[no_mangle]
@@ -621,7 +741,9 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(c: fmi2Component, s: c_int, value:
                     *value = comp.inst.terminated() as fmi2Boolean;
                     Ok(OK)
                 }
-                _ => Err(error(format!("fmi2GetBooleanStatus: status kind {s} has no Boolean value (use fmi2Terminated = 3)"))),
+                _ => Err(error(format!(
+                    "fmi2GetBooleanStatus: status kind {s} has no Boolean value (use fmi2Terminated = 3)"
+                ))),
             }
         })
     }
@@ -684,4 +806,3 @@ mod tests {
         assert!(resource_path("file:///tmp/%zz").is_err());
     }
 }
-

@@ -232,7 +232,9 @@ impl<'a> Body<'a> {
                 (format!("{} / {e}", lit(1.0, self.mode).0), Prec::Mul)
             }
             Node::PowI(x, n) => (format!("{}.powi({n})", self.wrap(self.expr(x), Prec::Atom)), Prec::Atom),
-            Node::PowF(x, b) => (format!("{}.powf({:?})", self.wrap(self.expr(x), Prec::Atom), f64::from_bits(b)), Prec::Atom),
+            Node::PowF(x, b) => {
+                (format!("{}.powf({:?})", self.wrap(self.expr(x), Prec::Atom), f64::from_bits(b)), Prec::Atom)
+            }
             Node::Pow(a, b) => {
                 let a = self.wrap(self.expr(a), Prec::Atom);
                 let b = self.expr(b).0;
@@ -473,19 +475,35 @@ fn emit_model(r: &mut Resolved) -> String {
     }
     info.push_str("], derived: &[");
     for q in &r.derived {
-        let _ = write!(info, "QuantityInfo {{ name: {:?}, symbol: {:?}, unit: {:?}, description: {:?} }},", q.name, q.symbol, q.unit, q.description);
+        let _ = write!(
+            info,
+            "QuantityInfo {{ name: {:?}, symbol: {:?}, unit: {:?}, description: {:?} }},",
+            q.name, q.symbol, q.unit, q.description
+        );
     }
     info.push_str("], states: &[");
     for q in &r.states {
-        let _ = write!(info, "QuantityInfo {{ name: {:?}, symbol: {:?}, unit: {:?}, description: {:?} }},", q.name, q.symbol, q.unit, q.description);
+        let _ = write!(
+            info,
+            "QuantityInfo {{ name: {:?}, symbol: {:?}, unit: {:?}, description: {:?} }},",
+            q.name, q.symbol, q.unit, q.description
+        );
     }
     info.push_str("], inputs: &[");
     for q in &r.inputs {
-        let _ = write!(info, "InputInfo {{ name: {:?}, unit: {:?}, description: {:?}, default: {:?} }},", q.name, q.unit, q.description, q.default);
+        let _ = write!(
+            info,
+            "InputInfo {{ name: {:?}, unit: {:?}, description: {:?}, default: {:?} }},",
+            q.name, q.unit, q.description, q.default
+        );
     }
     info.push_str("], outputs: &[");
     for q in &r.outputs {
-        let _ = write!(info, "QuantityInfo {{ name: {:?}, symbol: {:?}, unit: {:?}, description: {:?} }},", q.name, q.symbol, q.unit, q.description);
+        let _ = write!(
+            info,
+            "QuantityInfo {{ name: {:?}, symbol: {:?}, unit: {:?}, description: {:?} }},",
+            q.name, q.symbol, q.unit, q.description
+        );
     }
     info.push_str("], constraints: &[");
     for (name, msg, _) in &r.constraints {
@@ -496,7 +514,8 @@ fn emit_model(r: &mut Resolved) -> String {
         let _ = write!(info, "{e:?},");
     }
     let _ = write!(info, "], equilibrium_exact: {}, ", r.equilibrium_exact);
-    let pat2 = |v: &[((usize, usize), Id)]| v.iter().map(|((a, b), _)| format!("({a}, {b})")).collect::<Vec<_>>().join(", ");
+    let pat2 =
+        |v: &[((usize, usize), Id)]| v.iter().map(|((a, b), _)| format!("({a}, {b})")).collect::<Vec<_>>().join(", ");
     let _ = write!(info, "jac_v_pattern: &[{}], ", pat2(&d.jac_v));
     let _ = write!(info, "jac_u_pattern: &[{}], ", pat2(&d.jac_u));
     let _ = write!(info, "jac_p_pattern: &[{}], ", pat2(&d.jac_p));
@@ -593,7 +612,10 @@ fn emit_model(r: &mut Resolved) -> String {
         } else {
             s.push_str("/// An initial guess of the equilibrium, to be refined by Newton.\n");
         }
-        let _ = writeln!(s, "#[allow(unused_variables)] pub fn equilibrium_t<T: Scalar>(pd_: &[T], u_: &[T], x_: &mut [T]) {{");
+        let _ = writeln!(
+            s,
+            "#[allow(unused_variables)] pub fn equilibrium_t<T: Scalar>(pd_: &[T], u_: &[T], x_: &mut [T]) {{"
+        );
         s.push_str(&body.text);
         for (i, e) in exprs.iter().enumerate() {
             let _ = writeln!(s, "x_[{i}] = {e};");
@@ -609,7 +631,8 @@ fn emit_model(r: &mut Resolved) -> String {
         s.push_str(&body.text);
         let mut rows: Vec<Vec<String>> = vec![Vec::new(); n];
         for (((i, j, k), _), e) in d.hess.iter().zip(&exprs) {
-            let pair = if j == k { format!("a_[{j}] * b_[{j}]") } else { format!("(a_[{j}] * b_[{k}] + a_[{k}] * b_[{j}])") };
+            let pair =
+                if j == k { format!("a_[{j}] * b_[{j}]") } else { format!("(a_[{j}] * b_[{k}] + a_[{k}] * b_[{j}])") };
             rows[*i].push(format!("{pair} * {}", paren_coef(e)));
         }
         for (i, row) in rows.iter().enumerate() {
@@ -662,13 +685,48 @@ fn emit_model(r: &mut Resolved) -> String {
         }
         s.push_str("}\n");
     };
-    sparse(&mut s, "jac_v", "Nonzeros of df/dv in the order of `INFO.jac_v_pattern`.", d.jac_v.iter().map(|x| x.1).collect());
-    sparse(&mut s, "jac_u", "Nonzeros of df/du in the order of `INFO.jac_u_pattern`.", d.jac_u.iter().map(|x| x.1).collect());
-    sparse(&mut s, "jac_p", "Nonzeros of df/dp (through the derived constants) in the order of `INFO.jac_p_pattern`.", d.jac_p.iter().map(|x| x.1).collect());
-    sparse(&mut s, "jac_yu", "Nonzeros of dy/du (outputs by inputs) in the order of `INFO.jac_yu_pattern`.", d.jac_yu.iter().map(|x| x.1).collect());
-    sparse(&mut s, "constraints", "Values that must stay positive, in the order of `INFO.constraints`.", r.constraints.iter().map(|c| c.2).collect());
-    sparse(&mut s, "hess_v", "Nonzeros of d2f/dv_j dv_k (j <= k) in the order of `INFO.hess_v_pattern`.", d.hess.iter().map(|x| x.1).collect());
-    sparse(&mut s, "third_v", "Nonzeros of d3f/dv_j dv_k dv_l (j <= k <= l) in the order of `INFO.third_v_pattern`.", d.third.iter().map(|x| x.1).collect());
+    sparse(
+        &mut s,
+        "jac_v",
+        "Nonzeros of df/dv in the order of `INFO.jac_v_pattern`.",
+        d.jac_v.iter().map(|x| x.1).collect(),
+    );
+    sparse(
+        &mut s,
+        "jac_u",
+        "Nonzeros of df/du in the order of `INFO.jac_u_pattern`.",
+        d.jac_u.iter().map(|x| x.1).collect(),
+    );
+    sparse(
+        &mut s,
+        "jac_p",
+        "Nonzeros of df/dp (through the derived constants) in the order of `INFO.jac_p_pattern`.",
+        d.jac_p.iter().map(|x| x.1).collect(),
+    );
+    sparse(
+        &mut s,
+        "jac_yu",
+        "Nonzeros of dy/du (outputs by inputs) in the order of `INFO.jac_yu_pattern`.",
+        d.jac_yu.iter().map(|x| x.1).collect(),
+    );
+    sparse(
+        &mut s,
+        "constraints",
+        "Values that must stay positive, in the order of `INFO.constraints`.",
+        r.constraints.iter().map(|c| c.2).collect(),
+    );
+    sparse(
+        &mut s,
+        "hess_v",
+        "Nonzeros of d2f/dv_j dv_k (j <= k) in the order of `INFO.hess_v_pattern`.",
+        d.hess.iter().map(|x| x.1).collect(),
+    );
+    sparse(
+        &mut s,
+        "third_v",
+        "Nonzeros of d3f/dv_j dv_k dv_l (j <= k <= l) in the order of `INFO.third_v_pattern`.",
+        d.third.iter().map(|x| x.1).collect(),
+    );
     sparse(&mut s, "rhs_scale", "Each equation evaluated with every sum replaced by the sum of its terms' magnitudes (the scale of a residual).", d.scale.clone());
     s.push_str("fn bilinear(&self, t_: f64, x_: &[f64], xd_: &[f64], u_: &[f64], pd_: &[f64], a_: &[C64], b_: &[C64], out_: &mut [C64]) { Self::bilinear_t(t_, x_, xd_, u_, pd_, a_, b_, out_) }\n");
     s.push_str("fn trilinear(&self, t_: f64, x_: &[f64], xd_: &[f64], u_: &[f64], pd_: &[f64], a_: &[C64], b_: &[C64], c_: &[C64], out_: &mut [C64]) { Self::trilinear_t(t_, x_, xd_, u_, pd_, a_, b_, c_, out_) }\n");

@@ -111,10 +111,9 @@ impl<'a> Lexer<'a> {
                 }
             }
             let text = &self.src[start..end];
-            let value: f64 = text.parse().map_err(|_| SyntaxError {
-                offset: start,
-                message: format!("malformed number `{text}`"),
-            })?;
+            let value: f64 = text
+                .parse()
+                .map_err(|_| SyntaxError { offset: start, message: format!("malformed number `{text}`") })?;
             self.pos = end;
             return Ok((Tok::Num(value), Span { start, end }));
         }

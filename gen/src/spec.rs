@@ -211,13 +211,14 @@ pub struct Resolved {
     pub graph: Graph,
 }
 
-const RESERVED: &[&str] = &["t", "pi", "der", "sqrt", "exp", "ln", "sin", "cos", "tan", "atan", "sinh", "cosh", "tanh", "abs", "pow"];
+const RESERVED: &[&str] =
+    &["t", "pi", "der", "sqrt", "exp", "ln", "sin", "cos", "tan", "atan", "sinh", "cosh", "tanh", "abs", "pow"];
 
 const RUST_KEYWORDS: &[&str] = &[
-    "as", "break", "const", "continue", "crate", "else", "enum", "extern", "false", "fn", "for", "if", "impl", "in", "let",
-    "loop", "match", "mod", "move", "mut", "pub", "ref", "return", "self", "Self", "static", "struct", "super", "trait",
-    "true", "type", "unsafe", "use", "where", "while", "async", "await", "dyn", "abstract", "become", "box", "do",
-    "final", "macro", "override", "priv", "typeof", "unsized", "virtual", "yield", "try", "gen",
+    "as", "break", "const", "continue", "crate", "else", "enum", "extern", "false", "fn", "for", "if", "impl", "in",
+    "let", "loop", "match", "mod", "move", "mut", "pub", "ref", "return", "self", "Self", "static", "struct", "super",
+    "trait", "true", "type", "unsafe", "use", "where", "while", "async", "await", "dyn", "abstract", "become", "box",
+    "do", "final", "macro", "override", "priv", "typeof", "unsized", "virtual", "yield", "try", "gen",
 ];
 
 /// Resolves every variant of a model given as text; `file` is used in messages.
@@ -397,10 +398,8 @@ impl Lowerer<'_> {
                     return Err(self.err(name_span.start, ErrorKind::UnknownFunction(name.clone())));
                 };
                 if args.len() != 1 {
-                    return Err(self.err(
-                        name_span.start,
-                        ErrorKind::Arity { name: name.clone(), expected: 1, got: args.len() },
-                    ));
+                    return Err(self
+                        .err(name_span.start, ErrorKind::Arity { name: name.clone(), expected: 1, got: args.len() }));
                 }
                 let x = self.lower(&args[0])?;
                 let id = self.graph.fun(f, x);
@@ -420,14 +419,22 @@ impl Lowerer<'_> {
     fn check_const(&self, id: Id, a: &Ast) -> Result<(), GenError> {
         if let Some(c) = self.graph.as_const(id) {
             if !c.is_finite() {
-                let kind = if c.is_infinite() { ErrorKind::DivisionByZero } else { ErrorKind::NonFinite(format!("{c}")) };
+                let kind =
+                    if c.is_infinite() { ErrorKind::DivisionByZero } else { ErrorKind::NonFinite(format!("{c}")) };
                 return Err(self.err(a.span.start, kind));
             }
         }
         Ok(())
     }
 
-    fn delayed(&mut self, state: usize, name: &str, name_span: crate::parse::Span, args: &[Ast], a: &Ast) -> Result<Id, GenError> {
+    fn delayed(
+        &mut self,
+        state: usize,
+        name: &str,
+        name_span: crate::parse::Span,
+        args: &[Ast],
+        a: &Ast,
+    ) -> Result<Id, GenError> {
         if self.ctx != Ctx::Dynamic {
             return Err(self.err(a.span.start, self.leaf_error(name)));
         }
@@ -608,7 +615,14 @@ fn resolve_variant(loc: &Locator, spec: &FileSpec, variant: Option<&VariantSpec>
     let mut derived_defs = vec![None; order.len()];
     for &j in &order {
         let (ast, base) = &derived_ast[j];
-        let mut lw = Lowerer { loc, scope: &scope, graph: &mut graph, derived_index: &derived_index, base: *base, ctx: Ctx::Derived };
+        let mut lw = Lowerer {
+            loc,
+            scope: &scope,
+            graph: &mut graph,
+            derived_index: &derived_index,
+            base: *base,
+            ctx: Ctx::Derived,
+        };
         let id = lw.lower(ast)?;
         derived_defs[derived_index[&derived_names[j]]] = Some(id);
     }
@@ -638,8 +652,16 @@ fn resolve_variant(loc: &Locator, spec: &FileSpec, variant: Option<&VariantSpec>
                 let l = eq_by_state.get(name).map(|x| loc.line_of(x.1)).unwrap_or(loc.line_of(base));
                 return Err(loc.err(base + name_off, ErrorKind::Duplicate(format!("der({name})"), l)));
             }
-            let ast = parse_expr(expr).map_err(|er| loc.err(base + expr_off + er.offset, ErrorKind::Syntax(er.message)))?;
-            let mut lw = Lowerer { loc, scope: &scope, graph, derived_index: &derived_index, base: base + expr_off, ctx: Ctx::Dynamic };
+            let ast =
+                parse_expr(expr).map_err(|er| loc.err(base + expr_off + er.offset, ErrorKind::Syntax(er.message)))?;
+            let mut lw = Lowerer {
+                loc,
+                scope: &scope,
+                graph,
+                derived_index: &derived_index,
+                base: base + expr_off,
+                ctx: Ctx::Dynamic,
+            };
             let id = lw.lower(&ast)?;
             eq_by_state.insert(name.to_string(), (e.get_ref().trim().to_string(), base, id));
         }
@@ -668,7 +690,8 @@ fn resolve_variant(loc: &Locator, spec: &FileSpec, variant: Option<&VariantSpec>
     for o in &spec.output {
         let base = content_offset(text, o.expr.span().start);
         let ast = parse_expr(o.expr.get_ref()).map_err(|e| loc.err(base + e.offset, ErrorKind::Syntax(e.message)))?;
-        let mut lw = Lowerer { loc, scope: &scope, graph: &mut graph, derived_index: &derived_index, base, ctx: Ctx::Dynamic };
+        let mut lw =
+            Lowerer { loc, scope: &scope, graph: &mut graph, derived_index: &derived_index, base, ctx: Ctx::Dynamic };
         output_exprs.push(lw.lower(&ast)?);
     }
 
@@ -678,7 +701,8 @@ fn resolve_variant(loc: &Locator, spec: &FileSpec, variant: Option<&VariantSpec>
         check_name(loc, &c.name)?;
         let base = content_offset(text, c.expr.span().start);
         let ast = parse_expr(c.expr.get_ref()).map_err(|e| loc.err(base + e.offset, ErrorKind::Syntax(e.message)))?;
-        let mut lw = Lowerer { loc, scope: &scope, graph: &mut graph, derived_index: &derived_index, base, ctx: Ctx::Dynamic };
+        let mut lw =
+            Lowerer { loc, scope: &scope, graph: &mut graph, derived_index: &derived_index, base, ctx: Ctx::Dynamic };
         constraints.push((c.name.get_ref().clone(), c.message.clone(), lw.lower(&ast)?));
     }
 
@@ -697,8 +721,16 @@ fn resolve_variant(loc: &Locator, spec: &FileSpec, variant: Option<&VariantSpec>
                     return Err(loc.err(k.span().start, ErrorKind::EquilibriumOfNonState(k.get_ref().clone())));
                 };
                 let base = content_offset(text, v.span().start);
-                let ast = parse_expr(v.get_ref()).map_err(|e| loc.err(base + e.offset, ErrorKind::Syntax(e.message)))?;
-                let mut lw = Lowerer { loc, scope: &scope, graph: &mut graph, derived_index: &derived_index, base, ctx: Ctx::Equilibrium };
+                let ast =
+                    parse_expr(v.get_ref()).map_err(|e| loc.err(base + e.offset, ErrorKind::Syntax(e.message)))?;
+                let mut lw = Lowerer {
+                    loc,
+                    scope: &scope,
+                    graph: &mut graph,
+                    derived_index: &derived_index,
+                    base,
+                    ctx: Ctx::Equilibrium,
+                };
                 vals[*i] = Some(lw.lower(&ast)?);
             }
             let mut out = Vec::new();
@@ -748,7 +780,12 @@ fn resolve_variant(loc: &Locator, spec: &FileSpec, variant: Option<&VariantSpec>
         inputs: spec
             .input
             .iter()
-            .map(|i| Input { name: i.name.get_ref().clone(), unit: i.unit.clone(), description: i.description.clone(), default: i.default })
+            .map(|i| Input {
+                name: i.name.get_ref().clone(),
+                unit: i.unit.clone(),
+                description: i.description.clone(),
+                default: i.default,
+            })
             .collect(),
         outputs: spec
             .output
@@ -772,7 +809,12 @@ fn resolve_variant(loc: &Locator, spec: &FileSpec, variant: Option<&VariantSpec>
 }
 
 /// Orders derived constants so that each comes after those it uses; a cycle is an error.
-fn derived_order(loc: &Locator, specs: &[DerivedSpec], asts: &[(Ast, usize)], names: &[String]) -> Result<Vec<usize>, GenError> {
+fn derived_order(
+    loc: &Locator,
+    specs: &[DerivedSpec],
+    asts: &[(Ast, usize)],
+    names: &[String],
+) -> Result<Vec<usize>, GenError> {
     let index: HashMap<&str, usize> = names.iter().enumerate().map(|(i, n)| (n.as_str(), i)).collect();
     let deps: Vec<Vec<usize>> = asts
         .iter()
@@ -789,7 +831,13 @@ fn derived_order(loc: &Locator, specs: &[DerivedSpec], asts: &[(Ast, usize)], na
     // 0 = unvisited, 1 = on stack, 2 = done
     let mut state = vec![0u8; names.len()];
     let mut order = Vec::new();
-    fn visit(j: usize, deps: &[Vec<usize>], state: &mut [u8], order: &mut Vec<usize>, path: &mut Vec<usize>) -> Result<(), Vec<usize>> {
+    fn visit(
+        j: usize,
+        deps: &[Vec<usize>],
+        state: &mut [u8],
+        order: &mut Vec<usize>,
+        path: &mut Vec<usize>,
+    ) -> Result<(), Vec<usize>> {
         match state[j] {
             2 => return Ok(()),
             1 => {

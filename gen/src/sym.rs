@@ -19,7 +19,10 @@ pub enum Var {
     Time,
     State(usize),
     /// `x_state(t - tau_delay)`.
-    Delayed { delay: usize, state: usize },
+    Delayed {
+        delay: usize,
+        state: usize,
+    },
     Input(usize),
     Param(usize),
     Derived(usize),

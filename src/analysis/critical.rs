@@ -46,7 +46,11 @@ pub fn stability(model: &dyn Model, p: &[f64], f_index: usize, d: Discretisation
         return Err(CriticalError::Frequency(f));
     }
     let omega = 2.0 * std::f64::consts::PI * f;
-    let response = ihb::converged(model, p, omega, 1e-9, 24).map_err(|source| CriticalError::Response { name: model.info().params[f_index].name.to_string(), value: f, source })?;
+    let response = ihb::converged(model, p, omega, 1e-9, 24).map_err(|source| CriticalError::Response {
+        name: model.info().params[f_index].name.to_string(),
+        value: f,
+        source,
+    })?;
     let multipliers = PeriodicSystem::of(model, p, &response).multipliers(d)?;
     Ok(Stability { response, multipliers })
 }
@@ -69,7 +73,17 @@ pub struct Critical {
 /// `samples` equal steps and refined to `tol` (s). `None` when the response
 /// is stable (or unstable) over the whole range.
 #[allow(clippy::too_many_arguments)]
-pub fn critical_delay(model: &dyn Model, p: &[f64], f_index: usize, delay: usize, lo: f64, hi: f64, samples: usize, tol: f64, d: Discretisation) -> Result<Option<Critical>, CriticalError> {
+pub fn critical_delay(
+    model: &dyn Model,
+    p: &[f64],
+    f_index: usize,
+    delay: usize,
+    lo: f64,
+    hi: f64,
+    samples: usize,
+    tol: f64,
+    d: Discretisation,
+) -> Result<Option<Critical>, CriticalError> {
     let mut evaluations = 0;
     let mut g = |tau: f64| -> Result<(f64, Stability), CriticalError> {
         let q = with(p, delay, tau);

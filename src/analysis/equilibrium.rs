@@ -8,7 +8,9 @@ use crate::dynamics::model::Model;
 /// Why no equilibrium was found.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum EquilibriumError {
-    #[error("{model}: Newton found no equilibrium near the guess (residual {residual:.3e} after {iterations} iterations)")]
+    #[error(
+        "{model}: Newton found no equilibrium near the guess (residual {residual:.3e} after {iterations} iterations)"
+    )]
     NoConvergence { model: String, residual: f64, iterations: usize },
     #[error("{model}: the Jacobian is singular at the equilibrium guess")]
     Singular { model: String },
@@ -34,16 +36,17 @@ pub fn newton(model: &dyn Model, pd: &[f64], u: &[f64], mut x: Vec<f64>) -> Resu
     let name = info.full_name();
     let mut f = vec![0.0; n];
     let mut scale = vec![0.0; n];
-    let residual = |x: &[f64], f: &mut [f64], scale: &mut [f64]| -> f64 {
-        let xd = model.constant_history(x);
-        model.rhs(0.0, x, &xd, u, pd, f);
-        model.rhs_scale(0.0, x, &xd, u, pd, scale);
-        // NaN must not vanish in the maximum: an unusable residual is infinite
-        f.iter()
-            .zip(scale.iter())
-            .map(|(a, s)| if *s > 0.0 { a.abs() / s } else { a.abs() })
-            .fold(0.0, |m: f64, v| if v.is_nan() || m.is_nan() { f64::NAN } else { m.max(v) })
-    };
+    let residual =
+        |x: &[f64], f: &mut [f64], scale: &mut [f64]| -> f64 {
+            let xd = model.constant_history(x);
+            model.rhs(0.0, x, &xd, u, pd, f);
+            model.rhs_scale(0.0, x, &xd, u, pd, scale);
+            // NaN must not vanish in the maximum: an unusable residual is infinite
+            f.iter()
+                .zip(scale.iter())
+                .map(|(a, s)| if *s > 0.0 { a.abs() / s } else { a.abs() })
+                .fold(0.0, |m: f64, v| if v.is_nan() || m.is_nan() { f64::NAN } else { m.max(v) })
+        };
     let mut r = residual(&x, &mut f, &mut scale);
     for it in 0..50 {
         if !r.is_finite() {

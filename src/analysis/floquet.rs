@@ -102,7 +102,12 @@ impl Multipliers {
     /// The multipliers without the one closest to 1 (the trivial multiplier
     /// of an autonomous periodic orbit, the direction along the orbit).
     pub fn nontrivial(&self) -> (C64, Vec<C64>) {
-        let k = self.values.iter().enumerate().min_by(|a, b| (a.1 - 1.0).norm().total_cmp(&(b.1 - 1.0).norm())).map_or(0, |(k, _)| k);
+        let k = self
+            .values
+            .iter()
+            .enumerate()
+            .min_by(|a, b| (a.1 - 1.0).norm().total_cmp(&(b.1 - 1.0).norm()))
+            .map_or(0, |(k, _)| k);
         let mut rest = self.values.clone();
         let trivial = rest.remove(k);
         (trivial, rest)
@@ -144,7 +149,12 @@ struct Chain {
 }
 
 impl<'a> PeriodicSystem<'a> {
-    pub fn new(period: f64, delays: Vec<f64>, n: usize, coefficients: impl Fn(f64) -> Vec<DMatrix<f64>> + Sync + 'a) -> Self {
+    pub fn new(
+        period: f64,
+        delays: Vec<f64>,
+        n: usize,
+        coefficients: impl Fn(f64) -> Vec<DMatrix<f64>> + Sync + 'a,
+    ) -> Self {
         PeriodicSystem { period, delays, n, coefficients: Box::new(coefficients) }
     }
 
@@ -221,18 +231,24 @@ impl<'a> PeriodicSystem<'a> {
                 let (x, dm) = crate::analysis::spectrum::chebyshev(nodes);
                 // theta = tau_max (x - 1) / 2; node 0 is theta = 0 (the current state)
                 let scale = 2.0 / tau_max;
-                let rows: Vec<Vec<(usize, f64)>> = (1..=nodes).map(|i| (0..=nodes).map(|j| (j, scale * dm[(i, j)])).collect()).collect();
+                let rows: Vec<Vec<(usize, f64)>> =
+                    (1..=nodes).map(|i| (0..=nodes).map(|j| (j, scale * dm[(i, j)])).collect()).collect();
                 let taps = positive
                     .iter()
                     .map(|&k| {
                         let s = 1.0 - 2.0 * self.delays[k] / tau_max;
-                        crate::analysis::spectrum::lagrange_at(&x, s).into_iter().enumerate().filter(|(_, w)| *w != 0.0).collect()
+                        crate::analysis::spectrum::lagrange_at(&x, s)
+                            .into_iter()
+                            .enumerate()
+                            .filter(|(_, w)| *w != 0.0)
+                            .collect()
                     })
                     .collect();
                 // the constant part's spectrum: eigenvalues of the differentiation rows
                 // with the first node held (scalar problem)
                 let sub = DMatrix::from_fn(nodes, nodes, |i, j| scale * dm[(i + 1, j + 1)]);
-                let stiffness = crate::analysis::spectrum::eigenvalues(&sub).iter().map(|v| v.norm()).fold(0.0, f64::max);
+                let stiffness =
+                    crate::analysis::spectrum::eigenvalues(&sub).iter().map(|v| v.norm()).fold(0.0, f64::max);
                 Ok(Chain { nodes, rows, taps, which: positive.iter().map(|k| k + 1).collect(), stiffness })
             }
         }
@@ -313,7 +329,9 @@ impl<'a> PeriodicSystem<'a> {
         let mut k = DMatrix::<f64>::zeros(dim, dim);
         let mut stage = DMatrix::<f64>::zeros(dim, dim);
         let mut acc = DMatrix::<f64>::zeros(dim, dim);
-        let transposed = |t: f64| -> Result<Vec<DMatrix<f64>>, FloquetError> { Ok(self.coefficients_at(t)?.into_iter().map(|m| m.transpose()).collect()) };
+        let transposed = |t: f64| -> Result<Vec<DMatrix<f64>>, FloquetError> {
+            Ok(self.coefficients_at(t)?.into_iter().map(|m| m.transpose()).collect())
+        };
         // the coefficients at the end of a step start the next one
         let mut a0 = transposed(0.0)?;
         for s in 0..steps {
@@ -356,13 +374,27 @@ fn axpy(y: &mut DMatrix<f64>, a: f64, x: &DMatrix<f64>) {
 /// whole periods, `d_k = x(kT) - x_0(kT)`, to a complex pair (Prony):
 /// `d_(k+2) = a d_(k+1) + b d_k`, so `|mu|^2 = -b`. Valid when one pair (or
 /// a real multiplier) dominates after the first five periods.
-pub fn growth_by_simulation(model: &dyn Model, p: &[f64], period: f64, x: &dyn Fn(f64) -> Vec<f64>, eps: f64, periods: usize) -> Result<f64, crate::dynamics::dde::SimError> {
+pub fn growth_by_simulation(
+    model: &dyn Model,
+    p: &[f64],
+    period: f64,
+    x: &dyn Fn(f64) -> Vec<f64>,
+    eps: f64,
+    periods: usize,
+) -> Result<f64, crate::dynamics::dde::SimError> {
     use crate::dynamics::dde::{Options, Simulator};
     let past = |s: f64, out: &mut [f64]| {
         out.copy_from_slice(&x(s));
         out[0] += eps;
     };
-    let mut sim = Simulator::with_past(model, p, &past, 0.0, 64, Options { rtol: 1e-11, atol: 1e-15, h_max: period / 100.0, ..Options::default() })?;
+    let mut sim = Simulator::with_past(
+        model,
+        p,
+        &past,
+        0.0,
+        64,
+        Options { rtol: 1e-11, atol: 1e-15, h_max: period / 100.0, ..Options::default() },
+    )?;
     let n = model.info().n_states();
     let mut d: Vec<Vec<f64>> = Vec::new();
     for k in 0..=periods {

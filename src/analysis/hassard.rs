@@ -34,7 +34,11 @@ fn eigvec(a: &DMatrix<f64>, lambda: C64) -> Vec<C64> {
     let m = a.map(|v| C64::new(v, 0.0)) - DMatrix::<C64>::identity(n, n) * lambda;
     let svd = m.svd(false, true);
     let vt = svd.v_t.expect("V^T requested");
-    let (k, _) = svd.singular_values.iter().enumerate().fold((0, f64::INFINITY), |(bk, bv), (k, &v)| if v < bv { (k, v) } else { (bk, bv) });
+    let (k, _) =
+        svd.singular_values
+            .iter()
+            .enumerate()
+            .fold((0, f64::INFINITY), |(bk, bv), (k, &v)| if v < bv { (k, v) } else { (bk, bv) });
     let v: Vec<C64> = vt.row(k).iter().map(|z| z.conj()).collect();
     let last = v[n - 1];
     let s = if last.norm() > 1e-300 { C64::new(-1.0, 0.0) / last } else { C64::new(1.0, 0.0) };
@@ -52,7 +56,12 @@ pub fn hassard(model: &dyn Model, params: &[f64], x: &[f64], omega: f64, dlambda
     let a = model.jacobian_x(0.0, x, &pd);
     // the other eigenvalues, by closeness to none of +-i omega
     let ev = crate::analysis::spectrum::eigenvalues(&a);
-    let mut rest: Vec<C64> = ev.into_iter().filter(|z| (z - C64::new(0.0, omega)).norm() > 1e-6 * omega && (z + C64::new(0.0, omega)).norm() > 1e-6 * omega).collect();
+    let mut rest: Vec<C64> = ev
+        .into_iter()
+        .filter(|z| {
+            (z - C64::new(0.0, omega)).norm() > 1e-6 * omega && (z + C64::new(0.0, omega)).norm() > 1e-6 * omega
+        })
+        .collect();
     rest.sort_by(|a, b| b.im.total_cmp(&a.im));
     let v1 = eigvec(&a, C64::new(0.0, omega));
     let mut p = DMatrix::<C64>::zeros(n, n);
@@ -93,10 +102,19 @@ pub fn hassard(model: &dyn Model, params: &[f64], x: &[f64], omega: f64, dlambda
         s
     };
     let i_ = C64::new(0.0, 1.0);
-    let g20 = (f2y(0, 0, 0) - f2y(0, 1, 1) + f2y(1, 0, 1) * 2.0 + i_ * (f2y(1, 0, 0) - f2y(1, 1, 1) - f2y(0, 0, 1) * 2.0)) * 0.25;
+    let g20 =
+        (f2y(0, 0, 0) - f2y(0, 1, 1) + f2y(1, 0, 1) * 2.0 + i_ * (f2y(1, 0, 0) - f2y(1, 1, 1) - f2y(0, 0, 1) * 2.0))
+            * 0.25;
     let g11 = (f2y(0, 0, 0) + f2y(0, 1, 1) + i_ * (f2y(1, 0, 0) + f2y(1, 1, 1))) * 0.25;
-    let g02 = (f2y(0, 0, 0) - f2y(0, 1, 1) - f2y(1, 0, 1) * 2.0 + i_ * (f2y(1, 0, 0) - f2y(1, 1, 1) + f2y(0, 0, 1) * 2.0)) * 0.25;
-    let big_g21 = (f3y(0, 0, 0, 0) + f3y(0, 0, 1, 1) + f3y(1, 0, 0, 1) + f3y(1, 1, 1, 1) + i_ * (f3y(1, 0, 0, 0) + f3y(1, 0, 1, 1) - f3y(0, 0, 0, 1) - f3y(0, 1, 1, 1))) * 0.125;
+    let g02 = (f2y(0, 0, 0) - f2y(0, 1, 1) - f2y(1, 0, 1) * 2.0
+        + i_ * (f2y(1, 0, 0) - f2y(1, 1, 1) + f2y(0, 0, 1) * 2.0))
+        * 0.25;
+    let big_g21 = (f3y(0, 0, 0, 0)
+        + f3y(0, 0, 1, 1)
+        + f3y(1, 0, 0, 1)
+        + f3y(1, 1, 1, 1)
+        + i_ * (f3y(1, 0, 0, 0) + f3y(1, 0, 1, 1) - f3y(0, 0, 0, 1) - f3y(0, 1, 1, 1)))
+        * 0.125;
     let mut g21 = big_g21;
     for (kk, &lk) in rest.iter().enumerate() {
         let k = kk + 2;

@@ -22,9 +22,9 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::analysis::equilibrium::{equilibrium, EquilibriumError};
+use crate::analysis::spectrum::{Linearization, SpectrumOptions};
 use crate::dynamics::model::{Model, C64};
 use crate::dynamics::params::{with, UnknownName};
-use crate::analysis::spectrum::{Linearization, SpectrumOptions};
 
 /// Errors of the Hopf analysis.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -99,13 +99,16 @@ impl HopfPoint {
     }
 }
 
-
 /// Right null vector of a (numerically) singular complex matrix: the right
 /// singular vector of the smallest singular value.
 fn null_vector(m: &DMatrix<C64>) -> DVector<C64> {
     let svd = m.clone().svd(false, true);
     let vt = svd.v_t.expect("requested V^T");
-    let (k, _) = svd.singular_values.iter().enumerate().fold((0, f64::INFINITY), |(bk, bv), (k, &v)| if v < bv { (k, v) } else { (bk, bv) });
+    let (k, _) =
+        svd.singular_values
+            .iter()
+            .enumerate()
+            .fold((0, f64::INFINITY), |(bk, bv), (k, &v)| if v < bv { (k, v) } else { (bk, bv) });
     vt.row(k).adjoint().into_owned()
 }
 
@@ -142,7 +145,10 @@ impl<'m> Tracker<'m> {
         let mut q = null_vector(&d);
         let mut p = null_vector(&d.adjoint());
         // q: unit length, largest component real positive
-        let (imax, _) = q.iter().enumerate().fold((0, 0.0), |(bi, bv), (i, z)| if z.norm() > bv { (i, z.norm()) } else { (bi, bv) });
+        let (imax, _) = q
+            .iter()
+            .enumerate()
+            .fold((0, 0.0), |(bi, bv), (i, z)| if z.norm() > bv { (i, z.norm()) } else { (bi, bv) });
         let phase = q[imax] / C64::new(q[imax].norm(), 0.0);
         q /= phase;
         q /= C64::new(q.norm(), 0.0);
@@ -193,8 +199,30 @@ impl<'m> Tracker<'m> {
         Ok(found)
     }
 
-    fn scan(&self, a: f64, b: f64, ra: &[crate::analysis::spectrum::Root], rb: &[crate::analysis::spectrum::Root], depth: usize, found: &mut Vec<HopfPoint>) -> Result<(), HopfError> {
-        let unstable = |r: &[crate::analysis::spectrum::Root]| r.iter().map(|x| if x.lambda.re > 0.0 { if x.lambda.im > 0.0 { 2 } else { 1 } } else { 0 }).sum::<usize>();
+    fn scan(
+        &self,
+        a: f64,
+        b: f64,
+        ra: &[crate::analysis::spectrum::Root],
+        rb: &[crate::analysis::spectrum::Root],
+        depth: usize,
+        found: &mut Vec<HopfPoint>,
+    ) -> Result<(), HopfError> {
+        let unstable = |r: &[crate::analysis::spectrum::Root]| {
+            r.iter()
+                .map(|x| {
+                    if x.lambda.re > 0.0 {
+                        if x.lambda.im > 0.0 {
+                            2
+                        } else {
+                            1
+                        }
+                    } else {
+                        0
+                    }
+                })
+                .sum::<usize>()
+        };
         let lin_b = self.lin(b)?;
         let mut tracked_all = true;
         let mut hit = false;
@@ -313,7 +341,14 @@ pub fn stacked(v: &DVector<C64>, lambda: C64, delays: &[f64]) -> Vec<C64> {
 
 /// `c1` of the Poincare normal form for eigenvectors `q`, `p` (normalised by
 /// `p^H Delta'(i omega) q = 1`) at the equilibrium of `p_params`.
-pub fn cubic_coefficient(model: &dyn Model, params: &[f64], lin: &Linearization, omega: f64, q: &DVector<C64>, p: &DVector<C64>) -> Result<C64, HopfError> {
+pub fn cubic_coefficient(
+    model: &dyn Model,
+    params: &[f64],
+    lin: &Linearization,
+    omega: f64,
+    q: &DVector<C64>,
+    p: &DVector<C64>,
+) -> Result<C64, HopfError> {
     let info = model.info();
     let n = info.n_states();
     let pd = model.pd(params);
@@ -327,10 +362,12 @@ pub fn cubic_coefficient(model: &dyn Model, params: &[f64], lin: &Linearization,
     let mut b_qqb = vec![C64::new(0.0, 0.0); n];
     model.bilinear(0.0, &x, &xd, &u, &pd, &qq, &qq, &mut b_qq);
     model.bilinear(0.0, &x, &xd, &u, &pd, &qq, &qb, &mut b_qqb);
-    let solve = |m: DMatrix<C64>, rhs: &[C64]| -> Option<DVector<C64>> { m.lu().solve(&DVector::from_column_slice(rhs)) };
+    let solve =
+        |m: DMatrix<C64>, rhs: &[C64]| -> Option<DVector<C64>> { m.lu().solve(&DVector::from_column_slice(rhs)) };
     let name = info.full_name();
     let h20 = solve(lin.char_matrix(iw * 2.0), &b_qq).ok_or_else(|| HopfError::Refinement(name.clone(), omega))?;
-    let h11 = solve(lin.char_matrix(C64::new(0.0, 0.0)), &b_qqb).ok_or_else(|| HopfError::Refinement(name.clone(), omega))?;
+    let h11 =
+        solve(lin.char_matrix(C64::new(0.0, 0.0)), &b_qqb).ok_or_else(|| HopfError::Refinement(name.clone(), omega))?;
     let h20s = stacked(&h20, iw * 2.0, &lin.delays);
     let h11s = stacked(&h11, C64::new(0.0, 0.0), &lin.delays);
     let mut c = vec![C64::new(0.0, 0.0); n];

@@ -205,7 +205,13 @@ fn unflat(y: &DVector<f64>, ns: usize, nb: usize) -> Vec<DVector<f64>> {
 
 /// Harmonic balance with `n` harmonics at angular frequency `omega` (the
 /// forcing's), Newton from `guess` (zero coefficients when `None`).
-pub fn solve(model: &dyn Model, p: &[f64], omega: f64, n: usize, guess: Option<&[Vec<f64>]>) -> Result<Response, IhbError> {
+pub fn solve(
+    model: &dyn Model,
+    p: &[f64],
+    omega: f64,
+    n: usize,
+    guess: Option<&[Vec<f64>]>,
+) -> Result<Response, IhbError> {
     let ns = model.info().n_states();
     let bal = Balance::new(model, n);
     let nb = bal.nb();
@@ -223,7 +229,9 @@ pub fn solve(model: &dyn Model, p: &[f64], omega: f64, n: usize, guess: Option<&
         }
         let mut delta = e.jac.lu().solve(&(-&e.r)).ok_or(IhbError::Singular)?;
         // backtracking: halve the increment while it does not reduce the residual
-        let step = |a: &[DVector<f64>], d: &DVector<f64>, s: f64| -> Vec<DVector<f64>> { (0..ns).map(|i| &a[i] + d.rows(i * nb, nb) * s).collect() };
+        let step = |a: &[DVector<f64>], d: &DVector<f64>, s: f64| -> Vec<DVector<f64>> {
+            (0..ns).map(|i| &a[i] + d.rows(i * nb, nb) * s).collect()
+        };
         let mut s = 1.0;
         while s > 1.0 / 64.0 && bal.eval(p, omega, &step(&a, &delta, s), false).r.norm() >= e.r.norm() {
             s /= 2.0;
@@ -258,7 +266,9 @@ fn column(bal: &Balance, p: &[f64], omega: f64, a: &[DVector<f64>], which: Extra
 #[derive(Clone, Copy)]
 enum Extra {
     /// The response frequency; for a forced model also the forcing parameter (Hz).
-    Omega { forcing: Option<usize> },
+    Omega {
+        forcing: Option<usize>,
+    },
     Param(usize),
 }
 
@@ -274,7 +284,13 @@ fn finish(model: &dyn Model, omega: f64, n: usize, a: Vec<DVector<f64>>) -> Resp
         });
         amplitude[i] = (hi - lo) / 2.0;
     }
-    Response { omega, harmonics: n, mean: a.iter().map(|v| v[0]).collect(), coefficients: a.into_iter().map(|v| v.iter().copied().collect()).collect(), amplitude }
+    Response {
+        omega,
+        harmonics: n,
+        mean: a.iter().map(|v| v[0]).collect(),
+        coefficients: a.into_iter().map(|v| v.iter().copied().collect()).collect(),
+        amplitude,
+    }
 }
 
 /// The coefficients of `r` with `n` harmonics (truncated or padded with zeros).
@@ -306,14 +322,25 @@ fn ramp(model: &dyn Model, p: &[f64], omega: f64, n: usize) -> Result<Response, 
 
 /// Raises the number of harmonics from 1 until the amplitude of every state
 /// changes by less than `tol` (relative), continuing each solve from the last.
-pub fn converged(model: &dyn Model, p: &[f64], omega: f64, tol: f64, max_harmonics: usize) -> Result<Response, IhbError> {
+pub fn converged(
+    model: &dyn Model,
+    p: &[f64],
+    omega: f64,
+    tol: f64,
+    max_harmonics: usize,
+) -> Result<Response, IhbError> {
     let mut prev: Option<Response> = None;
     let mut change = f64::INFINITY;
     for n in 1..=max_harmonics {
         let guess = prev.as_ref().map(|r| pad(r, n));
         let r = solve(model, p, omega, n, guess.as_deref())?;
         if let Some(pr) = &prev {
-            change = r.amplitude.iter().zip(&pr.amplitude).map(|(a, b)| (a - b).abs() / a.abs().max(1e-300)).fold(0.0, f64::max);
+            change = r
+                .amplitude
+                .iter()
+                .zip(&pr.amplitude)
+                .map(|(a, b)| (a - b).abs() / a.abs().max(1e-300))
+                .fold(0.0, f64::max);
             if change < tol {
                 return Ok(r);
             }
@@ -335,7 +362,13 @@ pub struct SweepPoint {
 /// parameter `f_index` is that frequency, each solve started from the
 /// previous one (natural continuation; turning points need the arc-length
 /// method of eq. (25), not done here).
-pub fn sweep(model: &dyn Model, p: &[f64], f_index: usize, frequencies: &[f64], harmonics: usize) -> Result<Vec<SweepPoint>, IhbError> {
+pub fn sweep(
+    model: &dyn Model,
+    p: &[f64],
+    f_index: usize,
+    frequencies: &[f64],
+    harmonics: usize,
+) -> Result<Vec<SweepPoint>, IhbError> {
     let mut out: Vec<SweepPoint> = Vec::new();
     for &f in frequencies {
         let q = with(p, f_index, f);
@@ -374,7 +407,14 @@ impl Default for TraceOptions {
 /// alone cannot parameterise it. `R_mc` (the residual's derivative in
 /// `omega`, which also moves the forcing) is a central difference of the
 /// residual; `K_mc` is assembled from the generated Jacobian.
-pub fn trace(model: &dyn Model, p: &[f64], f_index: usize, f_lo: f64, f_hi: f64, opts: TraceOptions) -> Result<Vec<SweepPoint>, IhbError> {
+pub fn trace(
+    model: &dyn Model,
+    p: &[f64],
+    f_index: usize,
+    f_lo: f64,
+    f_hi: f64,
+    opts: TraceOptions,
+) -> Result<Vec<SweepPoint>, IhbError> {
     use std::f64::consts::PI;
     let ns = model.info().n_states();
     let n = opts.harmonics;
@@ -505,15 +545,31 @@ pub fn trace(model: &dyn Model, p: &[f64], f_index: usize, f_lo: f64, f_hi: f64,
 /// starting from `opts.harmonics`, raised by two until the point of largest
 /// amplitude, re-solved with two more harmonics, changes no state's
 /// amplitude by more than `tol` (relative); at most `max_harmonics`.
-pub fn trace_converged(model: &dyn Model, p: &[f64], f_index: usize, f_lo: f64, f_hi: f64, tol: f64, max_harmonics: usize, opts: TraceOptions) -> Result<Vec<SweepPoint>, IhbError> {
+pub fn trace_converged(
+    model: &dyn Model,
+    p: &[f64],
+    f_index: usize,
+    f_lo: f64,
+    f_hi: f64,
+    tol: f64,
+    max_harmonics: usize,
+    opts: TraceOptions,
+) -> Result<Vec<SweepPoint>, IhbError> {
     let mut n = opts.harmonics.max(1);
     let mut change = f64::INFINITY;
     while n <= max_harmonics {
         let tr = trace(model, p, f_index, f_lo, f_hi, TraceOptions { harmonics: n, ..opts })?;
-        let Some(big) = tr.iter().max_by(|a, b| a.response.amplitude[0].total_cmp(&b.response.amplitude[0])) else { return Ok(tr) };
+        let Some(big) = tr.iter().max_by(|a, b| a.response.amplitude[0].total_cmp(&b.response.amplitude[0])) else {
+            return Ok(tr);
+        };
         let q = with(p, f_index, big.frequency);
         let finer = solve(model, &q, big.response.omega, n + 2, Some(&pad(&big.response, n + 2)))?;
-        change = finer.amplitude.iter().zip(&big.response.amplitude).map(|(a, b)| (a - b).abs() / a.abs().max(1e-300)).fold(0.0, f64::max);
+        change = finer
+            .amplitude
+            .iter()
+            .zip(&big.response.amplitude)
+            .map(|(a, b)| (a - b).abs() / a.abs().max(1e-300))
+            .fold(0.0, f64::max);
         if change < tol {
             return Ok(tr);
         }
@@ -544,7 +600,14 @@ fn phase_shift(r: &Response, state: usize) -> Vec<DVector<f64>> {
 /// Newton on the balance with some coefficients pinned and `omega` and
 /// possibly one parameter free; `pinned` are indices into the flattened
 /// coefficients. Returns coefficients, omega and the parameter vector.
-fn solve_free(bal: &Balance, p: &[f64], mut a: Vec<DVector<f64>>, mut omega: f64, pinned: &[usize], param: Option<usize>) -> Result<(Vec<DVector<f64>>, f64, Vec<f64>), IhbError> {
+fn solve_free(
+    bal: &Balance,
+    p: &[f64],
+    mut a: Vec<DVector<f64>>,
+    mut omega: f64,
+    pinned: &[usize],
+    param: Option<usize>,
+) -> Result<(Vec<DVector<f64>>, f64, Vec<f64>), IhbError> {
     let ns = bal.model.info().n_states();
     let nb = bal.nb();
     let free: Vec<usize> = (0..ns * nb).filter(|k| !pinned.contains(k)).collect();
@@ -561,7 +624,10 @@ fn solve_free(bal: &Balance, p: &[f64], mut a: Vec<DVector<f64>>, mut omega: f64
         for (c, &k) in free.iter().enumerate() {
             j.set_column(c, &e.jac.column(k));
         }
-        j.set_column(free.len(), &column(bal, &q, omega, &a, Extra::Omega { forcing: None }, 1e-6 * omega.abs().max(1.0)));
+        j.set_column(
+            free.len(),
+            &column(bal, &q, omega, &a, Extra::Omega { forcing: None }, 1e-6 * omega.abs().max(1.0)),
+        );
         if let Some(pi) = param {
             j.set_column(free.len() + 1, &column(bal, &q, omega, &a, Extra::Param(pi), 1e-6 * q[pi].abs().max(1e-6)));
         }
@@ -630,7 +696,13 @@ pub struct BranchPoint {
 /// cosine coefficient of `state`, in its unit) the coefficients, the
 /// frequency and the parameter are solved for. Started from the Hopf
 /// eigenvector and the normal form's amplitude law.
-pub fn branch(model: &dyn Model, hopf: &crate::analysis::hopf::HopfPoint, state: usize, amplitudes: &[f64], harmonics: usize) -> Result<Vec<BranchPoint>, IhbError> {
+pub fn branch(
+    model: &dyn Model,
+    hopf: &crate::analysis::hopf::HopfPoint,
+    state: usize,
+    amplitudes: &[f64],
+    harmonics: usize,
+) -> Result<Vec<BranchPoint>, IhbError> {
     let n = harmonics;
     let bal = Balance::new(model, n);
     let nb = bal.nb();
@@ -640,7 +712,11 @@ pub fn branch(model: &dyn Model, hopf: &crate::analysis::hopf::HopfPoint, state:
         let (mut a, omega, mu) = match &prev {
             Some((a, w, mu)) => (a.clone(), *w, *mu),
             None => {
-                let a: Vec<DVector<f64>> = hopf_guess(hopf, state, amp, n).coefficients.iter().map(|c| DVector::from_column_slice(c)).collect();
+                let a: Vec<DVector<f64>> = hopf_guess(hopf, state, amp, n)
+                    .coefficients
+                    .iter()
+                    .map(|c| DVector::from_column_slice(c))
+                    .collect();
                 // half peak-to-peak of `state` ~ amplitude[state] sqrt|mu - mu_c|
                 let d = (amp / hopf.amplitude[state].max(1e-300)).powi(2);
                 let mu = hopf.critical + if hopf.above { d } else { -d };
@@ -660,7 +736,8 @@ pub fn branch(model: &dyn Model, hopf: &crate::analysis::hopf::HopfPoint, state:
         a[state][n + 1] = 0.0;
         let mut p = hopf.params.clone();
         p[hopf.param_index] = mu;
-        let (a, omega, q) = solve_free(&bal, &p, a, omega, &[state * nb + 1, state * nb + n + 1], Some(hopf.param_index))?;
+        let (a, omega, q) =
+            solve_free(&bal, &p, a, omega, &[state * nb + 1, state * nb + n + 1], Some(hopf.param_index))?;
         let mu = q[hopf.param_index];
         out.push(BranchPoint { param: mu, response: finish(model, omega, n, a.clone()) });
         prev = Some((a, omega, mu));

@@ -37,8 +37,16 @@ pub struct Orbit {
     pub multipliers_fd: Vec<C64>,
 }
 
-fn flow(model: &dyn Model, p: &[f64], x0: &[f64], t: f64, samples: Option<&mut Vec<Vec<f64>>>) -> Result<Vec<f64>, OrbitError> {
-    let mut sim = Simulator::new(model, p, x0, 0.0, Options { rtol: 1e-12, atol: 1e-15, h_max: t / 200.0, ..Options::default() }).map_err(|e| OrbitError::Flow(e.to_string()))?;
+fn flow(
+    model: &dyn Model,
+    p: &[f64],
+    x0: &[f64],
+    t: f64,
+    samples: Option<&mut Vec<Vec<f64>>>,
+) -> Result<Vec<f64>, OrbitError> {
+    let mut sim =
+        Simulator::new(model, p, x0, 0.0, Options { rtol: 1e-12, atol: 1e-15, h_max: t / 200.0, ..Options::default() })
+            .map_err(|e| OrbitError::Flow(e.to_string()))?;
     if let Some(s) = samples {
         let n = 400;
         s.push(x0.to_vec());
@@ -157,7 +165,8 @@ pub fn shoot(model: &dyn Model, p: &[f64], guess: &[f64], period: f64, section: 
     flow(model, p, &x, t, Some(&mut samples))?;
     let amplitude = (0..n)
         .map(|i| {
-            let (lo, hi) = samples.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), s| (a.min(s[i]), b.max(s[i])));
+            let (lo, hi) =
+                samples.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), s| (a.min(s[i]), b.max(s[i])));
             (hi - lo) / 2.0
         })
         .collect();

@@ -95,7 +95,8 @@ pub fn quasi_polynomial(mats: &[DMatrix<f64>]) -> Vec<QuasiTerm> {
         let exps: Vec<u32> = unflatten(flat, &sizes).into_iter().map(|e| e as u32).collect();
         let scale = coeffs.iter().fold(0.0f64, |a, b| a.max(b.abs()));
         if scale > 0.0 {
-            let cleaned: Vec<f64> = coeffs.iter().map(|&c| if c.abs() < 1e-13 * scale_of(&mats) { 0.0 } else { c }).collect();
+            let cleaned: Vec<f64> =
+                coeffs.iter().map(|&c| if c.abs() < 1e-13 * scale_of(&mats) { 0.0 } else { c }).collect();
             if cleaned.iter().any(|&c| c != 0.0) {
                 out.push(QuasiTerm { exponents: exps, coeffs: cleaned });
             }
@@ -183,7 +184,13 @@ pub fn format_quasi(terms: &[QuasiTerm], delay_names: &[&str]) -> String {
             .iter()
             .enumerate()
             .filter(|(_, &e)| e > 0)
-            .map(|(k, &e)| if e == 1 { format!("exp(-λ {})", delay_names[k]) } else { format!("exp(-{e} λ {})", delay_names[k]) })
+            .map(|(k, &e)| {
+                if e == 1 {
+                    format!("exp(-λ {})", delay_names[k])
+                } else {
+                    format!("exp(-{e} λ {})", delay_names[k])
+                }
+            })
             .collect();
         if exps.is_empty() {
             parts.push(poly);
@@ -295,7 +302,11 @@ pub(crate) fn lagrange_at(x: &[f64], s: f64) -> Vec<f64> {
     let n = x.len() - 1;
     let w = |j: usize| {
         let sign = if j % 2 == 0 { 1.0 } else { -1.0 };
-        if j == 0 || j == n { 0.5 * sign } else { sign }
+        if j == 0 || j == n {
+            0.5 * sign
+        } else {
+            sign
+        }
     };
     if let Some(j) = x.iter().position(|&xj| (xj - s).abs() < 1e-15) {
         let mut l = vec![0.0; n + 1];
@@ -309,7 +320,10 @@ pub(crate) fn lagrange_at(x: &[f64], s: f64) -> Vec<f64> {
 
 impl Linearization {
     /// At the equilibrium of `model` for parameters `p` (default inputs).
-    pub fn of(model: &dyn crate::dynamics::model::Model, p: &[f64]) -> Result<Self, crate::analysis::equilibrium::EquilibriumError> {
+    pub fn of(
+        model: &dyn crate::dynamics::model::Model,
+        p: &[f64],
+    ) -> Result<Self, crate::analysis::equilibrium::EquilibriumError> {
         let info = model.info();
         let x = crate::analysis::equilibrium::equilibrium(model, p, &info.default_inputs())?;
         let pd = model.pd(p);
@@ -429,7 +443,11 @@ impl Linearization {
         let s = self.char_matrix(lambda).svd(false, false).singular_values;
         let max = s.iter().fold(0.0f64, |a, b| a.max(*b));
         let min = s.iter().fold(f64::INFINITY, |a, b| a.min(*b));
-        if max > 0.0 { min / max } else { 0.0 }
+        if max > 0.0 {
+            min / max
+        } else {
+            0.0
+        }
     }
 
     /// The rightmost characteristic roots: collocation eigenvalues refined
@@ -450,7 +468,8 @@ impl Linearization {
             } else {
                 (z, 0.0)
             };
-            let lambda = if lambda.im.abs() < 1e-12 * lambda.norm().max(1.0) { C64::new(lambda.re, 0.0) } else { lambda };
+            let lambda =
+                if lambda.im.abs() < 1e-12 * lambda.norm().max(1.0) { C64::new(lambda.re, 0.0) } else { lambda };
             if out.iter().any(|r| (r.lambda - lambda).norm() < 1e-9 * lambda.norm().max(1.0)) {
                 continue;
             }

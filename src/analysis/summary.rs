@@ -115,7 +115,13 @@ impl HopfSummary {
 /// Every Hopf point of the equilibrium in `param` over `range` (default: half
 /// to twice the parameter's value), bracketed on `samples` steps; the first
 /// found, with the others in [`HopfSummary::others`].
-pub fn hopf(model: &dyn Model, p: &[f64], param: &str, range: Option<(f64, f64)>, samples: usize) -> Result<HopfSummary, AnalysisError> {
+pub fn hopf(
+    model: &dyn Model,
+    p: &[f64],
+    param: &str,
+    range: Option<(f64, f64)>,
+    samples: usize,
+) -> Result<HopfSummary, AnalysisError> {
     let t = Tracker::new(model, p, param)?;
     let v = p[t.index];
     let (lo, hi) = match range {
@@ -177,7 +183,9 @@ pub fn frequency_response(
     let info = model.info();
     let fi = info.param(param)?;
     if !(hi > lo && lo > 0.0) || points.is_some_and(|n| n < 2) || harmonics < 1 {
-        return Err(AnalysisError::Argument("--range LO HI needs 0 < LO < HI, --points at least 2, --harmonics at least 1".into()));
+        return Err(AnalysisError::Argument(
+            "--range LO HI needs 0 < LO < HI, --points at least 2, --harmonics at least 1".into(),
+        ));
     }
     let sweep = match points {
         Some(points) => {
@@ -190,7 +198,9 @@ pub fn frequency_response(
         .iter()
         .map(|s| {
             let q = with(p, fi, s.frequency);
-            let rho = PeriodicSystem::of(model, &q, &s.response).multipliers(Discretisation::Chebyshev { nodes: 12 })?.spectral_radius();
+            let rho = PeriodicSystem::of(model, &q, &s.response)
+                .multipliers(Discretisation::Chebyshev { nodes: 12 })?
+                .spectral_radius();
             Ok(ResponsePoint {
                 frequency: s.frequency,
                 amplitude: info.state_map(&s.response.amplitude),
@@ -431,7 +441,18 @@ pub fn critical_delay(
         if let Some(n) = check {
             let (a, b) = (0.98 * c.delay, 1.02 * c.delay);
             let fd = |n| -> Result<Option<f64>, AnalysisError> {
-                Ok(critical::critical_delay(model, p, fi, di, a, b, 1, 1e-10, Discretisation::FiniteDifference { stages: n })?.map(|c| c.delay))
+                Ok(critical::critical_delay(
+                    model,
+                    p,
+                    fi,
+                    di,
+                    a,
+                    b,
+                    1,
+                    1e-10,
+                    Discretisation::FiniteDifference { stages: n },
+                )?
+                .map(|c| c.delay))
             };
             let (f1, f2) = (fd(n)?, fd(2 * n)?);
             out.finite_difference = Some(FiniteDifferenceCritical {

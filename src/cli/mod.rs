@@ -76,7 +76,11 @@ pub fn print_json(value: &impl serde::Serialize) {
 }
 
 /// The model and its parameters, states and inputs from `MODEL [--variant V] [--set NAME=VALUE]...`.
-pub fn scenario(model: &str, variant: Option<&str>, set: &[String]) -> Result<maglev::dynamics::scenario::Scenario, CliError> {
+pub fn scenario(
+    model: &str,
+    variant: Option<&str>,
+    set: &[String],
+) -> Result<maglev::dynamics::scenario::Scenario, CliError> {
     let m = maglev::dynamics::scenario::find_model(model, variant)?;
     Ok(maglev::dynamics::scenario::Scenario::new(m, set)?)
 }

@@ -10,7 +10,14 @@ impl Args {
     pub fn run(&self) -> Result<(), CliError> {
         for m in maglev::dynamics::models::ALL {
             let i = m.info();
-            sayln!("{:<24} {} states, {} delays, {} inputs  {}", i.full_name(), i.n_states(), i.n_delays(), i.inputs.len(), i.description);
+            sayln!(
+                "{:<24} {} states, {} delays, {} inputs  {}",
+                i.full_name(),
+                i.n_states(),
+                i.n_delays(),
+                i.inputs.len(),
+                i.description
+            );
         }
         Ok(())
     }

@@ -76,7 +76,13 @@ impl Args {
             f.write_all(text.as_bytes()).map_err(|e| CliError::Write(path.clone(), e))?;
             eprintln!("wrote {} rows to {path}", rows.len());
         }
-        sayln!("{} from t = 0 to {} s ({} accepted steps, {} rejected)", info.full_name(), sim.time(), sim.stats.accepted, sim.stats.rejected);
+        sayln!(
+            "{} from t = 0 to {} s ({} accepted steps, {} rejected)",
+            info.full_name(),
+            sim.time(),
+            sim.stats.accepted,
+            sim.stats.rejected
+        );
         let last = rows.last().cloned().unwrap_or_default();
         let tail_from = rows.len() * 3 / 4;
         for (j, h) in header.iter().enumerate().skip(1) {

@@ -144,7 +144,12 @@ impl<'m> Simulator<'m> {
         let info = model.info();
         let n = info.n_states();
         if p.len() != info.params.len() || x0.len() != n {
-            return Err(SimError::Invalid(format!("{} expects {} parameters and {} states", info.full_name(), info.params.len(), n)));
+            return Err(SimError::Invalid(format!(
+                "{} expects {} parameters and {} states",
+                info.full_name(),
+                info.params.len(),
+                n
+            )));
         }
         check_options(&opts)?;
         let mut sim = Simulator {
@@ -172,7 +177,14 @@ impl<'m> Simulator<'m> {
     /// Starts at `t0` from a given past `x(t), t0 - tau_max <= t <= t0`
     /// (`past(t, out)`), stored as cubic Hermite segments of `pieces` per
     /// longest delay with derivatives by central differences of `past`.
-    pub fn with_past(model: &'m dyn Model, p: &[f64], past: &dyn Fn(f64, &mut [f64]), t0: f64, pieces: usize, opts: Options) -> Result<Self, SimError> {
+    pub fn with_past(
+        model: &'m dyn Model,
+        p: &[f64],
+        past: &dyn Fn(f64, &mut [f64]),
+        t0: f64,
+        pieces: usize,
+        opts: Options,
+    ) -> Result<Self, SimError> {
         let info = model.info();
         let n = info.n_states();
         let tau_max = info.delays.iter().map(|&i| p.get(i).copied().unwrap_or(0.0)).fold(0.0, f64::max);
@@ -190,7 +202,9 @@ impl<'m> Simulator<'m> {
             past(t, &mut v);
             v
         };
-        let slope = |t: f64| -> Vec<f64> { value(t + eps).iter().zip(value(t - eps)).map(|(a, b)| (a - b) / (2.0 * eps)).collect() };
+        let slope = |t: f64| -> Vec<f64> {
+            value(t + eps).iter().zip(value(t - eps)).map(|(a, b)| (a - b) / (2.0 * eps)).collect()
+        };
         let mut hist = History::new(start, &value(start));
         for k in 0..pieces {
             let (ta, tb) = (start + k as f64 * h, start + (k + 1) as f64 * h);
@@ -519,7 +533,8 @@ impl<'m> Simulator<'m> {
                     r[n + i] = d;
                     r[2 * n + i] = h * k[0][i] - d;
                     r[3 * n + i] = d - h * k[6][i] - r[2 * n + i];
-                    r[4 * n + i] = h * (D1 * k[0][i] + D3 * k[2][i] + D4 * k[3][i] + D5 * k[4][i] + D6 * k[5][i] + D7 * k[6][i]);
+                    r[4 * n + i] =
+                        h * (D1 * k[0][i] + D3 * k[2][i] + D4 * k[3][i] + D5 * k[4][i] + D6 * k[5][i] + D7 * k[6][i]);
                 }
                 let f_new = k[6].clone();
                 self.k = k;
@@ -660,7 +675,11 @@ impl<'m> Simulator<'m> {
         let stats = Stats { accepted: r.u64()?, rejected: r.u64()?, rhs_evals: r.u64()? };
         let info = model.info();
         let n = info.n_states();
-        if p.len() != info.params.len() || u.len() != info.inputs.len() || x.len() != n || f.as_ref().is_some_and(|f| f.len() != n) {
+        if p.len() != info.params.len()
+            || u.len() != info.inputs.len()
+            || x.len() != n
+            || f.as_ref().is_some_and(|f| f.len() != n)
+        {
             return Err(BytesError::Malformed("sizes do not match the model"));
         }
         Ok(Simulator {

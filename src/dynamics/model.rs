@@ -306,7 +306,18 @@ pub trait Model: Send + Sync {
     #[allow(clippy::too_many_arguments)]
     fn bilinear(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], a: &[C64], b: &[C64], out: &mut [C64]);
     #[allow(clippy::too_many_arguments)]
-    fn trilinear(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], a: &[C64], b: &[C64], c: &[C64], out: &mut [C64]);
+    fn trilinear(
+        &self,
+        t: f64,
+        x: &[f64],
+        xd: &[f64],
+        u: &[f64],
+        pd: &[f64],
+        a: &[C64],
+        b: &[C64],
+        c: &[C64],
+        out: &mut [C64],
+    );
 
     // ---- provided conveniences
 
@@ -402,5 +413,15 @@ pub trait GenericModel: Model {
     #[allow(clippy::too_many_arguments)]
     fn bilinear_g<F: Field>(t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], a: &[F], b: &[F], out: &mut [F]);
     #[allow(clippy::too_many_arguments)]
-    fn trilinear_g<F: Field>(t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], a: &[F], b: &[F], c: &[F], out: &mut [F]);
+    fn trilinear_g<F: Field>(
+        t: f64,
+        x: &[f64],
+        xd: &[f64],
+        u: &[f64],
+        pd: &[f64],
+        a: &[F],
+        b: &[F],
+        c: &[F],
+        out: &mut [F],
+    );
 }

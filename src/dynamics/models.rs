@@ -7,9 +7,7 @@ use crate::dynamics::model::Model;
 
 /// Finds a model by name and variant (`None`: the model's first variant).
 pub fn find(name: &str, variant: Option<&str>) -> Option<&'static dyn Model> {
-    ALL.iter()
-        .copied()
-        .find(|m| m.info().name == name && variant.is_none_or(|v| m.info().variant == v))
+    ALL.iter().copied().find(|m| m.info().name == name && variant.is_none_or(|v| m.info().variant == v))
 }
 
 /// Every model name with its variants, for messages.

@@ -70,7 +70,13 @@ impl Scenario {
                 let q = &info.params[i];
                 let (min, max) = (q.min.unwrap_or(f64::NEG_INFINITY), q.max.unwrap_or(f64::INFINITY));
                 if *v < min || *v > max {
-                    return Err(ScenarioError::OutOfRange { name: k.clone(), value: *v, unit: q.unit.to_string(), min, max });
+                    return Err(ScenarioError::OutOfRange {
+                        name: k.clone(),
+                        value: *v,
+                        unit: q.unit.to_string(),
+                        min,
+                        max,
+                    });
                 }
                 params[i] = *v;
             } else if let Some(i) = info.inputs.iter().position(|q| q.name == k) {

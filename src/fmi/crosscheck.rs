@@ -51,14 +51,20 @@ pub fn write_tree(models: &[&dyn Model], binary: &Path, root: &Path) -> Result<V
         let u1 = step_inputs(m);
         if !info.inputs.is_empty() {
             let names: Vec<&str> = info.inputs.iter().map(|i| i.name).collect();
-            let row = |t: f64, u: &[f64]| format!("{t},{}\n", u.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(","));
-            let text = format!("\"time\",{}\n", names.iter().map(|n| format!("\"{n}\"")).collect::<Vec<_>>().join(",")) + &row(START, &u0) + &row(T_STEP, &u0) + &row(T_STEP, &u1) + &row(STOP, &u1);
+            let row =
+                |t: f64, u: &[f64]| format!("{t},{}\n", u.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(","));
+            let text = format!("\"time\",{}\n", names.iter().map(|n| format!("\"{n}\"")).collect::<Vec<_>>().join(","))
+                + &row(START, &u0)
+                + &row(T_STEP, &u0)
+                + &row(T_STEP, &u1)
+                + &row(STOP, &u1);
             std::fs::write(dir.join(format!("{id}_in.csv")), text).map_err(|e| io(&dir, e))?;
         }
         // reference: the states and outputs, inputs held piecewise constant
         let p = info.default_params();
         let x0 = m.equilibrium_point(&m.pd(&p));
-        let mut sim = Simulator::new(m, &p, &x0, START, Options { rtol: 1e-10, atol: 1e-13, ..Options::default() }).map_err(|e| PackageError::Zip(e.to_string()))?;
+        let mut sim = Simulator::new(m, &p, &x0, START, Options { rtol: 1e-10, atol: 1e-13, ..Options::default() })
+            .map_err(|e| PackageError::Zip(e.to_string()))?;
         let mut header = vec!["\"time\"".to_string()];
         header.extend(info.states.iter().map(|s| format!("\"{}\"", s.name)));
         header.extend(info.outputs.iter().map(|s| format!("\"{}\"", s.name)));

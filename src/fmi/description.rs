@@ -4,8 +4,9 @@ use std::collections::BTreeMap;
 
 use fmi_schema::fmi2::{
     BaseUnit, Category, Causality, CoSimulation, DefaultExperiment, DisplayUnit, Fmi2ModelDescription, Fmi2Unit,
-    Fmi2VariableDependency, Initial, Integer, LogCategories, ModelStructure, ModelVariables, Outputs, Real, RealAttributes,
-    ScalarVariable, ScalarVariableElement, SimpleType, SimpleTypeElement, TypeDefinitions, UnitDefinitions, Variability,
+    Fmi2VariableDependency, Initial, Integer, LogCategories, ModelStructure, ModelVariables, Outputs, Real,
+    RealAttributes, ScalarVariable, ScalarVariableElement, SimpleType, SimpleTypeElement, TypeDefinitions,
+    UnitDefinitions, Variability,
 };
 
 use super::{model_identifier, units, Layout, Role, METHOD_NAME, VR_METHOD};
@@ -94,7 +95,9 @@ pub fn model_description(model: &dyn Model) -> Result<String, DescriptionError> 
                         offset: None,
                     }),
                     display_unit: units::display_unit(u)
-                        .map(|(n, f)| vec![DisplayUnit { name: n.to_string(), factor: Some(f), offset: None, inverse: None }])
+                        .map(|(n, f)| {
+                            vec![DisplayUnit { name: n.to_string(), factor: Some(f), offset: None, inverse: None }]
+                        })
                         .unwrap_or_default(),
                 })
             })
@@ -130,10 +133,20 @@ pub fn model_description(model: &dyn Model) -> Result<String, DescriptionError> 
             Role::Param(k) => {
                 let p = &info.params[k];
                 let var = if p.tunable { Variability::Tunable } else { Variability::Fixed };
-                let desc = if p.symbol != p.name { format!("{} ({})", p.description, p.symbol) } else { p.description.to_string() };
+                let desc = if p.symbol != p.name {
+                    format!("{} ({})", p.description, p.symbol)
+                } else {
+                    p.description.to_string()
+                };
                 (Causality::Parameter, var, Some(Initial::Exact), Some(p.value), desc)
             }
-            Role::Solver(s) => (Causality::Parameter, Variability::Fixed, Some(Initial::Exact), Some(s.default_value()), s.description().to_string()),
+            Role::Solver(s) => (
+                Causality::Parameter,
+                Variability::Fixed,
+                Some(Initial::Exact),
+                Some(s.default_value()),
+                s.description().to_string(),
+            ),
             Role::State(k) => (
                 Causality::Output,
                 Variability::Continuous,
@@ -141,8 +154,20 @@ pub fn model_description(model: &dyn Model) -> Result<String, DescriptionError> 
                 Some(x0[k]),
                 format!("state: {}; start = equilibrium unless set before initialisation", info.states[k].description),
             ),
-            Role::Output(k) => (Causality::Output, Variability::Continuous, Some(Initial::Calculated), None, info.outputs[k].description.to_string()),
-            Role::Input(k) => (Causality::Input, Variability::Continuous, None, Some(info.inputs[k].default), info.inputs[k].description.to_string()),
+            Role::Output(k) => (
+                Causality::Output,
+                Variability::Continuous,
+                Some(Initial::Calculated),
+                None,
+                info.outputs[k].description.to_string(),
+            ),
+            Role::Input(k) => (
+                Causality::Input,
+                Variability::Continuous,
+                None,
+                Some(info.inputs[k].default),
+                info.inputs[k].description.to_string(),
+            ),
         };
         variables.push(ScalarVariable {
             name: layout.name(r).to_string(),
@@ -157,7 +182,10 @@ pub fn model_description(model: &dyn Model) -> Result<String, DescriptionError> 
     variables.push(ScalarVariable {
         name: METHOD_NAME.to_string(),
         value_reference: VR_METHOD,
-        description: Some("integrator: 0 = adaptive Dormand-Prince 5(4) with dense output, 1 = fixed-step RK4 (solver.rk4_step)".into()),
+        description: Some(
+            "integrator: 0 = adaptive Dormand-Prince 5(4) with dense output, 1 = fixed-step RK4 (solver.rk4_step)"
+                .into(),
+        ),
         causality: Causality::Parameter,
         variability: Some(Variability::Fixed),
         initial: Some(Initial::Exact),
@@ -170,11 +198,28 @@ pub fn model_description(model: &dyn Model) -> Result<String, DescriptionError> 
     let mut initial_unknowns = Vec::new();
     for &r in &layout.roles {
         match r {
-            Role::State(_) => outputs.push(Fmi2VariableDependency { index: index_of(r), dependencies: vec![], dependencies_kind: vec![] }),
+            Role::State(_) => outputs.push(Fmi2VariableDependency {
+                index: index_of(r),
+                dependencies: vec![],
+                dependencies_kind: vec![],
+            }),
             Role::Output(k) => {
-                let deps: Vec<u32> = info.jac_yu_pattern.iter().filter(|&&(o, _)| o == k).map(|&(_, j)| index_of(Role::Input(j))).collect();
-                outputs.push(Fmi2VariableDependency { index: index_of(r), dependencies: deps, dependencies_kind: vec![] });
-                initial_unknowns.push(Fmi2VariableDependency { index: index_of(r), dependencies: vec![], dependencies_kind: vec![] });
+                let deps: Vec<u32> = info
+                    .jac_yu_pattern
+                    .iter()
+                    .filter(|&&(o, _)| o == k)
+                    .map(|&(_, j)| index_of(Role::Input(j)))
+                    .collect();
+                outputs.push(Fmi2VariableDependency {
+                    index: index_of(r),
+                    dependencies: deps,
+                    dependencies_kind: vec![],
+                });
+                initial_unknowns.push(Fmi2VariableDependency {
+                    index: index_of(r),
+                    dependencies: vec![],
+                    dependencies_kind: vec![],
+                });
             }
             _ => {}
         }
@@ -228,11 +273,16 @@ pub fn model_description(model: &dyn Model) -> Result<String, DescriptionError> 
     };
     let xml = fmi_schema::serialize(&md, false).map_err(|e| DescriptionError::Xml(e.to_string()))?;
     let categories = LogCategories {
-        categories: LOG_CATEGORIES.iter().map(|(n, d)| Category { name: n.to_string(), description: Some(d.to_string()) }).collect(),
+        categories: LOG_CATEGORIES
+            .iter()
+            .map(|(n, d)| Category { name: n.to_string(), description: Some(d.to_string()) })
+            .collect(),
     };
-    let experiment = DefaultExperiment { start_time: Some(0.0), stop_time: Some(2.0), tolerance: Some(1e-6), step_size: Some(1e-3) };
+    let experiment =
+        DefaultExperiment { start_time: Some(0.0), stop_time: Some(2.0), tolerance: Some(1e-6), step_size: Some(1e-3) };
     let xerr = |e: fmi_schema::Error| DescriptionError::Xml(e.to_string());
-    let middle = fmi_schema::serialize(&categories, true).map_err(xerr)? + &fmi_schema::serialize(&experiment, true).map_err(xerr)?;
+    let middle = fmi_schema::serialize(&categories, true).map_err(xerr)?
+        + &fmi_schema::serialize(&experiment, true).map_err(xerr)?;
     // The FMI 2.0 schema orders ..., TypeDefinitions, LogCategories, DefaultExperiment, ModelVariables.
     let at = xml.find("<ModelVariables").ok_or_else(|| DescriptionError::Xml("no ModelVariables element".into()))?;
     let xml = format!("{}{}{}", &xml[..at], middle, &xml[at..]);
@@ -251,7 +301,8 @@ fn mark_no_feedthrough(xml: &str, indices: &[u32]) -> String {
     };
     let mut block = xml[start..end].to_string();
     for i in indices {
-        block = block.replace(&format!("<Unknown index=\"{i}\"/>"), &format!("<Unknown index=\"{i}\" dependencies=\"\"/>"));
+        block =
+            block.replace(&format!("<Unknown index=\"{i}\"/>"), &format!("<Unknown index=\"{i}\" dependencies=\"\"/>"));
     }
     format!("{}{}{}", &xml[..start], block, &xml[end..])
 }

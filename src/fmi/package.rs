@@ -14,7 +14,9 @@ use crate::dynamics::model::Model;
 pub enum PackageError {
     #[error(transparent)]
     Description(#[from] DescriptionError),
-    #[error("the FMU library {0} does not exist; build it with `cargo build --release -p maglev-fmu` or pass --binary")]
+    #[error(
+        "the FMU library {0} does not exist; build it with `cargo build --release -p maglev-fmu` or pass --binary"
+    )]
     NoBinary(PathBuf),
     #[error("{0}: {1}")]
     Io(PathBuf, std::io::Error),
@@ -52,7 +54,11 @@ pub fn documentation(model: &dyn Model) -> String {
     if !info.variant_description.is_empty() {
         h.push_str(&format!("<p>Variant <code>{}</code>: {}</p>\n", esc(info.variant), esc(info.variant_description)));
     }
-    h.push_str(&format!("<p>Source: {}</p>\n<p>Generated from <code>{}</code> by maglev-gen.</p>\n", esc(info.source), esc(info.file)));
+    h.push_str(&format!(
+        "<p>Source: {}</p>\n<p>Generated from <code>{}</code> by maglev-gen.</p>\n",
+        esc(info.source),
+        esc(info.file)
+    ));
     h.push_str("<h2>Equations</h2>\n<pre>\n");
     for e in info.equations {
         h.push_str(&esc(e));
@@ -64,13 +70,21 @@ pub fn documentation(model: &dyn Model) -> String {
         let (caus, start, desc) = match r {
             Role::Param(k) => {
                 let p = &info.params[k];
-                let kind = if p.is_delay { "parameter (delay)" } else if p.tunable { "parameter (tunable)" } else { "parameter" };
+                let kind = if p.is_delay {
+                    "parameter (delay)"
+                } else if p.tunable {
+                    "parameter (tunable)"
+                } else {
+                    "parameter"
+                };
                 (kind.to_string(), format!("{}", p.value), format!("{} [{}]", p.description, p.symbol))
             }
             Role::Solver(s) => ("parameter".into(), format!("{}", s.default_value()), s.description().to_string()),
             Role::State(k) => ("output (state)".into(), format!("{}", x0[k]), info.states[k].description.to_string()),
             Role::Output(k) => ("output".into(), String::new(), info.outputs[k].description.to_string()),
-            Role::Input(k) => ("input".into(), format!("{}", info.inputs[k].default), info.inputs[k].description.to_string()),
+            Role::Input(k) => {
+                ("input".into(), format!("{}", info.inputs[k].default), info.inputs[k].description.to_string())
+            }
         };
         h.push_str(&format!(
             "<tr><td>{vr}</td><td><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",

@@ -9,9 +9,9 @@ use plotters::prelude::*;
 use rayon::prelude::*;
 
 use crate::analysis::hopf::Tracker;
+use crate::analysis::spectrum::Linearization;
 use crate::dynamics::model::Model;
 use crate::dynamics::params::with;
-use crate::analysis::spectrum::Linearization;
 
 /// Errors writing a chart.
 #[derive(Debug, thiserror::Error)]
@@ -30,14 +30,24 @@ fn index(model: &dyn Model, name: &str) -> Result<usize, ChartError> {
 
 /// The first Hopf crossing of `delay` in `(0, tau_max]` for each value of
 /// `gain` (None where the equilibrium has no such crossing).
-pub fn critical_delay_curve(model: &dyn Model, base: &[f64], gain: &str, values: &[f64], delay: &str, tau_max: f64) -> Result<Vec<(f64, Option<f64>)>, ChartError> {
+pub fn critical_delay_curve(
+    model: &dyn Model,
+    base: &[f64],
+    gain: &str,
+    values: &[f64],
+    delay: &str,
+    tau_max: f64,
+) -> Result<Vec<(f64, Option<f64>)>, ChartError> {
     let gi = index(model, gain)?;
     index(model, delay)?;
     Ok(values
         .par_iter()
         .map(|&g| {
             let p = with(base, gi, g);
-            let tc = Tracker::new(model, &p, delay).ok().and_then(|t| t.crossings(tau_max * 1e-3, tau_max, 30).ok()).map(|hs| hs[0].critical);
+            let tc = Tracker::new(model, &p, delay)
+                .ok()
+                .and_then(|t| t.crossings(tau_max * 1e-3, tau_max, 30).ok())
+                .map(|hs| hs[0].critical);
             (g, tc)
         })
         .collect())
@@ -45,7 +55,14 @@ pub fn critical_delay_curve(model: &dyn Model, base: &[f64], gain: &str, values:
 
 /// Whether the equilibrium is asymptotically stable on a grid of two
 /// parameters (rows: `ys`, columns: `xs`), by the rightmost characteristic root.
-pub fn stability_region(model: &dyn Model, base: &[f64], x: &str, xs: &[f64], y: &str, ys: &[f64]) -> Result<Vec<Vec<bool>>, ChartError> {
+pub fn stability_region(
+    model: &dyn Model,
+    base: &[f64],
+    x: &str,
+    xs: &[f64],
+    y: &str,
+    ys: &[f64],
+) -> Result<Vec<Vec<bool>>, ChartError> {
     let (xi, yi) = (index(model, x)?, index(model, y)?);
     Ok(ys
         .par_iter()
@@ -54,7 +71,11 @@ pub fn stability_region(model: &dyn Model, base: &[f64], x: &str, xs: &[f64], y:
                 .map(|&xv| {
                     let p = with(&with(base, xi, xv), yi, yv);
                     Linearization::of(model, &p)
-                        .map(|l| l.roots(crate::analysis::spectrum::SpectrumOptions { nodes: 24, count: 2 }).first().is_some_and(|r| r.lambda.re < 0.0))
+                        .map(|l| {
+                            l.roots(crate::analysis::spectrum::SpectrumOptions { nodes: 24, count: 2 })
+                                .first()
+                                .is_some_and(|r| r.lambda.re < 0.0)
+                        })
                         .unwrap_or(false)
                 })
                 .collect()
@@ -75,7 +96,12 @@ fn write(path: &Path, text: &str) -> Result<(), ChartError> {
 }
 
 /// CSV of curves sharing nothing but their labels: `label,x,y` rows.
-pub fn curves_csv(path: &Path, xlabel: &str, ylabel: &str, series: &[(String, Vec<(f64, Option<f64>)>)]) -> Result<(), ChartError> {
+pub fn curves_csv(
+    path: &Path,
+    xlabel: &str,
+    ylabel: &str,
+    series: &[(String, Vec<(f64, Option<f64>)>)],
+) -> Result<(), ChartError> {
     let mut s = format!("series,{xlabel},{ylabel}\n");
     for (name, pts) in series {
         for (x, y) in pts {
@@ -86,13 +112,27 @@ pub fn curves_csv(path: &Path, xlabel: &str, ylabel: &str, series: &[(String, Ve
 }
 
 /// A line chart of several series, each with its own x values.
-pub fn curves_svg(path: &Path, title: &str, xlabel: &str, ylabel: &str, series: &[(String, Vec<(f64, Option<f64>)>)]) -> Result<(), ChartError> {
-    let branches: Vec<(String, Branch)> = series.iter().map(|(n, pts)| (n.clone(), pts.iter().map(|&(x, y)| (x, y, true)).collect())).collect();
+pub fn curves_svg(
+    path: &Path,
+    title: &str,
+    xlabel: &str,
+    ylabel: &str,
+    series: &[(String, Vec<(f64, Option<f64>)>)],
+) -> Result<(), ChartError> {
+    let branches: Vec<(String, Branch)> =
+        series.iter().map(|(n, pts)| (n.clone(), pts.iter().map(|&(x, y)| (x, y, true)).collect())).collect();
     lines_svg(path, title, xlabel, ylabel, &branches, None)
 }
 
 /// CSV and SVG of a stability region: `x,y,stable` rows, stable cells shaded.
-pub fn region_files(csv: &Path, svg: &Path, title: &str, (xlabel, xs): (&str, &[f64]), (ylabel, ys): (&str, &[f64]), grid: &[Vec<bool>]) -> Result<(), ChartError> {
+pub fn region_files(
+    csv: &Path,
+    svg: &Path,
+    title: &str,
+    (xlabel, xs): (&str, &[f64]),
+    (ylabel, ys): (&str, &[f64]),
+    grid: &[Vec<bool>],
+) -> Result<(), ChartError> {
     let mut s = format!("{xlabel},{ylabel},stable\n");
     for (j, y) in ys.iter().enumerate() {
         for (i, x) in xs.iter().enumerate() {
@@ -112,7 +152,12 @@ pub fn region_files(csv: &Path, svg: &Path, title: &str, (xlabel, xs): (&str, &[
         .build_cartesian_2d(xs[0]..xs[xs.len() - 1] + dx, ys[0]..ys[ys.len() - 1] + dy)
         .map_err(|e| err(e.to_string()))?;
     chart.configure_mesh().x_desc(xlabel).y_desc(ylabel).draw().map_err(|e| err(e.to_string()))?;
-    let cells = ys.iter().enumerate().flat_map(|(j, &y)| xs.iter().enumerate().filter(move |(i, _)| grid[j][*i]).map(move |(_, &x)| Rectangle::new([(x, y), (x + dx, y + dy)], BLUE.mix(0.35).filled())));
+    let cells = ys.iter().enumerate().flat_map(|(j, &y)| {
+        xs.iter()
+            .enumerate()
+            .filter(move |(i, _)| grid[j][*i])
+            .map(move |(_, &x)| Rectangle::new([(x, y), (x + dx, y + dy)], BLUE.mix(0.35).filled()))
+    });
     chart.draw_series(cells).map_err(|e| err(e.to_string()))?;
     root.present().map_err(|e| err(e.to_string()))?;
     Ok(())
@@ -134,12 +179,26 @@ pub fn branches_csv(path: &Path, xlabel: &str, ylabel: &str, series: &[(String, 
 
 /// A line chart of branches: stable stretches drawn thick, unstable ones
 /// thin and faint (the legend says which is which).
-pub fn branches_svg(path: &Path, title: &str, xlabel: &str, ylabel: &str, series: &[(String, Branch)]) -> Result<(), ChartError> {
+pub fn branches_svg(
+    path: &Path,
+    title: &str,
+    xlabel: &str,
+    ylabel: &str,
+    series: &[(String, Branch)],
+) -> Result<(), ChartError> {
     lines_svg(path, title, xlabel, ylabel, series, Some("thick: stable, thin: unstable (Floquet)"))
 }
 
-fn lines_svg(path: &Path, title: &str, xlabel: &str, ylabel: &str, series: &[(String, Branch)], footer: Option<&str>) -> Result<(), ChartError> {
-    let pts: Vec<(f64, f64)> = series.iter().flat_map(|s| s.1.iter().filter_map(|(x, y, _)| y.map(|y| (*x, y)))).collect();
+fn lines_svg(
+    path: &Path,
+    title: &str,
+    xlabel: &str,
+    ylabel: &str,
+    series: &[(String, Branch)],
+    footer: Option<&str>,
+) -> Result<(), ChartError> {
+    let pts: Vec<(f64, f64)> =
+        series.iter().flat_map(|s| s.1.iter().filter_map(|(x, y, _)| y.map(|y| (*x, y)))).collect();
     let err = |e: String| ChartError::Draw(path.display().to_string(), e);
     if pts.is_empty() {
         return Err(err("no points to draw".into()));
@@ -187,7 +246,8 @@ fn lines_svg(path: &Path, title: &str, xlabel: &str, ylabel: &str, series: &[(St
             let style = if st { c.stroke_width(2) } else { c.mix(0.45).stroke_width(1) };
             let s = chart.draw_series(LineSeries::new(run, style)).map_err(|e| err(e.to_string()))?;
             if !labelled {
-                s.label(name.clone()).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+                s.label(name.clone())
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
                 labelled = true;
             }
         }
@@ -199,7 +259,12 @@ fn lines_svg(path: &Path, title: &str, xlabel: &str, ylabel: &str, series: &[(St
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(1)));
         }
     }
-    chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).draw().map_err(|e| err(e.to_string()))?;
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|e| err(e.to_string()))?;
     if let Some(text) = footer {
         root.draw(&Text::new(text, (90, 455), ("sans-serif", 13))).map_err(|e| err(e.to_string()))?;
     }

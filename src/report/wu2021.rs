@@ -12,10 +12,10 @@ use std::path::Path;
 use rayon::prelude::*;
 
 use super::{params_with, row};
-use crate::report::charts::{branches_csv, branches_svg, linspace, Branch, ChartError};
 use crate::analysis::critical::{critical_delay, richardson, stability};
 use crate::analysis::floquet::Discretisation;
 use crate::dynamics::model::Model;
+use crate::report::charts::{branches_csv, branches_svg, linspace, Branch, ChartError};
 
 const CHEB: Discretisation = Discretisation::Chebyshev { nodes: 12 };
 const LIFT: [f64; 3] = [1.2, 0.0, -1.2];
@@ -53,7 +53,22 @@ pub fn table2(out: &mut String) {
             let (fi, ti) = (index(m, "f"), index(m, "t_p"));
             let ours = match critical_delay(m, &p, fi, ti, 1e-3, 0.03, 29, 1e-10, CHEB) {
                 Ok(Some(c)) => {
-                    let fd = |n| critical_delay(m, &p, fi, ti, 0.98 * c.delay, 1.02 * c.delay, 1, 1e-10, Discretisation::FiniteDifference { stages: n }).ok().flatten().map(|c| c.delay);
+                    let fd = |n| {
+                        critical_delay(
+                            m,
+                            &p,
+                            fi,
+                            ti,
+                            0.98 * c.delay,
+                            1.02 * c.delay,
+                            1,
+                            1e-10,
+                            Discretisation::FiniteDifference { stages: n },
+                        )
+                        .ok()
+                        .flatten()
+                        .map(|c| c.delay)
+                    };
                     let check = match (fd(50), fd(100)) {
                         (Some(a), Some(b)) => format!("{:.6}", richardson(a, b)),
                         _ => "-".into(),
@@ -101,10 +116,24 @@ pub fn figures(dir: &Path) -> Result<String, ChartError> {
                 .collect();
             let name = format!("wu2021_fig{fig}{}_amplitude_vs_{delay}", panels[k]);
             branches_csv(&dir.join(format!("{name}.csv")), &format!("{delay} [s]"), "amplitude [mm]", &series)?;
-            branches_svg(&dir.join(format!("{name}.svg")), &format!("Wu et al. 2021, Fig. {fig}{}: amplitude of s against {delay}, C_L = {cl}", panels[k]), &format!("{delay} [s]"), "amplitude [mm]", &series)?;
+            branches_svg(
+                &dir.join(format!("{name}.svg")),
+                &format!("Wu et al. 2021, Fig. {fig}{}: amplitude of s against {delay}, C_L = {cl}", panels[k]),
+                &format!("{delay} [s]"),
+                "amplitude [mm]",
+                &series,
+            )?;
             let at10 = &series[1].1;
             let first_unstable = at10.iter().find(|p| !p.2).map(|p| format!("{:.3} s", p.0)).unwrap_or("none".into());
-            row(&mut out, &format!("Fig. {fig}{} (C_L = {cl:+.1}), f = 10 Hz", panels[k]), &format!("{delay} = 0: {}, first unstable {delay}: {first_unstable}", at10[0].1.map_or("-".into(), |v| format!("{v:.4} mm"))), "");
+            row(
+                &mut out,
+                &format!("Fig. {fig}{} (C_L = {cl:+.1}), f = 10 Hz", panels[k]),
+                &format!(
+                    "{delay} = 0: {}, first unstable {delay}: {first_unstable}",
+                    at10[0].1.map_or("-".into(), |v| format!("{v:.4} mm"))
+                ),
+                "",
+            );
         }
     }
     // Figs. 4 and 8: amplitude-frequency curves at three delays, arc-length continuation
@@ -116,7 +145,16 @@ pub fn figures(dir: &Path) -> Result<String, ChartError> {
                 .map(|&cl| {
                     let p = base(m, &[("C_L", cl), (delay, d)]);
                     let fi = index(m, "f");
-                    let b: Branch = match crate::analysis::ihb::trace_converged(m, &p, fi, 30.0, 5.0, 1e-4, 16, crate::analysis::ihb::TraceOptions { harmonics: 6, max_points: 1000, ..Default::default() }) {
+                    let b: Branch = match crate::analysis::ihb::trace_converged(
+                        m,
+                        &p,
+                        fi,
+                        30.0,
+                        5.0,
+                        1e-4,
+                        16,
+                        crate::analysis::ihb::TraceOptions { harmonics: 6, max_points: 1000, ..Default::default() },
+                    ) {
                         // from the small responses at 30 Hz down to 5 Hz, kept within the range
                         Ok(tr) => tr
                             .iter()
@@ -124,7 +162,10 @@ pub fn figures(dir: &Path) -> Result<String, ChartError> {
                             .map(|s| {
                                 let mut q = p.clone();
                                 q[fi] = s.frequency;
-                                let st = crate::analysis::floquet::PeriodicSystem::of(m, &q, &s.response).multipliers(CHEB).map(|mu| mu.spectral_radius() < 1.0).unwrap_or(false);
+                                let st = crate::analysis::floquet::PeriodicSystem::of(m, &q, &s.response)
+                                    .multipliers(CHEB)
+                                    .map(|mu| mu.spectral_radius() < 1.0)
+                                    .unwrap_or(false);
                                 (s.frequency, Some(s.response.amplitude[0] * 1e3), st)
                             })
                             .collect(),
@@ -139,19 +180,46 @@ pub fn figures(dir: &Path) -> Result<String, ChartError> {
                 continue;
             }
             branches_csv(&dir.join(format!("{name}.csv")), "f [Hz]", "amplitude [mm]", &series)?;
-            branches_svg(&dir.join(format!("{name}.svg")), &format!("Wu et al. 2021, Fig. {fig}{}: amplitude-frequency, {delay} = {d} s", panels[k]), "f [Hz]", "amplitude [mm]", &series)?;
+            branches_svg(
+                &dir.join(format!("{name}.svg")),
+                &format!("Wu et al. 2021, Fig. {fig}{}: amplitude-frequency, {delay} = {d} s", panels[k]),
+                "f [Hz]",
+                "amplitude [mm]",
+                &series,
+            )?;
             let c0 = &series[1].1;
             if c0.is_empty() {
-                row(&mut out, &format!("Fig. {fig}{} ({delay} = {d} s), C_L = 0", panels[k]), "the continuation found no response from 5 Hz", "");
+                row(
+                    &mut out,
+                    &format!("Fig. {fig}{} ({delay} = {d} s), C_L = 0", panels[k]),
+                    "the continuation found no response from 5 Hz",
+                    "",
+                );
                 continue;
             }
-            let peak = c0.iter().filter_map(|p| p.1.map(|y| (p.0, y))).fold((0.0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
+            let peak =
+                c0.iter().filter_map(|p| p.1.map(|y| (p.0, y))).fold((0.0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
             let stable = c0.iter().all(|p| p.2);
-            row(&mut out, &format!("Fig. {fig}{} ({delay} = {d} s), C_L = 0", panels[k]), &format!("largest {:.4} mm at {:.2} Hz, {}", peak.1, peak.0, if stable { "stable" } else { "partly unstable" }), if fig == 4 { "peak near 15 Hz" } else { "peak near 10 Hz" });
+            row(
+                &mut out,
+                &format!("Fig. {fig}{} ({delay} = {d} s), C_L = 0", panels[k]),
+                &format!(
+                    "largest {:.4} mm at {:.2} Hz, {}",
+                    peak.1,
+                    peak.0,
+                    if stable { "stable" } else { "partly unstable" }
+                ),
+                if fig == 4 { "peak near 15 Hz" } else { "peak near 10 Hz" },
+            );
         }
     }
     // Figs. 5, 6, 9, 10: critical delay against a gain
-    for (fig, delay, gain, lo, hi, hi_delay) in [(5, "t_p", "kp", 1500.0, 4000.0, 0.03), (6, "t_p", "kd", 5.0, 60.0, 0.03), (9, "t_d", "kp", 1500.0, 4000.0, 0.15), (10, "t_d", "kd", 5.0, 60.0, 0.15)] {
+    for (fig, delay, gain, lo, hi, hi_delay) in [
+        (5, "t_p", "kp", 1500.0, 4000.0, 0.03),
+        (6, "t_p", "kd", 5.0, 60.0, 0.03),
+        (9, "t_d", "kp", 1500.0, 4000.0, 0.15),
+        (10, "t_d", "kd", 5.0, 60.0, 0.15),
+    ] {
         eprintln!("wu2021: Fig. {fig} (critical {delay} against {gain}) ...");
         let xs = linspace(lo, hi, 21);
         let series: Vec<(String, Branch)> = LIFT
@@ -170,8 +238,19 @@ pub fn figures(dir: &Path) -> Result<String, ChartError> {
             .collect();
         let name = format!("wu2021_fig{fig}_critical_{delay}_vs_{gain}");
         let unit = if gain == "kp" { "A/m" } else { "A s/m" };
-        branches_csv(&dir.join(format!("{name}.csv")), &format!("{gain} [{unit}]"), &format!("critical {delay} [s]"), &series)?;
-        branches_svg(&dir.join(format!("{name}.svg")), &format!("Wu et al. 2021, Fig. {fig}: critical {delay} against {gain}"), &format!("{gain} [{unit}]"), &format!("critical {delay} [s]"), &series)?;
+        branches_csv(
+            &dir.join(format!("{name}.csv")),
+            &format!("{gain} [{unit}]"),
+            &format!("critical {delay} [s]"),
+            &series,
+        )?;
+        branches_svg(
+            &dir.join(format!("{name}.svg")),
+            &format!("Wu et al. 2021, Fig. {fig}: critical {delay} against {gain}"),
+            &format!("{gain} [{unit}]"),
+            &format!("critical {delay} [s]"),
+            &series,
+        )?;
         let c0: Vec<(f64, f64)> = series[1].1.iter().filter_map(|p| p.1.map(|y| (p.0, y))).collect();
         let trend = match (c0.first(), c0.last()) {
             (Some(a), Some(b)) => format!("{gain} = {}: {:.5} s -> {gain} = {}: {:.5} s", a.0, a.1, b.0, b.1),
@@ -206,8 +285,23 @@ pub fn figures(dir: &Path) -> Result<String, ChartError> {
         .map(|(n, b)| (n.clone(), b.iter().filter_map(|&(td, tp, s)| tp.map(|tp| (tp, Some(td), s))).collect()))
         .collect();
     branches_csv(&dir.join("wu2021_fig11_boundary_tp_td.csv"), "critical t_p [s]", "t_d [s]", &swapped)?;
-    branches_svg(&dir.join("wu2021_fig11_boundary_tp_td.svg"), "Wu et al. 2021, Fig. 11: stability boundary (stable below-left)", "t_p [s]", "t_d [s]", &swapped)?;
+    branches_svg(
+        &dir.join("wu2021_fig11_boundary_tp_td.svg"),
+        "Wu et al. 2021, Fig. 11: stability boundary (stable below-left)",
+        "t_p [s]",
+        "t_d [s]",
+        &swapped,
+    )?;
     let c0 = &series[1].1;
-    row(&mut out, "Fig. 11: C_L = 0 critical t_p", &format!("t_d = 0: {}, t_d = 0.06 s: {}", c0[0].1.map_or("-".into(), |v| format!("{v:.5} s")), c0.last().and_then(|p| p.1).map_or("none".into(), |v| format!("{v:.5} s"))), "boundary falls as t_d grows");
+    row(
+        &mut out,
+        "Fig. 11: C_L = 0 critical t_p",
+        &format!(
+            "t_d = 0: {}, t_d = 0.06 s: {}",
+            c0[0].1.map_or("-".into(), |v| format!("{v:.5} s")),
+            c0.last().and_then(|p| p.1).map_or("none".into(), |v| format!("{v:.5} s"))
+        ),
+        "boundary falls as t_d grows",
+    );
     Ok(out)
 }

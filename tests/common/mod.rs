@@ -29,9 +29,22 @@ impl Log {
 /// The logger. FMI declares it variadic; the FMU calls it with the format
 /// "%s" and exactly one string argument, which on x86_64 and aarch64 Linux
 /// arrives as the sixth integer argument of this non-variadic function.
-unsafe extern "C" fn logger(env: *mut c_void, _name: *const c_char, status: Status, category: *const c_char, fmt: *const c_char, arg: *const c_char) {
+unsafe extern "C" fn logger(
+    env: *mut c_void,
+    _name: *const c_char,
+    status: Status,
+    category: *const c_char,
+    fmt: *const c_char,
+    arg: *const c_char,
+) {
     let log = unsafe { &*(env as *const Log) };
-    let s = |p: *const c_char| if p.is_null() { String::new() } else { unsafe { CStr::from_ptr(p) }.to_string_lossy().to_string() };
+    let s = |p: *const c_char| {
+        if p.is_null() {
+            String::new()
+        } else {
+            unsafe { CStr::from_ptr(p) }.to_string_lossy().to_string()
+        }
+    };
     let text = if s(fmt) == "%s" { s(arg) } else { s(fmt) };
     log.messages.lock().unwrap().push((status, s(category), text));
 }
@@ -175,16 +188,33 @@ impl Fmu {
 
     /// Instantiates with the FMU's own GUID and resources.
     pub fn instantiate(&self, name: &str) -> Inst<'_> {
-        self.instantiate_with(name, &self.guid.clone(), Some(&uri(&self.dir.join("resources")))).expect("instantiation succeeds")
+        self.instantiate_with(name, &self.guid.clone(), Some(&uri(&self.dir.join("resources"))))
+            .expect("instantiation succeeds")
     }
 
     pub fn instantiate_with(&self, name: &str, guid: &str, resources: Option<&str>) -> Result<Inst<'_>, String> {
         let log = Box::new(Log::default());
-        let cb = Box::new(Callbacks { logger, allocate: None, free: None, step_finished: None, env: &*log as *const Log as *mut c_void });
+        let cb = Box::new(Callbacks {
+            logger,
+            allocate: None,
+            free: None,
+            step_finished: None,
+            env: &*log as *const Log as *mut c_void,
+        });
         let n = CString::new(name).unwrap();
         let g = CString::new(guid).unwrap();
         let r = resources.map(|r| CString::new(r).unwrap());
-        let c = unsafe { (self.api.fmi2Instantiate)(n.as_ptr(), 1, g.as_ptr(), r.as_ref().map_or(std::ptr::null(), |r| r.as_ptr()), &*cb, 0, 0) };
+        let c = unsafe {
+            (self.api.fmi2Instantiate)(
+                n.as_ptr(),
+                1,
+                g.as_ptr(),
+                r.as_ref().map_or(std::ptr::null(), |r| r.as_ptr()),
+                &*cb,
+                0,
+                0,
+            )
+        };
         if c.is_null() {
             return Err(log.last());
         }
@@ -262,7 +292,9 @@ impl Inst<'_> {
     }
     pub fn deserialize(&self, bytes: &[u8]) -> Result<C, String> {
         let mut s: C = std::ptr::null_mut();
-        let st = unsafe { (self.api().fmi2DeSerializeFMUstate)(self.c, bytes.as_ptr() as *const c_char, bytes.len(), &mut s) };
+        let st = unsafe {
+            (self.api().fmi2DeSerializeFMUstate)(self.c, bytes.as_ptr() as *const c_char, bytes.len(), &mut s)
+        };
         if st == OK {
             Ok(s)
         } else {

@@ -36,9 +36,21 @@ impl Args {
         let info = sc.model.info();
         let range = self.range.as_ref().map(|r| (r[0], r[1]));
         if let Some(n) = self.check {
-            eprintln!("with --check: the critical delay is also found with finite differences, N = {n} and {} stages", 2 * n);
+            eprintln!(
+                "with --check: the critical delay is also found with finite differences, N = {n} and {} stages",
+                2 * n
+            );
         }
-        let s = summary::critical_delay(sc.model, &sc.params, &self.delay, range, &self.forcing, self.samples, self.nodes, self.check)?;
+        let s = summary::critical_delay(
+            sc.model,
+            &sc.params,
+            &self.delay,
+            range,
+            &self.forcing,
+            self.samples,
+            self.nodes,
+            self.check,
+        )?;
         if self.json {
             print_json(&s);
             return Ok(());
@@ -77,7 +89,9 @@ impl Args {
             sayln!("{} has no forcing `{}`: its equilibrium is the response.", info.full_name(), self.forcing);
         }
         match (s.equilibrium_critical, s.equilibrium_omega) {
-            (Some(c), Some(w)) => sayln!("The equilibrium alone (spectral method) loses stability at {delay} = {c:.9} s, omega = {w:.6} rad/s."),
+            (Some(c), Some(w)) => sayln!(
+                "The equilibrium alone (spectral method) loses stability at {delay} = {c:.9} s, omega = {w:.6} rad/s."
+            ),
             _ => sayln!("The equilibrium has no Hopf point for {delay} in [{lo}, {hi}] s."),
         }
         Ok(())

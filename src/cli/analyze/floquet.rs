@@ -31,16 +31,35 @@ pub struct Args {
 impl Args {
     pub fn run(&self) -> Result<(), CliError> {
         let sc = self.model.scenario()?;
-        let s = summary::floquet(sc.model, &sc.params, &self.forcing, self.param.as_deref(), self.nodes, self.stages, self.count)?;
+        let s = summary::floquet(
+            sc.model,
+            &sc.params,
+            &self.forcing,
+            self.param.as_deref(),
+            self.nodes,
+            self.stages,
+            self.count,
+        )?;
         if self.json {
             print_json(&s);
             return Ok(());
         }
         let info = sc.model.info();
         let what = if s.kind == "orbit" { "periodic orbit" } else { "periodic response" };
-        sayln!("Floquet multipliers of the {what} of {} (period {:.6} s, {} harmonics):", info.full_name(), s.period, s.harmonics);
+        sayln!(
+            "Floquet multipliers of the {what} of {} (period {:.6} s, {} harmonics):",
+            info.full_name(),
+            s.period,
+            s.harmonics
+        );
         for q in info.states {
-            sayln!("  {:<10} amplitude {:.6e} {u}, mean {:.6e} {u}", q.name, s.amplitude[q.name], s.mean[q.name], u = q.unit);
+            sayln!(
+                "  {:<10} amplitude {:.6e} {u}, mean {:.6e} {u}",
+                q.name,
+                s.amplitude[q.name],
+                s.mean[q.name],
+                u = q.unit
+            );
         }
         sayln!("  {:>4} {:>28} {:>14}", "", "multiplier (Chebyshev)", "modulus");
         for (k, z) in s.multipliers.iter().enumerate() {

@@ -44,7 +44,12 @@ impl Args {
 fn table(h: &HopfSummary, info: &maglev::dynamics::model::ModelInfo, unit: &str) {
     sayln!("Hopf point of {} in {} [{}]", info.full_name(), h.param, unit);
     sayln!("  {:<28} {:.9} {unit}", "critical value", h.critical);
-    sayln!("  {:<28} {:.6} rad/s ({:.6} Hz)", "crossing frequency omega", h.omega, h.omega / (2.0 * std::f64::consts::PI));
+    sayln!(
+        "  {:<28} {:.6} rad/s ({:.6} Hz)",
+        "crossing frequency omega",
+        h.omega,
+        h.omega / (2.0 * std::f64::consts::PI)
+    );
     sayln!("  {:<28} {:.6} s", "period at the crossing", h.period);
     sayln!("  {:<28} {:.6e} {:+.6e}i per {unit}", "d lambda / d param", h.dlambda_dparam[0], h.dlambda_dparam[1]);
     sayln!("  {:<28} {:.6e} {:+.6e}i", "c1", h.c1[0], h.c1[1]);

@@ -45,10 +45,21 @@ impl Args {
             r.continuation
         );
         let head: Vec<String> = info.states.iter().map(|s| format!("{} [{}]", s.name, s.unit)).collect();
-        sayln!("  {:>12} {} {:>12}", format!("{} [Hz]", self.param), head.iter().map(|h| format!("{h:>16}")).collect::<String>(), "|mu|max");
+        sayln!(
+            "  {:>12} {} {:>12}",
+            format!("{} [Hz]", self.param),
+            head.iter().map(|h| format!("{h:>16}")).collect::<String>(),
+            "|mu|max"
+        );
         for s in &r.points {
             let amps: String = info.states.iter().map(|q| format!("{:>16.6e}", s.amplitude[q.name])).collect();
-            sayln!("  {:>12.4} {} {:>12.6}{}", s.frequency, amps, s.spectral_radius, if s.stable { "" } else { "  unstable" });
+            sayln!(
+                "  {:>12.4} {} {:>12.6}{}",
+                s.frequency,
+                amps,
+                s.spectral_radius,
+                if s.stable { "" } else { "  unstable" }
+            );
         }
         Ok(())
     }
