@@ -11,7 +11,8 @@ use std::time::Instant;
 use maglev::dynamics::dde::{Options, Simulator};
 
 fn main() {
-    let scenarios: [(&str, &str, &[(&str, f64)], &str); 2] = [
+    type Settings<'a> = &'a [(&'a str, f64)];
+    let scenarios: [(&str, &str, Settings, &str); 2] = [
         ("wang2007", "delayed_pd_paper", &[("tau", 0.045), ("za", 0.001)], "za"),
         ("wu2021", "aero_lift_paper", &[("H", 25000.0), ("f", 10.0), ("t_p", 0.005)], "s"),
     ];

@@ -54,7 +54,7 @@ fn delayed_pd_paper_quasi_polynomial() {
     assert!(t0.coeffs[1].abs() < 1e-9 * c1);
     assert!(rel(t0.coeffs[0], b1) < 1e-12, "b1 {} vs {b1}", t0.coeffs[0]);
     assert!(rel(t1.coeffs[1], c1) < 1e-12, "c1 {} vs {c1}", t1.coeffs[1]);
-    assert!(t1.coeffs[0].abs() < 1e-9 * b1 && t1.coeffs.get(2).map_or(true, |c| c.abs() < 1e-9));
+    assert!(t1.coeffs[0].abs() < 1e-9 * b1 && t1.coeffs.get(2).is_none_or(|c| c.abs() < 1e-9));
     let (beta, tau) = wang_crossing(a1, b1, c1)[0];
     assert!(rel(beta, 20.3126) < 1e-3, "beta_0 = {beta}");
     assert!(rel(tau, 0.0472784) < 1e-3, "tau_0 = {tau}");

@@ -167,11 +167,12 @@ fn hu2020_harmonic_balance_branch_equals_shooting() {
 fn subcritical_branches_are_unstable() {
     use maglev::analysis::floquet::{Discretisation, PeriodicSystem};
     use maglev::analysis::hopf::Direction;
-    let cases: [(&str, Option<&str>, &str, Vec<(&str, f64)>, (f64, f64)); 2] = [
-        ("delayed_pd", Some("physical"), "tau", vec![], (0.001, 0.1)),
-        ("cascade_pid", None, "kd", vec![("kp", 2000.0)], (1.0, 2000.0)),
+    type Case<'a> = (&'a str, Option<&'a str>, &'a str, Vec<(&'a str, f64)>);
+    let cases: [(Case, (f64, f64)); 2] = [
+        (("delayed_pd", Some("physical"), "tau", vec![]), (0.001, 0.1)),
+        (("cascade_pid", None, "kd", vec![("kp", 2000.0)]), (1.0, 2000.0)),
     ];
-    for (name, variant, param, set, (lo, hi)) in cases {
+    for ((name, variant, param, set), (lo, hi)) in cases {
         let m = models::find(name, variant).unwrap();
         let p = params_with(m, &set);
         let h = Tracker::new(m, &p, param).unwrap().crossings(lo, hi, 40).unwrap().remove(0);

@@ -246,7 +246,7 @@ impl<'m> Tracker<'m> {
             }
         }
         let changed = unstable(ra) != unstable(rb);
-        if depth < 14 && ((changed && !hit) || (!tracked_all && changed)) {
+        if depth < 14 && changed && (!hit || !tracked_all) {
             let mid = 0.5 * (a + b);
             let rm = self.lin(mid)?.roots(self.opts);
             self.scan(a, mid, ra, &rm, depth + 1, found)?;
@@ -274,7 +274,7 @@ impl<'m> Tracker<'m> {
                 b = mu;
             }
             let mut next = mu - lambda.re / dl.re;
-            if !(next > a.min(b) && next < a.max(b)) || !next.is_finite() {
+            if !(next > a.min(b) && next < a.max(b) && next.is_finite()) {
                 next = 0.5 * (a + b);
             }
             let done = (next - mu).abs() <= 1e-14 * mu.abs().max(1e-12) || lambda.re.abs() < 1e-13 * lambda.norm();

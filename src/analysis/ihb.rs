@@ -300,11 +300,9 @@ fn pad(r: &Response, n: usize) -> Vec<Vec<f64>> {
         .map(|c| {
             let k = r.harmonics;
             let mut g = vec![0.0; 2 * n + 1];
-            g[0] = c[0];
-            for h in 1..=k.min(n) {
-                g[h] = c[h];
-                g[n + h] = c[k + h];
-            }
+            let m = k.min(n);
+            g[..=m].copy_from_slice(&c[..=m]);
+            g[n + 1..=n + m].copy_from_slice(&c[k + 1..=k + m]);
             g
         })
         .collect()
@@ -545,6 +543,7 @@ pub fn trace(
 /// starting from `opts.harmonics`, raised by two until the point of largest
 /// amplitude, re-solved with two more harmonics, changes no state's
 /// amplitude by more than `tol` (relative); at most `max_harmonics`.
+#[allow(clippy::too_many_arguments)]
 pub fn trace_converged(
     model: &dyn Model,
     p: &[f64],
@@ -597,6 +596,10 @@ fn phase_shift(r: &Response, state: usize) -> Vec<DVector<f64>> {
         .collect()
 }
 
+/// Coefficients, angular frequency (rad/s) and parameters of a solution with
+/// the frequency (and possibly a parameter) among the unknowns.
+type FreeSolution = (Vec<DVector<f64>>, f64, Vec<f64>);
+
 /// Newton on the balance with some coefficients pinned and `omega` and
 /// possibly one parameter free; `pinned` are indices into the flattened
 /// coefficients. Returns coefficients, omega and the parameter vector.
@@ -607,7 +610,7 @@ fn solve_free(
     mut omega: f64,
     pinned: &[usize],
     param: Option<usize>,
-) -> Result<(Vec<DVector<f64>>, f64, Vec<f64>), IhbError> {
+) -> Result<FreeSolution, IhbError> {
     let ns = bal.model.info().n_states();
     let nb = bal.nb();
     let free: Vec<usize> = (0..ns * nb).filter(|k| !pinned.contains(k)).collect();

@@ -140,21 +140,17 @@ pub fn shoot(model: &dyn Model, p: &[f64], guess: &[f64], period: f64, section: 
         model.rhs(0.0, &end, &[], &u, &pd, &mut f_end);
         // columns: free state components of (M - I), then f at the end for T
         let mut jac = DMatrix::<f64>::zeros(n, n);
-        let mut c = 0;
-        for j in (0..n).filter(|&j| j != section) {
+        for (c, j) in (0..n).filter(|&j| j != section).enumerate() {
             for i in 0..n {
                 jac[(i, c)] = m[(i, j)] - if i == j { 1.0 } else { 0.0 };
             }
-            c += 1;
         }
         for i in 0..n {
             jac[(i, n - 1)] = f_end[i];
         }
         let dz = jac.lu().solve(&(-DVector::from_column_slice(&r))).ok_or(OrbitError::NoConvergence(res))?;
-        let mut c = 0;
-        for j in (0..n).filter(|&j| j != section) {
+        for (c, j) in (0..n).filter(|&j| j != section).enumerate() {
             x[j] += dz[c];
-            c += 1;
         }
         t += dz[n - 1];
     }

@@ -55,7 +55,7 @@ pub struct QuasiTerm {
 pub fn quasi_polynomial(mats: &[DMatrix<f64>]) -> Vec<QuasiTerm> {
     let n = mats[0].nrows();
     let k = mats.len() - 1;
-    let degs: Vec<usize> = mats[1..].iter().map(|a| numerical_rank(a)).collect();
+    let degs: Vec<usize> = mats[1..].iter().map(numerical_rank).collect();
     // Evaluate the char poly on the tensor grid of nodes.
     let sizes: Vec<usize> = degs.iter().map(|d| d + 1).collect();
     let total: usize = sizes.iter().product();
@@ -96,7 +96,7 @@ pub fn quasi_polynomial(mats: &[DMatrix<f64>]) -> Vec<QuasiTerm> {
         let scale = coeffs.iter().fold(0.0f64, |a, b| a.max(b.abs()));
         if scale > 0.0 {
             let cleaned: Vec<f64> =
-                coeffs.iter().map(|&c| if c.abs() < 1e-13 * scale_of(&mats) { 0.0 } else { c }).collect();
+                coeffs.iter().map(|&c| if c.abs() < 1e-13 * scale_of(mats) { 0.0 } else { c }).collect();
             if cleaned.iter().any(|&c| c != 0.0) {
                 out.push(QuasiTerm { exponents: exps, coeffs: cleaned });
             }
@@ -301,7 +301,7 @@ pub fn chebyshev(n: usize) -> (Vec<f64>, DMatrix<f64>) {
 pub(crate) fn lagrange_at(x: &[f64], s: f64) -> Vec<f64> {
     let n = x.len() - 1;
     let w = |j: usize| {
-        let sign = if j % 2 == 0 { 1.0 } else { -1.0 };
+        let sign = if j.is_multiple_of(2) { 1.0 } else { -1.0 };
         if j == 0 || j == n {
             0.5 * sign
         } else {

@@ -34,7 +34,8 @@ impl Args {
         use std::io::Write;
         let sc = self.model.scenario()?;
         let model = sc.model;
-        if !(self.stop > 0.0 && self.stop.is_finite()) || !(self.dt > 0.0 && self.dt.is_finite()) {
+        let positive = |v: f64| v > 0.0 && v.is_finite();
+        if !positive(self.stop) || !positive(self.dt) {
             return Err(CliError::Usage(format!("--stop ({}) and --dt ({}) must be positive", self.stop, self.dt)));
         }
         let method = match self.rk4 {

@@ -13,6 +13,9 @@ use crate::analysis::spectrum::Linearization;
 use crate::dynamics::model::Model;
 use crate::dynamics::params::with;
 
+/// Points `(x, y)` of a curve, `None` where `y` does not exist.
+pub type Curve = Vec<(f64, Option<f64>)>;
+
 /// Errors writing a chart.
 #[derive(Debug, thiserror::Error)]
 pub enum ChartError {
@@ -96,12 +99,7 @@ fn write(path: &Path, text: &str) -> Result<(), ChartError> {
 }
 
 /// CSV of curves sharing nothing but their labels: `label,x,y` rows.
-pub fn curves_csv(
-    path: &Path,
-    xlabel: &str,
-    ylabel: &str,
-    series: &[(String, Vec<(f64, Option<f64>)>)],
-) -> Result<(), ChartError> {
+pub fn curves_csv(path: &Path, xlabel: &str, ylabel: &str, series: &[(String, Curve)]) -> Result<(), ChartError> {
     let mut s = format!("series,{xlabel},{ylabel}\n");
     for (name, pts) in series {
         for (x, y) in pts {
@@ -117,7 +115,7 @@ pub fn curves_svg(
     title: &str,
     xlabel: &str,
     ylabel: &str,
-    series: &[(String, Vec<(f64, Option<f64>)>)],
+    series: &[(String, Curve)],
 ) -> Result<(), ChartError> {
     let branches: Vec<(String, Branch)> =
         series.iter().map(|(n, pts)| (n.clone(), pts.iter().map(|&(x, y)| (x, y, true)).collect())).collect();
