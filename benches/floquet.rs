@@ -12,7 +12,6 @@ use std::time::{Duration, Instant};
 use maglev::analysis::floquet::{Discretisation, PeriodicSystem};
 use maglev::analysis::ihb;
 use maglev::dynamics::models;
-use maglev::report::params_with;
 
 fn best<T>(reps: usize, mut f: impl FnMut() -> T) -> (Duration, T) {
     let mut out = None;
@@ -39,7 +38,7 @@ fn main() {
         "simulated growth (40 periods)"
     );
     for tp in [0.009, 0.0105] {
-        let p = params_with(m, &[("H", 25000.0), ("f", 10.0), ("t_p", tp)]);
+        let p = m.info().params_with(&[("H", 25000.0), ("f", 10.0), ("t_p", tp)]).unwrap();
         let (t_ihb, r) = best(5, || ihb::converged(m, &p, omega, 1e-9, 24).expect("the response exists"));
         let sys = PeriodicSystem::of(m, &p, &r);
         let (t_cheb, rho_c) = best(5, || {

@@ -10,7 +10,7 @@ use std::time::Instant;
 use maglev::analysis::hopf::Tracker;
 use maglev::dynamics::model::{Model, ModelInfo, C64};
 use maglev::dynamics::models;
-use maglev::report::charts::{linspace, stability_region};
+use maglev::analysis::region::{linspace, stability_region};
 
 /// A model whose derivatives are central differences of its right-hand side.
 struct Fd(&'static dyn Model);

@@ -7,7 +7,6 @@ use maglev::analysis::critical::{critical_delay, richardson};
 use maglev::analysis::floquet::Discretisation;
 use maglev::analysis::hopf::Tracker;
 use maglev::dynamics::models;
-use maglev::report::params_with;
 
 const CHEB: Discretisation = Discretisation::Chebyshev { nodes: 12 };
 
@@ -17,7 +16,7 @@ fn forced_critical_delay_two_discretisations_and_the_equilibrium() {
     let info = m.info();
     let (fi, ti) = (info.param_index("f").unwrap(), info.param_index("t_p").unwrap());
     for (cl, h) in [(0.0, 25000.0), (-1.2, 25000.0), (0.0, 1.0)] {
-        let p = params_with(m, &[("H", h), ("f", 10.0), ("C_L", cl)]);
+        let p = m.info().params_with(&[("H", h), ("f", 10.0), ("C_L", cl)]).unwrap();
         let c = critical_delay(m, &p, fi, ti, 0.001, 0.03, 29, 1e-10, CHEB)
             .unwrap()
             .expect("loses stability in (1, 30) ms");
@@ -53,7 +52,7 @@ fn upward_lift_at_600_kmh_is_unstable_at_every_delay() {
     let m = models::find("aero_lift", Some("paper")).unwrap();
     let info = m.info();
     let (fi, ti) = (info.param_index("f").unwrap(), info.param_index("t_p").unwrap());
-    let p = params_with(m, &[("H", 25000.0), ("f", 10.0), ("C_L", 1.2)]);
+    let p = m.info().params_with(&[("H", 25000.0), ("f", 10.0), ("C_L", 1.2)]).unwrap();
     let pd = m.pd(&p);
     let i0 = pd[info.params.len() + info.derived.iter().position(|d| d.name == "I0").unwrap()];
     assert!(i0 > 2000.0 * 0.01, "I0 = {i0} A");

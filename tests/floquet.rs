@@ -9,7 +9,6 @@ use maglev::analysis::ihb;
 use maglev::analysis::spectrum::{Linearization, SpectrumOptions};
 use maglev::dynamics::model::C64;
 use maglev::dynamics::models;
-use maglev::report::params_with;
 
 const F: f64 = 10.0;
 
@@ -17,7 +16,7 @@ fn response(set: &[(&str, f64)]) -> (Vec<f64>, ihb::Response) {
     let m = models::find("aero_lift", Some("paper")).unwrap();
     let mut s = vec![("f", F)];
     s.extend_from_slice(set);
-    let p = params_with(m, &s);
+    let p = m.info().params_with(&s).unwrap();
     let r = ihb::converged(m, &p, 2.0 * std::f64::consts::PI * F, 1e-10, 16).unwrap();
     (p, r)
 }

@@ -5,7 +5,7 @@ use maglev::analysis::{hassard, hurwitz, spectrum};
 use maglev::dynamics::dde::{Options, Simulator};
 use maglev::dynamics::model::C64;
 use maglev::dynamics::models;
-use maglev::report::{linearization, params_with, wang_crossing};
+use maglev::analysis::spectrum::third_order_crossings;
 
 fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()
@@ -28,9 +28,9 @@ fn wang2007_paper_critical_delay_and_direction() {
     assert!(rel(h.critical, 0.0472784) < 1e-3, "tau_c = {}", h.critical);
     assert_eq!(h.direction, Direction::Supercritical);
     assert!(h.above, "the stable cycle exists for tau > tau_c");
-    let q = spectrum::quasi_polynomial(&linearization(m, &p));
+    let q = spectrum::quasi_polynomial(&m.linearization_at(&p));
     let c = |e: u32, i: usize| q.iter().find(|t| t.exponents == vec![e]).unwrap().coeffs[i];
-    let (beta, tau0) = wang_crossing(c(0, 2), c(0, 0), c(1, 1))[0];
+    let (beta, tau0) = third_order_crossings(c(0, 2), c(0, 0), c(1, 1))[0];
     assert!(
         rel(h.omega, beta) < 1e-9 && rel(h.critical, tau0) < 1e-9,
         "tracker vs eq. (14): {} {} / {beta} {tau0}",
@@ -54,9 +54,9 @@ fn wang2007_physical_critical_delay_and_direction() {
     let p = m.info().default_params();
     let hs = Tracker::new(m, &p, "tau").unwrap().crossings(0.001, 1.0, 100).unwrap();
     let h = &hs[0];
-    let q = spectrum::quasi_polynomial(&linearization(m, &p));
+    let q = spectrum::quasi_polynomial(&m.linearization_at(&p));
     let c = |e: u32, i: usize| q.iter().find(|t| t.exponents == vec![e]).unwrap().coeffs[i];
-    let (beta, tau0) = wang_crossing(c(0, 2), c(0, 0), c(1, 1))[0];
+    let (beta, tau0) = third_order_crossings(c(0, 2), c(0, 0), c(1, 1))[0];
     assert!(rel(h.critical, tau0) < 1e-9 && rel(h.omega, beta) < 1e-9);
     assert_eq!(hs.len(), 4);
     for (n, hn) in hs.iter().enumerate() {
@@ -67,7 +67,7 @@ fn wang2007_physical_critical_delay_and_direction() {
 }
 
 fn beam(kp: f64) -> Vec<f64> {
-    params_with(models::find("beam_mode", None).unwrap(), &[("kp", kp), ("kd", 100.0)])
+    models::find("beam_mode", None).unwrap().info().params_with(&[("kp", kp), ("kd", 100.0)]).unwrap()
 }
 
 /// Hu et al. 2020: k_p0 = 1690.681 and omega_0 = 20.044 within
@@ -161,11 +161,11 @@ fn shi2005_table_rows_and_the_subcritical_threshold() {
     let m = models::find("cascade_pid", None).unwrap();
     let rows = [(10.0, 300.0), (110.0, 600.0), (510.0, 1800.0), (910.0, 3000.0)];
     for (kp, ki) in rows {
-        let p = params_with(m, &[("kp", kp), ("ki", ki)]);
+        let p = m.info().params_with(&[("kp", kp), ("ki", ki)]).unwrap();
         let err = Tracker::new(m, &p, "kd").unwrap().crossings(1.0, 5000.0, 40).err();
         assert!(err.is_some(), "kp = {kp}: no Hopf in kd");
     }
-    let p = params_with(m, &[("kp", 2000.0)]);
+    let p = m.info().params_with(&[("kp", 2000.0)]).unwrap();
     let h = Tracker::new(m, &p, "kd").unwrap().crossings(1.0, 2000.0, 40).unwrap().remove(0);
     assert_eq!(h.direction, Direction::Subcritical);
     assert!(h.above && h.dlambda.re < 0.0, "the unstable cycle lies on the stable side, k_d > k_d,c");
@@ -175,7 +175,7 @@ fn shi2005_table_rows_and_the_subcritical_threshold() {
     let kd = h.critical * 1.001;
     let predicted = h.amplitude[0] * (kd - h.critical).sqrt();
     let rho = (h.dlambda.re / h.c1.re).abs().sqrt() * (kd - h.critical).sqrt();
-    let p = params_with(m, &[("kp", 2000.0), ("kd", kd)]);
+    let p = m.info().params_with(&[("kp", 2000.0), ("kd", kd)]).unwrap();
     let x_eq = m.equilibrium_point(&m.pd(&p));
     let run = |scale: f64| {
         let mut x0 = x_eq.clone();
@@ -202,17 +202,17 @@ fn shi2005_table_rows_and_the_subcritical_threshold() {
 /// beam_mode's stable region at k_d = 100 with k_p0.
 #[test]
 fn stability_charts_agree_with_closed_forms() {
-    use maglev::report::charts::{critical_delay_curve, stability_region};
+    use maglev::analysis::region::{critical_delay_curve, stability_region};
     let m = models::find("delayed_pd", Some("paper")).unwrap();
     let base = m.info().default_params();
     for gain in ["kp", "kd", "ka"] {
         let g0 = base[m.info().param_index(gain).unwrap()];
         let curve = critical_delay_curve(m, &base, gain, &[0.8 * g0, 1.2 * g0], "tau", 0.3).unwrap();
         for (g, tc) in curve {
-            let p = params_with(m, &[(gain, g)]);
-            let q = spectrum::quasi_polynomial(&linearization(m, &p));
+            let p = m.info().params_with(&[(gain, g)]).unwrap();
+            let q = spectrum::quasi_polynomial(&m.linearization_at(&p));
             let c = |e: u32, i: usize| q.iter().find(|t| t.exponents == vec![e]).unwrap().coeffs[i];
-            let (_, tau0) = wang_crossing(c(0, 2), c(0, 0), c(1, 1))[0];
+            let (_, tau0) = third_order_crossings(c(0, 2), c(0, 0), c(1, 1))[0];
             assert!(rel(tc.unwrap(), tau0) < 1e-8, "{gain} = {g}: chart {tc:?} vs eq. (14) {tau0}");
         }
     }
@@ -261,7 +261,7 @@ fn wang2007_growth_rates_around_the_predicted_cycle() {
     let base = m.info().default_params();
     let h = Tracker::new(m, &base, "tau").unwrap().crossings(0.001, 0.1, 20).unwrap().remove(0);
     let tau = h.critical + 4e-6;
-    let p = params_with(m, &[("tau", tau)]);
+    let p = m.info().params_with(&[("tau", tau)]).unwrap();
     let sigma = spectrum::Linearization::of(m, &p).unwrap().roots(spectrum::SpectrumOptions::default())[0].lambda.re;
     assert!(sigma > 0.0);
     let rho = (h.dlambda.re * (tau - h.critical) / -h.c1.re).sqrt();

@@ -4,7 +4,6 @@
 use maglev::analysis::ihb;
 use maglev::dynamics::dde::{Options, Simulator};
 use maglev::dynamics::models;
-use maglev::report::params_with;
 
 #[test]
 fn gamma_shifts_the_basis() {
@@ -27,7 +26,7 @@ fn wu2021_ihb_amplitude_equals_simulation_within_1_percent() {
     let m = models::find("aero_lift", Some("paper")).unwrap();
     let omega = 2.0 * std::f64::consts::PI * 10.0;
     for tp in [0.001, 0.004, 0.007] {
-        let p = params_with(m, &[("H", 25000.0), ("f", 10.0), ("t_p", tp), ("kp", 2000.0), ("kd", 20.0)]);
+        let p = m.info().params_with(&[("H", 25000.0), ("f", 10.0), ("t_p", tp), ("kp", 2000.0), ("kd", 20.0)]).unwrap();
         let r = ihb::converged(m, &p, omega, 1e-8, 12).unwrap_or_else(|e| panic!("t_p = {tp}: {e}"));
         let x0 = m.equilibrium_point(&m.pd(&p));
         let mut sim =
@@ -54,7 +53,7 @@ fn wu2021_ihb_amplitude_equals_simulation_within_1_percent() {
 #[test]
 fn a_runaway_fails_fast() {
     let m = models::find("aero_lift", Some("paper")).unwrap();
-    let p = params_with(m, &[("H", 25000.0), ("t_p", 0.009)]);
+    let p = m.info().params_with(&[("H", 25000.0), ("t_p", 0.009)]).unwrap();
     let x0 = m.equilibrium_point(&m.pd(&p));
     let mut sim = Simulator::new(m, &p, &x0, 0.0, Options::default()).unwrap();
     let err = sim.advance(2.0).unwrap_err();
@@ -74,7 +73,7 @@ fn arc_length_goes_round_the_fold_of_the_resonance() {
     use maglev::analysis::floquet::{Discretisation, PeriodicSystem};
     let m = models::find("aero_lift", Some("paper")).unwrap();
     let fi = m.info().param_index("f").unwrap();
-    let p = params_with(m, &[("H", 900.0), ("t_p", 0.008)]);
+    let p = m.info().params_with(&[("H", 900.0), ("t_p", 0.008)]).unwrap();
     let tr = ihb::trace(m, &p, fi, 0.5, 4.0, ihb::TraceOptions { harmonics: 10, ..Default::default() }).unwrap();
     let turns: Vec<usize> = (1..tr.len() - 1)
         .filter(|&k| (tr[k].frequency - tr[k - 1].frequency) * (tr[k + 1].frequency - tr[k].frequency) < 0.0)
@@ -131,7 +130,7 @@ fn arc_length_goes_round_the_fold_of_the_resonance() {
 fn arc_length_equals_natural_continuation_without_folds() {
     let m = models::find("aero_lift", Some("paper")).unwrap();
     let fi = m.info().param_index("f").unwrap();
-    let p = params_with(m, &[("H", 25000.0), ("t_p", 0.002)]);
+    let p = m.info().params_with(&[("H", 25000.0), ("t_p", 0.002)]).unwrap();
     let tr = ihb::trace(m, &p, fi, 5.0, 25.0, ihb::TraceOptions { harmonics: 6, ..Default::default() }).unwrap();
     assert!(tr.windows(2).all(|w| w[1].frequency > w[0].frequency));
     let fs: Vec<f64> = tr.iter().map(|s| s.frequency).filter(|&f| f <= 25.0).collect();
@@ -152,11 +151,11 @@ fn arc_length_equals_natural_continuation_without_folds() {
 fn traced_harmonics_are_converged() {
     let m = models::find("aero_lift", Some("paper")).unwrap();
     let fi = m.info().param_index("f").unwrap();
-    let p = params_with(m, &[("H", 25000.0), ("t_p", 0.002)]);
+    let p = m.info().params_with(&[("H", 25000.0), ("t_p", 0.002)]).unwrap();
     let tr =
         ihb::trace_converged(m, &p, fi, 5.0, 25.0, 1e-7, 24, ihb::TraceOptions { harmonics: 1, ..Default::default() })
             .unwrap();
-    let q = params_with(m, &[("H", 25000.0), ("t_p", 0.002), ("f", 5.0)]);
+    let q = m.info().params_with(&[("H", 25000.0), ("t_p", 0.002), ("f", 5.0)]).unwrap();
     let r = ihb::converged(m, &q, 2.0 * std::f64::consts::PI * 5.0, 1e-10, 24).unwrap();
     println!(
         "trace: {} harmonics, {:.9e} m; converged: {} harmonics, {:.9e} m",

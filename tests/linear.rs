@@ -2,7 +2,7 @@
 
 use maglev::analysis::spectrum;
 use maglev::dynamics::models;
-use maglev::report::{linearization, params_with, wang_crossing};
+use maglev::analysis::spectrum::third_order_crossings;
 
 fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()
@@ -13,7 +13,7 @@ fn rel(a: f64, b: f64) -> f64 {
 #[test]
 fn beam_mode_eigenvalues_at_kp0() {
     let m = models::find("beam_mode", None).unwrap();
-    let p = params_with(m, &[("kp", 1690.681), ("kd", 100.0)]);
+    let p = m.info().params_with(&[("kp", 1690.681), ("kd", 100.0)]).unwrap();
     let pd = m.pd(&p);
     let a = m.jacobian_x(0.0, &m.equilibrium_point(&pd), &pd);
     let ev = spectrum::eigenvalues(&a);
@@ -45,7 +45,7 @@ fn delayed_pd_paper_quasi_polynomial() {
     let a2 = 4.0 * r / a1c;
     let a3 = 2.0 / (mm * a1c).sqrt();
     let (a1, b1, c1) = (a2 * ze + ka * g.sqrt() * a3, g.sqrt() * a3 * kp - a2 * g, kd * g.sqrt() * a3);
-    let q = spectrum::quasi_polynomial(&linearization(m, &p));
+    let q = spectrum::quasi_polynomial(&m.linearization_at(&p));
     assert_eq!(q.len(), 2, "{q:?}");
     let t0 = q.iter().find(|t| t.exponents == vec![0]).unwrap();
     let t1 = q.iter().find(|t| t.exponents == vec![1]).unwrap();
@@ -55,7 +55,7 @@ fn delayed_pd_paper_quasi_polynomial() {
     assert!(rel(t0.coeffs[0], b1) < 1e-12, "b1 {} vs {b1}", t0.coeffs[0]);
     assert!(rel(t1.coeffs[1], c1) < 1e-12, "c1 {} vs {c1}", t1.coeffs[1]);
     assert!(t1.coeffs[0].abs() < 1e-9 * b1 && t1.coeffs.get(2).is_none_or(|c| c.abs() < 1e-9));
-    let (beta, tau) = wang_crossing(a1, b1, c1)[0];
+    let (beta, tau) = third_order_crossings(a1, b1, c1)[0];
     assert!(rel(beta, 20.3126) < 1e-3, "beta_0 = {beta}");
     assert!(rel(tau, 0.0472784) < 1e-3, "tau_0 = {tau}");
 }
@@ -68,8 +68,8 @@ fn delayed_pd_physical_a1_is_halved_in_its_ze_part() {
     let paper = models::find("delayed_pd", Some("paper")).unwrap();
     let phys = models::find("delayed_pd", Some("physical")).unwrap();
     let p = paper.info().default_params();
-    let qa = spectrum::quasi_polynomial(&linearization(paper, &p));
-    let qb = spectrum::quasi_polynomial(&linearization(phys, &p));
+    let qa = spectrum::quasi_polynomial(&paper.linearization_at(&p));
+    let qb = spectrum::quasi_polynomial(&phys.linearization_at(&p));
     let a1 = |q: &[spectrum::QuasiTerm]| q.iter().find(|t| t.exponents == vec![0]).unwrap().coeffs[2];
     let get = |n: &str| p[paper.info().param_index(n).unwrap()];
     let a2 = 4.0 * get("r") / (get("N").powi(2) * get("mu0") * get("S"));
@@ -83,10 +83,10 @@ fn delayed_pd_physical_a1_is_halved_in_its_ze_part() {
 fn aero_lift_negative_stiffness() {
     let m = models::find("aero_lift", Some("paper")).unwrap();
     for cl in [1.2, 0.0, -1.2] {
-        let p = params_with(m, &[("C_L", cl)]);
+        let p = m.info().params_with(&[("C_L", cl)]).unwrap();
         let get = |n: &str| p[m.info().param_index(n).unwrap()];
         let fl0 = 0.5 * cl * get("rho") * get("A_v") * get("v").powi(2) / 8.0;
-        let q = spectrum::quasi_polynomial(&linearization(m, &p));
+        let q = spectrum::quasi_polynomial(&m.linearization_at(&p));
         let t0 = q.iter().find(|t| t.exponents == vec![0, 0]).unwrap();
         let want = -2.0 * (get("m") * get("g") + fl0) / (get("m") * get("delta0"));
         assert!(rel(t0.coeffs[0], want) < 1e-12, "C_L = {cl}: {} vs {want}", t0.coeffs[0]);

@@ -6,16 +6,15 @@ use maglev::analysis::hopf::Tracker;
 use maglev::analysis::orbit::shoot;
 use maglev::dynamics::model::C64;
 use maglev::dynamics::models;
-use maglev::report::params_with;
 
 #[test]
 fn hu2020_cycles_near_kp0_match_the_normal_form_and_are_stable() {
     let m = models::find("beam_mode", None).unwrap();
-    let base = params_with(m, &[("kd", 100.0)]);
+    let base = m.info().params_with(&[("kd", 100.0)]).unwrap();
     let h = Tracker::new(m, &base, "kp").unwrap().crossings(1500.0, 1900.0, 20).unwrap().remove(0);
     let section = (0..5).max_by(|&a, &b| h.q[a].norm().total_cmp(&h.q[b].norm())).unwrap();
     for kp in [1691.0, 1695.0, 1700.0] {
-        let p = params_with(m, &[("kd", 100.0), ("kp", kp)]);
+        let p = m.info().params_with(&[("kd", 100.0), ("kp", kp)]).unwrap();
         let x_eq = m.equilibrium_point(&m.pd(&p));
         let rho = (h.dlambda.re * (kp - h.critical) / -h.c1.re).sqrt();
         // a quarter period after the largest component's extreme: it crosses its equilibrium value there
@@ -46,7 +45,7 @@ fn hu2020_cycles_near_kp0_match_the_normal_form_and_are_stable() {
             // a long simulation from a disturbed equilibrium settles on the same cycle
             let mut x0 = x_eq.clone();
             x0[2] += 1e-4;
-            let (sim_amp, sim_period) = maglev::report::cycle(m, &p, &x0, 2, 290.0, 300.0).unwrap();
+            let (sim_amp, sim_period) = maglev::analysis::orbit::simulated_cycle(m, &p, &x0, 2, 290.0, 300.0).unwrap();
             assert!(
                 (o.amplitude[2] - sim_amp).abs() < 2e-3 * sim_amp,
                 "orbit {} vs simulation {sim_amp}",
@@ -131,14 +130,14 @@ fn wang2007_delay_cycles_match_the_normal_form_and_are_stable() {
 #[test]
 fn hu2020_harmonic_balance_branch_equals_shooting() {
     let m = models::find("beam_mode", None).unwrap();
-    let base = params_with(m, &[("kd", 100.0)]);
+    let base = m.info().params_with(&[("kd", 100.0)]).unwrap();
     let h = Tracker::new(m, &base, "kp").unwrap().crossings(1500.0, 1900.0, 20).unwrap().remove(0);
     let state = 2;
     // first-harmonic amplitude of the gap state for k_p - k_p0 of about 1 and 4
     let amps = [h.amplitude[state] * 1.0, h.amplitude[state] * 2.0];
     let b = maglev::analysis::ihb::branch(m, &h, state, &amps, 9).unwrap();
     for pt in &b {
-        let p = params_with(m, &[("kd", 100.0), ("kp", pt.param)]);
+        let p = m.info().params_with(&[("kd", 100.0), ("kp", pt.param)]).unwrap();
         let x_eq = m.equilibrium_point(&m.pd(&p));
         let rho = (h.dlambda.re * (pt.param - h.critical) / -h.c1.re).sqrt();
         let guess: Vec<f64> = (0..5).map(|i| x_eq[i] + 2.0 * (h.q[i] * C64::new(0.0, rho)).re).collect();
@@ -174,7 +173,7 @@ fn subcritical_branches_are_unstable() {
     ];
     for ((name, variant, param, set), (lo, hi)) in cases {
         let m = models::find(name, variant).unwrap();
-        let p = params_with(m, &set);
+        let p = m.info().params_with(&set).unwrap();
         let h = Tracker::new(m, &p, param).unwrap().crossings(lo, hi, 40).unwrap().remove(0);
         assert_eq!(h.direction, Direction::Subcritical, "{name}");
         let state = (0..h.q.len()).max_by(|&a, &b| h.q[a].norm().total_cmp(&h.q[b].norm())).unwrap();

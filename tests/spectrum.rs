@@ -3,7 +3,6 @@
 
 use maglev::analysis::spectrum::{Linearization, SpectrumOptions};
 use maglev::dynamics::models;
-use maglev::report::params_with;
 
 /// delayed_pd at tau = 0.03, 0.045, 0.05 s: the rightmost roots from
 /// Chebyshev collocation with 24 and 32 nodes and their Newton refinements
@@ -12,7 +11,7 @@ use maglev::report::params_with;
 fn wang2007_roots_two_resolutions_and_newton_agree() {
     let m = models::find("delayed_pd", Some("paper")).unwrap();
     for tau in [0.03, 0.045, 0.05] {
-        let lin = Linearization::of(m, &params_with(m, &[("tau", tau)])).unwrap();
+        let lin = Linearization::of(m, &m.info().params_with(&[("tau", tau)]).unwrap()).unwrap();
         let coarse = lin.roots(SpectrumOptions { nodes: 24, count: 3 });
         let fine = lin.roots(SpectrumOptions { nodes: 32, count: 3 });
         let ev30 = lin.collocation_eigenvalues(24);

@@ -11,5 +11,6 @@ pub mod hopf;
 pub mod hurwitz;
 pub mod ihb;
 pub mod orbit;
+pub mod region;
 pub mod spectrum;
 pub mod summary;

@@ -170,3 +170,35 @@ pub fn shoot(model: &dyn Model, p: &[f64], guess: &[f64], period: f64, section: 
     let mf = monodromy_fd(model, p, &x, t)?;
     Ok(Orbit { x0: x, period: t, amplitude, multipliers: sorted_eigs(&mv), multipliers_fd: sorted_eigs(&mf) })
 }
+
+/// Half peak-to-peak amplitude and mean period of state `idx` over `[t0, t1]`
+/// of a simulation from `x0`, or the failure that stopped it.
+pub fn simulated_cycle(
+    m: &dyn Model,
+    p: &[f64],
+    x0: &[f64],
+    idx: usize,
+    t0: f64,
+    t1: f64,
+) -> Result<(f64, f64), crate::dynamics::dde::SimError> {
+    use crate::dynamics::dde::{Options, Simulator};
+    let mut sim = Simulator::new(m, p, x0, 0.0, Options::default())?;
+    sim.advance(t0)?;
+    let dt = 1e-3;
+    let mut samples = Vec::new();
+    let n = ((t1 - t0) / dt).round() as usize;
+    for k in 1..=n {
+        sim.advance(t0 + k as f64 * dt)?;
+        samples.push((sim.time(), sim.state()[idx]));
+    }
+    let mean = samples.iter().map(|s| s.1).sum::<f64>() / samples.len() as f64;
+    let (lo, hi) = samples.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), s| (a.min(s.1), b.max(s.1)));
+    let mut up = Vec::new();
+    for w in samples.windows(2) {
+        if w[0].1 < mean && w[1].1 >= mean {
+            up.push(w[0].0 + (mean - w[0].1) / (w[1].1 - w[0].1) * dt);
+        }
+    }
+    let period = if up.len() > 1 { (up[up.len() - 1] - up[0]) / (up.len() - 1) as f64 } else { f64::NAN };
+    Ok(((hi - lo) / 2.0, period))
+}

@@ -212,6 +212,31 @@ pub fn fmt_num(x: f64) -> String {
     }
 }
 
+/// The imaginary-axis crossings `lambda = i beta` of the third-order
+/// quasi-polynomial `lambda^3 + a1 lambda^2 + b1 + c1 lambda exp(-lambda tau)`
+/// in closed form (Wang et al. 2007, eqs. (8), (12), (14)): every positive root
+/// `beta` of eq. (12) with the first delay `tau_0` of eq. (14), sorted by delay.
+pub fn third_order_crossings(a1: f64, b1: f64, c1: f64) -> Vec<(f64, f64)> {
+    // g(gamma) = gamma^3 + a1^2 gamma^2 - (2 a1 b1 + c1^2) gamma + b1^2
+    let comp =
+        DMatrix::from_row_slice(3, 3, &[0.0, 1.0, 0.0, 0.0, 0.0, 1.0, -(b1 * b1), 2.0 * a1 * b1 + c1 * c1, -(a1 * a1)]);
+    let mut out = Vec::new();
+    for r in eigenvalues(&comp) {
+        if r.im.abs() < 1e-9 * r.re.abs() && r.re > 0.0 {
+            let beta = r.re.sqrt();
+            let cos = beta * beta / c1;
+            let sin = (a1 * beta * beta - b1) / (c1 * beta);
+            let mut theta = sin.atan2(cos);
+            if theta < 0.0 {
+                theta += 2.0 * std::f64::consts::PI;
+            }
+            out.push((beta, theta / beta));
+        }
+    }
+    out.sort_by(|a, b| a.1.total_cmp(&b.1));
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -8,12 +8,23 @@ pub struct Args {
     /// Folder for the charts (CSV and SVG).
     #[arg(long, default_value = "out/figures")]
     pub figures: String,
+    /// Also write the report with the charts' findings as Markdown to this file
+    /// (the project keeps it as docs/reproduction.md).
+    #[arg(long, value_name = "FILE")]
+    pub markdown: Option<String>,
 }
 
 impl Args {
     pub fn run(&self) -> Result<(), CliError> {
-        say!("{}", maglev::report::report());
-        say!("{}", maglev::report::figures(std::path::Path::new(&self.figures))?);
+        let mut report = maglev::report::report();
+        say!("{}", report.text());
+        let figures = maglev::report::figures(std::path::Path::new(&self.figures))?;
+        say!("{}", figures.text());
+        if let Some(path) = &self.markdown {
+            report.append(figures);
+            std::fs::write(path, report.markdown()).map_err(|e| CliError::Write(path.clone(), e))?;
+            eprintln!("wrote {path}");
+        }
         Ok(())
     }
 }

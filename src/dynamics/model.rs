@@ -363,6 +363,14 @@ pub trait Model: Send + Sync {
         (0..=info.n_delays()).map(|k| j.columns(k * n, n).into_owned()).collect()
     }
 
+    /// `[A_0, A_1, ..., A_K]` at the closed-form (or guessed) equilibrium of
+    /// the parameters `p` (see [`Model::linearization`]).
+    fn linearization_at(&self, p: &[f64]) -> Vec<DMatrix<f64>> {
+        let pd = self.pd(p);
+        let x = self.equilibrium_point(&pd);
+        self.linearization(&x, &pd)
+    }
+
     /// The ODE Jacobian `A_0 + sum_k A_k` at an equilibrium (all delays set to zero).
     fn jacobian_x(&self, t: f64, x: &[f64], pd: &[f64]) -> DMatrix<f64> {
         let _ = t;

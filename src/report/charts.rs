@@ -1,20 +1,13 @@
-//! Stability charts, computed in parallel (rayon), written as CSV and SVG:
-//! the critical delay against a gain (Wang et al. 2007, Fig. 2) and the
-//! stable region in a plane of two gains (Hu et al. 2020, Fig. 2).
+//! Charts as CSV and SVG (plotters): curves, branches with stable and
+//! unstable stretches, and stable regions; the numbers come from
+//! [`crate::analysis::region`] and the other analyses.
 
 use std::fmt::Write as _;
 use std::path::Path;
 
 use plotters::prelude::*;
-use rayon::prelude::*;
 
-use crate::analysis::hopf::Tracker;
-use crate::analysis::spectrum::Linearization;
-use crate::dynamics::model::Model;
-use crate::dynamics::params::with;
-
-/// Points `(x, y)` of a curve, `None` where `y` does not exist.
-pub type Curve = Vec<(f64, Option<f64>)>;
+use crate::analysis::region::Curve;
 
 /// Errors writing a chart.
 #[derive(Debug, thiserror::Error)]
@@ -25,70 +18,8 @@ pub enum ChartError {
     Draw(String, String),
     #[error(transparent)]
     UnknownParam(#[from] crate::dynamics::params::UnknownName),
-}
-
-fn index(model: &dyn Model, name: &str) -> Result<usize, ChartError> {
-    Ok(model.info().param(name)?)
-}
-
-/// The first Hopf crossing of `delay` in `(0, tau_max]` for each value of
-/// `gain` (None where the equilibrium has no such crossing).
-pub fn critical_delay_curve(
-    model: &dyn Model,
-    base: &[f64],
-    gain: &str,
-    values: &[f64],
-    delay: &str,
-    tau_max: f64,
-) -> Result<Vec<(f64, Option<f64>)>, ChartError> {
-    let gi = index(model, gain)?;
-    index(model, delay)?;
-    Ok(values
-        .par_iter()
-        .map(|&g| {
-            let p = with(base, gi, g);
-            let tc = Tracker::new(model, &p, delay)
-                .ok()
-                .and_then(|t| t.crossings(tau_max * 1e-3, tau_max, 30).ok())
-                .map(|hs| hs[0].critical);
-            (g, tc)
-        })
-        .collect())
-}
-
-/// Whether the equilibrium is asymptotically stable on a grid of two
-/// parameters (rows: `ys`, columns: `xs`), by the rightmost characteristic root.
-pub fn stability_region(
-    model: &dyn Model,
-    base: &[f64],
-    x: &str,
-    xs: &[f64],
-    y: &str,
-    ys: &[f64],
-) -> Result<Vec<Vec<bool>>, ChartError> {
-    let (xi, yi) = (index(model, x)?, index(model, y)?);
-    Ok(ys
-        .par_iter()
-        .map(|&yv| {
-            xs.iter()
-                .map(|&xv| {
-                    let p = with(&with(base, xi, xv), yi, yv);
-                    Linearization::of(model, &p)
-                        .map(|l| {
-                            l.roots(crate::analysis::spectrum::SpectrumOptions { nodes: 24, count: 2 })
-                                .first()
-                                .is_some_and(|r| r.lambda.re < 0.0)
-                        })
-                        .unwrap_or(false)
-                })
-                .collect()
-        })
-        .collect())
-}
-
-/// `n` evenly spaced values in `[lo, hi]`.
-pub fn linspace(lo: f64, hi: f64, n: usize) -> Vec<f64> {
-    (0..n).map(|k| lo + (hi - lo) * k as f64 / (n - 1).max(1) as f64).collect()
+    #[error(transparent)]
+    Analysis(#[from] crate::analysis::summary::AnalysisError),
 }
 
 fn write(path: &Path, text: &str) -> Result<(), ChartError> {

@@ -6,16 +6,20 @@
 //! H = 25 kN, f = 10 Hz unless a figure varies them; v = 600 km/h (not
 //! printed in the paper, see `models/aero_lift.toml`).
 
-use std::fmt::Write as _;
 use std::path::Path;
 
 use rayon::prelude::*;
 
-use super::{params_with, row};
+use super::{header, params_with, Report};
+use crate::analysis::hopf::Tracker;
+use crate::analysis::orbit::simulated_cycle;
+use crate::analysis::region::linspace;
+use crate::analysis::spectrum::{self, fmt_num};
+use crate::dynamics::models;
 use crate::analysis::critical::{critical_delay, richardson, stability};
 use crate::analysis::floquet::Discretisation;
 use crate::dynamics::model::Model;
-use crate::report::charts::{branches_csv, branches_svg, linspace, Branch, ChartError};
+use crate::report::charts::{branches_csv, branches_svg, Branch, ChartError};
 
 const CHEB: Discretisation = Discretisation::Chebyshev { nodes: 12 };
 const LIFT: [f64; 3] = [1.2, 0.0, -1.2];
@@ -42,10 +46,71 @@ fn critical(m: &dyn Model, p: &[f64], delay: &str, hi: f64) -> Option<f64> {
     critical_delay(m, p, index(m, "f"), index(m, delay), 1e-4, hi, 24, 1e-8, CHEB).ok().flatten().map(|c| c.delay)
 }
 
+/// The model's static terms and characteristic quasi-polynomial for three lift coefficients.
+pub fn model(out: &mut Report) {
+    let Some(m) = models::find("aero_lift", Some("paper")) else { return };
+    header(out, m);
+    for cl in [1.2, 0.0, -1.2] {
+        let p = params_with(m, &[("C_L", cl)]);
+        let pd = m.pd(&p);
+        let info = m.info();
+        let d = |n: &str| pd[info.derived(n).expect("aero_lift derived")];
+        out.row(&format!("C_L = {cl:+.1}: F_L0 [N]"), &fmt_num(d("F_L0")), "");
+        out.row(&format!("C_L = {cl:+.1}: I0 [A]"), &fmt_num(d("I0")), "");
+        let q = spectrum::quasi_polynomial(&m.linearization_at(&p));
+        out.line(format!("    characteristic quasi-polynomial: {}", spectrum::format_quasi(&q, &["t_p", "t_d"])));
+    }
+}
+
+/// The equilibrium's critical t_p (H = 0) beside Table 2.
+pub fn hopf(out: &mut Report) {
+    if let Some(m) = models::find("aero_lift", Some("paper")) {
+        out.line(format!("  aero_lift/paper, position delay t_p, equilibrium alone (H = 0; Table 2 is for the forced response, f = 10 and 20 Hz):"));
+        for (cl, paper) in [(1.2, "0.01195 s"), (0.0, "0.01230 s"), (-1.2, "0.01225 s")] {
+            let p = params_with(m, &[("C_L", cl)]);
+            let ours = match Tracker::new(m, &p, "t_p").and_then(|t| t.crossings(0.0005, 0.05, 60)) {
+                Ok(hs) => {
+                    format!("{:.6} s, omega {:.3} rad/s, {}", hs[0].critical, hs[0].omega, hs[0].direction.name())
+                }
+                Err(e) => match e {
+                    crate::analysis::hopf::HopfError::NoCrossing { .. } => {
+                        "none: statically unstable (I0 > k_p delta0)".to_string()
+                    }
+                    e => e.to_string(),
+                },
+            };
+            out.row(&format!("C_L = {cl:+.1}: critical t_p"), &ours, paper);
+        }
+    }
+}
+
+/// Fig. 2's cases: harmonic balance against simulation.
+pub fn harmonic_balance(out: &mut Report) {
+    let Some(m) = models::find("aero_lift", Some("paper")) else { return };
+    out.heading(format!("periodic response of aero_lift (Wu et al. 2021, incremental harmonic balance, Fig. 2 cases: k_p = 2000, k_d = 20, f = 10 Hz, H = 25 kN)"));
+    let omega = 2.0 * std::f64::consts::PI * 10.0;
+    for tp in [0.001, 0.004, 0.007] {
+        let p = params_with(m, &[("H", 25000.0), ("f", 10.0), ("t_p", tp)]);
+        match crate::analysis::ihb::converged(m, &p, omega, 1e-8, 12) {
+            Ok(r) => {
+                let x0 = m.equilibrium_point(&m.pd(&p));
+                let sim = simulated_cycle(m, &p, &x0, 0, 58.0, 60.0)
+                    .map(|(a, _)| format!("{} m", fmt_num(a)))
+                    .unwrap_or_else(|e| e.to_string());
+                out.row(&format!("t_p = {tp} s: amplitude of s"),
+                    &format!("IHB {} m ({} harmonics), simulation {sim}", fmt_num(r.amplitude[0]), r.harmonics),
+                    "Fig. 2: IHB = Runge-Kutta",
+                );
+            }
+            Err(e) => out.row(&format!("t_p = {tp} s"), &e.to_string(), ""),
+        }
+    }
+}
+
 /// Table 2: the critical t_p for C_L = 1.2, 0, -1.2 at f = 10 and 20 Hz.
-pub fn table2(out: &mut String) {
+pub fn table2(out: &mut Report) {
     let Some(m) = crate::dynamics::models::find("aero_lift", Some("paper")) else { return };
-    let _ = writeln!(out, "\n== Table 2 of Wu et al. 2021 (aero_lift): critical t_p of the forced response (H = 25 kN, k_p = 2000, k_d = 20; Floquet, Chebyshev 12 nodes; check: finite differences N = 50, 100 extrapolated)");
+    out.heading(format!("Table 2 of Wu et al. 2021 (aero_lift): critical t_p of the forced response (H = 25 kN, k_p = 2000, k_d = 20; Floquet, Chebyshev 12 nodes; check: finite differences N = 50, 100 extrapolated)"));
     let paper = [[0.01195, 0.01195], [0.01230, 0.0123], [0.01225, 0.01225]];
     for (i, cl) in LIFT.iter().enumerate() {
         for (j, f) in [10.0, 20.0].iter().enumerate() {
@@ -79,20 +144,18 @@ pub fn table2(out: &mut String) {
                 Ok(None) => "none: unstable at every t_p (I0 > k_p delta0)".into(),
                 Err(e) => e.to_string(),
             };
-            row(out, &format!("C_L = {cl:+.1}, f = {f} Hz"), &ours, &format!("{} s", paper[i][j]));
+            out.row(&format!("C_L = {cl:+.1}, f = {f} Hz"), &ours, &format!("{} s", paper[i][j]));
         }
     }
-    let _ = writeln!(
-        out,
-        "  The forced response moves the equilibrium's critical t_p (10.0095 / 10.0704 ms for C_L = 0 / -1.2, spectral method) by < 0.01 %: the\n  paper's 'no effect of f' holds. The gap to the paper is in the equilibrium itself: its static stiffness k1 (k_p - I0/delta0) with I0\n  from F0 = m g + F_L0 (sec. 2) is nearly zero, so the delay only has to cancel the damping, k_p s(t - t_p) ~ k_p s - k_p t_p s': t_p,c ~ k_d/k_p\n  = 10 ms (Fig. 6: 2.50 ms at k_d = 5 ... 28.8 ms at 57). At C_L = 0 neither v nor the sign of the lift enters, so 12.3 ms cannot come from\n  them; it would take k_d ~ 24.6. C_L = +1.2 at 600 km/h makes k1 negative (statically unstable). Not tuned (see the model file)."
-    );
+    out.line(format!("  The forced response moves the equilibrium's critical t_p (10.0095 / 10.0704 ms for C_L = 0 / -1.2, spectral method) by < 0.01 %: the\n  paper's 'no effect of f' holds. The gap to the paper is in the equilibrium itself: its static stiffness k1 (k_p - I0/delta0) with I0\n  from F0 = m g + F_L0 (sec. 2) is nearly zero, so the delay only has to cancel the damping, k_p s(t - t_p) ~ k_p s - k_p t_p s': t_p,c ~ k_d/k_p\n  = 10 ms (Fig. 6: 2.50 ms at k_d = 5 ... 28.8 ms at 57). At C_L = 0 neither v nor the sign of the lift enters, so 12.3 ms cannot come from\n  them; it would take k_d ~ 24.6. C_L = +1.2 at 600 km/h makes k1 negative (statically unstable). Not tuned (see the model file)."
+    ));
 }
 
 /// Figs. 3-11 as CSV and SVG in `dir`; returns a summary.
-pub fn figures(dir: &Path) -> Result<String, ChartError> {
-    let mut out = String::new();
-    let Some(m) = crate::dynamics::models::find("aero_lift", Some("paper")) else { return Ok(out) };
-    let _ = writeln!(out, "\n== Wu et al. 2021 Figs. 3-11, written to {}", dir.display());
+pub fn figures(out: &mut Report, dir: &Path) -> Result<(), ChartError> {
+    let Some(m) = crate::dynamics::models::find("aero_lift", Some("paper")) else { return Ok(()) };
+    out.heading("Wu et al. 2021 Figs. 3-11".to_string());
+    out.note(format!("written to {}", dir.display()));
     let freqs = [5.0, 10.0, 15.0, 20.0, 25.0];
     let panels = ["a", "b", "c"];
     let mm = |b: Branch| -> Branch { b.into_iter().map(|(x, y, s)| (x, y.map(|v| v * 1e3), s)).collect() };
@@ -125,9 +188,7 @@ pub fn figures(dir: &Path) -> Result<String, ChartError> {
             )?;
             let at10 = &series[1].1;
             let first_unstable = at10.iter().find(|p| !p.2).map(|p| format!("{:.3} s", p.0)).unwrap_or("none".into());
-            row(
-                &mut out,
-                &format!("Fig. {fig}{} (C_L = {cl:+.1}), f = 10 Hz", panels[k]),
+            out.row(&format!("Fig. {fig}{} (C_L = {cl:+.1}), f = 10 Hz", panels[k]),
                 &format!(
                     "{delay} = 0: {}, first unstable {delay}: {first_unstable}",
                     at10[0].1.map_or("-".into(), |v| format!("{v:.4} mm"))
@@ -176,7 +237,7 @@ pub fn figures(dir: &Path) -> Result<String, ChartError> {
                 .collect();
             let name = format!("wu2021_fig{fig}{}_amplitude_vs_f_{delay}_{}ms", panels[k], d * 1e3);
             if series.iter().all(|s| s.1.is_empty()) {
-                row(&mut out, &format!("Fig. {fig}{} ({delay} = {d} s)", panels[k]), "no response found", "");
+                out.row(&format!("Fig. {fig}{} ({delay} = {d} s)", panels[k]), "no response found", "");
                 continue;
             }
             branches_csv(&dir.join(format!("{name}.csv")), "f [Hz]", "amplitude [mm]", &series)?;
@@ -189,9 +250,7 @@ pub fn figures(dir: &Path) -> Result<String, ChartError> {
             )?;
             let c0 = &series[1].1;
             if c0.is_empty() {
-                row(
-                    &mut out,
-                    &format!("Fig. {fig}{} ({delay} = {d} s), C_L = 0", panels[k]),
+                out.row(&format!("Fig. {fig}{} ({delay} = {d} s), C_L = 0", panels[k]),
                     "the continuation found no response from 5 Hz",
                     "",
                 );
@@ -200,9 +259,7 @@ pub fn figures(dir: &Path) -> Result<String, ChartError> {
             let peak =
                 c0.iter().filter_map(|p| p.1.map(|y| (p.0, y))).fold((0.0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
             let stable = c0.iter().all(|p| p.2);
-            row(
-                &mut out,
-                &format!("Fig. {fig}{} ({delay} = {d} s), C_L = 0", panels[k]),
+            out.row(&format!("Fig. {fig}{} ({delay} = {d} s), C_L = 0", panels[k]),
                 &format!(
                     "largest {:.4} mm at {:.2} Hz, {}",
                     peak.1,
@@ -261,7 +318,7 @@ pub fn figures(dir: &Path) -> Result<String, ChartError> {
             6 => "increases with k_d",
             _ => "decreases",
         };
-        row(&mut out, &format!("Fig. {fig}: C_L = 0"), &trend, paper);
+        out.row(&format!("Fig. {fig}: C_L = 0"), &trend, paper);
     }
     // Fig. 11: the (t_p, t_d) stability boundary
     eprintln!("wu2021: Fig. 11 (stability boundary in (t_p, t_d)) ...");
@@ -293,9 +350,7 @@ pub fn figures(dir: &Path) -> Result<String, ChartError> {
         &swapped,
     )?;
     let c0 = &series[1].1;
-    row(
-        &mut out,
-        "Fig. 11: C_L = 0 critical t_p",
+    out.row("Fig. 11: C_L = 0 critical t_p",
         &format!(
             "t_d = 0: {}, t_d = 0.06 s: {}",
             c0[0].1.map_or("-".into(), |v| format!("{v:.5} s")),
@@ -303,5 +358,5 @@ pub fn figures(dir: &Path) -> Result<String, ChartError> {
         ),
         "boundary falls as t_d grows",
     );
-    Ok(out)
+    Ok(())
 }
