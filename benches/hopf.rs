@@ -8,9 +8,9 @@
 use std::time::Instant;
 
 use maglev::analysis::hopf::Tracker;
+use maglev::analysis::region::{linspace, stability_region};
 use maglev::dynamics::model::{Model, ModelInfo, C64};
 use maglev::dynamics::models;
-use maglev::analysis::region::{linspace, stability_region};
 
 /// A model whose derivatives are central differences of its right-hand side.
 struct Fd(&'static dyn Model);

@@ -107,7 +107,7 @@ fn ihb_sweep_json_and_agreement_with_the_library() {
     assert_eq!(pts[1]["frequency"].as_f64().unwrap(), 10.0);
     // the 10 Hz point equals the converged harmonic balance of tests/ihb.rs
     let m = maglev::dynamics::models::find("aero_lift", Some("paper")).unwrap();
-    let p = maglev::report::m.info().params_with(&[("H", 25000.0), ("t_p", 0.004)]).unwrap();
+    let p = m.info().params_with(&[("H", 25000.0), ("t_p", 0.004)]).unwrap();
     let r = maglev::analysis::ihb::converged(m, &p, 2.0 * std::f64::consts::PI * 10.0, 1e-8, 12).unwrap();
     let a = pts[1]["amplitude"]["s"].as_f64().unwrap();
     assert!((a - r.amplitude[0]).abs() < 1e-6 * a, "{a} vs {}", r.amplitude[0]);
@@ -139,7 +139,7 @@ fn floquet_json_for_a_forced_response_and_an_orbit() {
     }
     // the library's verdict for the same response (tests/floquet.rs checks it against simulation)
     let m = maglev::dynamics::models::find("aero_lift", Some("paper")).unwrap();
-    let p = maglev::report::m.info().params_with(&[("H", 25000.0), ("t_p", 0.009)]).unwrap();
+    let p = m.info().params_with(&[("H", 25000.0), ("t_p", 0.009)]).unwrap();
     let fi = m.info().param_index("f").unwrap();
     let s = maglev::analysis::critical::stability(
         m,

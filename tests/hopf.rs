@@ -1,11 +1,11 @@
 //! Hopf points and normal forms against the papers, each checked a second way.
 
 use maglev::analysis::hopf::{Direction, Tracker};
+use maglev::analysis::spectrum::third_order_crossings;
 use maglev::analysis::{hassard, hurwitz, spectrum};
 use maglev::dynamics::dde::{Options, Simulator};
 use maglev::dynamics::model::C64;
 use maglev::dynamics::models;
-use maglev::analysis::spectrum::third_order_crossings;
 
 fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()

@@ -26,7 +26,8 @@ fn wu2021_ihb_amplitude_equals_simulation_within_1_percent() {
     let m = models::find("aero_lift", Some("paper")).unwrap();
     let omega = 2.0 * std::f64::consts::PI * 10.0;
     for tp in [0.001, 0.004, 0.007] {
-        let p = m.info().params_with(&[("H", 25000.0), ("f", 10.0), ("t_p", tp), ("kp", 2000.0), ("kd", 20.0)]).unwrap();
+        let p =
+            m.info().params_with(&[("H", 25000.0), ("f", 10.0), ("t_p", tp), ("kp", 2000.0), ("kd", 20.0)]).unwrap();
         let r = ihb::converged(m, &p, omega, 1e-8, 12).unwrap_or_else(|e| panic!("t_p = {tp}: {e}"));
         let x0 = m.equilibrium_point(&m.pd(&p));
         let mut sim =

@@ -1,8 +1,8 @@
 //! Linearisations from the generated Jacobians against the papers.
 
 use maglev::analysis::spectrum;
-use maglev::dynamics::models;
 use maglev::analysis::spectrum::third_order_crossings;
+use maglev::dynamics::models;
 
 fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()

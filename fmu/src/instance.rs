@@ -5,14 +5,9 @@
 use maglev::dynamics::bytes::{BytesError, Reader, Writer};
 use maglev::dynamics::dde::{Method, Options, SimError, Simulator};
 use maglev::dynamics::model::Model;
-use maglev::fmi::{Layout, Role, SolverVar, METHOD_NAME, VR_METHOD};
+use maglev::fmi::{Layout, LogCategory, Role, SolverVar, METHOD_NAME, VR_METHOD};
 
-/// fmi2Status values.
-pub const OK: i32 = 0;
-pub const WARNING: i32 = 1;
-pub const DISCARD: i32 = 2;
-pub const ERROR: i32 = 3;
-pub const FATAL: i32 = 4;
+use crate::status::Status;
 
 /// The phases of the FMI 2.0 Co-Simulation state machine.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -55,16 +50,16 @@ impl Phase {
 /// A message for the importer's logger.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Message {
-    pub status: i32,
-    pub category: &'static str,
+    pub status: Status,
+    pub category: LogCategory,
     pub text: String,
 }
 
 /// Result of an FMI call: a status and the messages to log.
-pub type Outcome = Result<i32, Message>;
+pub type Outcome = Result<Status, Message>;
 
 pub fn error(text: impl Into<String>) -> Message {
-    Message { status: ERROR, category: "logStatusError", text: text.into() }
+    Message { status: Status::Error, category: LogCategory::StatusError, text: text.into() }
 }
 
 /// The state of one instance.
@@ -81,7 +76,7 @@ pub struct Instance {
     t_start: f64,
     sim: Option<Simulator<'static>>,
     terminated: bool,
-    last_step_status: i32,
+    last_step_status: Status,
 }
 
 const STATE_MAGIC: &[u8; 8] = b"MGLVFMU\0";
@@ -109,7 +104,7 @@ impl Instance {
             t_start: 0.0,
             sim: None,
             terminated: false,
-            last_step_status: OK,
+            last_step_status: Status::Ok,
         }
     }
 
@@ -133,13 +128,13 @@ impl Instance {
             self.solver[solver_index(SolverVar::Rtol)] = tol;
         }
         self.t_start = start;
-        Ok(OK)
+        Ok(Status::Ok)
     }
 
     pub fn enter_initialization(&mut self) -> Outcome {
         self.require(&[Phase::Instantiated], "fmi2EnterInitializationMode")?;
         self.phase = Phase::Initialization;
-        Ok(OK)
+        Ok(Status::Ok)
     }
 
     fn options(&self) -> Options {
@@ -166,13 +161,13 @@ impl Instance {
         }
         self.sim = Some(sim);
         self.phase = Phase::StepComplete;
-        Ok(OK)
+        Ok(Status::Ok)
     }
 
     pub fn terminate(&mut self) -> Outcome {
         self.require(&[Phase::StepComplete, Phase::StepFailed, Phase::Initialization], "fmi2Terminate")?;
         self.phase = Phase::Terminated;
-        Ok(OK)
+        Ok(Status::Ok)
     }
 
     pub fn reset(&mut self) -> Outcome {
@@ -181,7 +176,7 @@ impl Instance {
         }
         let fresh = Instance::new(self.model);
         *self = fresh;
-        Ok(OK)
+        Ok(Status::Ok)
     }
 
     fn role(&self, vr: u32) -> Result<Role, Message> {
@@ -226,7 +221,7 @@ impl Instance {
                 Role::Input(k) => self.u[k],
             };
         }
-        Ok(OK)
+        Ok(Status::Ok)
     }
 
     pub fn set_real(&mut self, vrs: &[u32], vals: &[f64]) -> Outcome {
@@ -316,7 +311,7 @@ impl Instance {
                 }
             }
         }
-        Ok(OK)
+        Ok(Status::Ok)
     }
 
     pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> Outcome {
@@ -332,7 +327,7 @@ impl Instance {
             }
             *o = self.method;
         }
-        Ok(OK)
+        Ok(Status::Ok)
     }
 
     pub fn set_integer(&mut self, vrs: &[u32], vals: &[i32]) -> Outcome {
@@ -350,13 +345,13 @@ impl Instance {
         for &v in vals {
             self.method = v;
         }
-        Ok(OK)
+        Ok(Status::Ok)
     }
 
     pub fn no_variables(&self, kind: &str, vrs: &[u32]) -> Outcome {
         match vrs.first() {
             Some(vr) => Err(error(format!("unknown value reference {vr}: this FMU has no {kind} variables"))),
-            None => Ok(OK),
+            None => Ok(Status::Ok),
         }
     }
 
@@ -380,13 +375,13 @@ impl Instance {
         let sim = self.sim.as_mut().expect("a simulator exists after initialisation");
         match sim.advance(now + h) {
             Ok(()) => {
-                self.last_step_status = OK;
-                Ok(OK)
+                self.last_step_status = Status::Ok;
+                Ok(Status::Ok)
             }
             Err(e) => {
                 self.phase = Phase::StepFailed;
                 self.terminated = true;
-                self.last_step_status = DISCARD;
+                self.last_step_status = Status::Discard;
                 let text = match &e {
                     SimError::Invalid(_) => format!("fmi2DoStep: {e}"),
                     _ => format!(
@@ -394,7 +389,7 @@ impl Instance {
                         sim.time()
                     ),
                 };
-                Err(Message { status: DISCARD, category: "logStatusDiscard", text })
+                Err(Message { status: Status::Discard, category: LogCategory::StatusDiscard, text })
             }
         }
     }
@@ -407,7 +402,7 @@ impl Instance {
         self.terminated
     }
 
-    pub fn last_step_status(&self) -> i32 {
+    pub fn last_step_status(&self) -> Status {
         self.last_step_status
     }
 
@@ -474,7 +469,7 @@ impl Instance {
                 }
             }
         }
-        Ok(OK)
+        Ok(Status::Ok)
     }
 
     /// The complete instance state as versioned, position-independent bytes.
@@ -492,7 +487,7 @@ impl Instance {
         w.f64s(&self.u);
         w.f64(self.t_start);
         w.bool(self.terminated);
-        w.u32(self.last_step_status as u32);
+        w.u32(self.last_step_status.code() as u32);
         match &self.sim {
             Some(s) => {
                 w.bool(true);
@@ -526,7 +521,7 @@ impl Instance {
         let u = r.f64s()?;
         let t_start = r.f64()?;
         let terminated = r.bool()?;
-        let last_step_status = r.u32()? as i32;
+        let last_step_status = Status::from_code(r.u32()?).ok_or(BytesError::Malformed("unknown step status"))?;
         let sim = if r.bool()? { Some(Simulator::read(self.model, &mut r)?) } else { None };
         if !r.done() {
             return Err(BytesError::Malformed("trailing bytes"));

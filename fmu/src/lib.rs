@@ -10,11 +10,14 @@
 #![allow(non_snake_case, non_camel_case_types, clippy::missing_safety_doc)]
 
 pub mod instance;
+pub mod status;
 
 use std::ffi::{c_char, c_int, c_uint, c_void, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
-use instance::{error, Instance, Message, Outcome, ERROR, FATAL, OK};
+use instance::{error, Instance, Message, Outcome};
+use maglev::fmi::LogCategory;
+use status::{LogFilter, Status};
 
 pub type fmi2Component = *mut c_void;
 pub type fmi2ComponentEnvironment = *mut c_void;
@@ -47,70 +50,80 @@ struct Component {
     name: CString,
     callbacks: fmi2CallbackFunctions,
     logging_on: bool,
-    /// Categories enabled by fmi2SetDebugLogging (index into LOG_CATEGORIES).
-    enabled: [bool; 5],
+    /// Categories enabled by fmi2SetDebugLogging.
+    enabled: LogFilter,
     inst: Instance,
 }
 
-fn category_index(name: &str) -> Option<usize> {
-    maglev::fmi::description::LOG_CATEGORIES.iter().position(|(n, _)| *n == name)
-}
-
 impl Component {
-    fn log(&self, status: i32, category: &str, text: &str) {
-        let always = status >= instance::WARNING && status != OK;
-        let enabled = category_index(category).map(|i| self.enabled[i]).unwrap_or(false);
-        if !(always || (self.logging_on && enabled)) {
+    fn log(&self, status: Status, category: LogCategory, text: &str) {
+        // warnings and worse always reach the importer; the rest only when asked for
+        let always = status >= Status::Warning;
+        if !(always || (self.logging_on && self.enabled.is_on(category))) {
             return;
         }
-        if let Some(logger) = self.callbacks.logger {
-            let cat = CString::new(category).unwrap_or_default();
-            let msg = CString::new(text.replace('\0', " ")).unwrap_or_default();
-            // SAFETY: the importer's logger, called with a "%s" format and one string argument.
-            unsafe {
-                logger(
-                    self.callbacks.componentEnvironment,
-                    self.name.as_ptr(),
-                    status,
-                    cat.as_ptr(),
-                    c"%s".as_ptr(),
-                    msg.as_ptr(),
-                )
-            };
-        }
+        log_to(&self.callbacks, &self.name, status, category, text);
     }
 
     fn finish(&mut self, what: &str, r: Outcome) -> fmi2Status {
-        if self.logging_on && self.enabled[4] {
-            self.log(OK, "logCalls", what);
+        if self.logging_on && self.enabled.is_on(LogCategory::Calls) {
+            self.log(Status::Ok, LogCategory::Calls, what);
         }
         match r {
-            Ok(s) => s,
+            Ok(s) => s.code(),
             Err(m) => {
                 self.log(m.status, m.category, &m.text);
-                m.status
+                m.status.code()
             }
         }
     }
 }
 
+/// One message through the importer's logger, if it gave one.
+fn log_to(callbacks: &fmi2CallbackFunctions, instance: &CStr, status: Status, category: LogCategory, text: &str) {
+    let Some(logger) = callbacks.logger else { return };
+    let cat = CString::new(category.name()).unwrap_or_default();
+    let msg = CString::new(text.replace('\0', " ")).unwrap_or_default();
+    // SAFETY: the importer's logger (FMI 2.0, sec. 2.1.5), called with a "%s" format and one
+    // NUL-terminated string argument; every pointer lives until the call returns.
+    unsafe {
+        logger(
+            callbacks.componentEnvironment,
+            instance.as_ptr(),
+            status.code(),
+            cat.as_ptr(),
+            c"%s".as_ptr(),
+            msg.as_ptr(),
+        )
+    };
+}
+
 /// Runs `f` on a live component, catching panics.
+///
+/// # Safety
+/// `c` is NULL or a component made by [`fmi2Instantiate`] and not yet freed.
 unsafe fn with(c: fmi2Component, what: &str, f: impl FnOnce(&mut Component) -> Outcome) -> fmi2Status {
     if c.is_null() {
-        return ERROR;
+        return Status::Error.code();
     }
-    // SAFETY: non-null components come from fmi2Instantiate and live until fmi2FreeInstance.
+    // SAFETY: non-null components come from fmi2Instantiate (Box::into_raw) and live until
+    // fmi2FreeInstance; FMI 2.0 forbids concurrent calls on one instance.
     let comp = unsafe { &mut *(c as *mut Component) };
     match catch_unwind(AssertUnwindSafe(|| f(&mut *comp))) {
         Ok(r) => comp.finish(what, r),
         Err(_) => {
             comp.inst.phase = instance::Phase::Error;
-            comp.log(FATAL, "logStatusFatal", &format!("{what}: internal error (panic); the instance is unusable"));
-            FATAL
+            let text = format!("{what}: internal error (panic); the instance is unusable");
+            comp.log(Status::Fatal, LogCategory::StatusFatal, &text);
+            Status::Fatal.code()
         }
     }
 }
 
+/// The `n` elements at `p`, or an error naming `what` when `p` is NULL.
+///
+/// # Safety
+/// A non-null `p` points to `n` initialised elements that outlive the call.
 unsafe fn slice<'a, T>(p: *const T, n: usize, what: &str) -> Result<&'a [T], Message> {
     if n == 0 {
         return Ok(&[]);
@@ -118,10 +131,14 @@ unsafe fn slice<'a, T>(p: *const T, n: usize, what: &str) -> Result<&'a [T], Mes
     if p.is_null() {
         return Err(error(format!("{what} is NULL")));
     }
-    // SAFETY: the importer passes arrays of n elements.
+    // SAFETY: the caller's contract: the importer passes arrays of n elements.
     Ok(unsafe { std::slice::from_raw_parts(p, n) })
 }
 
+/// The `n` writable elements at `p`, or an error naming `what` when `p` is NULL.
+///
+/// # Safety
+/// A non-null `p` points to `n` writable elements, not aliased during the call.
 unsafe fn slice_mut<'a, T>(p: *mut T, n: usize, what: &str) -> Result<&'a mut [T], Message> {
     if n == 0 {
         return Ok(&mut []);
@@ -129,17 +146,67 @@ unsafe fn slice_mut<'a, T>(p: *mut T, n: usize, what: &str) -> Result<&'a mut [T
     if p.is_null() {
         return Err(error(format!("{what} is NULL")));
     }
-    // SAFETY: the importer passes arrays of n elements.
+    // SAFETY: the caller's contract: the importer passes arrays of n elements.
     Ok(unsafe { std::slice::from_raw_parts_mut(p, n) })
 }
 
+/// The one writable value at `p` (an out-parameter), or an error naming `what`.
+///
+/// # Safety
+/// A non-null `p` points to a writable value.
+unsafe fn out<'a, T>(p: *mut T, what: &str) -> Result<&'a mut T, Message> {
+    // SAFETY: the caller's contract, with n = 1.
+    Ok(&mut unsafe { slice_mut(p, 1, what) }?[0])
+}
+
+/// A NUL-terminated UTF-8 string from the importer, `None` for NULL or invalid UTF-8.
+///
+/// # Safety
+/// A non-null `p` points to a NUL-terminated string.
 unsafe fn string<'a>(p: fmi2String) -> Option<&'a str> {
     if p.is_null() {
         None
     } else {
-        // SAFETY: importer strings are NUL-terminated.
+        // SAFETY: the caller's contract: importer strings are NUL-terminated.
         unsafe { CStr::from_ptr(p) }.to_str().ok()
     }
+}
+
+// ---------------------------------------------------------------- FMU state handles
+
+/// An FMU state handle owning the saved bytes.
+fn new_state(bytes: Vec<u8>) -> fmi2FMUstate {
+    Box::into_raw(Box::new(bytes)) as fmi2FMUstate
+}
+
+/// The bytes behind a state handle.
+///
+/// # Safety
+/// `state` is non-null and was made by [`new_state`] and not yet freed.
+unsafe fn state_bytes<'a>(state: fmi2FMUstate) -> &'a [u8] {
+    // SAFETY: the caller's contract: a live handle from new_state points to a Vec<u8>.
+    unsafe { &*(state as *const Vec<u8>) }
+}
+
+/// Frees a state handle (NULL is allowed).
+///
+/// # Safety
+/// A non-null `state` was made by [`new_state`] and is not used afterwards.
+unsafe fn free_state(state: fmi2FMUstate) {
+    if !state.is_null() {
+        // SAFETY: the caller's contract: made by Box::into_raw in new_state, freed once.
+        drop(unsafe { Box::from_raw(state as *mut Vec<u8>) });
+    }
+}
+
+/// Puts `bytes` behind the importer's handle `*slot`, freeing a state it held.
+///
+/// # Safety
+/// `*slot` is NULL or a live handle from [`new_state`].
+unsafe fn store_state(slot: &mut fmi2FMUstate, bytes: Vec<u8>) {
+    // SAFETY: the caller's contract on the old handle.
+    unsafe { free_state(*slot) };
+    *slot = new_state(bytes);
 }
 
 /// Decodes `file:///path`, `file:/path` and `file://localhost/path`, with percent-escapes.
@@ -200,78 +267,68 @@ pub unsafe extern "C" fn fmi2Instantiate(
     _visible: fmi2Boolean,
     loggingOn: fmi2Boolean,
 ) -> fmi2Component {
-    let r = catch_unwind(|| unsafe {
-        instantiate(instanceName, fmuType, fmuGUID, fmuResourceLocation, functions, loggingOn)
-    });
-    r.unwrap_or(std::ptr::null_mut())
-}
-
-unsafe fn instantiate(
-    instance_name: fmi2String,
-    fmu_type: c_int,
-    guid: fmi2String,
-    resources: fmi2String,
-    functions: *const fmi2CallbackFunctions,
-    logging_on: fmi2Boolean,
-) -> fmi2Component {
     if functions.is_null() {
         return std::ptr::null_mut();
     }
-    // SAFETY: checked non-null; the struct is copied.
+    // SAFETY: checked non-null; the importer's struct is copied before anything else runs.
     let callbacks = unsafe { *functions };
-    let name = unsafe { string(instance_name) }.unwrap_or("");
-    let fail = |msg: String| {
-        if let Some(logger) = callbacks.logger {
-            let n = CString::new(name).unwrap_or_default();
-            let m = CString::new(msg).unwrap_or_default();
-            // SAFETY: the importer's logger with a "%s" format.
-            unsafe {
-                logger(
-                    callbacks.componentEnvironment,
-                    n.as_ptr(),
-                    ERROR,
-                    c"logStatusError".as_ptr(),
-                    c"%s".as_ptr(),
-                    m.as_ptr(),
-                )
-            };
+    // SAFETY: importer strings are NULL or NUL-terminated (FMI 2.0, sec. 2.1.5).
+    let (name, guid, resources) = unsafe { (string(instanceName), string(fmuGUID), string(fmuResourceLocation)) };
+    let made = catch_unwind(|| instantiate(&callbacks, name, fmuType, guid, resources, loggingOn != 0));
+    match made {
+        Ok(Ok(comp)) => Box::into_raw(comp) as fmi2Component,
+        Ok(Err(msg)) => {
+            log_to(
+                &callbacks,
+                &CString::new(name.unwrap_or("")).unwrap_or_default(),
+                Status::Error,
+                LogCategory::StatusError,
+                &msg,
+            );
+            std::ptr::null_mut()
         }
-        std::ptr::null_mut()
-    };
-    if instance_name.is_null() || name.is_empty() {
-        return fail("fmi2Instantiate: instanceName is NULL or empty".into());
+        Err(_) => std::ptr::null_mut(),
     }
+}
+
+/// A new component, or the message saying why not.
+fn instantiate(
+    callbacks: &fmi2CallbackFunctions,
+    name: Option<&str>,
+    fmu_type: c_int,
+    guid: Option<&str>,
+    resources: Option<&str>,
+    logging_on: bool,
+) -> Result<Box<Component>, String> {
+    let name = name.filter(|n| !n.is_empty()).ok_or("fmi2Instantiate: instanceName is NULL or empty")?;
     if fmu_type != FMI2_COSIMULATION {
-        return fail(format!(
-            "fmi2Instantiate: fmuType {fmu_type} requested; this FMU supports Co-Simulation (1) only"
-        ));
+        return Err(format!("fmi2Instantiate: fmuType {fmu_type} requested; this FMU supports Co-Simulation (1) only"));
     }
-    let Some(guid) = (unsafe { string(guid) }) else {
-        return fail("fmi2Instantiate: fmuGUID is NULL".into());
-    };
+    let guid = guid.ok_or("fmi2Instantiate: fmuGUID is NULL")?;
     let Some(model) = maglev::dynamics::models::ALL.iter().copied().find(|m| m.info().guid == guid) else {
-        return fail(format!("fmi2Instantiate: wrong GUID {guid}: it matches no model of this binary (rebuild the FMU with `maglev fmu build`)"));
+        return Err(format!(
+            "fmi2Instantiate: wrong GUID {guid}: it matches no model of this binary (rebuild the FMU with `maglev fmu build`)"
+        ));
     };
-    if let Some(loc) = unsafe { string(resources) } {
+    if let Some(loc) = resources {
         match resource_path(loc) {
             Ok(p) if p.is_dir() => {}
             Ok(p) => {
-                return fail(format!(
+                return Err(format!(
                     "fmi2Instantiate: resourceLocation {loc} decodes to {}, which is not a directory",
                     p.display()
                 ))
             }
-            Err(e) => return fail(format!("fmi2Instantiate: {e}")),
+            Err(e) => return Err(format!("fmi2Instantiate: {e}")),
         }
     }
-    let comp = Box::new(Component {
+    Ok(Box::new(Component {
         name: CString::new(name).unwrap_or_default(),
-        callbacks,
-        logging_on: logging_on != 0,
-        enabled: [true; 5],
+        callbacks: *callbacks,
+        logging_on,
+        enabled: LogFilter::all(true),
         inst: Instance::new(model),
-    });
-    Box::into_raw(comp) as fmi2Component
+    }))
 }
 
 #[no_mangle]
@@ -279,10 +336,10 @@ pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
     if c.is_null() {
         return;
     }
-    let _ = catch_unwind(|| {
-        // SAFETY: created by Box::into_raw in fmi2Instantiate.
-        drop(unsafe { Box::from_raw(c as *mut Component) });
-    });
+    // SAFETY: a non-null component was made by Box::into_raw in fmi2Instantiate and is freed once
+    // (FMI 2.0: no call on the instance follows fmi2FreeInstance).
+    let comp = unsafe { Box::from_raw(c as *mut Component) };
+    let _ = catch_unwind(AssertUnwindSafe(move || drop(comp)));
 }
 
 #[no_mangle]
@@ -292,26 +349,30 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
     nCategories: usize,
     categories: *const fmi2String,
 ) -> fmi2Status {
+    // SAFETY: `categories` is NULL or an array of nCategories strings, each NULL or NUL-terminated.
+    let names: Result<Vec<Option<&str>>, Message> = unsafe { slice(categories, nCategories, "categories") }
+        .map(|cs| cs.iter().map(|&p| unsafe { string(p) }).collect());
+    // SAFETY: `c` is NULL or a live component.
     unsafe {
         with(c, "fmi2SetDebugLogging", |comp| {
-            let cats = slice(categories, nCategories, "categories")?;
-            let mut idx = Vec::new();
-            for &p in cats {
-                let name = string(p).ok_or_else(|| error("fmi2SetDebugLogging: a category is NULL"))?;
-                idx.push(
-                    category_index(name)
+            let mut chosen = Vec::new();
+            for name in names? {
+                let name = name.ok_or_else(|| error("fmi2SetDebugLogging: a category is NULL"))?;
+                chosen.push(
+                    LogCategory::from_name(name)
                         .ok_or_else(|| error(format!("fmi2SetDebugLogging: unknown log category `{name}`")))?,
                 );
             }
-            comp.logging_on = loggingOn != 0;
-            if idx.is_empty() {
-                comp.enabled = [loggingOn != 0; 5];
+            let on = loggingOn != 0;
+            comp.logging_on = on;
+            if chosen.is_empty() {
+                comp.enabled = LogFilter::all(on);
             } else {
-                for i in idx {
-                    comp.enabled[i] = loggingOn != 0;
+                for cat in chosen {
+                    comp.enabled.set(cat, on);
                 }
             }
-            Ok(OK)
+            Ok(Status::Ok)
         })
     }
 }
@@ -325,215 +386,145 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
     stopTimeDefined: fmi2Boolean,
     stopTime: fmi2Real,
 ) -> fmi2Status {
-    unsafe {
-        with(c, "fmi2SetupExperiment", |comp| {
-            comp.inst.setup_experiment(
-                (toleranceDefined != 0).then_some(tolerance),
-                startTime,
-                (stopTimeDefined != 0).then_some(stopTime),
-            )
-        })
-    }
+    let tolerance = (toleranceDefined != 0).then_some(tolerance);
+    let stop = (stopTimeDefined != 0).then_some(stopTime);
+    // SAFETY: `c` is NULL or a live component.
+    unsafe { with(c, "fmi2SetupExperiment", |comp| comp.inst.setup_experiment(tolerance, startTime, stop)) }
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live component.
     unsafe { with(c, "fmi2EnterInitializationMode", |comp| comp.inst.enter_initialization()) }
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live component.
     unsafe { with(c, "fmi2ExitInitializationMode", |comp| comp.inst.exit_initialization()) }
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live component.
     unsafe { with(c, "fmi2Terminate", |comp| comp.inst.terminate()) }
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live component.
     unsafe { with(c, "fmi2Reset", |comp| comp.inst.reset()) }
 }
 
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetReal(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *mut fmi2Real,
-) -> fmi2Status {
-    unsafe {
-        with(c, "fmi2GetReal", |comp| {
-            let vr = slice(vr, nvr, "fmi2GetReal: vr")?;
-            let out = slice_mut(value, nvr, "fmi2GetReal: value")?;
-            comp.inst.get_real(vr, out)
-        })
-    }
+/// The get functions: value references in, values out.
+macro_rules! getter {
+    ($name:ident, $ty:ty, |$comp:ident, $vr:ident, $out:ident| $body:expr) => {
+        #[no_mangle]
+        pub unsafe extern "C" fn $name(
+            c: fmi2Component,
+            vr: *const fmi2ValueReference,
+            nvr: usize,
+            value: *mut $ty,
+        ) -> fmi2Status {
+            // SAFETY: `vr` and `value` are NULL or arrays of nvr elements (FMI 2.0, sec. 2.1.7).
+            let (vrs, outs) = unsafe {
+                (
+                    slice(vr, nvr, concat!(stringify!($name), ": vr")),
+                    slice_mut(value, nvr, concat!(stringify!($name), ": value")),
+                )
+            };
+            // SAFETY: `c` is NULL or a live component.
+            unsafe {
+                with(c, stringify!($name), |$comp| {
+                    let ($vr, $out) = (vrs?, outs?);
+                    $body
+                })
+            }
+        }
+    };
 }
 
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetInteger(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *mut fmi2Integer,
-) -> fmi2Status {
-    unsafe {
-        with(c, "fmi2GetInteger", |comp| {
-            let vr = slice(vr, nvr, "fmi2GetInteger: vr")?;
-            let out = slice_mut(value, nvr, "fmi2GetInteger: value")?;
-            comp.inst.get_integer(vr, out)
-        })
-    }
+/// The set functions: value references and values in.
+macro_rules! setter {
+    ($name:ident, $ty:ty, |$comp:ident, $vr:ident, $val:ident| $body:expr) => {
+        #[no_mangle]
+        pub unsafe extern "C" fn $name(
+            c: fmi2Component,
+            vr: *const fmi2ValueReference,
+            nvr: usize,
+            value: *const $ty,
+        ) -> fmi2Status {
+            // SAFETY: `vr` and `value` are NULL or arrays of nvr elements (FMI 2.0, sec. 2.1.7).
+            let (vrs, vals) = unsafe {
+                (
+                    slice(vr, nvr, concat!(stringify!($name), ": vr")),
+                    slice(value, nvr, concat!(stringify!($name), ": value")),
+                )
+            };
+            // SAFETY: `c` is NULL or a live component.
+            unsafe {
+                with(c, stringify!($name), |$comp| {
+                    let ($vr, $val) = (vrs?, vals?);
+                    $body
+                })
+            }
+        }
+    };
 }
 
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetBoolean(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *mut fmi2Boolean,
-) -> fmi2Status {
-    unsafe {
-        with(c, "fmi2GetBoolean", |comp| {
-            let vr = slice(vr, nvr, "fmi2GetBoolean: vr")?;
-            slice_mut(value, nvr, "fmi2GetBoolean: value")?;
-            comp.inst.no_variables("Boolean", vr)
-        })
-    }
-}
-
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetString(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *mut fmi2String,
-) -> fmi2Status {
-    unsafe {
-        with(c, "fmi2GetString", |comp| {
-            let vr = slice(vr, nvr, "fmi2GetString: vr")?;
-            slice_mut(value, nvr, "fmi2GetString: value")?;
-            comp.inst.no_variables("String", vr)
-        })
-    }
-}
-
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SetReal(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *const fmi2Real,
-) -> fmi2Status {
-    unsafe {
-        with(c, "fmi2SetReal", |comp| {
-            let vr = slice(vr, nvr, "fmi2SetReal: vr")?;
-            let v = slice(value, nvr, "fmi2SetReal: value")?;
-            comp.inst.set_real(vr, v)
-        })
-    }
-}
-
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SetInteger(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *const fmi2Integer,
-) -> fmi2Status {
-    unsafe {
-        with(c, "fmi2SetInteger", |comp| {
-            let vr = slice(vr, nvr, "fmi2SetInteger: vr")?;
-            let v = slice(value, nvr, "fmi2SetInteger: value")?;
-            comp.inst.set_integer(vr, v)
-        })
-    }
-}
-
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SetBoolean(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *const fmi2Boolean,
-) -> fmi2Status {
-    unsafe {
-        with(c, "fmi2SetBoolean", |comp| {
-            let vr = slice(vr, nvr, "fmi2SetBoolean: vr")?;
-            slice(value, nvr, "fmi2SetBoolean: value")?;
-            comp.inst.no_variables("Boolean", vr)
-        })
-    }
-}
-
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SetString(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *const fmi2String,
-) -> fmi2Status {
-    unsafe {
-        with(c, "fmi2SetString", |comp| {
-            let vr = slice(vr, nvr, "fmi2SetString: vr")?;
-            slice(value, nvr, "fmi2SetString: value")?;
-            comp.inst.no_variables("String", vr)
-        })
-    }
-}
+getter!(fmi2GetReal, fmi2Real, |comp, vr, out| comp.inst.get_real(vr, out));
+getter!(fmi2GetInteger, fmi2Integer, |comp, vr, out| comp.inst.get_integer(vr, out));
+getter!(fmi2GetBoolean, fmi2Boolean, |comp, vr, _out| comp.inst.no_variables("Boolean", vr));
+getter!(fmi2GetString, fmi2String, |comp, vr, _out| comp.inst.no_variables("String", vr));
+setter!(fmi2SetReal, fmi2Real, |comp, vr, v| comp.inst.set_real(vr, v));
+setter!(fmi2SetInteger, fmi2Integer, |comp, vr, v| comp.inst.set_integer(vr, v));
+setter!(fmi2SetBoolean, fmi2Boolean, |comp, vr, _v| comp.inst.no_variables("Boolean", vr));
+setter!(fmi2SetString, fmi2String, |comp, vr, _v| comp.inst.no_variables("String", vr));
 
 // ---------------------------------------------------------------- FMU state
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
-    unsafe {
-        with(c, "fmi2GetFMUstate", |comp| {
-            if state.is_null() {
-                return Err(error("fmi2GetFMUstate: FMUstate is NULL"));
-            }
-            let bytes = Box::new(comp.inst.save());
-            if !(*state).is_null() {
-                // SAFETY: a state returned earlier by this function, to be overwritten.
-                drop(Box::from_raw(*state as *mut Vec<u8>));
-            }
-            *state = Box::into_raw(bytes) as fmi2FMUstate;
-            Ok(OK)
-        })
-    }
+    // SAFETY: `state` is NULL or points to the importer's handle (NULL or one of ours).
+    let slot = unsafe { out(state, "fmi2GetFMUstate: FMUstate") };
+    let call = |comp: &mut Component| -> Outcome {
+        let slot = slot?;
+        let bytes = comp.inst.save();
+        // SAFETY: a non-null handle in the slot was made by this library (FMI 2.0, sec. 2.1.8).
+        unsafe { store_state(slot, bytes) };
+        Ok(Status::Ok)
+    };
+    // SAFETY: `c` is NULL or a live component.
+    unsafe { with(c, "fmi2GetFMUstate", call) }
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
+    // SAFETY: a non-null `state` is a live handle from fmi2GetFMUstate or fmi2DeSerializeFMUstate.
+    let bytes = (!state.is_null()).then(|| unsafe { state_bytes(state) });
+    // SAFETY: `c` is NULL or a live component.
     unsafe {
         with(c, "fmi2SetFMUstate", |comp| {
-            if state.is_null() {
-                return Err(error("fmi2SetFMUstate: FMUstate is NULL"));
-            }
-            // SAFETY: a state made by fmi2GetFMUstate or fmi2DeSerializeFMUstate.
-            let bytes = &*(state as *const Vec<u8>);
+            let bytes = bytes.ok_or_else(|| error("fmi2SetFMUstate: FMUstate is NULL"))?;
             comp.inst.restore(bytes).map_err(|e| error(format!("fmi2SetFMUstate: {e}")))?;
-            Ok(OK)
+            Ok(Status::Ok)
         })
     }
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
-    unsafe {
-        with(c, "fmi2FreeFMUstate", |_| {
-            if state.is_null() {
-                return Err(error("fmi2FreeFMUstate: FMUstate is NULL"));
-            }
-            if !(*state).is_null() {
-                // SAFETY: made by fmi2GetFMUstate or fmi2DeSerializeFMUstate.
-                drop(Box::from_raw(*state as *mut Vec<u8>));
-                *state = std::ptr::null_mut();
-            }
-            Ok(OK)
-        })
-    }
+    // SAFETY: `state` is NULL or points to the importer's handle (NULL or one of ours).
+    let slot = unsafe { out(state, "fmi2FreeFMUstate: FMUstate") };
+    let call = |_: &mut Component| -> Outcome {
+        let slot = slot?;
+        // SAFETY: the handle was made by this library and is not used after this call.
+        unsafe { free_state(*slot) };
+        *slot = std::ptr::null_mut();
+        Ok(Status::Ok)
+    };
+    // SAFETY: `c` is NULL or a live component.
+    unsafe { with(c, "fmi2FreeFMUstate", call) }
 }
 
 #[no_mangle]
@@ -542,13 +533,15 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     state: fmi2FMUstate,
     size: *mut usize,
 ) -> fmi2Status {
+    // SAFETY: a non-null `state` is a live handle of ours; `size` is NULL or writable.
+    let (bytes, size) =
+        unsafe { ((!state.is_null()).then(|| state_bytes(state)), out(size, "fmi2SerializedFMUstateSize: size")) };
+    // SAFETY: `c` is NULL or a live component.
     unsafe {
         with(c, "fmi2SerializedFMUstateSize", |_| {
-            if state.is_null() || size.is_null() {
-                return Err(error("fmi2SerializedFMUstateSize: FMUstate or size is NULL"));
-            }
-            *size = (*(state as *const Vec<u8>)).len();
-            Ok(OK)
+            let bytes = bytes.ok_or_else(|| error("fmi2SerializedFMUstateSize: FMUstate or size is NULL"))?;
+            *size.map_err(|_| error("fmi2SerializedFMUstateSize: FMUstate or size is NULL"))? = bytes.len();
+            Ok(Status::Ok)
         })
     }
 }
@@ -557,24 +550,25 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
 pub unsafe extern "C" fn fmi2SerializeFMUstate(
     c: fmi2Component,
     state: fmi2FMUstate,
-    bytes: *mut fmi2Byte,
+    serializedState: *mut fmi2Byte,
     size: usize,
 ) -> fmi2Status {
+    // SAFETY: a non-null `state` is a live handle of ours.
+    let bytes = (!state.is_null()).then(|| unsafe { state_bytes(state) });
+    // SAFETY: `serializedState` is NULL or a buffer of `size` bytes.
+    let buffer = unsafe { slice_mut(serializedState as *mut u8, size, "fmi2SerializeFMUstate: serializedState") };
+    // SAFETY: `c` is NULL or a live component.
     unsafe {
         with(c, "fmi2SerializeFMUstate", |_| {
-            if state.is_null() {
-                return Err(error("fmi2SerializeFMUstate: FMUstate is NULL"));
-            }
-            let data = &*(state as *const Vec<u8>);
+            let data = bytes.ok_or_else(|| error("fmi2SerializeFMUstate: FMUstate is NULL"))?;
             if size < data.len() {
                 return Err(error(format!(
                     "fmi2SerializeFMUstate: buffer of {size} bytes is smaller than the state ({} bytes)",
                     data.len()
                 )));
             }
-            let out = slice_mut(bytes as *mut u8, data.len(), "fmi2SerializeFMUstate: serializedState")?;
-            out.copy_from_slice(data);
-            Ok(OK)
+            buffer?[..data.len()].copy_from_slice(data);
+            Ok(Status::Ok)
         })
     }
 }
@@ -582,26 +576,29 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
 #[no_mangle]
 pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     c: fmi2Component,
-    bytes: *const fmi2Byte,
+    serializedState: *const fmi2Byte,
     size: usize,
     state: *mut fmi2FMUstate,
 ) -> fmi2Status {
-    unsafe {
-        with(c, "fmi2DeSerializeFMUstate", |comp| {
-            if state.is_null() {
-                return Err(error("fmi2DeSerializeFMUstate: FMUstate is NULL"));
-            }
-            let data = slice(bytes as *const u8, size, "fmi2DeSerializeFMUstate: serializedState")?.to_vec();
-            // check before handing out: restore into a scratch instance of the same model
-            let mut probe = Instance::new(comp.inst.model);
-            probe.restore(&data).map_err(|e| error(format!("fmi2DeSerializeFMUstate: {e}")))?;
-            if !(*state).is_null() {
-                drop(Box::from_raw(*state as *mut Vec<u8>));
-            }
-            *state = Box::into_raw(Box::new(data)) as fmi2FMUstate;
-            Ok(OK)
-        })
-    }
+    // SAFETY: `serializedState` is NULL or `size` readable bytes; `state` NULL or the importer's handle.
+    let (data, slot) = unsafe {
+        (
+            slice(serializedState as *const u8, size, "fmi2DeSerializeFMUstate: serializedState"),
+            out(state, "fmi2DeSerializeFMUstate: FMUstate"),
+        )
+    };
+    let call = |comp: &mut Component| -> Outcome {
+        let slot = slot?;
+        let data = data?.to_vec();
+        // check before handing out: restore into a scratch instance of the same model
+        let mut probe = Instance::new(comp.inst.model);
+        probe.restore(&data).map_err(|e| error(format!("fmi2DeSerializeFMUstate: {e}")))?;
+        // SAFETY: a non-null handle in the slot was made by this library.
+        unsafe { store_state(slot, data) };
+        Ok(Status::Ok)
+    };
+    // SAFETY: `c` is NULL or a live component.
+    unsafe { with(c, "fmi2DeSerializeFMUstate", call) }
 }
 
 #[no_mangle]
@@ -614,16 +611,23 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     dvKnown: *const fmi2Real,
     dvUnknown: *mut fmi2Real,
 ) -> fmi2Status {
+    // SAFETY: every pointer is NULL or an array of the given length.
+    let (u, k, dk, du) = unsafe {
+        (
+            slice(vUnknown_ref, nUnknown, "vUnknown_ref"),
+            slice(vKnown_ref, nKnown, "vKnown_ref"),
+            slice(dvKnown, nKnown, "dvKnown"),
+            slice_mut(dvUnknown, nUnknown, "dvUnknown"),
+        )
+    };
+    // SAFETY: `c` is NULL or a live component.
     unsafe {
         with(c, "fmi2GetDirectionalDerivative", |comp| {
-            let u = slice(vUnknown_ref, nUnknown, "vUnknown_ref")?;
-            let k = slice(vKnown_ref, nKnown, "vKnown_ref")?;
-            let dk = slice(dvKnown, nKnown, "dvKnown")?;
+            let (u, k, dk) = (u?, k?, dk?);
             if let Some(v) = dk.iter().find(|v| !v.is_finite()) {
                 return Err(error(format!("fmi2GetDirectionalDerivative: dvKnown contains {v}")));
             }
-            let du = slice_mut(dvUnknown, nUnknown, "dvUnknown")?;
-            comp.inst.directional_derivative(u, k, dk, du)
+            comp.inst.directional_derivative(u, k, dk, du?)
         })
     }
 }
@@ -638,6 +642,7 @@ pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
     _order: *const fmi2Integer,
     _value: *const fmi2Real,
 ) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live component.
     unsafe {
         with(c, "fmi2SetRealInputDerivatives", |_| {
             Err(error("fmi2SetRealInputDerivatives: inputs cannot be interpolated (canInterpolateInputs = false)"))
@@ -653,6 +658,7 @@ pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
     _order: *const fmi2Integer,
     _value: *mut fmi2Real,
 ) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live component.
     unsafe {
         with(c, "fmi2GetRealOutputDerivatives", |_| {
             Err(error(
@@ -669,14 +675,17 @@ pub unsafe extern "C" fn fmi2DoStep(
     communicationStepSize: fmi2Real,
     _noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
 ) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live component.
     unsafe { with(c, "fmi2DoStep", |comp| comp.inst.do_step(currentCommunicationPoint, communicationStepSize)) }
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live component.
     unsafe { with(c, "fmi2CancelStep", |_| Err(error("fmi2CancelStep: steps are never asynchronous"))) }
 }
 
+/// fmi2StatusKind (FMI 2.0, sec. 4.2.3).
 const FMI2_DO_STEP_STATUS: c_int = 0;
 const FMI2_PENDING_STATUS: c_int = 1;
 const FMI2_LAST_SUCCESSFUL_TIME: c_int = 2;
@@ -684,15 +693,16 @@ const FMI2_TERMINATED: c_int = 3;
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetStatus(c: fmi2Component, s: c_int, value: *mut fmi2Status) -> fmi2Status {
+    // SAFETY: `value` is NULL or writable.
+    let value = unsafe { out(value, "fmi2GetStatus: value") };
+    // SAFETY: `c` is NULL or a live component.
     unsafe {
         with(c, "fmi2GetStatus", |comp| {
-            if value.is_null() {
-                return Err(error("fmi2GetStatus: value is NULL"));
-            }
+            let value = value?;
             match s {
                 FMI2_DO_STEP_STATUS => {
-                    *value = comp.inst.last_step_status();
-                    Ok(OK)
+                    *value = comp.inst.last_step_status().code();
+                    Ok(Status::Ok)
                 }
                 _ => Err(error(format!("fmi2GetStatus: status kind {s} has no fmi2Status value"))),
             }
@@ -702,15 +712,16 @@ pub unsafe extern "C" fn fmi2GetStatus(c: fmi2Component, s: c_int, value: *mut f
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetRealStatus(c: fmi2Component, s: c_int, value: *mut fmi2Real) -> fmi2Status {
+    // SAFETY: `value` is NULL or writable.
+    let value = unsafe { out(value, "fmi2GetRealStatus: value") };
+    // SAFETY: `c` is NULL or a live component.
     unsafe {
         with(c, "fmi2GetRealStatus", |comp| {
-            if value.is_null() {
-                return Err(error("fmi2GetRealStatus: value is NULL"));
-            }
+            let value = value?;
             match s {
                 FMI2_LAST_SUCCESSFUL_TIME => {
                     *value = comp.inst.time();
-                    Ok(OK)
+                    Ok(Status::Ok)
                 }
                 _ => Err(error(format!(
                     "fmi2GetRealStatus: status kind {s} has no Real value (use fmi2LastSuccessfulTime = 2)"
@@ -722,6 +733,7 @@ pub unsafe extern "C" fn fmi2GetRealStatus(c: fmi2Component, s: c_int, value: *m
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetIntegerStatus(c: fmi2Component, s: c_int, _value: *mut fmi2Integer) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live component.
     unsafe {
         with(c, "fmi2GetIntegerStatus", |_| {
             Err(error(format!("fmi2GetIntegerStatus: status kind {s} has no Integer value")))
@@ -731,15 +743,16 @@ pub unsafe extern "C" fn fmi2GetIntegerStatus(c: fmi2Component, s: c_int, _value
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetBooleanStatus(c: fmi2Component, s: c_int, value: *mut fmi2Boolean) -> fmi2Status {
+    // SAFETY: `value` is NULL or writable.
+    let value = unsafe { out(value, "fmi2GetBooleanStatus: value") };
+    // SAFETY: `c` is NULL or a live component.
     unsafe {
         with(c, "fmi2GetBooleanStatus", |comp| {
-            if value.is_null() {
-                return Err(error("fmi2GetBooleanStatus: value is NULL"));
-            }
+            let value = value?;
             match s {
                 FMI2_TERMINATED => {
                     *value = comp.inst.terminated() as fmi2Boolean;
-                    Ok(OK)
+                    Ok(Status::Ok)
                 }
                 _ => Err(error(format!(
                     "fmi2GetBooleanStatus: status kind {s} has no Boolean value (use fmi2Terminated = 3)"
@@ -751,15 +764,16 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(c: fmi2Component, s: c_int, value:
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetStringStatus(c: fmi2Component, s: c_int, value: *mut fmi2String) -> fmi2Status {
+    // SAFETY: `value` is NULL or writable.
+    let value = unsafe { out(value, "fmi2GetStringStatus: value") };
+    // SAFETY: `c` is NULL or a live component.
     unsafe {
         with(c, "fmi2GetStringStatus", |_| {
-            if value.is_null() {
-                return Err(error("fmi2GetStringStatus: value is NULL"));
-            }
+            let value = value?;
             match s {
                 FMI2_PENDING_STATUS => {
                     *value = c"no asynchronous step is pending".as_ptr();
-                    Ok(OK)
+                    Ok(Status::Ok)
                 }
                 _ => Err(error(format!("fmi2GetStringStatus: status kind {s} has no String value"))),
             }
@@ -774,7 +788,12 @@ macro_rules! model_exchange_only {
         #[no_mangle]
         pub unsafe extern "C" fn $name(c: fmi2Component $(, $arg: $ty)*) -> fmi2Status {
             $(let _ = $arg;)*
-            unsafe { with(c, stringify!($name), |_| Err(error(concat!(stringify!($name), ": Model Exchange is not supported; this FMU is Co-Simulation only")))) }
+            // SAFETY: `c` is NULL or a live component.
+            unsafe {
+                with(c, stringify!($name), |_| {
+                    Err(error(concat!(stringify!($name), ": Model Exchange is not supported; this FMU is Co-Simulation only")))
+                })
+            }
         }
     )*};
 }

@@ -60,9 +60,7 @@ pub fn stability_region(
                     let p = with(&with(base, xi, xv), yi, yv);
                     Linearization::of(model, &p)
                         .map(|l| {
-                            l.roots(SpectrumOptions { nodes: 24, count: 2 })
-                                .first()
-                                .is_some_and(|r| r.lambda.re < 0.0)
+                            l.roots(SpectrumOptions { nodes: 24, count: 2 }).first().is_some_and(|r| r.lambda.re < 0.0)
                         })
                         .unwrap_or(false)
                 })
@@ -75,4 +73,3 @@ pub fn stability_region(
 pub fn linspace(lo: f64, hi: f64, n: usize) -> Vec<f64> {
     (0..n).map(|k| lo + (hi - lo) * k as f64 / (n - 1).max(1) as f64).collect()
 }
-

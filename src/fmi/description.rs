@@ -9,17 +9,8 @@ use fmi_schema::fmi2::{
     UnitDefinitions, Variability,
 };
 
-use super::{model_identifier, units, Layout, Role, METHOD_NAME, VR_METHOD};
+use super::{model_identifier, units, Layout, LogCategory, Role, METHOD_NAME, VR_METHOD};
 use crate::dynamics::model::Model;
-
-/// Log categories the FMUs declare.
-pub const LOG_CATEGORIES: [(&str, &str); 5] = [
-    ("logStatusWarning", "warnings"),
-    ("logStatusDiscard", "steps that end in fmi2Discard (a physical limit was reached)"),
-    ("logStatusError", "errors: wrong calls and invalid values"),
-    ("logStatusFatal", "fatal errors"),
-    ("logCalls", "every call of an fmi2 function"),
-];
 
 /// Errors building a model description.
 #[derive(Debug, thiserror::Error)]
@@ -273,9 +264,9 @@ pub fn model_description(model: &dyn Model) -> Result<String, DescriptionError> 
     };
     let xml = fmi_schema::serialize(&md, false).map_err(|e| DescriptionError::Xml(e.to_string()))?;
     let categories = LogCategories {
-        categories: LOG_CATEGORIES
+        categories: LogCategory::ALL
             .iter()
-            .map(|(n, d)| Category { name: n.to_string(), description: Some(d.to_string()) })
+            .map(|c| Category { name: c.name().to_string(), description: Some(c.description().to_string()) })
             .collect(),
     };
     let experiment =

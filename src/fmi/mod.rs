@@ -10,6 +10,52 @@ pub mod units;
 
 use crate::dynamics::model::{Model, ModelInfo};
 
+/// The log categories every FMU declares (`LogCategories` in the model
+/// description) and its runtime logs under.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LogCategory {
+    StatusWarning,
+    StatusDiscard,
+    StatusError,
+    StatusFatal,
+    Calls,
+}
+
+impl LogCategory {
+    pub const ALL: [LogCategory; 5] = [
+        LogCategory::StatusWarning,
+        LogCategory::StatusDiscard,
+        LogCategory::StatusError,
+        LogCategory::StatusFatal,
+        LogCategory::Calls,
+    ];
+
+    /// The name in the model description.
+    pub fn name(self) -> &'static str {
+        match self {
+            LogCategory::StatusWarning => "logStatusWarning",
+            LogCategory::StatusDiscard => "logStatusDiscard",
+            LogCategory::StatusError => "logStatusError",
+            LogCategory::StatusFatal => "logStatusFatal",
+            LogCategory::Calls => "logCalls",
+        }
+    }
+
+    pub fn description(self) -> &'static str {
+        match self {
+            LogCategory::StatusWarning => "warnings",
+            LogCategory::StatusDiscard => "steps that end in fmi2Discard (a physical limit was reached)",
+            LogCategory::StatusError => "errors: wrong calls and invalid values",
+            LogCategory::StatusFatal => "fatal errors",
+            LogCategory::Calls => "every call of an fmi2 function",
+        }
+    }
+
+    pub fn from_name(name: &str) -> Option<LogCategory> {
+        LogCategory::ALL.into_iter().find(|c| c.name() == name)
+    }
+}
+
 /// What an FMI variable stands for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Role {

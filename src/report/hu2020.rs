@@ -6,12 +6,12 @@
 
 use std::path::Path;
 
+use crate::analysis::hopf::Tracker;
 use crate::analysis::orbit::simulated_cycle;
 use crate::analysis::region::{linspace, stability_region};
-use crate::analysis::hopf::Tracker;
 use crate::analysis::spectrum::{self, fmt_num};
-use crate::report::charts::{region_files, ChartError};
 use crate::dynamics::models;
+use crate::report::charts::{region_files, ChartError};
 
 use super::{equilibrium_rows, fmt_c, header, hopf_rows, params_with, Report};
 
@@ -20,7 +20,7 @@ pub fn model(out: &mut Report) {
     let Some(m) = models::find("beam_mode", None) else { return };
     header(out, m);
     let p = params_with(m, &[("kp", 1690.681), ("kd", 100.0)]);
-    out.line(format!("  at k_p = 1690.681, k_d = 100 (Table 2):"));
+    out.line("  at k_p = 1690.681, k_d = 100 (Table 2):");
     equilibrium_rows(out, m, &p);
     let a = m.jacobian_x(0.0, &m.equilibrium_point(&m.pd(&p)), &m.pd(&p));
     let c = spectrum::char_poly(&a);
@@ -36,7 +36,8 @@ pub fn model(out: &mut Report) {
         14518.156 * kp - 21077684.888,
     ];
     for k in 1..=n {
-        out.row(&format!("a{k} (eq. 15)"),
+        out.row(
+            &format!("a{k} (eq. 15)"),
             &fmt_num(c[n - k]),
             &format!("{} (Table 2), {} (eq. 16)", paper[k - 1], fmt_num(eq16[k - 1])),
         );
@@ -58,7 +59,7 @@ pub fn model(out: &mut Report) {
 /// The Hopf point in k_p and Hassard's coefficients in the paper's basis.
 pub fn hopf(out: &mut Report) {
     if let Some(m) = models::find("beam_mode", None) {
-        out.line(format!("  beam_mode, k_d = 100, gain k_p:"));
+        out.line("  beam_mode, k_d = 100, gain k_p:");
         let p = params_with(m, &[("kd", 100.0)]);
         if let Ok(h) = Tracker::new(m, &p, "kp").and_then(|t| t.crossings(1500.0, 1900.0, 20)).map(|mut v| v.remove(0))
         {
@@ -75,6 +76,13 @@ pub fn hopf(out: &mut Report) {
             out.row("tau2", &fmt_num(hs.tau2), "6.682e-4");
             let amp = h.amplitude[2] * (1700.0 - h.critical).sqrt();
             out.row("predicted delta amplitude, k_p = 1700", &format!("{} m", fmt_num(amp)), "");
+            out.line(format!(
+                "  Table 3 has the same signs and conclusions, magnitudes about {:.0}x larger (Re C1(0)). Ours equals the \
+                 invariant c1 through the characteristic matrix to 1e-8 and predicts the simulated cycle (simulations \
+                 below); the paper's g-values break g20 + g02 = 2 g11 (its Table 3), which points to a different F, \
+                 plausibly its printed Jacobian (14) with typos.",
+                0.076 / hs.c1.re.abs()
+            ));
         }
     }
 }
@@ -82,13 +90,14 @@ pub fn hopf(out: &mut Report) {
 /// Simulations at k_d = 100 for three k_p (Figs. 4-7).
 pub fn simulations(out: &mut Report) {
     if let Some(m) = models::find("beam_mode", None) {
-        out.line(format!("  beam_mode, k_d = 100, from delta = 8.1 mm (paper, Figs. 4-7: decay at 1650, cycles at 1700 and 1800, longer period at 1800):"));
+        out.line("  beam_mode, k_d = 100, from delta = 8.1 mm (paper, Figs. 4-7: decay at 1650, cycles at 1700 and 1800, longer period at 1800):");
         for kp in [1650.0, 1700.0, 1800.0] {
             let p = params_with(m, &[("kp", kp), ("kd", 100.0)]);
             let mut x0 = m.equilibrium_point(&m.pd(&p));
             x0[2] = 0.0081;
             match simulated_cycle(m, &p, &x0, 2, 190.0, 200.0) {
-                Ok((a, t)) => out.row(&format!("k_p = {kp}: delta amplitude, period"),
+                Ok((a, t)) => out.row(
+                    &format!("k_p = {kp}: delta amplitude, period"),
                     &format!("{} m, {} s", fmt_num(a), fmt_num(t)),
                     "",
                 ),
@@ -113,11 +122,7 @@ pub fn figures(out: &mut Report, dir: &Path) -> Result<(), ChartError> {
             &grid,
         )?;
         let stable = grid.iter().flatten().filter(|&&b| b).count();
-        out.row(
-            "stable cells of 100 x 100",
-            &format!("{stable}"),
-            "below the Hopf boundary, k_p > 1451.8 (a5 > 0)",
-        );
+        out.row("stable cells of 100 x 100", &format!("{stable}"), "below the Hopf boundary, k_p > 1451.8 (a5 > 0)");
     }
     Ok(())
 }

@@ -42,17 +42,17 @@ impl Report {
     pub fn new(title: &str) -> Self {
         Report { title: title.to_string(), blocks: Vec::new() }
     }
-    pub(crate) fn heading(&mut self, text: String) {
-        self.blocks.push(Block::Heading(text));
+    pub(crate) fn heading(&mut self, text: impl Into<String>) {
+        self.blocks.push(Block::Heading(text.into()));
     }
     pub(crate) fn row(&mut self, what: &str, ours: &str, paper: &str) {
         self.blocks.push(Block::Row(what.to_string(), ours.to_string(), paper.to_string()));
     }
-    pub(crate) fn line(&mut self, text: String) {
-        self.blocks.push(Block::Line(text));
+    pub(crate) fn line(&mut self, text: impl Into<String>) {
+        self.blocks.push(Block::Line(text.into()));
     }
-    pub(crate) fn note(&mut self, text: String) {
-        self.blocks.push(Block::Note(text));
+    pub(crate) fn note(&mut self, text: impl Into<String>) {
+        self.blocks.push(Block::Note(text.into()));
     }
     /// Appends another report's blocks.
     pub fn append(&mut self, other: Report) {
@@ -178,7 +178,8 @@ pub(crate) fn hopf_rows(
     out.row("omega [rad/s]", &format!("{:.6}", h.omega), paper_omega);
     out.row(&format!("d lambda / d {}", h.param), &fmt_c(h.dlambda), "");
     out.row("c1 (|q| = 1), l1 = Re c1 / omega", &format!("{}, {:.4e}", fmt_c(h.c1), h.l1), "");
-    out.row("direction",
+    out.row(
+        "direction",
         &format!("{} (cycle {})", h.direction.name(), if h.above { "above" } else { "below" }),
         paper_dir,
     );

@@ -14,12 +14,13 @@ pub fn model(out: &mut Report) {
     let Some(m) = models::find("cascade_pid", None) else { return };
     header(out, m);
     let p = m.info().default_params();
-    out.line(format!("  at Table 1, row 1 (k_p = 10, k_i = 300, k_d = 1953.8):"));
+    out.line("  at Table 1, row 1 (k_p = 10, k_i = 300, k_d = 1953.8):");
     equilibrium_rows(out, m, &p);
     let pd = m.pd(&p);
     let a = m.jacobian_x(0.0, &m.equilibrium_point(&pd), &pd);
     let c = spectrum::char_poly(&a);
-    out.line(format!("  characteristic polynomial: {}",
+    out.line(format!(
+        "  characteristic polynomial: {}",
         spectrum::format_quasi(&[spectrum::QuasiTerm { exponents: vec![], coeffs: c.clone() }], &[])
     ));
     let ev = spectrum::eigenvalues(&a);
@@ -34,12 +35,25 @@ pub fn model(out: &mut Report) {
     let w2 = 2.0 * kpp * (g * k / mm).sqrt() / rr;
     out.row("K_p of eq. (6)", &fmt_num(kpp), "");
     out.row("omega^2 = 2 K_p sqrt(gk/m)/|RR| (9)", &fmt_num(w2), "1954.2 (= (2 pi 7.0356)^2)");
+    out.line(format!(
+        "  The extraction garbles eqs. (2), (4), (7); the model is rebuilt from eqs. (1)-(3) (RR's sign corrected). \
+         K_p of eq. (6) is negative for every row of Table 1 (k_p <= 910 < (R/k_c1 + k_c2) sqrt(mg/k) = {} V/m), so a3 < 0 \
+         and eq. (9) gives omega^2 < 0: Table 1 does not follow from eqs. (8)-(9).",
+        fmt_num(threshold(m))
+    ));
+}
+
+/// The gain below which K_p of eq. (6) is negative: `(R/k_c1 + k_c2) sqrt(m g / k)`, V/m.
+fn threshold(m: &dyn crate::dynamics::model::Model) -> f64 {
+    let pd = m.pd(&m.info().default_params());
+    let get = |n: &str| pd[m.info().param(n).expect("cascade_pid parameter")];
+    (get("R") / get("kc1") + get("kc2")) * (get("m") * get("g") / get("k")).sqrt()
 }
 
 /// Hopf points in k_d for Table 1's rows and for gains above K_p = 0.
 pub fn hopf(out: &mut Report) {
     if let Some(m) = models::find("cascade_pid", None) {
-        out.line(format!("  cascade_pid, Table 1 rows (Hopf in k_d sought in [1, 5000] V s/m):"));
+        out.line("  cascade_pid, Table 1 rows (Hopf in k_d sought in [1, 5000] V s/m):");
         let table = [
             (10.0, 300.0, "1953.8", "7.0356"),
             (110.0, 600.0, "1875.7", "6.8935"),
@@ -69,7 +83,8 @@ pub fn hopf(out: &mut Report) {
             let p = params_with(m, &[("kp", kp)]);
             if let Ok(hs) = Tracker::new(m, &p, "kd").and_then(|t| t.crossings(1.0, 2000.0, 40)) {
                 let h = &hs[0];
-                out.row(&format!("k_p = {kp}, k_i = 300 (above 1380.5)"),
+                out.row(
+                    &format!("k_p = {kp}, k_i = 300 (above {:.1})", threshold(m)),
                     &format!(
                         "k_d = {:.3}, f = {:.4} Hz, {}",
                         h.critical,

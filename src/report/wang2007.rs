@@ -5,12 +5,12 @@
 
 use std::path::Path;
 
+use crate::analysis::hopf::Tracker;
 use crate::analysis::orbit::simulated_cycle;
 use crate::analysis::region::{critical_delay_curve, linspace};
-use crate::analysis::hopf::Tracker;
 use crate::analysis::spectrum::{self, fmt_num};
-use crate::report::charts::{curves_csv, curves_svg, ChartError};
 use crate::dynamics::models;
+use crate::report::charts::{curves_csv, curves_svg, ChartError};
 
 use super::{equilibrium_rows, header, hopf_rows, params_with, Report};
 
@@ -25,7 +25,8 @@ pub fn model(out: &mut Report, variant: &str) {
     let d = |n: &str| pd[m.info().derived(n).expect("delayed_pd derived")];
     let (a2, a3, ze, g, kp, kd, ka) = (d("A2"), d("A3"), get("ze"), get("g"), get("kp"), get("kd"), get("ka"));
     let q = spectrum::quasi_polynomial(&m.linearization_at(&p));
-    out.line(format!("  characteristic quasi-polynomial (from the generated Jacobians):\n    {}",
+    out.line(format!(
+        "  characteristic quasi-polynomial (from the generated Jacobians):\n    {}",
         spectrum::format_quasi(&q, &["τ"])
     ));
     let term = |e: u32, i: usize| {
@@ -43,6 +44,15 @@ pub fn model(out: &mut Report, variant: &str) {
             out.row("tau_0 [s] (eq. 14, n = 0)", &fmt_num(*tau), if variant == "paper" { "0.0472784" } else { "" });
         }
         None => out.row("beta_0 (eq. 12)", "no positive root", ""),
+    }
+    if variant == "paper" {
+        out.line(
+            "  The extraction prints S = 0.0047 m2; only S = 0.047 m2 (with g = 9.8) gives beta_0 and tau_0 above. Eq. (5) \
+             with the printed feedback voltage has no equilibrium at the origin (its constant A2 z_e g is dropped on the \
+             way to eq. (6)): this variant drops it; the `physical` variant keeps the bias voltage v0 = r i0 inside the \
+             square-root term."
+                .to_string(),
+        );
     }
 }
 
@@ -69,7 +79,8 @@ pub fn hopf(out: &mut Report) {
                 if paper {
                     // the paper's normalisation: q = v/2, v = [1, i beta, -beta^2] (eq. 25)
                     let s = 0.5 / h.q[0].norm();
-                    out.row("Re c1 for q = [1, i beta, -beta^2]/2",
+                    out.row(
+                        "Re c1 for q = [1, i beta, -beta^2]/2",
                         &fmt_num(h.c1.re * s * s),
                         "Delta = -14980.3 (eq. 39)",
                     );
@@ -83,7 +94,7 @@ pub fn hopf(out: &mut Report) {
 /// Simulations from a 1 mm disturbance (sec. 5, Fig. 3).
 pub fn simulations(out: &mut Report) {
     if let Some(m) = models::find("delayed_pd", Some("paper")) {
-        out.line(format!("  delayed_pd/paper from z_a = 1 mm (paper, Fig. 3: decay at tau = 0.045 s, bounded periodic motion at 0.05 s):"));
+        out.line("  delayed_pd/paper from z_a = 1 mm (paper, Fig. 3: decay at tau = 0.045 s, bounded periodic motion at 0.05 s):");
         for tau in [0.045, 0.048, 0.05] {
             let p = params_with(m, &[("tau", tau)]);
             let x0 = [1e-3, 0.0, 0.0];
@@ -123,7 +134,15 @@ pub fn figures(out: &mut Report, dir: &Path) -> Result<(), ChartError> {
                 .collect();
             out.row(
                 &format!("tau_c against {gain}"),
-                &ends.join("; "),
+                &format!(
+                    "{} ({})",
+                    ends.join("; "),
+                    match (curve.first().and_then(|c| c.1), curve.last().and_then(|c| c.1)) {
+                        (Some(a), Some(b)) if b > a => "increases",
+                        (Some(_), Some(_)) => "decreases",
+                        _ => "incomplete",
+                    }
+                ),
                 if gain == "kp" { "increases with k_p" } else { "decreases" },
             );
         }

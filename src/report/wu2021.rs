@@ -11,14 +11,14 @@ use std::path::Path;
 use rayon::prelude::*;
 
 use super::{header, params_with, Report};
+use crate::analysis::critical::{critical_delay, richardson, stability};
+use crate::analysis::floquet::Discretisation;
 use crate::analysis::hopf::Tracker;
 use crate::analysis::orbit::simulated_cycle;
 use crate::analysis::region::linspace;
 use crate::analysis::spectrum::{self, fmt_num};
-use crate::dynamics::models;
-use crate::analysis::critical::{critical_delay, richardson, stability};
-use crate::analysis::floquet::Discretisation;
 use crate::dynamics::model::Model;
+use crate::dynamics::models;
 use crate::report::charts::{branches_csv, branches_svg, Branch, ChartError};
 
 const CHEB: Discretisation = Discretisation::Chebyshev { nodes: 12 };
@@ -65,7 +65,7 @@ pub fn model(out: &mut Report) {
 /// The equilibrium's critical t_p (H = 0) beside Table 2.
 pub fn hopf(out: &mut Report) {
     if let Some(m) = models::find("aero_lift", Some("paper")) {
-        out.line(format!("  aero_lift/paper, position delay t_p, equilibrium alone (H = 0; Table 2 is for the forced response, f = 10 and 20 Hz):"));
+        out.line("  aero_lift/paper, position delay t_p, equilibrium alone (H = 0; Table 2 is for the forced response, f = 10 and 20 Hz):");
         for (cl, paper) in [(1.2, "0.01195 s"), (0.0, "0.01230 s"), (-1.2, "0.01225 s")] {
             let p = params_with(m, &[("C_L", cl)]);
             let ours = match Tracker::new(m, &p, "t_p").and_then(|t| t.crossings(0.0005, 0.05, 60)) {
@@ -87,7 +87,7 @@ pub fn hopf(out: &mut Report) {
 /// Fig. 2's cases: harmonic balance against simulation.
 pub fn harmonic_balance(out: &mut Report) {
     let Some(m) = models::find("aero_lift", Some("paper")) else { return };
-    out.heading(format!("periodic response of aero_lift (Wu et al. 2021, incremental harmonic balance, Fig. 2 cases: k_p = 2000, k_d = 20, f = 10 Hz, H = 25 kN)"));
+    out.heading("periodic response of aero_lift (Wu et al. 2021, incremental harmonic balance, Fig. 2 cases: k_p = 2000, k_d = 20, f = 10 Hz, H = 25 kN)");
     let omega = 2.0 * std::f64::consts::PI * 10.0;
     for tp in [0.001, 0.004, 0.007] {
         let p = params_with(m, &[("H", 25000.0), ("f", 10.0), ("t_p", tp)]);
@@ -97,7 +97,8 @@ pub fn harmonic_balance(out: &mut Report) {
                 let sim = simulated_cycle(m, &p, &x0, 0, 58.0, 60.0)
                     .map(|(a, _)| format!("{} m", fmt_num(a)))
                     .unwrap_or_else(|e| e.to_string());
-                out.row(&format!("t_p = {tp} s: amplitude of s"),
+                out.row(
+                    &format!("t_p = {tp} s: amplitude of s"),
                     &format!("IHB {} m ({} harmonics), simulation {sim}", fmt_num(r.amplitude[0]), r.harmonics),
                     "Fig. 2: IHB = Runge-Kutta",
                 );
@@ -110,8 +111,10 @@ pub fn harmonic_balance(out: &mut Report) {
 /// Table 2: the critical t_p for C_L = 1.2, 0, -1.2 at f = 10 and 20 Hz.
 pub fn table2(out: &mut Report) {
     let Some(m) = crate::dynamics::models::find("aero_lift", Some("paper")) else { return };
-    out.heading(format!("Table 2 of Wu et al. 2021 (aero_lift): critical t_p of the forced response (H = 25 kN, k_p = 2000, k_d = 20; Floquet, Chebyshev 12 nodes; check: finite differences N = 50, 100 extrapolated)"));
+    out.heading("Table 2 of Wu et al. 2021 (aero_lift): critical t_p of the forced response (H = 25 kN, k_p = 2000, k_d = 20; Floquet, Chebyshev 12 nodes; check: finite differences N = 50, 100 extrapolated)");
     let paper = [[0.01195, 0.01195], [0.01230, 0.0123], [0.01225, 0.01225]];
+    // (index into C_L = 0, -1.2; critical t_p of the forced response)
+    let mut forced: Vec<(usize, f64)> = Vec::new();
     for (i, cl) in LIFT.iter().enumerate() {
         for (j, f) in [10.0, 20.0].iter().enumerate() {
             let p = base(m, &[("C_L", *cl), ("f", *f)]);
@@ -139,6 +142,9 @@ pub fn table2(out: &mut Report) {
                         _ => "-".into(),
                     };
                     let rel = (c.delay - paper[i][j]) / paper[i][j];
+                    if i > 0 {
+                        forced.push((i - 1, c.delay));
+                    }
                     format!("{:.6} s (FD {check}; {:+.1} %)", c.delay, 100.0 * rel)
                 }
                 Ok(None) => "none: unstable at every t_p (I0 > k_p delta0)".into(),
@@ -147,7 +153,39 @@ pub fn table2(out: &mut Report) {
             out.row(&format!("C_L = {cl:+.1}, f = {f} Hz"), &ours, &format!("{} s", paper[i][j]));
         }
     }
-    out.line(format!("  The forced response moves the equilibrium's critical t_p (10.0095 / 10.0704 ms for C_L = 0 / -1.2, spectral method) by < 0.01 %: the\n  paper's 'no effect of f' holds. The gap to the paper is in the equilibrium itself: its static stiffness k1 (k_p - I0/delta0) with I0\n  from F0 = m g + F_L0 (sec. 2) is nearly zero, so the delay only has to cancel the damping, k_p s(t - t_p) ~ k_p s - k_p t_p s': t_p,c ~ k_d/k_p\n  = 10 ms (Fig. 6: 2.50 ms at k_d = 5 ... 28.8 ms at 57). At C_L = 0 neither v nor the sign of the lift enters, so 12.3 ms cannot come from\n  them; it would take k_d ~ 24.6. C_L = +1.2 at 600 km/h makes k1 negative (statically unstable). Not tuned (see the model file)."
+    // the equilibrium alone (spectral method) at C_L = 0 and -1.2, against the forced values above
+    let eq: Vec<Option<f64>> = [0.0, -1.2]
+        .iter()
+        .map(|&cl| {
+            Tracker::new(m, &params_with(m, &[("C_L", cl)]), "t_p")
+                .and_then(|t| t.crossings(0.0005, 0.05, 60))
+                .ok()
+                .map(|hs| hs[0].critical)
+        })
+        .collect();
+    let moved = forced
+        .iter()
+        .filter_map(|&(k, v)| eq[k].map(|e| ((v - e) / e).abs()))
+        .fold(0.0, f64::max);
+    let p0 = base(m, &[("C_L", 0.0)]);
+    let pd = m.pd(&p0);
+    let (kp, kd) = (p0[index(m, "kp")], p0[index(m, "kd")]);
+    let k1 = kp - pd[m.info().derived("I0").expect("aero_lift derives I0")] / p0[index(m, "delta0")];
+    let ms = |v: Option<f64>| v.map_or("none".to_string(), |v| format!("{:.4}", 1e3 * v));
+    out.line(format!(
+        "  The forced response moves the equilibrium's critical t_p ({} / {} ms for C_L = 0 / -1.2, spectral method) by at most {:.2e}: \
+         the paper's 'no effect of f' holds. The gap to the paper is in the equilibrium itself: its static stiffness k1 = \
+         k_p - I0/delta0 = {} A/m at C_L = 0 (I0 from F0 = m g + F_L0, sec. 2) is nearly zero against k_p = {kp}, so the delay \
+         only has to cancel the damping, k_p s(t - t_p) ~ k_p s - k_p t_p s': t_p,c ~ k_d/k_p = {} ms (Fig. 6 below: it grows \
+         with k_d). At C_L = 0 neither v nor the sign of the lift enters, so {} ms cannot come from them; it would take k_d ~ {}. \
+         C_L = +1.2 at 600 km/h makes k1 negative (statically unstable). Not tuned (see the model file).",
+        ms(eq[0]),
+        ms(eq[1]),
+        moved,
+        fmt_num(k1),
+        fmt_num(1e3 * kd / kp),
+        fmt_num(1e3 * paper[1][0]),
+        fmt_num(paper[1][0] * kp),
     ));
 }
 
@@ -188,7 +226,8 @@ pub fn figures(out: &mut Report, dir: &Path) -> Result<(), ChartError> {
             )?;
             let at10 = &series[1].1;
             let first_unstable = at10.iter().find(|p| !p.2).map(|p| format!("{:.3} s", p.0)).unwrap_or("none".into());
-            out.row(&format!("Fig. {fig}{} (C_L = {cl:+.1}), f = 10 Hz", panels[k]),
+            out.row(
+                &format!("Fig. {fig}{} (C_L = {cl:+.1}), f = 10 Hz", panels[k]),
                 &format!(
                     "{delay} = 0: {}, first unstable {delay}: {first_unstable}",
                     at10[0].1.map_or("-".into(), |v| format!("{v:.4} mm"))
@@ -250,7 +289,8 @@ pub fn figures(out: &mut Report, dir: &Path) -> Result<(), ChartError> {
             )?;
             let c0 = &series[1].1;
             if c0.is_empty() {
-                out.row(&format!("Fig. {fig}{} ({delay} = {d} s), C_L = 0", panels[k]),
+                out.row(
+                    &format!("Fig. {fig}{} ({delay} = {d} s), C_L = 0", panels[k]),
                     "the continuation found no response from 5 Hz",
                     "",
                 );
@@ -259,7 +299,8 @@ pub fn figures(out: &mut Report, dir: &Path) -> Result<(), ChartError> {
             let peak =
                 c0.iter().filter_map(|p| p.1.map(|y| (p.0, y))).fold((0.0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
             let stable = c0.iter().all(|p| p.2);
-            out.row(&format!("Fig. {fig}{} ({delay} = {d} s), C_L = 0", panels[k]),
+            out.row(
+                &format!("Fig. {fig}{} ({delay} = {d} s), C_L = 0", panels[k]),
                 &format!(
                     "largest {:.4} mm at {:.2} Hz, {}",
                     peak.1,
@@ -350,7 +391,8 @@ pub fn figures(out: &mut Report, dir: &Path) -> Result<(), ChartError> {
         &swapped,
     )?;
     let c0 = &series[1].1;
-    out.row("Fig. 11: C_L = 0 critical t_p",
+    out.row(
+        "Fig. 11: C_L = 0 critical t_p",
         &format!(
             "t_d = 0: {}, t_d = 0.06 s: {}",
             c0[0].1.map_or("-".into(), |v| format!("{v:.5} s")),
