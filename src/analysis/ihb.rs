@@ -13,6 +13,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
+use crate::analysis::continuation::{self, Curve, Evaluation, Flow, Options as ContinuationOptions};
 use crate::dynamics::model::Model;
 use crate::dynamics::params::with;
 
@@ -414,129 +415,108 @@ pub fn trace(
     opts: TraceOptions,
 ) -> Result<Vec<SweepPoint>, IhbError> {
     use std::f64::consts::PI;
-    let ns = model.info().n_states();
     let n = opts.harmonics;
-    let bal = Balance::new(model, n);
-    let nb = bal.nb();
-    let dim = ns * nb + 1;
-    let q = with(p, f_index, f_lo);
-    let first = ramp(model, &q, 2.0 * PI * f_lo, n)?;
-    // scales of the unknowns, renewed at every point: each state's
-    // coefficients by their current size, omega by the range
-    let omega_scale = 2.0 * PI * (f_hi - f_lo).abs().max(1e-9);
-    let scales = |a: &[DVector<f64>]| {
-        let mut sc = DVector::<f64>::zeros(dim);
+    let curve = FrequencyCurve {
+        bal: Balance::new(model, n),
+        p,
+        f_index,
+        omega_scale: 2.0 * PI * (f_hi - f_lo).abs().max(1e-9),
+    };
+    let first = ramp(model, &with(p, f_index, f_lo), 2.0 * PI * f_lo, n)?;
+    let a: Vec<DVector<f64>> = first.coefficients.iter().map(|v| DVector::from_column_slice(v)).collect();
+    let start = curve.pack(&a, 2.0 * PI * f_lo);
+    let dim = start.len();
+    let dir = (f_hi - f_lo).signum();
+    // the first tangent points towards f_hi
+    let mut towards = DVector::<f64>::zeros(dim);
+    towards[dim - 1] = dir * curve.omega_scale * curve.omega_scale;
+    let copts = ContinuationOptions {
+        step: opts.step,
+        max_step: opts.max_step,
+        max_points: opts.max_points,
+        ..Default::default()
+    };
+    let points = continuation::follow(&curve, start, &towards, copts, |y| {
+        let f = y[dim - 1] / (2.0 * PI);
+        if (f - f_hi) * dir >= 0.0 || (f - f_lo) * dir < -(f_hi - f_lo).abs() {
+            Flow::Stop
+        } else {
+            Flow::Continue
+        }
+    })
+    .map_err(|e| match e {
+        continuation::ContinuationError::Singular => IhbError::Singular,
+        _ => IhbError::NoConvergence(f64::NAN, copts.iterations),
+    })?;
+    Ok(points
+        .iter()
+        .enumerate()
+        .map(|(k, y)| {
+            let (a, omega) = curve.unpack(y);
+            let frequency = if k == 0 { f_lo } else { omega / (2.0 * PI) };
+            SweepPoint { frequency, response: finish(model, omega, n, a) }
+        })
+        .collect())
+}
+
+/// The amplitude-frequency curve as a [`Curve`] in `y = (A, omega)`:
+/// eq. (25)'s `[K_mc, R_mc]` as the Jacobian.
+struct FrequencyCurve<'a, 'm> {
+    bal: Balance<'m>,
+    p: &'a [f64],
+    f_index: usize,
+    /// Scale of omega: the range, rad/s.
+    omega_scale: f64,
+}
+
+impl FrequencyCurve<'_, '_> {
+    fn pack(&self, a: &[DVector<f64>], omega: f64) -> DVector<f64> {
+        let m = a.len() * self.bal.nb();
+        let mut y = DVector::<f64>::zeros(m + 1);
+        y.rows_mut(0, m).copy_from(&flat(a));
+        y[m] = omega;
+        y
+    }
+
+    fn unpack(&self, y: &DVector<f64>) -> (Vec<DVector<f64>>, f64) {
+        let m = y.len() - 1;
+        let nb = self.bal.nb();
+        (unflat(&y.rows(0, m).into_owned(), m / nb, nb), y[m])
+    }
+}
+
+impl Curve for FrequencyCurve<'_, '_> {
+    fn evaluate(&self, y: &DVector<f64>) -> Option<Evaluation> {
+        let (a, omega) = self.unpack(y);
+        if !(omega > 0.0) {
+            return None;
+        }
+        let q = with(self.p, self.f_index, omega / (2.0 * std::f64::consts::PI));
+        let e = self.bal.eval(&q, omega, &a, true);
+        let m = y.len() - 1;
+        let mut j = DMatrix::<f64>::zeros(m, m + 1);
+        j.columns_mut(0, m).copy_from(&e.jac);
+        let h = 1e-6 * omega.abs().max(1.0);
+        let col = column(&self.bal, &q, omega, &a, Extra::Omega { forcing: Some(self.f_index) }, h);
+        j.set_column(m, &col);
+        Some(Evaluation { residual: e.r, jacobian: j, tolerance: 1e-11 * e.scale.max(1e-300) })
+    }
+
+    /// Each state's coefficients by their current size, omega by the range.
+    fn scales(&self, y: &DVector<f64>) -> DVector<f64> {
+        let (a, _) = self.unpack(y);
+        let nb = self.bal.nb();
+        let mut sc = DVector::<f64>::zeros(y.len());
         let biggest = a.iter().map(|v| v.rows(1, nb - 1).amax()).fold(0.0, f64::max).max(1e-300);
-        for i in 0..ns {
-            let s = a[i].rows(1, nb - 1).amax().max(1e-6 * biggest);
+        for (i, ai) in a.iter().enumerate() {
+            let s = ai.rows(1, nb - 1).amax().max(1e-6 * biggest);
             for k in 0..nb {
                 sc[i * nb + k] = s;
             }
         }
-        sc[ns * nb] = omega_scale;
+        sc[y.len() - 1] = self.omega_scale;
         sc
-    };
-    let pack = |a: &[DVector<f64>], omega: f64| {
-        let mut y = DVector::<f64>::zeros(dim);
-        y.rows_mut(0, ns * nb).copy_from(&flat(a));
-        y[ns * nb] = omega;
-        y
-    };
-    let unpack = |y: &DVector<f64>| (unflat(&y.rows(0, ns * nb).into_owned(), ns, nb), y[ns * nb]);
-    let params_at = |omega: f64| with(p, f_index, omega / (2.0 * PI));
-    // [K_mc, R_mc] of eq. (25), (ns nb) x (ns nb + 1)
-    let jacobian = |a: &[DVector<f64>], omega: f64| -> (Evaluated, DMatrix<f64>) {
-        let q = params_at(omega);
-        let e = bal.eval(&q, omega, a, true);
-        let mut j = DMatrix::<f64>::zeros(ns * nb, dim);
-        j.columns_mut(0, ns * nb).copy_from(&e.jac);
-        let col = column(&bal, &q, omega, a, Extra::Omega { forcing: Some(f_index) }, 1e-6 * omega.abs().max(1.0));
-        j.set_column(ns * nb, &col);
-        (e, j)
-    };
-    // the tangent: J t = 0, oriented along `prev`, unit length in the scaled norm
-    let tangent = |j: &DMatrix<f64>, prev: &DVector<f64>, sc: &DVector<f64>| -> Result<DVector<f64>, IhbError> {
-        let mut m = DMatrix::<f64>::zeros(dim, dim);
-        m.rows_mut(0, dim - 1).copy_from(j);
-        m.row_mut(dim - 1).copy_from(&prev.component_div(sc).component_div(sc).transpose());
-        let mut rhs = DVector::<f64>::zeros(dim);
-        rhs[dim - 1] = 1.0;
-        let t = m.lu().solve(&rhs).ok_or(IhbError::Singular)?;
-        let len = t.component_div(sc).norm();
-        Ok(t / len)
-    };
-    let mut a = first.coefficients.iter().map(|v| DVector::from_column_slice(v)).collect::<Vec<_>>();
-    let mut omega = 2.0 * PI * f_lo;
-    let mut y = pack(&a, omega);
-    let mut sc = scales(&a);
-    let dir = (f_hi - f_lo).signum();
-    let mut e_omega = DVector::<f64>::zeros(dim);
-    e_omega[dim - 1] = dir * omega_scale * omega_scale;
-    let (_, j0) = jacobian(&a, omega);
-    let mut t = tangent(&j0, &e_omega, &sc)?;
-    let mut out = vec![SweepPoint { frequency: f_lo, response: finish(model, omega, n, a.clone()) }];
-    let mut ds = opts.step;
-    while out.len() < opts.max_points {
-        let pred = &y + &t * ds;
-        let w = t.component_div(&sc).component_div(&sc);
-        let mut z = pred.clone();
-        let mut ok = false;
-        let mut iters = 0;
-        // the Jacobian at the converged point, when the corrector ends on it
-        let mut at_z: Option<DMatrix<f64>> = None;
-        for it in 0..12 {
-            iters = it + 1;
-            let (aa, om) = unpack(&z);
-            if !(om > 0.0) {
-                break;
-            }
-            let (e, j) = jacobian(&aa, om);
-            let arc = w.dot(&(&z - &pred));
-            if e.r.amax() <= 1e-11 * e.scale.max(1e-300) && arc.abs() < 1e-12 {
-                ok = true;
-                at_z = Some(j);
-                break;
-            }
-            let mut m = DMatrix::<f64>::zeros(dim, dim);
-            m.rows_mut(0, dim - 1).copy_from(&j);
-            m.row_mut(dim - 1).copy_from(&w.transpose());
-            let mut rhs = DVector::<f64>::zeros(dim);
-            rhs.rows_mut(0, dim - 1).copy_from(&(-&e.r));
-            rhs[dim - 1] = -arc;
-            let Some(dz) = m.lu().solve(&rhs) else { break };
-            z += &dz;
-            if dz.component_div(&sc).amax() < 1e-12 {
-                ok = true;
-                break;
-            }
-        }
-        if !ok {
-            ds /= 2.0;
-            if ds < 1e-7 {
-                return Err(IhbError::NoConvergence(f64::NAN, 12));
-            }
-            continue;
-        }
-        let (aa, om) = unpack(&z);
-        let j = match at_z {
-            Some(j) => j,
-            None => jacobian(&aa, om).1,
-        };
-        sc = scales(&aa);
-        t = tangent(&j, &t, &sc)?;
-        y = z;
-        a = aa;
-        omega = om;
-        let f = omega / (2.0 * PI);
-        out.push(SweepPoint { frequency: f, response: finish(model, omega, n, a.clone()) });
-        if (f - f_hi) * dir >= 0.0 || (f - f_lo) * dir < -(f_hi - f_lo).abs() {
-            break;
-        }
-        if iters <= 3 {
-            ds = (ds * 1.5).min(opts.max_step);
-        }
     }
-    Ok(out)
 }
 
 /// [`trace`] with the number of harmonics chosen by a convergence check:

@@ -163,10 +163,7 @@ pub fn table2(out: &mut Report) {
                 .map(|hs| hs[0].critical)
         })
         .collect();
-    let moved = forced
-        .iter()
-        .filter_map(|&(k, v)| eq[k].map(|e| ((v - e) / e).abs()))
-        .fold(0.0, f64::max);
+    let moved = forced.iter().filter_map(|&(k, v)| eq[k].map(|e| ((v - e) / e).abs())).fold(0.0, f64::max);
     let p0 = base(m, &[("C_L", 0.0)]);
     let pd = m.pd(&p0);
     let (kp, kd) = (p0[index(m, "kp")], p0[index(m, "kd")]);
@@ -183,9 +180,9 @@ pub fn table2(out: &mut Report) {
         ms(eq[1]),
         moved,
         fmt_num(k1),
-        fmt_num(1e3 * kd / kp),
-        fmt_num(1e3 * paper[1][0]),
-        fmt_num(paper[1][0] * kp),
+        format!("{:.1}", 1e3 * kd / kp),
+        format!("{:.1}", 1e3 * paper[1][0]),
+        format!("{:.1}", paper[1][0] * kp),
     ));
 }
 
