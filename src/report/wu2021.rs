@@ -173,16 +173,16 @@ pub fn table2(out: &mut Report) {
         "  The forced response moves the equilibrium's critical t_p ({} / {} ms for C_L = 0 / -1.2, spectral method) by at most {:.2e}: \
          the paper's 'no effect of f' holds. The gap to the paper is in the equilibrium itself: its static stiffness k1 = \
          k_p - I0/delta0 = {} A/m at C_L = 0 (I0 from F0 = m g + F_L0, sec. 2) is nearly zero against k_p = {kp}, so the delay \
-         only has to cancel the damping, k_p s(t - t_p) ~ k_p s - k_p t_p s': t_p,c ~ k_d/k_p = {} ms (Fig. 6 below: it grows \
-         with k_d). At C_L = 0 neither v nor the sign of the lift enters, so {} ms cannot come from them; it would take k_d ~ {}. \
+         only has to cancel the damping, k_p s(t - t_p) ~ k_p s - k_p t_p s': t_p,c ~ k_d/k_p = {:.1} ms (Fig. 6 below: it grows \
+         with k_d). At C_L = 0 neither v nor the sign of the lift enters, so {:.1} ms cannot come from them; it would take k_d ~ {:.1}. \
          C_L = +1.2 at 600 km/h makes k1 negative (statically unstable). Not tuned (see the model file).",
         ms(eq[0]),
         ms(eq[1]),
         moved,
         fmt_num(k1),
-        format!("{:.1}", 1e3 * kd / kp),
-        format!("{:.1}", 1e3 * paper[1][0]),
-        format!("{:.1}", paper[1][0] * kp),
+        1e3 * kd / kp,
+        1e3 * paper[1][0],
+        paper[1][0] * kp,
     ));
 }
 
