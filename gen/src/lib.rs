@@ -86,48 +86,19 @@ pub fn registry(files: &[Generated]) -> String {
 }
 
 /// Evaluates one expression of the model language with the given variable
-/// values, through the same parser, symbolic graph and simplifier the
-/// generator uses (functions as in model files; no delays).
+/// values, through the generator's own parser, lowering (with its checks),
+/// symbolic graph and simplifier (functions as in model files; no delays).
+///
+/// ```
+/// assert_eq!(maglev_gen::evaluate("-2^2 + x", &[("x", 1.0)]).unwrap(), -3.0);
+/// assert!(maglev_gen::evaluate("y", &[("x", 1.0)]).unwrap_err().contains("unknown symbol"));
+/// ```
 pub fn evaluate(text: &str, vars: &[(&str, f64)]) -> Result<f64, String> {
-    let ast = parse::parse_expr(text).map_err(|e| format!("{} at byte {}", e.message, e.offset))?;
     let mut g = sym::Graph::new();
-    let id = lower_simple(&ast, vars, &mut g)?;
+    let names: Vec<&str> = vars.iter().map(|(n, _)| *n).collect();
+    let id = spec::lower_expression("expression", text, &names, &mut g).map_err(|e| e.to_string())?;
     Ok(g.eval(id, &|v| match v {
         sym::Var::Param(i) => vars[i].1,
         _ => f64::NAN,
     }))
-}
-
-fn lower_simple(a: &parse::Ast, vars: &[(&str, f64)], g: &mut sym::Graph) -> Result<sym::Id, String> {
-    use parse::{AstKind, BinOp};
-    Ok(match &a.kind {
-        AstKind::Num(v) => g.cst(*v),
-        AstKind::Ident(n) if n == "pi" => g.cst(std::f64::consts::PI),
-        AstKind::Ident(n) => {
-            let i = vars.iter().position(|(k, _)| k == n).ok_or_else(|| format!("unknown symbol `{n}`"))?;
-            g.var(sym::Var::Param(i))
-        }
-        AstKind::Neg(x) => {
-            let x = lower_simple(x, vars, g)?;
-            g.neg(x)
-        }
-        AstKind::Bin(op, l, r) => {
-            let (l, r) = (lower_simple(l, vars, g)?, lower_simple(r, vars, g)?);
-            match op {
-                BinOp::Add => g.add(l, r),
-                BinOp::Sub => g.sub(l, r),
-                BinOp::Mul => g.mul(l, r),
-                BinOp::Div => g.div(l, r),
-                BinOp::Pow => g.pow(l, r),
-            }
-        }
-        AstKind::Call(n, _, args) => {
-            let f = sym::Fun::from_name(n).ok_or_else(|| format!("unknown function `{n}`"))?;
-            if args.len() != 1 {
-                return Err(format!("function `{n}` takes 1 argument"));
-            }
-            let x = lower_simple(&args[0], vars, g)?;
-            g.fun(f, x)
-        }
-    })
 }

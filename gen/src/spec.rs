@@ -458,6 +458,22 @@ impl Lowerer<'_> {
     }
 }
 
+/// Lowers one expression of the model language whose names are the
+/// parameters `vars` (index `i` becomes `Var::Param(i)`), with the same
+/// checks as a derived constant: the one lowering the generator uses, also
+/// behind [`crate::evaluate`].
+pub(crate) fn lower_expression(file: &str, text: &str, vars: &[&str], graph: &mut Graph) -> Result<Id, GenError> {
+    let loc = Locator { file, text };
+    let ast = parse_expr(text).map_err(|e| loc.err(e.offset, ErrorKind::Syntax(e.message)))?;
+    let scope = Scope {
+        names: vars.iter().enumerate().map(|(i, n)| (n.to_string(), Sym::Param(i))).collect(),
+        delays: HashMap::new(),
+    };
+    let derived_index = HashMap::new();
+    let mut lw = Lowerer { loc: &loc, scope: &scope, graph, derived_index: &derived_index, base: 0, ctx: Ctx::Derived };
+    lw.lower(&ast)
+}
+
 fn suggest<'a>(name: &str, known: impl Iterator<Item = &'a String>) -> String {
     let lower = name.to_lowercase();
     let mut best: Option<&String> = None;
