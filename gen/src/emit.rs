@@ -9,6 +9,7 @@
 use std::collections::{BTreeSet, HashMap};
 use std::fmt::Write;
 
+use crate::rust::{Function, Impl, Item, Value};
 use crate::spec::Resolved;
 use crate::sym::{Fun, Graph, Id, Node, Var};
 
@@ -403,343 +404,474 @@ fn stacked_var_n(n: usize, j: usize) -> Var {
     }
 }
 
-fn doc(s: &str) -> String {
-    let mut out = String::new();
-    if s.is_empty() {
-        return "#[doc = \"\"]\n".to_string();
-    }
-    for line in s.lines() {
-        let _ = writeln!(out, "#[doc = {:?}]", format!(" {line}"));
-    }
-    out
-}
-
-fn opt(v: Option<f64>) -> String {
-    match v {
-        Some(x) => format!("Some({x:?})"),
-        None => "None".into(),
-    }
-}
-
 /// Emits the items for one resolved model variant (unformatted).
+/// The code of one model variant: the unit struct with its documentation,
+/// the inherent impl (INFO, sizes, the functions generic over the scalar),
+/// and the `Model` and `GenericModel` impls forwarding to them.
 fn emit_model(r: &mut Resolved) -> String {
     let d = derivatives(r);
     let r: &Resolved = r;
     let ty = type_name(r);
-    let n = r.states.len();
-    let np = r.params.len();
-    let nd = r.derived.len();
-    let g = &r.graph;
     let mut s = String::new();
+    s.push_str(&doc_lines(&struct_doc(r)));
+    let _ = writeln!(s, "#[derive(Clone, Copy, Debug, Default)] pub struct {ty};");
+    inherent_impl(r, &d, &ty).render(&mut s);
+    model_impl(r, &d, &ty).render(&mut s);
+    generic_impl(&ty).render(&mut s);
+    s
+}
 
-    // ---- the type and its metadata
-    let title = match &r.variant {
+fn doc_lines(lines: &[String]) -> String {
+    lines.iter().map(|l| if l.is_empty() { "///\n".to_string() } else { format!("/// {l}\n") }).collect()
+}
+
+/// The struct's documentation: name, variant, source, equations, model file.
+fn struct_doc(r: &Resolved) -> Vec<String> {
+    let mut doc = vec![match &r.variant {
         Some(v) => format!("`{}`, variant `{v}`: {}", r.name, r.description),
         None => format!("`{}`: {}", r.name, r.description),
-    };
-    s.push_str(&doc(&title));
-    s.push_str(&doc(""));
+    }];
+    doc.push(String::new());
     if !r.variant_description.is_empty() {
-        s.push_str(&doc(&r.variant_description));
-        s.push_str(&doc(""));
+        doc.extend(r.variant_description.lines().map(str::to_string));
+        doc.push(String::new());
     }
-    s.push_str(&doc(&format!("Source: {}", r.source)));
-    s.push_str(&doc(""));
-    s.push_str(&doc("Equations:"));
-    for e in &r.equation_src {
-        s.push_str(&doc(&format!("- `{e}`")));
-    }
-    s.push_str(&doc(""));
-    s.push_str(&doc(&format!("Generated from `{}` by maglev-gen.", r.file)));
-    let _ = writeln!(s, "#[derive(Clone, Copy, Debug, Default)] pub struct {ty};");
+    doc.push(format!("Source: {}", r.source));
+    doc.push(String::new());
+    doc.push("Equations:".to_string());
+    doc.extend(r.equation_src.iter().map(|e| format!("- `{e}`")));
+    doc.push(String::new());
+    doc.push(format!("Generated from `{}` by maglev-gen.", r.file));
+    doc
+}
 
-    let mut info = String::new();
-    let _ = write!(
-        info,
-        "ModelInfo {{ name: {:?}, variant: {:?}, type_name: {:?}, description: {:?}, variant_description: {:?}, source: {:?}, file: {:?}, ",
-        r.name,
-        r.variant.clone().unwrap_or_default(),
-        ty,
-        r.description,
-        r.variant_description,
-        r.source,
-        r.file
-    );
-    info.push_str("params: &[");
-    for p in &r.params {
-        let _ = write!(
-            info,
-            "ParamInfo {{ name: {:?}, symbol: {:?}, unit: {:?}, description: {:?}, value: {:?}, tunable: {}, is_delay: {}, min: {}, max: {} }},",
-            p.name, p.symbol, p.unit, p.description, p.value, p.tunable, p.is_delay, opt(p.min), opt(p.max)
-        );
-    }
-    info.push_str("], derived: &[");
-    for q in &r.derived {
-        let _ = write!(
-            info,
-            "QuantityInfo {{ name: {:?}, symbol: {:?}, unit: {:?}, description: {:?} }},",
-            q.name, q.symbol, q.unit, q.description
-        );
-    }
-    info.push_str("], states: &[");
-    for q in &r.states {
-        let _ = write!(
-            info,
-            "QuantityInfo {{ name: {:?}, symbol: {:?}, unit: {:?}, description: {:?} }},",
-            q.name, q.symbol, q.unit, q.description
-        );
-    }
-    info.push_str("], inputs: &[");
-    for q in &r.inputs {
-        let _ = write!(
-            info,
-            "InputInfo {{ name: {:?}, unit: {:?}, description: {:?}, default: {:?} }},",
-            q.name, q.unit, q.description, q.default
-        );
-    }
-    info.push_str("], outputs: &[");
-    for q in &r.outputs {
-        let _ = write!(
-            info,
-            "QuantityInfo {{ name: {:?}, symbol: {:?}, unit: {:?}, description: {:?} }},",
-            q.name, q.symbol, q.unit, q.description
-        );
-    }
-    info.push_str("], constraints: &[");
-    for (name, msg, _) in &r.constraints {
-        let _ = write!(info, "ConstraintInfo {{ name: {name:?}, message: {msg:?} }},");
-    }
-    let _ = write!(info, "], delays: &{:?}, equations: &[", r.delays);
-    for e in &r.equation_src {
-        let _ = write!(info, "{e:?},");
-    }
-    let _ = write!(info, "], equilibrium_exact: {}, ", r.equilibrium_exact);
-    let pat2 =
-        |v: &[((usize, usize), Id)]| v.iter().map(|((a, b), _)| format!("({a}, {b})")).collect::<Vec<_>>().join(", ");
-    let _ = write!(info, "jac_v_pattern: &[{}], ", pat2(&d.jac_v));
-    let _ = write!(info, "jac_u_pattern: &[{}], ", pat2(&d.jac_u));
-    let _ = write!(info, "jac_p_pattern: &[{}], ", pat2(&d.jac_p));
-    let _ = write!(info, "jac_yu_pattern: &[{}], ", pat2(&d.jac_yu));
-    let _ = write!(
-        info,
-        "hess_v_pattern: &[{}], ",
-        d.hess.iter().map(|((a, b, c), _)| format!("({a}, {b}, {c})")).collect::<Vec<_>>().join(", ")
-    );
-    let _ = write!(
-        info,
-        "third_v_pattern: &[{}] }}",
-        d.third.iter().map(|((a, b, c, e), _)| format!("({a}, {b}, {c}, {e})")).collect::<Vec<_>>().join(", ")
-    );
+fn quantity(q: &crate::spec::Quantity) -> Value {
+    Value::Struct(
+        "QuantityInfo",
+        vec![
+            ("name", Value::str(&q.name)),
+            ("symbol", Value::str(&q.symbol)),
+            ("unit", Value::str(&q.unit)),
+            ("description", Value::str(&q.description)),
+        ],
+    )
+}
 
-    let pd_leaves = || Leaves { r, params: "pd_" };
+fn pattern2(v: &[((usize, usize), Id)]) -> Value {
+    Value::Slice(v.iter().map(|((a, b), _)| Value::Tuple(vec![Value::Usize(*a), Value::Usize(*b)])).collect())
+}
 
-    // ---- generic functions
-    let guid = guid_of(&format!("{info}{}", r.equation_src.join("\n")));
-    let info = info.replacen("ModelInfo {", &format!("ModelInfo {{ guid: {guid:?},"), 1);
-    let _ = writeln!(s, "impl {ty} {{");
-    let _ = writeln!(s, "/// Names, units, defaults and sparsity patterns.");
-    let _ = writeln!(s, "pub const INFO: ModelInfo = {info};");
-    let _ = writeln!(s, "/// Number of states.\npub const N_STATES: usize = {n};");
-    let _ = writeln!(s, "/// Number of parameters (delays included).\npub const N_PARAMS: usize = {np};");
-    let _ = writeln!(s, "/// Number of derived constants.\npub const N_DERIVED: usize = {nd};");
+/// `ModelInfo` without its GUID: names, units, defaults, sparsity patterns.
+fn model_info(r: &Resolved, d: &Derivs, ty: &str) -> Vec<(&'static str, Value)> {
+    let params = r
+        .params
+        .iter()
+        .map(|p| {
+            Value::Struct(
+                "ParamInfo",
+                vec![
+                    ("name", Value::str(&p.name)),
+                    ("symbol", Value::str(&p.symbol)),
+                    ("unit", Value::str(&p.unit)),
+                    ("description", Value::str(&p.description)),
+                    ("value", Value::F64(p.value)),
+                    ("tunable", Value::Bool(p.tunable)),
+                    ("is_delay", Value::Bool(p.is_delay)),
+                    ("min", Value::OptF64(p.min)),
+                    ("max", Value::OptF64(p.max)),
+                ],
+            )
+        })
+        .collect();
+    let inputs = r
+        .inputs
+        .iter()
+        .map(|q| {
+            Value::Struct(
+                "InputInfo",
+                vec![
+                    ("name", Value::str(&q.name)),
+                    ("unit", Value::str(&q.unit)),
+                    ("description", Value::str(&q.description)),
+                    ("default", Value::F64(q.default)),
+                ],
+            )
+        })
+        .collect();
+    let constraints = r
+        .constraints
+        .iter()
+        .map(|(name, msg, _)| {
+            Value::Struct("ConstraintInfo", vec![("name", Value::str(name)), ("message", Value::str(msg))])
+        })
+        .collect();
+    let triples = d
+        .hess
+        .iter()
+        .map(|((a, b, c), _)| Value::Tuple(vec![Value::Usize(*a), Value::Usize(*b), Value::Usize(*c)]))
+        .collect();
+    let quads = d
+        .third
+        .iter()
+        .map(|((a, b, c, e), _)| {
+            Value::Tuple(vec![Value::Usize(*a), Value::Usize(*b), Value::Usize(*c), Value::Usize(*e)])
+        })
+        .collect();
+    vec![
+        ("name", Value::str(&r.name)),
+        ("variant", Value::str(&r.variant.clone().unwrap_or_default())),
+        ("type_name", Value::str(ty)),
+        ("description", Value::str(&r.description)),
+        ("variant_description", Value::str(&r.variant_description)),
+        ("source", Value::str(&r.source)),
+        ("file", Value::str(&r.file)),
+        ("params", Value::SliceTrailing(params)),
+        ("derived", Value::SliceTrailing(r.derived.iter().map(quantity).collect())),
+        ("states", Value::SliceTrailing(r.states.iter().map(quantity).collect())),
+        ("inputs", Value::SliceTrailing(inputs)),
+        ("outputs", Value::SliceTrailing(r.outputs.iter().map(quantity).collect())),
+        ("constraints", Value::SliceTrailing(constraints)),
+        ("delays", Value::Slice(r.delays.iter().map(|&k| Value::Usize(k)).collect())),
+        ("equations", Value::SliceTrailing(r.equation_src.iter().map(|e| Value::str(e)).collect())),
+        ("equilibrium_exact", Value::Bool(r.equilibrium_exact)),
+        ("jac_v_pattern", pattern2(&d.jac_v)),
+        ("jac_u_pattern", pattern2(&d.jac_u)),
+        ("jac_p_pattern", pattern2(&d.jac_p)),
+        ("jac_yu_pattern", pattern2(&d.jac_yu)),
+        ("hess_v_pattern", Value::Slice(triples)),
+        ("third_v_pattern", Value::Slice(quads)),
+    ]
+}
 
-    // derive: substitute derived definitions so that each is a function of p only.
-    {
-        let mut gg = g.clone();
-        let defs = gg.derived.clone();
-        let mut roots = Vec::new();
-        let mut memo = HashMap::new();
-        let mut expanded: Vec<Id> = Vec::new();
-        for &def in &defs {
-            let exp_now = expanded.clone();
-            let map = move |v: Var| match v {
-                Var::Derived(j) => Some(exp_now[j]),
-                _ => None,
-            };
-            let e = gg.substitute(def, &map, &mut memo);
-            memo.clear();
-            expanded.push(e);
-            roots.push(e);
-        }
-        let (body, exprs) = Body::new(&gg, Leaves { r, params: "p_" }, Mode::Generic, &roots);
-        s.push_str("/// Fills `pd_` with the parameters followed by the derived constants:\n");
-        for q in &r.derived {
-            let _ = writeln!(s, "/// - `{}` [{}] {}", q.name, q.unit, q.description);
-        }
-        let _ = writeln!(s, "pub fn derive_t<T: Scalar>(p_: &[T], pd_: &mut [T]) {{");
-        let _ = writeln!(s, "pd_[..{np}].copy_from_slice(&p_[..{np}]);");
-        s.push_str(&body.text);
-        for (j, e) in exprs.iter().enumerate() {
-            let _ = writeln!(s, "pd_[{}] = {e};", np + j);
-        }
-        s.push_str("}\n");
-    }
+/// A function `name(args) { <bindings> out[k] = <expr k>; }` of the roots.
+#[allow(clippy::too_many_arguments)]
+fn assign_fn(
+    r: &Resolved,
+    g: &Graph,
+    params: &'static str,
+    mode: Mode,
+    name: &str,
+    args: &[&str],
+    out: &str,
+    roots: &[Id],
+    offset: usize,
+) -> Function {
+    let (body, exprs) = Body::new(g, Leaves { r, params }, mode, roots);
+    let mut f = Function::new(name).args(args);
+    f.body.push(body.text);
+    f.body.extend(exprs.iter().enumerate().map(|(k, e)| format!("{out}[{}] = {e};", k + offset)));
+    f
+}
 
-    // rhs
-    {
-        let (body, exprs) = Body::new(g, pd_leaves(), Mode::Generic, &r.rhs);
-        s.push_str("/// Right-hand side `dx_ = f(t_, x_, xd_, u_, pd_)`:\n");
-        for e in &r.equation_src {
-            let _ = writeln!(s, "/// - `{e}`");
-        }
-        s.push_str("///\n/// `xd_` holds the delayed states, delay after delay.\n");
-        let _ = writeln!(s, "#[allow(unused_variables)] pub fn rhs_t<T: Scalar>(t_: f64, x_: &[T], xd_: &[T], u_: &[T], pd_: &[T], dx_: &mut [T]) {{");
-        s.push_str(&body.text);
-        for (i, e) in exprs.iter().enumerate() {
-            let _ = writeln!(s, "dx_[{i}] = {e};");
-        }
-        s.push_str("}\n");
+const STATE_ARGS_T: [&str; 6] = ["t_: f64", "x_: &[T]", "xd_: &[T]", "u_: &[T]", "pd_: &[T]", ""];
+const POINT_ARGS: [&str; 5] = ["t_: f64", "x_: &[f64]", "xd_: &[f64]", "u_: &[f64]", "pd_: &[f64]"];
+
+fn with_last(base: &[&str], last: &[&str]) -> Vec<String> {
+    base.iter().filter(|a| !a.is_empty()).chain(last).map(|a| a.to_string()).collect()
+}
+
+fn strs(v: &[String]) -> Vec<&str> {
+    v.iter().map(String::as_str).collect()
+}
+
+/// `derive_t`: `pd_` from `p_`, each derived constant a function of the parameters only.
+fn derive_fn(r: &Resolved) -> Function {
+    let np = r.params.len();
+    let mut gg = r.graph.clone();
+    let defs = gg.derived.clone();
+    let mut roots = Vec::new();
+    let mut memo = HashMap::new();
+    let mut expanded: Vec<Id> = Vec::new();
+    for &def in &defs {
+        let exp_now = expanded.clone();
+        let map = move |v: Var| match v {
+            Var::Derived(j) => Some(exp_now[j]),
+            _ => None,
+        };
+        let e = gg.substitute(def, &map, &mut memo);
+        memo.clear();
+        expanded.push(e);
+        roots.push(e);
     }
-    // outputs
-    {
-        let (body, exprs) = Body::new(g, pd_leaves(), Mode::Generic, &r.output_exprs);
-        s.push_str("/// Outputs:\n");
-        for q in &r.outputs {
-            let _ = writeln!(s, "/// - `{}` [{}] {}", q.name, q.unit, q.description);
-        }
-        let _ = writeln!(s, "#[allow(unused_variables)] pub fn outputs_t<T: Scalar>(t_: f64, x_: &[T], xd_: &[T], u_: &[T], pd_: &[T], y_: &mut [T]) {{");
-        s.push_str(&body.text);
-        for (i, e) in exprs.iter().enumerate() {
-            let _ = writeln!(s, "y_[{i}] = {e};");
-        }
-        s.push_str("}\n");
-    }
-    // equilibrium
-    {
-        let (body, exprs) = Body::new(g, pd_leaves(), Mode::Generic, &r.equilibrium);
-        if r.equilibrium_exact {
-            s.push_str("/// The equilibrium in closed form.\n");
-        } else {
-            s.push_str("/// An initial guess of the equilibrium, to be refined by Newton.\n");
-        }
-        let _ = writeln!(
-            s,
-            "#[allow(unused_variables)] pub fn equilibrium_t<T: Scalar>(pd_: &[T], u_: &[T], x_: &mut [T]) {{"
-        );
-        s.push_str(&body.text);
-        for (i, e) in exprs.iter().enumerate() {
-            let _ = writeln!(s, "x_[{i}] = {e};");
-        }
-        s.push_str("}\n");
-    }
-    // bilinear and trilinear forms, generic over the field of the arguments
-    {
-        let roots: Vec<Id> = d.hess.iter().map(|(_, id)| *id).collect();
-        let (body, exprs) = Body::new(g, pd_leaves(), Mode::F64, &roots);
-        s.push_str("/// The bilinear form `B(a, b)_i = sum_jk d2f_i/dv_j dv_k a_j b_k` at the point `(x_, xd_)`,\n/// over the stacked argument `v = [x, x(t - tau_1), ...]`.\n");
-        let _ = writeln!(s, "#[allow(unused_variables)] pub fn bilinear_t<F: Field>(t_: f64, x_: &[f64], xd_: &[f64], u_: &[f64], pd_: &[f64], a_: &[F], b_: &[F], out_: &mut [F]) {{");
-        s.push_str(&body.text);
-        let mut rows: Vec<Vec<String>> = vec![Vec::new(); n];
-        for (((i, j, k), _), e) in d.hess.iter().zip(&exprs) {
-            let pair =
-                if j == k { format!("a_[{j}] * b_[{j}]") } else { format!("(a_[{j}] * b_[{k}] + a_[{k}] * b_[{j}])") };
-            rows[*i].push(format!("{pair} * {}", paren_coef(e)));
-        }
-        for (i, row) in rows.iter().enumerate() {
-            if row.is_empty() {
-                let _ = writeln!(s, "out_[{i}] = F::zero();");
-            } else {
-                let _ = writeln!(s, "out_[{i}] = {};", row.join(" + "));
-            }
-        }
-        s.push_str("}\n");
-    }
-    {
-        let roots: Vec<Id> = d.third.iter().map(|(_, id)| *id).collect();
-        let (body, exprs) = Body::new(g, pd_leaves(), Mode::F64, &roots);
-        s.push_str("/// The trilinear form `C(a, b, c)_i = sum_jkl d3f_i/dv_j dv_k dv_l a_j b_k c_l` at the point.\n");
-        let _ = writeln!(s, "#[allow(unused_variables)] pub fn trilinear_t<F: Field>(t_: f64, x_: &[f64], xd_: &[f64], u_: &[f64], pd_: &[f64], a_: &[F], b_: &[F], c_: &[F], out_: &mut [F]) {{");
-        s.push_str(&body.text);
-        let mut rows: Vec<Vec<String>> = vec![Vec::new(); n];
-        for (((i, j, k, l), _), e) in d.third.iter().zip(&exprs) {
-            let perms = distinct_perms(*j, *k, *l);
+    let mut f = assign_fn(r, &gg, "p_", Mode::Generic, "derive_t", &["p_: &[T]", "pd_: &mut [T]"], "pd_", &roots, np);
+    f.body.insert(0, format!("pd_[..{np}].copy_from_slice(&p_[..{np}]);"));
+    f.doc = vec!["Fills `pd_` with the parameters followed by the derived constants:".to_string()];
+    f.doc.extend(r.derived.iter().map(|q| format!("- `{}` [{}] {}", q.name, q.unit, q.description)));
+    f.public = true;
+    f.generics = Some("T: Scalar".into());
+    f
+}
+
+/// The form `B(a, b)` (`rank` 2) or `C(a, b, c)` (3) from the nonzero derivative tensor entries.
+/// `entries` are `([i, j, k], id)` for `B` (`trilinear` false) or `([i, j, k, l], id)` for `C`.
+fn multilinear_fn(r: &Resolved, entries: &[(Vec<usize>, Id)], trilinear: bool, name: &str, doc: &[&str]) -> Function {
+    let n = r.states.len();
+    let roots: Vec<Id> = entries.iter().map(|(_, id)| *id).collect();
+    let (body, exprs) = Body::new(&r.graph, Leaves { r, params: "pd_" }, Mode::F64, &roots);
+    let mut rows: Vec<Vec<String>> = vec![Vec::new(); n];
+    for ((ix, _), e) in entries.iter().zip(&exprs) {
+        let term = if trilinear {
+            let perms = distinct_perms(ix[1], ix[2], ix[3]);
             let terms: Vec<String> = perms.iter().map(|(p, q, r)| format!("a_[{p}] * b_[{q}] * c_[{r}]")).collect();
-            let sum = if terms.len() == 1 { terms[0].clone() } else { format!("({})", terms.join(" + ")) };
-            rows[*i].push(format!("{sum} * {}", paren_coef(e)));
-        }
-        for (i, row) in rows.iter().enumerate() {
-            if row.is_empty() {
-                let _ = writeln!(s, "out_[{i}] = F::zero();");
+            if terms.len() == 1 {
+                terms[0].clone()
             } else {
-                let _ = writeln!(s, "out_[{i}] = {};", row.join(" + "));
+                format!("({})", terms.join(" + "))
             }
-        }
-        s.push_str("}\n");
+        } else {
+            let (j, k) = (ix[1], ix[2]);
+            if j == k {
+                format!("a_[{j}] * b_[{j}]")
+            } else {
+                format!("(a_[{j}] * b_[{k}] + a_[{k}] * b_[{j}])")
+            }
+        };
+        rows[ix[0]].push(format!("{term} * {}", paren_coef(e)));
     }
-    s.push_str("}\n");
-
-    // ---- the Model implementation
-    let _ = writeln!(s, "impl Model for {ty} {{");
-    s.push_str("fn info(&self) -> &'static ModelInfo { &Self::INFO }\n");
-    s.push_str("fn derive(&self, p_: &[f64], pd_: &mut [f64]) { Self::derive_t(p_, pd_) }\n");
-    s.push_str("fn rhs(&self, t_: f64, x_: &[f64], xd_: &[f64], u_: &[f64], pd_: &[f64], dx_: &mut [f64]) { Self::rhs_t(t_, x_, xd_, u_, pd_, dx_) }\n");
-    s.push_str("fn outputs(&self, t_: f64, x_: &[f64], xd_: &[f64], u_: &[f64], pd_: &[f64], y_: &mut [f64]) { Self::outputs_t(t_, x_, xd_, u_, pd_, y_) }\n");
-    s.push_str("fn equilibrium(&self, pd_: &[f64], u_: &[f64], x_: &mut [f64]) { Self::equilibrium_t(pd_, u_, x_) }\n");
-    let sparse = |s: &mut String, fname: &str, doc_: &str, roots: Vec<Id>| {
-        let (body, exprs) = Body::new(g, Leaves { r, params: "pd_" }, Mode::F64, &roots);
-        let _ = writeln!(s, "/// {doc_}");
-        let _ = writeln!(s, "#[allow(unused_variables)] fn {fname}(&self, t_: f64, x_: &[f64], xd_: &[f64], u_: &[f64], pd_: &[f64], out_: &mut [f64]) {{");
-        s.push_str(&body.text);
-        for (k, e) in exprs.iter().enumerate() {
-            let _ = writeln!(s, "out_[{k}] = {e};");
-        }
-        s.push_str("}\n");
+    let last: &[&str] = if trilinear {
+        &["a_: &[F]", "b_: &[F]", "c_: &[F]", "out_: &mut [F]"]
+    } else {
+        &["a_: &[F]", "b_: &[F]", "out_: &mut [F]"]
     };
-    sparse(
-        &mut s,
-        "jac_v",
-        "Nonzeros of df/dv in the order of `INFO.jac_v_pattern`.",
-        d.jac_v.iter().map(|x| x.1).collect(),
-    );
-    sparse(
-        &mut s,
-        "jac_u",
-        "Nonzeros of df/du in the order of `INFO.jac_u_pattern`.",
-        d.jac_u.iter().map(|x| x.1).collect(),
-    );
-    sparse(
-        &mut s,
-        "jac_p",
-        "Nonzeros of df/dp (through the derived constants) in the order of `INFO.jac_p_pattern`.",
-        d.jac_p.iter().map(|x| x.1).collect(),
-    );
-    sparse(
-        &mut s,
-        "jac_yu",
-        "Nonzeros of dy/du (outputs by inputs) in the order of `INFO.jac_yu_pattern`.",
-        d.jac_yu.iter().map(|x| x.1).collect(),
-    );
-    sparse(
-        &mut s,
-        "constraints",
-        "Values that must stay positive, in the order of `INFO.constraints`.",
-        r.constraints.iter().map(|c| c.2).collect(),
-    );
-    sparse(
-        &mut s,
-        "hess_v",
-        "Nonzeros of d2f/dv_j dv_k (j <= k) in the order of `INFO.hess_v_pattern`.",
-        d.hess.iter().map(|x| x.1).collect(),
-    );
-    sparse(
-        &mut s,
-        "third_v",
-        "Nonzeros of d3f/dv_j dv_k dv_l (j <= k <= l) in the order of `INFO.third_v_pattern`.",
-        d.third.iter().map(|x| x.1).collect(),
-    );
-    sparse(&mut s, "rhs_scale", "Each equation evaluated with every sum replaced by the sum of its terms' magnitudes (the scale of a residual).", d.scale.clone());
-    s.push_str("fn bilinear(&self, t_: f64, x_: &[f64], xd_: &[f64], u_: &[f64], pd_: &[f64], a_: &[C64], b_: &[C64], out_: &mut [C64]) { Self::bilinear_t(t_, x_, xd_, u_, pd_, a_, b_, out_) }\n");
-    s.push_str("fn trilinear(&self, t_: f64, x_: &[f64], xd_: &[f64], u_: &[f64], pd_: &[f64], a_: &[C64], b_: &[C64], c_: &[C64], out_: &mut [C64]) { Self::trilinear_t(t_, x_, xd_, u_, pd_, a_, b_, c_, out_) }\n");
-    s.push_str("}\n");
+    let mut f = Function::new(name).args(&strs(&with_last(&POINT_ARGS, last)));
+    f.doc = doc.iter().map(|l| l.to_string()).collect();
+    f.allow_unused = true;
+    f.public = true;
+    f.generics = Some("F: Field".into());
+    f.body.push(body.text);
+    for (i, row) in rows.iter().enumerate() {
+        if row.is_empty() {
+            f.body.push(format!("out_[{i}] = F::zero();"));
+        } else {
+            f.body.push(format!("out_[{i}] = {};", row.join(" + ")));
+        }
+    }
+    f
+}
 
-    let _ = writeln!(s, "impl GenericModel for {ty} {{");
-    s.push_str("fn derive_g<T: Scalar>(p_: &[T], pd_: &mut [T]) { Self::derive_t(p_, pd_) }\n");
-    s.push_str("fn rhs_g<T: Scalar>(t_: f64, x_: &[T], xd_: &[T], u_: &[T], pd_: &[T], dx_: &mut [T]) { Self::rhs_t(t_, x_, xd_, u_, pd_, dx_) }\n");
-    s.push_str("fn outputs_g<T: Scalar>(t_: f64, x_: &[T], xd_: &[T], u_: &[T], pd_: &[T], y_: &mut [T]) { Self::outputs_t(t_, x_, xd_, u_, pd_, y_) }\n");
-    s.push_str("fn bilinear_g<F: Field>(t_: f64, x_: &[f64], xd_: &[f64], u_: &[f64], pd_: &[f64], a_: &[F], b_: &[F], out_: &mut [F]) { Self::bilinear_t(t_, x_, xd_, u_, pd_, a_, b_, out_) }\n");
-    s.push_str("fn trilinear_g<F: Field>(t_: f64, x_: &[f64], xd_: &[f64], u_: &[f64], pd_: &[f64], a_: &[F], b_: &[F], c_: &[F], out_: &mut [F]) { Self::trilinear_t(t_, x_, xd_, u_, pd_, a_, b_, c_, out_) }\n");
-    s.push_str("}\n");
-    s
+/// `impl Type`: INFO with its GUID, the sizes, and the generic functions.
+fn inherent_impl(r: &Resolved, d: &Derivs, ty: &str) -> Impl {
+    let (n, np, nd) = (r.states.len(), r.params.len(), r.derived.len());
+    let mut fields = model_info(r, d, ty);
+    let unhashed = Value::Struct("ModelInfo", fields.clone()).render();
+    let guid = guid_of(&format!("{unhashed}{}", r.equation_src.join("\n")));
+    fields.insert(0, ("guid", Value::Str(guid)));
+    let info = Value::Struct("ModelInfo", fields).render();
+    let cst = |doc: &str, name: &str, ty: &str, value: String| Item::Const {
+        doc: doc.to_string(),
+        name: name.to_string(),
+        ty: ty.to_string(),
+        value,
+    };
+    let g = &r.graph;
+    let generic = |mut f: Function, doc: Vec<String>| {
+        f.doc = doc;
+        f.allow_unused = true;
+        f.public = true;
+        f.generics = Some("T: Scalar".into());
+        Item::Function(f)
+    };
+    let mut rhs_doc = vec!["Right-hand side `dx_ = f(t_, x_, xd_, u_, pd_)`:".to_string()];
+    rhs_doc.extend(r.equation_src.iter().map(|e| format!("- `{e}`")));
+    rhs_doc.extend([String::new(), "`xd_` holds the delayed states, delay after delay.".to_string()]);
+    let mut out_doc = vec!["Outputs:".to_string()];
+    out_doc.extend(r.outputs.iter().map(|q| format!("- `{}` [{}] {}", q.name, q.unit, q.description)));
+    let eq_doc = if r.equilibrium_exact {
+        "The equilibrium in closed form."
+    } else {
+        "An initial guess of the equilibrium, to be refined by Newton."
+    };
+    let hess: Vec<(Vec<usize>, Id)> = d.hess.iter().map(|((i, j, k), id)| (vec![*i, *j, *k], *id)).collect();
+    let third: Vec<(Vec<usize>, Id)> = d.third.iter().map(|((i, j, k, l), id)| (vec![*i, *j, *k, *l], *id)).collect();
+    Impl {
+        trait_name: None,
+        ty: ty.to_string(),
+        items: vec![
+            cst("Names, units, defaults and sparsity patterns.", "INFO", "ModelInfo", info),
+            cst("Number of states.", "N_STATES", "usize", n.to_string()),
+            cst("Number of parameters (delays included).", "N_PARAMS", "usize", np.to_string()),
+            cst("Number of derived constants.", "N_DERIVED", "usize", nd.to_string()),
+            Item::Function(derive_fn(r)),
+            generic(
+                assign_fn(
+                    r,
+                    g,
+                    "pd_",
+                    Mode::Generic,
+                    "rhs_t",
+                    &strs(&with_last(&STATE_ARGS_T, &["dx_: &mut [T]"])),
+                    "dx_",
+                    &r.rhs,
+                    0,
+                ),
+                rhs_doc,
+            ),
+            generic(
+                assign_fn(
+                    r,
+                    g,
+                    "pd_",
+                    Mode::Generic,
+                    "outputs_t",
+                    &strs(&with_last(&STATE_ARGS_T, &["y_: &mut [T]"])),
+                    "y_",
+                    &r.output_exprs,
+                    0,
+                ),
+                out_doc,
+            ),
+            generic(
+                assign_fn(
+                    r,
+                    g,
+                    "pd_",
+                    Mode::Generic,
+                    "equilibrium_t",
+                    &["pd_: &[T]", "u_: &[T]", "x_: &mut [T]"],
+                    "x_",
+                    &r.equilibrium,
+                    0,
+                ),
+                vec![eq_doc.to_string()],
+            ),
+            Item::Function(multilinear_fn(
+                r,
+                &hess,
+                false,
+                "bilinear_t",
+                &[
+                    "The bilinear form `B(a, b)_i = sum_jk d2f_i/dv_j dv_k a_j b_k` at the point `(x_, xd_)`,",
+                    "over the stacked argument `v = [x, x(t - tau_1), ...]`.",
+                ],
+            )),
+            Item::Function(multilinear_fn(
+                r,
+                &third,
+                true,
+                "trilinear_t",
+                &["The trilinear form `C(a, b, c)_i = sum_jkl d3f_i/dv_j dv_k dv_l a_j b_k c_l` at the point."],
+            )),
+        ],
+    }
+}
+
+/// `impl Model for Type`: the f64 entry points, the sparse derivatives.
+fn model_impl(r: &Resolved, d: &Derivs, ty: &str) -> Impl {
+    let method = |f: Function| Function { by_ref_self: true, ..f };
+    let sparse = |name: &str, doc: &str, roots: Vec<Id>| {
+        let mut f = assign_fn(
+            r,
+            &r.graph,
+            "pd_",
+            Mode::F64,
+            name,
+            &strs(&with_last(&POINT_ARGS, &["out_: &mut [f64]"])),
+            "out_",
+            &roots,
+            0,
+        );
+        f.doc = vec![doc.to_string()];
+        f.allow_unused = true;
+        Item::Function(method(f))
+    };
+    let ids2 = |v: &[((usize, usize), Id)]| v.iter().map(|x| x.1).collect::<Vec<_>>();
+    let info = Function {
+        returns: Some("&'static ModelInfo".into()),
+        body: vec!["&Self::INFO".into()],
+        ..Function::new("info")
+    };
+    let point_c64 = |last: &[&str]| with_last(&POINT_ARGS, last);
+    Impl {
+        trait_name: Some("Model".into()),
+        ty: ty.to_string(),
+        items: vec![
+            Item::Function(method(info)),
+            Item::Function(method(Function::new("derive").args(&["p_: &[f64]", "pd_: &mut [f64]"]).forward("derive_t"))),
+            Item::Function(method(
+                Function::new("rhs")
+                    .args(&["t_: f64", "x_: &[f64]", "xd_: &[f64]", "u_: &[f64]", "pd_: &[f64]", "dx_: &mut [f64]"])
+                    .forward("rhs_t"),
+            )),
+            Item::Function(method(
+                Function::new("outputs")
+                    .args(&["t_: f64", "x_: &[f64]", "xd_: &[f64]", "u_: &[f64]", "pd_: &[f64]", "y_: &mut [f64]"])
+                    .forward("outputs_t"),
+            )),
+            Item::Function(method(
+                Function::new("equilibrium").args(&["pd_: &[f64]", "u_: &[f64]", "x_: &mut [f64]"]).forward("equilibrium_t"),
+            )),
+            sparse("jac_v", "Nonzeros of df/dv in the order of `INFO.jac_v_pattern`.", ids2(&d.jac_v)),
+            sparse("jac_u", "Nonzeros of df/du in the order of `INFO.jac_u_pattern`.", ids2(&d.jac_u)),
+            sparse(
+                "jac_p",
+                "Nonzeros of df/dp (through the derived constants) in the order of `INFO.jac_p_pattern`.",
+                ids2(&d.jac_p),
+            ),
+            sparse("jac_yu", "Nonzeros of dy/du (outputs by inputs) in the order of `INFO.jac_yu_pattern`.", ids2(&d.jac_yu)),
+            sparse(
+                "constraints",
+                "Values that must stay positive, in the order of `INFO.constraints`.",
+                r.constraints.iter().map(|c| c.2).collect(),
+            ),
+            sparse(
+                "hess_v",
+                "Nonzeros of d2f/dv_j dv_k (j <= k) in the order of `INFO.hess_v_pattern`.",
+                d.hess.iter().map(|x| x.1).collect(),
+            ),
+            sparse(
+                "third_v",
+                "Nonzeros of d3f/dv_j dv_k dv_l (j <= k <= l) in the order of `INFO.third_v_pattern`.",
+                d.third.iter().map(|x| x.1).collect(),
+            ),
+            sparse(
+                "rhs_scale",
+                "Each equation evaluated with every sum replaced by the sum of its terms' magnitudes (the scale of a residual).",
+                d.scale.clone(),
+            ),
+            Item::Function(method(
+                Function::new("bilinear")
+                    .args(&strs(&point_c64(&["a_: &[C64]", "b_: &[C64]", "out_: &mut [C64]"])))
+                    .forward("bilinear_t"),
+            )),
+            Item::Function(method(
+                Function::new("trilinear")
+                    .args(&strs(&point_c64(&["a_: &[C64]", "b_: &[C64]", "c_: &[C64]", "out_: &mut [C64]"])))
+                    .forward("trilinear_t"),
+            )),
+        ],
+    }
+}
+
+/// `impl GenericModel for Type`: the functions over any scalar or field.
+fn generic_impl(ty: &str) -> Impl {
+    let g = |name: &str, generics: &str, args: Vec<String>, target: &str| {
+        Item::Function(Function {
+            generics: Some(generics.into()),
+            ..Function::new(name).args(&strs(&args)).forward(target)
+        })
+    };
+    let own = |v: &[&str]| v.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+    Impl {
+        trait_name: Some("GenericModel".into()),
+        ty: ty.to_string(),
+        items: vec![
+            g("derive_g", "T: Scalar", own(&["p_: &[T]", "pd_: &mut [T]"]), "derive_t"),
+            g("rhs_g", "T: Scalar", with_last(&STATE_ARGS_T, &["dx_: &mut [T]"]), "rhs_t"),
+            g("outputs_g", "T: Scalar", with_last(&STATE_ARGS_T, &["y_: &mut [T]"]), "outputs_t"),
+            g(
+                "bilinear_g",
+                "F: Field",
+                with_last(&POINT_ARGS, &["a_: &[F]", "b_: &[F]", "out_: &mut [F]"]),
+                "bilinear_t",
+            ),
+            g(
+                "trilinear_g",
+                "F: Field",
+                with_last(&POINT_ARGS, &["a_: &[F]", "b_: &[F]", "c_: &[F]", "out_: &mut [F]"]),
+                "trilinear_t",
+            ),
+        ],
+    }
 }
 
 /// A GUID from a 128-bit FNV-1a hash of the model's description: it changes

@@ -33,6 +33,7 @@
 pub mod emit;
 pub mod error;
 pub mod parse;
+pub mod rust;
 pub mod spec;
 pub mod sym;
 
