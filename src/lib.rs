@@ -7,11 +7,15 @@
 //! - [`fmi`]: the FMI 2.0 model description and FMU packaging, generic over `Model`;
 //! - [`report`]: the reproduction of the four papers and the stability charts.
 //!
-//! The command line (`src/cli`) is a thin shell over these.
+//! The command line (`src/cli`) is a thin shell over these. Without the
+//! default feature `tools` only `dynamics` and the FMI variable layout are
+//! built: what the FMU runtime (`maglev-fmu`) needs.
 
+#[cfg(feature = "tools")]
 pub mod analysis;
 pub mod dynamics;
 pub mod fmi;
+#[cfg(feature = "tools")]
 pub mod report;
 
 pub use dynamics::model::Model;

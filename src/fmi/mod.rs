@@ -3,8 +3,11 @@
 //! packager and the FMU runtime (crate `maglev-fmu`); the models and the
 //! analysis know nothing of it.
 
+#[cfg(feature = "tools")]
 pub mod crosscheck;
+#[cfg(feature = "tools")]
 pub mod description;
+#[cfg(feature = "tools")]
 pub mod package;
 pub mod units;
 
