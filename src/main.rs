@@ -16,6 +16,8 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Check a model file: parse, resolve, differentiate; errors with file:line:col.
+    Check(cli::check::Args),
     /// Print the Rust code generated for a model file.
     Gen(cli::gen::Args),
     /// Recompute the papers' numbers from the generated models, and write the stability charts.
@@ -34,6 +36,7 @@ enum Command {
 
 fn main() -> ExitCode {
     let result = match Cli::parse().command {
+        Command::Check(a) => a.run(),
         Command::Gen(a) => a.run(),
         Command::Reproduce(a) => a.run(),
         Command::Models(a) => a.run(),

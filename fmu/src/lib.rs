@@ -16,6 +16,7 @@ use std::ffi::{c_char, c_int, c_uint, c_void, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use instance::{error, Instance, Message, Outcome};
+use maglev::dynamics::model::Model;
 use maglev::fmi::LogCategory;
 use status::{LogFilter, Status};
 
@@ -305,14 +306,9 @@ fn instantiate(
         return Err(format!("fmi2Instantiate: fmuType {fmu_type} requested; this FMU supports Co-Simulation (1) only"));
     }
     let guid = guid.ok_or("fmi2Instantiate: fmuGUID is NULL")?;
-    let Some(model) = maglev::dynamics::models::ALL.iter().copied().find(|m| m.info().guid == guid) else {
-        return Err(format!(
-            "fmi2Instantiate: wrong GUID {guid}: it matches no model of this binary (rebuild the FMU with `maglev fmu build`)"
-        ));
-    };
-    if let Some(loc) = resources {
-        match resource_path(loc) {
-            Ok(p) if p.is_dir() => {}
+    let resources = match resources {
+        Some(loc) => match resource_path(loc) {
+            Ok(p) if p.is_dir() => Some(p),
             Ok(p) => {
                 return Err(format!(
                     "fmi2Instantiate: resourceLocation {loc} decodes to {}, which is not a directory",
@@ -320,14 +316,49 @@ fn instantiate(
                 ))
             }
             Err(e) => return Err(format!("fmi2Instantiate: {e}")),
-        }
-    }
+        },
+        None => None,
+    };
+    let model = match maglev::dynamics::models::ALL.iter().copied().find(|m| m.info().guid == guid) {
+        Some(m) => m,
+        None => model_from_resources(resources.as_deref(), guid)?,
+    };
     Ok(Box::new(Component {
         name: CString::new(name).unwrap_or_default(),
         callbacks: *callbacks,
         logging_on,
         enabled: LogFilter::all(true),
         inst: Instance::new(model),
+    }))
+}
+
+/// A model file in the FMU's `resources/` whose model has the GUID (an FMU
+/// built from a user's model file, evaluated at run time).
+fn model_from_resources(resources: Option<&std::path::Path>, guid: &str) -> Result<&'static dyn Model, String> {
+    let wrong = |why: String| {
+        format!("fmi2Instantiate: wrong GUID {guid}: it matches no model of this binary and {why} (rebuild the FMU with `maglev fmu build`)")
+    };
+    let dir = resources.ok_or_else(|| wrong("no resourceLocation was given".into()))?;
+    let files = std::fs::read_dir(dir).map_err(|e| wrong(format!("resources/ cannot be read ({e})")))?;
+    let mut tried = Vec::new();
+    for entry in files.flatten() {
+        let path = entry.path();
+        if path.extension().is_some_and(|x| x == "toml") {
+            match maglev::dynamics::runtime::load(&path) {
+                Ok(models) => {
+                    if let Some(m) = models.into_iter().find(|m| m.info().guid == guid) {
+                        return Ok(m);
+                    }
+                    tried.push(format!("{} (other GUIDs)", path.display()));
+                }
+                Err(e) => tried.push(format!("{} ({e})", path.display())),
+            }
+        }
+    }
+    Err(wrong(if tried.is_empty() {
+        "resources/ holds no model file".into()
+    } else {
+        format!("none of {} has it", tried.join(", "))
     }))
 }
 

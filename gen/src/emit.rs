@@ -9,6 +9,7 @@
 use std::collections::{BTreeSet, HashMap};
 use std::fmt::Write;
 
+use crate::derivs::{derivatives, distinct_perms, Derivs};
 use crate::rust::{Function, Impl, Item, Value};
 use crate::spec::Resolved;
 use crate::sym::{Fun, Graph, Id, Node, Var};
@@ -291,119 +292,6 @@ fn camel(s: &str) -> String {
         .collect()
 }
 
-/// Sparsity patterns and derivative nodes of one model.
-struct Derivs {
-    jac_v: Vec<((usize, usize), Id)>,
-    jac_u: Vec<((usize, usize), Id)>,
-    jac_p: Vec<((usize, usize), Id)>,
-    jac_yu: Vec<((usize, usize), Id)>,
-    hess: Vec<((usize, usize, usize), Id)>,
-    third: Vec<((usize, usize, usize, usize), Id)>,
-    scale: Vec<Id>,
-}
-
-fn derivatives(r: &mut Resolved) -> Derivs {
-    let n = r.states.len();
-    let m = n * (1 + r.delays.len());
-    let g = &mut r.graph;
-    let mut jac_v = Vec::new();
-    let mut hess = Vec::new();
-    let mut third = Vec::new();
-    let vars: Vec<Var> = (0..m).map(|j| stacked_var_n(n, j)).collect();
-    for i in 0..n {
-        let f = r.rhs[i];
-        for j in 0..m {
-            let d1 = g.diff(f, vars[j]);
-            if g.as_const(d1) == Some(0.0) {
-                continue;
-            }
-            jac_v.push(((i, j), d1));
-            for k in j..m {
-                let d2 = g.diff(d1, vars[k]);
-                if g.as_const(d2) == Some(0.0) {
-                    continue;
-                }
-                hess.push(((i, j, k), d2));
-                for l in k..m {
-                    let d3 = g.diff(d2, vars[l]);
-                    if g.as_const(d3) == Some(0.0) {
-                        continue;
-                    }
-                    third.push(((i, j, k, l), d3));
-                }
-            }
-        }
-    }
-    let mut jac_u = Vec::new();
-    let mut jac_p = Vec::new();
-    for i in 0..n {
-        let f = r.rhs[i];
-        for j in 0..r.inputs.len() {
-            let d = g.diff(f, Var::Input(j));
-            if g.as_const(d) != Some(0.0) {
-                jac_u.push(((i, j), d));
-            }
-        }
-        for j in 0..r.params.len() {
-            let d = g.diff(f, Var::Param(j));
-            if g.as_const(d) != Some(0.0) {
-                jac_p.push(((i, j), d));
-            }
-        }
-    }
-    let mut jac_yu = Vec::new();
-    for (o, &y) in r.output_exprs.iter().enumerate() {
-        for j in 0..r.inputs.len() {
-            let d = g.diff(y, Var::Input(j));
-            if g.as_const(d) != Some(0.0) {
-                jac_yu.push(((o, j), d));
-            }
-        }
-    }
-    let mut scale = Vec::new();
-    let mut memo = HashMap::new();
-    for i in 0..n {
-        scale.push(magnitude(g, r.rhs[i], &mut memo));
-    }
-    Derivs { jac_v, jac_u, jac_p, jac_yu, hess, third, scale }
-}
-
-/// The magnitude of an expression with every sum replaced by the sum of the
-/// magnitudes of its terms: the scale against which a cancelling residual is
-/// judged.
-fn magnitude(g: &mut Graph, e: Id, memo: &mut HashMap<Id, Id>) -> Id {
-    if let Some(&m) = memo.get(&e) {
-        return m;
-    }
-    let m = match g.node(e) {
-        Node::Const(b) => g.cst(f64::from_bits(b).abs()),
-        Node::Add(a, b) => {
-            let (a, b) = (magnitude(g, a, memo), magnitude(g, b, memo));
-            g.add(a, b)
-        }
-        Node::Mul(a, b) => {
-            let (a, b) = (magnitude(g, a, memo), magnitude(g, b, memo));
-            g.mul(a, b)
-        }
-        Node::Neg(a) => magnitude(g, a, memo),
-        Node::PowI(a, k) => {
-            let a = magnitude(g, a, memo);
-            g.powi(a, k)
-        }
-        _ => g.fun(Fun::Abs, e),
-    };
-    memo.insert(e, m);
-    m
-}
-
-fn stacked_var_n(n: usize, j: usize) -> Var {
-    if j < n {
-        Var::State(j)
-    } else {
-        Var::Delayed { delay: j / n - 1, state: j % n }
-    }
-}
-
 /// Emits the items for one resolved model variant (unformatted).
 /// The code of one model variant: the unit struct with its documentation,
 /// the inherent impl (INFO, sizes, the functions generic over the scalar),
@@ -649,13 +537,19 @@ fn multilinear_fn(r: &Resolved, entries: &[(Vec<usize>, Id)], trilinear: bool, n
     f
 }
 
+/// The model's GUID: a hash of its `INFO` (names, units, defaults, patterns,
+/// the model file's name as recorded) and its equations, so that it changes
+/// whenever the variables or equations do.
+pub fn guid(r: &Resolved, d: &Derivs) -> String {
+    let unhashed = Value::Struct("ModelInfo", model_info(r, d, &type_name(r))).render();
+    guid_of(&format!("{unhashed}{}", r.equation_src.join("\n")))
+}
+
 /// `impl Type`: INFO with its GUID, the sizes, and the generic functions.
 fn inherent_impl(r: &Resolved, d: &Derivs, ty: &str) -> Impl {
     let (n, np, nd) = (r.states.len(), r.params.len(), r.derived.len());
     let mut fields = model_info(r, d, ty);
-    let unhashed = Value::Struct("ModelInfo", fields.clone()).render();
-    let guid = guid_of(&format!("{unhashed}{}", r.equation_src.join("\n")));
-    fields.insert(0, ("guid", Value::Str(guid)));
+    fields.insert(0, ("guid", Value::Str(guid(r, d))));
     let info = Value::Struct("ModelInfo", fields).render();
     let cst = |doc: &str, name: &str, ty: &str, value: String| Item::Const {
         doc: doc.to_string(),
@@ -893,18 +787,6 @@ fn paren_coef(e: &str) -> String {
     } else {
         format!("({e})")
     }
-}
-
-/// The distinct orderings of the multiset `{j, k, l}`.
-fn distinct_perms(j: usize, k: usize, l: usize) -> Vec<(usize, usize, usize)> {
-    let all = [(j, k, l), (j, l, k), (k, j, l), (k, l, j), (l, j, k), (l, k, j)];
-    let mut out: Vec<(usize, usize, usize)> = Vec::new();
-    for p in all {
-        if !out.contains(&p) {
-            out.push(p);
-        }
-    }
-    out
 }
 
 /// Generated source of one model file: a module holding a type per variant.

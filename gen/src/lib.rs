@@ -30,12 +30,14 @@
 //! assert!(out.code.contains("pub struct Spring"));
 //! ```
 
+pub mod derivs;
 pub mod emit;
 pub mod error;
 pub mod parse;
 pub mod rust;
 pub mod spec;
 pub mod sym;
+pub mod tape;
 
 pub use error::{ErrorKind, GenError};
 

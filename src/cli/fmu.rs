@@ -48,7 +48,7 @@ impl CrossCheck {
 
 #[derive(clap::Args, Debug)]
 pub struct Build {
-    /// Model file (its model must be compiled into this build) or model name.
+    /// A built-in model's name, or the path of a model file (its FMU carries the file).
     pub model: Option<String>,
     /// Build every model and variant.
     #[arg(long)]
@@ -66,6 +66,11 @@ impl Build {
         let binary = self.binary.as_ref().map(PathBuf::from).unwrap_or_else(default_binary);
         let selected: Vec<&'static dyn Model> = match (&self.model, self.all) {
             (None, true) => maglev::dynamics::models::ALL.to_vec(),
+            (Some(m), false) if maglev::dynamics::scenario::is_path(m) => maglev::dynamics::runtime::load(Path::new(m))
+                .map_err(|e| CliError::Usage(e.to_string()))?
+                .into_iter()
+                .map(|m| m as &'static dyn Model)
+                .collect(),
             (Some(m), false) => {
                 let name = maglev::dynamics::scenario::find_model(m, None)?.info().name;
                 maglev::dynamics::models::ALL.iter().copied().filter(|x| x.info().name == name).collect()

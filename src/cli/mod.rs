@@ -5,6 +5,7 @@
 //! as a table or, with `--json`, as JSON.
 
 pub mod analyze;
+pub mod check;
 pub mod fmu;
 pub mod gen;
 pub mod models;

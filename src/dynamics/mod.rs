@@ -9,4 +9,5 @@ pub mod history;
 pub mod model;
 pub mod models;
 pub mod params;
+pub mod runtime;
 pub mod scenario;

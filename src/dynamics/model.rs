@@ -319,6 +319,12 @@ pub trait Model: Send + Sync {
         out: &mut [C64],
     );
 
+    /// The text of the model file a run-time model was loaded from (an FMU of
+    /// it carries the file in `resources/`); `None` for compiled-in models.
+    fn model_file_text(&self) -> Option<&str> {
+        None
+    }
+
     // ---- provided conveniences
 
     /// Parameters followed by derived constants.

@@ -3,11 +3,14 @@
 
 use crate::dynamics::model::Model;
 use crate::dynamics::models;
+use crate::dynamics::runtime;
 
 /// Errors of user input naming models and variables.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ScenarioError {
-    #[error("unknown model `{0}`; the models are: {1}")]
+    #[error("{0}")]
+    Load(String),
+    #[error("unknown model `{0}`; the models are: {1} (or give the path of a model file)")]
     UnknownModel(String, String),
     #[error("model `{0}` has no variant `{1}`; its variants are: {2}")]
     UnknownVariant(String, String, String),
@@ -32,19 +35,35 @@ pub struct Scenario {
     pub inputs: Vec<f64>,
 }
 
-/// Finds a model by name (or by the path of its model file) and variant.
+/// Whether a model argument names a file (a path or a `.toml` name) rather
+/// than a built-in model: a path is a path, only a bare name is built in.
+pub fn is_path(name: &str) -> bool {
+    name.ends_with(".toml") || name.contains('/') || name.contains(std::path::MAIN_SEPARATOR)
+}
+
+/// Finds a built-in model by name, or loads the model file at a path (see
+/// [`is_path`]), and picks the variant (default: the first).
 pub fn find_model(name: &str, variant: Option<&str>) -> Result<&'static dyn Model, ScenarioError> {
-    let name = std::path::Path::new(name)
-        .file_stem()
-        .filter(|_| name.ends_with(".toml"))
-        .map(|s| s.to_string_lossy().to_string())
-        .unwrap_or_else(|| name.to_string());
-    if !models::ALL.iter().any(|m| m.info().name == name) {
-        return Err(ScenarioError::UnknownModel(name, models::catalogue()));
+    if is_path(name) {
+        let all = runtime::load(std::path::Path::new(name)).map_err(|e| ScenarioError::Load(e.to_string()))?;
+        let first = all.first().map(|m| m.info().name).unwrap_or_default().to_string();
+        return match variant {
+            None => all
+                .first()
+                .map(|&m| m as &'static dyn Model)
+                .ok_or(ScenarioError::UnknownModel(name.into(), String::new())),
+            Some(v) => all.iter().find(|m| m.info().variant == v).map(|&m| m as &'static dyn Model).ok_or_else(|| {
+                let vs: Vec<&str> = all.iter().map(|m| m.info().variant).collect();
+                ScenarioError::UnknownVariant(first, v.to_string(), vs.join(", "))
+            }),
+        };
     }
-    models::find(&name, variant).ok_or_else(|| {
+    if !models::ALL.iter().any(|m| m.info().name == name) {
+        return Err(ScenarioError::UnknownModel(name.to_string(), models::catalogue()));
+    }
+    models::find(name, variant).ok_or_else(|| {
         let vs: Vec<&str> = models::ALL.iter().filter(|m| m.info().name == name).map(|m| m.info().variant).collect();
-        ScenarioError::UnknownVariant(name.clone(), variant.unwrap_or("").to_string(), vs.join(", "))
+        ScenarioError::UnknownVariant(name.to_string(), variant.unwrap_or("").to_string(), vs.join(", "))
     })
 }
 

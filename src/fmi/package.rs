@@ -138,12 +138,17 @@ pub fn build_fmu(model: &dyn Model, binary: &Path, out_dir: &Path) -> Result<Pat
     }
     let so_opts = opts.unix_permissions(0o755);
     let doc = documentation(model);
-    let entries: [(String, &[u8], zip::write::SimpleFileOptions); 4] = [
+    let mut entries: Vec<(String, &[u8], zip::write::SimpleFileOptions)> = vec![
         ("modelDescription.xml".into(), xml.as_bytes(), opts),
         (format!("binaries/linux64/{id}.so"), &so, so_opts),
         ("documentation/index.html".into(), doc.as_bytes(), opts),
         ("resources/equations.txt".into(), equations.as_bytes(), opts),
     ];
+    // a model loaded from a file at run time travels with the FMU: the one
+    // generic library loads it from resources/ by its GUID (see maglev-fmu)
+    if let Some(text) = model.model_file_text() {
+        entries.push((format!("resources/{}", info.file), text.as_bytes(), opts));
+    }
     for (name, data, o) in entries {
         zip.start_file(name, o).map_err(zerr)?;
         zip.write_all(data).map_err(ioerr)?;

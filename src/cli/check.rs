@@ -1,0 +1,59 @@
+//! `maglev check FILE.toml`: parse, resolve and differentiate a model file.
+
+use std::path::Path;
+
+use maglev::dynamics::model::Model;
+
+use super::{sayln, CliError};
+
+/// Check a model file: errors with file:line:col, or a summary of every variant.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Path to a model file (TOML).
+    pub file: String,
+}
+
+impl Args {
+    pub fn run(&self) -> Result<(), CliError> {
+        let models =
+            maglev::dynamics::runtime::load(Path::new(&self.file)).map_err(|e| CliError::Usage(e.to_string()))?;
+        for m in models {
+            let i = m.info();
+            let names = |v: &mut dyn Iterator<Item = String>| v.collect::<Vec<_>>().join(", ");
+            sayln!("{}: {}", i.full_name(), i.description);
+            sayln!("  guid {}", i.guid);
+            let states = names(&mut i.states.iter().map(|q| format!("{} [{}]", q.name, q.unit)));
+            sayln!("  states ({}): {states}", i.n_states());
+            let delays =
+                names(&mut i.delays.iter().map(|&k| format!("{} = {} s", i.params[k].name, i.params[k].value)));
+            sayln!("  delays ({}): {}", i.n_delays(), if delays.is_empty() { "none".into() } else { delays });
+            let params = names(
+                &mut i.params.iter().filter(|p| !p.is_delay).map(|p| format!("{} = {} {}", p.name, p.value, p.unit)),
+            );
+            sayln!("  parameters: {params}");
+            if !i.inputs.is_empty() {
+                sayln!("  inputs: {}", names(&mut i.inputs.iter().map(|q| format!("{} [{}]", q.name, q.unit))));
+            }
+            if !i.outputs.is_empty() {
+                sayln!("  outputs: {}", names(&mut i.outputs.iter().map(|q| format!("{} [{}]", q.name, q.unit))));
+            }
+            sayln!(
+                "  derivatives: {} nonzeros in df/dv, {} in d2f/dv2, {} in d3f/dv3; equilibrium {}",
+                i.jac_v_pattern.len(),
+                i.hess_v_pattern.len(),
+                i.third_v_pattern.len(),
+                if i.equilibrium_exact { "in closed form" } else { "by Newton from a guess" }
+            );
+            let pd = m.pd(&i.default_params());
+            let x = m.equilibrium_point(&pd);
+            let mut f = vec![0.0; x.len()];
+            m.rhs(0.0, &x, &m.constant_history(&x), &i.default_inputs(), &pd, &mut f);
+            let worst = f.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+            sayln!(
+                "  at the defaults: |f(x*)|max = {worst:.3e}{}",
+                if worst.is_finite() { "" } else { " (not finite!)" }
+            );
+        }
+        Ok(())
+    }
+}

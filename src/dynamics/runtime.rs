@@ -1,0 +1,343 @@
+//! Models from model files at run time: the generator's differentiated
+//! expression graph as straight-line programs ([`maglev_gen::tape`]),
+//! evaluated by a small interpreter behind the same [`Model`] trait as the
+//! compiled-in models, so every command and analysis takes a user's model
+//! file without a Rust toolchain, with the same exact derivatives.
+//!
+//! ```
+//! let dir = tempfile::tempdir().unwrap();
+//! let path = dir.path().join("osc.toml");
+//! std::fs::write(&path, r#"
+//! [model]
+//! name = "osc"
+//! description = "delayed oscillator"
+//! [[parameter]]
+//! name = "k"
+//! value = 4.0
+//! unit = "1/s2"
+//! [[delay]]
+//! name = "tau"
+//! value = 0.1
+//! unit = "s"
+//! [[state]]
+//! name = "q"
+//! unit = "m"
+//! [[state]]
+//! name = "v"
+//! unit = "m/s"
+//! [dynamics]
+//! equations = ["der(q) = v", "der(v) = -k*q(t - tau)"]
+//! [equilibrium]
+//! values = { q = "0", v = "0" }
+//! "#).unwrap();
+//! let models = maglev::dynamics::runtime::load(&path).unwrap();
+//! let m = models[0];
+//! let pd = m.pd(&m.info().default_params());
+//! let mut dx = [0.0; 2];
+//! m.rhs(0.0, &[1.0, 2.0], &[0.5, 0.0], &[], &pd, &mut dx);
+//! assert_eq!(dx, [2.0, -2.0]);
+//! ```
+
+use std::collections::HashMap;
+use std::path::Path;
+use std::sync::Mutex;
+
+use maglev_gen::tape::{Leaf, Op, Program, TapeModel};
+
+use crate::dynamics::model::{
+    ConstraintInfo, Field, InputInfo, Model, ModelInfo, ParamInfo, QuantityInfo, Scalar, C64,
+};
+
+/// Why a model file could not be loaded.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum LoadError {
+    #[error("cannot read the model file {path}: {reason}")]
+    Read { path: String, reason: String },
+    /// The generator's message, `file:line:col: error: ...`.
+    #[error("{0}")]
+    Model(String),
+}
+
+/// A model evaluated from its programs.
+pub struct RuntimeModel {
+    info: &'static ModelInfo,
+    tape: TapeModel,
+    /// The model file's text.
+    text: String,
+}
+
+fn leak<T>(v: Vec<T>) -> &'static [T] {
+    Box::leak(v.into_boxed_slice())
+}
+
+fn leak_str(s: &str) -> &'static str {
+    Box::leak(s.to_string().into_boxed_str())
+}
+
+/// The static description of a run-time model (leaked once per distinct model: see [`load`]).
+fn info_of(t: &TapeModel) -> &'static ModelInfo {
+    let q = |v: &[maglev_gen::spec::Quantity]| {
+        leak(
+            v.iter()
+                .map(|q| QuantityInfo {
+                    name: leak_str(&q.name),
+                    symbol: leak_str(&q.symbol),
+                    unit: leak_str(&q.unit),
+                    description: leak_str(&q.description),
+                })
+                .collect(),
+        )
+    };
+    Box::leak(Box::new(ModelInfo {
+        guid: leak_str(&t.guid),
+        name: leak_str(&t.name),
+        variant: leak_str(t.variant.as_deref().unwrap_or("")),
+        type_name: leak_str(&t.type_name),
+        description: leak_str(&t.description),
+        variant_description: leak_str(&t.variant_description),
+        source: leak_str(&t.source),
+        file: leak_str(&t.file),
+        params: leak(
+            t.params
+                .iter()
+                .map(|p| ParamInfo {
+                    name: leak_str(&p.name),
+                    symbol: leak_str(&p.symbol),
+                    unit: leak_str(&p.unit),
+                    description: leak_str(&p.description),
+                    value: p.value,
+                    tunable: p.tunable,
+                    is_delay: p.is_delay,
+                    min: p.min,
+                    max: p.max,
+                })
+                .collect(),
+        ),
+        derived: q(&t.derived),
+        states: q(&t.states),
+        inputs: leak(
+            t.inputs
+                .iter()
+                .map(|i| InputInfo {
+                    name: leak_str(&i.name),
+                    unit: leak_str(&i.unit),
+                    description: leak_str(&i.description),
+                    default: i.default,
+                })
+                .collect(),
+        ),
+        outputs: q(&t.outputs),
+        constraints: leak(
+            t.constraints.iter().map(|(n, m)| ConstraintInfo { name: leak_str(n), message: leak_str(m) }).collect(),
+        ),
+        delays: leak(t.delays.clone()),
+        equations: leak(t.equation_src.iter().map(|e| leak_str(e)).collect()),
+        equilibrium_exact: t.equilibrium_exact,
+        jac_v_pattern: leak(t.jac_v_pattern.clone()),
+        jac_u_pattern: leak(t.jac_u_pattern.clone()),
+        jac_p_pattern: leak(t.jac_p_pattern.clone()),
+        jac_yu_pattern: leak(t.jac_yu_pattern.clone()),
+        hess_v_pattern: leak(t.hess_v_pattern.clone()),
+        third_v_pattern: leak(t.third_v_pattern.clone()),
+    }))
+}
+
+/// The leaves of one evaluation.
+struct Args<'a, T> {
+    t: f64,
+    x: &'a [T],
+    xd: &'a [T],
+    u: &'a [T],
+    p: &'a [T],
+}
+
+/// Runs `prog`, writing its outputs to `out`.
+fn run<T: Scalar>(prog: &Program, a: &Args<T>, out: &mut [T]) {
+    let mut r: Vec<T> = Vec::with_capacity(prog.ops.len());
+    for op in &prog.ops {
+        let v = match *op {
+            Op::Const(c) => T::cst(c),
+            Op::Leaf(l) => match l {
+                Leaf::Time => T::cst(a.t),
+                Leaf::State(i) => a.x[i as usize],
+                Leaf::Delayed(k) => a.xd[k as usize],
+                Leaf::Input(i) => a.u[i as usize],
+                Leaf::Param(i) => a.p[i as usize],
+            },
+            Op::Add(x, y) => r[x as usize] + r[y as usize],
+            Op::Mul(x, y) => r[x as usize] * r[y as usize],
+            Op::Neg(x) => -r[x as usize],
+            Op::Recip(x) => T::cst(1.0) / r[x as usize],
+            Op::PowI(x, n) => r[x as usize].powi(n),
+            Op::PowF(x, e) => r[x as usize].powf(e),
+            Op::Pow(x, y) => r[x as usize].pow(r[y as usize]),
+            Op::Fun(f, x) => {
+                let x = r[x as usize];
+                use maglev_gen::sym::Fun;
+                match f {
+                    Fun::Sqrt => x.sqrt(),
+                    Fun::Exp => x.exp(),
+                    Fun::Ln => x.ln(),
+                    Fun::Sin => x.sin(),
+                    Fun::Cos => x.cos(),
+                    Fun::Tan => x.tan(),
+                    Fun::Atan => x.atan(),
+                    Fun::Sinh => x.sinh(),
+                    Fun::Cosh => x.cosh(),
+                    Fun::Tanh => x.tanh(),
+                    Fun::Abs => x.abs(),
+                    Fun::Sign => x.signum(),
+                }
+            }
+        };
+        r.push(v);
+    }
+    for (o, &k) in out.iter_mut().zip(&prog.outputs) {
+        *o = r[k as usize];
+    }
+}
+
+impl RuntimeModel {
+    fn point(&self, prog: &Program, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]) {
+        run(prog, &Args { t, x, xd, u, p: pd }, out);
+    }
+
+    /// The models' programs evaluated over any [`Scalar`] (e.g. dual numbers).
+    pub fn rhs_generic<T: Scalar>(&self, t: f64, x: &[T], xd: &[T], u: &[T], pd: &[T], dx: &mut [T]) {
+        run(&self.tape.rhs, &Args { t, x, xd, u, p: pd }, dx);
+    }
+
+    /// `pd` from `p` over any [`Scalar`].
+    pub fn derive_generic<T: Scalar>(&self, p: &[T], pd: &mut [T]) {
+        run(&self.tape.derive, &Args { t: 0.0, x: &[], xd: &[], u: &[], p }, pd);
+    }
+
+    fn multilinear<F: Field>(&self, coef: &[f64], args: &[&[F]], out: &mut [F]) {
+        out.iter_mut().for_each(|o| *o = F::zero());
+        let mut started = vec![false; out.len()];
+        let mut add = |i: usize, term: F| {
+            if started[i] {
+                out[i] = out[i] + term;
+            } else {
+                out[i] = term;
+                started[i] = true;
+            }
+        };
+        if args.len() == 2 {
+            let (a, b) = (args[0], args[1]);
+            for (&(i, j, k), &c) in self.info.hess_v_pattern.iter().zip(coef) {
+                let pair = if j == k { a[j] * b[j] } else { a[j] * b[k] + a[k] * b[j] };
+                add(i, pair * c);
+            }
+        } else {
+            let (a, b, cc) = (args[0], args[1], args[2]);
+            for (&(i, j, k, l), &c) in self.info.third_v_pattern.iter().zip(coef) {
+                let perms = maglev_gen::derivs::distinct_perms(j, k, l);
+                let mut sum = a[perms[0].0] * b[perms[0].1] * cc[perms[0].2];
+                for &(p, q, r) in &perms[1..] {
+                    sum = sum + a[p] * b[q] * cc[r];
+                }
+                add(i, sum * c);
+            }
+        }
+    }
+}
+
+impl Model for RuntimeModel {
+    fn info(&self) -> &'static ModelInfo {
+        self.info
+    }
+    fn model_file_text(&self) -> Option<&str> {
+        Some(&self.text)
+    }
+    fn derive(&self, p: &[f64], pd: &mut [f64]) {
+        self.derive_generic(p, pd)
+    }
+    fn rhs(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], dx: &mut [f64]) {
+        self.point(&self.tape.rhs, t, x, xd, u, pd, dx)
+    }
+    fn outputs(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], y: &mut [f64]) {
+        self.point(&self.tape.output_fn, t, x, xd, u, pd, y)
+    }
+    fn equilibrium(&self, pd: &[f64], u: &[f64], x: &mut [f64]) {
+        self.point(&self.tape.equilibrium, 0.0, &[], &[], u, pd, x)
+    }
+    fn jac_v(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]) {
+        self.point(&self.tape.jac_v, t, x, xd, u, pd, out)
+    }
+    fn jac_u(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]) {
+        self.point(&self.tape.jac_u, t, x, xd, u, pd, out)
+    }
+    fn jac_p(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]) {
+        self.point(&self.tape.jac_p, t, x, xd, u, pd, out)
+    }
+    fn jac_yu(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]) {
+        self.point(&self.tape.jac_yu, t, x, xd, u, pd, out)
+    }
+    fn constraints(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]) {
+        self.point(&self.tape.constraint_fn, t, x, xd, u, pd, out)
+    }
+    fn hess_v(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]) {
+        self.point(&self.tape.hess_v, t, x, xd, u, pd, out)
+    }
+    fn third_v(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]) {
+        self.point(&self.tape.third_v, t, x, xd, u, pd, out)
+    }
+    fn rhs_scale(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]) {
+        self.point(&self.tape.rhs_scale, t, x, xd, u, pd, out)
+    }
+    fn bilinear(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], a: &[C64], b: &[C64], out: &mut [C64]) {
+        let mut coef = vec![0.0; self.info.hess_v_pattern.len()];
+        self.hess_v(t, x, xd, u, pd, &mut coef);
+        self.multilinear(&coef, &[a, b], out);
+    }
+    fn trilinear(
+        &self,
+        t: f64,
+        x: &[f64],
+        xd: &[f64],
+        u: &[f64],
+        pd: &[f64],
+        a: &[C64],
+        b: &[C64],
+        c: &[C64],
+        out: &mut [C64],
+    ) {
+        let mut coef = vec![0.0; self.info.third_v_pattern.len()];
+        self.third_v(t, x, xd, u, pd, &mut coef);
+        self.multilinear(&coef, &[a, b, c], out);
+    }
+}
+
+/// Loaded models by GUID: a file loaded again (or a second FMU instance of
+/// it) reuses the same model, so the leaked descriptions stay bounded by the
+/// number of distinct models in the process.
+static LOADED: Mutex<Option<HashMap<String, &'static RuntimeModel>>> = Mutex::new(None);
+
+/// Every variant of the model file at `path`, as run-time models.
+pub fn load(path: &Path) -> Result<Vec<&'static RuntimeModel>, LoadError> {
+    let shown = path.display().to_string();
+    if path.is_dir() {
+        return Err(LoadError::Read { path: shown, reason: "it is a folder, not a model file".into() });
+    }
+    let text =
+        std::fs::read_to_string(path).map_err(|e| LoadError::Read { path: shown.clone(), reason: e.to_string() })?;
+    let recorded = path.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_else(|| shown.clone());
+    load_str(&shown, &recorded, &text)
+}
+
+/// Every variant of a model file's text; `file` names it in messages,
+/// `recorded` is the file name the models record (and their GUIDs hash).
+pub fn load_str(file: &str, recorded: &str, text: &str) -> Result<Vec<&'static RuntimeModel>, LoadError> {
+    let tapes = maglev_gen::tape::tape_models(file, recorded, text).map_err(|e| LoadError::Model(e.to_string()))?;
+    let mut cache = LOADED.lock().unwrap_or_else(|e| e.into_inner());
+    let cache = cache.get_or_insert_with(HashMap::new);
+    Ok(tapes
+        .into_iter()
+        .map(|t| {
+            *cache.entry(t.guid.clone()).or_insert_with(|| {
+                Box::leak(Box::new(RuntimeModel { info: info_of(&t), tape: t, text: text.to_string() }))
+            })
+        })
+        .collect())
+}
