@@ -198,10 +198,6 @@ fn run<T: Scalar>(prog: &Program, a: &Args<T>, out: &mut [T]) {
 }
 
 impl RuntimeModel {
-    fn point(&self, prog: &Program, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]) {
-        run(prog, &Args { t, x, xd, u, p: pd }, out);
-    }
-
     /// The models' programs evaluated over any [`Scalar`] (e.g. dual numbers).
     pub fn rhs_generic<T: Scalar>(&self, t: f64, x: &[T], xd: &[T], u: &[T], pd: &[T], dx: &mut [T]) {
         run(&self.tape.rhs, &Args { t, x, xd, u, p: pd }, dx);
@@ -254,37 +250,37 @@ impl Model for RuntimeModel {
         self.derive_generic(p, pd)
     }
     fn rhs(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], dx: &mut [f64]) {
-        self.point(&self.tape.rhs, t, x, xd, u, pd, dx)
+        run(&self.tape.rhs, &Args { t, x, xd, u, p: pd }, dx)
     }
     fn outputs(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], y: &mut [f64]) {
-        self.point(&self.tape.output_fn, t, x, xd, u, pd, y)
+        run(&self.tape.output_fn, &Args { t, x, xd, u, p: pd }, y)
     }
     fn equilibrium(&self, pd: &[f64], u: &[f64], x: &mut [f64]) {
-        self.point(&self.tape.equilibrium, 0.0, &[], &[], u, pd, x)
+        run(&self.tape.equilibrium, &Args { t: 0.0, x: &[], xd: &[], u, p: pd }, x)
     }
     fn jac_v(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]) {
-        self.point(&self.tape.jac_v, t, x, xd, u, pd, out)
+        run(&self.tape.jac_v, &Args { t, x, xd, u, p: pd }, out)
     }
     fn jac_u(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]) {
-        self.point(&self.tape.jac_u, t, x, xd, u, pd, out)
+        run(&self.tape.jac_u, &Args { t, x, xd, u, p: pd }, out)
     }
     fn jac_p(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]) {
-        self.point(&self.tape.jac_p, t, x, xd, u, pd, out)
+        run(&self.tape.jac_p, &Args { t, x, xd, u, p: pd }, out)
     }
     fn jac_yu(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]) {
-        self.point(&self.tape.jac_yu, t, x, xd, u, pd, out)
+        run(&self.tape.jac_yu, &Args { t, x, xd, u, p: pd }, out)
     }
     fn constraints(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]) {
-        self.point(&self.tape.constraint_fn, t, x, xd, u, pd, out)
+        run(&self.tape.constraint_fn, &Args { t, x, xd, u, p: pd }, out)
     }
     fn hess_v(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]) {
-        self.point(&self.tape.hess_v, t, x, xd, u, pd, out)
+        run(&self.tape.hess_v, &Args { t, x, xd, u, p: pd }, out)
     }
     fn third_v(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]) {
-        self.point(&self.tape.third_v, t, x, xd, u, pd, out)
+        run(&self.tape.third_v, &Args { t, x, xd, u, p: pd }, out)
     }
     fn rhs_scale(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]) {
-        self.point(&self.tape.rhs_scale, t, x, xd, u, pd, out)
+        run(&self.tape.rhs_scale, &Args { t, x, xd, u, p: pd }, out)
     }
     fn bilinear(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], a: &[C64], b: &[C64], out: &mut [C64]) {
         let mut coef = vec![0.0; self.info.hess_v_pattern.len()];
