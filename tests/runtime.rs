@@ -1,0 +1,132 @@
+//! Run-time models against the compiled-in code of the same model files:
+//! every project model file loaded at run time gives the generated code's
+//! values of every function (rhs, outputs, equilibrium, derived constants,
+//! sparse Jacobians, second and third derivatives, constraints, residual
+//! scales, B and C with complex arguments) to 1e-12 relative at 100 random
+//! points near the equilibrium of every variant, the same sparsity patterns,
+//! and hence the same Hopf points.
+
+use maglev::dynamics::model::{Model, C64};
+use maglev::dynamics::{models, runtime};
+use rand::{Rng, SeedableRng};
+
+const TOL: f64 = 1e-12;
+
+/// Agreement to TOL relative to the size of the whole vector, or to `scale`
+/// where given (the residual scale of an equation whose terms cancel).
+fn close_to(a: &[f64], b: &[f64], scale: Option<&[f64]>, what: &str) {
+    assert_eq!(a.len(), b.len(), "{what}: lengths");
+    let size = a.iter().chain(b).fold(0.0f64, |m, v| m.max(v.abs()));
+    for (k, (x, y)) in a.iter().zip(b).enumerate() {
+        let s = scale.map_or(size, |s| s[k]).max(x.abs()).max(1e-300);
+        assert!((x - y).abs() <= TOL * s, "{what}[{k}]: compiled {x}, run-time {y}, scale {s}");
+    }
+}
+
+fn close(a: &[f64], b: &[f64], what: &str) {
+    close_to(a, b, None, what)
+}
+
+fn runtime_models() -> Vec<&'static runtime::RuntimeModel> {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models");
+    let mut out = Vec::new();
+    for name in ["delayed_pd", "beam_mode", "aero_lift", "cascade_pid"] {
+        out.extend(runtime::load(&dir.join(format!("{name}.toml"))).unwrap());
+    }
+    out
+}
+
+#[test]
+fn every_function_equals_the_compiled_code() {
+    let mut rng = rand::rngs::StdRng::seed_from_u64(20261216);
+    let loaded = runtime_models();
+    assert_eq!(loaded.len(), models::ALL.len(), "one run-time model per compiled variant");
+    for rt in loaded {
+        let info = rt.info();
+        let name = info.full_name();
+        let c = models::find(info.name, Some(info.variant)).unwrap_or_else(|| panic!("{name} is compiled in"));
+        let ci = c.info();
+        assert_eq!(info.jac_v_pattern, ci.jac_v_pattern, "{name}");
+        assert_eq!(info.jac_u_pattern, ci.jac_u_pattern, "{name}");
+        assert_eq!(info.jac_p_pattern, ci.jac_p_pattern, "{name}");
+        assert_eq!(info.jac_yu_pattern, ci.jac_yu_pattern, "{name}");
+        assert_eq!(info.hess_v_pattern, ci.hess_v_pattern, "{name}");
+        assert_eq!(info.third_v_pattern, ci.third_v_pattern, "{name}");
+        assert_eq!(info.params.len(), ci.params.len());
+        let (n, nv) = (info.n_states(), info.n_stacked());
+        for _ in 0..100 {
+            // parameters within 10 % of their defaults, states near the equilibrium
+            let p: Vec<f64> =
+                ci.default_params().iter().map(|v| v * (1.0 + 0.1 * rng.random_range(-1.0..1.0))).collect();
+            let (pd_c, pd_r) = (c.pd(&p), rt.pd(&p));
+            close(&pd_c, &pd_r, &format!("{name}: derive"));
+            let x0 = c.equilibrium_point(&pd_c);
+            close(&x0, &rt.equilibrium_point(&pd_r), &format!("{name}: equilibrium"));
+            let mut jitter = |v: f64| v + rng.random_range(-1.0..1.0) * if v != 0.0 { 0.05 * v.abs() } else { 1e-3 };
+            let x: Vec<f64> = x0.iter().map(|&v| jitter(v)).collect();
+            let xd: Vec<f64> = c.constant_history(&x0).iter().map(|&v| jitter(v)).collect();
+            let u: Vec<f64> = ci.default_inputs().iter().map(|&v| jitter(v)).collect();
+            let t = rng.random_range(0.0..1.0);
+            type F = fn(&dyn Model, f64, &[f64], &[f64], &[f64], &[f64], &mut [f64]);
+            let fns: [(&str, usize, F); 10] = [
+                ("rhs", n, |m, t, x, xd, u, pd, o| m.rhs(t, x, xd, u, pd, o)),
+                ("outputs", ci.outputs.len(), |m, t, x, xd, u, pd, o| m.outputs(t, x, xd, u, pd, o)),
+                ("jac_v", ci.jac_v_pattern.len(), |m, t, x, xd, u, pd, o| m.jac_v(t, x, xd, u, pd, o)),
+                ("jac_u", ci.jac_u_pattern.len(), |m, t, x, xd, u, pd, o| m.jac_u(t, x, xd, u, pd, o)),
+                ("jac_p", ci.jac_p_pattern.len(), |m, t, x, xd, u, pd, o| m.jac_p(t, x, xd, u, pd, o)),
+                ("jac_yu", ci.jac_yu_pattern.len(), |m, t, x, xd, u, pd, o| m.jac_yu(t, x, xd, u, pd, o)),
+                ("constraints", ci.constraints.len(), |m, t, x, xd, u, pd, o| m.constraints(t, x, xd, u, pd, o)),
+                ("hess_v", ci.hess_v_pattern.len(), |m, t, x, xd, u, pd, o| m.hess_v(t, x, xd, u, pd, o)),
+                ("third_v", ci.third_v_pattern.len(), |m, t, x, xd, u, pd, o| m.third_v(t, x, xd, u, pd, o)),
+                ("rhs_scale", n, |m, t, x, xd, u, pd, o| m.rhs_scale(t, x, xd, u, pd, o)),
+            ];
+            // the rhs is judged against each equation's residual scale (its terms cancel near x*)
+            let mut rhs_scale = vec![0.0; n];
+            c.rhs_scale(t, &x, &xd, &u, &pd_c, &mut rhs_scale);
+            for (what, len, f) in fns {
+                let (mut a, mut b) = (vec![0.0; len], vec![0.0; len]);
+                f(c, t, &x, &xd, &u, &pd_c, &mut a);
+                f(rt, t, &x, &xd, &u, &pd_c, &mut b);
+                let scale = (what == "rhs").then_some(&rhs_scale[..]);
+                close_to(&a, &b, scale, &format!("{name}: {what}"));
+            }
+            let z = |rng: &mut rand::rngs::StdRng| -> Vec<C64> {
+                (0..nv).map(|_| C64::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0))).collect()
+            };
+            let (a, b, cc) = (z(&mut rng), z(&mut rng), z(&mut rng));
+            let (mut bc, mut br) = (vec![C64::new(0.0, 0.0); n], vec![C64::new(0.0, 0.0); n]);
+            c.bilinear(t, &x, &xd, &u, &pd_c, &a, &b, &mut bc);
+            rt.bilinear(t, &x, &xd, &u, &pd_c, &a, &b, &mut br);
+            let parts = |v: &[C64]| v.iter().flat_map(|z| [z.re, z.im]).collect::<Vec<_>>();
+            close(&parts(&bc), &parts(&br), &format!("{name}: B(a, b)"));
+            c.trilinear(t, &x, &xd, &u, &pd_c, &a, &b, &cc, &mut bc);
+            rt.trilinear(t, &x, &xd, &u, &pd_c, &a, &b, &cc, &mut br);
+            close(&parts(&bc), &parts(&br), &format!("{name}: C(a, b, c)"));
+        }
+    }
+}
+
+/// The same Hopf point from the compiled and the run-time model (Wang et al.
+/// 2007: tau_c of delayed_pd; Hu et al. 2020: k_p0 of beam_mode).
+#[test]
+fn the_same_hopf_points() {
+    use maglev::analysis::hopf::Tracker;
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models");
+    for (file, param, lo, hi, set) in
+        [("delayed_pd", "tau", 0.01, 0.2, vec![]), ("beam_mode", "kp", 1500.0, 1900.0, vec![("kd", 100.0)])]
+    {
+        let rt = runtime::load(&dir.join(format!("{file}.toml"))).unwrap()[0];
+        let c = models::find(file, None).unwrap();
+        let p = c.info().params_with(&set).unwrap();
+        let a = Tracker::new(c, &p, param).unwrap().crossings(lo, hi, 40).unwrap().remove(0);
+        let b = Tracker::new(rt, &p, param).unwrap().crossings(lo, hi, 40).unwrap().remove(0);
+        assert!(
+            (a.critical - b.critical).abs() <= 1e-12 * a.critical.abs(),
+            "{file}: {} vs {}",
+            a.critical,
+            b.critical
+        );
+        assert!((a.omega - b.omega).abs() <= 1e-12 * a.omega, "{file}");
+        assert!((a.c1 - b.c1).norm() <= 1e-9 * a.c1.norm(), "{file}: c1 {} vs {}", a.c1, b.c1);
+    }
+}
