@@ -11,6 +11,7 @@
 //! [model]
 //! name = "osc"
 //! description = "delayed oscillator"
+//! source = "textbook"
 //! [[parameter]]
 //! name = "k"
 //! value = 4.0
@@ -30,6 +31,7 @@
 //! [equilibrium]
 //! values = { q = "0", v = "0" }
 //! "#).unwrap();
+//! use maglev::dynamics::model::Model;
 //! let models = maglev::dynamics::runtime::load(&path).unwrap();
 //! let m = models[0];
 //! let pd = m.pd(&m.info().default_params());
