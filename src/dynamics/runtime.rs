@@ -153,9 +153,28 @@ struct Args<'a, T> {
     p: &'a [T],
 }
 
-/// Runs `prog`, writing its outputs to `out`.
+/// Runs `prog`, writing its outputs to `out` (the registers in a fresh buffer).
 fn run<T: Scalar>(prog: &Program, a: &Args<T>, out: &mut [T]) {
     let mut r: Vec<T> = Vec::with_capacity(prog.ops.len());
+    exec(prog, a, &mut r, out);
+}
+
+thread_local! {
+    /// The registers of f64 evaluations, reused from call to call.
+    static REGISTERS: std::cell::RefCell<Vec<f64>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// [`run`] for f64, with the thread's register buffer (no allocation per call).
+fn run_f64(prog: &Program, a: &Args<f64>, out: &mut [f64]) {
+    REGISTERS.with(|r| match r.try_borrow_mut() {
+        Ok(mut r) => exec(prog, a, &mut r, out),
+        // re-entered on this thread (cannot happen today): a fresh buffer
+        Err(_) => run(prog, a, out),
+    })
+}
+
+fn exec<T: Scalar>(prog: &Program, a: &Args<T>, r: &mut Vec<T>, out: &mut [T]) {
+    r.clear();
     for op in &prog.ops {
         let v = match *op {
             Op::Const(c) => T::cst(c),
@@ -249,40 +268,40 @@ impl Model for RuntimeModel {
         Some(&self.text)
     }
     fn derive(&self, p: &[f64], pd: &mut [f64]) {
-        self.derive_generic(p, pd)
+        run_f64(&self.tape.derive, &Args { t: 0.0, x: &[], xd: &[], u: &[], p }, pd)
     }
     fn rhs(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], dx: &mut [f64]) {
-        run(&self.tape.rhs, &Args { t, x, xd, u, p: pd }, dx)
+        run_f64(&self.tape.rhs, &Args { t, x, xd, u, p: pd }, dx)
     }
     fn outputs(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], y: &mut [f64]) {
-        run(&self.tape.output_fn, &Args { t, x, xd, u, p: pd }, y)
+        run_f64(&self.tape.output_fn, &Args { t, x, xd, u, p: pd }, y)
     }
     fn equilibrium(&self, pd: &[f64], u: &[f64], x: &mut [f64]) {
-        run(&self.tape.equilibrium, &Args { t: 0.0, x: &[], xd: &[], u, p: pd }, x)
+        run_f64(&self.tape.equilibrium, &Args { t: 0.0, x: &[], xd: &[], u, p: pd }, x)
     }
     fn jac_v(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]) {
-        run(&self.tape.jac_v, &Args { t, x, xd, u, p: pd }, out)
+        run_f64(&self.tape.jac_v, &Args { t, x, xd, u, p: pd }, out)
     }
     fn jac_u(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]) {
-        run(&self.tape.jac_u, &Args { t, x, xd, u, p: pd }, out)
+        run_f64(&self.tape.jac_u, &Args { t, x, xd, u, p: pd }, out)
     }
     fn jac_p(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]) {
-        run(&self.tape.jac_p, &Args { t, x, xd, u, p: pd }, out)
+        run_f64(&self.tape.jac_p, &Args { t, x, xd, u, p: pd }, out)
     }
     fn jac_yu(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]) {
-        run(&self.tape.jac_yu, &Args { t, x, xd, u, p: pd }, out)
+        run_f64(&self.tape.jac_yu, &Args { t, x, xd, u, p: pd }, out)
     }
     fn constraints(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]) {
-        run(&self.tape.constraint_fn, &Args { t, x, xd, u, p: pd }, out)
+        run_f64(&self.tape.constraint_fn, &Args { t, x, xd, u, p: pd }, out)
     }
     fn hess_v(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]) {
-        run(&self.tape.hess_v, &Args { t, x, xd, u, p: pd }, out)
+        run_f64(&self.tape.hess_v, &Args { t, x, xd, u, p: pd }, out)
     }
     fn third_v(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]) {
-        run(&self.tape.third_v, &Args { t, x, xd, u, p: pd }, out)
+        run_f64(&self.tape.third_v, &Args { t, x, xd, u, p: pd }, out)
     }
     fn rhs_scale(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]) {
-        run(&self.tape.rhs_scale, &Args { t, x, xd, u, p: pd }, out)
+        run_f64(&self.tape.rhs_scale, &Args { t, x, xd, u, p: pd }, out)
     }
     fn bilinear(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], a: &[C64], b: &[C64], out: &mut [C64]) {
         let mut coef = vec![0.0; self.info.hess_v_pattern.len()];
