@@ -64,8 +64,164 @@ pub enum LoadError {
 pub struct RuntimeModel {
     info: &'static ModelInfo,
     tape: TapeModel,
+    /// The f64 programs with leaves and constants in fixed registers.
+    fast: Fast,
     /// The model file's text.
     text: String,
+}
+
+/// One f64 instruction over registers; its result goes to the next register.
+#[derive(Clone, Copy, Debug)]
+enum Ins {
+    Add(u32, u32),
+    Mul(u32, u32),
+    Neg(u32),
+    Recip(u32),
+    PowI(u32, i32),
+    PowF(u32, f64),
+    Pow(u32, u32),
+    Fun(maglev_gen::sym::Fun, u32),
+}
+
+/// A [`Program`] for f64 with its leaves and constants in fixed registers:
+/// `[t, x, xd, u, p, constants, results...]`, so that evaluating it is the
+/// copy of the arguments and one arithmetic step per instruction.
+#[derive(Clone, Debug, Default)]
+struct Frame {
+    consts: Vec<f64>,
+    ins: Vec<Ins>,
+    outputs: Vec<u32>,
+}
+
+/// Register offsets of the leaves, the same for every program of a model.
+#[derive(Clone, Copy, Debug, Default)]
+struct Layout {
+    x: usize,
+    xd: usize,
+    u: usize,
+    p: usize,
+    consts: usize,
+}
+
+#[derive(Clone, Debug, Default)]
+struct Fast {
+    layout: Layout,
+    derive: Frame,
+    rhs: Frame,
+    output_fn: Frame,
+    equilibrium: Frame,
+    jac_v: Frame,
+    jac_u: Frame,
+    jac_p: Frame,
+    jac_yu: Frame,
+    constraint_fn: Frame,
+    hess_v: Frame,
+    third_v: Frame,
+    rhs_scale: Frame,
+}
+
+impl Layout {
+    fn of(t: &TapeModel) -> Layout {
+        let n = t.states.len();
+        let x = 1;
+        let xd = x + n;
+        let u = xd + n * t.delays.len();
+        let p = u + t.inputs.len();
+        Layout { x, xd, u, p, consts: p + t.params.len() + t.derived.len() }
+    }
+}
+
+impl Frame {
+    fn of(prog: &Program, l: Layout) -> Frame {
+        let mut consts = Vec::new();
+        let mut ins = Vec::new();
+        // register of each op of the program
+        let mut reg: Vec<u32> = Vec::with_capacity(prog.ops.len());
+        let n_consts = prog.ops.iter().filter(|o| matches!(o, Op::Const(_))).count();
+        let first_result = l.consts + n_consts;
+        for op in &prog.ops {
+            let r = |k: u32| reg[k as usize];
+            let at = match *op {
+                Op::Const(c) => {
+                    consts.push(c);
+                    l.consts + consts.len() - 1
+                }
+                Op::Leaf(Leaf::Time) => 0,
+                Op::Leaf(Leaf::State(i)) => l.x + i as usize,
+                Op::Leaf(Leaf::Delayed(k)) => l.xd + k as usize,
+                Op::Leaf(Leaf::Input(i)) => l.u + i as usize,
+                Op::Leaf(Leaf::Param(i)) => l.p + i as usize,
+                op => {
+                    ins.push(match op {
+                        Op::Add(a, b) => Ins::Add(r(a), r(b)),
+                        Op::Mul(a, b) => Ins::Mul(r(a), r(b)),
+                        Op::Neg(a) => Ins::Neg(r(a)),
+                        Op::Recip(a) => Ins::Recip(r(a)),
+                        Op::PowI(a, n) => Ins::PowI(r(a), n),
+                        Op::PowF(a, e) => Ins::PowF(r(a), e),
+                        Op::Pow(a, b) => Ins::Pow(r(a), r(b)),
+                        Op::Fun(f, a) => Ins::Fun(f, r(a)),
+                        Op::Const(_) | Op::Leaf(_) => unreachable!("handled above"),
+                    });
+                    first_result + ins.len() - 1
+                }
+            };
+            reg.push(at as u32);
+        }
+        Frame { consts, ins, outputs: prog.outputs.iter().map(|&k| reg[k as usize]).collect() }
+    }
+
+    /// Evaluates into `out`, with `r` as the register file.
+    fn eval(&self, l: Layout, a: &Args<f64>, r: &mut Vec<f64>, out: &mut [f64]) {
+        r.clear();
+        r.resize(l.consts, 0.0);
+        r[0] = a.t;
+        r[l.x..l.x + a.x.len()].copy_from_slice(a.x);
+        r[l.xd..l.xd + a.xd.len()].copy_from_slice(a.xd);
+        r[l.u..l.u + a.u.len()].copy_from_slice(a.u);
+        r[l.p..l.p + a.p.len()].copy_from_slice(a.p);
+        r.extend_from_slice(&self.consts);
+        for ins in &self.ins {
+            let v = match *ins {
+                Ins::Add(x, y) => r[x as usize] + r[y as usize],
+                Ins::Mul(x, y) => r[x as usize] * r[y as usize],
+                Ins::Neg(x) => -r[x as usize],
+                Ins::Recip(x) => 1.0 / r[x as usize],
+                Ins::PowI(x, n) => r[x as usize].powi(n),
+                Ins::PowF(x, e) => r[x as usize].powf(e),
+                Ins::Pow(x, y) => r[x as usize].powf(r[y as usize]),
+                // f64's own sign (as the generated code's `signum`), the rest as the generator evaluates
+                Ins::Fun(maglev_gen::sym::Fun::Sign, x) => r[x as usize].signum(),
+                Ins::Fun(f, x) => f.apply(r[x as usize]),
+            };
+            r.push(v);
+        }
+        for (o, &k) in out.iter_mut().zip(&self.outputs) {
+            *o = r[k as usize];
+        }
+    }
+}
+
+impl Fast {
+    fn of(t: &TapeModel) -> Fast {
+        let l = Layout::of(t);
+        let f = |p: &Program| Frame::of(p, l);
+        Fast {
+            layout: l,
+            derive: f(&t.derive),
+            rhs: f(&t.rhs),
+            output_fn: f(&t.output_fn),
+            equilibrium: f(&t.equilibrium),
+            jac_v: f(&t.jac_v),
+            jac_u: f(&t.jac_u),
+            jac_p: f(&t.jac_p),
+            jac_yu: f(&t.jac_yu),
+            constraint_fn: f(&t.constraint_fn),
+            hess_v: f(&t.hess_v),
+            third_v: f(&t.third_v),
+            rhs_scale: f(&t.rhs_scale),
+        }
+    }
 }
 
 fn leak<T>(v: Vec<T>) -> &'static [T] {
@@ -164,12 +320,12 @@ thread_local! {
     static REGISTERS: std::cell::RefCell<Vec<f64>> = const { std::cell::RefCell::new(Vec::new()) };
 }
 
-/// [`run`] for f64, with the thread's register buffer (no allocation per call).
-fn run_f64(prog: &Program, a: &Args<f64>, out: &mut [f64]) {
+/// A frame evaluated with the thread's register buffer (no allocation per call).
+fn run_f64(frame: &Frame, l: Layout, a: &Args<f64>, out: &mut [f64]) {
     REGISTERS.with(|r| match r.try_borrow_mut() {
-        Ok(mut r) => exec(prog, a, &mut r, out),
+        Ok(mut r) => frame.eval(l, a, &mut r, out),
         // re-entered on this thread (cannot happen today): a fresh buffer
-        Err(_) => run(prog, a, out),
+        Err(_) => frame.eval(l, a, &mut Vec::new(), out),
     })
 }
 
@@ -268,40 +424,40 @@ impl Model for RuntimeModel {
         Some(&self.text)
     }
     fn derive(&self, p: &[f64], pd: &mut [f64]) {
-        run_f64(&self.tape.derive, &Args { t: 0.0, x: &[], xd: &[], u: &[], p }, pd)
+        run_f64(&self.fast.derive, self.fast.layout, &Args { t: 0.0, x: &[], xd: &[], u: &[], p }, pd)
     }
     fn rhs(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], dx: &mut [f64]) {
-        run_f64(&self.tape.rhs, &Args { t, x, xd, u, p: pd }, dx)
+        run_f64(&self.fast.rhs, self.fast.layout, &Args { t, x, xd, u, p: pd }, dx)
     }
     fn outputs(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], y: &mut [f64]) {
-        run_f64(&self.tape.output_fn, &Args { t, x, xd, u, p: pd }, y)
+        run_f64(&self.fast.output_fn, self.fast.layout, &Args { t, x, xd, u, p: pd }, y)
     }
     fn equilibrium(&self, pd: &[f64], u: &[f64], x: &mut [f64]) {
-        run_f64(&self.tape.equilibrium, &Args { t: 0.0, x: &[], xd: &[], u, p: pd }, x)
+        run_f64(&self.fast.equilibrium, self.fast.layout, &Args { t: 0.0, x: &[], xd: &[], u, p: pd }, x)
     }
     fn jac_v(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]) {
-        run_f64(&self.tape.jac_v, &Args { t, x, xd, u, p: pd }, out)
+        run_f64(&self.fast.jac_v, self.fast.layout, &Args { t, x, xd, u, p: pd }, out)
     }
     fn jac_u(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]) {
-        run_f64(&self.tape.jac_u, &Args { t, x, xd, u, p: pd }, out)
+        run_f64(&self.fast.jac_u, self.fast.layout, &Args { t, x, xd, u, p: pd }, out)
     }
     fn jac_p(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]) {
-        run_f64(&self.tape.jac_p, &Args { t, x, xd, u, p: pd }, out)
+        run_f64(&self.fast.jac_p, self.fast.layout, &Args { t, x, xd, u, p: pd }, out)
     }
     fn jac_yu(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]) {
-        run_f64(&self.tape.jac_yu, &Args { t, x, xd, u, p: pd }, out)
+        run_f64(&self.fast.jac_yu, self.fast.layout, &Args { t, x, xd, u, p: pd }, out)
     }
     fn constraints(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]) {
-        run_f64(&self.tape.constraint_fn, &Args { t, x, xd, u, p: pd }, out)
+        run_f64(&self.fast.constraint_fn, self.fast.layout, &Args { t, x, xd, u, p: pd }, out)
     }
     fn hess_v(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]) {
-        run_f64(&self.tape.hess_v, &Args { t, x, xd, u, p: pd }, out)
+        run_f64(&self.fast.hess_v, self.fast.layout, &Args { t, x, xd, u, p: pd }, out)
     }
     fn third_v(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]) {
-        run_f64(&self.tape.third_v, &Args { t, x, xd, u, p: pd }, out)
+        run_f64(&self.fast.third_v, self.fast.layout, &Args { t, x, xd, u, p: pd }, out)
     }
     fn rhs_scale(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]) {
-        run_f64(&self.tape.rhs_scale, &Args { t, x, xd, u, p: pd }, out)
+        run_f64(&self.fast.rhs_scale, self.fast.layout, &Args { t, x, xd, u, p: pd }, out)
     }
     fn bilinear(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], a: &[C64], b: &[C64], out: &mut [C64]) {
         let mut coef = vec![0.0; self.info.hess_v_pattern.len()];
@@ -353,7 +509,12 @@ pub fn load_str(file: &str, recorded: &str, text: &str) -> Result<Vec<&'static R
         .into_iter()
         .map(|t| {
             *cache.entry(t.guid.clone()).or_insert_with(|| {
-                Box::leak(Box::new(RuntimeModel { info: info_of(&t), tape: t, text: text.to_string() }))
+                Box::leak(Box::new(RuntimeModel {
+                    info: info_of(&t),
+                    fast: Fast::of(&t),
+                    tape: t,
+                    text: text.to_string(),
+                }))
             })
         })
         .collect())
