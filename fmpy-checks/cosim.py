@@ -122,7 +122,7 @@ def main():
     beam = a.beam
     if beam is None:
         exe = HERE.parent / "target" / "release" / "maglev"
-        subprocess.run([str(exe), "fmu", "build", "models/beam_mode.toml", "--out", tmp], check=True, capture_output=True, cwd=HERE.parent)
+        subprocess.run([str(exe), "fmu", "build", "beam_mode", "--out", tmp], check=True, capture_output=True, cwd=HERE.parent)
         beam = os.path.join(tmp, "beam_mode.fmu")
     veh = build_vehicle(tmp)
     stable = run(beam, veh, kp=1650.0, stop=4.0)
