@@ -80,6 +80,12 @@ fn a_model_file_anywhere_works_in_every_command() {
     let (crit, omega) = (v["critical"].as_f64().unwrap(), v["omega"].as_f64().unwrap());
     assert!((crit - tau).abs() < 1e-9, "tau_c {crit} vs analytic {tau}");
     assert!((omega - w).abs() < 1e-9, "omega {omega} vs analytic {w}");
+    // a linear model: no cubic term, so the normal form predicts no cycle (and says so, no inf or NaN)
+    assert_eq!(v["direction"], "degenerate");
+    assert_eq!(v["side"], "none");
+    assert!(v["amplitude"]["q"].is_null() && v["period_slope"].is_null(), "{v}");
+    let (ok, _, err) = maglev(cwd, &["analyze", "floquet", f, "--param", "tau", "--set", "tau=0.13"]);
+    assert!(!ok && err.contains("degenerate"), "{err}");
     // another damping through --set: the crossing moves as the formula says
     let (ok, out, _) =
         maglev(cwd, &["analyze", "hopf", f, "--param", "tau", "--range", "0.05", "0.9", "--set", "c=1.5", "--json"]);

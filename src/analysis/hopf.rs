@@ -48,6 +48,9 @@ pub enum Direction {
     Supercritical,
     /// `l1 > 0`: an unstable cycle on the stable side.
     Subcritical,
+    /// `l1 = 0` (to 1e-10 of |c1|, e.g. a linear model): the cubic normal form
+    /// predicts no cycle; the amplitudes and the period slope are NaN.
+    Degenerate,
 }
 
 impl Direction {
@@ -55,6 +58,7 @@ impl Direction {
         match self {
             Direction::Supercritical => "supercritical",
             Direction::Subcritical => "subcritical",
+            Direction::Degenerate => "degenerate",
         }
     }
 }
@@ -301,10 +305,11 @@ impl<'m> Tracker<'m> {
         let (q, pv, dl) = self.eigen(&lin, mu, lambda)?;
         let c1 = cubic_coefficient(model, &p, &lin, omega, &q, &pv)?;
         let n = info.n_states();
-        let amp_scale = (dl.re / c1.re).abs().sqrt();
+        let degenerate = !(c1.re.abs() > 1e-10 * c1.norm());
+        let amp_scale = if degenerate { f64::NAN } else { (dl.re / c1.re).abs().sqrt() };
         let amplitude: Vec<f64> = (0..n).map(|i| 2.0 * q[i].norm() * amp_scale).collect();
         let above = -c1.re / dl.re > 0.0;
-        let omega1 = dl.im - c1.im * dl.re / c1.re;
+        let omega1 = if degenerate { f64::NAN } else { dl.im - c1.im * dl.re / c1.re };
         let two_pi = 2.0 * std::f64::consts::PI;
         let x = equilibrium(model, &p, &info.default_inputs())?;
         Ok(HopfPoint {
@@ -315,7 +320,13 @@ impl<'m> Tracker<'m> {
             dlambda: dl,
             c1,
             l1: c1.re / omega,
-            direction: if c1.re < 0.0 { Direction::Supercritical } else { Direction::Subcritical },
+            direction: if degenerate {
+                Direction::Degenerate
+            } else if c1.re < 0.0 {
+                Direction::Supercritical
+            } else {
+                Direction::Subcritical
+            },
             above,
             amplitude,
             period: two_pi / omega,

@@ -21,7 +21,7 @@ use serde::Serialize;
 
 use crate::analysis::critical::{self, CriticalError};
 use crate::analysis::floquet::{Discretisation, FloquetError, Multipliers, PeriodicSystem};
-use crate::analysis::hopf::{HopfError, HopfPoint, Tracker};
+use crate::analysis::hopf::{Direction, HopfError, HopfPoint, Tracker};
 use crate::analysis::ihb::{self, IhbError, Response, TraceOptions};
 use crate::dynamics::model::{Model, ModelInfo, C64};
 use crate::dynamics::params::{with, UnknownName};
@@ -104,7 +104,12 @@ impl HopfSummary {
             normalization: HopfPoint::normalization().to_string(),
             l1: h.l1,
             direction: h.direction.name().to_string(),
-            side: if h.above { "above" } else { "below" }.to_string(),
+            side: match (h.direction, h.above) {
+                (Direction::Degenerate, _) => "none",
+                (_, true) => "above",
+                (_, false) => "below",
+            }
+            .to_string(),
             amplitude: info.state_map(&h.amplitude),
             period_slope: h.period_slope,
             others: Vec::new(),
@@ -340,6 +345,12 @@ pub fn orbit_near_hopf(model: &dyn Model, p: &[f64], name: &str) -> Result<Respo
         .iter()
         .min_by(|a, b| (a.critical - v).abs().total_cmp(&(b.critical - v).abs()))
         .ok_or_else(|| AnalysisError::Argument(format!("no Hopf point in {name} within [{lo}, {hi}]")))?;
+    if h.direction == Direction::Degenerate {
+        return Err(AnalysisError::Argument(format!(
+            "the Hopf point in {name} at {} is degenerate (l1 = 0): the normal form predicts no cycle to start from",
+            h.critical
+        )));
+    }
     if (v > h.critical) != h.above {
         return Err(AnalysisError::Argument(format!(
             "{name} = {v} is on the side of the Hopf point at {} without cycles ({}: they exist {})",

@@ -15,7 +15,7 @@ pub enum PackageError {
     #[error(transparent)]
     Description(#[from] DescriptionError),
     #[error(
-        "the FMU library {0} does not exist; build it with `cargo build --release -p maglev-fmu` or pass --binary"
+        "the FMU library {0} does not exist; build it with `cargo build --release -p maglev-fmu` and pass --binary (or set MAGLEV_FMU_LIBRARY)"
     )]
     NoBinary(PathBuf),
     #[error("{0}: {1}")]
@@ -24,9 +24,13 @@ pub enum PackageError {
     Zip(String),
 }
 
-/// The newest `maglev-fmu` shared library next to the running executable
+/// The `maglev-fmu` shared library: `$MAGLEV_FMU_LIBRARY` if set (for an
+/// installed `maglev`), else the newest one next to the running executable
 /// (cargo's `target/<profile>/` or its `deps/`).
 pub fn default_binary() -> PathBuf {
+    if let Some(p) = std::env::var_os("MAGLEV_FMU_LIBRARY") {
+        return PathBuf::from(p);
+    }
     let exe = std::env::current_exe().unwrap_or_default();
     let dir = exe.parent().map(Path::to_path_buf).unwrap_or_default();
     let newest = [dir.join("libmaglev_fmu.so"), dir.join("deps/libmaglev_fmu.so"), dir.join("../libmaglev_fmu.so")]

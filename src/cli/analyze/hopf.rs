@@ -54,11 +54,15 @@ fn table(h: &HopfSummary, info: &maglev::dynamics::model::ModelInfo, unit: &str)
     sayln!("  {:<28} {:.6e} {:+.6e}i per {unit}", "d lambda / d param", h.dlambda_dparam[0], h.dlambda_dparam[1]);
     sayln!("  {:<28} {:.6e} {:+.6e}i", "c1", h.c1[0], h.c1[1]);
     sayln!("  {:<28} {:.6e} s", "l1 = Re c1 / omega", h.l1);
-    sayln!("  {:<28} {} (cycle {} the critical value)", "direction", h.direction, h.side);
-    sayln!("  {:<28} {:.6e} s per {unit}", "dT / d param on the cycle", h.period_slope);
-    sayln!("  half peak-to-peak amplitude ~ coefficient * sqrt(|{} - {:.6}|):", h.param, h.critical);
-    for s in info.states {
-        sayln!("    {:<26} {:.6e} {} per sqrt({unit})", s.name, h.amplitude[s.name], s.unit);
+    if h.side == "none" {
+        sayln!("  {:<28} {} (l1 = 0: the cubic normal form predicts no cycle)", "direction", h.direction);
+    } else {
+        sayln!("  {:<28} {} (cycle {} the critical value)", "direction", h.direction, h.side);
+        sayln!("  {:<28} {:.6e} s per {unit}", "dT / d param on the cycle", h.period_slope);
+        sayln!("  half peak-to-peak amplitude ~ coefficient * sqrt(|{} - {:.6}|):", h.param, h.critical);
+        for s in info.states {
+            sayln!("    {:<26} {:.6e} {} per sqrt({unit})", s.name, h.amplitude[s.name], s.unit);
+        }
     }
     sayln!("  normalisation: {}", HopfPoint::normalization());
 }
