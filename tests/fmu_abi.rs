@@ -243,3 +243,65 @@ fn two_fmus_side_by_side_with_several_instances() {
     assert_eq!(solo_b.get_all(), b2.get_all());
     assert_ne!(a1.get("delta"), a2.get("delta"));
 }
+
+/// FMI 2.0, sec. 2.1.6: a stopTime before the startTime is an error, and so
+/// is a step that passes a declared stopTime; a step up to it is fine.
+#[test]
+fn a_declared_stop_time_bounds_the_steps() {
+    for id in IDS {
+        let fmu = Fmu::load(id);
+        let a = fmu.instantiate("a");
+        let st = unsafe { (fmu.api.fmi2SetupExperiment)(a.c, 0, 0.0, 1.0, 1, 0.5) };
+        assert_eq!(st, ERROR, "{id}: stopTime < startTime");
+        assert!(a.log.last().contains("stopTime = 0.5"), "{}", a.log.last());
+        let b = fmu.instantiate("b");
+        assert_eq!(unsafe { (fmu.api.fmi2SetupExperiment)(b.c, 0, 0.0, 0.0, 1, 0.01) }, OK);
+        assert_eq!(b.enter_init(), OK);
+        assert_eq!(b.exit_init(), OK);
+        for k in 0..10 {
+            assert_eq!(b.step(k as f64 * 1e-3, 1e-3), OK, "{id}: step {k} up to the stop time: {}", b.log.last());
+        }
+        assert_eq!(b.step(0.01, 1e-3), ERROR, "{id}: a step past stopTime");
+        assert!(b.log.last().contains("passes the stopTime 0.01 s"), "{}", b.log.last());
+    }
+}
+
+/// Corrupt serialised states: a size beyond the format's maximum is refused
+/// before any byte is read; every aligned 8-byte field of a valid state set to
+/// all ones (a length field of 2^64 - 1, a NaN pattern elsewhere) gives
+/// fmi2Error or a state, never fmi2Fatal (a panic).
+#[test]
+fn corrupt_state_bytes_are_refused_without_a_panic() {
+    for id in IDS {
+        let fmu = Fmu::load(id);
+        let a = fmu.instantiate("a");
+        a.init(&[]);
+        assert_eq!(a.step(0.0, 1e-3), OK);
+        let s = a.get_state();
+        let bytes = a.serialize(s);
+        a.free_state(s);
+        let tiny = [0u8; 8];
+        let mut out: C = std::ptr::null_mut();
+        let st = unsafe {
+            (fmu.api.fmi2DeSerializeFMUstate)(a.c, tiny.as_ptr() as *const std::ffi::c_char, 1usize << 40, &mut out)
+        };
+        assert_eq!(st, ERROR, "{id}: a size claim of 2^40 bytes");
+        assert!(a.log.last().contains("beyond the format's maximum"), "{}", a.log.last());
+        for at in (0..bytes.len().saturating_sub(8)).step_by(8) {
+            let mut bad = bytes.clone();
+            bad[at..at + 8].copy_from_slice(&[0xff; 8]);
+            let mut out: C = std::ptr::null_mut();
+            let st = unsafe {
+                (fmu.api.fmi2DeSerializeFMUstate)(a.c, bad.as_ptr() as *const std::ffi::c_char, bad.len(), &mut out)
+            };
+            assert!(
+                st == OK || st == ERROR,
+                "{id}: field at byte {at} set to all ones gave status {st}: {}",
+                a.log.last()
+            );
+            if st == OK {
+                a.free_state(out);
+            }
+        }
+    }
+}

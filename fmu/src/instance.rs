@@ -74,6 +74,8 @@ pub struct Instance {
     x_set: Vec<bool>,
     u: Vec<f64>,
     t_start: f64,
+    /// The stopTime declared in fmi2SetupExperiment: no step may pass it (FMI 2.0, sec. 2.1.6).
+    t_stop: Option<f64>,
     sim: Option<Simulator<'static>>,
     terminated: bool,
     last_step_status: Status,
@@ -102,6 +104,7 @@ impl Instance {
             method: 0,
             u: info.default_inputs(),
             t_start: 0.0,
+            t_stop: None,
             sim: None,
             terminated: false,
             last_step_status: Status::Ok,
@@ -116,11 +119,19 @@ impl Instance {
         }
     }
 
-    pub fn setup_experiment(&mut self, tolerance: Option<f64>, start: f64, _stop: Option<f64>) -> Outcome {
+    pub fn setup_experiment(&mut self, tolerance: Option<f64>, start: f64, stop: Option<f64>) -> Outcome {
         self.require(&[Phase::Instantiated], "fmi2SetupExperiment")?;
         if !start.is_finite() {
             return Err(error(format!("fmi2SetupExperiment: startTime = {start} is not finite")));
         }
+        if let Some(stop) = stop {
+            if !(stop.is_finite() && stop >= start) {
+                return Err(error(format!(
+                    "fmi2SetupExperiment: stopTime = {stop} must be finite and not before startTime = {start}"
+                )));
+            }
+        }
+        self.t_stop = stop;
         if let Some(tol) = tolerance {
             if !(tol > 0.0 && tol < 1.0) {
                 return Err(error(format!("fmi2SetupExperiment: tolerance = {tol} must lie in (0, 1)")));
@@ -372,7 +383,16 @@ impl Instance {
         if (t - now).abs() > 1e-9 * now.abs().max(1.0) {
             return Err(error(format!("fmi2DoStep: the step starts at {t} s but the FMU is at {now} s")));
         }
-        let sim = self.sim.as_mut().expect("a simulator exists after initialisation");
+        if let Some(stop) = self.t_stop {
+            if now + h > stop + 1e-9 * stop.abs().max(1.0) {
+                return Err(error(format!(
+                    "fmi2DoStep: the step from {now} s by {h} s passes the stopTime {stop} s declared in fmi2SetupExperiment"
+                )));
+            }
+        }
+        let Some(sim) = self.sim.as_mut() else {
+            return Err(error("fmi2DoStep: the instance has no simulation (a restored state without one?)"));
+        };
         match sim.advance(now + h) {
             Ok(()) => {
                 self.last_step_status = Status::Ok;

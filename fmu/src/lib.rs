@@ -46,6 +46,9 @@ pub struct fmi2CallbackFunctions {
 
 const FMI2_COSIMULATION: c_int = 1;
 
+/// The largest serialised FMU state this library writes or reads (1 GiB).
+pub const MAX_STATE_BYTES: usize = 1 << 30;
+
 /// What `fmi2Component` points to.
 struct Component {
     name: CString,
@@ -611,13 +614,17 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     size: usize,
     state: *mut fmi2FMUstate,
 ) -> fmi2Status {
-    // SAFETY: `serializedState` is NULL or `size` readable bytes; `state` NULL or the importer's handle.
-    let (data, slot) = unsafe {
-        (
-            slice(serializedState as *const u8, size, "fmi2DeSerializeFMUstate: serializedState"),
-            out(state, "fmi2DeSerializeFMUstate: FMUstate"),
-        )
+    // a size beyond the state format's maximum is refused before the bytes are touched
+    let data = if size > MAX_STATE_BYTES {
+        Err(error(format!(
+            "fmi2DeSerializeFMUstate: a state of {size} bytes is beyond the format's maximum of {MAX_STATE_BYTES} bytes"
+        )))
+    } else {
+        // SAFETY: `serializedState` is NULL or `size` readable bytes (FMI 2.0, sec. 2.1.8).
+        unsafe { slice(serializedState as *const u8, size, "fmi2DeSerializeFMUstate: serializedState") }
     };
+    // SAFETY: `state` is NULL or points to the importer's handle (NULL or one of ours).
+    let slot = unsafe { out(state, "fmi2DeSerializeFMUstate: FMUstate") };
     let call = |comp: &mut Component| -> Outcome {
         let slot = slot?;
         let data = data?.to_vec();

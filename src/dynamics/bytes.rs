@@ -59,7 +59,8 @@ impl<'a> Reader<'a> {
         Reader { buf, pos: 0 }
     }
     fn take(&mut self, n: usize) -> Result<&'a [u8], BytesError> {
-        if self.pos + n > self.buf.len() {
+        // no `pos + n`: a length field of 2^64 - 1 must not overflow
+        if n > self.buf.len() - self.pos {
             return Err(BytesError::Truncated);
         }
         let s = &self.buf[self.pos..self.pos + n];

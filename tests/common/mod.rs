@@ -106,7 +106,7 @@ macro_rules! syms {
     };
 }
 
-type C = *mut c_void;
+pub type C = *mut c_void;
 syms! {
     fmi2GetVersion: unsafe extern "C" fn() -> *const c_char;
     fmi2GetTypesPlatform: unsafe extern "C" fn() -> *const c_char;
