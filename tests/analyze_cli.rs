@@ -259,3 +259,51 @@ fn parameters_outside_their_declared_range_are_refused() {
     let (ok, _, err) = maglev(&["simulate", "aero_lift", "--set", "t_p=-0.001", "--stop", "0.1"]);
     assert!(!ok && err.contains("outside its range"), "{err}");
 }
+
+/// Resource arguments are bounded (issue: 100000 nodes allocated 80 GB): each
+/// one beyond its limit is refused at once with its name and the limits.
+#[test]
+fn resource_arguments_beyond_their_limits_are_refused_at_once() {
+    let cases: [&[&str]; 7] = [
+        &["analyze", "floquet", "aero_lift", "--set", "H=1000", "--nodes", "100000"],
+        &["analyze", "floquet", "aero_lift", "--set", "H=1000", "--stages", "10000000"],
+        &["analyze", "critical-delay", "aero_lift", "--delay", "t_p", "--samples", "100000000"],
+        &["analyze", "critical-delay", "aero_lift", "--delay", "t_p", "--nodes", "100000"],
+        &["analyze", "ihb", "aero_lift", "--range", "1", "2", "--points", "100000000"],
+        &["analyze", "ihb", "aero_lift", "--range", "1", "2", "--harmonics", "100000"],
+        &["analyze", "hopf", "delayed_pd", "--param", "tau", "--samples", "100000000"],
+    ];
+    for args in cases {
+        let t = std::time::Instant::now();
+        let (ok, _, err) = maglev(args);
+        assert!(!ok, "{args:?} succeeded");
+        assert!(err.contains("must lie in ["), "{args:?}: {err}");
+        assert!(t.elapsed().as_secs_f64() < 5.0, "{args:?} took {:?}", t.elapsed());
+    }
+}
+
+/// `simulate` refuses runs whose output cannot exist or would not fit: a
+/// --dt longer than --stop, and a row count beyond --max-rows.
+#[test]
+fn simulate_refuses_empty_and_unbounded_outputs() {
+    for (args, msg) in [
+        (&["simulate", "delayed_pd", "--stop", "1", "--dt", "2"][..], "longer than --stop"),
+        (&["simulate", "delayed_pd", "--stop", "1e12"][..], "more than --max-rows"),
+        (&["simulate", "delayed_pd", "--stop", "1", "--dt", "1e-300"][..], "more than --max-rows"),
+    ] {
+        let (ok, _, err) = maglev(args);
+        assert!(!ok && err.contains(msg), "{args:?}: {err}");
+    }
+    let (ok, out, _) = maglev(&["simulate", "delayed_pd", "--stop", "0.2", "--dt", "0.1", "--max-rows", "2"]);
+    assert!(ok && out.contains("to 0.2 s"), "{out}");
+}
+
+/// The examples docs/cli.md prints are what the commands print.
+#[test]
+fn documented_examples_are_true() {
+    let doc = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/cli.md")).unwrap();
+    let line = doc.lines().find(|l| l.contains("(which ends with \"")).expect("the simulate example");
+    let said = line.split("(which ends with \"").nth(1).unwrap().split('"').next().unwrap();
+    let (_, _, err) = maglev(&["simulate", "delayed_pd", "--set", "tau=0.05", "--set", "za=0.001", "--stop", "20"]);
+    assert!(err.contains(said), "docs/cli.md says `{said}`, the command prints: {err}");
+}

@@ -47,6 +47,40 @@ pub enum AnalysisError {
 /// Values per state, keyed by the state's name, in the state's unit.
 pub type StateValues = BTreeMap<String, f64>;
 
+/// Bounds on the resolution arguments: beyond them the work or the memory
+/// of one call would run away (a 100000-node collocation needs 80 GB).
+pub mod limits {
+    /// Unknowns of a Floquet discretisation, `n (1 + nodes)` or `n (1 + K stages)`:
+    /// the monodromy matrices are this square.
+    pub const FLOQUET_DIMENSION: usize = 2000;
+    /// Samples that bracket Hopf crossings.
+    pub const HOPF_SAMPLES: usize = 10_000;
+    /// Samples that bracket a critical delay (each a harmonic balance and a Floquet analysis).
+    pub const CRITICAL_SAMPLES: usize = 1000;
+    /// Points of a natural continuation.
+    pub const IHB_POINTS: usize = 10_000;
+    /// Harmonics per state.
+    pub const HARMONICS: usize = 64;
+}
+
+/// `value` within `[min, max]`, or an argument error naming it.
+fn bounded(what: &str, value: usize, min: usize, max: usize) -> Result<(), AnalysisError> {
+    if value < min || value > max {
+        return Err(AnalysisError::Argument(format!("{what} = {value} must lie in [{min}, {max}]")));
+    }
+    Ok(())
+}
+
+/// The Floquet discretisation sizes `nodes` (Chebyshev) and `stages` (finite differences, also 2x) checked.
+fn floquet_sizes(info: &ModelInfo, nodes: usize, stages: usize) -> Result<(), AnalysisError> {
+    let n = info.n_states();
+    let k = info.n_delays().max(1);
+    let max_nodes = limits::FLOQUET_DIMENSION / n - 1;
+    let max_stages = (limits::FLOQUET_DIMENSION / n - 1) / (2 * k);
+    bounded("--nodes", nodes, 2, max_nodes)?;
+    bounded("--stages", stages, 1, max_stages.max(1))
+}
+
 fn pair(z: C64) -> [f64; 2] {
     [z.re, z.im]
 }
@@ -134,9 +168,7 @@ pub fn hopf(
         None if v != 0.0 => (0.5 * v.min(2.0 * v), 2.0 * v.max(0.5 * v)),
         None => (0.0, 1.0),
     };
-    if samples < 2 {
-        return Err(AnalysisError::Argument("--samples must be at least 2".into()));
-    }
+    bounded("--samples", samples, 2, limits::HOPF_SAMPLES)?;
     let points = t.crossings(lo, hi, samples)?;
     let info = model.info();
     let mut first = HopfSummary::of(info, &points[0]);
@@ -187,11 +219,13 @@ pub fn frequency_response(
 ) -> Result<FrequencyResponse, AnalysisError> {
     let info = model.info();
     let fi = info.param(param)?;
-    if !(hi > lo && lo > 0.0) || points.is_some_and(|n| n < 2) || harmonics < 1 {
-        return Err(AnalysisError::Argument(
-            "--range LO HI needs 0 < LO < HI, --points at least 2, --harmonics at least 1".into(),
-        ));
+    if !(hi > lo && lo > 0.0 && hi.is_finite()) {
+        return Err(AnalysisError::Argument(format!("--range LO HI needs 0 < LO < HI (got {lo}, {hi})")));
     }
+    if let Some(n) = points {
+        bounded("--points", n, 2, limits::IHB_POINTS)?;
+    }
+    bounded("--harmonics", harmonics, 1, limits::HARMONICS)?;
     let sweep = match points {
         Some(points) => {
             let fs: Vec<f64> = (0..points).map(|k| lo + (hi - lo) * k as f64 / (points - 1) as f64).collect();
@@ -283,6 +317,7 @@ pub fn floquet(
     count: usize,
 ) -> Result<FloquetSummary, AnalysisError> {
     let info = model.info();
+    floquet_sizes(info, nodes, stages)?;
     let (response, autonomous) = match (info.param_index(forcing), param) {
         (Some(fi), None) => {
             let f = p[fi];
@@ -421,6 +456,8 @@ pub fn critical_delay(
 ) -> Result<CriticalSummary, AnalysisError> {
     let info = model.info();
     let di = info.delay(delay)?;
+    bounded("--samples", samples, 1, limits::CRITICAL_SAMPLES)?;
+    floquet_sizes(info, nodes, check.unwrap_or(1))?;
     let (lo, hi) = match range {
         Some((lo, hi)) if lo >= 0.0 && hi > lo => (lo, hi),
         Some(_) => return Err(AnalysisError::Argument("--range LO HI needs 0 <= LO < HI".into())),

@@ -24,10 +24,16 @@ pub struct Args {
     /// Use fixed-step RK4 with this step (s) instead.
     #[arg(long)]
     pub rk4: Option<f64>,
-    /// Write the trajectory (time, states, outputs) to this CSV file.
+    /// Write the trajectory (time, states, outputs) to this CSV file (streamed row by row).
     #[arg(long)]
     pub csv: Option<String>,
+    /// The most output rows (stop / dt) a run may have.
+    #[arg(long, default_value_t = MAX_ROWS)]
+    pub max_rows: u64,
 }
+
+/// Rows a run may print or write unless `--max-rows` says otherwise.
+pub const MAX_ROWS: u64 = 10_000_000;
 
 impl Args {
     pub fn run(&self) -> Result<(), CliError> {
@@ -38,6 +44,20 @@ impl Args {
         if !positive(self.stop) || !positive(self.dt) {
             return Err(CliError::Usage(format!("--stop ({}) and --dt ({}) must be positive", self.stop, self.dt)));
         }
+        if self.dt > self.stop {
+            return Err(CliError::Usage(format!(
+                "--dt ({} s) is longer than --stop ({} s): there would be no output row after the start",
+                self.dt, self.stop
+            )));
+        }
+        let steps = (self.stop / self.dt).round();
+        if steps > self.max_rows as f64 {
+            return Err(CliError::Usage(format!(
+                "--stop {} s with --dt {:e} s makes {steps:.3e} rows, more than --max-rows {} (raise it to allow)",
+                self.stop, self.dt, self.max_rows
+            )));
+        }
+        let steps = steps as usize;
         let method = match self.rk4 {
             Some(step) => Method::Rk4 { step },
             None => Method::Dopri5,
@@ -46,15 +66,46 @@ impl Args {
         let mut sim = Simulator::new(model, &sc.params, &sc.x0, 0.0, opts)?;
         sim.set_inputs(&sc.inputs)?;
         let info = model.info();
-        let mut rows = Vec::new();
-        let record = |sim: &mut Simulator, rows: &mut Vec<Vec<f64>>| {
+        let mut header = vec!["time [s]".to_string()];
+        header.extend(info.states.iter().map(|s| format!("{} [{}]", s.name, s.unit)));
+        header.extend(info.outputs.iter().map(|s| format!("{} [{}]", s.name, s.unit)));
+        // rows are streamed to the CSV file; only the last quarter's range is kept
+        let mut csv = match &self.csv {
+            Some(path) => {
+                let f = std::fs::File::create(path).map_err(|e| CliError::Write(path.clone(), e))?;
+                let mut w = std::io::BufWriter::new(f);
+                writeln!(w, "{}", header.join(",")).map_err(|e| CliError::Write(path.clone(), e))?;
+                Some((w, path.clone()))
+            }
+            None => None,
+        };
+        // the range of every column over the last quarter of the rows: kept per block of
+        // `block` rows (exact up to 4096 rows, else to a block of the run's 1/4096)
+        let block = (steps + 1).div_ceil(4096).max(1);
+        let mut blocks: Vec<Vec<(f64, f64)>> = Vec::new();
+        let mut last = Vec::new();
+        let mut rows = 0usize;
+        let mut record = |sim: &mut Simulator, k: usize| -> Result<(), CliError> {
             let mut r = vec![sim.time()];
             r.extend_from_slice(sim.state());
             r.extend(sim.outputs());
-            rows.push(r);
+            if let Some((w, path)) = csv.as_mut() {
+                let line = r.iter().map(|v| format!("{v:.12e}")).collect::<Vec<_>>().join(",");
+                writeln!(w, "{line}").map_err(|e| CliError::Write(path.clone(), e))?;
+            }
+            if k % block == 0 {
+                blocks.push(vec![(f64::INFINITY, f64::NEG_INFINITY); r.len()]);
+            }
+            if let Some(b) = blocks.last_mut() {
+                for (m, v) in b.iter_mut().zip(&r) {
+                    *m = (m.0.min(*v), m.1.max(*v));
+                }
+            }
+            rows += 1;
+            last = r;
+            Ok(())
         };
-        record(&mut sim, &mut rows);
-        let steps = (self.stop / self.dt).round() as usize;
+        record(&mut sim, 0)?;
         let mut failure = None;
         for k in 1..=steps {
             let t = (k as f64 * self.dt).min(self.stop);
@@ -62,20 +113,11 @@ impl Args {
                 failure = Some(e);
                 break;
             }
-            record(&mut sim, &mut rows);
+            record(&mut sim, k)?;
         }
-        let mut header = vec!["time [s]".to_string()];
-        header.extend(info.states.iter().map(|s| format!("{} [{}]", s.name, s.unit)));
-        header.extend(info.outputs.iter().map(|s| format!("{} [{}]", s.name, s.unit)));
-        if let Some(path) = &self.csv {
-            let mut f = std::fs::File::create(path).map_err(|e| CliError::Write(path.clone(), e))?;
-            let mut text = header.join(",") + "\n";
-            for r in &rows {
-                text.push_str(&r.iter().map(|v| format!("{v:.12e}")).collect::<Vec<_>>().join(","));
-                text.push('\n');
-            }
-            f.write_all(text.as_bytes()).map_err(|e| CliError::Write(path.clone(), e))?;
-            eprintln!("wrote {} rows to {path}", rows.len());
+        if let Some((mut w, path)) = csv {
+            w.flush().map_err(|e| CliError::Write(path.clone(), e))?;
+            eprintln!("wrote {rows} rows to {path}");
         }
         sayln!(
             "{} from t = 0 to {} s ({} accepted steps, {} rejected)",
@@ -84,11 +126,10 @@ impl Args {
             sim.stats.accepted,
             sim.stats.rejected
         );
-        let last = rows.last().cloned().unwrap_or_default();
-        let tail_from = rows.len() * 3 / 4;
+        let tail = &blocks[(rows * 3 / 4) / block..];
         for (j, h) in header.iter().enumerate().skip(1) {
-            let tail: Vec<f64> = rows[tail_from..].iter().map(|r| r[j]).collect();
-            let (lo, hi) = tail.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+            let (lo, hi) =
+                tail.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), r| (a.min(r[j].0), b.max(r[j].1)));
             sayln!("  {h:<28} final {:>14.6e}   last quarter: min {:>14.6e} max {:>14.6e}", last[j], lo, hi);
         }
         match failure {
