@@ -93,7 +93,7 @@ impl Args {
                 let line = r.iter().map(|v| format!("{v:.12e}")).collect::<Vec<_>>().join(",");
                 writeln!(w, "{line}").map_err(|e| CliError::Write(path.clone(), e))?;
             }
-            if k % block == 0 {
+            if k.is_multiple_of(block) {
                 blocks.push(vec![(f64::INFINITY, f64::NEG_INFINITY); r.len()]);
             }
             if let Some(b) = blocks.last_mut() {
