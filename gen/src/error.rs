@@ -37,6 +37,8 @@ pub enum ErrorKind {
     DivisionByZero,
     #[error("the constant expression evaluates to {0}")]
     NonFinite(String),
+    #[error("{0} is not finite")]
+    NonFiniteValue(String),
     #[error("a derived constant may use parameters and other derived constants only, not `{0}`")]
     DerivedUsesVariable(String),
     #[error("an equilibrium expression may use parameters, derived constants and inputs only, not `{0}`")]

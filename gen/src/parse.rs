@@ -114,6 +114,9 @@ impl<'a> Lexer<'a> {
             let value: f64 = text
                 .parse()
                 .map_err(|_| SyntaxError { offset: start, message: format!("malformed number `{text}`") })?;
+            if !value.is_finite() {
+                return Err(SyntaxError { offset: start, message: format!("the number `{text}` is not finite") });
+            }
             self.pos = end;
             return Ok((Tok::Num(value), Span { start, end }));
         }

@@ -61,7 +61,7 @@ struct ModelSection {
 #[serde(deny_unknown_fields)]
 struct ParamSpec {
     name: S<String>,
-    value: f64,
+    value: S<f64>,
     unit: String,
     symbol: Option<String>,
     #[serde(default)]
@@ -236,6 +236,15 @@ pub fn resolve_str(file: &str, text: &str) -> Result<Vec<Resolved>, GenError> {
         out.push(resolve_variant(&loc, &spec, None)?);
     } else {
         out.push(resolve_variant(&loc, &spec, None)?);
+        let base = spec.model.base_variant.as_deref().unwrap_or("base");
+        let mut seen: Vec<(&str, usize)> = vec![(base, loc.line_of(spec.model.name.span().start))];
+        for v in &spec.variant {
+            let name = v.name.get_ref().as_str();
+            if let Some(&(_, line)) = seen.iter().find(|(n, _)| *n == name) {
+                return Err(loc.err(v.name.span().start, ErrorKind::Duplicate(name.to_string(), line)));
+            }
+            seen.push((name, loc.line_of(v.name.span().start)));
+        }
         for v in &spec.variant {
             out.push(resolve_variant(&loc, &spec, Some(v))?);
         }
@@ -573,7 +582,7 @@ fn resolve_variant(loc: &Locator, spec: &FileSpec, variant: Option<&VariantSpec>
         .chain(spec.delay.iter().map(|p| (p, true)))
         .map(|(p, is_delay)| Param {
             name: p.name.get_ref().clone(),
-            value: p.value,
+            value: *p.value.get_ref(),
             unit: if is_delay && p.unit.is_empty() { "s".into() } else { p.unit.clone() },
             symbol: p.symbol.clone().unwrap_or_else(|| p.name.get_ref().clone()),
             description: p.description.clone(),
@@ -583,17 +592,22 @@ fn resolve_variant(loc: &Locator, spec: &FileSpec, variant: Option<&VariantSpec>
             max: p.max,
         })
         .collect();
+    // where each value was given, for messages: the declaration's value, or a variant's key
+    let mut given: Vec<usize> = spec.parameter.iter().chain(spec.delay.iter()).map(|p| p.value.span().start).collect();
     if let Some(v) = variant {
         for (k, val) in &v.parameters {
-            match params.iter_mut().find(|p| &p.name == k.get_ref()) {
-                Some(p) => p.value = *val,
+            match params.iter().position(|p| &p.name == k.get_ref()) {
+                Some(i) => {
+                    params[i].value = *val;
+                    given[i] = k.span().start;
+                }
                 None => return Err(loc.err(k.span().start, ErrorKind::UnknownParameter(k.get_ref().clone()))),
             }
         }
     }
-    for p in &params {
+    for (p, &at) in params.iter().zip(&given) {
         if !p.value.is_finite() {
-            return Err(loc.err(0, ErrorKind::NonFinite(format!("parameter {} = {}", p.name, p.value))));
+            return Err(loc.err(at, ErrorKind::NonFiniteValue(format!("parameter {} = {}", p.name, p.value))));
         }
     }
     let mut scope = Scope { names: HashMap::new(), delays: HashMap::new() };
