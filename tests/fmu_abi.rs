@@ -305,3 +305,55 @@ fn corrupt_state_bytes_are_refused_without_a_panic() {
         }
     }
 }
+
+/// Long co-simulations: an FMU whose experiment starts at t0 = 86400 s (a day
+/// in) or 1e6 s stays at its equilibrium for 100 steps of 1 ms, and from a
+/// disturbed start follows the same trajectory (shifted) as from t0 = 0, to
+/// 1e-8 relative; the same with a large solver.h_max. Autonomous models only
+/// (aero_lift is forced by H sin(2 pi f t)).
+#[test]
+fn the_start_time_does_not_change_the_trajectory() {
+    for id in ["beam_mode", "cascade_pid", "delayed_pd_paper", "delayed_pd_physical"] {
+        let fmu = Fmu::load(id);
+        let state = fmu_first_state(id);
+        let run = |t0: f64, sets: &[(&str, f64)]| -> Vec<f64> {
+            let a = fmu.instantiate("a");
+            assert_eq!(unsafe { (fmu.api.fmi2SetupExperiment)(a.c, 0, 0.0, t0, 0, 0.0) }, OK, "{id}");
+            assert_eq!(a.enter_init(), OK);
+            for (k, v) in sets {
+                assert_eq!(a.set(k, *v), OK, "{id}: {k}: {}", a.log.last());
+            }
+            assert_eq!(a.exit_init(), OK, "{id}: {}", a.log.last());
+            let mut out = Vec::new();
+            for k in 0..100 {
+                let t = t0 + k as f64 * 1e-3;
+                assert_eq!(a.step(t, 1e-3), OK, "{id} from t0 = {t0}, step {k}: {}", a.log.last());
+                out.push(a.get(state));
+            }
+            out
+        };
+        let x_eq = run(0.0, &[])[0];
+        for t0 in [86400.0, 1e6] {
+            let still = run(t0, &[]);
+            assert!(
+                still.iter().all(|v| (v - x_eq).abs() <= 1e-9 * x_eq.abs().max(1e-6)),
+                "{id}: drifts from t0 = {t0}"
+            );
+        }
+        let kick = x_eq + if x_eq == 0.0 { 1e-4 } else { 1e-3 * x_eq.abs() };
+        let base = run(0.0, &[(state, kick)]);
+        let scale = base.iter().fold(0.0f64, |m, v| m.max((v - x_eq).abs()));
+        for (t0, sets) in [
+            (86400.0, vec![(state, kick)]),
+            (1e6, vec![(state, kick)]),
+            (86400.0, vec![(state, kick), ("solver.h_max", 1e4)]),
+        ] {
+            let shifted = run(t0, &sets);
+            for (k, (a, b)) in base.iter().zip(&shifted).enumerate() {
+                // relative to the state (at t = 1e6 s the time itself resolves only 1.2e-10 s)
+                let tol = 1e-8 * a.abs().max(scale);
+                assert!((a - b).abs() <= tol, "{id}: t0 = {t0} {sets:?}, step {k}: {a} vs {b} (tolerance {tol})");
+            }
+        }
+    }
+}

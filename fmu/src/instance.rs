@@ -82,7 +82,8 @@ pub struct Instance {
 }
 
 const STATE_MAGIC: &[u8; 8] = b"MGLVFMU\0";
-const STATE_VERSION: u32 = 1;
+/// 2: the simulator runs in time since the start (its origin is the saved startTime).
+const STATE_VERSION: u32 = 2;
 
 fn solver_index(s: SolverVar) -> usize {
     SolverVar::ALL.iter().position(|&x| x == s).expect("every solver variable is listed")
@@ -163,11 +164,13 @@ impl Instance {
     pub fn exit_initialization(&mut self) -> Outcome {
         self.require(&[Phase::Initialization], "fmi2ExitInitializationMode")?;
         let x0 = self.initial_state();
-        let mut sim = Simulator::new(self.model, &self.p, &x0, self.t_start, self.options())
-            .map_err(|e| error(format!("fmi2ExitInitializationMode: {e}")))?;
+        // the integrator runs in time since the start (see Simulator::with_time_origin)
+        let mut sim = Simulator::new(self.model, &self.p, &x0, 0.0, self.options())
+            .map_err(|e| error(format!("fmi2ExitInitializationMode: {e}")))?
+            .with_time_origin(self.t_start);
         sim.set_inputs(&self.u).map_err(|e| error(format!("fmi2ExitInitializationMode: {e}")))?;
         // the initial state must itself be admissible (an open gap, say)
-        if let Err(e) = sim.advance(self.t_start) {
+        if let Err(e) = sim.advance(0.0) {
             return Err(error(format!("fmi2ExitInitializationMode: the initial state is not admissible: {e}")));
         }
         self.sim = Some(sim);
@@ -393,7 +396,7 @@ impl Instance {
         let Some(sim) = self.sim.as_mut() else {
             return Err(error("fmi2DoStep: the instance has no simulation (a restored state without one?)"));
         };
-        match sim.advance(now + h) {
+        match sim.advance(sim.time() + h) {
             Ok(()) => {
                 self.last_step_status = Status::Ok;
                 Ok(Status::Ok)
@@ -406,7 +409,7 @@ impl Instance {
                     SimError::Invalid(_) => format!("fmi2DoStep: {e}"),
                     _ => format!(
                         "fmi2DoStep from t = {now} s: {e}; the simulation cannot continue past t = {} s",
-                        sim.time()
+                        sim.time_origin() + sim.time()
                     ),
                 };
                 Err(Message { status: Status::Discard, category: LogCategory::StatusDiscard, text })
@@ -415,7 +418,7 @@ impl Instance {
     }
 
     pub fn time(&self) -> f64 {
-        self.sim.as_ref().map(|s| s.time()).unwrap_or(self.t_start)
+        self.sim.as_ref().map(|s| s.time_origin() + s.time()).unwrap_or(self.t_start)
     }
 
     pub fn terminated(&self) -> bool {
@@ -466,7 +469,7 @@ impl Instance {
                 for (k, &pi) in info.delays.iter().enumerate() {
                     sim.state_at(sim.time() - self.p[pi], &mut xd[k * n..(k + 1) * n]);
                 }
-                (x, xd, sim.time())
+                (x, xd, sim.time_origin() + sim.time())
             }
             _ => {
                 let x = self.initial_state();
@@ -542,7 +545,7 @@ impl Instance {
         let t_start = r.f64()?;
         let terminated = r.bool()?;
         let last_step_status = Status::from_code(r.u32()?).ok_or(BytesError::Malformed("unknown step status"))?;
-        let sim = if r.bool()? { Some(Simulator::read(self.model, &mut r)?) } else { None };
+        let mut sim = if r.bool()? { Some(Simulator::read(self.model, &mut r)?) } else { None };
         if !r.done() {
             return Err(BytesError::Malformed("trailing bytes"));
         }
@@ -563,6 +566,9 @@ impl Instance {
         self.x_set = x_set;
         self.u = u;
         self.t_start = t_start;
+        if let Some(sim) = sim.as_mut() {
+            sim.set_time_origin(t_start);
+        }
         self.terminated = terminated;
         self.last_step_status = last_step_status;
         self.sim = sim;

@@ -124,6 +124,9 @@ pub struct Simulator<'m> {
     pd: Vec<f64>,
     u: Vec<f64>,
     t: f64,
+    /// The model's time at the integrator's time 0: the model sees `origin + t`
+    /// (0 unless set by [`Simulator::with_time_origin`]).
+    origin: f64,
     x: Vec<f64>,
     /// Derivative at (t, x) (first-same-as-last), when known.
     f: Option<Vec<f64>>,
@@ -158,6 +161,7 @@ impl<'m> Simulator<'m> {
             pd: model.pd(p),
             u: info.default_inputs(),
             t: t0,
+            origin: 0.0,
             x: x0.to_vec(),
             f: None,
             history: History::new(t0, x0),
@@ -260,6 +264,26 @@ impl<'m> Simulator<'m> {
     pub fn model(&self) -> &'m dyn Model {
         self.model
     }
+
+    /// Integrates in time since `origin`: the model is evaluated at `origin + time()`
+    /// and errors report that time, while the steps, the breakpoints and the
+    /// history live in the integrator's own time, which starts near 0. A run
+    /// started a day into a co-simulation then steps exactly as one started at
+    /// 0 (the resolution of `t` does not enter). Start the simulator at 0 to use it.
+    pub fn with_time_origin(mut self, origin: f64) -> Self {
+        self.origin = origin;
+        self
+    }
+
+    /// See [`Simulator::with_time_origin`].
+    pub fn time_origin(&self) -> f64 {
+        self.origin
+    }
+
+    /// Sets the time origin of a restored simulator (its bytes do not hold it).
+    pub fn set_time_origin(&mut self, origin: f64) {
+        self.origin = origin;
+    }
     pub fn time(&self) -> f64 {
         self.t
     }
@@ -338,7 +362,7 @@ impl<'m> Simulator<'m> {
     fn rhs(&mut self, ts: f64, xs: &[f64], out: &mut [f64]) {
         self.fill_delayed(ts, xs);
         self.stats.rhs_evals += 1;
-        self.model.rhs(ts, xs, &self.xd, &self.u, &self.pd, out);
+        self.model.rhs(self.origin + ts, xs, &self.xd, &self.u, &self.pd, out);
     }
 
     /// The outputs at the current time.
@@ -347,7 +371,7 @@ impl<'m> Simulator<'m> {
         let mut y = vec![0.0; info.outputs.len()];
         let x = self.x.clone();
         self.fill_delayed(self.t, &x);
-        self.model.outputs(self.t, &self.x, &self.xd, &self.u, &self.pd, &mut y);
+        self.model.outputs(self.origin + self.t, &self.x, &self.xd, &self.u, &self.pd, &mut y);
         y
     }
 
@@ -367,7 +391,7 @@ impl<'m> Simulator<'m> {
         }
         let mut c = vec![0.0; info.constraints.len()];
         self.fill_delayed(ts, xs);
-        self.model.constraints(ts, xs, &self.xd, &self.u, &self.pd, &mut c);
+        self.model.constraints(self.origin + ts, xs, &self.xd, &self.u, &self.pd, &mut c);
         c.iter().enumerate().find(|(_, &v)| !(v > 0.0)).map(|(i, &v)| (i, v))
     }
 
@@ -382,7 +406,7 @@ impl<'m> Simulator<'m> {
         }
         if let Some((i, v)) = self.check_constraints_at(self.t, &self.x.clone()) {
             let c = self.model.info().constraints[i];
-            return Err(SimError::Constraint { t: self.t, name: c.name, message: c.message, value: v });
+            return Err(SimError::Constraint { t: self.origin + self.t, name: c.name, message: c.message, value: v });
         }
         let eps = 1e-13 * t_end.abs().max(1.0);
         // steps are at most h_max long; far more than that many means trouble
@@ -390,7 +414,11 @@ impl<'m> Simulator<'m> {
         let start_steps = self.stats.accepted + self.stats.rejected;
         while t_end - self.t > eps {
             if self.stats.accepted + self.stats.rejected - start_steps > budget {
-                return Err(SimError::TooManySteps { t: self.t, t_end, steps: budget });
+                return Err(SimError::TooManySteps {
+                    t: self.origin + self.t,
+                    t_end: self.origin + t_end,
+                    steps: budget,
+                });
             }
             let mut h_lim = (t_end - self.t).min(self.opts.h_max);
             if let Some(tau) = self.min_positive_delay() {
@@ -464,16 +492,27 @@ impl<'m> Simulator<'m> {
         let t = self.t;
         let x = self.x.clone();
         let mut y = vec![0.0; n];
-        // below this the problem is not resolvable in double precision at this
-        // time scale (the solution is blowing up, or a constraint is being crossed)
-        let h_min = 1e-10 * self.opts.h_max.max(t.abs());
+        // whether `y` holds a computed state (a rejected attempt's), for the check below
+        let mut y_computed = false;
+        // Below this a step no longer advances the time in double precision (t + h == t,
+        // to 16 ulps), or is absurdly short: the solution is blowing up, or a constraint
+        // is being crossed. It depends on |t| only through the resolution of t itself, so
+        // a run started at t0 = 1e6 s steps as one started at 0 (no floor from h_max).
+        let h_min = (16.0 * f64::EPSILON * t.abs()).max(1e-15);
         loop {
             if h < h_min && h < h_lim {
-                if let Some((i, v)) = self.check_constraints_at(t + h, &y) {
-                    let c = self.model.info().constraints[i];
-                    return Err(SimError::Constraint { t, name: c.name, message: c.message, value: v });
+                if y_computed {
+                    if let Some((i, v)) = self.check_constraints_at(t + h, &y) {
+                        let c = self.model.info().constraints[i];
+                        return Err(SimError::Constraint {
+                            t: self.origin + t,
+                            name: c.name,
+                            message: c.message,
+                            value: v,
+                        });
+                    }
                 }
-                return Err(SimError::StepTooSmall { t, h });
+                return Err(SimError::StepTooSmall { t: self.origin + t, h });
             }
             let mut k = std::mem::take(&mut self.k);
             k[0].copy_from_slice(&f0);
@@ -506,6 +545,7 @@ impl<'m> Simulator<'m> {
                 for i in 0..n {
                     y[i] = x[i] + h * (A71 * k[0][i] + A73 * k[2][i] + A74 * k[3][i] + A75 * k[4][i] + A76 * k[5][i]);
                 }
+                y_computed = true;
                 let yc = y.clone();
                 let (_, hi) = k.split_at_mut(6);
                 self.rhs(t + h, &yc, &mut hi[0]);
@@ -577,8 +617,13 @@ impl<'m> Simulator<'m> {
             let c = self.model.info().constraints[ci];
             let mut vals = vec![0.0; self.model.info().constraints.len()];
             self.fill_delayed(hi, &xs);
-            self.model.constraints(hi, &xs, &self.xd, &self.u, &self.pd, &mut vals);
-            return Ok(Some(SimError::Constraint { t: hi, name: c.name, message: c.message, value: vals[ci] }));
+            self.model.constraints(self.origin + hi, &xs, &self.xd, &self.u, &self.pd, &mut vals);
+            return Ok(Some(SimError::Constraint {
+                t: self.origin + hi,
+                name: c.name,
+                message: c.message,
+                value: vals[ci],
+            }));
         }
         self.history.push(seg);
         self.t = t + h;
@@ -608,7 +653,12 @@ impl<'m> Simulator<'m> {
         if y.iter().chain(&f1).chain(&k2).chain(&k3).chain(&k4).any(|v| !v.is_finite()) {
             if let Some((i, v)) = self.check_constraints_at(t + h, &y) {
                 let c = self.model.info().constraints[i];
-                return Err(SimError::Constraint { t: t + h, name: c.name, message: c.message, value: v });
+                return Err(SimError::Constraint {
+                    t: self.origin + t + h,
+                    name: c.name,
+                    message: c.message,
+                    value: v,
+                });
             }
             return Err(self.nonfinite_error(t + h, &y));
         }
@@ -629,9 +679,9 @@ impl<'m> Simulator<'m> {
     fn nonfinite_error(&mut self, t: f64, x: &[f64]) -> SimError {
         if let Some((i, v)) = self.check_constraints_at(t, x) {
             let c = self.model.info().constraints[i];
-            return SimError::Constraint { t, name: c.name, message: c.message, value: v };
+            return SimError::Constraint { t: self.origin + t, name: c.name, message: c.message, value: v };
         }
-        SimError::NonFinite { t, state: x.to_vec() }
+        SimError::NonFinite { t: self.origin + t, state: x.to_vec() }
     }
 
     /// The whole integrator state as bytes (without the model).
@@ -688,6 +738,7 @@ impl<'m> Simulator<'m> {
             p,
             u,
             t,
+            origin: 0.0,
             x,
             f,
             history,
