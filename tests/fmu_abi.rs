@@ -357,3 +357,43 @@ fn the_start_time_does_not_change_the_trajectory() {
         }
     }
 }
+
+/// Settings that cannot work are refused at fmi2SetReal with the limits
+/// (declared as min and max in the model description): a tiny h_max or RK4
+/// step (a 1 ms step would take minutes), a delay below 1 us or above 100 s
+/// (steps held below the delay; a history without bound), a tolerance out of
+/// range. The limits themselves are accepted.
+#[test]
+fn settings_beyond_the_integrators_limits_are_refused() {
+    let (step, delay) = (maglev::dynamics::dde::limits::STEP, maglev::dynamics::dde::limits::DELAY);
+    for id in IDS {
+        let fmu = Fmu::load(id);
+        let a = fmu.instantiate("a");
+        assert_eq!(a.setup(), OK);
+        assert_eq!(a.enter_init(), OK);
+        for (name, bad) in
+            [("solver.h_max", 1e-12), ("solver.rk4_step", 1e-12), ("solver.rtol", 1e-20), ("solver.rtol", 0.9)]
+        {
+            assert_eq!(a.set(name, bad), ERROR, "{id}: {name} = {bad}");
+            assert!(a.log.last().contains("lies outside"), "{}", a.log.last());
+        }
+        assert_eq!(a.set("solver.h_max", step.0), OK);
+        assert_eq!(a.set("solver.h_max", 1e4), OK, "{id}: a large h_max is harmless: {}", a.log.last());
+        let info = maglev::dynamics::models::ALL
+            .iter()
+            .find(|m| maglev::fmi::model_identifier(m.info()) == id)
+            .unwrap()
+            .info();
+        for &k in info.delays {
+            let name = info.params[k].name;
+            for bad in [1e-12, 1e-7, 1e6] {
+                let st = a.set(name, bad);
+                assert_eq!(st, ERROR, "{id}: delay {name} = {bad}");
+            }
+            assert_eq!(a.set(name, delay.0.max(info.params[k].min.unwrap_or(0.0))), OK, "{id}: {}", a.log.last());
+            assert_eq!(a.set(name, info.params[k].value), OK);
+        }
+        assert_eq!(a.exit_init(), OK, "{}", a.log.last());
+        assert_eq!(a.step(0.0, 1e-3), OK, "{id}: {}", a.log.last());
+    }
+}

@@ -266,6 +266,12 @@ impl Instance {
                             p.max.unwrap_or(f64::INFINITY)
                         )));
                     }
+                    let (lo, hi) = maglev::dynamics::dde::limits::DELAY;
+                    if p.is_delay && v != 0.0 && !(v >= lo && v <= hi) {
+                        return Err(error(format!(
+                            "fmi2SetReal: delay {name} = {v} s lies outside [{lo:e}, {hi:e}] s (or 0): the method of steps takes steps no longer than the shortest delay"
+                        )));
+                    }
                     new_p[k] = v;
                     params_changed = true;
                 }
@@ -275,10 +281,10 @@ impl Instance {
                             "fmi2SetReal: {name} is fixed and cannot change after initialisation"
                         )));
                     }
-                    if !(v > 0.0) || (s == SolverVar::Rtol && v >= 1.0) {
+                    let (lo, hi) = s.range();
+                    if !(v >= lo && v <= hi) {
                         return Err(error(format!(
-                            "fmi2SetReal: {name} = {v} must be positive{}",
-                            if s == SolverVar::Rtol { " and below 1" } else { "" }
+                            "fmi2SetReal: {name} = {v} lies outside [{lo:e}, {hi:e}] (the integrator's limits: they bound the work of a step)"
                         )));
                     }
                 }

@@ -64,7 +64,7 @@ pub enum SimError {
     StepTooSmall { t: f64, h: f64 },
     #[error("invalid setting: {0}")]
     Invalid(String),
-    #[error("at t = {t:.9} s: {steps} steps did not reach {t_end} s (the solution is probably blowing up)")]
+    #[error("at t = {t:.9} s: {steps} internal steps did not reach {t_end} s: the solution may be blowing up, or its steps are held far below the interval (by h_max or the shortest delay)")]
     TooManySteps { t: f64, t_end: f64, steps: u64 },
 }
 
@@ -234,8 +234,8 @@ impl<'m> Simulator<'m> {
             if !self.p[i].is_finite() {
                 return Err(SimError::Invalid(format!("parameter {} = {}", pi.name, self.p[i])));
             }
-            if pi.is_delay && self.p[i] < 0.0 {
-                return Err(SimError::Invalid(format!("delay {} = {} s is negative", pi.name, self.p[i])));
+            if pi.is_delay && self.p[i] != 0.0 {
+                within(&format!("delay {}", pi.name), self.p[i], limits::DELAY, " s")?;
             }
         }
         if self.pd.iter().any(|v| !v.is_finite()) {
@@ -448,7 +448,8 @@ impl<'m> Simulator<'m> {
                 }
             }
             if let Some(tau_max) = self.delays().into_iter().max_by(f64::total_cmp) {
-                self.history.prune_before(self.t - tau_max - self.opts.h_max);
+                // what the next step's stages can reach, with a margin of at most one delay
+                self.history.prune_before(self.t - tau_max - self.opts.h_max.min(tau_max));
             } else {
                 self.history.prune_before(self.t);
             }
@@ -753,20 +754,36 @@ impl<'m> Simulator<'m> {
     }
 }
 
+/// The settings and delays the integrator accepts. They bound the work and the
+/// memory of a run: with steps of at least `STEP.0` a 1 ms interval takes at
+/// most 1e4 steps, and the history spans at most twice the longest delay
+/// (`DELAY.1`).
+pub mod limits {
+    /// Relative tolerance.
+    pub const RTOL: (f64, f64) = (1e-14, 0.5);
+    /// Absolute tolerance (SI units of the states).
+    pub const ATOL: (f64, f64) = (1e-300, 1.0);
+    /// `h_max` and the RK4 step, s.
+    pub const STEP: (f64, f64) = (1e-7, 1e6);
+    /// A positive delay, s: the method of steps takes steps no longer than the
+    /// shortest delay, so a shorter one would make a millisecond cost more than
+    /// 1000 steps. A delay of exactly 0 is allowed (no delay).
+    pub const DELAY: (f64, f64) = (1e-6, 100.0);
+}
+
+fn within(what: &str, v: f64, (lo, hi): (f64, f64), unit: &str) -> Result<(), SimError> {
+    if !(v >= lo && v <= hi) {
+        return Err(SimError::Invalid(format!("{what} = {v}{unit} lies outside [{lo:e}, {hi:e}]{unit}")));
+    }
+    Ok(())
+}
+
 fn check_options(o: &Options) -> Result<(), SimError> {
-    if !(o.rtol > 0.0 && o.rtol < 1.0) {
-        return Err(SimError::Invalid(format!("rtol = {} must lie in (0, 1)", o.rtol)));
-    }
-    if !(o.atol > 0.0 && o.atol.is_finite()) {
-        return Err(SimError::Invalid(format!("atol = {} must be positive", o.atol)));
-    }
-    if !(o.h_max > 0.0 && o.h_max.is_finite()) {
-        return Err(SimError::Invalid(format!("h_max = {} must be positive", o.h_max)));
-    }
+    within("rtol", o.rtol, limits::RTOL, "")?;
+    within("atol", o.atol, limits::ATOL, "")?;
+    within("h_max", o.h_max, limits::STEP, " s")?;
     if let Method::Rk4 { step } = o.method {
-        if !(step > 0.0 && step.is_finite()) {
-            return Err(SimError::Invalid(format!("RK4 step = {step} must be positive")));
-        }
+        within("RK4 step", step, limits::STEP, " s")?;
     }
     Ok(())
 }

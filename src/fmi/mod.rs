@@ -104,6 +104,16 @@ impl SolverVar {
         }
     }
 
+    /// The values the integrator accepts (`dynamics::dde::limits`), declared as min and max.
+    pub fn range(self) -> (f64, f64) {
+        use crate::dynamics::dde::limits;
+        match self {
+            SolverVar::Rtol => limits::RTOL,
+            SolverVar::Atol => limits::ATOL,
+            SolverVar::HMax | SolverVar::Rk4Step => limits::STEP,
+        }
+    }
+
     pub fn unit(self) -> &'static str {
         match self {
             SolverVar::Rtol => "1",
