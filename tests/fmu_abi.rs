@@ -150,7 +150,8 @@ fn bad_calls_get_errors_with_messages() {
     let s = i.get_state();
     let mut bytes = i.serialize(s);
     bytes.truncate(bytes.len() / 2);
-    assert!(i.deserialize(&bytes).unwrap_err().contains("ends early"));
+    // (a truncated state fails its seal, the checksum of its bytes)
+    assert!(i.deserialize(&bytes).unwrap_err().contains("checksum does not match"));
     bytes[0] = b'X';
     assert!(i.deserialize(&bytes).unwrap_err().contains("bad magic"));
     i.free_state(s);
@@ -395,5 +396,107 @@ fn settings_beyond_the_integrators_limits_are_refused() {
         }
         assert_eq!(a.exit_init(), OK, "{}", a.log.last());
         assert_eq!(a.step(0.0, 1e-3), OK, "{id}: {}", a.log.last());
+    }
+}
+
+/// FNV-1a-64, the seal at the end of a saved state (docs/fmu.md), written
+/// here independently of the library.
+fn seal(body: &[u8]) -> Vec<u8> {
+    let mut h: u64 = 0xcbf29ce484222325;
+    for &b in body {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x100000001b3);
+    }
+    let mut out = body.to_vec();
+    out.extend_from_slice(&h.to_le_bytes());
+    out
+}
+
+/// State fuzzing: a valid state of every FMU with every aligned and
+/// unaligned 8-byte field of its first 800 bytes (the header and the first
+/// history blocks) set to NaN, 0 and all ones, and with random multi-bit
+/// flips anywhere. As they are, the changed bytes fail the checksum; sealed
+/// again (a crafted state), every restore either fails with fmi2Error and a
+/// message, or succeeds and the next doStep returns within a second; never
+/// fmi2Fatal.
+#[test]
+fn fuzzed_states_are_refused_or_step_promptly() {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand::rngs::StdRng::seed_from_u64(15);
+    for id in IDS {
+        let fmu = Fmu::load(id);
+        let a = fmu.instantiate("a");
+        a.init(&[]);
+        for k in 0..20 {
+            assert_eq!(a.step(k as f64 * 1e-3, 1e-3), OK);
+        }
+        let s = a.get_state();
+        let bytes = a.serialize(s);
+        a.free_state(s);
+        let body = &bytes[..bytes.len() - 8];
+        assert_eq!(seal(body), bytes, "{id}: the seal is FNV-1a-64 of the body");
+        let mut variants: Vec<Vec<u8>> = Vec::new();
+        for at in 0..body.len().min(800).saturating_sub(8) {
+            for pat in [f64::NAN.to_le_bytes(), [0u8; 8], [0xffu8; 8]] {
+                let mut b = body.to_vec();
+                b[at..at + 8].copy_from_slice(&pat);
+                if b != body {
+                    variants.push(b);
+                }
+            }
+        }
+        for _ in 0..300 {
+            let mut b = body.to_vec();
+            for _ in 0..rng.random_range(1..9) {
+                let i = rng.random_range(0..b.len());
+                b[i] ^= 1 << rng.random_range(0..8);
+            }
+            if b != body {
+                variants.push(b);
+            }
+        }
+        let try_state = |bytes: &[u8]| -> Result<C, (i32, String)> {
+            let mut out: C = std::ptr::null_mut();
+            let st = unsafe {
+                (fmu.api.fmi2DeSerializeFMUstate)(a.c, bytes.as_ptr() as *const std::ffi::c_char, bytes.len(), &mut out)
+            };
+            if st == OK {
+                Ok(out)
+            } else {
+                Err((st, a.log.last()))
+            }
+        };
+        let (mut refused, mut stepped) = (0, 0);
+        for b in &variants {
+            // unsealed: the checksum catches the change
+            let mut raw = b.clone();
+            raw.extend_from_slice(&bytes[bytes.len() - 8..]);
+            match try_state(&raw) {
+                Err((st, msg)) => {
+                    assert!(st == ERROR && (msg.contains("checksum") || msg.contains("magic")), "{id}: {st} {msg}")
+                }
+                Ok(_) => panic!("{id}: a changed state passed its checksum"),
+            }
+            // sealed: validated field by field
+            match try_state(&seal(b)) {
+                Err((st, msg)) => {
+                    assert_eq!(st, ERROR, "{id}: {msg}");
+                    assert!(!msg.is_empty());
+                    refused += 1;
+                }
+                Ok(state) => {
+                    assert_eq!(a.set_state(state), OK, "{id}: {}", a.log.last());
+                    a.free_state(state);
+                    let t = a.last_successful_time();
+                    let clock = std::time::Instant::now();
+                    let st = a.step(t, 1e-3);
+                    assert!(st != 4, "{id}: fmi2Fatal after a restored state: {}", a.log.last());
+                    assert!(clock.elapsed().as_secs_f64() < 1.0, "{id}: the step took {:?}", clock.elapsed());
+                    stepped += 1;
+                }
+            }
+        }
+        assert!(refused > 0, "{id}: some crafted states are refused");
+        let _ = stepped;
     }
 }

@@ -2,7 +2,7 @@
 //! generated model and the shared delay integrator. Nothing here is C: the
 //! ABI wrappers in `lib.rs` translate pointers and catch panics.
 
-use maglev::dynamics::bytes::{BytesError, Reader, Writer};
+use maglev::dynamics::bytes::{all_finite, finite, fnv1a64, BytesError, Reader, Writer};
 use maglev::dynamics::dde::{Method, Options, SimError, Simulator};
 use maglev::dynamics::model::Model;
 use maglev::fmi::{Layout, LogCategory, Role, SolverVar, METHOD_NAME, VR_METHOD};
@@ -524,15 +524,22 @@ impl Instance {
             }
             None => w.bool(false),
         }
+        // sealed: the last 8 bytes are FNV-1a-64 of all before them
+        let sum = fnv1a64(&w.buf);
+        w.u64(sum);
         w.buf
     }
 
     /// Restores bytes written by [`Instance::save`] for the same model.
     pub fn restore(&mut self, bytes: &[u8]) -> Result<(), BytesError> {
-        if bytes.len() < 8 || &bytes[..8] != STATE_MAGIC {
+        if bytes.len() < 16 || &bytes[..8] != STATE_MAGIC {
             return Err(BytesError::BadMagic);
         }
-        let mut r = Reader::new(&bytes[8..]);
+        let (body, sum) = bytes.split_at(bytes.len() - 8);
+        if u64::from_le_bytes(sum.try_into().map_err(|_| BytesError::Truncated)?) != fnv1a64(body) {
+            return Err(BytesError::Checksum);
+        }
+        let mut r = Reader::new(&body[8..]);
         let version = r.u32()?;
         if version != STATE_VERSION {
             return Err(BytesError::Version(version, STATE_VERSION));
@@ -563,6 +570,40 @@ impl Instance {
             || u.len() != info.inputs.len()
         {
             return Err(BytesError::Malformed("sizes do not match the model"));
+        }
+        // every field by the rules fmi2SetReal and the state machine apply
+        all_finite("p", &p)?;
+        for (k, q) in info.params.iter().enumerate() {
+            let v = p[k];
+            if q.min.is_some_and(|m| v < m) || q.max.is_some_and(|m| v > m) {
+                return Err(BytesError::Invalid(format!("parameter {} = {v} lies outside its range", q.name)));
+            }
+        }
+        for (s, &v) in SolverVar::ALL.iter().zip(&solver) {
+            let (lo, hi) = s.range();
+            if !(v >= lo && v <= hi) {
+                return Err(BytesError::Invalid(format!("{} = {v} lies outside [{lo:e}, {hi:e}]", s.name())));
+            }
+        }
+        if method != 0 && method != 1 {
+            return Err(BytesError::Invalid(format!("{METHOD_NAME} = {method} is neither 0 nor 1")));
+        }
+        all_finite("x_start", &x_start)?;
+        all_finite("u", &u)?;
+        finite("t_start", t_start)?;
+        let running = matches!(phase, Phase::StepComplete | Phase::StepFailed);
+        let before = matches!(phase, Phase::Instantiated | Phase::Initialization);
+        if (running && sim.is_none()) || (before && sim.is_some()) {
+            return Err(BytesError::Invalid(format!(
+                "phase `{}` {} a simulation",
+                phase.name(),
+                if sim.is_some() { "cannot have" } else { "needs" }
+            )));
+        }
+        if let Some(s) = &sim {
+            if s.params() != &p[..] {
+                return Err(BytesError::Invalid("the simulation's parameters differ from the instance's".into()));
+            }
         }
         self.phase = phase;
         self.p = p;

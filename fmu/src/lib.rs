@@ -102,6 +102,35 @@ fn log_to(callbacks: &fmi2CallbackFunctions, instance: &CStr, status: Status, ca
     };
 }
 
+thread_local! {
+    /// Inside an FMI call on this thread: a panic is caught and logged through
+    /// the importer's callback, and its message must not reach the host's stderr.
+    static IN_CALL: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+    /// The message of the last panic caught in a call.
+    static PANIC_TEXT: std::cell::RefCell<String> = const { std::cell::RefCell::new(String::new()) };
+}
+
+/// Runs `f` with panics kept quiet (their text kept for the log): the
+/// library's panic hook (its own std's, not the host's) stays silent inside
+/// FMI calls and defers to the default hook elsewhere.
+fn quietly<R>(f: impl FnOnce() -> R) -> std::thread::Result<R> {
+    static HOOK: std::sync::Once = std::sync::Once::new();
+    HOOK.call_once(|| {
+        let default = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if IN_CALL.with(|c| c.get()) {
+                PANIC_TEXT.with(|t| *t.borrow_mut() = info.to_string());
+            } else {
+                default(info)
+            }
+        }));
+    });
+    let outer = IN_CALL.with(|c| c.replace(true));
+    let r = catch_unwind(AssertUnwindSafe(f));
+    IN_CALL.with(|c| c.set(outer));
+    r
+}
+
 /// Runs `f` on a live component, catching panics.
 ///
 /// # Safety
@@ -113,11 +142,12 @@ unsafe fn with(c: fmi2Component, what: &str, f: impl FnOnce(&mut Component) -> O
     // SAFETY: non-null components come from fmi2Instantiate (Box::into_raw) and live until
     // fmi2FreeInstance; FMI 2.0 forbids concurrent calls on one instance.
     let comp = unsafe { &mut *(c as *mut Component) };
-    match catch_unwind(AssertUnwindSafe(|| f(&mut *comp))) {
+    match quietly(|| f(&mut *comp)) {
         Ok(r) => comp.finish(what, r),
         Err(_) => {
             comp.inst.phase = instance::Phase::Error;
-            let text = format!("{what}: internal error (panic); the instance is unusable");
+            let why = PANIC_TEXT.with(|t| t.borrow().clone());
+            let text = format!("{what}: internal error (panic: {why}); the instance is unusable");
             comp.log(Status::Fatal, LogCategory::StatusFatal, &text);
             Status::Fatal.code()
         }
@@ -278,7 +308,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
     let callbacks = unsafe { *functions };
     // SAFETY: importer strings are NULL or NUL-terminated (FMI 2.0, sec. 2.1.5).
     let (name, guid, resources) = unsafe { (string(instanceName), string(fmuGUID), string(fmuResourceLocation)) };
-    let made = catch_unwind(|| instantiate(&callbacks, name, fmuType, guid, resources, loggingOn != 0));
+    let made = quietly(|| instantiate(&callbacks, name, fmuType, guid, resources, loggingOn != 0));
     match made {
         Ok(Ok(comp)) => Box::into_raw(comp) as fmi2Component,
         Ok(Err(msg)) => {
@@ -373,7 +403,7 @@ pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
     // SAFETY: a non-null component was made by Box::into_raw in fmi2Instantiate and is freed once
     // (FMI 2.0: no call on the instance follows fmi2FreeInstance).
     let comp = unsafe { Box::from_raw(c as *mut Component) };
-    let _ = catch_unwind(AssertUnwindSafe(move || drop(comp)));
+    let _ = quietly(move || drop(comp));
 }
 
 #[no_mangle]

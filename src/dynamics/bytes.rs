@@ -14,6 +14,38 @@ pub enum BytesError {
     OtherModel(String),
     #[error("malformed saved state: {0}")]
     Malformed(&'static str),
+    /// A field that reads but breaks a rule (named, with the value and the rule).
+    #[error("invalid saved state: {0}")]
+    Invalid(String),
+    #[error("the saved state is corrupt: its checksum does not match its bytes")]
+    Checksum,
+}
+
+/// FNV-1a (64 bit) of `bytes`: the checksum a saved FMU state ends with.
+pub fn fnv1a64(bytes: &[u8]) -> u64 {
+    let mut h: u64 = 0xcbf29ce484222325;
+    for &b in bytes {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x100000001b3);
+    }
+    h
+}
+
+/// `value` is finite, else an invalid-state error naming `field`.
+pub fn finite(field: &str, value: f64) -> Result<f64, BytesError> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(BytesError::Invalid(format!("{field} = {value} is not finite")))
+    }
+}
+
+/// Every value finite, else an invalid-state error naming `field` and the index.
+pub fn all_finite(field: &str, values: &[f64]) -> Result<(), BytesError> {
+    match values.iter().position(|v| !v.is_finite()) {
+        Some(i) => Err(BytesError::Invalid(format!("{field}[{i}] = {} is not finite", values[i]))),
+        None => Ok(()),
+    }
 }
 
 #[derive(Default)]

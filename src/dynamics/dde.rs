@@ -488,6 +488,9 @@ impl<'m> Simulator<'m> {
             self.h_next = self.initial_step(&f0, h_lim);
         }
         let h_wanted = self.h_next;
+        if !(h_wanted > 0.0 && h_wanted.is_finite()) {
+            return Err(SimError::Invalid(format!("the step size {h_wanted} s is not positive and finite")));
+        }
         // stretch a step that would leave a sliver before the limit
         let mut h = if h_wanted * 1.01 >= h_lim { h_lim } else { h_wanted };
         let t = self.t;
@@ -733,9 +736,35 @@ impl<'m> Simulator<'m> {
         {
             return Err(BytesError::Malformed("sizes do not match the model"));
         }
+        // the same rules as a new simulator's, field by field
+        use crate::dynamics::bytes::{all_finite, finite};
+        all_finite("simulator.p", &p)?;
+        all_finite("simulator.u", &u)?;
+        finite("simulator.t", t)?;
+        all_finite("simulator.x", &x)?;
+        if let Some(f) = &f {
+            all_finite("simulator.f", f)?;
+        }
+        if !(h_next >= 0.0 && h_next.is_finite()) {
+            return Err(BytesError::Invalid(format!("simulator.h_next = {h_next} must be finite and not negative")));
+        }
+        check_options(&opts).map_err(|e| BytesError::Invalid(format!("simulator options: {e}")))?;
+        all_finite("simulator.breakpoints", &breakpoints)?;
+        if history.n_states() != n {
+            return Err(BytesError::Malformed("history of the wrong size"));
+        }
+        if !history.is_empty() && (history.end() - t).abs() > 1e-9 * t.abs().max(1.0) {
+            return Err(BytesError::Invalid(format!(
+                "simulator.t = {t} s, but the history ends at {} s",
+                history.end()
+            )));
+        }
+        // the parameters (delays within their limits, derived constants finite) as a new simulator checks them
+        Simulator::new(model, &p, &x, 0.0, opts).map_err(|e| BytesError::Invalid(format!("simulator: {e}")))?;
+        let pd = model.pd(&p);
         Ok(Simulator {
             model,
-            pd: model.pd(&p),
+            pd,
             p,
             u,
             t,

@@ -49,6 +49,11 @@ impl History {
         History { n: initial.len(), t_start, initial: initial.to_vec(), segments: Default::default() }
     }
 
+    /// Number of states.
+    pub fn n_states(&self) -> usize {
+        self.n
+    }
+
     pub fn len(&self) -> usize {
         self.segments.len()
     }
@@ -131,6 +136,26 @@ impl History {
         }
         if initial.len() != n {
             return Err(crate::dynamics::bytes::BytesError::Malformed("initial history of the wrong size"));
+        }
+        use crate::dynamics::bytes::{all_finite, finite, BytesError};
+        finite("history.t_start", t_start)?;
+        all_finite("history.initial", &initial)?;
+        let mut end: Option<f64> = None;
+        for (k, s) in segments.iter().enumerate() {
+            finite(&format!("history.segment[{k}].t"), s.t)?;
+            if !(s.h > 0.0 && s.h.is_finite()) {
+                return Err(BytesError::Invalid(format!("history.segment[{k}].h = {} must be positive", s.h)));
+            }
+            all_finite(&format!("history.segment[{k}]"), &s.r)?;
+            if let Some(e) = end {
+                if (s.t - e).abs() > 1e-9 * f64::max(1.0, s.t.abs()) {
+                    return Err(BytesError::Invalid(format!(
+                        "history.segment[{k}] starts at {} s, not where the one before ends ({e} s)",
+                        s.t
+                    )));
+                }
+            }
+            end = Some(s.t + s.h);
         }
         Ok(History { n, t_start, initial, segments })
     }
