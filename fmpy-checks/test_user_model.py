@@ -16,41 +16,7 @@ from fmpy.validation import validate_fmu
 
 from conftest import maglev_exe
 
-OSC = """
-[model]
-name = "osc"
-description = "delayed oscillator with damping"
-source = "a user's model"
-
-[[parameter]]
-name = "k"
-value = 4.0
-unit = "1/s2"
-
-[[parameter]]
-name = "c"
-value = 0.5
-unit = "1/s"
-
-[[delay]]
-name = "tau"
-value = 0.1
-unit = "s"
-
-[[state]]
-name = "q"
-unit = "m"
-
-[[state]]
-name = "v"
-unit = "m/s"
-
-[dynamics]
-equations = ["der(q) = v", "der(v) = -k*q(t - tau) - c*v"]
-
-[equilibrium]
-values = { q = "0", v = "0" }
-"""
+OSC = (pathlib.Path(__file__).resolve().parent.parent / "tests" / "data" / "delayed_oscillator.toml").read_text()
 
 
 def critical_delay(k=4.0, c=0.5):

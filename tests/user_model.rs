@@ -6,42 +6,8 @@
 use std::path::Path;
 use std::process::Command;
 
-/// A delayed oscillator `q'' = -k q(t - tau) - c q'` (k = 4, c = 0.5).
-const OSC: &str = r#"
-[model]
-name = "osc"
-description = "delayed oscillator with damping"
-source = "a user's model"
-
-[[parameter]]
-name = "k"
-value = 4.0
-unit = "1/s2"
-
-[[parameter]]
-name = "c"
-value = 0.5
-unit = "1/s"
-
-[[delay]]
-name = "tau"
-value = 0.1
-unit = "s"
-
-[[state]]
-name = "q"
-unit = "m"
-
-[[state]]
-name = "v"
-unit = "m/s"
-
-[dynamics]
-equations = ["der(q) = v", "der(v) = -k*q(t - tau) - c*v"]
-
-[equilibrium]
-values = { q = "0", v = "0" }
-"#;
+/// A delayed oscillator `q'' = -k q(t - tau) - c q'` (k = 4, c = 0.5), a user's model file.
+const OSC: &str = include_str!("data/delayed_oscillator.toml");
 
 fn maglev(cwd: &Path, args: &[&str]) -> (bool, String, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_maglev")).args(args).current_dir(cwd).output().unwrap();
