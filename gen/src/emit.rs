@@ -67,6 +67,19 @@ impl Leaves<'_> {
     }
 }
 
+/// Sums and products longer than this are written in parenthesised groups.
+const CHUNK: usize = 64;
+
+/// `parts` joined by `sep`, in parenthesised groups of at most `CHUNK`, nested
+/// until one group is left: the parsed expression stays a few levels deep.
+fn group(mut parts: Vec<String>, sep: &str) -> String {
+    let join = |c: &[String]| c.iter().map(|p| format!("({p})")).collect::<Vec<_>>().join(sep);
+    while parts.len() > CHUNK {
+        parts = parts.chunks(CHUNK).map(join).collect();
+    }
+    join(&parts)
+}
+
 struct Body<'a> {
     g: &'a Graph,
     leaves: Leaves<'a>,
@@ -169,6 +182,31 @@ impl<'a> Body<'a> {
             Node::Add(..) => {
                 let mut terms = Vec::new();
                 self.flatten(id, |n| matches!(n, Node::Add(..)), &mut terms);
+                if terms.len() > CHUNK {
+                    // a long sum in parenthesised groups, so that the parsed tree stays shallow
+                    let parts: Vec<String> = terms.chunks(CHUNK).map(|c| self.sum(c)).collect();
+                    return (group(parts, " + "), Prec::Add);
+                }
+                (self.sum(&terms), Prec::Add)
+            }
+            Node::Mul(..) => {
+                let mut factors = Vec::new();
+                self.flatten(id, |n| matches!(n, Node::Mul(..)), &mut factors);
+                if factors.len() > CHUNK {
+                    let parts: Vec<String> = factors.chunks(CHUNK).map(|c| self.product(c)).collect();
+                    return (group(parts, " * "), Prec::Mul);
+                }
+                (self.product(&factors), Prec::Mul)
+            }
+            other => self.expr_other(other),
+        }
+    }
+
+    /// `t1 + t2 - t3 ...` of the flattened terms of a sum.
+    fn sum(&self, terms: &[Id]) -> String {
+        let g = self.g;
+        {
+            {
                 let mut s = String::new();
                 for (i, t) in terms.iter().enumerate() {
                     let (neg, inner) = match g.node(*t) {
@@ -192,14 +230,19 @@ impl<'a> Body<'a> {
                         }
                     }
                 }
-                (s, Prec::Add)
+                s
             }
-            Node::Mul(..) => {
-                let mut factors = Vec::new();
-                self.flatten(id, |n| matches!(n, Node::Mul(..)), &mut factors);
+        }
+    }
+
+    /// `f1 * f2 / d1 ...` of the flattened factors of a product.
+    fn product(&self, factors: &[Id]) -> String {
+        let g = self.g;
+        {
+            {
                 let mut num = Vec::new();
                 let mut den = Vec::new();
-                for f in factors {
+                for &f in factors {
                     match g.node(f) {
                         Node::Recip(x) if self.unbound(f) => den.push(x),
                         _ => num.push(f),
@@ -219,8 +262,14 @@ impl<'a> Body<'a> {
                     s.push_str(" / ");
                     s.push_str(&self.wrap(self.expr(d), Prec::Unary));
                 }
-                (s, Prec::Mul)
+                s
             }
+        }
+    }
+
+    fn expr_other(&self, node: Node) -> (String, Prec) {
+        match node {
+            Node::Const(..) | Node::Var(..) | Node::Add(..) | Node::Mul(..) => unreachable!("handled in expr"),
             Node::Neg(x) => {
                 let (e, p) = self.expr(x);
                 if p >= Prec::Mul {

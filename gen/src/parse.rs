@@ -141,13 +141,58 @@ struct Parser<'a> {
     lex: Lexer<'a>,
     tok: Tok,
     span: Span,
+    /// Nesting depth of parentheses, calls, signs and powers being parsed.
+    depth: usize,
+}
+
+/// The deepest nesting (parentheses, function calls, unary signs, powers) an
+/// expression may have: the parser, the lowering and the differentiation
+/// recurse over it, so it is bounded with a clear error instead of a stack
+/// overflow. Long sums and products are no deeper than their operands: they
+/// are built as balanced trees.
+pub const MAX_DEPTH: usize = 200;
+
+/// Chains (sums, products) longer than this are built as balanced trees.
+const BALANCE_FROM: usize = 64;
+
+/// `items` (an operator before each but the first) as a balanced tree; the
+/// operators are applied as in a left-to-right chain (`a - b` is `a + (-b)`,
+/// `a / b` is `a * (1 / b)`).
+fn balanced(first: Ast, rest: Vec<(BinOp, Ast)>, unit: BinOp) -> Ast {
+    let mut items = vec![first];
+    for (op, a) in rest {
+        let span = a.span;
+        items.push(match op {
+            BinOp::Sub => Ast { kind: AstKind::Neg(Box::new(a)), span },
+            BinOp::Div => Ast {
+                kind: AstKind::Bin(BinOp::Div, Box::new(Ast { kind: AstKind::Num(1.0), span }), Box::new(a)),
+                span,
+            },
+            _ => a,
+        });
+    }
+    while items.len() > 1 {
+        let mut next = Vec::with_capacity(items.len().div_ceil(2));
+        let mut it = items.into_iter();
+        while let Some(a) = it.next() {
+            match it.next() {
+                Some(b) => {
+                    let span = a.span.join(b.span);
+                    next.push(Ast { kind: AstKind::Bin(unit, Box::new(a), Box::new(b)), span });
+                }
+                None => next.push(a),
+            }
+        }
+        items = next;
+    }
+    items.pop().expect("a chain has at least one operand")
 }
 
 /// Parses one expression; the whole text must be consumed.
 pub fn parse_expr(src: &str) -> Result<Ast, SyntaxError> {
     let mut lex = Lexer { src, pos: 0 };
     let (tok, span) = lex.next_token()?;
-    let mut p = Parser { lex, tok, span };
+    let mut p = Parser { lex, tok, span, depth: 0 };
     if p.tok == Tok::End {
         return Err(SyntaxError { offset: 0, message: "empty expression".into() });
     }
@@ -191,37 +236,64 @@ impl<'a> Parser<'a> {
         }
     }
 
-    fn expr(&mut self) -> Result<Ast, SyntaxError> {
-        let mut lhs = self.term()?;
+    /// One level deeper, or the error at the current token.
+    fn enter(&mut self) -> Result<(), SyntaxError> {
+        self.depth += 1;
+        if self.depth > MAX_DEPTH {
+            return Err(SyntaxError {
+                offset: self.span.start,
+                message: format!(
+                    "the expression is nested more than {MAX_DEPTH} levels deep here (parentheses, calls, signs or powers)"
+                ),
+            });
+        }
+        Ok(())
+    }
+
+    /// A left-associative chain of `ops` over `operand`: the usual left-deep
+    /// tree while short, a balanced one when long.
+    fn chain(
+        &mut self,
+        ops: [(char, BinOp); 2],
+        unit: BinOp,
+        operand: fn(&mut Self) -> Result<Ast, SyntaxError>,
+    ) -> Result<Ast, SyntaxError> {
+        let first = operand(self)?;
+        let mut rest = Vec::new();
         loop {
             let op = match self.tok {
-                Tok::Op('+') => BinOp::Add,
-                Tok::Op('-') => BinOp::Sub,
-                _ => return Ok(lhs),
+                Tok::Op(c) if c == ops[0].0 => ops[0].1,
+                Tok::Op(c) if c == ops[1].0 => ops[1].1,
+                _ => break,
             };
             self.bump()?;
-            let rhs = self.term()?;
-            let span = lhs.span.join(rhs.span);
-            lhs = Ast { kind: AstKind::Bin(op, Box::new(lhs), Box::new(rhs)), span };
+            rest.push((op, operand(self)?));
         }
+        if rest.len() + 1 > BALANCE_FROM {
+            return Ok(balanced(first, rest, unit));
+        }
+        Ok(rest.into_iter().fold(first, |lhs, (op, rhs)| {
+            let span = lhs.span.join(rhs.span);
+            Ast { kind: AstKind::Bin(op, Box::new(lhs), Box::new(rhs)), span }
+        }))
+    }
+
+    fn expr(&mut self) -> Result<Ast, SyntaxError> {
+        self.chain([('+', BinOp::Add), ('-', BinOp::Sub)], BinOp::Add, Self::term)
     }
 
     fn term(&mut self) -> Result<Ast, SyntaxError> {
-        let mut lhs = self.unary()?;
-        loop {
-            let op = match self.tok {
-                Tok::Op('*') => BinOp::Mul,
-                Tok::Op('/') => BinOp::Div,
-                _ => return Ok(lhs),
-            };
-            self.bump()?;
-            let rhs = self.unary()?;
-            let span = lhs.span.join(rhs.span);
-            lhs = Ast { kind: AstKind::Bin(op, Box::new(lhs), Box::new(rhs)), span };
-        }
+        self.chain([('*', BinOp::Mul), ('/', BinOp::Div)], BinOp::Mul, Self::unary)
     }
 
     fn unary(&mut self) -> Result<Ast, SyntaxError> {
+        self.enter()?;
+        let r = self.unary_inner();
+        self.depth -= 1;
+        r
+    }
+
+    fn unary_inner(&mut self) -> Result<Ast, SyntaxError> {
         match self.tok {
             Tok::Op('-') => {
                 let s = self.span;
