@@ -29,21 +29,28 @@ pub fn derivatives(r: &mut Resolved) -> Derivs {
     let mut hess = Vec::new();
     let mut third = Vec::new();
     let vars: Vec<Var> = (0..m).map(|j| stacked_var_n(n, j)).collect();
+    // Only the stacked variables an expression is built of can have a nonzero
+    // derivative: differentiating by those alone keeps the work proportional to
+    // the nonzeros (O(n) for a sparse model) instead of O(n (K + 1) n).
+    let among = |g: &Graph, e: Id, from: usize| -> Vec<usize> {
+        let leaves = g.leaves(e);
+        (from..m).filter(|&j| leaves.contains(&vars[j])).collect()
+    };
     for i in 0..n {
         let f = r.rhs[i];
-        for j in 0..m {
+        for j in among(g, f, 0) {
             let d1 = g.diff(f, vars[j]);
             if g.as_const(d1) == Some(0.0) {
                 continue;
             }
             jac_v.push(((i, j), d1));
-            for k in j..m {
+            for k in among(g, d1, j) {
                 let d2 = g.diff(d1, vars[k]);
                 if g.as_const(d2) == Some(0.0) {
                     continue;
                 }
                 hess.push(((i, j, k), d2));
-                for l in k..m {
+                for l in among(g, d2, k) {
                     let d3 = g.diff(d2, vars[l]);
                     if g.as_const(d3) == Some(0.0) {
                         continue;

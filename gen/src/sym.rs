@@ -543,6 +543,25 @@ impl Graph {
         }
     }
 
+    /// The leaves `e` is built of (derived constants as such, not expanded).
+    pub fn leaves(&self, e: Id) -> std::collections::BTreeSet<Var> {
+        let mut seen = std::collections::HashSet::new();
+        let mut out = std::collections::BTreeSet::new();
+        let mut stack = vec![e];
+        while let Some(n) = stack.pop() {
+            if !seen.insert(n) {
+                continue;
+            }
+            match self.node(n) {
+                Node::Var(v) => {
+                    out.insert(v);
+                }
+                _ => stack.extend(self.children(n)),
+            }
+        }
+        out
+    }
+
     /// Whether `e` depends on any leaf satisfying `pred` (derived constants
     /// count as depending on the parameters in their definitions).
     pub fn depends(&self, e: Id, pred: &dyn Fn(Var) -> bool) -> bool {

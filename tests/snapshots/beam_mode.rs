@@ -521,18 +521,18 @@ pub mod beam_mode {
             let k = pd_[13];
             let phi1sq = pd_[14];
             let _0 = delta - z_h;
-            let _1 = i * 2.0 * _0 / _0.powi(4);
-            let _2 = 1.0 / _0;
-            let _3 = 2.0 * i * _2;
-            let _4 = 1.0 / _0.powi(2);
-            let _5 = i * _4;
-            let _6 = _5 * 2.0 * _5 + _3 * _1;
+            let _1 = 1.0 / _0.powi(2);
+            let _2 = i * _1;
+            let _3 = i * 2.0 * _0 / _0.powi(4);
+            let _4 = 1.0 / _0;
+            let _5 = 2.0 * i * _4;
+            let _6 = _5 * _3 + _2 * 2.0 * _2;
             let _7 = k / m;
             let _8 = _7 * _6;
-            let _9 = 2.0 * _2;
-            let _10 = _5 * _9 + _4 * _3;
+            let _9 = 2.0 * _4;
+            let _10 = _1 * _5 + _2 * _9;
             let _11 = _7 * _10;
-            let _12 = _2 * _9;
+            let _12 = _4 * _9;
             let _13 = _7 * _12;
             let _14 = k * phi1sq;
             let _15 = 1.0 / (2.0 * k);
@@ -544,10 +544,10 @@ pub mod beam_mode {
             out_[3] = a_[2] * b_[2] * (-(_8 + _14 * _6))
                 + (a_[2] * b_[4] + a_[4] * b_[2]) * (_11 + _14 * _10)
                 + a_[4] * b_[4] * (-(_13 + _14 * _12));
-            out_[4] = a_[2] * b_[2] * (_16 * _1 + 2.0 * _15 * kp)
-                + (a_[2] * b_[3] + a_[3] * b_[2]) * (-_5 + _15 * kd)
-                + (a_[2] * b_[4] + a_[4] * b_[2]) * (-(R * _15 + _16 * _4))
-                + (a_[3] * b_[4] + a_[4] * b_[3]) * _2;
+            out_[4] = a_[2] * b_[2] * (_16 * _3 + 2.0 * _15 * kp)
+                + (a_[2] * b_[3] + a_[3] * b_[2]) * (-_2 + _15 * kd)
+                + (a_[2] * b_[4] + a_[4] * b_[2]) * (-(R * _15 + _16 * _1))
+                + (a_[3] * b_[4] + a_[4] * b_[3]) * _4;
         }
         /// The trilinear form `C(a, b, c)_i = sum_jkl d3f_i/dv_j dv_k dv_l a_j b_k c_l` at the point.
         #[allow(unused_variables)]
@@ -571,24 +571,24 @@ pub mod beam_mode {
             let k = pd_[13];
             let phi1sq = pd_[14];
             let _0 = delta - z_h;
-            let _1 = 2.0 * _0;
-            let _2 = 1.0 / _0.powi(4);
-            let _3 = i * (2.0 * _2 - _1 * 4.0 * _0.powi(3) / _0.powi(8));
-            let _4 = 1.0 / _0;
-            let _5 = 2.0 * i * _4;
-            let _6 = _1 * _2;
-            let _7 = i * _6;
-            let _8 = 1.0 / _0.powi(2);
-            let _9 = i * _8;
-            let _10 = 2.0 * _9;
-            let _11 = _10 * _7;
-            let _12 = -(_11 + _9 * 2.0 * _7) - _11 + _5 * _3;
+            let _1 = 1.0 / _0.powi(4);
+            let _2 = 2.0 * _0;
+            let _3 = _2 * _1;
+            let _4 = i * _3;
+            let _5 = 1.0 / _0.powi(2);
+            let _6 = i * _5;
+            let _7 = 2.0 * _6;
+            let _8 = _4 * _7;
+            let _9 = i * (2.0 * _1 - _2 * 4.0 * _0.powi(3) / _0.powi(8));
+            let _10 = 1.0 / _0;
+            let _11 = 2.0 * i * _10;
+            let _12 = -_8 + _11 * _9 - (_8 + _6 * 2.0 * _4);
             let _13 = k / m;
             let _14 = _13 * _12;
-            let _15 = 2.0 * _4;
-            let _16 = _8 * _10 + _9 * 2.0 * _8 + _7 * _15 + _5 * _6;
+            let _15 = 2.0 * _10;
+            let _16 = _4 * _15 + _11 * _3 + _5 * _7 + _6 * 2.0 * _5;
             let _17 = _13 * _16;
-            let _18 = 2.0 * _8 * _15;
+            let _18 = 2.0 * _5 * _15;
             let _19 = _13 * _18;
             let _20 = k * phi1sq;
             let _21 = ddelta - dz_h;
@@ -604,14 +604,14 @@ pub mod beam_mode {
                     * (-(_17 + _20 * _16))
                 + (a_[2] * b_[4] * c_[4] + a_[4] * b_[2] * c_[4] + a_[4] * b_[4] * c_[2])
                     * (_19 + _20 * _18);
-            out_[4] = a_[2] * b_[2] * c_[2] * (_21 * _3)
+            out_[4] = a_[2] * b_[2] * c_[2] * (_21 * _9)
                 + (a_[2] * b_[2] * c_[3] + a_[2] * b_[3] * c_[2] + a_[3] * b_[2] * c_[2])
-                    * _7
+                    * _4
                 + (a_[2] * b_[2] * c_[4] + a_[2] * b_[4] * c_[2] + a_[4] * b_[2] * c_[2])
-                    * (_21 * _6)
+                    * (_21 * _3)
                 + (a_[2] * b_[3] * c_[4] + a_[2] * b_[4] * c_[3] + a_[3] * b_[2] * c_[4]
                     + a_[3] * b_[4] * c_[2] + a_[4] * b_[2] * c_[3]
-                    + a_[4] * b_[3] * c_[2]) * (-_8);
+                    + a_[4] * b_[3] * c_[2]) * (-_5);
         }
     }
     impl Model for BeamMode {
@@ -673,14 +673,14 @@ pub mod beam_mode {
             let phi1sq = pd_[14];
             let u0 = pd_[16];
             let _0 = delta - z_h;
-            let _1 = i / _0.powi(2);
-            let _2 = 1.0 / _0;
-            let _3 = i * _2;
-            let _4 = 2.0 * _3;
-            let _5 = _4 * _1;
+            let _1 = 1.0 / _0;
+            let _2 = i * _1;
+            let _3 = 2.0 * _2;
+            let _4 = i / _0.powi(2);
+            let _5 = _4 * _3;
             let _6 = k / m;
             let _7 = _6 * _5;
-            let _8 = _2 * _4;
+            let _8 = _1 * _3;
             let _9 = _6 * _8;
             let _10 = omega1.powi(2);
             let _11 = -2.0 * eta1 * omega1;
@@ -698,10 +698,10 @@ pub mod beam_mode {
             out_[6] = _7 - (_10 - _12 * _5);
             out_[7] = _11;
             out_[8] = -(_9 + _12 * _8);
-            out_[9] = -(_16 * _1) + _13 * (u0 + kp * (_0 - delta0) + _16 * kd) + _15 * kp
+            out_[9] = -(_16 * _4) + _13 * (u0 + kp * (_0 - delta0) + _16 * kd) + _15 * kp
                 - i * _14;
-            out_[10] = _3 + _15 * kd;
-            out_[11] = _2 * _16 - _0 * _14;
+            out_[10] = _2 + _15 * kd;
+            out_[11] = _1 * _16 - _0 * _14;
         }
         /// Nonzeros of df/du in the order of `INFO.jac_u_pattern`.
         #[allow(unused_variables)]
@@ -728,9 +728,9 @@ pub mod beam_mode {
             let phi1sq = pd_[14];
             let u0 = pd_[16];
             let _0 = delta - z_h;
-            let _1 = i / _0.powi(2);
-            let _2 = i / _0;
-            let _3 = 2.0 * _2 * _1;
+            let _1 = i / _0;
+            let _2 = i / _0.powi(2);
+            let _3 = _2 * 2.0 * _1;
             let _4 = 1.0 / m;
             let _5 = k * _4 * _3;
             let _6 = 1.0 / (2.0 * k);
@@ -740,9 +740,9 @@ pub mod beam_mode {
             out_[1] = _4;
             out_[2] = -(_5 + k * phi1sq * _3);
             out_[3] = _4;
-            out_[4] = i * R * _6 + _8 * _1
+            out_[4] = i * R * _6 + _8 * _2
                 - (_6 * (u0 + kp * (_0 - delta0) + _8 * kd) + _7 * kp);
-            out_[5] = -(_2 + _7 * kd);
+            out_[5] = -(_1 + _7 * kd);
         }
         /// Nonzeros of df/dp (through the derived constants) in the order of `INFO.jac_p_pattern`.
         #[allow(unused_variables)]
@@ -856,7 +856,7 @@ pub mod beam_mode {
             let k = pd_[13];
             let _0 = delta - z_h;
             out_[0] = -1.0;
-            out_[1] = k * 2.0 * i * i / _0 / _0.powi(2);
+            out_[1] = k * i * 2.0 * i / _0.powi(2) / _0;
             out_[2] = -kp;
             out_[3] = -kd;
         }
@@ -898,18 +898,18 @@ pub mod beam_mode {
             let k = pd_[13];
             let phi1sq = pd_[14];
             let _0 = delta - z_h;
-            let _1 = i * 2.0 * _0 / _0.powi(4);
-            let _2 = 1.0 / _0;
-            let _3 = 2.0 * i * _2;
-            let _4 = 1.0 / _0.powi(2);
-            let _5 = i * _4;
-            let _6 = _5 * 2.0 * _5 + _3 * _1;
+            let _1 = 1.0 / _0.powi(2);
+            let _2 = i * _1;
+            let _3 = i * 2.0 * _0 / _0.powi(4);
+            let _4 = 1.0 / _0;
+            let _5 = 2.0 * i * _4;
+            let _6 = _5 * _3 + _2 * 2.0 * _2;
             let _7 = k / m;
             let _8 = _7 * _6;
-            let _9 = 2.0 * _2;
-            let _10 = _5 * _9 + _4 * _3;
+            let _9 = 2.0 * _4;
+            let _10 = _1 * _5 + _2 * _9;
             let _11 = _7 * _10;
-            let _12 = _2 * _9;
+            let _12 = _4 * _9;
             let _13 = _7 * _12;
             let _14 = k * phi1sq;
             let _15 = 1.0 / (2.0 * k);
@@ -920,10 +920,10 @@ pub mod beam_mode {
             out_[3] = -(_8 + _14 * _6);
             out_[4] = _11 + _14 * _10;
             out_[5] = -(_13 + _14 * _12);
-            out_[6] = _16 * _1 + 2.0 * _15 * kp;
-            out_[7] = -_5 + _15 * kd;
-            out_[8] = -(R * _15 + _16 * _4);
-            out_[9] = _2;
+            out_[6] = _16 * _3 + 2.0 * _15 * kp;
+            out_[7] = -_2 + _15 * kd;
+            out_[8] = -(R * _15 + _16 * _1);
+            out_[9] = _4;
         }
         /// Nonzeros of d3f/dv_j dv_k dv_l (j <= k <= l) in the order of `INFO.third_v_pattern`.
         #[allow(unused_variables)]
@@ -945,24 +945,24 @@ pub mod beam_mode {
             let k = pd_[13];
             let phi1sq = pd_[14];
             let _0 = delta - z_h;
-            let _1 = 2.0 * _0;
-            let _2 = 1.0 / _0.powi(4);
-            let _3 = i * (2.0 * _2 - _1 * 4.0 * _0.powi(3) / _0.powi(8));
-            let _4 = 1.0 / _0;
-            let _5 = 2.0 * i * _4;
-            let _6 = _1 * _2;
-            let _7 = i * _6;
-            let _8 = 1.0 / _0.powi(2);
-            let _9 = i * _8;
-            let _10 = 2.0 * _9;
-            let _11 = _10 * _7;
-            let _12 = -(_11 + _9 * 2.0 * _7) - _11 + _5 * _3;
+            let _1 = 1.0 / _0.powi(4);
+            let _2 = 2.0 * _0;
+            let _3 = _2 * _1;
+            let _4 = i * _3;
+            let _5 = 1.0 / _0.powi(2);
+            let _6 = i * _5;
+            let _7 = 2.0 * _6;
+            let _8 = _4 * _7;
+            let _9 = i * (2.0 * _1 - _2 * 4.0 * _0.powi(3) / _0.powi(8));
+            let _10 = 1.0 / _0;
+            let _11 = 2.0 * i * _10;
+            let _12 = -_8 + _11 * _9 - (_8 + _6 * 2.0 * _4);
             let _13 = k / m;
             let _14 = _13 * _12;
-            let _15 = 2.0 * _4;
-            let _16 = _8 * _10 + _9 * 2.0 * _8 + _7 * _15 + _5 * _6;
+            let _15 = 2.0 * _10;
+            let _16 = _4 * _15 + _11 * _3 + _5 * _7 + _6 * 2.0 * _5;
             let _17 = _13 * _16;
-            let _18 = 2.0 * _8 * _15;
+            let _18 = 2.0 * _5 * _15;
             let _19 = _13 * _18;
             let _20 = k * phi1sq;
             let _21 = ddelta - dz_h;
@@ -972,10 +972,10 @@ pub mod beam_mode {
             out_[3] = -(_14 + _20 * _12);
             out_[4] = -(_17 + _20 * _16);
             out_[5] = _19 + _20 * _18;
-            out_[6] = _21 * _3;
-            out_[7] = _7;
-            out_[8] = _21 * _6;
-            out_[9] = -_8;
+            out_[6] = _21 * _9;
+            out_[7] = _4;
+            out_[8] = _21 * _3;
+            out_[9] = -_5;
         }
         /// Each equation evaluated with every sum replaced by the sum of its terms' magnitudes (the scale of a residual).
         #[allow(unused_variables)]
