@@ -307,3 +307,38 @@ fn documented_examples_are_true() {
     let (_, _, err) = maglev(&["simulate", "delayed_pd", "--set", "tau=0.05", "--set", "za=0.001", "--stop", "20"]);
     assert!(err.contains(said), "docs/cli.md says `{said}`, the command prints: {err}");
 }
+
+/// Wide ranges (issue: `--range 0.01 1e6` said "no Hopf crossing" though
+/// tau_c = 0.0473 s is inside): a delay over decades is sampled in its
+/// logarithm, and where the spectral method cannot resolve the roots (long
+/// delays, every computed root unstable) the command says so, with the
+/// crossings found below that point, instead of "none".
+#[test]
+fn wide_ranges_find_the_first_crossing_or_say_why_they_cannot() {
+    for range in [["0.01", "1e6"], ["0.01", "100"]] {
+        let (ok, _, err) = maglev(&["analyze", "hopf", "delayed_pd", "--param", "tau", "--range", range[0], range[1]]);
+        assert!(!ok, "{range:?}");
+        assert!(err.contains("cannot resolve the characteristic roots"), "{range:?}: {err}");
+        assert!(err.contains("0.047290615"), "{range:?}: the first crossing is listed: {err}");
+        assert!(!err.contains("no Hopf crossing"), "{err}");
+    }
+    let (ok, _, err) = maglev(&[
+        "analyze",
+        "critical-delay",
+        "aero_lift",
+        "--delay",
+        "t_p",
+        "--range",
+        "0.001",
+        "1e6",
+        "--set",
+        "H=25000",
+    ]);
+    assert!(!ok && !err.contains("no Hopf point"), "{err}");
+    assert!(err.contains("cannot resolve") && err.contains("0.010009471"), "{err}");
+    // a resolvable range over three decades still answers as before
+    let (ok, out, _) = maglev(&["analyze", "hopf", "delayed_pd", "--param", "tau", "--range", "0.001", "1", "--json"]);
+    assert!(ok);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert!((v["critical"].as_f64().unwrap() - 0.0472906).abs() < 1e-6);
+}

@@ -39,6 +39,10 @@ pub enum HopfError {
     Equilibrium(#[from] EquilibriumError),
     #[error("the crossing of {0} near {1} could not be refined")]
     Refinement(String, f64),
+    #[error(
+        "the spectral method ({nodes} nodes, {count} roots) cannot resolve the characteristic roots at {param} = {at}: {why}; crossings found below it (where roots crowd, not necessarily all): {found}; narrow the range to below {at} (or raise the resolution)"
+    )]
+    Unresolved { param: String, at: f64, nodes: usize, count: usize, why: String, found: String },
 }
 
 /// Direction of the bifurcation.
@@ -172,13 +176,40 @@ impl<'m> Tracker<'m> {
         if !(lo.is_finite() && hi.is_finite() && hi > lo) {
             return Err(HopfError::BadRange(lo, hi));
         }
-        let name = self.model.info().params[self.index].name.to_string();
-        let mus: Vec<f64> = (0..=samples).map(|k| lo + (hi - lo) * k as f64 / samples as f64).collect();
+        let info = self.model.info();
+        let name = info.params[self.index].name.to_string();
+        // a delay over more than three decades is sampled in its logarithm: the
+        // crossings of a delay recur at spacings 2 pi / omega, from the smallest up
+        let geometric = info.params[self.index].is_delay && lo > 0.0 && hi / lo > 1e3;
+        let mus: Vec<f64> = (0..=samples)
+            .map(|k| {
+                let s = k as f64 / samples as f64;
+                if geometric {
+                    lo * (hi / lo).powf(s)
+                } else {
+                    lo + (hi - lo) * s
+                }
+            })
+            .collect();
         let mut found: Vec<HopfPoint> = Vec::new();
         let first = self.lin(mus[0])?.roots(self.opts);
         let mut prev = first.clone();
-        for w in mus.windows(2) {
+        for (k, w) in mus.windows(2).enumerate() {
             let next = self.lin(w[1])?.roots(self.opts);
+            let why = self.unresolved(&next).or_else(|| if k == 0 { self.unresolved(&first) } else { None });
+            if let Some(why) = why {
+                // beyond here the count of unstable roots cannot be trusted: say so
+                found.sort_by(|a, b| a.critical.total_cmp(&b.critical));
+                let list: Vec<String> = found.iter().map(|h| format!("{:.9}", h.critical)).collect();
+                return Err(HopfError::Unresolved {
+                    param: name,
+                    at: if k == 0 && self.unresolved(&first).is_some() { w[0] } else { w[1] },
+                    nodes: self.opts.nodes,
+                    count: self.opts.count,
+                    why,
+                    found: if list.is_empty() { "none".into() } else { list.join(", ") },
+                });
+            }
             self.scan(w[0], w[1], &prev, &next, 0, &mut found)?;
             prev = next;
         }
@@ -201,6 +232,26 @@ impl<'m> Tracker<'m> {
         }
         found.sort_by(|a, b| a.critical.total_cmp(&b.critical));
         Ok(found)
+    }
+
+    /// Why the computed roots at a sample cannot be trusted for counting, if
+    /// they cannot: a leading root whose collocation error estimate is large
+    /// (the delay is too long for the nodes), or every computed root unstable
+    /// (more may be).
+    fn unresolved(&self, roots: &[crate::analysis::spectrum::Root]) -> Option<String> {
+        for r in roots.iter().take(2) {
+            let rel = r.error / r.lambda.norm().max(1.0);
+            if rel.is_finite() && rel > 1e-6 {
+                return Some(format!(
+                    "the collocation error of the root {:.4} {:+.4}i is {rel:.1e}",
+                    r.lambda.re, r.lambda.im
+                ));
+            }
+        }
+        if roots.len() == self.opts.count && roots.iter().all(|r| r.lambda.re > 0.0) {
+            return Some(format!("all {} computed roots are unstable", roots.len()));
+        }
+        None
     }
 
     fn scan(

@@ -463,7 +463,13 @@ pub fn critical_delay(
         Some(_) => return Err(AnalysisError::Argument("--range LO HI needs 0 <= LO < HI".into())),
         None => (1e-4, 0.1),
     };
-    let eq = Tracker::new(model, p, delay)?.crossings(lo, hi, samples.max(10)).ok().and_then(|v| v.into_iter().next());
+    // the equilibrium's Hopf point: none in the range is an answer, a range the
+    // sampling cannot resolve is an error
+    let eq = match Tracker::new(model, p, delay)?.crossings(lo, hi, samples.max(10)) {
+        Ok(v) => v.into_iter().next(),
+        Err(e @ HopfError::Unresolved { .. }) => return Err(e.into()),
+        Err(_) => None,
+    };
     let mut out = CriticalSummary {
         model: info.name.to_string(),
         variant: info.variant.to_string(),
