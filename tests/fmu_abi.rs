@@ -249,6 +249,12 @@ fn two_fmus_side_by_side_with_several_instances() {
 /// is a step that passes a declared stopTime; a step up to it is fine.
 #[test]
 fn a_declared_stop_time_bounds_the_steps() {
+    isolated("a_declared_stop_time_bounds_the_steps_case", 60);
+}
+
+#[test]
+#[ignore = "run in a child process with a time limit by the test of the same name"]
+fn a_declared_stop_time_bounds_the_steps_case() {
     for id in IDS {
         let fmu = Fmu::load(id);
         let a = fmu.instantiate("a");
@@ -273,6 +279,12 @@ fn a_declared_stop_time_bounds_the_steps() {
 /// fmi2Error or a state, never fmi2Fatal (a panic).
 #[test]
 fn corrupt_state_bytes_are_refused_without_a_panic() {
+    isolated("corrupt_state_bytes_are_refused_without_a_panic_case", 60);
+}
+
+#[test]
+#[ignore = "run in a child process with a time limit by the test of the same name"]
+fn corrupt_state_bytes_are_refused_without_a_panic_case() {
     for id in IDS {
         let fmu = Fmu::load(id);
         let a = fmu.instantiate("a");
@@ -314,6 +326,12 @@ fn corrupt_state_bytes_are_refused_without_a_panic() {
 /// (aero_lift is forced by H sin(2 pi f t)).
 #[test]
 fn the_start_time_does_not_change_the_trajectory() {
+    isolated("the_start_time_does_not_change_the_trajectory_case", 60);
+}
+
+#[test]
+#[ignore = "run in a child process with a time limit by the test of the same name"]
+fn the_start_time_does_not_change_the_trajectory_case() {
     for id in ["beam_mode", "cascade_pid", "delayed_pd_paper", "delayed_pd_physical"] {
         let fmu = Fmu::load(id);
         let state = fmu_first_state(id);
@@ -366,6 +384,12 @@ fn the_start_time_does_not_change_the_trajectory() {
 /// range. The limits themselves are accepted.
 #[test]
 fn settings_beyond_the_integrators_limits_are_refused() {
+    isolated("settings_beyond_the_integrators_limits_are_refused_case", 60);
+}
+
+#[test]
+#[ignore = "run in a child process with a time limit by the test of the same name"]
+fn settings_beyond_the_integrators_limits_are_refused_case() {
     let (step, delay) = (maglev::dynamics::dde::limits::STEP, maglev::dynamics::dde::limits::DELAY);
     for id in IDS {
         let fmu = Fmu::load(id);
@@ -421,6 +445,12 @@ fn seal(body: &[u8]) -> Vec<u8> {
 /// fmi2Fatal.
 #[test]
 fn fuzzed_states_are_refused_or_step_promptly() {
+    isolated("fuzzed_states_are_refused_or_step_promptly_case", 300);
+}
+
+#[test]
+#[ignore = "run in a child process with a time limit by the test of the same name"]
+fn fuzzed_states_are_refused_or_step_promptly_case() {
     use rand::{Rng, SeedableRng};
     let mut rng = rand::rngs::StdRng::seed_from_u64(15);
     for id in IDS {

@@ -333,3 +333,37 @@ impl Drop for Inst<'_> {
         unsafe { (self.fmu.api.fmi2FreeInstance)(self.c) };
     }
 }
+
+/// Runs the `#[ignore]`d test `name` of this test binary in a child process
+/// with a time limit, so that a crash or a hang of the FMU under test fails
+/// the calling test (with the child's output) instead of the whole run.
+pub fn isolated(name: &str, limit_s: u64) {
+    use std::time::{Duration, Instant};
+    let exe = std::env::current_exe().expect("the test binary");
+    let log = std::env::temp_dir().join(format!("maglev-isolated-{name}-{}.log", std::process::id()));
+    let out = std::fs::File::create(&log).expect("a log file");
+    let err = out.try_clone().expect("a log file");
+    let mut child = std::process::Command::new(exe)
+        .args([name, "--exact", "--ignored", "--test-threads", "1"])
+        .stdout(out)
+        .stderr(err)
+        .spawn()
+        .expect("the test binary runs");
+    let deadline = Instant::now() + Duration::from_secs(limit_s);
+    let status = loop {
+        if let Some(st) = child.try_wait().expect("waiting for the child") {
+            break st;
+        }
+        if Instant::now() > deadline {
+            let _ = child.kill();
+            let _ = child.wait();
+            let text = std::fs::read_to_string(&log).unwrap_or_default();
+            panic!("{name} did not finish within {limit_s} s (a hang):\n{text}");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    let text = std::fs::read_to_string(&log).unwrap_or_default();
+    let _ = std::fs::remove_file(&log);
+    assert!(status.success(), "{name} failed in its child process ({status}):\n{text}");
+    assert!(text.contains("1 passed"), "{name} did not run:\n{text}");
+}
