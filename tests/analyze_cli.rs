@@ -1,13 +1,12 @@
 //! `maglev analyze hopf` from the command line: JSON keys, and clear errors
 //! with a non-zero exit for bad input.
 
+#[path = "support/run.rs"]
+mod run;
+
+/// `maglev args...` in a child process with a time limit.
 fn maglev(args: &[&str]) -> (bool, String, String) {
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_maglev")).args(args).output().unwrap();
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).to_string(),
-        String::from_utf8_lossy(&out.stderr).to_string(),
-    )
+    run::maglev_in(std::path::Path::new("."), args)
 }
 
 #[test]

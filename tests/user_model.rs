@@ -4,18 +4,16 @@
 //! and folder arguments, and a second call that is fast.
 
 use std::path::Path;
-use std::process::Command;
 
 /// A delayed oscillator `q'' = -k q(t - tau) - c q'` (k = 4, c = 0.5), a user's model file.
 const OSC: &str = include_str!("data/delayed_oscillator.toml");
 
+#[path = "support/run.rs"]
+mod run;
+
+/// `maglev args...` in `cwd`, in a child process with a time limit.
 fn maglev(cwd: &Path, args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_maglev")).args(args).current_dir(cwd).output().unwrap();
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).to_string(),
-        String::from_utf8_lossy(&out.stderr).to_string(),
-    )
+    run::maglev_in(cwd, args)
 }
 
 /// The first crossing of `lambda^2 + c lambda + k exp(-lambda tau) = 0` with
