@@ -496,7 +496,7 @@ fn fuzzed_states_are_refused_or_step_promptly_case() {
                 Err((st, a.log.last()))
             }
         };
-        let (mut refused, mut stepped) = (0, 0);
+        let mut refused = 0;
         for b in &variants {
             // unsealed: the checksum catches the change
             let mut raw = b.clone();
@@ -522,11 +522,9 @@ fn fuzzed_states_are_refused_or_step_promptly_case() {
                     let st = a.step(t, 1e-3);
                     assert!(st != 4, "{id}: fmi2Fatal after a restored state: {}", a.log.last());
                     assert!(clock.elapsed().as_secs_f64() < 1.0, "{id}: the step took {:?}", clock.elapsed());
-                    stepped += 1;
                 }
             }
         }
         assert!(refused > 0, "{id}: some crafted states are refused");
-        let _ = stepped;
     }
 }

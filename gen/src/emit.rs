@@ -205,66 +205,58 @@ impl<'a> Body<'a> {
     /// `t1 + t2 - t3 ...` of the flattened terms of a sum.
     fn sum(&self, terms: &[Id]) -> String {
         let g = self.g;
-        {
-            {
-                let mut s = String::new();
-                for (i, t) in terms.iter().enumerate() {
-                    let (neg, inner) = match g.node(*t) {
-                        Node::Neg(x) if self.unbound(*t) => (true, x),
-                        _ => (false, *t),
-                    };
-                    let e = self.wrap(self.expr(inner), Prec::Mul);
-                    match (i, neg) {
-                        (0, false) => s.push_str(&e),
-                        (0, true) => {
-                            s.push('-');
-                            s.push_str(&self.wrap(self.expr(inner), Prec::Unary));
-                        }
-                        (_, false) => {
-                            s.push_str(" + ");
-                            s.push_str(&e);
-                        }
-                        (_, true) => {
-                            s.push_str(" - ");
-                            s.push_str(&e);
-                        }
-                    }
+        let mut s = String::new();
+        for (i, t) in terms.iter().enumerate() {
+            let (neg, inner) = match g.node(*t) {
+                Node::Neg(x) if self.unbound(*t) => (true, x),
+                _ => (false, *t),
+            };
+            let e = self.wrap(self.expr(inner), Prec::Mul);
+            match (i, neg) {
+                (0, false) => s.push_str(&e),
+                (0, true) => {
+                    s.push('-');
+                    s.push_str(&self.wrap(self.expr(inner), Prec::Unary));
                 }
-                s
+                (_, false) => {
+                    s.push_str(" + ");
+                    s.push_str(&e);
+                }
+                (_, true) => {
+                    s.push_str(" - ");
+                    s.push_str(&e);
+                }
             }
         }
+        s
     }
 
     /// `f1 * f2 / d1 ...` of the flattened factors of a product.
     fn product(&self, factors: &[Id]) -> String {
         let g = self.g;
-        {
-            {
-                let mut num = Vec::new();
-                let mut den = Vec::new();
-                for &f in factors {
-                    match g.node(f) {
-                        Node::Recip(x) if self.unbound(f) => den.push(x),
-                        _ => num.push(f),
-                    }
-                }
-                let mut s = String::new();
-                if num.is_empty() {
-                    s.push_str(&lit(1.0, self.mode).0);
-                }
-                for (i, f) in num.iter().enumerate() {
-                    if i > 0 {
-                        s.push_str(" * ");
-                    }
-                    s.push_str(&self.wrap(self.expr(*f), Prec::Mul));
-                }
-                for d in den {
-                    s.push_str(" / ");
-                    s.push_str(&self.wrap(self.expr(d), Prec::Unary));
-                }
-                s
+        let mut num = Vec::new();
+        let mut den = Vec::new();
+        for &f in factors {
+            match g.node(f) {
+                Node::Recip(x) if self.unbound(f) => den.push(x),
+                _ => num.push(f),
             }
         }
+        let mut s = String::new();
+        if num.is_empty() {
+            s.push_str(&lit(1.0, self.mode).0);
+        }
+        for (i, f) in num.iter().enumerate() {
+            if i > 0 {
+                s.push_str(" * ");
+            }
+            s.push_str(&self.wrap(self.expr(*f), Prec::Mul));
+        }
+        for d in den {
+            s.push_str(" / ");
+            s.push_str(&self.wrap(self.expr(d), Prec::Unary));
+        }
+        s
     }
 
     fn expr_other(&self, node: Node) -> (String, Prec) {
@@ -500,11 +492,11 @@ fn assign_fn(
     f
 }
 
-const STATE_ARGS_T: [&str; 6] = ["t_: f64", "x_: &[T]", "xd_: &[T]", "u_: &[T]", "pd_: &[T]", ""];
+const STATE_ARGS_T: [&str; 5] = ["t_: f64", "x_: &[T]", "xd_: &[T]", "u_: &[T]", "pd_: &[T]"];
 const POINT_ARGS: [&str; 5] = ["t_: f64", "x_: &[f64]", "xd_: &[f64]", "u_: &[f64]", "pd_: &[f64]"];
 
 fn with_last(base: &[&str], last: &[&str]) -> Vec<String> {
-    base.iter().filter(|a| !a.is_empty()).chain(last).map(|a| a.to_string()).collect()
+    base.iter().chain(last).map(|a| a.to_string()).collect()
 }
 
 fn strs(v: &[String]) -> Vec<&str> {
@@ -723,7 +715,6 @@ fn model_impl(r: &Resolved, d: &Derivs, ty: &str) -> Impl {
         body: vec!["&Self::INFO".into()],
         ..Function::new("info")
     };
-    let point_c64 = |last: &[&str]| with_last(&POINT_ARGS, last);
     Impl {
         trait_name: Some("Model".into()),
         ty: ty.to_string(),
@@ -773,12 +764,12 @@ fn model_impl(r: &Resolved, d: &Derivs, ty: &str) -> Impl {
             ),
             Item::Function(method(
                 Function::new("bilinear")
-                    .args(&strs(&point_c64(&["a_: &[C64]", "b_: &[C64]", "out_: &mut [C64]"])))
+                    .args(&strs(&with_last(&POINT_ARGS, &["a_: &[C64]", "b_: &[C64]", "out_: &mut [C64]"])))
                     .forward("bilinear_t"),
             )),
             Item::Function(method(
                 Function::new("trilinear")
-                    .args(&strs(&point_c64(&["a_: &[C64]", "b_: &[C64]", "c_: &[C64]", "out_: &mut [C64]"])))
+                    .args(&strs(&with_last(&POINT_ARGS, &["a_: &[C64]", "b_: &[C64]", "c_: &[C64]", "out_: &mut [C64]"])))
                     .forward("trilinear_t"),
             )),
         ],

@@ -194,16 +194,18 @@ impl<'m> Tracker<'m> {
         let mut found: Vec<HopfPoint> = Vec::new();
         let first = self.lin(mus[0])?.roots(self.opts);
         let mut prev = first.clone();
-        for (k, w) in mus.windows(2).enumerate() {
+        // (the sample where the roots stop being trustworthy, and why)
+        let mut stop = self.unresolved(&first).map(|why| (mus[0], why));
+        for w in mus.windows(2) {
             let next = self.lin(w[1])?.roots(self.opts);
-            let why = self.unresolved(&next).or_else(|| if k == 0 { self.unresolved(&first) } else { None });
-            if let Some(why) = why {
+            stop = stop.or_else(|| self.unresolved(&next).map(|why| (w[1], why)));
+            if let Some((at, why)) = stop {
                 // beyond here the count of unstable roots cannot be trusted: say so
                 found.sort_by(|a, b| a.critical.total_cmp(&b.critical));
                 let list: Vec<String> = found.iter().map(|h| format!("{:.9}", h.critical)).collect();
                 return Err(HopfError::Unresolved {
                     param: name,
-                    at: if k == 0 && self.unresolved(&first).is_some() { w[0] } else { w[1] },
+                    at,
                     nodes: self.opts.nodes,
                     count: self.opts.count,
                     why,

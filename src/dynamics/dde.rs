@@ -229,19 +229,7 @@ impl<'m> Simulator<'m> {
     }
 
     fn check_params(&self) -> Result<(), SimError> {
-        let info = self.model.info();
-        for (i, pi) in info.params.iter().enumerate() {
-            if !self.p[i].is_finite() {
-                return Err(SimError::Invalid(format!("parameter {} = {}", pi.name, self.p[i])));
-            }
-            if pi.is_delay && self.p[i] != 0.0 {
-                within(&format!("delay {}", pi.name), self.p[i], limits::DELAY, " s")?;
-            }
-        }
-        if self.pd.iter().any(|v| !v.is_finite()) {
-            return Err(SimError::Invalid("a derived constant is not finite for these parameters".into()));
-        }
-        Ok(())
+        check_params(self.model, &self.p, &self.pd)
     }
 
     fn delays(&self) -> Vec<f64> {
@@ -759,9 +747,9 @@ impl<'m> Simulator<'m> {
                 history.end()
             )));
         }
-        // the parameters (delays within their limits, derived constants finite) as a new simulator checks them
-        Simulator::new(model, &p, &x, 0.0, opts).map_err(|e| BytesError::Invalid(format!("simulator: {e}")))?;
         let pd = model.pd(&p);
+        // the parameters (delays within their limits, derived constants finite) as a new simulator checks them
+        check_params(model, &p, &pd).map_err(|e| BytesError::Invalid(format!("simulator: {e}")))?;
         Ok(Simulator {
             model,
             pd,
@@ -803,6 +791,22 @@ pub mod limits {
 fn within(what: &str, v: f64, (lo, hi): (f64, f64), unit: &str) -> Result<(), SimError> {
     if !(v >= lo && v <= hi) {
         return Err(SimError::Invalid(format!("{what} = {v}{unit} lies outside [{lo:e}, {hi:e}]{unit}")));
+    }
+    Ok(())
+}
+
+/// Finite parameters, delays 0 or within [`limits::DELAY`], finite derived constants `pd`.
+fn check_params(model: &dyn Model, p: &[f64], pd: &[f64]) -> Result<(), SimError> {
+    for (pi, &v) in model.info().params.iter().zip(p) {
+        if !v.is_finite() {
+            return Err(SimError::Invalid(format!("parameter {} = {v}", pi.name)));
+        }
+        if pi.is_delay && v != 0.0 {
+            within(&format!("delay {}", pi.name), v, limits::DELAY, " s")?;
+        }
+    }
+    if pd.iter().any(|v| !v.is_finite()) {
+        return Err(SimError::Invalid("a derived constant is not finite for these parameters".into()));
     }
     Ok(())
 }
