@@ -1,5 +1,6 @@
 """Every FMU is correct FMI 2.0 according to tools nobody on this project wrote."""
 
+import os
 import subprocess
 import sys
 import pathlib
@@ -40,3 +41,17 @@ def test_model_description_as_fmpy_reads_it(fmus):
     outputs = {u.variable.name: u.dependencies for u in md.outputs}
     assert outputs["delta"] == [], "a state has no direct feedthrough"
     assert {d.name for d in outputs["gap"]} == {"z_h"}
+
+
+@pytest.mark.parametrize("fmu_id", IDS)
+def test_binaries_for_linux_and_windows(fmus, fmu_id):
+    """linux64 always; win64 too when scripts/test-all built it (MAGLEV_WIN64_REQUIRED):
+    the FMUs validated above then carry both."""
+    import zipfile
+
+    names = set(zipfile.ZipFile(fmus[fmu_id]).namelist())
+    assert f"binaries/linux64/{fmu_id}.so" in names
+    if os.environ.get("MAGLEV_WIN64_REQUIRED"):
+        assert f"binaries/win64/{fmu_id}.dll" in names, sorted(names)
+    platforms = {n.split("/")[1] for n in names if n.startswith("binaries/")}
+    assert platforms <= {"linux64", "win64"}, platforms

@@ -2,7 +2,11 @@
 //!
 //! One shared library serves all models: `fmi2Instantiate` picks the model
 //! by its GUID, so the same binary is packaged as
-//! `binaries/linux64/<modelIdentifier>.so` in every FMU (`maglev fmu build`).
+//! `binaries/linux64/<modelIdentifier>.so` in every FMU (`maglev fmu build`),
+//! and the same source built for Windows as `binaries/win64/<modelIdentifier>.dll`
+//! (`scripts/build-win64`). Nothing here depends on the platform but the
+//! decoding of resource URIs ([`uri`]); serialised states are little-endian
+//! with fixed-width fields, so a state saved on one platform restores on the other.
 //! Every exported function checks its pointers, catches panics and reports
 //! errors through the importer's logger; Model Exchange functions return
 //! fmi2Error.
@@ -11,6 +15,7 @@
 
 pub mod instance;
 pub mod status;
+pub mod uri;
 
 use std::ffi::{c_char, c_int, c_uint, c_void, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -19,6 +24,7 @@ use instance::{error, Instance, Message, Outcome};
 use maglev::dynamics::model::Model;
 use maglev::fmi::LogCategory;
 use status::{LogFilter, Status};
+use uri::resource_path;
 
 pub type fmi2Component = *mut c_void;
 pub type fmi2ComponentEnvironment = *mut c_void;
@@ -241,42 +247,6 @@ unsafe fn store_state(slot: &mut fmi2FMUstate, bytes: Vec<u8>) {
     // SAFETY: the caller's contract on the old handle.
     unsafe { free_state(*slot) };
     *slot = new_state(bytes);
-}
-
-/// Decodes `file:///path`, `file:/path` and `file://localhost/path`, with percent-escapes.
-pub fn resource_path(uri: &str) -> Result<std::path::PathBuf, String> {
-    let rest = uri.strip_prefix("file:").ok_or_else(|| format!("resourceLocation `{uri}` is not a file: URI"))?;
-    let path = if let Some(r) = rest.strip_prefix("//") {
-        let slash = r.find('/').ok_or_else(|| format!("resourceLocation `{uri}` has no path"))?;
-        let host = &r[..slash];
-        if !host.is_empty() && host != "localhost" {
-            return Err(format!("resourceLocation `{uri}` names a remote host `{host}`"));
-        }
-        &r[slash..]
-    } else {
-        rest
-    };
-    if !path.starts_with('/') {
-        return Err(format!("resourceLocation `{uri}` is not an absolute path"));
-    }
-    let bytes = path.as_bytes();
-    let mut out = Vec::with_capacity(bytes.len());
-    let mut i = 0;
-    while i < bytes.len() {
-        if bytes[i] == b'%' {
-            let hex =
-                path.get(i + 1..i + 3).ok_or_else(|| format!("resourceLocation `{uri}` has a broken %-escape"))?;
-            let v = u8::from_str_radix(hex, 16)
-                .map_err(|_| format!("resourceLocation `{uri}` has a broken %-escape `%{hex}`"))?;
-            out.push(v);
-            i += 3;
-        } else {
-            out.push(bytes[i]);
-            i += 1;
-        }
-    }
-    let s = String::from_utf8(out).map_err(|_| format!("resourceLocation `{uri}` is not UTF-8 after decoding"))?;
-    Ok(std::path::PathBuf::from(s))
 }
 
 // ---------------------------------------------------------------- common
@@ -877,19 +847,4 @@ model_exchange_only! {
     fmi2GetEventIndicators(ind: *mut fmi2Real, ni: usize);
     fmi2GetContinuousStates(x: *mut fmi2Real, nx: usize);
     fmi2GetNominalsOfContinuousStates(x: *mut fmi2Real, nx: usize);
-}
-
-#[cfg(test)]
-mod tests {
-    use super::resource_path;
-
-    #[test]
-    fn resource_uris() {
-        assert_eq!(resource_path("file:///tmp/a%20b/res").unwrap().to_str(), Some("/tmp/a b/res"));
-        assert_eq!(resource_path("file:/tmp/x").unwrap().to_str(), Some("/tmp/x"));
-        assert_eq!(resource_path("file://localhost/tmp/x").unwrap().to_str(), Some("/tmp/x"));
-        assert!(resource_path("http://x/y").is_err());
-        assert!(resource_path("file://server/share").is_err());
-        assert!(resource_path("file:///tmp/%zz").is_err());
-    }
 }

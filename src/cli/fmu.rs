@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use maglev::dynamics::model::Model;
-use maglev::fmi::package::{build_fmu, default_binary};
+use maglev::fmi::package::{build_fmu, default_binary, Binaries, Platform};
 
 use super::{sayln, CliError};
 
@@ -37,7 +37,7 @@ pub struct CrossCheck {
 
 impl CrossCheck {
     pub fn run(&self) -> Result<(), CliError> {
-        let binary = self.binary.as_ref().map(PathBuf::from).unwrap_or_else(default_binary);
+        let binary = self.binary.as_ref().map(PathBuf::from).unwrap_or_else(|| default_binary(Platform::Linux64));
         let dirs = maglev::fmi::crosscheck::write_tree(maglev::dynamics::models::ALL, &binary, Path::new(&self.out))?;
         for d in dirs {
             sayln!("{}", d.display());
@@ -56,14 +56,55 @@ pub struct Build {
     /// Output folder.
     #[arg(long, default_value = "out/fmus")]
     pub out: String,
-    /// The maglev-fmu shared library (default: libmaglev_fmu.so next to this executable).
+    /// The platforms whose binaries the FMUs carry, comma-separated: linux64, win64.
+    /// Default: linux64, and win64 when its library has been built (a note says when it has not).
+    #[arg(long, value_delimiter = ',', value_parser = parse_platform)]
+    pub platforms: Vec<Platform>,
+    /// The linux64 maglev-fmu library (default: libmaglev_fmu.so next to this executable, or $MAGLEV_FMU_LIBRARY).
     #[arg(long)]
     pub binary: Option<String>,
+    /// The win64 maglev-fmu library (default: scripts/build-win64's maglev_fmu.dll, or $MAGLEV_FMU_LIBRARY_WIN64).
+    #[arg(long)]
+    pub binary_win64: Option<String>,
+}
+
+fn parse_platform(s: &str) -> Result<Platform, String> {
+    Platform::from_folder(s).ok_or_else(|| format!("unknown platform `{s}` (known: linux64, win64)"))
 }
 
 impl Build {
+    /// The chosen platforms' libraries; by default win64 only when it exists.
+    fn binaries(&self) -> Binaries {
+        let path = |p: Platform| {
+            let given = match p {
+                Platform::Linux64 => &self.binary,
+                Platform::Win64 => &self.binary_win64,
+            };
+            given.as_ref().map(PathBuf::from).unwrap_or_else(|| default_binary(p))
+        };
+        let mut b = Binaries::default();
+        if self.platforms.is_empty() {
+            b = b.with(Platform::Linux64, path(Platform::Linux64));
+            let win = path(Platform::Win64);
+            if win.is_file() {
+                b = b.with(Platform::Win64, win);
+            } else {
+                // on stderr: stdout lists the FMUs written
+                eprintln!(
+                    "note: no win64 library at {}; the FMUs carry linux64 only. To add Windows, {}.",
+                    win.display(),
+                    Platform::Win64.how_to_build()
+                );
+            }
+        }
+        for &p in &self.platforms {
+            b = b.with(p, path(p));
+        }
+        b
+    }
+
     pub fn run(&self) -> Result<(), CliError> {
-        let binary = self.binary.as_ref().map(PathBuf::from).unwrap_or_else(default_binary);
+        let binaries = self.binaries();
         let selected: Vec<&'static dyn Model> = match (&self.model, self.all) {
             (None, true) => maglev::dynamics::models::ALL.to_vec(),
             (Some(m), false) if maglev::dynamics::scenario::is_path(m) => maglev::dynamics::runtime::load(Path::new(m))
@@ -78,7 +119,7 @@ impl Build {
             _ => return Err(CliError::Usage("give a model file or --all".into())),
         };
         for m in selected {
-            sayln!("{}", build_fmu(m, &binary, Path::new(&self.out))?.display());
+            sayln!("{}", build_fmu(m, &binaries, Path::new(&self.out))?.display());
         }
         Ok(())
     }

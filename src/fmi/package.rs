@@ -1,6 +1,8 @@
 //! Packaging: `DIR/<modelIdentifier>.fmu` with the model description, the
-//! shared library of `maglev-fmu` under `binaries/linux64/`, an HTML page
-//! under `documentation/` and the equations under `resources/`.
+//! shared library of `maglev-fmu` for each platform (`binaries/linux64/`,
+//! `binaries/win64/`), an HTML page under `documentation/` and the equations
+//! under `resources/`. Every platform's binary is the same source built for
+//! it; the model description and the GUIDs do not depend on the platform.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -9,35 +11,149 @@ use super::description::{default_start_states, model_description, DescriptionErr
 use super::{model_identifier, Layout, Role};
 use crate::dynamics::model::Model;
 
+/// A platform an FMU carries a binary for (FMI 2.0, section 2.2.2: the
+/// folder under `binaries/` and the extension of the shared library).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Platform {
+    Linux64,
+    Win64,
+}
+
+impl Platform {
+    pub const ALL: [Platform; 2] = [Platform::Linux64, Platform::Win64];
+
+    /// The folder name under `binaries/`.
+    pub fn folder(self) -> &'static str {
+        match self {
+            Platform::Linux64 => "linux64",
+            Platform::Win64 => "win64",
+        }
+    }
+
+    /// The extension of the shared library.
+    pub fn extension(self) -> &'static str {
+        match self {
+            Platform::Linux64 => "so",
+            Platform::Win64 => "dll",
+        }
+    }
+
+    /// The platform of a folder name (`linux64`, `win64`).
+    pub fn from_folder(name: &str) -> Option<Platform> {
+        Platform::ALL.into_iter().find(|p| p.folder() == name)
+    }
+
+    /// The environment variable naming this platform's `maglev-fmu` library.
+    pub fn env_var(self) -> &'static str {
+        match self {
+            Platform::Linux64 => "MAGLEV_FMU_LIBRARY",
+            Platform::Win64 => "MAGLEV_FMU_LIBRARY_WIN64",
+        }
+    }
+
+    /// How to build the library when it is missing.
+    pub fn how_to_build(self) -> &'static str {
+        match self {
+            Platform::Linux64 => "build it with `cargo build --release -p maglev-fmu`",
+            Platform::Win64 => {
+                "build it with `bash scripts/build-win64` (Debian's rustc-web and mingw-w64), or with rustup: `rustup target add x86_64-pc-windows-gnu` and `cargo build --release --target x86_64-pc-windows-gnu -p maglev-fmu` (mingw-w64 as the linker)"
+            }
+        }
+    }
+}
+
+impl std::fmt::Display for Platform {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.folder())
+    }
+}
+
 /// Errors of `maglev fmu build`.
 #[derive(Debug, thiserror::Error)]
 pub enum PackageError {
     #[error(transparent)]
     Description(#[from] DescriptionError),
-    #[error(
-        "the FMU library {0} does not exist; build it with `cargo build --release -p maglev-fmu` and pass --binary (or set MAGLEV_FMU_LIBRARY)"
-    )]
-    NoBinary(PathBuf),
+    #[error("the {0} FMU library {1} does not exist; {how} and pass its path (or set {var})", how = .0.how_to_build(), var = .0.env_var())]
+    NoBinary(Platform, PathBuf),
+    #[error("no platform chosen: an FMU needs at least one binary")]
+    NoPlatform,
     #[error("{0}: {1}")]
     Io(PathBuf, std::io::Error),
     #[error("cannot write the zip archive: {0}")]
     Zip(String),
 }
 
-/// The `maglev-fmu` shared library: `$MAGLEV_FMU_LIBRARY` if set (for an
-/// installed `maglev`), else the newest one next to the running executable
-/// (cargo's `target/<profile>/` or its `deps/`).
-pub fn default_binary() -> PathBuf {
-    if let Some(p) = std::env::var_os("MAGLEV_FMU_LIBRARY") {
+/// The shared libraries an FMU carries, one per platform.
+#[derive(Debug, Clone, Default)]
+pub struct Binaries(Vec<(Platform, PathBuf)>);
+
+impl Binaries {
+    /// The Linux library only.
+    pub fn linux(path: impl Into<PathBuf>) -> Self {
+        Binaries(vec![(Platform::Linux64, path.into())])
+    }
+
+    /// Adds (or replaces) the library of `platform`.
+    pub fn with(mut self, platform: Platform, path: impl Into<PathBuf>) -> Self {
+        self.0.retain(|(p, _)| *p != platform);
+        self.0.push((platform, path.into()));
+        self.0.sort();
+        self
+    }
+
+    /// The platforms and their libraries.
+    pub fn iter(&self) -> impl Iterator<Item = (Platform, &Path)> {
+        self.0.iter().map(|(p, b)| (*p, b.as_path()))
+    }
+
+    /// Every library exists (checked before anything is written).
+    pub fn check(&self) -> Result<(), PackageError> {
+        if self.0.is_empty() {
+            return Err(PackageError::NoPlatform);
+        }
+        match self.0.iter().find(|(_, b)| !b.is_file()) {
+            Some((p, b)) => Err(PackageError::NoBinary(*p, b.clone())),
+            None => Ok(()),
+        }
+    }
+}
+
+/// The `maglev-fmu` library of `platform`: the path in its environment
+/// variable if set (for an installed `maglev`), else the newest one where
+/// cargo puts it relative to the running executable: `target/<profile>/` (or
+/// its `deps/`) for Linux, `target/win64/x86_64-pc-windows-gnu/<profile>/`
+/// for Windows (`scripts/build-win64`).
+pub fn default_binary(platform: Platform) -> PathBuf {
+    if let Some(p) = std::env::var_os(platform.env_var()) {
         return PathBuf::from(p);
     }
     let exe = std::env::current_exe().unwrap_or_default();
     let dir = exe.parent().map(Path::to_path_buf).unwrap_or_default();
-    let newest = [dir.join("libmaglev_fmu.so"), dir.join("deps/libmaglev_fmu.so"), dir.join("../libmaglev_fmu.so")]
-        .into_iter()
-        .filter_map(|p| Some((std::fs::metadata(&p).ok()?.modified().ok()?, p)))
+    let candidates: Vec<PathBuf> = match platform {
+        Platform::Linux64 => ["", "deps", ".."].iter().map(|d| dir.join(d).join("libmaglev_fmu.so")).collect(),
+        Platform::Win64 => {
+            let profile = dir.file_name().filter(|n| *n != "deps").map(PathBuf::from);
+            let cargo = |up: &str, profile: &Path| {
+                dir.join(up).join("win64/x86_64-pc-windows-gnu").join(profile).join("maglev_fmu.dll")
+            };
+            let mut c = vec![dir.join("maglev_fmu.dll")];
+            match profile {
+                Some(p) => c.push(cargo("..", &p)),
+                // target/<profile>/deps/
+                None => {
+                    if let Some(p) = dir.parent().and_then(Path::file_name) {
+                        c.push(cargo("../..", Path::new(p)));
+                    }
+                }
+            }
+            c
+        }
+    };
+    let newest = candidates
+        .iter()
+        .filter_map(|p| Some((std::fs::metadata(p).ok()?.modified().ok()?, p.clone())))
         .max_by_key(|(t, _)| *t);
-    newest.map(|(_, p)| p).unwrap_or_else(|| dir.join("libmaglev_fmu.so"))
+    newest.map(|(_, p)| p).unwrap_or_else(|| candidates[0].clone())
 }
 
 fn esc(s: &str) -> String {
@@ -120,14 +236,15 @@ pub fn documentation(model: &dyn Model) -> String {
 }
 
 /// Builds `out_dir/<modelIdentifier>.fmu` and returns its path.
-pub fn build_fmu(model: &dyn Model, binary: &Path, out_dir: &Path) -> Result<PathBuf, PackageError> {
-    if !binary.exists() {
-        return Err(PackageError::NoBinary(binary.to_path_buf()));
-    }
+pub fn build_fmu(model: &dyn Model, binaries: &Binaries, out_dir: &Path) -> Result<PathBuf, PackageError> {
+    binaries.check()?;
     let info = model.info();
     let id = model_identifier(info);
     let xml = model_description(model)?;
-    let so = std::fs::read(binary).map_err(|e| PackageError::Io(binary.to_path_buf(), e))?;
+    let libraries = binaries
+        .iter()
+        .map(|(p, b)| Ok((p, std::fs::read(b).map_err(|e| PackageError::Io(b.to_path_buf(), e))?)))
+        .collect::<Result<Vec<_>, PackageError>>()?;
     std::fs::create_dir_all(out_dir).map_err(|e| PackageError::Io(out_dir.to_path_buf(), e))?;
     let path = out_dir.join(format!("{id}.fmu"));
     let file = std::fs::File::create(&path).map_err(|e| PackageError::Io(path.clone(), e))?;
@@ -144,10 +261,12 @@ pub fn build_fmu(model: &dyn Model, binary: &Path, out_dir: &Path) -> Result<Pat
     let doc = documentation(model);
     let mut entries: Vec<(String, &[u8], zip::write::SimpleFileOptions)> = vec![
         ("modelDescription.xml".into(), xml.as_bytes(), opts),
-        (format!("binaries/linux64/{id}.so"), &so, so_opts),
         ("documentation/index.html".into(), doc.as_bytes(), opts),
         ("resources/equations.txt".into(), equations.as_bytes(), opts),
     ];
+    for (p, bytes) in &libraries {
+        entries.push((format!("binaries/{}/{id}.{}", p.folder(), p.extension()), bytes.as_slice(), so_opts));
+    }
     // a model loaded from a file at run time travels with the FMU: the one
     // generic library loads it from resources/ by its GUID (see maglev-fmu)
     if let Some(text) = model.model_file_text() {

@@ -10,25 +10,32 @@ pub const LIMIT_S: u64 = 300;
 
 /// `maglev args...` in `cwd`: (success, stdout, stderr).
 pub fn maglev_in(cwd: &Path, args: &[&str]) -> (bool, String, String) {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_maglev"));
+    cmd.args(args).current_dir(cwd);
+    limited(cmd, LIMIT_S)
+}
+
+/// Runs `cmd` (stdin closed) and kills it after `limit_s` seconds, which
+/// fails the test: (success, stdout, stderr).
+pub fn limited(mut cmd: Command, limit_s: u64) -> (bool, String, String) {
     let dir = tempfile::tempdir().expect("a temp dir");
     let (o, e) = (dir.path().join("out"), dir.path().join("err"));
-    let mut child = Command::new(env!("CARGO_BIN_EXE_maglev"))
-        .args(args)
-        .current_dir(cwd)
+    let what = format!("{cmd:?}");
+    let mut child = cmd
         .stdin(Stdio::null())
         .stdout(std::fs::File::create(&o).expect("stdout file"))
         .stderr(std::fs::File::create(&e).expect("stderr file"))
         .spawn()
-        .expect("maglev runs");
-    let deadline = Instant::now() + Duration::from_secs(LIMIT_S);
+        .unwrap_or_else(|err| panic!("{what} does not start: {err}"));
+    let deadline = Instant::now() + Duration::from_secs(limit_s);
     let status = loop {
-        if let Some(st) = child.try_wait().expect("waiting for maglev") {
+        if let Some(st) = child.try_wait().expect("waiting for the child") {
             break st;
         }
         if Instant::now() > deadline {
             let _ = child.kill();
             let _ = child.wait();
-            panic!("maglev {args:?} did not finish within {LIMIT_S} s");
+            panic!("{what} did not finish within {limit_s} s");
         }
         std::thread::sleep(Duration::from_millis(10));
     };
