@@ -120,14 +120,43 @@ pub fn follow(
     start: DVector<f64>,
     orientation: &DVector<f64>,
     opts: Options,
-    mut accept: impl FnMut(&DVector<f64>) -> Flow,
+    accept: impl FnMut(&DVector<f64>) -> Flow,
 ) -> Result<Vec<DVector<f64>>, ContinuationError> {
+    let (points, stopped) = follow_partial(curve, start, orientation, opts, accept);
+    match stopped {
+        Some(e) => Err(e),
+        None => Ok(points),
+    }
+}
+
+/// [`follow`] that keeps the points found before a failure: the points and,
+/// if the continuation could not go on, why.
+pub fn follow_partial(
+    curve: &impl Curve,
+    start: DVector<f64>,
+    orientation: &DVector<f64>,
+    opts: Options,
+    accept: impl FnMut(&DVector<f64>) -> Flow,
+) -> (Vec<DVector<f64>>, Option<ContinuationError>) {
+    let mut out = Vec::new();
+    let stopped = run(curve, start, orientation, opts, accept, &mut out).err();
+    (out, stopped)
+}
+
+fn run(
+    curve: &impl Curve,
+    start: DVector<f64>,
+    orientation: &DVector<f64>,
+    opts: Options,
+    mut accept: impl FnMut(&DVector<f64>) -> Flow,
+    out: &mut Vec<DVector<f64>>,
+) -> Result<(), ContinuationError> {
     let dim = start.len();
     let mut sc = curve.scales(&start);
     let j0 = curve.evaluate(&start).ok_or(ContinuationError::Start)?.jacobian;
     let mut t = tangent(&j0, orientation, &sc)?;
     let mut y = start;
-    let mut out = vec![y.clone()];
+    out.push(y.clone());
     let mut ds = opts.step;
     while out.len() < opts.max_points {
         let pred = &y + &t * ds;
@@ -181,5 +210,5 @@ pub fn follow(
             ds = (ds * 1.5).min(opts.max_step);
         }
     }
-    Ok(out)
+    Ok(())
 }

@@ -98,23 +98,23 @@ fn basis(n: usize, theta: f64) -> (Vec<f64>, Vec<f64>) {
 /// The Galerkin form of the balance with `n` harmonics: residual and
 /// Jacobian of `omega x' - f(t, x, x(t - tau_k), u, p)` tested against `C^T`
 /// on `M = 8 n + 16` points of the period (eqs. (20)-(24)).
-struct Balance<'m> {
-    model: &'m dyn Model,
-    n: usize,
+pub(crate) struct Balance<'m> {
+    pub(crate) model: &'m dyn Model,
+    pub(crate) n: usize,
     thetas: Vec<f64>,
     /// `C(theta_j)` and `C'(theta_j)` as row matrices.
     rows: Vec<(DMatrix<f64>, DMatrix<f64>)>,
 }
 
 /// Residual, its Jacobian in the coefficients, and the scale of the terms.
-struct Evaluated {
-    r: DVector<f64>,
-    jac: DMatrix<f64>,
-    scale: f64,
+pub(crate) struct Evaluated {
+    pub(crate) r: DVector<f64>,
+    pub(crate) jac: DMatrix<f64>,
+    pub(crate) scale: f64,
 }
 
 impl<'m> Balance<'m> {
-    fn new(model: &'m dyn Model, n: usize) -> Self {
+    pub(crate) fn new(model: &'m dyn Model, n: usize) -> Self {
         let nb = 2 * n + 1;
         let m = 8 * n + 16;
         let thetas: Vec<f64> = (0..m).map(|j| 2.0 * std::f64::consts::PI * j as f64 / m as f64).collect();
@@ -128,13 +128,13 @@ impl<'m> Balance<'m> {
         Balance { model, n, thetas, rows }
     }
 
-    fn nb(&self) -> usize {
+    pub(crate) fn nb(&self) -> usize {
         2 * self.n + 1
     }
 
     /// At coefficients `a` (state-major, `[a0, a1..aN, b1..bN]` per state),
     /// angular frequency `omega` and parameters `p`; `jac` only when asked.
-    fn eval(&self, p: &[f64], omega: f64, a: &[DVector<f64>], jac: bool) -> Evaluated {
+    pub(crate) fn eval(&self, p: &[f64], omega: f64, a: &[DVector<f64>], jac: bool) -> Evaluated {
         let info = self.model.info();
         let ns = info.n_states();
         let nk = info.n_delays();
@@ -196,11 +196,11 @@ impl<'m> Balance<'m> {
     }
 }
 
-fn flat(a: &[DVector<f64>]) -> DVector<f64> {
+pub(crate) fn flat(a: &[DVector<f64>]) -> DVector<f64> {
     DVector::from_iterator(a.iter().map(|v| v.len()).sum(), a.iter().flat_map(|v| v.iter().copied()))
 }
 
-fn unflat(y: &DVector<f64>, ns: usize, nb: usize) -> Vec<DVector<f64>> {
+pub(crate) fn unflat(y: &DVector<f64>, ns: usize, nb: usize) -> Vec<DVector<f64>> {
     (0..ns).map(|i| y.rows(i * nb, nb).into_owned()).collect()
 }
 
@@ -247,7 +247,7 @@ pub fn solve(
 }
 
 /// Central difference of the residual in one scalar (`omega` or a parameter).
-fn column(bal: &Balance, p: &[f64], omega: f64, a: &[DVector<f64>], which: Extra, h: f64) -> DVector<f64> {
+pub(crate) fn column(bal: &Balance, p: &[f64], omega: f64, a: &[DVector<f64>], which: Extra, h: f64) -> DVector<f64> {
     let at = |s: f64| {
         let (mut q, mut w) = (p.to_vec(), omega);
         match which {
@@ -265,7 +265,7 @@ fn column(bal: &Balance, p: &[f64], omega: f64, a: &[DVector<f64>], which: Extra
 }
 
 #[derive(Clone, Copy)]
-enum Extra {
+pub(crate) enum Extra {
     /// The response frequency; for a forced model also the forcing parameter (Hz).
     Omega {
         forcing: Option<usize>,
@@ -273,7 +273,7 @@ enum Extra {
     Param(usize),
 }
 
-fn finish(model: &dyn Model, omega: f64, n: usize, a: Vec<DVector<f64>>) -> Response {
+pub(crate) fn finish(model: &dyn Model, omega: f64, n: usize, a: Vec<DVector<f64>>) -> Response {
     let ns = model.info().n_states();
     let samples = 2048;
     let mut amplitude = vec![0.0; ns];
@@ -295,7 +295,7 @@ fn finish(model: &dyn Model, omega: f64, n: usize, a: Vec<DVector<f64>>) -> Resp
 }
 
 /// The coefficients of `r` with `n` harmonics (truncated or padded with zeros).
-fn pad(r: &Response, n: usize) -> Vec<Vec<f64>> {
+pub(crate) fn pad(r: &Response, n: usize) -> Vec<Vec<f64>> {
     r.coefficients
         .iter()
         .map(|c| {
@@ -505,17 +505,22 @@ impl Curve for FrequencyCurve<'_, '_> {
     /// Each state's coefficients by their current size, omega by the range.
     fn scales(&self, y: &DVector<f64>) -> DVector<f64> {
         let (a, _) = self.unpack(y);
-        let nb = self.bal.nb();
         let mut sc = DVector::<f64>::zeros(y.len());
-        let biggest = a.iter().map(|v| v.rows(1, nb - 1).amax()).fold(0.0, f64::max).max(1e-300);
-        for (i, ai) in a.iter().enumerate() {
-            let s = ai.rows(1, nb - 1).amax().max(1e-6 * biggest);
-            for k in 0..nb {
-                sc[i * nb + k] = s;
-            }
-        }
+        coefficient_scales(&a, &mut sc);
         sc[y.len() - 1] = self.omega_scale;
         sc
+    }
+}
+
+/// Continuation scales of Fourier coefficients: each state's by the size of
+/// its harmonics (at least 1e-6 of the largest state's), into `sc[..ns * nb]`.
+pub(crate) fn coefficient_scales(a: &[DVector<f64>], sc: &mut DVector<f64>) {
+    let nb = a.first().map_or(1, |v| v.len());
+    let harmonics = |v: &DVector<f64>| if nb > 1 { v.rows(1, nb - 1).amax() } else { v.amax() };
+    let biggest = a.iter().map(harmonics).fold(0.0, f64::max).max(1e-300);
+    for (i, ai) in a.iter().enumerate() {
+        let s = harmonics(ai).max(1e-6 * biggest);
+        sc.rows_mut(i * nb, nb).fill(s);
     }
 }
 
@@ -558,7 +563,7 @@ pub fn trace_converged(
 }
 
 /// Rotates the time origin so that the first harmonic of `state` is a pure cosine.
-fn phase_shift(r: &Response, state: usize) -> Vec<DVector<f64>> {
+pub(crate) fn phase_shift(r: &Response, state: usize) -> Vec<DVector<f64>> {
     let n = r.harmonics;
     let c = &r.coefficients[state];
     let phi = c[n + 1].atan2(c[1]);
@@ -578,12 +583,12 @@ fn phase_shift(r: &Response, state: usize) -> Vec<DVector<f64>> {
 
 /// Coefficients, angular frequency (rad/s) and parameters of a solution with
 /// the frequency (and possibly a parameter) among the unknowns.
-type FreeSolution = (Vec<DVector<f64>>, f64, Vec<f64>);
+pub(crate) type FreeSolution = (Vec<DVector<f64>>, f64, Vec<f64>);
 
 /// Newton on the balance with some coefficients pinned and `omega` and
 /// possibly one parameter free; `pinned` are indices into the flattened
 /// coefficients. Returns coefficients, omega and the parameter vector.
-fn solve_free(
+pub(crate) fn solve_free(
     bal: &Balance,
     p: &[f64],
     mut a: Vec<DVector<f64>>,

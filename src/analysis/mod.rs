@@ -3,6 +3,7 @@
 //! Hopf points with their normal forms, periodic responses and orbits,
 //! Floquet multipliers and critical delays.
 
+pub mod branch;
 pub mod continuation;
 pub mod critical;
 pub mod equilibrium;

@@ -1,0 +1,219 @@
+//! Branches of periodic orbits far from their Hopf points, checked against
+//! direct simulation (another method: Dormand-Prince on the model, no
+//! harmonic balance), against the normal form near the Hopf point, and
+//! their multipliers against the variational monodromy matrix.
+
+use maglev::analysis::branch::{from_hopf, Branch, End, Options, SpecialKind};
+use maglev::analysis::hopf::{HopfPoint, Tracker};
+use maglev::analysis::orbit::monodromy_variational;
+use maglev::dynamics::dde::{Options as SimOptions, Simulator};
+use maglev::dynamics::model::Model;
+use maglev::dynamics::models;
+use maglev::dynamics::params::with;
+
+fn model(name: &str, variant: Option<&str>) -> &'static dyn Model {
+    models::find(name, variant).expect("a built-in model")
+}
+
+fn hopf(m: &dyn Model, p: &[f64], param: &str, lo: f64, hi: f64) -> HopfPoint {
+    Tracker::new(m, p, param).unwrap().crossings(lo, hi, 40).unwrap().remove(0)
+}
+
+fn params(m: &dyn Model, sets: &[(&str, f64)]) -> Vec<f64> {
+    let info = m.info();
+    let mut p = info.default_params();
+    for &(k, v) in sets {
+        p[info.param(k).unwrap()] = v;
+    }
+    p
+}
+
+/// Period (mean over up-crossings of the mid level) and half peak-to-peak
+/// amplitude of `state` over `periods` cycles of a simulation at rtol 1e-11,
+/// after `settle` seconds; extremes refined by a parabola through three
+/// samples, `samples_per_period` samples a cycle. Up-crossings are linearly
+/// interpolated: their bias is the same on every cycle and cancels in the mean.
+fn simulated_cycle(
+    mut sim: Simulator,
+    state: usize,
+    settle: f64,
+    period_guess: f64,
+    periods: usize,
+) -> Result<(f64, f64), String> {
+    let spp = 4000;
+    sim.advance(settle).map_err(|e| e.to_string())?;
+    let dt = period_guess / spp as f64;
+    let t0 = sim.time();
+    let mut xs = Vec::with_capacity(spp * periods + 1);
+    xs.push(sim.state()[state]);
+    for k in 1..=spp * periods {
+        sim.advance(t0 + k as f64 * dt).map_err(|e| e.to_string())?;
+        xs.push(sim.state()[state]);
+    }
+    let peak = |sign: f64| {
+        let mut best = f64::NEG_INFINITY;
+        for k in 1..xs.len() - 1 {
+            let (a, b, c) = (sign * xs[k - 1], sign * xs[k], sign * xs[k + 1]);
+            if b >= a && b >= c {
+                let den = a - 2.0 * b + c;
+                let v = if den != 0.0 { b - (a - c) * (a - c) / (8.0 * den) } else { b };
+                best = best.max(v);
+            }
+        }
+        sign * best
+    };
+    let (hi, lo) = (peak(1.0), peak(-1.0));
+    let mid = 0.5 * (hi + lo);
+    let ups: Vec<f64> = (0..xs.len() - 1)
+        .filter(|&k| xs[k] < mid && xs[k + 1] >= mid)
+        .map(|k| t0 + (k as f64 + (mid - xs[k]) / (xs[k + 1] - xs[k])) * dt)
+        .collect();
+    assert!(ups.len() >= 2, "fewer than two cycles");
+    let period = (ups[ups.len() - 1] - ups[0]) / (ups.len() - 1) as f64;
+    Ok((period, 0.5 * (hi - lo)))
+}
+
+fn tight() -> SimOptions {
+    SimOptions { rtol: 1e-11, atol: 1e-14, h_max: 1e-3, ..SimOptions::default() }
+}
+
+/// Hu 2020's beam_mode (k_d = 100 V s/m): the supercritical branch from
+/// k_p0 = 1690.68 V/m to 1850 V/m, where the gap oscillates by about 13 mm.
+/// At 1750, 1800 and 1850 V/m the orbit's period and the gap's amplitude
+/// equal a simulation settled on the cycle from the disturbed equilibrium
+/// (1e-6 and 1e-4 relative), the nontrivial multipliers lie inside the unit
+/// circle, the trivial one is 1 to 1e-8, and the multipliers equal the
+/// eigenvalues of the variational monodromy matrix along the orbit.
+#[test]
+fn beam_mode_branch_equals_simulation_far_from_the_hopf_point() {
+    let m = model("beam_mode", None);
+    let p = params(m, &[("kd", 100.0)]);
+    let h = hopf(m, &p, "kp", 1000.0, 1850.0);
+    assert!((h.critical - 1690.681).abs() < 1e-3, "{}", h.critical);
+    let b = from_hopf(m, &h, &Options::new((1000.0, 1850.0)), |_| {}).unwrap();
+    assert_eq!(b.end, End::Range, "{:?}", b.end);
+    assert_eq!(b.points.last().unwrap().param, 1850.0);
+    assert!(b.points.iter().all(|q| q.stable), "supercritical: every orbit stable");
+    let kp = m.info().param("kp").unwrap();
+    for value in [1750.0, 1800.0, 1850.0] {
+        let o = b.at(m, value, 24).expect("an orbit at the value");
+        let r = &o.response;
+        assert!(o.largest < 1.0, "{value}: largest nontrivial |mu| = {}", o.largest);
+        assert!((o.trivial - 1.0).norm() < 1e-8, "{value}: trivial {}", o.trivial);
+        assert!(o.accuracy < 1e-10, "{value}: tail {}", o.accuracy);
+        // direct simulation from 1 mm off the equilibrium, settled for 150 cycles
+        let q = with(&p, kp, value);
+        let mut x0 = m.equilibrium_point(&m.pd(&q));
+        x0[0] += 1e-3;
+        let sim = Simulator::new(m, &q, &x0, 0.0, tight()).unwrap();
+        let (period, amp) = simulated_cycle(sim, 0, 150.0 * r.period(), r.period(), 10).unwrap();
+        let (dt, da) = ((period - r.period()).abs() / period, (amp - r.amplitude[0]).abs() / amp);
+        eprintln!(
+            "kp = {value}: T = {:.12} s (simulated {period:.12}, {dt:.1e}), gap amplitude {:.9e} m ({da:.1e}), |mu|max {:.6}, trivial {:.1e}",
+            r.period(),
+            r.amplitude[0],
+            o.largest,
+            (o.trivial - 1.0).norm()
+        );
+        assert!(dt < 1e-6, "{value}: period {} vs simulated {period}", r.period());
+        assert!(da < 1e-4, "{value}: amplitude {} vs simulated {amp}", r.amplitude[0]);
+        // a second way to the multipliers: the monodromy matrix of the variational ODE
+        let mono = monodromy_variational(m, &q, &r.at(0.0), r.period(), 20000);
+        let mut eig: Vec<_> = maglev::analysis::spectrum::eigenvalues(&mono);
+        eig.sort_by(|a, b| b.norm().total_cmp(&a.norm()));
+        let mut ours: Vec<_> = o.multipliers.iter().copied().chain([o.trivial]).collect();
+        ours.sort_by(|a, b| b.norm().total_cmp(&a.norm()));
+        for (a, z) in ours.iter().zip(&eig).take(3) {
+            assert!((a - z).norm() < 1e-6, "{value}: multiplier {a} vs monodromy {z}");
+        }
+    }
+}
+
+/// Near the Hopf point the branch follows the normal form: period
+/// `T_c + dT/dmu (mu - mu_c)`, amplitude `a sqrt|mu - mu_c|`.
+fn near_hopf_agrees_with_normal_form(b: &Branch) {
+    let h = &b.hopf;
+    let first = &b.points[0];
+    let dmu = first.param - h.critical;
+    assert!((dmu > 0.0) == h.above, "the orbits lie on the side the normal form says");
+    let t_nf = h.period + h.period_slope * dmu;
+    assert!(((first.response.period() - t_nf) / t_nf).abs() < 1e-5, "{} vs {t_nf}", first.response.period());
+    let s = b.phase_state;
+    let a_nf = h.amplitude[s] * dmu.abs().sqrt();
+    assert!(((first.response.amplitude[s] - a_nf) / a_nf).abs() < 2e-2, "{} vs {a_nf}", first.response.amplitude[s]);
+}
+
+/// Wang 2007's delayed_pd (paper variant): the supercritical branch leaves the
+/// physical domain close to tau_c, where the orbit's gap first reaches zero;
+/// simulated from the orbit just below that delay the gap stays open, just
+/// above it closes. With constraints ignored the mathematical branch goes on
+/// past tau_c + 2 ms.
+#[test]
+fn delayed_pd_paper_branch_leaves_the_domain_and_goes_on_when_asked() {
+    let m = model("delayed_pd", Some("paper"));
+    let p = m.info().default_params();
+    let h = hopf(m, &p, "tau", 0.03, 0.06);
+    let b = from_hopf(m, &h, &Options::new((0.03, 0.0495)), |_| {}).unwrap();
+    near_hopf_agrees_with_normal_form(&b);
+    let End::Constraint(why) = &b.end else { panic!("{:?}", b.end) };
+    assert!(why.contains("gap"), "{why}");
+    let sp = b.special.iter().find(|s| s.kind == SpecialKind::Constraint).expect("the constraint point");
+    let tau_x = sp.param;
+    assert!(tau_x > h.critical && tau_x < h.critical + 2e-4, "tau_x = {tau_x}");
+    let tau = m.info().param("tau").unwrap();
+    for (delta, closes) in [(-2e-7, false), (2e-7, true)] {
+        // just past the last orbit kept: from the branch with constraints ignored
+        let o = match b.at(m, tau_x + delta, 24) {
+            Some(o) => o,
+            None => {
+                let mut opts = Options::new((0.03, tau_x + 1e-6));
+                opts.ignore_constraints = true;
+                from_hopf(m, &h, &opts, |_| {}).unwrap().at(m, tau_x + delta, 24).expect("the orbit")
+            }
+        };
+        let q = with(&p, tau, tau_x + delta);
+        let r = o.response.clone();
+        let past = move |t: f64, out: &mut [f64]| out.copy_from_slice(&r.at(t));
+        let sim = Simulator::with_past(m, &q, &past, 0.0, 400, tight()).unwrap();
+        let result = simulated_cycle(sim, 0, 0.0, o.response.period(), 5);
+        assert_eq!(result.is_err(), closes, "tau = tau_x {delta:+e}: {result:?}");
+    }
+    // the mathematical branch, constraints ignored
+    let mut opts = Options::new((0.03, h.critical + 2.2e-3));
+    opts.ignore_constraints = true;
+    let all = from_hopf(m, &h, &opts, |_| {}).unwrap();
+    assert_eq!(all.end, End::Range, "{:?}", all.end);
+    assert!(all.points.last().unwrap().param >= h.critical + 2e-3);
+    assert!(all.special.iter().any(|s| s.kind == SpecialKind::Constraint), "the failure is still reported");
+    assert!(all.points.iter().all(|q| q.stable && q.accuracy < 1e-10));
+}
+
+/// The physical variant's Hopf point is subcritical: the orbits below tau_c
+/// are unstable (a multiplier outside the unit circle) until the branch ends
+/// where the gap closes on the orbit.
+#[test]
+fn delayed_pd_physical_subcritical_branch_is_unstable_until_it_ends() {
+    let m = model("delayed_pd", Some("physical"));
+    let p = m.info().default_params();
+    let h = hopf(m, &p, "tau", 0.03, 0.06);
+    assert!(!h.above && h.l1 > 0.0);
+    let b = from_hopf(m, &h, &Options::new((0.03, 0.06)), |_| {}).unwrap();
+    near_hopf_agrees_with_normal_form(&b);
+    assert!(b.points.iter().all(|q| !q.stable && q.largest > 1.0 && q.param < h.critical));
+    assert!(matches!(b.end, End::Constraint(_)), "{:?}", b.end);
+}
+
+/// Shi 2005's cascade_pid (k_p = 2000 V/m): subcritical in k_d, the unstable
+/// branch continued until the orbit reaches the rail.
+#[test]
+fn cascade_pid_subcritical_branch_is_continued() {
+    let m = model("cascade_pid", None);
+    let p = params(m, &[("kp", 2000.0)]);
+    let h = hopf(m, &p, "kd", 1.0, 2000.0);
+    assert!(h.above && h.l1 > 0.0, "subcritical with the cycle above");
+    let b = from_hopf(m, &h, &Options::new((1.0, 2000.0)), |_| {}).unwrap();
+    near_hopf_agrees_with_normal_form(&b);
+    assert!(b.points.iter().all(|q| !q.stable));
+    assert!(matches!(b.end, End::Constraint(_)), "{:?}", b.end);
+    assert!(b.points.len() > 10);
+}
