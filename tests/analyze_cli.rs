@@ -341,3 +341,75 @@ fn wide_ranges_find_the_first_crossing_or_say_why_they_cannot() {
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert!((v["critical"].as_f64().unwrap() - 0.0472906).abs() < 1e-6);
 }
+
+/// `maglev analyze branch`: the documented JSON keys, the branch to the end
+/// of its range, the orbit far from the Hopf point through `floquet`, and the
+/// reason where the branch leaves the model's domain.
+#[test]
+fn branch_json_and_floquet_along_the_branch() {
+    let (ok, out, err) = maglev(&[
+        "analyze",
+        "branch",
+        "beam_mode",
+        "--param",
+        "kp",
+        "--set",
+        "kd=100",
+        "--range",
+        "1000",
+        "1850",
+        "--json",
+    ]);
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    for k in ["model", "variant", "param", "range", "hopf", "points", "special", "end"] {
+        assert!(v.get(k).is_some(), "missing {k}");
+    }
+    let points = v["points"].as_array().unwrap();
+    for k in ["param", "period", "amplitude", "multipliers", "stable", "largest", "trivial_error", "accuracy"] {
+        assert!(points[0].get(k).is_some(), "points[0] misses {k}");
+    }
+    assert!(points[0]["amplitude"].get("delta").is_some(), "amplitude per state");
+    assert_eq!(v["end"]["reason"], "range");
+    assert_eq!(v["end"]["param"].as_f64(), Some(1850.0));
+    // the case: the orbit at 1800 V/m, reached along the branch
+    let (ok, out, err) =
+        maglev(&["analyze", "floquet", "beam_mode", "--param", "kp", "--set", "kp=1800", "--set", "kd=100", "--json"]);
+    assert!(ok, "{err}");
+    let f: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert!(f["stable"].as_bool().unwrap() && f["trivial_error"].as_f64().unwrap() < 1e-8);
+    // equal to the branch's orbit at the same value (same library call under both commands)
+    let near = points.iter().min_by(|a, b| {
+        let d = |p: &serde_json::Value| (p["param"].as_f64().unwrap() - 1800.0).abs();
+        d(a).total_cmp(&d(b))
+    });
+    let t_branch = near.unwrap()["period"].as_f64().unwrap();
+    assert!((f["period"].as_f64().unwrap() - t_branch).abs() < 2e-3 * t_branch, "{} vs {t_branch}", f["period"]);
+    // delayed_pd (paper): the orbit leaves the domain just above tau_c
+    let (ok, _, err) = maglev(&["analyze", "floquet", "delayed_pd", "--param", "tau", "--set", "tau=0.048"]);
+    assert!(!ok && err.contains("air gap closed") && err.contains("--ignore-constraints"), "{err}");
+    let (ok, out, err) = maglev(&[
+        "analyze",
+        "floquet",
+        "delayed_pd",
+        "--param",
+        "tau",
+        "--set",
+        "tau=0.048",
+        "--ignore-constraints",
+        "--json",
+    ]);
+    assert!(ok, "{err}");
+    let f: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert!(f["trivial_error"].as_f64().unwrap() < 1e-7, "{}", f["trivial_error"]);
+    // bad input: named, at once
+    for (args, says) in [
+        (vec!["analyze", "branch", "beam_mode", "--param", "kq"], "kq"),
+        (vec!["analyze", "branch", "beam_mode", "--param", "kp", "--range", "1850", "1000"], "LO < HI"),
+        (vec!["analyze", "branch", "beam_mode", "--param", "kp", "--nodes", "0"], "--nodes"),
+        (vec!["analyze", "branch", "beam_mode", "--param", "kp", "--range", "1", "2"], "no Hopf"),
+    ] {
+        let (ok, _, err) = maglev(&args);
+        assert!(!ok && err.contains(says), "{args:?}: {err}");
+    }
+}

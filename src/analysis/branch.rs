@@ -52,7 +52,8 @@ pub struct Options {
     pub max_step: f64,
     /// Orbits at most.
     pub max_points: usize,
-    /// Chebyshev nodes of the Floquet collocation (delay models).
+    /// Chebyshev nodes of the Floquet collocation (delay models); 0: no
+    /// multipliers along the branch (when only its end is wanted).
     pub nodes: usize,
     /// Continue past orbits that violate a constraint of the model.
     pub ignore_constraints: bool,
@@ -622,8 +623,11 @@ fn analyse_all(
     let one = |raw: &Raw| -> Result<OrbitPoint, FloquetError> {
         let q = with(p, index, raw.mu);
         let response = ihb::finish(model, raw.omega, raw.n, raw.a.clone());
-        let mu = PeriodicSystem::of(model, &q, &response).multipliers(Discretisation::Chebyshev { nodes })?;
-        let (trivial, rest) = mu.nontrivial();
+        let (trivial, rest) = if nodes == 0 {
+            (C64::new(f64::NAN, 0.0), Vec::new())
+        } else {
+            PeriodicSystem::of(model, &q, &response).multipliers(Discretisation::Chebyshev { nodes })?.nontrivial()
+        };
         let largest = rest.first().map_or(0.0, |z| z.norm());
         Ok(OrbitPoint {
             param: raw.mu,
@@ -633,7 +637,7 @@ fn analyse_all(
             multipliers: rest,
             trivial,
             largest,
-            stable: largest < 1.0,
+            stable: nodes > 0 && largest < 1.0,
         })
     };
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get()).min(raws.len().max(1));

@@ -19,10 +19,11 @@ use std::f64::consts::PI;
 
 use serde::Serialize;
 
+use crate::analysis::branch::{self, Branch, BranchError, End, OrbitPoint};
 use crate::analysis::critical::{self, CriticalError};
 use crate::analysis::floquet::{Discretisation, FloquetError, Multipliers, PeriodicSystem};
 use crate::analysis::hopf::{Direction, HopfError, HopfPoint, Tracker};
-use crate::analysis::ihb::{self, IhbError, Response, TraceOptions};
+use crate::analysis::ihb::{self, IhbError, TraceOptions};
 use crate::dynamics::model::{Model, ModelInfo, C64};
 use crate::dynamics::params::{with, UnknownName};
 
@@ -42,6 +43,8 @@ pub enum AnalysisError {
     Floquet(#[from] FloquetError),
     #[error(transparent)]
     Critical(#[from] CriticalError),
+    #[error(transparent)]
+    Branch(#[from] BranchError),
 }
 
 /// Values per state, keyed by the state's name, in the state's unit.
@@ -307,11 +310,13 @@ pub struct FloquetSummary {
 /// of an autonomous model born at the Hopf point in `param` nearest to its
 /// value; by Chebyshev collocation with `nodes` nodes and by finite
 /// differences with `stages` and twice as many stages; `count` multipliers kept.
+#[allow(clippy::too_many_arguments)]
 pub fn floquet(
     model: &dyn Model,
     p: &[f64],
     forcing: &str,
     param: Option<&str>,
+    ignore_constraints: bool,
     nodes: usize,
     stages: usize,
     count: usize,
@@ -326,7 +331,7 @@ pub fn floquet(
             }
             (ihb::converged(model, p, 2.0 * PI * f, 1e-9, 24)?, false)
         }
-        (_, Some(name)) => (orbit_near_hopf(model, p, name)?, true),
+        (_, Some(name)) => (orbit_on_branch(model, p, name, ignore_constraints, nodes.max(16))?.response, true),
         (None, None) => {
             return Err(AnalysisError::Argument(format!(
                 "{} has no forcing parameter `{forcing}`; for a periodic orbit name the parameter of its Hopf point with --param",
@@ -368,36 +373,233 @@ pub fn floquet(
     })
 }
 
-/// The periodic orbit of an autonomous model near the Hopf point in `name`
-/// closest to its current value: a guess from the eigenvector and the normal
-/// form's amplitude, then harmonic balance with the frequency unknown.
-pub fn orbit_near_hopf(model: &dyn Model, p: &[f64], name: &str) -> Result<Response, AnalysisError> {
+/// The Hopf point in `name` within `[lo, hi]` nearest to the parameter's current value.
+fn nearest_hopf(model: &dyn Model, p: &[f64], name: &str, lo: f64, hi: f64) -> Result<HopfPoint, AnalysisError> {
     let t = Tracker::new(model, p, name)?;
     let v = p[t.index];
-    let (lo, hi) = if v > 0.0 { (0.5 * v, 1.5 * v) } else { (-1.0, 1.0) };
     let hs = t.crossings(lo, hi, 40)?;
-    let h = hs
-        .iter()
+    hs.into_iter()
         .min_by(|a, b| (a.critical - v).abs().total_cmp(&(b.critical - v).abs()))
-        .ok_or_else(|| AnalysisError::Argument(format!("no Hopf point in {name} within [{lo}, {hi}]")))?;
+        .ok_or_else(|| AnalysisError::Argument(format!("no Hopf point in {name} within [{lo}, {hi}]")))
+}
+
+/// The default search range around a parameter's value: half to one and a half times it.
+fn around(v: f64) -> (f64, f64) {
+    if v > 0.0 {
+        (0.5 * v, 1.5 * v)
+    } else {
+        (-1.0, 1.0)
+    }
+}
+
+/// The periodic orbit of an autonomous model at the current value of `name`,
+/// reached along the branch born at the Hopf point nearest to it
+/// ([`branch::from_hopf`]) instead of jumping there from the normal form, so
+/// that it is found wherever the branch reaches. Fails with the branch's
+/// reason where it ends before the value (a constraint of the model fails on
+/// the orbit, unless ignored).
+pub fn orbit_on_branch(
+    model: &dyn Model,
+    p: &[f64],
+    name: &str,
+    ignore_constraints: bool,
+    nodes: usize,
+) -> Result<OrbitPoint, AnalysisError> {
+    let index = model.info().param(name)?;
+    let v = p[index];
+    let (lo, hi) = around(v);
+    let h = nearest_hopf(model, p, name, lo, hi)?;
     if h.direction == Direction::Degenerate {
         return Err(AnalysisError::Argument(format!(
             "the Hopf point in {name} at {} is degenerate (l1 = 0): the normal form predicts no cycle to start from",
             h.critical
         )));
     }
-    if (v > h.critical) != h.above {
-        return Err(AnalysisError::Argument(format!(
-            "{name} = {v} is on the side of the Hopf point at {} without cycles ({}: they exist {})",
-            h.critical,
-            h.direction.name(),
-            if h.above { "above" } else { "below" }
-        )));
+    // the cycle side: straight to the value; otherwise the whole search range
+    // (the branch may fold back past the Hopf point)
+    let cycle_side = (v > h.critical) == h.above && v != h.critical;
+    let range = if cycle_side { (v.min(h.critical), v.max(h.critical)) } else { (lo, hi) };
+    let mut opts = branch::Options::new(range);
+    opts.ignore_constraints = ignore_constraints;
+    // the orbits on the way need no multipliers
+    opts.nodes = 0;
+    let b = branch::from_hopf(model, &h, &opts, |_| {})?;
+    match b.at(model, v, nodes) {
+        Some(o) => Ok(o),
+        None => {
+            let hint = if matches!(b.end, End::Constraint(_)) {
+                " (--ignore-constraints continues the mathematical branch)"
+            } else {
+                ""
+            };
+            let side = if h.above { "above" } else { "below" };
+            Err(AnalysisError::Argument(if cycle_side {
+                format!(
+                    "the branch of orbits from the Hopf point at {name} = {} ({}, cycles {side}) ends before {name} = {v}: {}{hint}",
+                    h.critical,
+                    h.direction.name(),
+                    b.end.reason(),
+                )
+            } else {
+                format!(
+                    "{name} = {v} is on the side of the Hopf point at {} without cycles ({}: they exist {side}), and the branch from it does not come back to {v}: it ends at {name} = {}: {}{hint}",
+                    h.critical,
+                    h.direction.name(),
+                    b.points.last().map_or(h.critical, |o| o.param),
+                    b.end.reason(),
+                )
+            }))
+        }
     }
-    let ratio = |k: usize| h.q[k].norm() / h.amplitude[k].max(1e-300);
-    let state = (0..h.q.len()).max_by(|&a, &b| ratio(a).total_cmp(&ratio(b))).unwrap_or(0);
-    let amp = h.amplitude[state] * (v - h.critical).abs().sqrt();
-    Ok(ihb::orbit(model, p, &ihb::hopf_guess(h, state, amp, 7), state)?)
+}
+
+// ---------------------------------------------------------------- branches
+
+/// One orbit of a branch (`maglev analyze branch --json`, `points`).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct BranchOrbit {
+    pub param: f64,
+    /// s.
+    pub period: f64,
+    pub harmonics: usize,
+    /// Relative size of the highest two harmonics: the orbit's estimated relative error.
+    pub accuracy: f64,
+    /// Half peak-to-peak amplitude of every state.
+    pub amplitude: StateValues,
+    pub mean: StateValues,
+    /// Nontrivial Floquet multipliers `[re, im]`, largest modulus first.
+    pub multipliers: Vec<[f64; 2]>,
+    pub largest: f64,
+    /// `|mu - 1|` of the trivial multiplier.
+    pub trivial_error: f64,
+    pub stable: bool,
+    /// Smallest value of the model's constraints on the orbit (positive: inside its domain).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub margin: Option<f64>,
+}
+
+/// A special point of a branch (`special`).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct BranchSpecial {
+    /// "fold", "period-doubling", "torus" or "constraint".
+    pub kind: String,
+    pub param: f64,
+    /// s.
+    pub period: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub multiplier: Option<[f64; 2]>,
+    pub detail: String,
+}
+
+/// Why and where a branch ends (`end`).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct BranchEnd {
+    /// "range", "constraint", "period", "harmonics", "hopf", "singular", "continuation" or "max-points".
+    pub reason: String,
+    pub message: String,
+    /// The parameter of the last orbit.
+    pub param: f64,
+}
+
+/// The Hopf point a branch starts from (`hopf`).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct BranchStart {
+    pub critical: f64,
+    /// rad/s.
+    pub omega: f64,
+    /// s.
+    pub period: f64,
+    /// s.
+    pub l1: f64,
+    pub direction: String,
+}
+
+/// A branch of periodic orbits (`maglev analyze branch --json`).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct BranchSummary {
+    pub model: String,
+    pub variant: String,
+    pub param: String,
+    pub range: [f64; 2],
+    pub hopf: BranchStart,
+    pub points: Vec<BranchOrbit>,
+    pub special: Vec<BranchSpecial>,
+    pub end: BranchEnd,
+}
+
+/// The branch of periodic orbits in `name` from the Hopf point nearest to its
+/// current value within `range` (default half to one and a half times the
+/// value), continued within the range.
+pub fn branch(
+    model: &dyn Model,
+    p: &[f64],
+    name: &str,
+    range: Option<(f64, f64)>,
+    ignore_constraints: bool,
+    nodes: usize,
+    progress: impl FnMut(usize),
+) -> Result<(BranchSummary, Branch), AnalysisError> {
+    let info = model.info();
+    let index = info.param(name)?;
+    let (lo, hi) = range.unwrap_or_else(|| around(p[index]));
+    if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+        return Err(AnalysisError::Argument(format!("--range LO HI needs LO < HI, both finite (got {lo}, {hi})")));
+    }
+    bounded("--nodes", nodes, 2, limits::FLOQUET_DIMENSION / info.n_states() - 1)?;
+    let h = nearest_hopf(model, p, name, lo, hi)?;
+    let mut opts = branch::Options::new((lo, hi));
+    opts.ignore_constraints = ignore_constraints;
+    opts.nodes = nodes;
+    let b = branch::from_hopf(model, &h, &opts, progress)?;
+    let points = b
+        .points
+        .iter()
+        .map(|o| BranchOrbit {
+            param: o.param,
+            period: o.response.period(),
+            harmonics: o.response.harmonics,
+            accuracy: o.accuracy,
+            amplitude: info.state_map(&o.response.amplitude),
+            mean: info.state_map(&o.response.mean),
+            multipliers: pairs(&o.multipliers, o.multipliers.len()),
+            largest: o.largest,
+            trivial_error: (o.trivial - 1.0).norm(),
+            stable: o.stable,
+            margin: o.margin.map(|m| m.0),
+        })
+        .collect();
+    let special = b
+        .special
+        .iter()
+        .map(|s| BranchSpecial {
+            kind: s.kind.name().to_string(),
+            param: s.param,
+            period: s.period,
+            multiplier: s.multiplier.map(pair),
+            detail: s.detail.clone(),
+        })
+        .collect();
+    let summary = BranchSummary {
+        model: info.name.to_string(),
+        variant: info.variant.to_string(),
+        param: name.to_string(),
+        range: [lo, hi],
+        hopf: BranchStart {
+            critical: h.critical,
+            omega: h.omega,
+            period: h.period,
+            l1: h.l1,
+            direction: h.direction.name().to_string(),
+        },
+        points,
+        special,
+        end: BranchEnd {
+            reason: b.end.key().to_string(),
+            message: b.end.reason(),
+            param: b.points.last().map_or(h.critical, |o| o.param),
+        },
+    };
+    Ok((summary, b))
 }
 
 // ---------------------------------------------------------------- critical delay

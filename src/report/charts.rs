@@ -50,7 +50,7 @@ pub fn curves_svg(
 ) -> Result<(), ChartError> {
     let branches: Vec<(String, Branch)> =
         series.iter().map(|(n, pts)| (n.clone(), pts.iter().map(|&(x, y)| (x, y, true)).collect())).collect();
-    lines_svg(path, title, xlabel, ylabel, &branches, None)
+    lines_svg(path, title, xlabel, ylabel, &branches, None, &[])
 }
 
 /// CSV and SVG of a stability region: `x,y,stable` rows, stable cells shaded.
@@ -115,7 +115,23 @@ pub fn branches_svg(
     ylabel: &str,
     series: &[(String, Branch)],
 ) -> Result<(), ChartError> {
-    lines_svg(path, title, xlabel, ylabel, series, Some("thick: stable, thin: unstable (Floquet)"))
+    lines_svg(path, title, xlabel, ylabel, series, Some("thick: stable, thin: unstable (Floquet)"), &[])
+}
+
+/// A point marked on a chart: `(x, y, label)`.
+pub type Mark = (f64, f64, String);
+
+/// [`branches_svg`] with marked points (special points of a branch), each a
+/// circle with its label.
+pub fn branches_svg_marked(
+    path: &Path,
+    title: &str,
+    xlabel: &str,
+    ylabel: &str,
+    series: &[(String, Branch)],
+    marks: &[Mark],
+) -> Result<(), ChartError> {
+    lines_svg(path, title, xlabel, ylabel, series, Some("thick: stable, thin: unstable (Floquet)"), marks)
 }
 
 fn lines_svg(
@@ -125,6 +141,7 @@ fn lines_svg(
     ylabel: &str,
     series: &[(String, Branch)],
     footer: Option<&str>,
+    marks: &[Mark],
 ) -> Result<(), ChartError> {
     let pts: Vec<(f64, f64)> =
         series.iter().flat_map(|s| s.1.iter().filter_map(|(x, y, _)| y.map(|y| (*x, y)))).collect();
@@ -187,6 +204,13 @@ fn lines_svg(
                 .label(format!("{name} (no value)"))
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(1)));
         }
+    }
+    for (x, y, label) in marks {
+        let (x, y) = (*x, *y);
+        chart.draw_series(std::iter::once(Circle::new((x, y), 4, BLACK.filled()))).map_err(|e| err(e.to_string()))?;
+        chart
+            .draw_series(std::iter::once(Text::new(label.clone(), (x, y), ("sans-serif", 12))))
+            .map_err(|e| err(e.to_string()))?;
     }
     chart
         .configure_series_labels()

@@ -11,9 +11,14 @@ pub struct Args {
     /// The forcing-frequency parameter (Hz) of a forced model.
     #[arg(long, default_value = "f")]
     pub forcing: String,
-    /// For an autonomous model: the parameter of the Hopf point the orbit is born at.
+    /// For an autonomous model: the parameter of the Hopf point the orbit is born at; the orbit
+    /// is reached along its branch (see `maglev analyze branch`).
     #[arg(long)]
     pub param: Option<String>,
+    /// Continue the branch past orbits that violate a constraint of the model (the mathematical
+    /// branch outside the physical domain).
+    #[arg(long)]
+    pub ignore_constraints: bool,
     /// Chebyshev nodes of the collocation.
     #[arg(long, default_value_t = 16)]
     pub nodes: usize,
@@ -36,6 +41,7 @@ impl Args {
             &sc.params,
             &self.forcing,
             self.param.as_deref(),
+            self.ignore_constraints,
             self.nodes,
             self.stages,
             self.count,

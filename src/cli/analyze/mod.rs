@@ -1,5 +1,6 @@
 //! `maglev analyze ...`: bifurcation analysis, one module per analysis.
 
+pub mod branch;
 pub mod critical;
 pub mod floquet;
 pub mod hopf;
@@ -20,6 +21,10 @@ pub enum Command {
     CriticalDelay(critical::Args),
     /// Hopf points of the equilibrium in one parameter, with the normal form of the cycle.
     Hopf(hopf::Args),
+    /// The branch of periodic orbits from a Hopf point, continued in its parameter: period,
+    /// amplitudes, Floquet multipliers, stability, folds, period doublings, tori, where the
+    /// orbit leaves the model's domain and why the branch ends.
+    Branch(branch::Args),
 }
 
 impl Command {
@@ -29,6 +34,7 @@ impl Command {
             Command::Floquet(a) => a.run(),
             Command::CriticalDelay(a) => a.run(),
             Command::Hopf(a) => a.run(),
+            Command::Branch(a) => a.run(),
         }
     }
 }

@@ -1,0 +1,150 @@
+//! `maglev analyze branch`: the branch of periodic orbits from a Hopf point.
+
+use std::fmt::Write as _;
+use std::io::IsTerminal as _;
+use std::path::Path;
+
+use maglev::analysis::summary::{self, BranchSummary};
+use maglev::report::charts::{self, Mark};
+
+use crate::cli::{print_json, sayln, CliError, ModelArgs};
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    #[command(flatten)]
+    pub model: ModelArgs,
+    /// The continuation parameter (its Hopf point nearest to the current value starts the branch).
+    #[arg(long)]
+    pub param: String,
+    /// The parameter's range: the Hopf point is sought in it and the branch ends at its ends
+    /// (default: half to one and a half times the parameter's value).
+    #[arg(long, num_args = 2, value_names = ["LO", "HI"], allow_negative_numbers = true)]
+    pub range: Option<Vec<f64>>,
+    /// Continue past orbits that violate a constraint of the model (the mathematical branch
+    /// outside the physical domain); the first violation is still reported.
+    #[arg(long)]
+    pub ignore_constraints: bool,
+    /// Chebyshev nodes of the Floquet collocation (delay models).
+    #[arg(long, default_value_t = 24)]
+    pub nodes: usize,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+    /// Also write the branch as CSV (one row per orbit).
+    #[arg(long, value_name = "FILE")]
+    pub csv: Option<String>,
+    /// Also draw the amplitude of the first state against the parameter as SVG.
+    #[arg(long, value_name = "FILE")]
+    pub svg: Option<String>,
+}
+
+impl Args {
+    pub fn run(&self) -> Result<(), CliError> {
+        let sc = self.model.scenario()?;
+        let range = self.range.as_ref().map(|r| (r[0], r[1]));
+        let tty = std::io::stderr().is_terminal();
+        let (s, _) =
+            summary::branch(sc.model, &sc.params, &self.param, range, self.ignore_constraints, self.nodes, |n| {
+                if tty && n % 10 == 0 {
+                    eprint!("\r  {n} orbits");
+                }
+            })?;
+        if tty {
+            eprint!("\r");
+        }
+        let info = sc.model.info();
+        let unit = info.params[info.param(&self.param).map_err(summary::AnalysisError::from)?].unit;
+        if let Some(path) = &self.csv {
+            write_csv(Path::new(path), &s)?;
+        }
+        if let Some(path) = &self.svg {
+            let state = &info.states[0];
+            let series: charts::Branch =
+                s.points.iter().map(|o| (o.param, Some(o.amplitude[state.name]), o.stable)).collect();
+            // special points on the curve, at the amplitude interpolated there
+            let marks: Vec<Mark> = s
+                .special
+                .iter()
+                .filter_map(|sp| {
+                    let near = s
+                        .points
+                        .iter()
+                        .min_by(|a, b| (a.param - sp.param).abs().total_cmp(&(b.param - sp.param).abs()))?;
+                    Some((sp.param, near.amplitude[state.name], format!(" {}", sp.kind)))
+                })
+                .collect();
+            charts::branches_svg_marked(
+                Path::new(path),
+                &format!("periodic orbits of {} from the Hopf point in {}", info.full_name(), s.param),
+                &format!("{} [{unit}]", s.param),
+                &format!("half peak-to-peak amplitude of {} [{}]", state.name, state.unit),
+                &[(state.name.to_string(), series)],
+                &marks,
+            )?;
+        }
+        if self.json {
+            print_json(&s);
+            return Ok(());
+        }
+        table(&s, info, unit);
+        Ok(())
+    }
+}
+
+fn write_csv(path: &Path, s: &BranchSummary) -> Result<(), CliError> {
+    let states: Vec<&String> = s.points.first().map(|o| o.amplitude.keys().collect()).unwrap_or_default();
+    let mut text = format!("{},period,harmonics,accuracy", s.param);
+    for st in &states {
+        let _ = write!(text, ",amplitude_{st}");
+    }
+    text.push_str(",largest,trivial_error,stable,margin\n");
+    for o in &s.points {
+        let _ = write!(text, "{},{},{},{:e}", o.param, o.period, o.harmonics, o.accuracy);
+        for st in &states {
+            let _ = write!(text, ",{}", o.amplitude[*st]);
+        }
+        let margin = o.margin.map(|m| m.to_string()).unwrap_or_default();
+        let _ = writeln!(text, ",{},{:e},{},{margin}", o.largest, o.trivial_error, o.stable as u8);
+    }
+    std::fs::write(path, text).map_err(|e| CliError::Usage(format!("cannot write {}: {e}", path.display())))
+}
+
+fn table(s: &BranchSummary, info: &maglev::dynamics::model::ModelInfo, unit: &str) {
+    sayln!(
+        "Periodic orbits of {} from the Hopf point at {} = {:.9} {unit} ({}, period {:.6} s):",
+        info.full_name(),
+        s.param,
+        s.hopf.critical,
+        s.hopf.direction,
+        s.hopf.period
+    );
+    let mut head = format!("  {:>16} {:>14} {:>3}", format!("{} [{unit}]", s.param), "period [s]", "N");
+    for q in info.states {
+        let _ = write!(head, " {:>13}", format!("{} [{}]", q.name, q.unit));
+    }
+    sayln!("{head} {:>10} {:>9} {:>7}", "|mu|max", "|mu1-1|", "stable");
+    // at most about 40 rows: every k-th orbit and the last
+    let k = s.points.len().div_ceil(40).max(1);
+    for (i, o) in s.points.iter().enumerate() {
+        if i % k != 0 && i + 1 != s.points.len() {
+            continue;
+        }
+        let mut row = format!("  {:>16.9} {:>14.9} {:>3}", o.param, o.period, o.harmonics);
+        for q in info.states {
+            let _ = write!(row, " {:>13.6e}", o.amplitude[q.name]);
+        }
+        sayln!("{row} {:>10.6} {:>9.1e} {:>7}", o.largest, o.trivial_error, if o.stable { "yes" } else { "no" });
+    }
+    sayln!("  amplitudes: half peak-to-peak; N: harmonics; |mu|max: largest nontrivial Floquet multiplier");
+    for sp in &s.special {
+        let mu = sp.multiplier.map(|z| format!(", multiplier {:.6} {:+.6}i", z[0], z[1])).unwrap_or_default();
+        sayln!("  {} at {} = {:.9e} {unit} (period {:.6} s{mu}): {}", sp.kind, s.param, sp.param, sp.period, sp.detail);
+    }
+    sayln!(
+        "  {} orbits; the branch ends at {} = {:.9e} {unit}: {}",
+        s.points.len(),
+        s.param,
+        s.end.param,
+        s.end.message
+    );
+}
