@@ -413,3 +413,44 @@ fn branch_json_and_floquet_along_the_branch() {
         assert!(!ok && err.contains(says), "{args:?}: {err}");
     }
 }
+
+/// `maglev analyze hopf-curve`: the parameters by name in every point, the
+/// ends, and errors for bad input.
+#[test]
+fn hopf_curve_json() {
+    let (ok, out, err) = maglev(&[
+        "analyze",
+        "hopf-curve",
+        "beam_mode",
+        "--params",
+        "kp",
+        "kd",
+        "--range",
+        "1300",
+        "2500",
+        "--set",
+        "kd=100",
+        "--json",
+    ]);
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    for k in ["model", "params", "range", "points", "special", "ends"] {
+        assert!(v.get(k).is_some(), "missing {k}");
+    }
+    let pts = v["points"].as_array().unwrap();
+    assert!(pts.len() > 100);
+    for k in ["kp", "kd", "omega", "l1", "others_unstable"] {
+        assert!(pts[0].get(k).is_some(), "points[0] misses {k}");
+    }
+    // the curve passes through the one-parameter Hopf point at k_d = 100 (k_p = 1690.681)
+    let near = pts.iter().map(|p| (p["kd"].as_f64().unwrap() - 100.0).abs()).fold(f64::INFINITY, f64::min);
+    assert!(near < 1e-9, "{near}");
+    for (args, says) in [
+        (vec!["analyze", "hopf-curve", "beam_mode", "--params", "kp", "kp"], "must differ"),
+        (vec!["analyze", "hopf-curve", "beam_mode", "--params", "kp", "kz"], "kz"),
+        (vec!["analyze", "hopf-curve", "beam_mode", "--params", "kp", "kd", "--range", "3", "1"], "LO < HI"),
+    ] {
+        let (ok, _, err) = maglev(&args);
+        assert!(!ok && err.contains(says), "{args:?}: {err}");
+    }
+}

@@ -10,6 +10,7 @@ pub mod equilibrium;
 pub mod floquet;
 pub mod hassard;
 pub mod hopf;
+pub mod hopf_curve;
 pub mod hurwitz;
 pub mod ihb;
 pub mod orbit;

@@ -23,6 +23,7 @@ use crate::analysis::branch::{self, Branch, BranchError, End, OrbitPoint};
 use crate::analysis::critical::{self, CriticalError};
 use crate::analysis::floquet::{Discretisation, FloquetError, Multipliers, PeriodicSystem};
 use crate::analysis::hopf::{Direction, HopfError, HopfPoint, Tracker};
+use crate::analysis::hopf_curve::{self, HopfCurveError};
 use crate::analysis::ihb::{self, IhbError, TraceOptions};
 use crate::dynamics::model::{Model, ModelInfo, C64};
 use crate::dynamics::params::{with, UnknownName};
@@ -45,6 +46,8 @@ pub enum AnalysisError {
     Critical(#[from] CriticalError),
     #[error(transparent)]
     Branch(#[from] BranchError),
+    #[error(transparent)]
+    HopfCurve(#[from] HopfCurveError),
 }
 
 /// Values per state, keyed by the state's name, in the state's unit.
@@ -600,6 +603,87 @@ pub fn branch(
         },
     };
     Ok((summary, b))
+}
+
+// ---------------------------------------------------------------- Hopf curves
+
+/// One point of a Hopf curve (`maglev analyze hopf-curve --json`, `points`):
+/// the two parameters by name, `omega` (rad/s), `l1` (s, null where the
+/// normal form fails) and `others_unstable` (roots with positive real part
+/// besides the pair; 0 where the curve bounds the stable region).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct HopfCurvePoint {
+    #[serde(flatten)]
+    pub params: BTreeMap<String, f64>,
+    pub omega: f64,
+    pub l1: Option<f64>,
+    pub others_unstable: usize,
+}
+
+/// A special point of a Hopf curve (`special`): `kind` "bautin" (l1 changes sign).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct HopfCurveSpecial {
+    pub kind: String,
+    #[serde(flatten)]
+    pub params: BTreeMap<String, f64>,
+    pub omega: f64,
+}
+
+/// A Hopf curve in two parameters (`maglev analyze hopf-curve --json`).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct HopfCurveSummary {
+    pub model: String,
+    pub variant: String,
+    pub params: [String; 2],
+    /// The range of the first parameter.
+    pub range: [f64; 2],
+    pub points: Vec<HopfCurvePoint>,
+    pub special: Vec<HopfCurveSpecial>,
+    /// Why the curve ends at its first and at its last point.
+    pub ends: [String; 2],
+}
+
+/// The Hopf curve in `(p1, p2)` through the Hopf point in `p1` (within
+/// `range`, default half to one and a half times its value) nearest to its
+/// current value.
+pub fn hopf_curve(
+    model: &dyn Model,
+    p: &[f64],
+    p1: &str,
+    p2: &str,
+    range: Option<(f64, f64)>,
+) -> Result<HopfCurveSummary, AnalysisError> {
+    let info = model.info();
+    let (i1, i2) = (info.param(p1)?, info.param(p2)?);
+    let (lo, hi) = range.unwrap_or_else(|| around(p[i1]));
+    if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+        return Err(AnalysisError::Argument(format!("--range LO HI needs LO < HI, both finite (got {lo}, {hi})")));
+    }
+    let h = nearest_hopf(model, p, p1, lo, hi)?;
+    let c = hopf_curve::from_hopf(model, &h, i2, &hopf_curve::Options::new((lo, hi)))?;
+    let named = |a: f64, b: f64| BTreeMap::from([(p1.to_string(), a), (p2.to_string(), b)]);
+    Ok(HopfCurveSummary {
+        model: info.name.to_string(),
+        variant: info.variant.to_string(),
+        params: [p1.to_string(), p2.to_string()],
+        range: [lo, hi],
+        points: c
+            .points
+            .iter()
+            .map(|q| HopfCurvePoint {
+                params: named(q.p1, q.p2),
+                omega: q.omega,
+                l1: q.l1,
+                others_unstable: q.others_unstable,
+            })
+            .collect(),
+        special: c
+            .bautin
+            .iter()
+            .map(|b| HopfCurveSpecial { kind: "bautin".into(), params: named(b.p1, b.p2), omega: b.omega })
+            .collect(),
+        ends: c.ends,
+    })
 }
 
 // ---------------------------------------------------------------- critical delay

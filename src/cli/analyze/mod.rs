@@ -4,6 +4,7 @@ pub mod branch;
 pub mod critical;
 pub mod floquet;
 pub mod hopf;
+pub mod hopf_curve;
 pub mod ihb;
 
 use super::CliError;
@@ -25,6 +26,9 @@ pub enum Command {
     /// amplitudes, Floquet multipliers, stability, folds, period doublings, tori, where the
     /// orbit leaves the model's domain and why the branch ends.
     Branch(branch::Args),
+    /// A Hopf curve in two parameters by continuation of the characteristic equation, with the
+    /// first Lyapunov coefficient along it and its Bautin (generalised Hopf) points.
+    HopfCurve(hopf_curve::Args),
 }
 
 impl Command {
@@ -35,6 +39,7 @@ impl Command {
             Command::CriticalDelay(a) => a.run(),
             Command::Hopf(a) => a.run(),
             Command::Branch(a) => a.run(),
+            Command::HopfCurve(a) => a.run(),
         }
     }
 }

@@ -1,0 +1,260 @@
+//! Hopf curves in two parameters: the set of `(P1, P2)` where the
+//! equilibrium has a pair of roots `+-i omega`, continued by pseudo-arc-length
+//! ([`crate::analysis::continuation`]) on the characteristic equation
+//!
+//! ```text
+//! det Delta(i omega; P1, P2) = 0,   Delta(lambda) = lambda I - A_0 - sum_k A_k e^(-lambda tau_k),
+//! ```
+//!
+//! two real equations in `(omega, P1, P2)`, the equilibrium and its
+//! linearisation recomputed from the generated Jacobians at every evaluation
+//! (a delay may be one of the parameters). The determinant is divided by the
+//! product of the rows' norms (Hadamard's bound), so that the residual is
+//! dimensionless; its derivatives are central differences.
+//!
+//! Along the curve: the first Lyapunov coefficient `l1` of the normal form
+//! ([`crate::analysis::hopf::Tracker::normal_form`]) and the generalised-Hopf
+//! (Bautin) points where it changes sign, and how many other roots are
+//! unstable (where none is, the curve is a boundary of the stable region).
+//! The curve is followed both ways from its start until `P1` leaves its range,
+//! `P2` leaves its declared range, `omega` reaches zero (a zero-Hopf or
+//! Bogdanov-Takens point) or the continuation cannot go on.
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::analysis::continuation::{self, Curve, Evaluation, Flow, Options as StepOptions};
+use crate::analysis::hopf::{HopfPoint, Tracker};
+use crate::analysis::spectrum::{Linearization, SpectrumOptions};
+use crate::dynamics::model::{Model, C64};
+use crate::dynamics::params::with;
+
+/// Settings of a Hopf curve.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Options {
+    /// The range of P1.
+    pub range: (f64, f64),
+    /// First and largest continuation step, scaled (P1 by its range).
+    pub step: f64,
+    pub max_step: f64,
+    /// Points at most, each way.
+    pub max_points: usize,
+}
+
+impl Options {
+    pub fn new(range: (f64, f64)) -> Self {
+        Options { range, step: 0.002, max_step: 0.01, max_points: 2000 }
+    }
+}
+
+/// Errors that prevent a curve from starting.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum HopfCurveError {
+    #[error("the range [{0}, {1}] of the first parameter is empty or not finite")]
+    Range(f64, f64),
+    #[error("the two parameters must differ (both are {0})")]
+    Same(String),
+    #[error("the start is not a Hopf point: {0}")]
+    Start(String),
+}
+
+/// One point of a Hopf curve.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CurvePoint {
+    pub p1: f64,
+    pub p2: f64,
+    /// rad/s.
+    pub omega: f64,
+    /// First Lyapunov coefficient, s (None where the normal form fails).
+    pub l1: Option<f64>,
+    /// Characteristic roots with positive real part besides `+-i omega`.
+    pub others_unstable: usize,
+}
+
+/// A generalised-Hopf (Bautin) point: `l1` changes sign.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Bautin {
+    pub p1: f64,
+    pub p2: f64,
+    pub omega: f64,
+}
+
+/// A Hopf curve, ordered along P1's direction at the start.
+#[derive(Clone, Debug)]
+pub struct HopfCurve {
+    pub p1_index: usize,
+    pub p2_index: usize,
+    pub points: Vec<CurvePoint>,
+    pub bautin: Vec<Bautin>,
+    /// Why the curve ends at its first and at its last point.
+    pub ends: [String; 2],
+}
+
+/// The characteristic equation in `y = (omega, P1, P2)`.
+struct Characteristic<'a> {
+    model: &'a dyn Model,
+    base: &'a [f64],
+    i1: usize,
+    i2: usize,
+    scales: [f64; 3],
+}
+
+impl Characteristic<'_> {
+    fn params(&self, y: &DVector<f64>) -> Vec<f64> {
+        with(&with(self.base, self.i1, y[1]), self.i2, y[2])
+    }
+
+    /// `det Delta(i omega) / prod |row|`, or None outside the model's domain.
+    fn residual(&self, y: &DVector<f64>) -> Option<C64> {
+        let info = self.model.info();
+        let p = self.params(y);
+        for &i in &[self.i1, self.i2] {
+            let pi = &info.params[i];
+            if !p[i].is_finite() || pi.min.is_some_and(|m| p[i] < m) || pi.max.is_some_and(|m| p[i] > m) {
+                return None;
+            }
+            if pi.is_delay && p[i] < 0.0 {
+                return None;
+            }
+        }
+        let lin = Linearization::of(self.model, &p).ok()?;
+        let d = lin.char_matrix(C64::new(0.0, y[0]));
+        let norm: f64 = (0..d.nrows()).map(|r| d.row(r).iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt()).product();
+        let det = d.determinant() / norm.max(1e-300);
+        (det.re.is_finite() && det.im.is_finite()).then_some(det)
+    }
+}
+
+impl Curve for Characteristic<'_> {
+    fn evaluate(&self, y: &DVector<f64>) -> Option<Evaluation> {
+        if !(y[0] > 0.0) {
+            return None;
+        }
+        let r = self.residual(y)?;
+        let mut j = DMatrix::<f64>::zeros(2, 3);
+        for k in 0..3 {
+            let h = 1e-7 * y[k].abs().max(1e-3 * self.scales[k]);
+            let (mut a, mut b) = (y.clone(), y.clone());
+            a[k] += h;
+            b[k] -= h;
+            let d = (self.residual(&a)? - self.residual(&b)?) / (2.0 * h);
+            j[(0, k)] = d.re;
+            j[(1, k)] = d.im;
+        }
+        Some(Evaluation { residual: DVector::from_vec(vec![r.re, r.im]), jacobian: j, tolerance: 1e-13 })
+    }
+
+    fn scales(&self, _: &DVector<f64>) -> DVector<f64> {
+        DVector::from_row_slice(&self.scales)
+    }
+}
+
+/// Roots with positive real part besides the pair `+-i omega`.
+fn others_unstable(model: &dyn Model, p: &[f64], omega: f64) -> usize {
+    let Ok(lin) = Linearization::of(model, p) else { return 0 };
+    let roots = lin.roots(SpectrumOptions { nodes: 24, count: 8 });
+    roots
+        .iter()
+        .filter(|r| r.lambda.re > 1e-7 * r.lambda.norm().max(1.0) && (r.lambda.im.abs() - omega).abs() > 1e-6 * omega)
+        .count()
+}
+
+/// The Hopf curve in `(P1, P2)` through the Hopf point `hopf` in P1
+/// (`hopf.param_index`), the other parameters `hopf.params`; `p2` is the
+/// index of the second parameter.
+pub fn from_hopf(model: &dyn Model, hopf: &HopfPoint, p2: usize, opts: &Options) -> Result<HopfCurve, HopfCurveError> {
+    let (lo, hi) = (opts.range.0.min(opts.range.1), opts.range.0.max(opts.range.1));
+    if !(lo.is_finite() && hi.is_finite() && hi > lo) {
+        return Err(HopfCurveError::Range(opts.range.0, opts.range.1));
+    }
+    let i1 = hopf.param_index;
+    let info = model.info();
+    if p2 == i1 {
+        return Err(HopfCurveError::Same(info.params[i1].name.into()));
+    }
+    let base = hopf.params.clone();
+    let v2 = base[p2];
+    let char_eq = Characteristic {
+        model,
+        base: &base,
+        i1,
+        i2: p2,
+        scales: [hopf.omega, hi - lo, if v2 != 0.0 { v2.abs() } else { 1.0 }],
+    };
+    let start = DVector::from_vec(vec![hopf.omega, hopf.critical, v2]);
+    if char_eq.evaluate(&start).is_none_or(|e| e.residual.amax() > 1e-8) {
+        return Err(HopfCurveError::Start(format!("the characteristic equation does not vanish at {start:?}")));
+    }
+    let copts =
+        StepOptions { step: opts.step, max_step: opts.max_step, max_points: opts.max_points, ..Default::default() };
+    let mut halves: Vec<(Vec<DVector<f64>>, String)> = Vec::new();
+    for dir in [-1.0, 1.0] {
+        let towards = DVector::from_vec(vec![0.0, dir, 0.0]);
+        let mut why = String::new();
+        let (pts, failed) = continuation::follow_partial(&char_eq, start.clone(), &towards, copts, |y| {
+            if y[1] < lo || y[1] > hi {
+                why = format!("{} leaves its range", info.params[i1].name);
+                return Flow::Stop;
+            }
+            if y[0] < 1e-6 * hopf.omega {
+                why = "omega reaches zero (a zero-Hopf or Bogdanov-Takens point)".into();
+                return Flow::Stop;
+            }
+            Flow::Continue
+        });
+        if why.is_empty() {
+            let pi = &info.params[p2];
+            let last = pts.last().map_or(v2, |y| y[2]);
+            let edge = [pi.min, pi.max, pi.is_delay.then_some(0.0)]
+                .into_iter()
+                .flatten()
+                .find(|&b| (last - b).abs() <= 1e-3 * char_eq.scales[2]);
+            why = match (failed, edge) {
+                (Some(_), Some(b)) => format!("{} reaches the end of its domain ({b})", pi.name),
+                (Some(e), None) => format!("the continuation cannot go on ({e})"),
+                (None, _) => "the largest number of points".into(),
+            };
+        }
+        halves.push((pts, why));
+    }
+    let (back, back_why) = halves.remove(0);
+    let (fwd, fwd_why) = halves.remove(0);
+    let ys: Vec<DVector<f64>> = back.into_iter().skip(1).rev().chain(fwd).collect();
+    let points: Vec<CurvePoint> = ys
+        .iter()
+        .map(|y| {
+            let p = char_eq.params(y);
+            let l1 = Tracker { model, base: p.clone(), index: i1, opts: SpectrumOptions::default() }
+                .normal_form(y[1], y[0])
+                .ok()
+                .map(|h| h.l1);
+            CurvePoint { p1: y[1], p2: y[2], omega: y[0], l1, others_unstable: others_unstable(model, &p, y[0]) }
+        })
+        .collect();
+    let bautin = points
+        .windows(2)
+        .filter_map(|w| {
+            let (a, b) = (w[0].l1?, w[1].l1?);
+            (a * b < 0.0).then(|| {
+                let s = a / (a - b);
+                Bautin {
+                    p1: w[0].p1 + s * (w[1].p1 - w[0].p1),
+                    p2: w[0].p2 + s * (w[1].p2 - w[0].p2),
+                    omega: w[0].omega + s * (w[1].omega - w[0].omega),
+                }
+            })
+        })
+        .collect();
+    Ok(HopfCurve { p1_index: i1, p2_index: p2, points, bautin, ends: [back_why, fwd_why] })
+}
+
+impl HopfCurve {
+    /// P2 on the curve at `p1`, interpolated linearly between the two
+    /// nearest points that bracket it (the first such pair along the curve).
+    pub fn p2_at(&self, p1: f64) -> Option<f64> {
+        self.points.windows(2).find_map(|w| {
+            let (a, b) = (&w[0], &w[1]);
+            ((a.p1 - p1) * (b.p1 - p1) <= 0.0 && a.p1 != b.p1)
+                .then(|| a.p2 + (p1 - a.p1) / (b.p1 - a.p1) * (b.p2 - a.p2))
+        })
+    }
+}

@@ -1,0 +1,116 @@
+//! Hopf curves in two parameters against independent boundaries: the
+//! Hurwitz condition Delta_(n-1) = 0 (an ODE), the grid of the stability
+//! chart (Hu 2020, Fig. 2), and Hopf points found in one parameter by the
+//! spectral scan at fixed values of the other (Wu 2021, Fig. 11).
+
+use maglev::analysis::hopf::Tracker;
+use maglev::analysis::hopf_curve::{from_hopf, Options};
+use maglev::analysis::hurwitz;
+use maglev::analysis::region::{linspace, stability_region};
+use maglev::analysis::spectrum::{char_poly, Linearization};
+use maglev::dynamics::models;
+use maglev::dynamics::params::with;
+
+/// Hu 2020's beam_mode in (k_p, k_d): every point of the curve satisfies the
+/// Hurwitz condition (k_p solved from Delta_4 = 0 at the curve's k_d equals
+/// the curve's to 1e-8 relative), and the curve passes between the last
+/// stable and the first unstable cell of every row of the 100 x 100 grid of
+/// Fig. 2 (stable on the left of the Hopf boundary).
+#[test]
+fn beam_mode_hopf_curve_is_the_hurwitz_boundary_and_the_grid_boundary() {
+    let m = models::find("beam_mode", None).unwrap();
+    let info = m.info();
+    let base = info.default_params();
+    let (kp, kd) = (info.param("kp").unwrap(), info.param("kd").unwrap());
+    let h = Tracker::new(m, &with(&base, kd, 100.0), "kp").unwrap().crossings(1300.0, 2500.0, 40).unwrap().remove(0);
+    let t = std::time::Instant::now();
+    let c = from_hopf(m, &h, kd, &Options::new((1300.0, 2500.0))).unwrap();
+    eprintln!("{} points in {:?}; ends: {:?}", c.points.len(), t.elapsed(), c.ends);
+    assert!(c.points.len() >= 50);
+    let delta4 = |kpv: f64, kdv: f64| {
+        let p = with(&with(&base, kp, kpv), kd, kdv);
+        let a = hurwitz::from_ascending(&char_poly(&Linearization::of(m, &p).unwrap().a[0]));
+        let d = hurwitz::determinants(&a);
+        d[d.len() - 2]
+    };
+    let mut worst: f64 = 0.0;
+    for q in &c.points {
+        // secant on Delta_4(k_p) at the curve's k_d, from 1 % either side
+        let (mut x0, mut x1) = (q.p1 * 0.99, q.p1 * 1.01);
+        let (mut f0, mut f1) = (delta4(x0, q.p2), delta4(x1, q.p2));
+        for _ in 0..60 {
+            let x2 = x1 - f1 * (x1 - x0) / (f1 - f0);
+            (x0, f0) = (x1, f1);
+            x1 = x2;
+            f1 = delta4(x1, q.p2);
+            if (x1 - x0).abs() < 1e-14 * x1.abs() {
+                break;
+            }
+        }
+        worst = worst.max((x1 - q.p1).abs() / q.p1);
+        assert!(q.omega > 0.0 && q.l1.is_some());
+    }
+    assert!(worst < 1e-8, "Hurwitz k_p differs by {worst:e} (relative)");
+    // the grid of Fig. 2
+    let (xs, ys) = (linspace(1300.0, 2500.0, 100), linspace(0.0, 400.0, 100));
+    let grid = stability_region(m, &base, "kp", &xs, "kd", &ys).unwrap();
+    let dx = xs[1] - xs[0];
+    let mut checked = 0;
+    for (r, &y) in ys.iter().enumerate() {
+        // stable on the left: the last stable column before an unstable one, in this row
+        let Some(j) = (0..xs.len() - 1).find(|&j| grid[r][j] && !grid[r][j + 1]) else { continue };
+        // the curve's k_p at this k_d
+        let Some(x) = c
+            .points
+            .windows(2)
+            .filter(|w| (w[0].p2 - y) * (w[1].p2 - y) <= 0.0 && w[0].p2 != w[1].p2)
+            .map(|w| w[0].p1 + (y - w[0].p2) / (w[1].p2 - w[0].p2) * (w[1].p1 - w[0].p1))
+            .min_by(|a, b| (a - xs[j]).abs().total_cmp(&(b - xs[j]).abs()))
+        else {
+            continue;
+        };
+        assert!(
+            x >= xs[j] - dx && x <= xs[j + 1] + dx,
+            "k_d = {y}: curve k_p = {x}, grid between {} and {}",
+            xs[j],
+            xs[j + 1]
+        );
+        checked += 1;
+    }
+    assert!(checked >= 80, "only {checked} rows compared");
+}
+
+/// Wu 2021's aero_lift (C_L = 0, H = 25 kN, k_p = 2000 V/m, k_d = 20 V s/m):
+/// the Hopf curve in (t_p, t_d) through the point at t_d = 30 ms gives, at
+/// each t_d of Fig. 11's axis, the critical t_p of the equilibrium that the
+/// one-parameter spectral scan finds at that t_d.
+#[test]
+fn aero_lift_hopf_curve_in_the_two_delays_equals_the_scans() {
+    let m = models::find("aero_lift", Some("paper")).unwrap();
+    let info = m.info();
+    let set = [("H", 25000.0), ("kp", 2000.0), ("kd", 20.0), ("f", 10.0), ("t_p", 0.0), ("t_d", 0.03)];
+    let base = info.params_with(&set).unwrap();
+    let td = info.param("t_d").unwrap();
+    let scan = |tdv: f64| {
+        Tracker::new(m, &with(&base, td, tdv), "t_p").unwrap().crossings(1e-4, 0.03, 60).ok().map(|mut v| v.remove(0))
+    };
+    let h = scan(0.03).expect("a Hopf point in t_p at t_d = 30 ms");
+    let c = from_hopf(m, &h, td, &Options::new((1e-4, 0.03))).unwrap();
+    eprintln!("{} points; ends: {:?}", c.points.len(), c.ends);
+    let mut compared = 0;
+    for tdv in linspace(0.0, 0.06, 13) {
+        let Some(hs) = scan(tdv) else { continue };
+        // the curve's t_p where its t_d equals tdv, nearest the scanned crossing
+        let on_curve = c
+            .points
+            .windows(2)
+            .filter(|w| (w[0].p2 - tdv) * (w[1].p2 - tdv) <= 0.0 && w[0].p2 != w[1].p2)
+            .map(|w| w[0].p1 + (tdv - w[0].p2) / (w[1].p2 - w[0].p2) * (w[1].p1 - w[0].p1))
+            .min_by(|a, b| (a - hs.critical).abs().total_cmp(&(b - hs.critical).abs()));
+        let Some(tp) = on_curve else { continue };
+        // linear interpolation between points: second order in the step
+        assert!((tp - hs.critical).abs() < 1e-6, "t_d = {tdv}: curve t_p = {tp}, scan {}", hs.critical);
+        compared += 1;
+    }
+    assert!(compared >= 5, "only {compared} delays compared");
+}
