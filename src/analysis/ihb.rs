@@ -98,12 +98,27 @@ fn basis(n: usize, theta: f64) -> (Vec<f64>, Vec<f64>) {
 /// The Galerkin form of the balance with `n` harmonics: residual and
 /// Jacobian of `omega x' - f(t, x, x(t - tau_k), u, p)` tested against `C^T`
 /// on `M = 8 n + 16` points of the period (eqs. (20)-(24)).
+///
+/// The Jacobian's blocks `sum_j w C(theta_j)^T g(theta_j) C(theta_j)` (for
+/// every entry `g` of the generated `df/dv`) are not summed point by point:
+/// a product of two basis functions is a sum of two harmonics of order at
+/// most `2 n < M` (`cos p cos q = (cos(p - q) + cos(p + q)) / 2`, ...), so each
+/// block follows exactly from the discrete Fourier sums `G_c[k], G_s[k]`
+/// (`k <= 2 n`) of `g`: `O(M n)` per entry of `df/dv` instead of `O(M n^2)`.
+/// A delayed block is the same block times `Gamma(omega tau_k)` (eq. (19)),
+/// whose 2 x 2 rotations cost `O(n^2)`.
 pub(crate) struct Balance<'m> {
     pub(crate) model: &'m dyn Model,
     pub(crate) n: usize,
     thetas: Vec<f64>,
-    /// `C(theta_j)` and `C'(theta_j)` as row matrices.
-    rows: Vec<(DMatrix<f64>, DMatrix<f64>)>,
+    /// `C(theta_j)` and `C'(theta_j)`, one row of `2 n + 1` per point.
+    basis: Vec<Vec<f64>>,
+    dbasis: Vec<Vec<f64>>,
+    /// `cos(k theta_j)`, `sin(k theta_j)` for `k = 0..=2 n`, row per point.
+    cos2: Vec<Vec<f64>>,
+    sin2: Vec<Vec<f64>>,
+    /// `sum_j w C(theta_j)^T C'(theta_j)`: the derivative term's block.
+    derivative: DMatrix<f64>,
 }
 
 /// Residual, its Jacobian in the coefficients, and the scale of the terms.
@@ -118,18 +133,80 @@ impl<'m> Balance<'m> {
         let nb = 2 * n + 1;
         let m = 8 * n + 16;
         let thetas: Vec<f64> = (0..m).map(|j| 2.0 * std::f64::consts::PI * j as f64 / m as f64).collect();
-        let rows = thetas
-            .iter()
-            .map(|&th| {
-                let (c, d) = basis(n, th);
-                (DMatrix::from_row_slice(1, nb, &c), DMatrix::from_row_slice(1, nb, &d))
-            })
-            .collect();
-        Balance { model, n, thetas, rows }
+        let (basis, dbasis): (Vec<Vec<f64>>, Vec<Vec<f64>>) = thetas.iter().map(|&th| basis(n, th)).unzip();
+        let harmonics = |f: fn(f64) -> f64| -> Vec<Vec<f64>> {
+            thetas.iter().map(|&th| (0..=2 * n).map(|k| f(k as f64 * th)).collect()).collect()
+        };
+        let (cos2, sin2) = (harmonics(f64::cos), harmonics(f64::sin));
+        let w = 2.0 / m as f64;
+        let mut derivative = DMatrix::<f64>::zeros(nb, nb);
+        for (c, d) in basis.iter().zip(&dbasis) {
+            for q in 0..nb {
+                for s in 0..nb {
+                    derivative[(q, s)] += w * c[q] * d[s];
+                }
+            }
+        }
+        Balance { model, n, thetas, basis, dbasis, cos2, sin2, derivative }
     }
 
     pub(crate) fn nb(&self) -> usize {
         2 * self.n + 1
+    }
+
+    /// `sum_j w C(theta_j)^T g_j C(theta_j)` from the values `g_j`, subtracted
+    /// (times `sign`) into the block of `jm` at (`row`, `col`), its columns
+    /// rotated by `Gamma(phi)` when `phi` is given.
+    fn add_block(&self, jm: &mut DMatrix<f64>, row: usize, col: usize, g: &[f64], sign: f64, phi: Option<f64>) {
+        let n = self.n;
+        let w = 2.0 / self.thetas.len() as f64;
+        let mut gc = vec![0.0; 2 * n + 1];
+        let mut gs = vec![0.0; 2 * n + 1];
+        for (j, &gj) in g.iter().enumerate() {
+            if gj != 0.0 {
+                for k in 0..=2 * n {
+                    gc[k] += gj * self.cos2[j][k];
+                    gs[k] += gj * self.sin2[j][k];
+                }
+            }
+        }
+        if gc.iter().chain(&gs).all(|&v| v == 0.0) {
+            return;
+        }
+        // sin of a negative order is minus that of the positive one
+        let s_of = |k: i64| if k >= 0 { gs[k as usize] } else { -gs[(-k) as usize] };
+        let nb = 2 * n + 1;
+        let mut b = DMatrix::<f64>::zeros(nb, nb);
+        b[(0, 0)] = gc[0];
+        for q in 1..=n {
+            b[(0, q)] = gc[q];
+            b[(q, 0)] = gc[q];
+            b[(0, n + q)] = gs[q];
+            b[(n + q, 0)] = gs[q];
+        }
+        for p in 1..=n {
+            for q in 1..=n {
+                let (d, s) = ((p as i64 - q as i64).unsigned_abs() as usize, p + q);
+                b[(p, q)] = 0.5 * (gc[d] + gc[s]);
+                b[(n + p, n + q)] = 0.5 * (gc[d] - gc[s]);
+                // cos p sin q = (sin(p + q) - sin(p - q)) / 2; sin p cos q = (sin(p + q) + sin(p - q)) / 2
+                b[(p, n + q)] = 0.5 * (gs[s] - s_of(p as i64 - q as i64));
+                b[(n + p, q)] = 0.5 * (gs[s] + s_of(p as i64 - q as i64));
+            }
+        }
+        if let Some(phi) = phi {
+            // B Gamma(phi): columns k and n + k mix by the rotation of eq. (19)
+            for k in 1..=n {
+                let (c, sn) = ((k as f64 * phi).cos(), (k as f64 * phi).sin());
+                for r in 0..nb {
+                    let (x, y) = (b[(r, k)], b[(r, n + k)]);
+                    b[(r, k)] = x * c + y * sn;
+                    b[(r, n + k)] = -x * sn + y * c;
+                }
+            }
+        }
+        let mut view = jm.view_mut((row, col), (nb, nb));
+        view += b * (sign * w);
     }
 
     /// At coefficients `a` (state-major, `[a0, a1..aN, b1..bN]` per state),
@@ -142,52 +219,58 @@ impl<'m> Balance<'m> {
         let m = self.thetas.len();
         let pd = self.model.pd(p);
         let u = info.default_inputs();
-        // eq. (19): the delayed basis C(theta - omega tau_k) = C(theta) Gamma(omega tau_k)
-        let gammas: Vec<DMatrix<f64>> = info.delays.iter().map(|&i| gamma(self.n, omega * p[i])).collect();
+        let phis: Vec<f64> = info.delays.iter().map(|&i| omega * p[i]).collect();
         let unknowns = ns * nb;
         let mut r = DVector::<f64>::zeros(unknowns);
-        let mut jm = if jac { DMatrix::<f64>::zeros(unknowns, unknowns) } else { DMatrix::zeros(0, 0) };
         let mut scale: f64 = 0.0;
         let w = 2.0 / m as f64;
-        for (j, (c, d)) in self.rows.iter().enumerate() {
+        // the Jacobian's entries at every point: g[(row, col)][j]
+        let mut g = if jac { vec![vec![0.0; m]; ns * ns * (nk + 1)] } else { Vec::new() };
+        let dot = |c: &[f64], v: &DVector<f64>| c.iter().zip(v.iter()).map(|(x, y)| x * y).sum::<f64>();
+        let mut x = vec![0.0; ns];
+        let mut xd = vec![0.0; ns * nk];
+        let mut f = vec![0.0; ns];
+        for j in 0..m {
             let t = self.thetas[j] / omega;
-            let cd: Vec<DMatrix<f64>> = gammas.iter().map(|g| c * g).collect();
-            let x: Vec<f64> = (0..ns).map(|i| (c * &a[i])[(0, 0)]).collect();
-            let mut xd = vec![0.0; ns * nk];
-            for k in 0..nk {
+            let (c, d) = (&self.basis[j], &self.dbasis[j]);
+            for i in 0..ns {
+                x[i] = dot(c, &a[i]);
+            }
+            for (k, &phi) in phis.iter().enumerate() {
+                // C(theta_j - phi) A_i
+                let (cd, _) = basis(self.n, self.thetas[j] - phi);
                 for i in 0..ns {
-                    xd[k * ns + i] = (&cd[k] * &a[i])[(0, 0)];
+                    xd[k * ns + i] = dot(&cd, &a[i]);
                 }
             }
-            let mut f = vec![0.0; ns];
             self.model.rhs(t, &x, &xd, &u, &pd, &mut f);
-            let jv = if jac { Some(self.model.jacobian_v(t, &x, &xd, &u, &pd)) } else { None };
+            if jac {
+                let jv = self.model.jacobian_v(t, &x, &xd, &u, &pd);
+                for (e, gv) in g.iter_mut().enumerate() {
+                    let (i, col) = (e / (ns * (nk + 1)), e % (ns * (nk + 1)));
+                    gv[j] = jv[(i, col)];
+                }
+            }
             for i in 0..ns {
-                let dx = omega * (d * &a[i])[(0, 0)];
+                let dx = omega * dot(d, &a[i]);
                 let res = dx - f[i];
                 scale = scale.max(f[i].abs()).max(dx.abs());
-                let rows_i: Option<Vec<DMatrix<f64>>> = jv.as_ref().map(|jv| {
-                    // d res_i / d A_l: omega C' (l == i) - J_il C - sum_k J_i,(k,l) C Gamma_k
-                    (0..ns)
-                        .map(|l| {
-                            let mut row = if l == i { d * omega } else { DMatrix::zeros(1, nb) };
-                            row -= c * jv[(i, l)];
-                            for k in 0..nk {
-                                row -= &cd[k] * jv[(i, (k + 1) * ns + l)];
-                            }
-                            row
-                        })
-                        .collect()
-                });
                 for q in 0..nb {
-                    let cq = c[(0, q)] * w;
-                    r[i * nb + q] += cq * res;
-                    if let Some(rows_i) = &rows_i {
-                        for (l, row) in rows_i.iter().enumerate() {
-                            for s in 0..nb {
-                                jm[(i * nb + q, l * nb + s)] += cq * row[(0, s)];
-                            }
-                        }
+                    r[i * nb + q] += c[q] * w * res;
+                }
+            }
+        }
+        let mut jm = if jac { DMatrix::<f64>::zeros(unknowns, unknowns) } else { DMatrix::zeros(0, 0) };
+        if jac {
+            for i in 0..ns {
+                // omega sum w C^T C' for the state's own derivative
+                let mut view = jm.view_mut((i * nb, i * nb), (nb, nb));
+                view += &self.derivative * omega;
+                for l in 0..ns {
+                    self.add_block(&mut jm, i * nb, l * nb, &g[i * ns * (nk + 1) + l], -1.0, None);
+                    for (k, &phi) in phis.iter().enumerate() {
+                        let e = i * ns * (nk + 1) + (k + 1) * ns + l;
+                        self.add_block(&mut jm, i * nb, l * nb, &g[e], -1.0, Some(phi));
                     }
                 }
             }
@@ -731,4 +814,63 @@ pub fn branch(
         prev = Some((a, omega, mu));
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Balance, DVector};
+    use crate::dynamics::models;
+
+    /// The Jacobian assembled from Fourier sums equals central differences of
+    /// the residual (summed point by point) for an ODE and a delay model, at
+    /// coefficients that decay like an orbit's.
+    #[test]
+    fn jacobian_equals_differences_of_the_residual() {
+        for (name, variant, omega) in
+            [("beam_mode", None, 20.0), ("delayed_pd", Some("paper"), 20.3), ("aero_lift", Some("paper"), 62.8)]
+        {
+            let m = models::find(name, variant).unwrap();
+            let info = m.info();
+            let p = info.default_params();
+            let x0 = m.equilibrium_point(&m.pd(&p));
+            let n = 5;
+            let bal = Balance::new(m, n);
+            let nb = bal.nb();
+            let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+            let mut rnd = || {
+                seed ^= seed << 13;
+                seed ^= seed >> 7;
+                seed ^= seed << 17;
+                (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+            };
+            let a: Vec<DVector<f64>> = (0..info.n_states())
+                .map(|i| {
+                    let size = 1e-3 * x0[i].abs().max(1e-3);
+                    DVector::from_fn(nb, |k, _| {
+                        let order = if k == 0 { 0 } else { (k - 1) % n + 1 };
+                        if k == 0 {
+                            x0[i]
+                        } else {
+                            size * rnd() * 0.5f64.powi(order as i32)
+                        }
+                    })
+                })
+                .collect();
+            let e = bal.eval(&p, omega, &a, true);
+            for i in 0..info.n_states() {
+                for k in 0..nb {
+                    // a step on the scale of the state's harmonics: both the
+                    // truncation (h^2) and the rounding (1/h) errors stay below 1e-6
+                    let h = 1e-4 * a[i].rows(1, nb - 1).amax();
+                    let (mut up, mut dn) = (a.clone(), a.clone());
+                    up[i][k] += h;
+                    dn[i][k] -= h;
+                    let col = (bal.eval(&p, omega, &up, false).r - bal.eval(&p, omega, &dn, false).r) / (2.0 * h);
+                    let scale = col.amax().max(e.jac.column(i * nb + k).amax()).max(1e-300);
+                    let diff = (&col - e.jac.column(i * nb + k)).amax() / scale;
+                    assert!(diff < 1e-6, "{name}: column ({i}, {k}) differs by {diff:e}");
+                }
+            }
+        }
+    }
 }
