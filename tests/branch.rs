@@ -217,3 +217,28 @@ fn cascade_pid_subcritical_branch_is_continued() {
     assert!(matches!(b.end, End::Constraint(_)), "{:?}", b.end);
     assert!(b.points.len() > 10);
 }
+
+/// Past the rail (constraints ignored) cascade_pid's gap goes through zero on
+/// the orbit, where the model is singular: the multipliers there are not
+/// trusted (the trivial one is far from 1), those orbits are not called
+/// stable, and no multiplier crossing is reported from them.
+#[test]
+fn untrusted_multipliers_report_no_stability_and_no_crossings() {
+    let m = model("cascade_pid", None);
+    let p = params(m, &[("kp", 2000.0)]);
+    let h = hopf(m, &p, "kd", 1.0, 2000.0);
+    let mut opts = Options::new((1.0, 2000.0));
+    opts.ignore_constraints = true;
+    opts.max_points = 320;
+    let b = from_hopf(m, &h, &opts, |_| {}).unwrap();
+    let untrusted: Vec<usize> = (0..b.points.len()).filter(|&i| !b.points[i].reliable).collect();
+    assert!(!untrusted.is_empty(), "the singular stretch is reached");
+    for &i in &untrusted {
+        assert!(
+            !b.points[i].stable && (b.points[i].trivial - 1.0).norm() > maglev::analysis::branch::TRIVIAL_TOLERANCE
+        );
+    }
+    for s in b.special.iter().filter(|s| matches!(s.kind, SpecialKind::Torus | SpecialKind::PeriodDoubling)) {
+        assert!(b.points[s.after].reliable && b.points[s.after + 1].reliable, "{s:?}");
+    }
+}

@@ -36,6 +36,10 @@ use crate::analysis::ihb::{self, Balance, Extra, IhbError, Response};
 use crate::dynamics::model::{Model, C64};
 use crate::dynamics::params::with;
 
+/// Largest `|mu - 1|` of the trivial multiplier for which an orbit's
+/// multipliers (and its stability) are reported as reliable.
+pub const TRIVIAL_TOLERANCE: f64 = 1e-4;
+
 /// Settings of a branch.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Options {
@@ -106,7 +110,12 @@ pub struct OrbitPoint {
     pub trivial: C64,
     /// Largest modulus of the nontrivial multipliers.
     pub largest: f64,
+    /// All nontrivial multipliers inside the unit circle (false when not `reliable`).
     pub stable: bool,
+    /// The multipliers can be trusted: the trivial one is within
+    /// [`TRIVIAL_TOLERANCE`] of 1. Far outside a model's domain (a gap through
+    /// zero) the variational equation is nearly singular and they cannot.
+    pub reliable: bool,
     /// Size of the highest two harmonics relative to the amplitude: the
     /// estimated relative truncation error of the orbit.
     pub accuracy: f64,
@@ -637,7 +646,8 @@ fn analyse_all(
             multipliers: rest,
             trivial,
             largest,
-            stable: nodes > 0 && largest < 1.0,
+            stable: nodes > 0 && largest < 1.0 && (trivial - 1.0).norm() <= TRIVIAL_TOLERANCE,
+            reliable: nodes > 0 && (trivial - 1.0).norm() <= TRIVIAL_TOLERANCE,
         })
     };
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get()).min(raws.len().max(1));
@@ -745,8 +755,9 @@ fn special_points(model: &dyn Model, points: &mut Vec<OrbitPoint>, ignore: bool,
                 });
             }
         }
-        // the leading nontrivial multiplier crosses the unit circle
-        let (ma, mb) = (a.multipliers.first(), b.multipliers.first());
+        // the leading nontrivial multiplier crosses the unit circle (both orbits' multipliers trusted)
+        let trusted = a.reliable && b.reliable;
+        let (ma, mb) = if trusted { (a.multipliers.first(), b.multipliers.first()) } else { (None, None) };
         if let (Some(&za), Some(&zb)) = (ma, mb) {
             let (fa, fb) = (za.norm() - 1.0, zb.norm() - 1.0);
             if fa * fb < 0.0 {

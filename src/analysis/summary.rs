@@ -476,6 +476,8 @@ pub struct BranchOrbit {
     /// `|mu - 1|` of the trivial multiplier.
     pub trivial_error: f64,
     pub stable: bool,
+    /// Whether the multipliers are trusted (`trivial_error` <= 1e-4); `stable` is false when not.
+    pub reliable: bool,
     /// Smallest value of the model's constraints on the orbit (positive: inside its domain).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub margin: Option<f64>,
@@ -568,6 +570,7 @@ pub fn branch(
             largest: o.largest,
             trivial_error: (o.trivial - 1.0).norm(),
             stable: o.stable,
+            reliable: o.reliable,
             margin: o.margin.map(|m| m.0),
         })
         .collect();

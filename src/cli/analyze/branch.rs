@@ -97,14 +97,14 @@ fn write_csv(path: &Path, s: &BranchSummary) -> Result<(), CliError> {
     for st in &states {
         let _ = write!(text, ",amplitude_{st}");
     }
-    text.push_str(",largest,trivial_error,stable,margin\n");
+    text.push_str(",largest,trivial_error,stable,reliable,margin\n");
     for o in &s.points {
         let _ = write!(text, "{},{},{},{:e}", o.param, o.period, o.harmonics, o.accuracy);
         for st in &states {
             let _ = write!(text, ",{}", o.amplitude[*st]);
         }
         let margin = o.margin.map(|m| m.to_string()).unwrap_or_default();
-        let _ = writeln!(text, ",{},{:e},{},{margin}", o.largest, o.trivial_error, o.stable as u8);
+        let _ = writeln!(text, ",{},{:e},{},{},{margin}", o.largest, o.trivial_error, o.stable as u8, o.reliable as u8);
     }
     std::fs::write(path, text).map_err(|e| CliError::Usage(format!("cannot write {}: {e}", path.display())))
 }
@@ -133,9 +133,17 @@ fn table(s: &BranchSummary, info: &maglev::dynamics::model::ModelInfo, unit: &st
         for q in info.states {
             let _ = write!(row, " {:>13.6e}", o.amplitude[q.name]);
         }
-        sayln!("{row} {:>10.6} {:>9.1e} {:>7}", o.largest, o.trivial_error, if o.stable { "yes" } else { "no" });
+        let stable = match (o.reliable, o.stable) {
+            (false, _) => "?",
+            (true, true) => "yes",
+            (true, false) => "no",
+        };
+        sayln!("{row} {:>10.6} {:>9.1e} {:>7}", o.largest, o.trivial_error, stable);
     }
     sayln!("  amplitudes: half peak-to-peak; N: harmonics; |mu|max: largest nontrivial Floquet multiplier");
+    if s.points.iter().any(|o| !o.reliable) {
+        sayln!("  ?: multipliers not trusted (trivial multiplier more than 1e-4 from 1: the model is nearly singular on the orbit)");
+    }
     for sp in &s.special {
         let mu = sp.multiplier.map(|z| format!(", multiplier {:.6} {:+.6}i", z[0], z[1])).unwrap_or_default();
         sayln!("  {} at {} = {:.9e} {unit} (period {:.6} s{mu}): {}", sp.kind, s.param, sp.param, sp.period, sp.detail);
