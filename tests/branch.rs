@@ -242,3 +242,40 @@ fn untrusted_multipliers_report_no_stability_and_no_crossings() {
         assert!(b.points[s.after].reliable && b.points[s.after + 1].reliable, "{s:?}");
     }
 }
+
+/// A branch with every number known in closed form (tests/data/bautin_normal_form.toml,
+/// loaded at run time): from the subcritical Hopf point at mu = 0 the
+/// unstable small cycles r^2 = (1 - sqrt(1 + 4 mu)) / 2 go down to the fold of
+/// cycles at mu = -1/4 and come back as the stable large ones; the period is
+/// 2 pi, the radius and the multiplier exp(2 pi (mu + 3 r^2 - 5 r^4)) follow.
+#[test]
+fn fold_of_cycles_of_the_bautin_normal_form() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/bautin_normal_form.toml");
+    let m = maglev::dynamics::runtime::load(std::path::Path::new(path)).unwrap().remove(0);
+    let p = m.info().default_params();
+    let h = hopf(m, &p, "mu", -0.5, 0.5);
+    assert!(h.critical.abs() < 1e-9 && h.l1 > 0.0 && !h.above, "{} {}", h.critical, h.l1);
+    let b = from_hopf(m, &h, &Options::new((-0.5, 0.5)), |_| {}).unwrap();
+    assert_eq!(b.end, End::Range, "{:?}", b.end);
+    let folds: Vec<_> = b.special.iter().filter(|s| s.kind == SpecialKind::Fold).collect();
+    assert_eq!(folds.len(), 1, "{:?}", b.special);
+    eprintln!("fold at mu = {:.15}, period {:.15}", folds[0].param, folds[0].period);
+    assert!((folds[0].param + 0.25).abs() < 1e-9, "fold at {}", folds[0].param);
+    assert!((folds[0].period - 2.0 * std::f64::consts::PI).abs() < 1e-9);
+    for o in &b.points {
+        let r = &o.response;
+        assert!((r.period() - 2.0 * std::f64::consts::PI).abs() < 1e-9, "period {}", r.period());
+        // half peak-to-peak of x is the radius
+        let r2 = r.amplitude[0] * r.amplitude[0];
+        let on_branch = (o.param + r2 - r2 * r2).abs();
+        assert!(on_branch < 1e-6, "mu = {}: r^2 = {r2} is not a cycle ({on_branch:e})", o.param);
+        let mu = (2.0 * std::f64::consts::PI * (o.param + 3.0 * r2 - 5.0 * r2 * r2)).exp();
+        assert!(
+            (o.multipliers[0].re - mu).abs() < 1e-6 * mu.max(1.0),
+            "mu = {}: {} vs {mu}",
+            o.param,
+            o.multipliers[0]
+        );
+        assert_eq!(o.stable, r2 > 0.5, "mu = {}, r^2 = {r2}", o.param);
+    }
+}

@@ -587,6 +587,17 @@ pub fn from_hopf(
             }
         }
     }
+    // folds: the extremum of the parameter against the amplitude
+    for sp in special.iter_mut().filter(|s| s.kind == SpecialKind::Fold && s.multiplier.is_none()) {
+        if let (Some(a), Some(b), Some(c)) =
+            (sp.after.checked_sub(1).and_then(|k| raws.get(k)), raws.get(sp.after), raws.get(sp.after + 1))
+        {
+            if let Some((mu, period)) = fold_point(model, &p, index, state, [a, b, c]) {
+                sp.param = mu;
+                sp.period = period;
+            }
+        }
+    }
     if let End::Constraint(why) = &mut end {
         if let Some(sp) = special.iter().find(|s| s.kind == SpecialKind::Constraint) {
             *why = format!("{} first at {} = {:.9e}", sp.detail, hopf.param, sp.param);
@@ -618,6 +629,68 @@ impl Branch {
         let at = at_param(model, p, self.hopf.param_index, self.phase_state, &raw, value)?;
         analyse_all(model, p, self.hopf.param_index, &[at], nodes).pop()?.ok()
     }
+}
+
+/// The fold of cycles near the turning orbit `b` (between `a` and `c`): the
+/// extremum of the parameter as a function of the first-harmonic amplitude
+/// of the phase state (monotone through a fold), by successive parabolic
+/// interpolation on orbits solved with that amplitude pinned and the
+/// parameter free. With the period there.
+fn fold_point(model: &dyn Model, p: &[f64], index: usize, state: usize, abc: [&Raw; 3]) -> Option<(f64, f64)> {
+    let n = abc.iter().map(|r| r.n).max()?;
+    let bal = Balance::new(model, n);
+    let nb = bal.nb();
+    // mu (and the orbit) at the pinned amplitude `amp`, from the raw orbit `from`
+    let solve = |amp: f64, from: &Raw| -> Option<Raw> {
+        let mut a = pad_to(&from.a, from.n, n);
+        let s = amp / a[state][1];
+        for v in a.iter_mut() {
+            for k in 1..nb {
+                v[k] *= s;
+            }
+        }
+        a[state][1] = amp;
+        a[state][n + 1] = 0.0;
+        let (a, omega, q) = ihb::solve_free(
+            &bal,
+            &with(p, index, from.mu),
+            a,
+            from.omega,
+            &[state * nb + 1, state * nb + n + 1],
+            Some(index),
+        )
+        .ok()?;
+        Some(Raw { mu: q[index], a, omega, n })
+    };
+    let mut pts: Vec<(f64, Raw)> = abc.iter().filter_map(|r| Some((r.a[state][1], solve(r.a[state][1], r)?))).collect();
+    if pts.len() < 3 {
+        return None;
+    }
+    let mut last = 1;
+    for _ in 0..20 {
+        let [(x0, r0), (x1, r1), (x2, r2)] = [&pts[0], &pts[1], &pts[2]];
+        let (f0, f1, f2) = (r0.mu, r1.mu, r2.mu);
+        // vertex of the parabola through the three points
+        let num = (x1 - x0).powi(2) * (f1 - f2) - (x1 - x2).powi(2) * (f1 - f0);
+        let den = (x1 - x0) * (f1 - f2) - (x1 - x2) * (f1 - f0);
+        if den == 0.0 {
+            break;
+        }
+        let x = x1 - 0.5 * num / den;
+        if !x.is_finite() || (x - x1).abs() <= 1e-12 * x1.abs() {
+            break;
+        }
+        let near = pts.iter().min_by(|a, b| (a.0 - x).abs().total_cmp(&(b.0 - x).abs()))?;
+        let r = solve(x, &near.1)?;
+        // keep the three amplitudes closest to the new one, in order
+        pts.push((x, r));
+        pts.sort_by(|a, b| (a.0 - x).abs().total_cmp(&(b.0 - x).abs()));
+        pts.truncate(3);
+        pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+        last = pts.iter().position(|q| q.0 == x)?;
+    }
+    let r = &pts[last].1;
+    Some((r.mu, 2.0 * std::f64::consts::PI / r.omega))
 }
 
 /// Floquet multipliers (Chebyshev collocation, `nodes`) and constraint

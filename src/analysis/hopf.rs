@@ -33,7 +33,9 @@ pub enum HopfError {
     UnknownParam(#[from] UnknownName),
     #[error("the range [{0}, {1}] is empty or not finite")]
     BadRange(f64, f64),
-    #[error("no Hopf crossing of {param} in [{lo}, {hi}]: the rightmost root stays {side} (at {lo}: {at_lo}; at {hi}: {at_hi})")]
+    #[error(
+        "no Hopf crossing of {param} in [{lo}, {hi}]: the rightmost root {side} (at {lo}: {at_lo}; at {hi}: {at_hi})"
+    )]
     NoCrossing { param: String, lo: f64, hi: f64, side: String, at_lo: String, at_hi: String },
     #[error(transparent)]
     Equilibrium(#[from] EquilibriumError),
@@ -219,9 +221,9 @@ impl<'m> Tracker<'m> {
             let lead = |r: &[crate::analysis::spectrum::Root]| r.first().map(|r| r.lambda).unwrap_or_default();
             let (l0, l1) = (lead(&first), lead(&prev));
             let side = match (l0.re < 0.0, l1.re < 0.0) {
-                (true, true) => "stable throughout".to_string(),
-                (false, false) => "unstable throughout".to_string(),
-                _ => "changing stability through a real root, which is no Hopf point".to_string(),
+                (true, true) => "stays stable throughout".to_string(),
+                (false, false) => "stays unstable throughout".to_string(),
+                _ => "crosses the imaginary axis as a real root (no Hopf point)".to_string(),
             };
             return Err(HopfError::NoCrossing {
                 param: name,
@@ -330,11 +332,16 @@ impl<'m> Tracker<'m> {
             } else {
                 b = mu;
             }
+            // mu is the crossing (also when it is a sample, e.g. exactly 0: the
+            // safeguarded step below would move it to the bracket's middle)
+            if lambda.re.abs() < 1e-13 * lambda.norm() {
+                break;
+            }
             let mut next = mu - lambda.re / dl.re;
             if !(next > a.min(b) && next < a.max(b) && next.is_finite()) {
                 next = 0.5 * (a + b);
             }
-            let done = (next - mu).abs() <= 1e-14 * mu.abs().max(1e-12) || lambda.re.abs() < 1e-13 * lambda.norm();
+            let done = (next - mu).abs() <= 1e-14 * mu.abs().max(1e-12);
             mu = next;
             if done {
                 break;
