@@ -279,3 +279,34 @@ fn fold_of_cycles_of_the_bautin_normal_form() {
         assert_eq!(o.stable, r2 > 0.5, "mu = {}, r^2 = {r2}", o.param);
     }
 }
+
+/// Torus and period-doubling crossings in closed form
+/// (tests/data/torus_normal_form.toml): the branch from the Hopf point at
+/// mu = -1 is stable until the transverse pair exp(2 pi (mu +- i w)) reaches
+/// the unit circle at mu = 0; with w = 0.3 that is a torus point with the
+/// multiplier exp(0.6 pi i), with w = 1/2 a period doubling at -1.
+#[test]
+fn torus_and_period_doubling_points_of_a_normal_form() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/torus_normal_form.toml");
+    let m = maglev::dynamics::runtime::load(std::path::Path::new(path)).unwrap().remove(0);
+    let wi = m.info().param("w").unwrap();
+    for (w, kind) in [(0.3, SpecialKind::Torus), (0.5, SpecialKind::PeriodDoubling)] {
+        let p = with(&m.info().default_params(), wi, w);
+        let h = hopf(m, &p, "mu", -1.5, -0.5);
+        assert!((h.critical + 1.0).abs() < 1e-9, "{}", h.critical);
+        let b = from_hopf(m, &h, &Options::new((-1.5, 0.5)), |_| {}).unwrap();
+        assert_eq!(b.end, End::Range, "{:?}", b.end);
+        let sp: Vec<_> = b.special.iter().filter(|s| s.kind != SpecialKind::Constraint).collect();
+        assert_eq!(sp.len(), 1, "w = {w}: {sp:?}");
+        assert_eq!(sp[0].kind, kind, "w = {w}");
+        assert!(sp[0].param.abs() < 1e-8, "w = {w}: at mu = {}", sp[0].param);
+        let z = sp[0].multiplier.unwrap();
+        let expect = num_complex::Complex64::from_polar(1.0, 2.0 * std::f64::consts::PI * w);
+        // the pair's member with the sign of the computed one
+        let expect = if z.im < 0.0 { expect.conj() } else { expect };
+        assert!((z - expect).norm() < 1e-6, "w = {w}: multiplier {z} vs {expect}");
+        for o in &b.points {
+            assert_eq!(o.stable, o.param < 0.0, "w = {w}: mu = {}", o.param);
+        }
+    }
+}

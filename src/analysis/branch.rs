@@ -587,6 +587,18 @@ pub fn from_hopf(
             }
         }
     }
+    // period doubling and tori: where the leading multiplier reaches the unit circle
+    if opts.nodes > 0 {
+        for sp in special.iter_mut().filter(|s| s.multiplier.is_some()) {
+            if let (Some(a), Some(b)) = (raws.get(sp.after), raws.get(sp.after + 1)) {
+                if let Some((mu, period, z)) = multiplier_crossing(model, &p, index, state, opts.nodes, [a, b]) {
+                    sp.param = mu;
+                    sp.period = period;
+                    sp.multiplier = Some(z);
+                }
+            }
+        }
+    }
     // folds: the extremum of the parameter against the amplitude
     for sp in special.iter_mut().filter(|s| s.kind == SpecialKind::Fold && s.multiplier.is_none()) {
         if let (Some(a), Some(b), Some(c)) =
@@ -732,23 +744,26 @@ fn analyse_all(
     })
 }
 
-/// The parameter where the smallest constraint value reaches zero between
-/// orbits `a` (inside) and `b` (outside), by regula falsi on orbits solved
-/// at fixed parameter values; with the period there.
-fn constraint_crossing(
+/// The orbit between orbits `a` and `b` where `g` (of opposite signs at
+/// them) is zero, by Illinois regula falsi on orbits solved at fixed
+/// parameter values.
+fn zero_between(
     model: &dyn Model,
     p: &[f64],
     index: usize,
     state: usize,
     a: &Raw,
     b: &Raw,
-) -> Option<(f64, f64)> {
-    let g = |r: &Raw| margin(model, &with(p, index, r.mu), &ihb::finish(model, r.omega, r.n, r.a.clone())).map(|m| m.0);
+    g: impl Fn(&Raw) -> Option<f64>,
+) -> Option<Raw> {
     let (mut lo, mut hi) = (
         Raw { mu: a.mu, a: a.a.clone(), omega: a.omega, n: a.n },
         Raw { mu: b.mu, a: pad_to(&b.a, b.n, a.n), omega: b.omega, n: a.n },
     );
-    let (mut glo, mut ghi) = (g(&lo)?, g(&hi)?);
+    // g > 0 at lo, <= 0 at hi
+    let sign = if g(&lo)? > 0.0 { 1.0 } else { -1.0 };
+    let f = |r: &Raw| g(r).map(|v| sign * v);
+    let (mut glo, mut ghi) = (f(&lo)?, f(&hi)?);
     if !(glo > 0.0 && ghi <= 0.0 && ghi.is_finite()) {
         return None;
     }
@@ -758,9 +773,9 @@ fn constraint_crossing(
     for _ in 0..40 {
         let mu = lo.mu + (hi.mu - lo.mu) * crossing(glo, ghi);
         let mid = at_param(model, p, index, state, &lo, mu)?;
-        let gm = g(&mid)?;
+        let gm = f(&mid)?;
         if gm == 0.0 || (mu - last_mu).abs() <= 1e-14 * mu.abs().max(1e-300) {
-            return Some((mu, 2.0 * std::f64::consts::PI / mid.omega));
+            return Some(mid);
         }
         last_mu = mu;
         if gm > 0.0 {
@@ -777,8 +792,40 @@ fn constraint_crossing(
             side = -1;
         }
     }
-    let mu = lo.mu + (hi.mu - lo.mu) * crossing(glo, ghi);
-    Some((mu, 2.0 * std::f64::consts::PI / lo.omega))
+    Some(lo)
+}
+
+/// Where the smallest constraint value reaches zero between orbits `a`
+/// (inside) and `b` (outside): the parameter and the period.
+fn constraint_crossing(
+    model: &dyn Model,
+    p: &[f64],
+    index: usize,
+    state: usize,
+    a: &Raw,
+    b: &Raw,
+) -> Option<(f64, f64)> {
+    let g = |r: &Raw| margin(model, &with(p, index, r.mu), &ihb::finish(model, r.omega, r.n, r.a.clone())).map(|m| m.0);
+    let r = zero_between(model, p, index, state, a, b, g)?;
+    Some((r.mu, 2.0 * std::f64::consts::PI / r.omega))
+}
+
+/// Where the largest nontrivial multiplier reaches the unit circle between
+/// orbits `a` and `b`: the parameter, the period and that multiplier.
+fn multiplier_crossing(
+    model: &dyn Model,
+    p: &[f64],
+    index: usize,
+    state: usize,
+    nodes: usize,
+    ab: [&Raw; 2],
+) -> Option<(f64, f64, C64)> {
+    let lead = |r: &Raw| -> Option<C64> {
+        let o = analyse_all(model, p, index, std::slice::from_ref(r), nodes).pop()?.ok()?;
+        o.reliable.then(|| o.multipliers.first().copied()).flatten()
+    };
+    let r = zero_between(model, p, index, state, ab[0], ab[1], |r| lead(r).map(|z| z.norm() - 1.0))?;
+    Some((r.mu, 2.0 * std::f64::consts::PI / r.omega, lead(&r)?))
 }
 
 /// The orbit at `mu = target` from a nearby one: Newton with the parameter fixed.
