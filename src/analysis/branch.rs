@@ -374,6 +374,15 @@ fn phase_state(h: &HopfPoint) -> usize {
     (0..h.q.len()).max_by(|&a, &b| ratio(a).total_cmp(&ratio(b))).unwrap_or(0)
 }
 
+/// The family of orbits being continued: the model, its parameters, the
+/// continuation parameter and the phase state.
+struct Family<'a> {
+    model: &'a dyn Model,
+    p: &'a [f64],
+    index: usize,
+    state: usize,
+}
+
 /// A raw orbit of the continuation before its Floquet multipliers.
 struct Raw {
     mu: f64,
@@ -549,11 +558,12 @@ pub fn from_hopf(
             end = Some(End::Continuation("no step could be taken".into()));
         }
     }
+    let fam = Family { model, p: &p, index, state };
     // the point past the end of the range is moved onto it
     if end == Some(End::Range) {
         if let Some(last) = raws.pop() {
             let target = if last.mu > hi { hi } else { lo };
-            match at_param(model, &p, index, state, &last, target) {
+            match fam.at_param(&last, target) {
                 Some(r) => raws.push(r),
                 None => raws.push(last),
             }
@@ -581,7 +591,7 @@ pub fn from_hopf(
     // where a constraint first fails, to the accuracy of the orbits
     for sp in special.iter_mut().filter(|s| s.kind == SpecialKind::Constraint) {
         if let (Some(a), Some(b)) = (raws.get(sp.after), raws.get(sp.after + 1)) {
-            if let Some((mu, period)) = constraint_crossing(model, &p, index, state, a, b) {
+            if let Some((mu, period)) = fam.constraint_crossing(a, b) {
                 sp.param = mu;
                 sp.period = period;
             }
@@ -591,7 +601,7 @@ pub fn from_hopf(
     if opts.nodes > 0 {
         for sp in special.iter_mut().filter(|s| s.multiplier.is_some()) {
             if let (Some(a), Some(b)) = (raws.get(sp.after), raws.get(sp.after + 1)) {
-                if let Some((mu, period, z)) = multiplier_crossing(model, &p, index, state, opts.nodes, [a, b]) {
+                if let Some((mu, period, z)) = fam.multiplier_crossing(opts.nodes, [a, b]) {
                     sp.param = mu;
                     sp.period = period;
                     sp.multiplier = Some(z);
@@ -604,7 +614,7 @@ pub fn from_hopf(
         if let (Some(a), Some(b), Some(c)) =
             (sp.after.checked_sub(1).and_then(|k| raws.get(k)), raws.get(sp.after), raws.get(sp.after + 1))
         {
-            if let Some((mu, period)) = fold_point(model, &p, index, state, [a, b, c]) {
+            if let Some((mu, period)) = fam.fold_point([a, b, c]) {
                 sp.param = mu;
                 sp.period = period;
             }
@@ -638,71 +648,76 @@ impl Branch {
             n: r.harmonics,
         };
         let p = &self.hopf.params;
-        let at = at_param(model, p, self.hopf.param_index, self.phase_state, &raw, value)?;
+        let fam = Family { model, p, index: self.hopf.param_index, state: self.phase_state };
+        let at = fam.at_param(&raw, value)?;
         analyse_all(model, p, self.hopf.param_index, &[at], nodes).pop()?.ok()
     }
 }
 
-/// The fold of cycles near the turning orbit `b` (between `a` and `c`): the
-/// extremum of the parameter as a function of the first-harmonic amplitude
-/// of the phase state (monotone through a fold), by successive parabolic
-/// interpolation on orbits solved with that amplitude pinned and the
-/// parameter free. With the period there.
-fn fold_point(model: &dyn Model, p: &[f64], index: usize, state: usize, abc: [&Raw; 3]) -> Option<(f64, f64)> {
-    let n = abc.iter().map(|r| r.n).max()?;
-    let bal = Balance::new(model, n);
-    let nb = bal.nb();
-    // mu (and the orbit) at the pinned amplitude `amp`, from the raw orbit `from`
-    let solve = |amp: f64, from: &Raw| -> Option<Raw> {
-        let mut a = pad_to(&from.a, from.n, n);
-        let s = amp / a[state][1];
-        for v in a.iter_mut() {
-            for k in 1..nb {
-                v[k] *= s;
+impl Family<'_> {
+    /// The fold of cycles near the turning orbit `b` (between `a` and `c`): the
+    /// extremum of the parameter as a function of the first-harmonic amplitude
+    /// of the phase state (monotone through a fold), by successive parabolic
+    /// interpolation on orbits solved with that amplitude pinned and the
+    /// parameter free. With the period there.
+    fn fold_point(&self, abc: [&Raw; 3]) -> Option<(f64, f64)> {
+        let (model, p, index, state) = (self.model, self.p, self.index, self.state);
+        let n = abc.iter().map(|r| r.n).max()?;
+        let bal = Balance::new(model, n);
+        let nb = bal.nb();
+        // mu (and the orbit) at the pinned amplitude `amp`, from the raw orbit `from`
+        let solve = |amp: f64, from: &Raw| -> Option<Raw> {
+            let mut a = pad_to(&from.a, from.n, n);
+            let s = amp / a[state][1];
+            for v in a.iter_mut() {
+                for k in 1..nb {
+                    v[k] *= s;
+                }
             }
+            a[state][1] = amp;
+            a[state][n + 1] = 0.0;
+            let (a, omega, q) = ihb::solve_free(
+                &bal,
+                &with(p, index, from.mu),
+                a,
+                from.omega,
+                &[state * nb + 1, state * nb + n + 1],
+                Some(index),
+            )
+            .ok()?;
+            Some(Raw { mu: q[index], a, omega, n })
+        };
+        let mut pts: Vec<(f64, Raw)> =
+            abc.iter().filter_map(|r| Some((r.a[state][1], solve(r.a[state][1], r)?))).collect();
+        if pts.len() < 3 {
+            return None;
         }
-        a[state][1] = amp;
-        a[state][n + 1] = 0.0;
-        let (a, omega, q) = ihb::solve_free(
-            &bal,
-            &with(p, index, from.mu),
-            a,
-            from.omega,
-            &[state * nb + 1, state * nb + n + 1],
-            Some(index),
-        )
-        .ok()?;
-        Some(Raw { mu: q[index], a, omega, n })
-    };
-    let mut pts: Vec<(f64, Raw)> = abc.iter().filter_map(|r| Some((r.a[state][1], solve(r.a[state][1], r)?))).collect();
-    if pts.len() < 3 {
-        return None;
+        let mut last = 1;
+        for _ in 0..20 {
+            let [(x0, r0), (x1, r1), (x2, r2)] = [&pts[0], &pts[1], &pts[2]];
+            let (f0, f1, f2) = (r0.mu, r1.mu, r2.mu);
+            // vertex of the parabola through the three points
+            let num = (x1 - x0).powi(2) * (f1 - f2) - (x1 - x2).powi(2) * (f1 - f0);
+            let den = (x1 - x0) * (f1 - f2) - (x1 - x2) * (f1 - f0);
+            if den == 0.0 {
+                break;
+            }
+            let x = x1 - 0.5 * num / den;
+            if !x.is_finite() || (x - x1).abs() <= 1e-12 * x1.abs() {
+                break;
+            }
+            let near = pts.iter().min_by(|a, b| (a.0 - x).abs().total_cmp(&(b.0 - x).abs()))?;
+            let r = solve(x, &near.1)?;
+            // keep the three amplitudes closest to the new one, in order
+            pts.push((x, r));
+            pts.sort_by(|a, b| (a.0 - x).abs().total_cmp(&(b.0 - x).abs()));
+            pts.truncate(3);
+            pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+            last = pts.iter().position(|q| q.0 == x)?;
+        }
+        let r = &pts[last].1;
+        Some((r.mu, 2.0 * std::f64::consts::PI / r.omega))
     }
-    let mut last = 1;
-    for _ in 0..20 {
-        let [(x0, r0), (x1, r1), (x2, r2)] = [&pts[0], &pts[1], &pts[2]];
-        let (f0, f1, f2) = (r0.mu, r1.mu, r2.mu);
-        // vertex of the parabola through the three points
-        let num = (x1 - x0).powi(2) * (f1 - f2) - (x1 - x2).powi(2) * (f1 - f0);
-        let den = (x1 - x0) * (f1 - f2) - (x1 - x2) * (f1 - f0);
-        if den == 0.0 {
-            break;
-        }
-        let x = x1 - 0.5 * num / den;
-        if !x.is_finite() || (x - x1).abs() <= 1e-12 * x1.abs() {
-            break;
-        }
-        let near = pts.iter().min_by(|a, b| (a.0 - x).abs().total_cmp(&(b.0 - x).abs()))?;
-        let r = solve(x, &near.1)?;
-        // keep the three amplitudes closest to the new one, in order
-        pts.push((x, r));
-        pts.sort_by(|a, b| (a.0 - x).abs().total_cmp(&(b.0 - x).abs()));
-        pts.truncate(3);
-        pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-        last = pts.iter().position(|q| q.0 == x)?;
-    }
-    let r = &pts[last].1;
-    Some((r.mu, 2.0 * std::f64::consts::PI / r.omega))
 }
 
 /// Floquet multipliers (Chebyshev collocation, `nodes`) and constraint
@@ -744,97 +759,88 @@ fn analyse_all(
     })
 }
 
-/// The orbit between orbits `a` and `b` where `g` (of opposite signs at
-/// them) is zero, by Illinois regula falsi on orbits solved at fixed
-/// parameter values.
-fn zero_between(
-    model: &dyn Model,
-    p: &[f64],
-    index: usize,
-    state: usize,
-    a: &Raw,
-    b: &Raw,
-    g: impl Fn(&Raw) -> Option<f64>,
-) -> Option<Raw> {
-    let (mut lo, mut hi) = (
-        Raw { mu: a.mu, a: a.a.clone(), omega: a.omega, n: a.n },
-        Raw { mu: b.mu, a: pad_to(&b.a, b.n, a.n), omega: b.omega, n: a.n },
-    );
-    // g > 0 at lo, <= 0 at hi
-    let sign = if g(&lo)? > 0.0 { 1.0 } else { -1.0 };
-    let f = |r: &Raw| g(r).map(|v| sign * v);
-    let (mut glo, mut ghi) = (f(&lo)?, f(&hi)?);
-    if !(glo > 0.0 && ghi <= 0.0 && ghi.is_finite()) {
-        return None;
-    }
-    // Illinois: the end kept twice in a row has its value halved
-    let mut side = 0i8;
-    let mut last_mu = f64::NAN;
-    for _ in 0..40 {
-        let mu = lo.mu + (hi.mu - lo.mu) * crossing(glo, ghi);
-        let mid = at_param(model, p, index, state, &lo, mu)?;
-        let gm = f(&mid)?;
-        if gm == 0.0 || (mu - last_mu).abs() <= 1e-14 * mu.abs().max(1e-300) {
-            return Some(mid);
+impl Family<'_> {
+    /// The orbit between orbits `a` and `b` where `g` (of opposite signs at
+    /// them) is zero, by Illinois regula falsi on orbits solved at fixed
+    /// parameter values.
+    fn zero_between(&self, a: &Raw, b: &Raw, g: impl Fn(&Raw) -> Option<f64>) -> Option<Raw> {
+        let (mut lo, mut hi) = (
+            Raw { mu: a.mu, a: a.a.clone(), omega: a.omega, n: a.n },
+            Raw { mu: b.mu, a: pad_to(&b.a, b.n, a.n), omega: b.omega, n: a.n },
+        );
+        // g > 0 at lo, <= 0 at hi
+        let sign = if g(&lo)? > 0.0 { 1.0 } else { -1.0 };
+        let f = |r: &Raw| g(r).map(|v| sign * v);
+        let (mut glo, mut ghi) = (f(&lo)?, f(&hi)?);
+        if !(glo > 0.0 && ghi <= 0.0 && ghi.is_finite()) {
+            return None;
         }
-        last_mu = mu;
-        if gm > 0.0 {
-            (lo, glo) = (mid, gm);
-            if side == 1 {
-                ghi /= 2.0;
+        // Illinois: the end kept twice in a row has its value halved
+        let mut side = 0i8;
+        let mut last_mu = f64::NAN;
+        for _ in 0..40 {
+            let mu = lo.mu + (hi.mu - lo.mu) * crossing(glo, ghi);
+            let mid = self.at_param(&lo, mu)?;
+            let gm = f(&mid)?;
+            if gm == 0.0 || (mu - last_mu).abs() <= 1e-14 * mu.abs().max(1e-300) {
+                return Some(mid);
             }
-            side = 1;
-        } else {
-            (hi, ghi) = (mid, gm);
-            if side == -1 {
-                glo /= 2.0;
+            last_mu = mu;
+            if gm > 0.0 {
+                (lo, glo) = (mid, gm);
+                if side == 1 {
+                    ghi /= 2.0;
+                }
+                side = 1;
+            } else {
+                (hi, ghi) = (mid, gm);
+                if side == -1 {
+                    glo /= 2.0;
+                }
+                side = -1;
             }
-            side = -1;
         }
+        Some(lo)
     }
-    Some(lo)
 }
 
-/// Where the smallest constraint value reaches zero between orbits `a`
-/// (inside) and `b` (outside): the parameter and the period.
-fn constraint_crossing(
-    model: &dyn Model,
-    p: &[f64],
-    index: usize,
-    state: usize,
-    a: &Raw,
-    b: &Raw,
-) -> Option<(f64, f64)> {
-    let g = |r: &Raw| margin(model, &with(p, index, r.mu), &ihb::finish(model, r.omega, r.n, r.a.clone())).map(|m| m.0);
-    let r = zero_between(model, p, index, state, a, b, g)?;
-    Some((r.mu, 2.0 * std::f64::consts::PI / r.omega))
+impl Family<'_> {
+    /// Where the smallest constraint value reaches zero between orbits `a`
+    /// (inside) and `b` (outside): the parameter and the period.
+    fn constraint_crossing(&self, a: &Raw, b: &Raw) -> Option<(f64, f64)> {
+        let (model, p, index) = (self.model, self.p, self.index);
+        let g =
+            |r: &Raw| margin(model, &with(p, index, r.mu), &ihb::finish(model, r.omega, r.n, r.a.clone())).map(|m| m.0);
+        let r = self.zero_between(a, b, g)?;
+        Some((r.mu, 2.0 * std::f64::consts::PI / r.omega))
+    }
 }
 
-/// Where the largest nontrivial multiplier reaches the unit circle between
-/// orbits `a` and `b`: the parameter, the period and that multiplier.
-fn multiplier_crossing(
-    model: &dyn Model,
-    p: &[f64],
-    index: usize,
-    state: usize,
-    nodes: usize,
-    ab: [&Raw; 2],
-) -> Option<(f64, f64, C64)> {
-    let lead = |r: &Raw| -> Option<C64> {
-        let o = analyse_all(model, p, index, std::slice::from_ref(r), nodes).pop()?.ok()?;
-        o.reliable.then(|| o.multipliers.first().copied()).flatten()
-    };
-    let r = zero_between(model, p, index, state, ab[0], ab[1], |r| lead(r).map(|z| z.norm() - 1.0))?;
-    Some((r.mu, 2.0 * std::f64::consts::PI / r.omega, lead(&r)?))
+impl Family<'_> {
+    /// Where the largest nontrivial multiplier reaches the unit circle between
+    /// orbits `a` and `b`: the parameter, the period and that multiplier.
+    fn multiplier_crossing(&self, nodes: usize, ab: [&Raw; 2]) -> Option<(f64, f64, C64)> {
+        let (model, p, index) = (self.model, self.p, self.index);
+        let lead = |r: &Raw| -> Option<C64> {
+            let o = analyse_all(model, p, index, std::slice::from_ref(r), nodes).pop()?.ok()?;
+            o.reliable.then(|| o.multipliers.first().copied()).flatten()
+        };
+        let r = self.zero_between(ab[0], ab[1], |r| lead(r).map(|z| z.norm() - 1.0))?;
+        Some((r.mu, 2.0 * std::f64::consts::PI / r.omega, lead(&r)?))
+    }
 }
 
-/// The orbit at `mu = target` from a nearby one: Newton with the parameter fixed.
-fn at_param(model: &dyn Model, p: &[f64], index: usize, state: usize, near: &Raw, target: f64) -> Option<Raw> {
-    let bal = Balance::new(model, near.n);
-    let nb = bal.nb();
-    let q = with(p, index, target);
-    let (a, omega, _) = ihb::solve_free(&bal, &q, near.a.clone(), near.omega, &[state * nb + near.n + 1], None).ok()?;
-    Some(Raw { mu: target, a, omega, n: near.n })
+impl Family<'_> {
+    /// The orbit at `mu = target` from a nearby one: Newton with the parameter fixed.
+    fn at_param(&self, near: &Raw, target: f64) -> Option<Raw> {
+        let (model, p, index, state) = (self.model, self.p, self.index, self.state);
+        let bal = Balance::new(model, near.n);
+        let nb = bal.nb();
+        let q = with(p, index, target);
+        let (a, omega, _) =
+            ihb::solve_free(&bal, &q, near.a.clone(), near.omega, &[state * nb + near.n + 1], None).ok()?;
+        Some(Raw { mu: target, a, omega, n: near.n })
+    }
 }
 
 /// Linear interpolation weight where `f` crosses zero between `f0` and `f1`.
