@@ -60,15 +60,7 @@ fn beam_mode_hopf_curve_is_the_hurwitz_boundary_and_the_grid_boundary() {
         // stable on the left: the last stable column before an unstable one, in this row
         let Some(j) = (0..xs.len() - 1).find(|&j| grid[r][j] && !grid[r][j + 1]) else { continue };
         // the curve's k_p at this k_d
-        let Some(x) = c
-            .points
-            .windows(2)
-            .filter(|w| (w[0].p2 - y) * (w[1].p2 - y) <= 0.0 && w[0].p2 != w[1].p2)
-            .map(|w| w[0].p1 + (y - w[0].p2) / (w[1].p2 - w[0].p2) * (w[1].p1 - w[0].p1))
-            .min_by(|a, b| (a - xs[j]).abs().total_cmp(&(b - xs[j]).abs()))
-        else {
-            continue;
-        };
+        let Some(x) = c.p1_where(y, xs[j]) else { continue };
         assert!(
             x >= xs[j] - dx && x <= xs[j + 1] + dx,
             "k_d = {y}: curve k_p = {x}, grid between {} and {}",
@@ -101,13 +93,7 @@ fn aero_lift_hopf_curve_in_the_two_delays_equals_the_scans() {
     for tdv in linspace(0.0, 0.06, 13) {
         let Some(hs) = scan(tdv) else { continue };
         // the curve's t_p where its t_d equals tdv, nearest the scanned crossing
-        let on_curve = c
-            .points
-            .windows(2)
-            .filter(|w| (w[0].p2 - tdv) * (w[1].p2 - tdv) <= 0.0 && w[0].p2 != w[1].p2)
-            .map(|w| w[0].p1 + (tdv - w[0].p2) / (w[1].p2 - w[0].p2) * (w[1].p1 - w[0].p1))
-            .min_by(|a, b| (a - hs.critical).abs().total_cmp(&(b - hs.critical).abs()));
-        let Some(tp) = on_curve else { continue };
+        let Some(tp) = c.p1_where(tdv, hs.critical) else { continue };
         // linear interpolation between points: second order in the step
         assert!((tp - hs.critical).abs() < 1e-6, "t_d = {tdv}: curve t_p = {tp}, scan {}", hs.critical);
         compared += 1;

@@ -248,6 +248,17 @@ pub fn from_hopf(model: &dyn Model, hopf: &HopfPoint, p2: usize, opts: &Options)
 }
 
 impl HopfCurve {
+    /// P1 on the curve where P2 equals `p2`, interpolated linearly between
+    /// the two points that bracket it; of several such places the one nearest
+    /// `near`.
+    pub fn p1_where(&self, p2: f64, near: f64) -> Option<f64> {
+        self.points
+            .windows(2)
+            .filter(|w| (w[0].p2 - p2) * (w[1].p2 - p2) <= 0.0 && w[0].p2 != w[1].p2)
+            .map(|w| w[0].p1 + (p2 - w[0].p2) / (w[1].p2 - w[0].p2) * (w[1].p1 - w[0].p1))
+            .min_by(|a, b| (a - near).abs().total_cmp(&(b - near).abs()))
+    }
+
     /// P2 on the curve at `p1`, interpolated linearly between the two
     /// nearest points that bracket it (the first such pair along the curve).
     pub fn p2_at(&self, p1: f64) -> Option<f64> {

@@ -54,6 +54,8 @@ pub fn curves_svg(
 }
 
 /// CSV and SVG of a stability region: `x,y,stable` rows, stable cells shaded.
+/// Curves drawn over the cells (e.g. a Hopf curve by continuation) are
+/// listed in `overlay` as `(name, points)`.
 pub fn region_files(
     csv: &Path,
     svg: &Path,
@@ -61,6 +63,7 @@ pub fn region_files(
     (xlabel, xs): (&str, &[f64]),
     (ylabel, ys): (&str, &[f64]),
     grid: &[Vec<bool>],
+    overlay: &[(String, Vec<(f64, f64)>)],
 ) -> Result<(), ChartError> {
     let mut s = format!("{xlabel},{ylabel},stable\n");
     for (j, y) in ys.iter().enumerate() {
@@ -88,6 +91,23 @@ pub fn region_files(
             .map(move |(_, &x)| Rectangle::new([(x, y), (x + dx, y + dy)], BLUE.mix(0.35).filled()))
     });
     chart.draw_series(cells).map_err(|e| err(e.to_string()))?;
+    let colors = [RED, BLACK, GREEN, MAGENTA];
+    for (k, (name, pts)) in overlay.iter().enumerate() {
+        let c = colors[k % colors.len()];
+        chart
+            .draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(2)))
+            .map_err(|e| err(e.to_string()))?
+            .label(name.clone())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+    }
+    if !overlay.is_empty() {
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()
+            .map_err(|e| err(e.to_string()))?;
+    }
     root.present().map_err(|e| err(e.to_string()))?;
     Ok(())
 }

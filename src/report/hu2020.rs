@@ -7,10 +7,13 @@
 use std::path::Path;
 
 use crate::analysis::hopf::Tracker;
+use crate::analysis::hopf_curve;
 use crate::analysis::orbit::simulated_cycle;
 use crate::analysis::region::{linspace, stability_region};
 use crate::analysis::spectrum::{self, fmt_num};
+use crate::analysis::summary::AnalysisError;
 use crate::dynamics::models;
+use crate::dynamics::params::with;
 use crate::report::charts::{region_files, ChartError};
 
 use super::{equilibrium_rows, fmt_c, header, hopf_rows, params_with, Report};
@@ -113,6 +116,16 @@ pub fn figures(out: &mut Report, dir: &Path) -> Result<(), ChartError> {
         let base = m.info().default_params();
         let (xs, ys) = (linspace(1300.0, 2500.0, 100), linspace(0.0, 400.0, 100));
         let grid = stability_region(m, &base, "kp", &xs, "kd", &ys)?;
+        // the boundary by continuation of the Hopf point at k_d = 100 V s/m
+        let kd = m.info().param("kd")?;
+        let h = Tracker::new(m, &with(&base, kd, 100.0), "kp")
+            .and_then(|t| t.crossings(1300.0, 2500.0, 40))
+            .map_err(AnalysisError::from)?
+            .remove(0);
+        let curve = hopf_curve::from_hopf(m, &h, kd, &hopf_curve::Options::new((1300.0, 2500.0)))
+            .map_err(AnalysisError::from)?;
+        let line: Vec<(f64, f64)> =
+            curve.points.iter().filter(|q| (0.0..=400.0).contains(&q.p2)).map(|q| (q.p1, q.p2)).collect();
         region_files(
             &dir.join("hu2020_fig2_stable_region.csv"),
             &dir.join("hu2020_fig2_stable_region.svg"),
@@ -120,7 +133,28 @@ pub fn figures(out: &mut Report, dir: &Path) -> Result<(), ChartError> {
             ("k_p [V/m]", &xs),
             ("k_d [V s/m]", &ys),
             &grid,
+            &[("Hopf curve (continuation)".to_string(), line)],
         )?;
+        // the curve against the grid: in each row, between the last stable and the first unstable cell
+        let dx = xs[1] - xs[0];
+        let (mut rows, mut inside) = (0, 0);
+        for (r, &y) in ys.iter().enumerate() {
+            let Some(j) = (0..xs.len() - 1).find(|&j| grid[r][j] && !grid[r][j + 1]) else { continue };
+            rows += 1;
+            if curve.p1_where(y, xs[j]).is_some_and(|x| x >= xs[j] - dx && x <= xs[j + 1] + dx) {
+                inside += 1;
+            }
+        }
+        out.row(
+            "Hopf curve in (k_p, k_d) by continuation",
+            &format!(
+                "{} points; between the grid's last stable and first unstable cell in {inside} of {rows} rows; ends: {}, {}",
+                curve.points.len(),
+                curve.ends[0],
+                curve.ends[1]
+            ),
+            "the boundary of Fig. 2",
+        );
         let stable = grid.iter().flatten().filter(|&&b| b).count();
         out.row("stable cells of 100 x 100", &format!("{stable}"), "below the Hopf boundary, k_p > 1451.8 (a5 > 0)");
     }

@@ -6,9 +6,12 @@
 use std::path::Path;
 
 use crate::analysis::hopf::Tracker;
+use crate::analysis::hopf_curve;
 use crate::analysis::orbit::simulated_cycle;
+use crate::analysis::region::Curve;
 use crate::analysis::region::{critical_delay_curve, linspace};
 use crate::analysis::spectrum::{self, fmt_num};
+use crate::analysis::summary::AnalysisError;
 use crate::dynamics::models;
 use crate::report::charts::{curves_csv, curves_svg, ChartError};
 
@@ -118,7 +121,30 @@ pub fn figures(out: &mut Report, dir: &Path) -> Result<(), ChartError> {
             ("ka", 2.0, 30.0, "V s2/m", "wang2007_fig2c_tau_c_vs_ka"),
         ] {
             let curve = critical_delay_curve(m, &base, gain, &linspace(lo, hi, 41), "tau", 0.3)?;
-            let series = vec![(format!("tau_c({gain})"), curve.clone())];
+            // the same boundary by continuation of the Hopf point in tau at the default gain
+            let gi = m.info().param(gain)?;
+            let h =
+                Tracker::new(m, &base, "tau").and_then(|t| t.crossings(1e-3, 0.3, 40)).map_err(AnalysisError::from)?;
+            let hc = hopf_curve::from_hopf(m, &h[0], gi, &hopf_curve::Options::new((1e-3, 0.3)))
+                .map_err(AnalysisError::from)?;
+            let on_curve: Curve =
+                hc.points.iter().filter(|q| (lo..=hi).contains(&q.p2)).map(|q| (q.p2, Some(q.p1))).collect();
+            // the scans against the curve, at the scanned gains
+            let worst = curve
+                .iter()
+                .filter_map(|&(g, t)| Some((hc.p1_where(g, t?)? - t?).abs()))
+                .fold(None, |m: Option<f64>, d| Some(m.map_or(d, |m| m.max(d))));
+            out.row(
+                &format!("tau_c against {gain}: Hopf curve by continuation"),
+                &format!(
+                    "{} points; largest difference from the 41 scans {}",
+                    on_curve.len(),
+                    worst.map_or("-".into(), |d| format!("{d:.1e} s"))
+                ),
+                "",
+            );
+            let series =
+                vec![(format!("tau_c({gain}), 41 scans"), curve.clone()), ("Hopf curve".to_string(), on_curve)];
             curves_csv(&dir.join(format!("{file}.csv")), gain, "tau_c [s]", &series)?;
             curves_svg(
                 &dir.join(format!("{file}.svg")),
