@@ -117,7 +117,7 @@ fn ihb_sweep_json_and_agreement_with_the_library() {
 #[test]
 fn floquet_json_for_a_forced_response_and_an_orbit() {
     let (ok, out, err) =
-        maglev(&["analyze", "floquet", "aero_lift", "--set", "H=25000", "--set", "t_p=0.009", "--json"]);
+        maglev(&["analyze", "floquet", "aero_lift", "--set", "H=25000", "--set", "t_p=0.009", "--check", "--json"]);
     assert!(ok, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     for k in [
@@ -265,7 +265,7 @@ fn parameters_outside_their_declared_range_are_refused() {
 fn resource_arguments_beyond_their_limits_are_refused_at_once() {
     let cases: [&[&str]; 7] = [
         &["analyze", "floquet", "aero_lift", "--set", "H=1000", "--nodes", "100000"],
-        &["analyze", "floquet", "aero_lift", "--set", "H=1000", "--stages", "10000000"],
+        &["analyze", "floquet", "aero_lift", "--set", "H=1000", "--check", "10000000"],
         &["analyze", "critical-delay", "aero_lift", "--delay", "t_p", "--samples", "100000000"],
         &["analyze", "critical-delay", "aero_lift", "--delay", "t_p", "--nodes", "100000"],
         &["analyze", "ihb", "aero_lift", "--range", "1", "2", "--points", "100000000"],

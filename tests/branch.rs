@@ -81,7 +81,7 @@ fn tight() -> SimOptions {
 /// k_p0 = 1690.68 V/m to 1850 V/m, where the gap oscillates by about 13 mm.
 /// At 1750, 1800 and 1850 V/m the orbit's period and the gap's amplitude
 /// equal a simulation settled on the cycle from the disturbed equilibrium
-/// (1e-6 and 1e-4 relative), the nontrivial multipliers lie inside the unit
+/// (1e-6 and 1e-4 relative as the issue asks; measured 6e-13 and 3e-11), the nontrivial multipliers lie inside the unit
 /// circle, the trivial one is 1 to 1e-8, and the multipliers equal the
 /// eigenvalues of the variational monodromy matrix along the orbit.
 #[test]
@@ -115,8 +115,8 @@ fn beam_mode_branch_equals_simulation_far_from_the_hopf_point() {
             o.largest,
             (o.trivial - 1.0).norm()
         );
-        assert!(dt < 1e-6, "{value}: period {} vs simulated {period}", r.period());
-        assert!(da < 1e-4, "{value}: amplitude {} vs simulated {amp}", r.amplitude[0]);
+        assert!(dt < 1e-9, "{value}: period {} vs simulated {period}", r.period());
+        assert!(da < 1e-8, "{value}: amplitude {} vs simulated {amp}", r.amplitude[0]);
         // a second way to the multipliers: the monodromy matrix of the variational ODE
         let mono = monodromy_variational(m, &q, &r.at(0.0), r.period(), 20000);
         let mut eig: Vec<_> = maglev::analysis::spectrum::eigenvalues(&mono);

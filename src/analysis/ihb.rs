@@ -358,16 +358,12 @@ pub(crate) enum Extra {
 
 pub(crate) fn finish(model: &dyn Model, omega: f64, n: usize, a: Vec<DVector<f64>>) -> Response {
     let ns = model.info().n_states();
-    let samples = 2048;
-    let mut amplitude = vec![0.0; ns];
-    for i in 0..ns {
-        let (lo, hi) = (0..samples).fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), j| {
-            let (c, _) = basis(n, 2.0 * std::f64::consts::PI * j as f64 / samples as f64);
-            let v: f64 = c.iter().zip(a[i].iter()).map(|(x, y)| x * y).sum();
-            (lo.min(v), hi.max(v))
-        });
-        amplitude[i] = (hi - lo) / 2.0;
-    }
+    let amplitude = (0..ns)
+        .map(|i| {
+            let c = a[i].as_slice();
+            (extremum(c, n, 1.0) - extremum(c, n, -1.0)) / 2.0
+        })
+        .collect();
     Response {
         omega,
         harmonics: n,
@@ -375,6 +371,51 @@ pub(crate) fn finish(model: &dyn Model, omega: f64, n: usize, a: Vec<DVector<f64
         coefficients: a.into_iter().map(|v| v.iter().copied().collect()).collect(),
         amplitude,
     }
+}
+
+/// The largest (`sign` = 1) or smallest (-1) value of the Fourier series
+/// `c = [a0, a1..aN, b1..bN]` over a period: the best of 2048 samples, then
+/// Newton on `x'(theta) = 0` from it (the series' own derivatives), so that
+/// the amplitude is that of the solution, not of its samples.
+fn extremum(c: &[f64], n: usize, sign: f64) -> f64 {
+    let value = |th: f64| {
+        let (b, _) = basis(n, th);
+        b.iter().zip(c).map(|(x, y)| x * y).sum::<f64>()
+    };
+    let samples = 2048;
+    let step = 2.0 * std::f64::consts::PI / samples as f64;
+    let (mut th, mut best) = (0..samples)
+        .map(|j| (j as f64 * step, sign * value(j as f64 * step)))
+        .fold((0.0, f64::NEG_INFINITY), |acc, x| if x.1 > acc.1 { x } else { acc });
+    let start = th;
+    for _ in 0..8 {
+        // x' and x'' of the series at theta
+        let (mut d1, mut d2) = (0.0, 0.0);
+        for k in 1..=n {
+            let kf = k as f64;
+            let (sn, cs) = (kf * th).sin_cos();
+            d1 += kf * (-c[k] * sn + c[n + k] * cs);
+            d2 -= kf * kf * (c[k] * cs + c[n + k] * sn);
+        }
+        // a maximum of sign * x needs sign * x'' < 0; stay within a sample of the start
+        if !(sign * d2 < 0.0) {
+            break;
+        }
+        let next = th - d1 / d2;
+        if !next.is_finite() || (next - start).abs() > step {
+            break;
+        }
+        let v = sign * value(next);
+        if v < best {
+            break;
+        }
+        let done = (next - th).abs() < 1e-15;
+        (th, best) = (next, v);
+        if done {
+            break;
+        }
+    }
+    sign * best
 }
 
 /// The coefficients of `r` with `n` harmonics (truncated or padded with zeros).

@@ -305,14 +305,18 @@ pub struct FloquetSummary {
     /// `|mu - 1|` of an orbit's trivial multiplier.
     pub trivial_error: Option<f64>,
     pub chebyshev: ChebyshevVerdict,
-    pub finite_difference: FiniteDifferenceVerdict,
+    /// The cross-check by the paper's finite differences (only when asked: `--check`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub finite_difference: Option<FiniteDifferenceVerdict>,
 }
 
 /// Floquet multipliers of the periodic response of a forced model (forcing
 /// frequency parameter `forcing`, Hz) or, with `param`, of the periodic orbit
 /// of an autonomous model born at the Hopf point in `param` nearest to its
-/// value; by Chebyshev collocation with `nodes` nodes and by finite
-/// differences with `stages` and twice as many stages; `count` multipliers kept.
+/// value; by Chebyshev collocation with `nodes` nodes and, with
+/// `check = Some(stages)`, also by finite differences with `stages` and twice
+/// as many stages (a cross-check by another method, most of the cost: opt-in);
+/// `count` multipliers kept.
 #[allow(clippy::too_many_arguments)]
 pub fn floquet(
     model: &dyn Model,
@@ -321,11 +325,11 @@ pub fn floquet(
     param: Option<&str>,
     ignore_constraints: bool,
     nodes: usize,
-    stages: usize,
+    check: Option<usize>,
     count: usize,
 ) -> Result<FloquetSummary, AnalysisError> {
     let info = model.info();
-    floquet_sizes(info, nodes, stages)?;
+    floquet_sizes(info, nodes, check.unwrap_or(1))?;
     let (response, autonomous) = match (info.param_index(forcing), param) {
         (Some(fi), None) => {
             let f = p[fi];
@@ -344,8 +348,6 @@ pub fn floquet(
     };
     let sys = PeriodicSystem::of(model, p, &response);
     let cheb = sys.multipliers(Discretisation::Chebyshev { nodes })?;
-    let fd1 = sys.multipliers(Discretisation::FiniteDifference { stages })?;
-    let fd2 = sys.multipliers(Discretisation::FiniteDifference { stages: 2 * stages })?;
     let verdict = |mu: &Multipliers| {
         if autonomous {
             mu.nontrivial().1.first().map_or(0.0, |z| z.norm())
@@ -353,7 +355,21 @@ pub fn floquet(
             mu.spectral_radius()
         }
     };
-    let (rc, r1, r2) = (verdict(&cheb), verdict(&fd1), verdict(&fd2));
+    let rc = verdict(&cheb);
+    let finite_difference = match check {
+        Some(stages) => {
+            let fd1 = sys.multipliers(Discretisation::FiniteDifference { stages })?;
+            let fd2 = sys.multipliers(Discretisation::FiniteDifference { stages: 2 * stages })?;
+            let (r1, r2) = (verdict(&fd1), verdict(&fd2));
+            Some(FiniteDifferenceVerdict {
+                stages: [stages, 2 * stages],
+                largest: [r1, r2],
+                extrapolated: critical::richardson(r1, r2),
+                multipliers: pairs(&fd2.values, count),
+            })
+        }
+        None => None,
+    };
     Ok(FloquetSummary {
         model: info.name.to_string(),
         variant: info.variant.to_string(),
@@ -367,12 +383,7 @@ pub fn floquet(
         stable: rc < 1.0,
         trivial_error: autonomous.then(|| (cheb.nontrivial().0 - 1.0).norm()),
         chebyshev: ChebyshevVerdict { nodes, largest: rc },
-        finite_difference: FiniteDifferenceVerdict {
-            stages: [stages, 2 * stages],
-            largest: [r1, r2],
-            extrapolated: critical::richardson(r1, r2),
-            multipliers: pairs(&fd2.values, count),
-        },
+        finite_difference,
     })
 }
 

@@ -22,10 +22,10 @@ pub struct Args {
     /// Chebyshev nodes of the collocation.
     #[arg(long, default_value_t = 16)]
     pub nodes: usize,
-    /// Stages per delay of the paper's finite-difference approximation (also run with twice as
-    /// many, and extrapolated).
-    #[arg(long, default_value_t = 50)]
-    pub stages: usize,
+    /// Cross-check by the paper's finite-difference approximation with this many stages per
+    /// delay (also run with twice as many, and extrapolated); most of the run time, so opt-in.
+    #[arg(long, value_name = "STAGES", num_args = 0..=1, default_missing_value = "50")]
+    pub check: Option<usize>,
     /// How many multipliers to print.
     #[arg(long, default_value_t = 6)]
     pub count: usize,
@@ -43,7 +43,7 @@ impl Args {
             self.param.as_deref(),
             self.ignore_constraints,
             self.nodes,
-            self.stages,
+            self.check,
             self.count,
         )?;
         if self.json {
@@ -75,16 +75,18 @@ impl Args {
             Some(e) => sayln!("  trivial multiplier |mu - 1| = {e:.2e}; largest of the others:"),
             None => sayln!("  largest modulus:"),
         }
-        let fd = &s.finite_difference;
         sayln!("    Chebyshev collocation, {} nodes:          {:.9}", s.chebyshev.nodes, s.chebyshev.largest);
-        sayln!(
-            "    finite differences (Wu et al. eqs. 29-32), N = {}: {:.9}, N = {}: {:.9}, extrapolated {:.9}",
-            fd.stages[0],
-            fd.largest[0],
-            fd.stages[1],
-            fd.largest[1],
-            fd.extrapolated
-        );
+        match &s.finite_difference {
+            Some(fd) => sayln!(
+                "    finite differences (Wu et al. eqs. 29-32), N = {}: {:.9}, N = {}: {:.9}, extrapolated {:.9}",
+                fd.stages[0],
+                fd.largest[0],
+                fd.stages[1],
+                fd.largest[1],
+                fd.extrapolated
+            ),
+            None => sayln!("    (cross-check by finite differences: --check [STAGES])"),
+        }
         sayln!("  {}", if s.stable { "stable" } else { "unstable" });
         Ok(())
     }
