@@ -100,3 +100,33 @@ fn aero_lift_hopf_curve_in_the_two_delays_equals_the_scans() {
     }
     assert!(compared >= 5, "only {compared} delays compared");
 }
+
+/// The count of other unstable roots, taken by collocation at every 8th
+/// point and refined where it changes, equals the count at every point
+/// (delayed_pd in (tau, k_p), where it changes along the curve).
+#[test]
+fn other_unstable_roots_are_counted_at_every_point() {
+    use maglev::analysis::spectrum::SpectrumOptions;
+    let m = models::find("delayed_pd", Some("paper")).unwrap();
+    let info = m.info();
+    let base = info.default_params();
+    let (tau, kp) = (info.param("tau").unwrap(), info.param("kp").unwrap());
+    let h = Tracker::new(m, &base, "tau").unwrap().crossings(0.01, 0.1, 40).unwrap().remove(0);
+    let c = from_hopf(m, &h, kp, &Options::new((0.01, 0.1))).unwrap();
+    let mut changes = 0;
+    for w in c.points.windows(2) {
+        changes += usize::from(w[0].others_unstable != w[1].others_unstable);
+    }
+    assert!(changes > 0, "the count changes along this curve");
+    for q in &c.points {
+        let p = with(&with(&base, tau, q.p1), kp, q.p2);
+        let roots = Linearization::of(m, &p).unwrap().roots(SpectrumOptions { nodes: 24, count: 8 });
+        let n = roots
+            .iter()
+            .filter(|r| {
+                r.lambda.re > 1e-7 * r.lambda.norm().max(1.0) && (r.lambda.im.abs() - q.omega).abs() > 1e-6 * q.omega
+            })
+            .count();
+        assert_eq!(n, q.others_unstable, "tau = {}, kp = {}", q.p1, q.p2);
+    }
+}

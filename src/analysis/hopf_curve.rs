@@ -15,7 +15,9 @@
 //! Along the curve: the first Lyapunov coefficient `l1` of the normal form
 //! ([`crate::analysis::hopf::Tracker::normal_form`]) and the generalised-Hopf
 //! (Bautin) points where it changes sign, and how many other roots are
-//! unstable (where none is, the curve is a boundary of the stable region).
+//! unstable (where none is, the curve is a boundary of the stable region;
+//! counted by collocation at every 8th point, and at every point between two
+//! counts that differ: a change and its undoing within 8 points is missed).
 //! The curve is followed both ways from its start until `P1` leaves its range,
 //! `P2` leaves its declared range, `omega` reaches zero (a zero-Hopf or
 //! Bogdanov-Takens point) or the continuation cannot go on.
@@ -227,9 +229,36 @@ pub fn from_hopf(model: &dyn Model, hopf: &HopfPoint, p2: usize, opts: &Options)
                 .normal_form(y[1], y[0])
                 .ok()
                 .map(|h| h.l1);
-            CurvePoint { p1: y[1], p2: y[2], omega: y[0], l1, others_unstable: others_unstable(model, &p, y[0]) }
+            CurvePoint { p1: y[1], p2: y[2], omega: y[0], l1, others_unstable: 0 }
         })
         .collect();
+    // the other roots by collocation (most of the cost): at every STRIDE-th
+    // point and the last, and at every point between two that differ
+    const STRIDE: usize = 8;
+    let count = |k: usize| others_unstable(model, &char_eq.params(&ys[k]), ys[k][0]);
+    let mut counts: Vec<Option<usize>> = vec![None; ys.len()];
+    let mut marks: Vec<usize> = (0..ys.len()).step_by(STRIDE).collect();
+    if ys.len() > 1 && marks.last() != Some(&(ys.len() - 1)) {
+        marks.push(ys.len() - 1);
+    }
+    for &k in &marks {
+        counts[k] = Some(count(k));
+    }
+    for w in marks.windows(2) {
+        if counts[w[0]] != counts[w[1]] {
+            for k in w[0] + 1..w[1] {
+                counts[k] = Some(count(k));
+            }
+        } else {
+            for k in w[0] + 1..w[1] {
+                counts[k] = counts[w[0]];
+            }
+        }
+    }
+    let mut points = points;
+    for (q, c) in points.iter_mut().zip(counts) {
+        q.others_unstable = c.unwrap_or(0);
+    }
     let bautin = points
         .windows(2)
         .filter_map(|w| {
