@@ -175,6 +175,26 @@ fn main() {
         tf * 1e3,
         tf / tg
     );
+    // the roots followed by Newton between collocations (default) against collocation at every sample
+    let scan = |tracking: bool, model: &'static dyn Model, param: &str, lo: f64, hi: f64| {
+        let mut t = Tracker::new(model, &model.info().default_params(), param).unwrap();
+        t.tracking = tracking;
+        time(|| t.crossings(lo, hi, 40).unwrap())
+    };
+    let aero = models::find("aero_lift", Some("paper")).unwrap();
+    for (model, param, lo, hi) in [(m, "tau", 0.001, 1.0), (aero, "t_p", 0.001, 0.1)] {
+        let (tt, a) = scan(true, model, param, lo, hi);
+        let (tc, b) = scan(false, model, param, lo, hi);
+        println!(
+            "{} Hopf points + l1 in {param} [{lo}, {hi}], 40 samples: tracked {:.1} ms, collocation at every sample {:.1} ms ({:.1}x); {} crossings, equal: {}",
+            model.info().full_name(),
+            tt * 1e3,
+            tc * 1e3,
+            tc / tt,
+            a.len(),
+            a.len() == b.len() && a.iter().zip(&b).all(|(x, y)| (x.critical - y.critical).abs() <= 1e-9 * y.critical)
+        );
+    }
     println!(
         "  tau_c {:.10} vs {:.10}; c1 {:.6e} vs {:.6e} (relative difference {:.1e})",
         hg.critical,

@@ -300,3 +300,56 @@ fn wang2007_growth_rates_around_the_predicted_cycle() {
         -3.0 * sigma
     );
 }
+
+/// Following the roots by Newton between collocations finds the same Hopf
+/// points as collocation at every sample: delayed_pd (both variants) and
+/// aero_lift at 24 pseudo-random gain sets each, over ranges with several
+/// crossings.
+#[test]
+fn tracked_scan_equals_collocation_at_every_sample() {
+    let mut seed = 0x1234_5678_9abc_def1u64;
+    let mut rnd = move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    // (model, variant, parameter, range, two gains with their ranges)
+    type Case = (&'static str, Option<&'static str>, &'static str, f64, f64, [(&'static str, f64, f64); 2]);
+    let cases: [Case; 3] = [
+        ("delayed_pd", Some("paper"), "tau", 1e-3, 1.0, [("kp", 1500.0, 3500.0), ("kd", 120.0, 350.0)]),
+        ("delayed_pd", Some("physical"), "tau", 1e-3, 1.0, [("kp", 1500.0, 3500.0), ("kd", 120.0, 350.0)]),
+        ("aero_lift", Some("paper"), "t_p", 1e-3, 0.1, [("kp", 1500.0, 3500.0), ("kd", 10.0, 40.0)]),
+    ];
+    let mut compared = 0;
+    for (name, variant, param, lo, hi, gains) in cases {
+        let m = maglev::dynamics::models::find(name, variant).unwrap();
+        for _ in 0..24 {
+            let mut p = m.info().default_params();
+            for (g, a, b) in gains {
+                p[m.info().param(g).unwrap()] = a + (b - a) * rnd();
+            }
+            let mut t = Tracker::new(m, &p, param).unwrap();
+            let tracked = t.crossings(lo, hi, 40);
+            t.tracking = false;
+            let full = t.crossings(lo, hi, 40);
+            match (tracked, full) {
+                (Ok(a), Ok(b)) => {
+                    assert_eq!(a.len(), b.len(), "{name} {p:?}");
+                    for (x, y) in a.iter().zip(&b) {
+                        assert!(
+                            (x.critical - y.critical).abs() <= 1e-9 * y.critical.abs(),
+                            "{name}: {} vs {}",
+                            x.critical,
+                            y.critical
+                        );
+                    }
+                    compared += a.len();
+                }
+                (Err(a), Err(b)) => assert_eq!(a.to_string(), b.to_string()),
+                (a, b) => panic!("{name} {p:?}: tracked {a:?}, collocated {b:?}"),
+            }
+        }
+    }
+    assert!(compared > 100, "only {compared} crossings compared");
+}

@@ -22,7 +22,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::analysis::equilibrium::{equilibrium, EquilibriumError};
-use crate::analysis::spectrum::{Linearization, SpectrumOptions};
+use crate::analysis::spectrum::{Linearization, Root, SpectrumOptions};
 use crate::dynamics::model::{Model, C64};
 use crate::dynamics::params::{with, UnknownName};
 
@@ -128,12 +128,15 @@ pub struct Tracker<'m> {
     pub base: Vec<f64>,
     pub index: usize,
     pub opts: SpectrumOptions,
+    /// Follow the roots of a delay model by Newton between collocations at
+    /// every 8th sample (the default), or collocate at every sample.
+    pub tracking: bool,
 }
 
 impl<'m> Tracker<'m> {
     pub fn new(model: &'m dyn Model, base: &[f64], param: &str) -> Result<Self, HopfError> {
         let index = model.info().param(param)?;
-        Ok(Tracker { model, base: base.to_vec(), index, opts: SpectrumOptions::default() })
+        Ok(Tracker { model, base: base.to_vec(), index, opts: SpectrumOptions::default(), tracking: true })
     }
 
     pub fn lin(&self, mu: f64) -> Result<Linearization, HopfError> {
@@ -198,24 +201,34 @@ impl<'m> Tracker<'m> {
         let mut prev = first.clone();
         // (the sample where the roots stop being trustworthy, and why)
         let mut stop = self.unresolved(&first).map(|why| (mus[0], why));
-        for w in mus.windows(2) {
-            let next = self.lin(w[1])?.roots(self.opts);
-            stop = stop.or_else(|| self.unresolved(&next).map(|why| (w[1], why)));
-            if let Some((at, why)) = stop {
-                // beyond here the count of unstable roots cannot be trusted: say so
-                found.sort_by(|a, b| a.critical.total_cmp(&b.critical));
-                let list: Vec<String> = found.iter().map(|h| format!("{:.9}", h.critical)).collect();
-                return Err(HopfError::Unresolved {
-                    param: name,
-                    at,
-                    nodes: self.opts.nodes,
-                    count: self.opts.count,
-                    why,
-                    found: if list.is_empty() { "none".into() } else { list.join(", ") },
-                });
+        let delays = !self.lin(mus[0])?.delays.iter().all(|&t| t == 0.0);
+        let mut i = 0;
+        while i + 1 < mus.len() && stop.is_none() {
+            let end = (i + CONFIRM_EVERY).min(mus.len() - 1);
+            let lists = self.block(&mus[i..=end], &prev, delays)?;
+            for (j, w) in mus[i..=end].windows(2).enumerate() {
+                let next = &lists[j + 1];
+                stop = stop.or_else(|| self.unresolved(next).map(|why| (w[1], why)));
+                if stop.is_some() {
+                    break;
+                }
+                self.scan(w[0], w[1], &lists[j], next, 0, &mut found)?;
             }
-            self.scan(w[0], w[1], &prev, &next, 0, &mut found)?;
-            prev = next;
+            prev = lists.last().cloned().unwrap_or_default();
+            i = end;
+        }
+        if let Some((at, why)) = stop {
+            // beyond here the count of unstable roots cannot be trusted: say so
+            found.sort_by(|a, b| a.critical.total_cmp(&b.critical));
+            let list: Vec<String> = found.iter().map(|h| format!("{:.9}", h.critical)).collect();
+            return Err(HopfError::Unresolved {
+                param: name,
+                at,
+                nodes: self.opts.nodes,
+                count: self.opts.count,
+                why,
+                found: if list.is_empty() { "none".into() } else { list.join(", ") },
+            });
         }
         if found.is_empty() {
             let lead = |r: &[crate::analysis::spectrum::Root]| r.first().map(|r| r.lambda).unwrap_or_default();
@@ -236,6 +249,51 @@ impl<'m> Tracker<'m> {
         }
         found.sort_by(|a, b| a.critical.total_cmp(&b.critical));
         Ok(found)
+    }
+
+    /// The rightmost roots at the samples `mus` (the first's are `first`):
+    /// for a delay model followed from sample to sample by Newton on the
+    /// characteristic equation, and confirmed by collocation at the block's
+    /// last sample (the same number of unstable roots, and no untracked root
+    /// to the right of the tracked ones); where tracking fails or the
+    /// confirmation disagrees, collocation at every sample of the block.
+    fn block(&self, mus: &[f64], first: &[Root], delays: bool) -> Result<Vec<Vec<Root>>, HopfError> {
+        let mut lists = vec![first.to_vec()];
+        let collocate = |lists: &mut Vec<Vec<Root>>| -> Result<(), HopfError> {
+            lists.truncate(1);
+            for &mu in &mus[1..] {
+                lists.push(self.lin(mu)?.roots(self.opts));
+            }
+            Ok(())
+        };
+        if !delays || first.is_empty() || !self.tracking {
+            collocate(&mut lists)?;
+            return Ok(lists);
+        }
+        for &mu in &mus[1..] {
+            match track(&self.lin(mu)?, lists.last().map_or(&[][..], |v| v.as_slice())) {
+                Some(r) => lists.push(r),
+                None => {
+                    collocate(&mut lists)?;
+                    return Ok(lists);
+                }
+            }
+        }
+        let confirmed = self.lin(mus[mus.len() - 1])?.roots(self.opts);
+        let tracked = lists.last().map_or(&[][..], |v| v.as_slice());
+        let unstable = |r: &[Root]| r.iter().filter(|x| x.lambda.re > 0.0).count();
+        let rightmost_tracked = tracked.iter().map(|r| r.lambda.re).fold(f64::NEG_INFINITY, f64::max);
+        let rightmost = confirmed.first().map_or(f64::NEG_INFINITY, |r| r.lambda.re);
+        let agrees = unstable(&confirmed) == unstable(tracked)
+            && (rightmost - rightmost_tracked).abs()
+                <= 1e-9 * confirmed.first().map_or(1.0, |r| r.lambda.norm().max(1.0));
+        if agrees {
+            let last = lists.len() - 1;
+            lists[last] = confirmed;
+        } else {
+            collocate(&mut lists)?;
+        }
+        Ok(lists)
     }
 
     /// Why the computed roots at a sample cannot be trusted for counting, if
@@ -285,6 +343,8 @@ impl<'m> Tracker<'m> {
         let lin_b = self.lin(b)?;
         let mut tracked_all = true;
         let mut hit = false;
+        // the change of the unstable count the crossings found here explain (2 per pair)
+        let mut explained: i64 = 0;
         for r in ra.iter().filter(|r| r.lambda.im > 1e-6 * r.lambda.norm().max(1e-9)) {
             let Some(l1) = lin_b.refine(r.lambda) else {
                 tracked_all = false;
@@ -298,14 +358,16 @@ impl<'m> Tracker<'m> {
                 // a bracket in which tracking switched roots does not converge: it is subdivided
                 if let Ok(hp) = self.refine(a, b, r.lambda, l1) {
                     hit = true;
+                    explained += if l1.re > 0.0 { 2 } else { -2 };
                     if !found.iter().any(|f| (f.critical - hp.critical).abs() < 1e-7 * hp.critical.abs().max(1e-9)) {
                         found.push(hp);
                     }
                 }
             }
         }
-        let changed = unstable(ra) != unstable(rb);
-        if depth < 14 && changed && (!hit || !tracked_all) {
+        let change = unstable(rb) as i64 - unstable(ra) as i64;
+        // subdivided where the count changes and the crossings found do not account for it
+        if depth < 14 && change != 0 && (!hit || (!tracked_all && change != explained)) {
             let mid = 0.5 * (a + b);
             let rm = self.lin(mid)?.roots(self.opts);
             self.scan(a, mid, ra, &rm, depth + 1, found)?;
@@ -397,6 +459,37 @@ impl<'m> Tracker<'m> {
             params: p,
         })
     }
+}
+
+/// Samples followed by Newton between two collocations (see [`Tracker::crossings`]).
+const CONFIRM_EVERY: usize = 8;
+
+/// The roots `prev` followed to the linearisation `lin` by Newton, each its
+/// collocation error estimate carried along. A root of the far left that
+/// does not converge, jumps or merges with another is dropped (the
+/// confirmation by collocation counts the unstable ones anyway); None when
+/// that happens to one of the two rightmost.
+fn track(lin: &Linearization, prev: &[Root]) -> Option<Vec<Root>> {
+    let mut out: Vec<Root> = Vec::with_capacity(prev.len());
+    for (k, r) in prev.iter().enumerate() {
+        let essential = k < 2;
+        let l = match lin.refine(r.lambda) {
+            Some(l) if l.is_finite() && (l - r.lambda).norm() <= 0.25 * r.lambda.norm().max(1.0) => l,
+            _ if essential => return None,
+            _ => continue,
+        };
+        let l = if l.im < 0.0 { l.conj() } else { l };
+        let l = if l.im.abs() < 1e-12 * l.norm().max(1.0) { C64::new(l.re, 0.0) } else { l };
+        if out.iter().any(|o| (o.lambda - l).norm() < 1e-9 * l.norm().max(1.0)) {
+            if essential {
+                return None;
+            }
+            continue;
+        }
+        out.push(Root { lambda: l, error: r.error, residual: lin.residual(l) });
+    }
+    out.sort_by(|a, b| b.lambda.re.total_cmp(&a.lambda.re));
+    Some(out)
 }
 
 /// `Q = [v, v e^{-lambda tau_1}, ...]`: a vector on the stacked argument for

@@ -225,7 +225,7 @@ pub fn from_hopf(model: &dyn Model, hopf: &HopfPoint, p2: usize, opts: &Options)
         .iter()
         .map(|y| {
             let p = char_eq.params(y);
-            let l1 = Tracker { model, base: p.clone(), index: i1, opts: SpectrumOptions::default() }
+            let l1 = Tracker { model, base: p.clone(), index: i1, opts: SpectrumOptions::default(), tracking: true }
                 .normal_form(y[1], y[0])
                 .ok()
                 .map(|h| h.l1);
