@@ -389,6 +389,9 @@ struct Raw {
     a: Vec<DVector<f64>>,
     omega: f64,
     n: usize,
+    /// The response and its constraint margin, when the continuation's
+    /// checks have made them already.
+    seen: Option<(Response, Option<(f64, usize)>)>,
 }
 
 /// The branch of periodic orbits born at the Hopf point `hopf` (its
@@ -433,7 +436,7 @@ pub fn from_hopf(
             Some(index),
         )
         .map_err(BranchError::Start)?;
-        Ok(Raw { mu: q[index], a, omega, n })
+        Ok(Raw { mu: q[index], a, omega, n, seen: None })
     };
     // a parameter offset of 1e-4 of the range, made smaller while the first
     // orbit moves a constraint of the model by more than a tenth of its value
@@ -488,38 +491,40 @@ pub fn from_hopf(
             max_points: opts.max_points.saturating_sub(raws.len()) + 1,
             ..StepOptions::default()
         };
+        // the response and margin of every new point, made once for the checks and kept
+        let mut seen: Vec<(Response, Option<(f64, usize)>)> = Vec::new();
         let (points, failed) = continuation::follow_partial(&curve, start, &towards, copts, |y| {
             let (a, omega, mu) = curve.unpack(y);
             let r = ihb::finish(model, omega, n, a);
-            if tail(&r) > opts.tail {
+            let g = margin(model, &with(&p, index, mu), &r);
+            let flow = if tail(&r) > opts.tail {
                 more_harmonics = true;
-                return Flow::Stop;
-            }
-            if mu < lo || mu > hi {
+                Flow::Stop
+            } else if mu < lo || mu > hi {
                 stop = Some(End::Range);
-                return Flow::Stop;
-            }
-            if r.period() > opts.max_period_ratio * hopf.period {
+                Flow::Stop
+            } else if r.period() > opts.max_period_ratio * hopf.period {
                 stop = Some(End::Period(r.period()));
-                return Flow::Stop;
-            }
-            if r.amplitude[state] < 0.1 * amp0 {
+                Flow::Stop
+            } else if r.amplitude[state] < 0.1 * amp0 {
                 stop = Some(End::Hopf);
-                return Flow::Stop;
-            }
-            // outside the domain: this orbit is kept as evidence, the branch ends
-            if !opts.ignore_constraints && margin(model, &with(&p, index, mu), &r).is_some_and(|(g, _)| g <= 0.0) {
+                Flow::Stop
+            } else if !opts.ignore_constraints && g.is_some_and(|(g, _)| g <= 0.0) {
+                // outside the domain: this orbit is kept as evidence, the branch ends
                 stop = Some(End::Constraint(String::new()));
-                return Flow::Stop;
-            }
-            progress(found_before + 1);
-            Flow::Continue
+                Flow::Stop
+            } else {
+                progress(found_before + 1);
+                Flow::Continue
+            };
+            seen.push((r, g));
+            flow
         });
         let dim = points.first().map_or(0, |y| y.len());
         // the new points (the first is the start, already kept)
-        for y in points.iter().skip(1) {
+        for (y, made) in points.iter().skip(1).zip(seen) {
             let (a, omega, mu) = curve.unpack(y);
-            raws.push(Raw { mu, a, omega, n });
+            raws.push(Raw { mu, a, omega, n, seen: Some(made) });
         }
         if points.len() >= 2 {
             orientation = Some(&points[points.len() - 1] - &points[points.len() - 2]);
@@ -646,6 +651,7 @@ impl Branch {
             a: r.coefficients.iter().map(|c| DVector::from_column_slice(c)).collect(),
             omega: r.omega,
             n: r.harmonics,
+            seen: None,
         };
         let p = &self.hopf.params;
         let fam = Family { model, p, index: self.hopf.param_index, state: self.phase_state };
@@ -685,7 +691,7 @@ impl Family<'_> {
                 Some(index),
             )
             .ok()?;
-            Some(Raw { mu: q[index], a, omega, n })
+            Some(Raw { mu: q[index], a, omega, n, seen: None })
         };
         let mut pts: Vec<(f64, Raw)> =
             abc.iter().filter_map(|r| Some((r.a[state][1], solve(r.a[state][1], r)?))).collect();
@@ -731,7 +737,14 @@ fn analyse_all(
 ) -> Vec<Result<OrbitPoint, FloquetError>> {
     let one = |raw: &Raw| -> Result<OrbitPoint, FloquetError> {
         let q = with(p, index, raw.mu);
-        let response = ihb::finish(model, raw.omega, raw.n, raw.a.clone());
+        let (response, margin) = match &raw.seen {
+            Some((r, g)) => (r.clone(), *g),
+            None => {
+                let r = ihb::finish(model, raw.omega, raw.n, raw.a.clone());
+                let g = margin(model, &q, &r);
+                (r, g)
+            }
+        };
         let (trivial, rest) = if nodes == 0 {
             (C64::new(f64::NAN, 0.0), Vec::new())
         } else {
@@ -741,7 +754,7 @@ fn analyse_all(
         Ok(OrbitPoint {
             param: raw.mu,
             accuracy: tail(&response),
-            margin: margin(model, &q, &response),
+            margin,
             response,
             multipliers: rest,
             trivial,
@@ -750,12 +763,16 @@ fn analyse_all(
             reliable: nodes > 0 && (trivial - 1.0).norm() <= TRIVIAL_TOLERANCE,
         })
     };
-    let threads = std::thread::available_parallelism().map_or(1, |n| n.get()).min(raws.len().max(1));
-    let chunk = raws.len().div_ceil(threads).max(1);
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get()).min(raws.len());
+    if threads <= 1 {
+        return raws.iter().map(one).collect();
+    }
+    let chunk = raws.len().div_ceil(threads);
     std::thread::scope(|s| {
         let handles: Vec<_> =
             raws.chunks(chunk).map(|c| s.spawn(move || c.iter().map(one).collect::<Vec<_>>())).collect();
-        handles.into_iter().flat_map(|h| h.join().unwrap_or_default()).collect()
+        // a worker's panic is the caller's: results stay aligned with `raws`
+        handles.into_iter().flat_map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e))).collect()
     })
 }
 
@@ -765,8 +782,8 @@ impl Family<'_> {
     /// parameter values.
     fn zero_between(&self, a: &Raw, b: &Raw, g: impl Fn(&Raw) -> Option<f64>) -> Option<Raw> {
         let (mut lo, mut hi) = (
-            Raw { mu: a.mu, a: a.a.clone(), omega: a.omega, n: a.n },
-            Raw { mu: b.mu, a: pad_to(&b.a, b.n, a.n), omega: b.omega, n: a.n },
+            Raw { mu: a.mu, a: a.a.clone(), omega: a.omega, n: a.n, seen: None },
+            Raw { mu: b.mu, a: pad_to(&b.a, b.n, a.n), omega: b.omega, n: a.n, seen: None },
         );
         // g > 0 at lo, <= 0 at hi
         let sign = if g(&lo)? > 0.0 { 1.0 } else { -1.0 };
@@ -839,7 +856,7 @@ impl Family<'_> {
         let q = with(p, index, target);
         let (a, omega, _) =
             ihb::solve_free(&bal, &q, near.a.clone(), near.omega, &[state * nb + near.n + 1], None).ok()?;
-        Some(Raw { mu: target, a, omega, n: near.n })
+        Some(Raw { mu: target, a, omega, n: near.n, seen: None })
     }
 }
 

@@ -197,11 +197,12 @@ impl<'m> Tracker<'m> {
             })
             .collect();
         let mut found: Vec<HopfPoint> = Vec::new();
-        let first = self.lin(mus[0])?.roots(self.opts);
+        let lin0 = self.lin(mus[0])?;
+        let first = lin0.roots(self.opts);
         let mut prev = first.clone();
         // (the sample where the roots stop being trustworthy, and why)
         let mut stop = self.unresolved(&first).map(|why| (mus[0], why));
-        let delays = !self.lin(mus[0])?.delays.iter().all(|&t| t == 0.0);
+        let delays = !lin0.delays.iter().all(|&t| t == 0.0);
         let mut i = 0;
         while i + 1 < mus.len() && stop.is_none() {
             let end = (i + CONFIRM_EVERY).min(mus.len() - 1);
@@ -270,16 +271,23 @@ impl<'m> Tracker<'m> {
             collocate(&mut lists)?;
             return Ok(lists);
         }
+        let mut last_lin = None;
         for &mu in &mus[1..] {
-            match track(&self.lin(mu)?, lists.last().map_or(&[][..], |v| v.as_slice())) {
+            let lin = self.lin(mu)?;
+            match track(&lin, lists.last().map_or(&[][..], |v| v.as_slice())) {
                 Some(r) => lists.push(r),
                 None => {
                     collocate(&mut lists)?;
                     return Ok(lists);
                 }
             }
+            last_lin = Some(lin);
         }
-        let confirmed = self.lin(mus[mus.len() - 1])?.roots(self.opts);
+        // the last sample's linearisation, already made while tracking
+        let confirmed = match last_lin {
+            Some(lin) => lin.roots(self.opts),
+            None => return Ok(lists),
+        };
         let tracked = lists.last().map_or(&[][..], |v| v.as_slice());
         let unstable = |r: &[Root]| r.iter().filter(|x| x.lambda.re > 0.0).count();
         let rightmost_tracked = tracked.iter().map(|r| r.lambda.re).fold(f64::NEG_INFINITY, f64::max);

@@ -183,7 +183,7 @@ pub fn from_hopf(model: &dyn Model, hopf: &HopfPoint, p2: usize, opts: &Options)
         scales: [hopf.omega, hi - lo, if v2 != 0.0 { v2.abs() } else { 1.0 }],
     };
     let start = DVector::from_vec(vec![hopf.omega, hopf.critical, v2]);
-    if char_eq.evaluate(&start).is_none_or(|e| e.residual.amax() > 1e-8) {
+    if char_eq.residual(&start).is_none_or(|r| r.norm() > 1e-8) {
         return Err(HopfCurveError::Start(format!("the characteristic equation does not vanish at {start:?}")));
     }
     let copts =
