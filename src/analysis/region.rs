@@ -5,7 +5,7 @@
 use rayon::prelude::*;
 
 use crate::analysis::hopf::Tracker;
-use crate::analysis::spectrum::{Linearization, SpectrumOptions};
+use crate::analysis::spectrum::{Linearization, Root, SpectrumOptions};
 use crate::dynamics::model::Model;
 use crate::dynamics::params::{with, UnknownName};
 
@@ -58,15 +58,19 @@ pub fn stability_region(
             xs.iter()
                 .map(|&xv| {
                     let p = with(&with(base, xi, xv), yi, yv);
-                    Linearization::of(model, &p)
-                        .map(|l| {
-                            l.roots(SpectrumOptions { nodes: 24, count: 2 }).first().is_some_and(|r| r.lambda.re < 0.0)
-                        })
-                        .unwrap_or(false)
+                    rightmost(model, &p).is_some_and(|r| r.lambda.re < 0.0)
                 })
                 .collect()
         })
         .collect())
+}
+
+/// The rightmost characteristic root of the equilibrium at parameters `p`
+/// (24 Chebyshev nodes, Newton-refined), `None` where the equilibrium or its
+/// linearisation does not exist: the one verdict of every stability chart and
+/// sweep, so that they agree point for point.
+pub fn rightmost(model: &dyn Model, p: &[f64]) -> Option<Root> {
+    Linearization::of(model, p).ok()?.roots(SpectrumOptions { nodes: 24, count: 2 }).into_iter().next()
 }
 
 /// `n` evenly spaced values in `[lo, hi]`.

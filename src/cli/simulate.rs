@@ -1,6 +1,6 @@
 //! `maglev simulate`: a model integrated by the method of steps.
 
-use maglev::dynamics::dde::{Method, Options, Simulator};
+use maglev::dynamics::dde::{Method, Options, OutputGrid, Simulator};
 
 use super::{sayln, CliError, ModelArgs};
 
@@ -40,24 +40,8 @@ impl Args {
         use std::io::Write;
         let sc = self.model.scenario()?;
         let model = sc.model;
-        let positive = |v: f64| v > 0.0 && v.is_finite();
-        if !positive(self.stop) || !positive(self.dt) {
-            return Err(CliError::Usage(format!("--stop ({}) and --dt ({}) must be positive", self.stop, self.dt)));
-        }
-        if self.dt > self.stop {
-            return Err(CliError::Usage(format!(
-                "--dt ({} s) is longer than --stop ({} s): there would be no output row after the start",
-                self.dt, self.stop
-            )));
-        }
-        let steps = (self.stop / self.dt).round();
-        if steps > self.max_rows as f64 {
-            return Err(CliError::Usage(format!(
-                "--stop {} s with --dt {:e} s makes {steps:.3e} rows, more than --max-rows {} (raise it to allow)",
-                self.stop, self.dt, self.max_rows
-            )));
-        }
-        let steps = steps as usize;
+        let grid = OutputGrid::new(self.stop, self.dt, self.max_rows)?;
+        let steps = grid.steps;
         let method = match self.rk4 {
             Some(step) => Method::Rk4 { step },
             None => Method::Dopri5,
@@ -108,7 +92,7 @@ impl Args {
         record(&mut sim, 0)?;
         let mut failure = None;
         for k in 1..=steps {
-            let t = (k as f64 * self.dt).min(self.stop);
+            let t = grid.time(k);
             if let Err(e) = sim.advance(t) {
                 failure = Some(e);
                 break;

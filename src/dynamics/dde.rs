@@ -53,6 +53,47 @@ impl Default for Options {
     }
 }
 
+/// The output times of a run from 0 to `stop` every `dt`: `k dt` for
+/// `k = 1..=steps`, the last clipped to `stop`. The command line and the
+/// Python package sample a run on this one grid.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OutputGrid {
+    /// End time, s.
+    pub stop: f64,
+    /// Output interval, s.
+    pub dt: f64,
+    /// Output times after the start.
+    pub steps: usize,
+}
+
+impl OutputGrid {
+    /// Checks `stop` and `dt` (positive, finite, `dt <= stop`) and that the
+    /// run has at most `max_rows` rows after the start.
+    pub fn new(stop: f64, dt: f64, max_rows: u64) -> Result<Self, SimError> {
+        let positive = |v: f64| v > 0.0 && v.is_finite();
+        if !positive(stop) || !positive(dt) {
+            return Err(SimError::Invalid(format!("stop ({stop}) and dt ({dt}) must be positive")));
+        }
+        if dt > stop {
+            return Err(SimError::Invalid(format!(
+                "dt ({dt} s) is longer than stop ({stop} s): there would be no output row after the start"
+            )));
+        }
+        let steps = (stop / dt).round();
+        if steps > max_rows as f64 {
+            return Err(SimError::Invalid(format!(
+                "stop {stop} s with dt {dt:e} s makes {steps:.3e} rows, more than max-rows {max_rows} (raise it to allow)"
+            )));
+        }
+        Ok(OutputGrid { stop, dt, steps: steps as usize })
+    }
+
+    /// The `k`-th output time, s (`k = 0` is the start).
+    pub fn time(&self, k: usize) -> f64 {
+        (k as f64 * self.dt).min(self.stop)
+    }
+}
+
 /// Why a simulation stopped.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SimError {

@@ -80,11 +80,20 @@ pub fn parse_assignment(s: &str) -> Result<(String, f64), ScenarioError> {
 impl Scenario {
     /// Parameters first (so that the equilibrium follows them), then states and inputs.
     pub fn new(model: &'static dyn Model, sets: &[String]) -> Result<Self, ScenarioError> {
-        let info = model.info();
         let assigns: Vec<(String, f64)> = sets.iter().map(|s| parse_assignment(s)).collect::<Result<_, _>>()?;
+        Self::with_values(model, &assigns)
+    }
+
+    /// The same from `(name, value)` pairs (the Python package's `set={...}`),
+    /// checked the same way: known names, finite values within their ranges.
+    pub fn with_values(model: &'static dyn Model, assigns: &[(String, f64)]) -> Result<Self, ScenarioError> {
+        let info = model.info();
+        if let Some((k, v)) = assigns.iter().find(|(_, v)| !v.is_finite()) {
+            return Err(ScenarioError::NotFinite(k.clone(), *v));
+        }
         let mut params = info.default_params();
         let mut inputs = info.default_inputs();
-        for (k, v) in &assigns {
+        for (k, v) in assigns {
             if let Some(i) = info.param_index(k) {
                 let q = &info.params[i];
                 let (min, max) = (q.min.unwrap_or(f64::NEG_INFINITY), q.max.unwrap_or(f64::INFINITY));
@@ -110,7 +119,7 @@ impl Scenario {
         let pd = model.pd(&params);
         let mut x0 = vec![0.0; info.n_states()];
         model.equilibrium(&pd, &info.default_inputs(), &mut x0);
-        for (k, v) in &assigns {
+        for (k, v) in assigns {
             if let Some(i) = info.state_index(k) {
                 x0[i] = *v;
             }

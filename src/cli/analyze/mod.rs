@@ -6,12 +6,15 @@ pub mod floquet;
 pub mod hopf;
 pub mod hopf_curve;
 pub mod ihb;
+pub mod stability;
 
 use super::CliError;
 
 /// Bifurcation analysis.
 #[derive(clap::Subcommand, Debug)]
 pub enum Command {
+    /// Whether the equilibrium is asymptotically stable, by its rightmost characteristic root.
+    Stability(stability::Args),
     /// Periodic responses of a forced model by harmonic balance along the forcing frequency.
     Ihb(ihb::Args),
     /// Floquet multipliers of the periodic response of a forced model, or of the periodic orbit
@@ -34,6 +37,7 @@ pub enum Command {
 impl Command {
     pub fn run(&self) -> Result<(), CliError> {
         match self {
+            Command::Stability(a) => a.run(),
             Command::Ihb(a) => a.run(),
             Command::Floquet(a) => a.run(),
             Command::CriticalDelay(a) => a.run(),

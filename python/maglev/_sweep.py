@@ -1,0 +1,306 @@
+"""Parameter studies on Dask: one analysis over a grid of points.
+
+The grid is cut into chunks, each chunk one Dask task (``Client.map``); a
+worker evaluates its chunk's points one after another (the workers are the
+parallelism). Dask recomputes the tasks of a worker that is lost, and
+``retries`` reruns a task that raised. Everything about the grid is checked
+here, before the first task is sent.
+"""
+
+import itertools
+import math
+import numbers
+import os
+
+from . import MaglevError, _model, _native
+
+#: The named analyses of :func:`sweep`.
+ANALYSES = ("stability", "hopf", "critical_delay", "floquet", "simulate")
+
+
+def _grid(grid):
+    """The points as (names, list of tuples) from a dict (its product, the
+    first name varying slowest) or a pandas DataFrame; every value a finite
+    number."""
+    try:
+        import pandas as pd
+    except ImportError:  # pragma: no cover
+        pd = None
+    if pd is not None and isinstance(grid, pd.DataFrame):
+        names = [str(c) for c in grid.columns]
+        columns = [list(grid[c]) for c in grid.columns]
+    elif isinstance(grid, dict):
+        names = [str(k) for k in grid]
+        columns = []
+        for k, v in grid.items():
+            if isinstance(v, (str, bytes)) or not hasattr(v, "__iter__"):
+                raise MaglevError(f"grid: `{k}` must be a sequence of values, not {v!r}")
+            columns.append(list(v))
+    else:
+        raise MaglevError(f"grid must be a dict of name -> values or a pandas DataFrame, not {type(grid).__name__}")
+    if not names:
+        raise MaglevError("grid: no parameters")
+    if len(set(names)) != len(names):
+        raise MaglevError(f"grid: a name appears twice in {names}")
+    for k, col in zip(names, columns):
+        if not col:
+            raise MaglevError(f"grid: `{k}` has no values")
+        for j, v in enumerate(col):
+            if isinstance(v, bool) or not isinstance(v, numbers.Real):
+                raise MaglevError(f"grid: `{k}`[{j}] = {v!r} is not a number")
+            if not math.isfinite(v):
+                raise MaglevError(f"grid: `{k}`[{j}] = {v} is not finite")
+    if isinstance(grid, dict):
+        points = list(itertools.product(*[[float(v) for v in c] for c in columns]))
+    else:
+        points = [tuple(float(v) for v in row) for row in zip(*columns)]
+    return names, points
+
+
+def _check_names(analysis, model, names, fixed):
+    m = _model(model, fixed.get("variant"))
+    params = m.parameters
+    if analysis == "stability":
+        known = set(params)
+    else:
+        known = set(params) | set(m.states) | set(m.inputs)
+    for n in names:
+        if n not in known:
+            kind = "parameter" if analysis == "stability" else "parameter, state or input"
+            raise MaglevError(f"grid: `{n}` is not a {kind} of {m.name}; known: {', '.join(sorted(known))}")
+        p = params.get(n)
+        if p is not None:
+            lo = -math.inf if p.min is None else p.min
+            hi = math.inf if p.max is None else p.max
+            outside = [v for v in fixed.get("_values", {}).get(n, []) if not lo <= v <= hi]
+            if outside:
+                raise MaglevError(f"grid: `{n}` = {outside[0]} {p.unit} is outside its range [{lo}, {hi}] (model file)")
+    overlap = set(names) & set((fixed.get("set") or {}))
+    if overlap:
+        raise MaglevError(f"grid: {sorted(overlap)} also in set=; give each value once")
+    return m
+
+
+def _flatten(prefix, value, row):
+    """A result's fields as columns: numbers and strings as they are, a pair
+    [re, im] as `_re`/`_im`, a dict by `prefix.key`, other lists as objects."""
+    if isinstance(value, dict):
+        for k, v in value.items():
+            _flatten(f"{prefix}.{k}" if prefix else k, v, row)
+    elif (isinstance(value, list) and len(value) == 2 and all(isinstance(v, numbers.Real) for v in value)
+          and not any(isinstance(v, bool) for v in value)):
+        row[f"{prefix}_re"], row[f"{prefix}_im"] = value
+    else:
+        row[prefix] = value
+
+
+def _point_row(analysis, model, point, fixed):
+    import maglev
+
+    options = {k: v for k, v in fixed.items() if k not in ("set", "_values")}
+    values = dict(fixed.get("set") or {})
+    values.update(point)
+    row = {}
+    try:
+        if callable(analysis):
+            out = analysis(**point)
+            if isinstance(out, dict):
+                _flatten("", out, row)
+            else:
+                row["value"] = out
+        elif analysis == "simulate":
+            try:
+                r = maglev.simulate(model, set=values, **options)
+                row["fault"] = None
+            except maglev.SimulationError as e:
+                r, row["fault"] = e.result, e.reason
+            for k, v in r.items():
+                if k != "time":
+                    row[f"{k}.final"], row[f"{k}.min"], row[f"{k}.max"] = float(v[-1]), float(v.min()), float(v.max())
+            row["time.final"] = float(r["time"][-1])
+        else:
+            _flatten("", getattr(maglev, analysis)(model, set=values, **options), row)
+        row.setdefault("error", None)
+    except MaglevError as e:
+        if callable(analysis):
+            raise
+        row["error"] = str(e)
+    return row
+
+
+def _chunk(analysis, spec, names, points, fixed):
+    """One task: the rows of a chunk of points."""
+    import maglev
+
+    model = maglev.Model._restore(*spec) if spec is not None else None
+    if analysis == "stability":
+        flat = [v for p in points for v in p]
+        out = _native.stability_points(model._native, maglev._pairs(fixed.get("set")), list(names), flat)
+        return [{"rightmost_re": re, "rightmost_im": im, "stable": st} for re, im, st in out]
+    return [_point_row(analysis, model, dict(zip(names, p)), fixed) for p in points]
+
+
+def _client_and_cleanup(client, workers):
+    if client is not None:
+        return client, lambda: None
+    from dask.distributed import Client, LocalCluster
+
+    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
+    c = Client(cluster)
+
+    def close():
+        c.close()
+        cluster.close()
+
+    return c, close
+
+
+def _workers(client):
+    try:
+        return max(1, len(client.scheduler_info().get("workers", {})))
+    except Exception:  # a client-like object without a scheduler
+        return 1
+
+
+def _frame(names, points, rows):
+    import pandas as pd
+
+    records = []
+    for p, r in zip(points, rows):
+        rec = dict(zip(names, p))
+        rec.update(r)
+        records.append(rec)
+    return pd.DataFrame.from_records(records)
+
+
+def sweep(analysis, grid, client=None, chunk=None, retries=1, progress=True, workers=None, **fixed):
+    """Evaluates one analysis at every point of a grid on Dask.
+
+    analysis: "stability" (the rightmost characteristic root and ``stable``),
+        "hopf", "critical_delay", "floquet", "simulate" (final, min and max of
+        every state and output, and ``fault``), or a callable taking a point's
+        values as keyword arguments and returning a dict (or a value).
+    grid: ``{name: values}`` (their product; the first name varies slowest) or
+        a pandas DataFrame of points. Names are parameters (also states or
+        inputs, except for "stability") of the model.
+    client: a ``dask.distributed.Client``; default a LocalCluster of
+        ``workers`` processes (default: the cores) made for this call.
+    chunk: points per task (default: about 8 tasks per worker).
+    fixed: ``model=...`` (with a named analysis), ``set={...}`` for values
+        that stay fixed, and the analysis' own arguments (e.g. ``param="kp"``).
+
+    Returns a pandas DataFrame: one row per point, in grid order, with the
+    point's values and the result's fields (``error`` holds the message where
+    an analysis failed at a point, e.g. no Hopf point in range).
+    """
+    names, points = _grid(grid)
+    spec = None
+    if callable(analysis):
+        pass
+    elif analysis in ANALYSES:
+        if "model" not in fixed:
+            raise MaglevError(f"sweep({analysis!r}) needs model=...")
+        model = fixed.pop("model")
+        checked = dict(fixed)
+        checked["_values"] = {n: [p[j] for p in points] for j, n in enumerate(names)}
+        m = _check_names(analysis, model, names, checked)
+        spec = m._spec()
+        if analysis == "stability" and set(fixed) - {"set", "variant"}:
+            raise MaglevError(f"sweep('stability') takes only model=, set= and variant=, not {sorted(set(fixed) - {'set', 'variant'})}")
+        fixed.pop("variant", None)
+        _native.stability(m._native, [(str(k), float(v)) for k, v in (fixed.get("set") or {}).items()])
+    else:
+        raise MaglevError(f"unknown analysis {analysis!r}; the analyses are: {', '.join(ANALYSES)} (or a callable)")
+    if chunk is not None and (not isinstance(chunk, numbers.Integral) or chunk < 1):
+        raise MaglevError(f"chunk must be a positive integer, not {chunk!r}")
+    client, close = _client_and_cleanup(client, workers or os.cpu_count() or 1)
+    try:
+        n = chunk or max(1, math.ceil(len(points) / (8 * _workers(client))))
+        blocks = [points[i:i + n] for i in range(0, len(points), n)]
+        futures = client.map(
+            _chunk, [analysis] * len(blocks), [spec] * len(blocks), [names] * len(blocks), blocks,
+            [fixed] * len(blocks), retries=retries, pure=False,
+        )
+        if progress:
+            from dask.distributed import progress as bar
+
+            bar(futures)
+        rows = [r for block in client.gather(futures) for r in block]
+    finally:
+        close()
+    return _frame(names, points, rows)
+
+
+_EXTRACTED = {}
+
+
+def _fmu_chunk(fmu, names, points, stop, outputs, step):
+    """One task: fmpy simulations of a chunk of points (the FMU extracted once per worker)."""
+    import fmpy
+
+    key = os.path.abspath(fmu)
+    if key not in _EXTRACTED:
+        _EXTRACTED[key] = (fmpy.extract(fmu), fmpy.read_model_description(fmu))
+    where, description = _EXTRACTED[key]
+    rows = []
+    for p in points:
+        row = {}
+        try:
+            r = fmpy.simulate_fmu(
+                where, model_description=description, stop_time=stop, output_interval=step,
+                start_values=dict(zip(names, p)), output=list(outputs),
+            )
+            for o in outputs:
+                v = r[o]
+                row[f"{o}.final"], row[f"{o}.min"], row[f"{o}.max"] = float(v[-1]), float(v.min()), float(v.max())
+            row["time.final"] = float(r["time"][-1])
+            row["error"] = None
+        except Exception as e:  # fmpy raises on fmi2Discard / fmi2Error: the point's result
+            row["error"] = str(e)
+        rows.append(row)
+    return rows
+
+
+def fmu_sweep(fmu_path, grid, stop, outputs, step=None, client=None, chunk=None, retries=1, progress=True,
+              workers=None):
+    """fmpy simulations of an FMU at every point of a grid (start values of
+    its parameters or inputs), as Dask tasks; per point the final, min and
+    max of each output, and ``error`` where the run failed (e.g. the FMU's
+    fmi2Discard at a closing gap)."""
+    import fmpy
+
+    names, points = _grid(grid)
+    try:
+        description = fmpy.read_model_description(fmu_path)
+    except Exception as e:
+        raise MaglevError(f"cannot read the FMU {fmu_path}: {e}") from None
+    variables = {v.name: v for v in description.modelVariables}
+    for n in names:
+        v = variables.get(n)
+        if v is None or v.causality not in ("parameter", "input") or v.variability == "constant":
+            settable = sorted(k for k, v in variables.items() if v.causality in ("parameter", "input"))
+            raise MaglevError(f"grid: `{n}` is not a parameter or input of {fmu_path}; they are: {', '.join(settable)}")
+    outputs = [outputs] if isinstance(outputs, str) else list(outputs)
+    for o in outputs:
+        if o not in variables:
+            raise MaglevError(f"`{o}` is not a variable of {fmu_path}")
+    if not (isinstance(stop, numbers.Real) and math.isfinite(stop) and stop > 0):
+        raise MaglevError(f"stop must be a positive number of seconds, not {stop!r}")
+    step = step or (description.defaultExperiment.stepSize if description.defaultExperiment else None) or stop / 500
+    client, close = _client_and_cleanup(client, workers or os.cpu_count() or 1)
+    try:
+        n = chunk or max(1, math.ceil(len(points) / (8 * _workers(client))))
+        blocks = [points[i:i + n] for i in range(0, len(points), n)]
+        futures = client.map(
+            _fmu_chunk, [os.path.abspath(fmu_path)] * len(blocks), [names] * len(blocks), blocks,
+            [float(stop)] * len(blocks), [outputs] * len(blocks), [float(step)] * len(blocks),
+            retries=retries, pure=False,
+        )
+        if progress:
+            from dask.distributed import progress as bar
+
+            bar(futures)
+        rows = [r for block in client.gather(futures) for r in block]
+    finally:
+        close()
+    return _frame(names, points, rows)

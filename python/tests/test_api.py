@@ -1,0 +1,146 @@
+"""Every function of the Python package against the command line's JSON for
+the same arguments: the same library call serialised once, so the values
+are equal to the last digit (JSON numbers round-trip exactly)."""
+
+import csv
+import io
+import pathlib
+import pickle
+import subprocess
+
+import numpy as np
+import pytest
+
+import maglev
+from cli import CLI, ROOT, cli
+
+USER_MODEL = ROOT / "tests" / "data" / "delayed_oscillator.toml"
+
+
+def test_models_equal_the_cli():
+    assert maglev.models() == cli("models", "--json")
+    names = {(m.name, m.variant) for m in maglev.models()}
+    assert ("delayed_pd", "paper") in names and ("beam_mode", "") in names
+
+
+# (python call, the same as CLI arguments); the examples of docs/cli.md
+CASES = [
+    (lambda: maglev.hopf("beam_mode", "kp", range=(1500, 1900), set={"kd": 100}),
+     ["analyze", "hopf", "beam_mode", "--param", "kp", "--range", "1500", "1900", "--set", "kd=100"]),
+    (lambda: maglev.hopf("delayed_pd", "tau", range=(0.01, 1)),
+     ["analyze", "hopf", "delayed_pd", "--param", "tau", "--range", "0.01", "1"]),
+    (lambda: maglev.hopf(str(USER_MODEL), "tau", range=(0.05, 0.5)),
+     ["analyze", "hopf", USER_MODEL, "--param", "tau", "--range", "0.05", "0.5"]),
+    (lambda: maglev.stability("beam_mode", set={"kp": 1800, "kd": 100}),
+     ["analyze", "stability", "beam_mode", "--set", "kp=1800", "--set", "kd=100"]),
+    (lambda: maglev.stability("delayed_pd", set={"tau": 0.2}),
+     ["analyze", "stability", "delayed_pd", "--set", "tau=0.2"]),
+    (lambda: maglev.ihb("aero_lift", (5, 25), set={"H": 25000, "t_p": 0.002}),
+     ["analyze", "ihb", "aero_lift", "--range", "5", "25", "--set", "H=25000", "--set", "t_p=0.002"]),
+    (lambda: maglev.floquet("aero_lift", set={"H": 25000, "t_p": 0.009}),
+     ["analyze", "floquet", "aero_lift", "--set", "H=25000", "--set", "t_p=0.009"]),
+    (lambda: maglev.floquet("delayed_pd", param="tau", set={"tau": 0.04731}),
+     ["analyze", "floquet", "delayed_pd", "--param", "tau", "--set", "tau=0.04731"]),
+    (lambda: maglev.critical_delay("aero_lift", "t_p", set={"H": 25000}),
+     ["analyze", "critical-delay", "aero_lift", "--delay", "t_p", "--set", "H=25000"]),
+    (lambda: maglev.branch("beam_mode", "kp", range=(1000, 1850), set={"kd": 100}),
+     ["analyze", "branch", "beam_mode", "--param", "kp", "--range", "1000", "1850", "--set", "kd=100"]),
+    (lambda: maglev.hopf_curve("beam_mode", ("kp", "kd"), range=(1300, 2500), set={"kd": 100}),
+     ["analyze", "hopf-curve", "beam_mode", "--params", "kp", "kd", "--range", "1300", "2500", "--set", "kd=100"]),
+]
+
+
+@pytest.mark.parametrize("call,args", CASES, ids=[" ".join(map(str, a[1:3])) for _, a in CASES])
+def test_analysis_equals_the_cli_json(call, args):
+    got = call()
+    assert isinstance(got, maglev.Result)
+    assert got == cli(*args, "--json")
+
+
+def test_results_read_as_attributes():
+    h = maglev.hopf("beam_mode", "kp", range=(1500, 1900), set={"kd": 100})
+    assert h.critical == h["critical"] and h.amplitude.z == h["amplitude"]["z"]
+    with pytest.raises(AttributeError, match="critical"):
+        h.nonexistent
+
+
+def _cli_csv(args, tmp_path):
+    out = tmp_path / "run.csv"
+    subprocess.run([str(CLI), *map(str, args), "--csv", str(out)], check=True, capture_output=True)
+    rows = list(csv.reader(io.StringIO(out.read_text())))
+    header = [h.split(" [")[0] for h in rows[0]]
+    data = np.array([[float(v) for v in r] for r in rows[1:]])
+    return header, data
+
+
+@pytest.mark.parametrize("model,set_,extra", [
+    ("delayed_pd", {"za": 1e-3}, []),
+    ("aero_lift", {"H": 25000}, ["--rk4", "1e-4"]),
+])
+def test_simulate_equals_the_cli_csv(model, set_, extra, tmp_path):
+    sets = [a for k, v in set_.items() for a in ("--set", f"{k}={v}")]
+    header, data = _cli_csv(["simulate", model, "--stop", "0.5", "--dt", "0.01", *sets, *extra], tmp_path)
+    rk4 = float(extra[1]) if extra else None
+    got = maglev.simulate(model, 0.5, set=set_, dt=0.01, rk4=rk4)
+    assert list(got) == header
+    for j, name in enumerate(header):
+        # the CSV prints 13 significant digits
+        np.testing.assert_allclose(got[name], data[:, j], rtol=1e-12, atol=1e-300, err_msg=name)
+
+
+def test_a_physical_fault_is_an_exception_with_time_and_reason():
+    _, err = cli("simulate", "delayed_pd", "--stop", "3", "--set", "za=1e-3", "--set", "tau=0.2", ok=False)
+    with pytest.raises(maglev.PhysicalFault) as e:
+        maglev.simulate("delayed_pd", 3.0, set={"za": 1e-3, "tau": 0.2})
+    f = e.value
+    assert f.constraint == "gap_open" and 0 < f.time < 3
+    assert str(f) in err  # the CLI's message
+    assert f.result["time"][-1] <= f.time and len(f.result["time"]) > 10
+
+
+@pytest.mark.parametrize("call,args", [
+    (lambda: maglev.hopf("beam_mode", "k_p"), ["analyze", "hopf", "beam_mode", "--param", "k_p"]),
+    (lambda: maglev.stability("beam_mode", set={"kq": 1}), ["analyze", "stability", "beam_mode", "--set", "kq=1"]),
+    (lambda: maglev.stability("nonesuch"), ["analyze", "stability", "nonesuch"]),
+    (lambda: maglev.stability("delayed_pd", variant="x"), ["analyze", "stability", "delayed_pd", "--variant", "x"]),
+    (lambda: maglev.floquet("beam_mode", nodes=100000), ["analyze", "floquet", "beam_mode", "--nodes", "100000"]),
+    (lambda: maglev.simulate("beam_mode", 1, dt=2), ["simulate", "beam_mode", "--stop", "1", "--dt", "2"]),
+    (lambda: maglev.stability("no/such/file.toml"), ["analyze", "stability", "no/such/file.toml"]),
+])
+def test_errors_carry_the_cli_message(call, args):
+    _, err = cli(*args, ok=False)
+    with pytest.raises(maglev.MaglevError) as e:
+        call()
+    assert isinstance(e.value, ValueError)
+    assert err.strip().splitlines()[-1] == f"error: {e.value}"
+
+
+def test_nan_and_non_numbers_are_refused_by_name():
+    with pytest.raises(maglev.MaglevError, match="kp = NaN is not finite"):
+        maglev.stability("beam_mode", set={"kp": float("nan")})
+    with pytest.raises(maglev.MaglevError, match="`kp` = 'fast' is not a number"):
+        maglev.stability("beam_mode", set={"kp": "fast"})
+
+
+def test_model_description_and_equilibrium():
+    m = maglev.Model("delayed_pd", variant="paper")
+    assert m.parameters["tau"].unit == "s" and m.parameters["tau"].delay
+    assert set(m.states) == {"za", "dza", "ddza"} and "gap" in m.outputs
+    assert repr(m) == "maglev.Model('delayed_pd', variant='paper')"
+    b = maglev.Model("beam_mode")
+    # the static equilibrium: the magnet force carries the load, so the
+    # deviation states are zero for the default load
+    eq = b.equilibrium(kp=1800)
+    assert set(eq) == set(b.states)
+
+
+def test_a_model_file_pickles_with_its_text(tmp_path):
+    copy = tmp_path / "osc.toml"
+    copy.write_text(USER_MODEL.read_text())
+    m = maglev.Model(str(copy))
+    blob = pickle.dumps(m)
+    copy.unlink()  # a worker without the file
+    back = pickle.loads(blob)
+    assert back.guid if hasattr(back, "guid") else True
+    assert back._native.guid == m._native.guid
+    assert maglev.hopf(back, "tau", range=(0.05, 0.5)) == maglev.hopf(m, "tau", range=(0.05, 0.5))
