@@ -111,9 +111,9 @@ def _point_row(analysis, model, point, fixed):
         elif analysis == "simulate":
             try:
                 r = maglev.simulate(model, set=values, **options)
-                row["fault"] = None
+                row["fault"], row["fault.time"] = None, None
             except maglev.SimulationError as e:
-                r, row["fault"] = e.result, e.reason
+                r, row["fault"], row["fault.time"] = e.result, e.reason, e.time
             for k, v in r.items():
                 if k != "time":
                     row[f"{k}.final"], row[f"{k}.min"], row[f"{k}.max"] = float(v[-1]), float(v.min()), float(v.max())
@@ -129,15 +129,18 @@ def _point_row(analysis, model, point, fixed):
 
 
 def _chunk(analysis, spec, names, points, fixed):
-    """One task: the rows of a chunk of points."""
+    """One task: the results at a chunk of points, as a DataFrame (cheap for
+    Dask to size and move, unlike a list of dicts)."""
+    import pandas as pd
+
     import maglev
 
     model = maglev.Model._restore(*spec) if spec is not None else None
     if analysis == "stability":
-        flat = [v for p in points for v in p]
+        flat = [float(v) for p in points for v in p]
         out = _native.stability_points(model._native, maglev._pairs(fixed.get("set")), list(names), flat)
-        return [{"rightmost_re": re, "rightmost_im": im, "stable": st} for re, im, st in out]
-    return [_point_row(analysis, model, dict(zip(names, p)), fixed) for p in points]
+        return pd.DataFrame(out, columns=["rightmost_re", "rightmost_im", "stable"])
+    return pd.DataFrame.from_records([_point_row(analysis, model, dict(zip(names, p)), fixed) for p in points])
 
 
 def _client_and_cleanup(client, workers):
@@ -162,15 +165,15 @@ def _workers(client):
         return 1
 
 
-def _frame(names, points, rows):
+def _frame(names, points, parts):
+    """The points' values beside their results, in grid order."""
     import pandas as pd
 
-    records = []
-    for p, r in zip(points, rows):
-        rec = dict(zip(names, p))
-        rec.update(r)
-        records.append(rec)
-    return pd.DataFrame.from_records(records)
+    inputs = pd.DataFrame(points, columns=names)
+    results = pd.concat(parts, ignore_index=True) if parts else pd.DataFrame()
+    # a column that is a grid name too (a callable returning its input) keeps the grid's
+    results = results.drop(columns=[c for c in results.columns if c in names])
+    return pd.concat([inputs, results], axis=1)
 
 
 def sweep(analysis, grid, client=None, chunk=None, retries=1, progress=True, workers=None, **fixed):
@@ -178,7 +181,7 @@ def sweep(analysis, grid, client=None, chunk=None, retries=1, progress=True, wor
 
     analysis: "stability" (the rightmost characteristic root and ``stable``),
         "hopf", "critical_delay", "floquet", "simulate" (final, min and max of
-        every state and output, and ``fault``), or a callable taking a point's
+        every state and output, and ``fault`` with ``fault.time``), or a callable taking a point's
         values as keyword arguments and returning a dict (or a value).
     grid: ``{name: values}`` (their product; the first name varies slowest) or
         a pandas DataFrame of points. Names are parameters (also states or
@@ -225,10 +228,10 @@ def sweep(analysis, grid, client=None, chunk=None, retries=1, progress=True, wor
             from dask.distributed import progress as bar
 
             bar(futures)
-        rows = [r for block in client.gather(futures) for r in block]
+        parts = client.gather(futures)
     finally:
         close()
-    return _frame(names, points, rows)
+    return _frame(names, points, parts)
 
 
 _EXTRACTED = {}
@@ -242,6 +245,8 @@ def _fmu_chunk(fmu, names, points, stop, outputs, step):
     if key not in _EXTRACTED:
         _EXTRACTED[key] = (fmpy.extract(fmu), fmpy.read_model_description(fmu))
     where, description = _EXTRACTED[key]
+    import pandas as pd
+
     rows = []
     for p in points:
         row = {}
@@ -258,7 +263,7 @@ def _fmu_chunk(fmu, names, points, stop, outputs, step):
         except Exception as e:  # fmpy raises on fmi2Discard / fmi2Error: the point's result
             row["error"] = str(e)
         rows.append(row)
-    return rows
+    return pd.DataFrame.from_records(rows)
 
 
 def fmu_sweep(fmu_path, grid, stop, outputs, step=None, client=None, chunk=None, retries=1, progress=True,
@@ -300,7 +305,7 @@ def fmu_sweep(fmu_path, grid, stop, outputs, step=None, client=None, chunk=None,
             from dask.distributed import progress as bar
 
             bar(futures)
-        rows = [r for block in client.gather(futures) for r in block]
+        parts = client.gather(futures)
     finally:
         close()
-    return _frame(names, points, rows)
+    return _frame(names, points, parts)
