@@ -57,17 +57,16 @@ def main():
     say()
     say("Points per second (best of 3; LocalCluster started before timing, 1 thread per worker).")
     say()
-    say("| analysis | points | where | time [s] | points/s | vs in-process rayon or serial |")
-    say("|---|---|---|---|---|---|")
+    table = {"stability": [], "delay": []}
     rates = {}
     n = side * side
     t_rayon, chart = timed(lambda: maglev.stability_region("beam_mode", "kp", kps, "kd", kds))
     m = maglev.Model("beam_mode")
     flat = [v for kd in kds for kp in kps for v in (kd, kp)]
     t_serial, _ = timed(lambda: maglev._native.stability_points(m._native, [], ["kd", "kp"], flat))
-    say(f"| stability, beam_mode | {n} | in process, rayon | {t_rayon:.4f} | {n / t_rayon:.0f} | 1 |")
-    say(f"| stability, beam_mode | {n} | in process, 1 core | {t_serial:.4f} | {n / t_serial:.0f} | "
-        f"{t_rayon / t_serial:.2f} |")
+    table["stability"].append(f"| stability, beam_mode | {n} | in process, rayon | {t_rayon:.4f} | {n / t_rayon:.0f} | 1 |")
+    table["stability"].append(f"| stability, beam_mode | {n} | in process, 1 core | {t_serial:.4f} | "
+                              f"{n / t_serial:.0f} | {t_rayon / t_serial:.2f} |")
     dpts = [(kd, kp) for kd in dgrid["kd"] for kp in dgrid["kp"]]
     t_dserial, _ = timed(lambda: [maglev.critical_delay("aero_lift", "t_p", forcing="none",
                                                          set={"kd": kd, "kp": kp}) for kd, kp in dpts], repeat=1)
@@ -79,36 +78,43 @@ def main():
             assert (df.stable.values.reshape(side, side) == chart).all()
             tasks = math.ceil(n / max(1, math.ceil(n / (8 * workers))))
             rates[("stability", workers)] = (n / t, tasks, t)
-            say(f"| stability, beam_mode | {n} | Dask, {workers} worker{'s' * (workers > 1)} | {t:.4f} | "
-                f"{n / t:.0f} | {t_rayon / t:.3f} |")
+            table["stability"].append(f"| stability, beam_mode | {n} | Dask, {workers} worker{'s' * (workers > 1)} | "
+                                      f"{t:.4f} | {n / t:.0f} | {t_rayon / t:.3f} |")
             t, df = timed(lambda: maglev.sweep("critical_delay", dgrid, client=client, progress=False,
                                                **delay_args), repeat=1)
             assert df.error.isna().all()
             rates[("delay", workers)] = (len(dpts) / t, None, t)
-            say(f"| critical delay, aero_lift | {len(dpts)} | Dask, {workers} worker{'s' * (workers > 1)} | "
-                f"{t:.3f} | {len(dpts) / t:.1f} | {t_dserial / t:.2f} |")
-    say(f"| critical delay, aero_lift | {len(dpts)} | in process, 1 core | {t_dserial:.3f} | "
-        f"{len(dpts) / t_dserial:.1f} | 1 |")
+            table["delay"].append(f"| critical delay, aero_lift | {len(dpts)} | Dask, {workers} "
+                                  f"worker{'s' * (workers > 1)} | {t:.3f} | {len(dpts) / t:.1f} | {t_dserial / t:.2f} |")
+    table["delay"].insert(0, f"| critical delay, aero_lift | {len(dpts)} | in process, 1 core | {t_dserial:.3f} | "
+                             f"{len(dpts) / t_dserial:.1f} | 1 |")
+    say("| analysis | points | where | time [s] | points/s | ratio to the first row of its analysis |")
+    say("|---|---|---|---|---|---|")
+    for row in table["stability"] + table["delay"]:
+        say(row)
     say()
-    # a 10^6-point study on N workers: the per-point cost of one worker (from the
-    # critical-delay sweep on 1 worker, which the analysis dominates) split N
-    # ways; the scheduler's per-task overhead from the stability sweep (1 worker:
-    # its time less the points' serial time, per task).
+    # a 10^6-point study on N workers in tasks of 1000 points: per point the
+    # critical-delay analysis' time on one worker (the sweep on 1 worker, which
+    # the analysis dominates), per task the overhead measured on the stability
+    # sweep (1 worker: its time less the points' serial time, per task); both
+    # shared by the N workers (1000 tasks are far from the scheduler's limit)
     per_point = 1.0 / rates[("delay", 1)][0]
     r1, tasks1, t1 = rates[("stability", 1)]
     per_task = max(0.0, (t1 - t_serial) / tasks1)
-    say("What a 10^6-point study costs on N workers, from these rates: the critical-delay analysis "
-        f"({per_point * 1e3:.1f} ms a point on one worker) split N ways, plus the scheduler's "
-        f"{per_task * 1e3:.1f} ms per task (tasks of 1000 points); stability at "
-        f"{1e6 / (n / t_serial):.1f} s of work per 10^6 points is over before a cluster starts.")
+    per_stable = t_serial / n
+    say("What a 10^6-point study costs on N workers, estimated from these rates: per point the "
+        f"analysis' time on one worker ({per_point * 1e3:.1f} ms a critical delay, {per_stable * 1e6:.1f} us a "
+        f"stability verdict), per task of 1000 points the {per_task * 1e3:.1f} ms the sweep adds (dispatch, "
+        "moving the chunk and its results), both shared by the N workers; a cluster's start-up and "
+        "network are not included.")
     say()
     say("| workers N | critical delay, 10^6 points | stability, 10^6 points |")
     say("|---|---|---|")
+    tasks = 1e6 / 1000
     for workers in (1, 2, 16, 64, 256):
-        tasks = 1e6 / 1000
-        td = 1e6 * per_point / workers + tasks * per_task / min(workers, 8)
-        ts = 1e6 / (n / t_serial) / workers + tasks * per_task / min(workers, 8)
-        say(f"| {workers} | {td / 3600:.2f} h | {ts:.1f} s |")
+        td = (1e6 * per_point + tasks * per_task) / workers
+        ts = (1e6 * per_stable + tasks * per_task) / workers
+        say(f"| {workers} | {td / 3600:.3f} h | {ts:.2f} s |")
     if a.write:
         with open(a.write, "w") as f:
             f.write("\n".join(lines) + "\n")

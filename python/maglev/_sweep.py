@@ -148,7 +148,11 @@ def _client_and_cleanup(client, workers):
         return client, lambda: None
     from dask.distributed import Client, LocalCluster
 
-    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
+    # threads in this process: the analyses release the GIL, so they run in
+    # parallel, and a script needs no `if __name__ == "__main__"` guard (process
+    # workers are spawned and re-import the main module); pass a Client for
+    # process workers or a cluster of machines
+    cluster = LocalCluster(n_workers=1, threads_per_worker=workers, processes=False, dashboard_address=None)
     c = Client(cluster)
 
     def close():
@@ -186,8 +190,10 @@ def sweep(analysis, grid, client=None, chunk=None, retries=1, progress=True, wor
     grid: ``{name: values}`` (their product; the first name varies slowest) or
         a pandas DataFrame of points. Names are parameters (also states or
         inputs, except for "stability") of the model.
-    client: a ``dask.distributed.Client``; default a LocalCluster of
-        ``workers`` processes (default: the cores) made for this call.
+    client: a ``dask.distributed.Client``; default a LocalCluster made for
+        this call: ``workers`` threads (default: the cores) in this process
+        (the analyses release the GIL). Give a client of process workers, or
+        of a cluster (dask-jobqueue, dask-kubernetes), for more.
     chunk: points per task (default: about 8 tasks per worker).
     fixed: ``model=...`` (with a named analysis), ``set={...}`` for values
         that stay fixed, and the analysis' own arguments (e.g. ``param="kp"``).
