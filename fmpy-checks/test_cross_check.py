@@ -31,7 +31,7 @@ def model_dir(tree, fmu_id):
 
 def test_vendor_repo_validator_finds_no_problem(tree):
     r = subprocess.run([sys.executable, "-m", "fmpy.cross_check.validate_vendor_repo", tree], capture_output=True, text=True)
-    assert "0 problems found" in r.stdout and "Validated 6 FMUs" in r.stdout, r.stdout + r.stderr
+    assert "0 problems found" in r.stdout and f"Validated {len(IDS)} FMUs" in r.stdout, r.stdout + r.stderr
     assert r.returncode == 0
 
 

@@ -5,6 +5,7 @@
 //! - [`dynamics`]: the `Model` trait, the generated models, the delay integrator;
 //! - [`analysis`]: equilibria, spectra, Hopf points, harmonic balance, Floquet multipliers;
 //! - [`fmi`]: the FMI 2.0 model description and FMU packaging, generic over `Model`;
+//! - [`system`]: a vehicle of car bodies on levitation FMUs, as an SSP 1.0 archive;
 //! - [`report`]: the reproduction of the four papers and the stability charts.
 //!
 //! The command line (`src/cli`) is a thin shell over these. Without the
@@ -17,5 +18,7 @@ pub mod dynamics;
 pub mod fmi;
 #[cfg(feature = "tools")]
 pub mod report;
+#[cfg(feature = "tools")]
+pub mod system;
 
 pub use dynamics::model::Model;

@@ -27,6 +27,9 @@ enum Command {
     /// Build FMI 2.0 Co-Simulation FMUs.
     #[command(subcommand)]
     Fmu(cli::fmu::Command),
+    /// A vehicle as an SSP 1.0 system of FMUs.
+    #[command(subcommand)]
+    Ssp(cli::ssp::Command),
     /// Bifurcation analysis.
     #[command(subcommand)]
     Analyze(cli::analyze::Command),
@@ -41,6 +44,7 @@ fn main() -> ExitCode {
         Command::Reproduce(a) => a.run(),
         Command::Models(a) => a.run(),
         Command::Fmu(c) => c.run(),
+        Command::Ssp(c) => c.run(),
         Command::Analyze(c) => c.run(),
         Command::Simulate(a) => a.run(),
     };

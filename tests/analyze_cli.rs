@@ -358,6 +358,7 @@ fn branch_json_and_floquet_along_the_branch() {
         "--range",
         "1000",
         "1850",
+        "--ignore-constraints",
         "--json",
     ]);
     assert!(ok, "{err}");

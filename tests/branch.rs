@@ -78,7 +78,10 @@ fn tight() -> SimOptions {
 }
 
 /// Hu 2020's beam_mode (k_d = 100 V s/m): the supercritical branch from
-/// k_p0 = 1690.68 V/m to 1850 V/m, where the gap oscillates by about 13 mm.
+/// k_p0 = 1690.68 V/m to 1850 V/m, where the gap oscillates by about 13 mm
+/// (past 1821 V/m the gap exceeds 3 working gaps, the model's default
+/// gap_limit: the domain is widened to 10 here, for the branch and the
+/// simulations alike).
 /// At 1750, 1800 and 1850 V/m the orbit's period and the gap's amplitude
 /// equal a simulation settled on the cycle from the disturbed equilibrium
 /// (1e-6 and 1e-4 relative as the issue asks; measured 6e-13 and 3e-11), the nontrivial multipliers lie inside the unit
@@ -87,7 +90,7 @@ fn tight() -> SimOptions {
 #[test]
 fn beam_mode_branch_equals_simulation_far_from_the_hopf_point() {
     let m = model("beam_mode", None);
-    let p = params(m, &[("kd", 100.0)]);
+    let p = params(m, &[("kd", 100.0), ("gap_limit", 10.0)]);
     let h = hopf(m, &p, "kp", 1000.0, 1850.0);
     assert!((h.critical - 1690.681).abs() < 1e-3, "{}", h.critical);
     let b = from_hopf(m, &h, &Options::new((1000.0, 1850.0)), |_| {}).unwrap();

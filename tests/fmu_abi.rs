@@ -7,8 +7,16 @@ mod common;
 
 use common::*;
 
-const IDS: [&str; 6] =
-    ["aero_lift_paper", "aero_lift_full", "beam_mode", "cascade_pid", "delayed_pd_paper", "delayed_pd_physical"];
+const IDS: [&str; 8] = [
+    "aero_lift_paper",
+    "aero_lift_full",
+    "beam_mode",
+    "car_body",
+    "cascade_pid",
+    "delayed_pd_paper",
+    "delayed_pd_physical",
+    "rail_step",
+];
 
 #[test]
 fn every_fmu_runs_two_instances_and_restores_its_state_bit_identically() {
@@ -65,6 +73,8 @@ fn fmu_first_state(id: &str) -> &'static str {
         "beam_mode" => "delta",
         "cascade_pid" => "z",
         "aero_lift_paper" | "aero_lift_full" => "s",
+        "car_body" => "z_c",
+        "rail_step" => "r",
         _ => "za",
     }
 }
@@ -122,7 +132,7 @@ fn bad_calls_get_errors_with_messages() {
     expect(&i, i.step(0.0, -1e-3), ERROR, "communicationStepSize = -0.001 must be positive");
     expect(&i, i.step(f64::NAN, 1e-3), ERROR, "must be finite");
     assert_eq!(i.set("kp", 2000.0), OK, "kp is tunable: {}", i.log.last());
-    expect(&i, i.set("za", 0.001), ERROR, "state za can only be set before fmi2ExitInitializationMode");
+    expect(&i, i.set("za", 0.001), ERROR, "za is a start and can only be set before fmi2ExitInitializationMode");
     expect(&i, i.set("N", 300.0), ERROR, "parameter N (vr 0) is fixed and cannot change after initialisation");
     expect(
         &i,
@@ -203,6 +213,10 @@ fn a_closing_gap_ends_the_step_with_discard_and_the_time() {
     assert_eq!(status, DISCARD, "{}", i.log.last());
     let msg = i.log.last();
     assert!(msg.contains("the magnet reached the guideway"), "{msg}");
+    // the reason is logged with status fmi2Warning (libcosim shows discard-status messages at
+    // debug level only), in the category of discards
+    let (logged, category, _) = i.log.messages.lock().unwrap().last().cloned().unwrap();
+    assert_eq!((logged, category.as_str()), (WARNING, "logStatusDiscard"));
     assert!(i.terminated());
     let t_fail = i.last_successful_time();
     assert!(msg.contains(&format!("cannot continue past t = {t_fail}")), "{msg}");
@@ -527,4 +541,54 @@ fn fuzzed_states_are_refused_or_step_promptly_case() {
         }
         assert!(refused > 0, "{id}: some crafted states are refused");
     }
+}
+
+/// The initial disturbance as a parameter (what SSP tools can set): a start
+/// offset gives the run that setting the state's start to equilibrium plus
+/// the offset gives, bit for bit; after initialisation it is refused.
+#[test]
+fn a_start_offset_parameter_disturbs_the_start_like_a_state_start() {
+    for (id, state, offset) in
+        [("delayed_pd_paper", "za", 1e-3), ("beam_mode", "delta", -1e-4), ("cascade_pid", "z", 2e-4)]
+    {
+        let fmu = Fmu::load(id);
+        let by_state = fmu.instantiate("state");
+        let by_offset = fmu.instantiate("offset");
+        let at_rest = fmu.instantiate("rest");
+        at_rest.init(&[]);
+        let eq = at_rest.get(state);
+        by_state.init(&[(state, eq + offset)]);
+        by_offset.init(&[(&format!("start_offset.{state}"), offset)]);
+        assert_eq!(by_offset.get(state), eq + offset, "{id}: the start");
+        let (a, sa) = by_state.run(0.0, 0.5, 1e-3, state);
+        let (b, sb) = by_offset.run(0.0, 0.5, 1e-3, state);
+        assert_eq!((sa, sb), (OK, OK), "{id}");
+        assert_eq!(a, b, "{id}: the same trajectory");
+        assert!(a.iter().any(|&(_, x)| (x - eq).abs() > 0.1 * offset.abs()), "{id}: it moves");
+        expect(
+            &by_offset,
+            by_offset.set(&format!("start_offset.{state}"), 0.0),
+            ERROR,
+            "is a start and can only be set before fmi2ExitInitializationMode",
+        );
+    }
+}
+
+/// A magnet that cannot hold its load falls away: beam_mode on its defaults
+/// (designed for no load) under 8 kN. The gap passes gap_limit = 3 working
+/// gaps: fmi2Discard, terminated, and the reason logged as a warning.
+#[test]
+fn a_magnet_that_falls_away_ends_the_step_with_discard() {
+    let fmu = Fmu::load("beam_mode");
+    let i = fmu.instantiate("falling");
+    i.init(&[("F_ext", 8000.0)]);
+    let (traj, status) = i.run(0.0, 3.0, 1e-3, "gap");
+    assert_eq!(status, DISCARD, "{}", i.log.last());
+    assert!(i.terminated());
+    let msg = i.log.last();
+    assert!(msg.contains("fell away from the rail") && msg.contains("gap_held"), "{msg}");
+    let (logged, category, _) = i.log.messages.lock().unwrap().last().cloned().unwrap();
+    assert_eq!((logged, category.as_str()), (WARNING, "logStatusDiscard"));
+    let last_gap = traj.last().unwrap().1;
+    assert!(last_gap > 0.02 && last_gap <= 3.0 * 0.008, "stopped at the limit, not at 2.64 m: {last_gap}");
 }

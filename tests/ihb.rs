@@ -49,17 +49,27 @@ fn wu2021_ihb_amplitude_equals_simulation_within_1_percent() {
 }
 
 /// Under 25 kN at t_p = 9 ms the second-order model (eq. (8)) started from the
-/// equilibrium runs away; the integrator stops with a clear error (a step
-/// budget) instead of shrinking its steps for minutes.
+/// equilibrium runs away. Within the physical domain the magnet falls away
+/// (the clearance passes gap_limit working gaps): a physical fault. Without
+/// that limit the integrator still stops with a clear error (a step budget)
+/// instead of shrinking its steps for minutes.
 #[test]
 fn a_runaway_fails_fast() {
+    use maglev::dynamics::dde::SimError;
     let m = models::find("aero_lift", Some("paper")).unwrap();
-    let p = m.info().params_with(&[("H", 25000.0), ("t_p", 0.009)]).unwrap();
-    let x0 = m.equilibrium_point(&m.pd(&p));
-    let mut sim = Simulator::new(m, &p, &x0, 0.0, Options::default()).unwrap();
-    let err = sim.advance(2.0).unwrap_err();
-    assert!(matches!(err, maglev::dynamics::dde::SimError::TooManySteps { .. }), "{err}");
-    assert!(err.to_string().contains("blowing up"));
+    for (limit, physical) in [(3.0, true), (1e12, false)] {
+        let p = m.info().params_with(&[("H", 25000.0), ("t_p", 0.009), ("gap_limit", limit)]).unwrap();
+        let x0 = m.equilibrium_point(&m.pd(&p));
+        let mut sim = Simulator::new(m, &p, &x0, 0.0, Options::default()).unwrap();
+        let err = sim.advance(2.0).unwrap_err();
+        if physical {
+            assert!(matches!(err, SimError::Constraint { name: "gap_held", .. }), "{err}");
+            assert!(err.to_string().contains("fell away"), "{err}");
+        } else {
+            assert!(matches!(err, SimError::TooManySteps { .. }), "{err}");
+            assert!(err.to_string().contains("blowing up"));
+        }
+    }
 }
 
 /// Arc-length continuation (eq. (25)) follows the amplitude-frequency curve

@@ -30,7 +30,7 @@ fn close(a: &[f64], b: &[f64], what: &str) {
 fn runtime_models() -> Vec<&'static runtime::RuntimeModel> {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models");
     let mut out = Vec::new();
-    for name in ["delayed_pd", "beam_mode", "aero_lift", "cascade_pid"] {
+    for name in ["delayed_pd", "beam_mode", "aero_lift", "cascade_pid", "car_body", "rail_step"] {
         out.extend(runtime::load(&dir.join(format!("{name}.toml"))).unwrap());
     }
     out
@@ -83,11 +83,33 @@ fn every_function_equals_the_compiled_code() {
             // the rhs is judged against each equation's residual scale (its terms cancel near x*)
             let mut rhs_scale = vec![0.0; n];
             c.rhs_scale(t, &x, &xd, &u, &pd_c, &mut rhs_scale);
+            // and df/dp likewise: where the terms' parameter derivatives cancel (delayed_pd's
+            // physical variant: A2 and v0 both grow with r), the scale is the derivative of
+            // the sum of the terms' magnitudes (a central difference: only its size matters)
+            let jac_p_scale: Vec<f64> = ci
+                .jac_p_pattern
+                .iter()
+                .map(|&(i, k)| {
+                    let h = 1e-6 * p[k].abs().max(1e-12);
+                    let at = |d: f64| {
+                        let mut q = p.clone();
+                        q[k] += d;
+                        let mut s = vec![0.0; n];
+                        c.rhs_scale(t, &x, &xd, &u, &c.pd(&q), &mut s);
+                        s[i]
+                    };
+                    ((at(h) - at(-h)) / (2.0 * h)).abs()
+                })
+                .collect();
             for (what, len, f) in fns {
                 let (mut a, mut b) = (vec![0.0; len], vec![0.0; len]);
                 f(c, t, &x, &xd, &u, &pd_c, &mut a);
                 f(rt, t, &x, &xd, &u, &pd_c, &mut b);
-                let scale = (what == "rhs").then_some(&rhs_scale[..]);
+                let scale = match what {
+                    "rhs" => Some(&rhs_scale[..]),
+                    "jac_p" => Some(&jac_p_scale[..]),
+                    _ => None,
+                };
                 close_to(&a, &b, scale, &format!("{name}: {what}"));
             }
             let z = |rng: &mut rand::rngs::StdRng| -> Vec<C64> {

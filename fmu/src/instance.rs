@@ -72,6 +72,8 @@ pub struct Instance {
     method: i32,
     x_start: Vec<f64>,
     x_set: Vec<bool>,
+    /// `start_offset.<state>`: added to the start of each state.
+    x_offset: Vec<f64>,
     u: Vec<f64>,
     t_start: f64,
     /// The stopTime declared in fmi2SetupExperiment: no step may pass it (FMI 2.0, sec. 2.1.6).
@@ -83,7 +85,8 @@ pub struct Instance {
 
 const STATE_MAGIC: &[u8; 8] = b"MGLVFMU\0";
 /// 2: the simulator runs in time since the start (its origin is the saved startTime).
-const STATE_VERSION: u32 = 2;
+/// 3: the start offsets follow the set starts.
+const STATE_VERSION: u32 = 3;
 
 fn solver_index(s: SolverVar) -> usize {
     SolverVar::ALL.iter().position(|&x| x == s).expect("every solver variable is listed")
@@ -99,6 +102,7 @@ impl Instance {
             layout: Layout::new(model),
             phase: Phase::Instantiated,
             x_set: vec![false; x_start.len()],
+            x_offset: vec![0.0; x_start.len()],
             x_start,
             p,
             solver: SolverVar::ALL.map(|s| s.default_value()),
@@ -155,10 +159,11 @@ impl Instance {
         Options { method, rtol: g(SolverVar::Rtol), atol: g(SolverVar::Atol), h_max: g(SolverVar::HMax) }
     }
 
-    /// The initial state: set values, else the equilibrium of the current parameters.
+    /// The initial state: set values, else the equilibrium of the current
+    /// parameters, plus the start offsets.
     fn initial_state(&self) -> Vec<f64> {
         let eq = self.model.equilibrium_point(&self.model.pd(&self.p));
-        (0..eq.len()).map(|i| if self.x_set[i] { self.x_start[i] } else { eq[i] }).collect()
+        (0..eq.len()).map(|i| if self.x_set[i] { self.x_start[i] } else { eq[i] } + self.x_offset[i]).collect()
     }
 
     pub fn exit_initialization(&mut self) -> Outcome {
@@ -233,6 +238,7 @@ impl Instance {
                 Role::State(k) => x[k],
                 Role::Output(k) => y[k],
                 Role::Input(k) => self.u[k],
+                Role::StartOffset(k) => self.x_offset[k],
             };
         }
         Ok(Status::Ok)
@@ -288,10 +294,10 @@ impl Instance {
                         )));
                     }
                 }
-                Role::State(_) => {
+                Role::State(_) | Role::StartOffset(_) => {
                     if running {
                         return Err(error(format!(
-                            "fmi2SetReal: state {name} can only be set before fmi2ExitInitializationMode"
+                            "fmi2SetReal: {name} is a start and can only be set before fmi2ExitInitializationMode"
                         )));
                     }
                 }
@@ -320,6 +326,7 @@ impl Instance {
                     self.x_set[k] = true;
                 }
                 Role::Input(k) => self.u[k] = v,
+                Role::StartOffset(k) => self.x_offset[k] = v,
                 Role::Output(_) => {}
             }
         }
@@ -513,6 +520,7 @@ impl Instance {
         w.u32(self.method as u32);
         w.f64s(&self.x_start);
         w.f64s(&self.x_set.iter().map(|&b| if b { 1.0 } else { 0.0 }).collect::<Vec<_>>());
+        w.f64s(&self.x_offset);
         w.f64s(&self.u);
         w.f64(self.t_start);
         w.bool(self.terminated);
@@ -554,6 +562,7 @@ impl Instance {
         let method = r.u32()? as i32;
         let x_start = r.f64s()?;
         let x_set: Vec<bool> = r.f64s()?.into_iter().map(|v| v != 0.0).collect();
+        let x_offset = r.f64s()?;
         let u = r.f64s()?;
         let t_start = r.f64()?;
         let terminated = r.bool()?;
@@ -567,6 +576,7 @@ impl Instance {
             || solver.len() != 4
             || x_start.len() != info.n_states()
             || x_set.len() != info.n_states()
+            || x_offset.len() != info.n_states()
             || u.len() != info.inputs.len()
         {
             return Err(BytesError::Malformed("sizes do not match the model"));
@@ -589,6 +599,7 @@ impl Instance {
             return Err(BytesError::Invalid(format!("{METHOD_NAME} = {method} is neither 0 nor 1")));
         }
         all_finite("x_start", &x_start)?;
+        all_finite("x_offset", &x_offset)?;
         all_finite("u", &u)?;
         finite("t_start", t_start)?;
         let running = matches!(phase, Phase::StepComplete | Phase::StepFailed);
@@ -611,6 +622,7 @@ impl Instance {
         self.method = method;
         self.x_start = x_start;
         self.x_set = x_set;
+        self.x_offset = x_offset;
         self.u = u;
         self.t_start = t_start;
         if let Some(sim) = sim.as_mut() {

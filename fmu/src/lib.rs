@@ -82,7 +82,12 @@ impl Component {
         match r {
             Ok(s) => s.code(),
             Err(m) => {
-                self.log(m.status, m.category, &m.text);
+                // A physical fault (fmi2Discard) is logged with status fmi2Warning: importers
+                // rank a message by its status, and libcosim prints discard-status messages at
+                // debug level only (ok: trace, warning: warning, error: error), where a user
+                // never sees why the step failed. The call itself still returns fmi2Discard.
+                let shown = if m.status == Status::Discard { Status::Warning } else { m.status };
+                self.log(shown, m.category, &m.text);
                 m.status.code()
             }
         }
@@ -330,7 +335,7 @@ fn instantiate(
         name: CString::new(name).unwrap_or_default(),
         callbacks: *callbacks,
         logging_on,
-        enabled: LogFilter::all(true),
+        enabled: LogFilter::default_on(),
         inst: Instance::new(model),
     }))
 }

@@ -56,6 +56,15 @@ impl LogFilter {
         LogFilter { on: [on; LogCategory::ALL.len()] }
     }
 
+    /// The categories on after fmi2Instantiate with loggingOn: all but
+    /// `logCalls`, a line per call (libcosim instantiates with loggingOn, so
+    /// it would print a line per step); fmi2SetDebugLogging turns it on.
+    pub fn default_on() -> Self {
+        let mut f = LogFilter::all(true);
+        f.set(LogCategory::Calls, false);
+        f
+    }
+
     fn slot(c: LogCategory) -> usize {
         LogCategory::ALL.iter().position(|&x| x == c).unwrap_or(0)
     }

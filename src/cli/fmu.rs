@@ -56,6 +56,13 @@ pub struct Build {
     /// Output folder.
     #[arg(long, default_value = "out/fmus")]
     pub out: String,
+    #[command(flatten)]
+    pub binaries: BinaryArgs,
+}
+
+/// The libraries an FMU carries.
+#[derive(clap::Args, Debug)]
+pub struct BinaryArgs {
     /// The platforms whose binaries the FMUs carry, comma-separated: linux64, win64.
     /// Default: linux64, and win64 when its library has been built (a note says when it has not).
     #[arg(long, value_delimiter = ',', value_parser = parse_platform)]
@@ -72,9 +79,9 @@ fn parse_platform(s: &str) -> Result<Platform, String> {
     Platform::from_folder(s).ok_or_else(|| format!("unknown platform `{s}` (known: linux64, win64)"))
 }
 
-impl Build {
+impl BinaryArgs {
     /// The chosen platforms' libraries; by default win64 only when it exists.
-    fn binaries(&self) -> Binaries {
+    pub fn binaries(&self) -> Binaries {
         let path = |p: Platform| {
             let given = match p {
                 Platform::Linux64 => &self.binary,
@@ -102,9 +109,11 @@ impl Build {
         }
         b
     }
+}
 
+impl Build {
     pub fn run(&self) -> Result<(), CliError> {
-        let binaries = self.binaries();
+        let binaries = self.binaries.binaries();
         let selected: Vec<&'static dyn Model> = match (&self.model, self.all) {
             (None, true) => maglev::dynamics::models::ALL.to_vec(),
             (Some(m), false) if maglev::dynamics::scenario::is_path(m) => maglev::dynamics::runtime::load(Path::new(m))

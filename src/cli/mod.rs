@@ -11,6 +11,7 @@ pub mod gen;
 pub mod models;
 pub mod reproduce;
 pub mod simulate;
+pub mod ssp;
 
 /// `print!` that ends the program quietly when stdout is closed (`maglev ... | head`).
 macro_rules! say {

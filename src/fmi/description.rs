@@ -163,6 +163,16 @@ pub fn model_description(model: &dyn Model) -> Result<String, DescriptionError> 
                 Some(info.inputs[k].default),
                 info.inputs[k].description.to_string(),
             ),
+            Role::StartOffset(k) => (
+                Causality::Parameter,
+                Variability::Fixed,
+                Some(Initial::Exact),
+                Some(0.0),
+                format!(
+                    "offset of {}'s start from the equilibrium (or from its start value, if set): the initial disturbance, settable from SSP",
+                    info.states[k].name
+                ),
+            ),
         };
         variables.push(ScalarVariable {
             name: layout.name(r).to_string(),

@@ -11,6 +11,8 @@ pub mod description;
 pub mod package;
 pub mod units;
 
+use std::borrow::Cow;
+
 use crate::dynamics::model::{Model, ModelInfo};
 
 /// The log categories every FMU declares (`LogCategories` in the model
@@ -50,7 +52,7 @@ impl LogCategory {
             LogCategory::StatusDiscard => "steps that end in fmi2Discard (a physical limit was reached)",
             LogCategory::StatusError => "errors: wrong calls and invalid values",
             LogCategory::StatusFatal => "fatal errors",
-            LogCategory::Calls => "every call of an fmi2 function",
+            LogCategory::Calls => "every call of an fmi2 function (off unless fmi2SetDebugLogging names it)",
         }
     }
 
@@ -72,7 +74,20 @@ pub enum Role {
     Output(usize),
     /// Input `i`.
     Input(usize),
+    /// The offset of state `i`'s start from the equilibrium (or from the
+    /// start set for the state), a parameter: the way SSP tools, which set
+    /// only parameters and inputs, start a model disturbed.
+    StartOffset(usize),
 }
+
+/// The name of state `name`'s start-offset parameter.
+pub fn start_offset_name(state: &str) -> String {
+    format!("{START_OFFSET_PREFIX}{state}")
+}
+
+/// What the start-offset parameters' names begin with (structured naming:
+/// `start_offset.za` is the offset of `za`).
+pub const START_OFFSET_PREFIX: &str = "start_offset.";
 
 /// Integrator settings exposed as parameters.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -153,6 +168,8 @@ impl Layout {
         roles.extend((0..info.n_states()).map(Role::State));
         roles.extend((0..info.outputs.len()).map(Role::Output));
         roles.extend((0..info.inputs.len()).map(Role::Input));
+        // last, so that the other value references stay as they were
+        roles.extend((0..info.n_states()).map(Role::StartOffset));
         Layout { info, roles }
     }
 
@@ -165,14 +182,15 @@ impl Layout {
         self.roles.get(vr as usize).copied()
     }
 
-    pub fn name(&self, role: Role) -> &'static str {
+    pub fn name(&self, role: Role) -> Cow<'static, str> {
         let i = self.info;
         match role {
-            Role::Param(k) => i.params[k].name,
-            Role::Solver(s) => s.name(),
-            Role::State(k) => i.states[k].name,
-            Role::Output(k) => i.outputs[k].name,
-            Role::Input(k) => i.inputs[k].name,
+            Role::Param(k) => i.params[k].name.into(),
+            Role::Solver(s) => s.name().into(),
+            Role::State(k) => i.states[k].name.into(),
+            Role::Output(k) => i.outputs[k].name.into(),
+            Role::Input(k) => i.inputs[k].name.into(),
+            Role::StartOffset(k) => start_offset_name(i.states[k].name).into(),
         }
     }
 
@@ -181,17 +199,17 @@ impl Layout {
         match role {
             Role::Param(k) => i.params[k].unit,
             Role::Solver(s) => s.unit(),
-            Role::State(k) => i.states[k].unit,
+            Role::State(k) | Role::StartOffset(k) => i.states[k].unit,
             Role::Output(k) => i.outputs[k].unit,
             Role::Input(k) => i.inputs[k].unit,
         }
     }
 
     /// Names used twice (a model whose output is named like a state, say) cannot become FMUs.
-    pub fn duplicate_name(&self) -> Option<&'static str> {
+    pub fn duplicate_name(&self) -> Option<Cow<'static, str>> {
         let mut seen = std::collections::HashSet::new();
-        seen.insert(METHOD_NAME);
-        self.roles.iter().map(|&r| self.name(r)).find(|n| !seen.insert(*n))
+        seen.insert(Cow::Borrowed(METHOD_NAME));
+        self.roles.iter().map(|&r| self.name(r)).find(|n| !seen.insert(n.clone()))
     }
 }
 

@@ -205,10 +205,18 @@ pub fn documentation(model: &dyn Model) -> String {
             Role::Input(k) => {
                 ("input".into(), format!("{}", info.inputs[k].default), info.inputs[k].description.to_string())
             }
+            Role::StartOffset(k) => (
+                "parameter".into(),
+                "0".into(),
+                format!(
+                    "offset of the start of {} from the equilibrium (the initial disturbance)",
+                    info.states[k].name
+                ),
+            ),
         };
         h.push_str(&format!(
             "<tr><td>{vr}</td><td><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
-            esc(layout.name(r)),
+            esc(&layout.name(r)),
             caus,
             esc(layout.unit(r)),
             esc(&start),
@@ -218,7 +226,7 @@ pub fn documentation(model: &dyn Model) -> String {
     h.push_str("<tr><td>0 (Integer)</td><td><code>solver.method</code></td><td>parameter</td><td></td><td>0</td><td>0 = Dormand-Prince 5(4), 1 = RK4</td></tr>\n</table>\n");
     h.push_str(
         "<h2>Behaviour</h2>\n<ul>\n\
-<li>States are outputs with <code>initial=\"exact\"</code>. Their start values are the equilibrium at the default parameters; a state that is not set before <code>fmi2ExitInitializationMode</code> starts at the equilibrium of the parameters in force.</li>\n\
+<li>States are outputs with <code>initial=\"exact\"</code>. Their start values are the equilibrium at the default parameters; a state that is not set before <code>fmi2ExitInitializationMode</code> starts at the equilibrium of the parameters in force. The parameter <code>start_offset.&lt;state&gt;</code> (default 0) is added to the start: the initial disturbance, settable where only parameters can be set (SSP files).</li>\n\
 <li>Inputs are held constant over a communication step. Their start values are the equilibrium inputs.</li>\n\
 <li>Integration: method of steps, steps no longer than the shortest positive delay, adaptive Dormand-Prince 5(4) with dense output (solver.rtol, solver.atol) or fixed-step RK4 (solver.method = 1). The internal step does not depend on the communication step. The whole past needed by the delays is part of the FMU state (fmi2GetFMUstate, fmi2SerializeFMUstate).</li>\n\
 <li>A step in which a constraint is violated",

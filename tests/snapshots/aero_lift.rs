@@ -21,7 +21,7 @@ pub mod aero_lift {
     impl AeroLiftPaper {
         /// Names, units, defaults and sparsity patterns.
         pub const INFO: ModelInfo = ModelInfo {
-            guid: "{a2a4daa4-7f86-c3cc-9004-a540bbf183cf}",
+            guid: "{9cfa751e-38dd-344a-5e81-fd671a16a1e2}",
             name: "aero_lift",
             variant: "paper",
             type_name: "AeroLiftPaper",
@@ -196,6 +196,17 @@ pub mod aero_lift {
                     max: None,
                 },
                 ParamInfo {
+                    name: "gap_limit",
+                    symbol: "n_gap",
+                    unit: "1",
+                    description: "largest air gap the magnet holds, as a multiple of the working gap delta0: beyond it the magnet has lost the rail, a physical fault like a closed gap (a limit of this tool, not of the paper)",
+                    value: 3.0,
+                    tunable: false,
+                    is_delay: false,
+                    min: Some(1.0),
+                    max: None,
+                },
+                ParamInfo {
                     name: "t_p",
                     symbol: "t_p",
                     unit: "s",
@@ -351,8 +362,12 @@ pub mod aero_lift {
                     name: "gap_open",
                     message: "the magnet reached the guideway (clearance closed)",
                 },
+                ConstraintInfo {
+                    name: "gap_held",
+                    message: "the magnet fell away from the guideway: the clearance grew beyond gap_limit times the working gap",
+                },
             ],
-            delays: &[15, 16],
+            delays: &[16, 17],
             equations: &[
                 "der(s) = ds",
                 "der(ds) = (H*sin(2*pi*f*t) + F_lift - (mu11*s(t - t_p) + mu12*s + mu21*ds(t - t_d) + mu31*s(t - t_p)^2 + mu32*s*s(t - t_p) + mu33*s^2 + mu41*s(t - t_p)*ds(t - t_d) + mu42*s*ds(t - t_d) + mu51*ds(t - t_d)^2))/m",
@@ -390,7 +405,7 @@ pub mod aero_lift {
         /// Number of states.
         pub const N_STATES: usize = 2;
         /// Number of parameters (delays included).
-        pub const N_PARAMS: usize = 17;
+        pub const N_PARAMS: usize = 18;
         /// Number of derived constants.
         pub const N_DERIVED: usize = 13;
         /// Fills `pd_` with the parameters followed by the derived constants:
@@ -408,7 +423,7 @@ pub mod aero_lift {
         /// - `mu42` [N s/m2] eq. (8)
         /// - `mu51` [N s2/m2] eq. (8)
         pub fn derive_t<T: Scalar>(p_: &[T], pd_: &mut [T]) {
-            pd_[..17].copy_from_slice(&p_[..17]);
+            pd_[..18].copy_from_slice(&p_[..18]);
             let m = p_[0];
             let mu0 = p_[1];
             let delta0 = p_[2];
@@ -430,19 +445,19 @@ pub mod aero_lift {
             let _6 = _2 * _5;
             let _7 = T::cst(1.0) / delta0;
             let _8 = _2 * T::cst(4.0) * _4;
-            pd_[17] = _0;
-            pd_[18] = _2;
-            pd_[19] = _4;
-            pd_[20] = _6;
-            pd_[21] = kp * _6;
-            pd_[22] = -_7 * _2 * _6;
-            pd_[23] = kd * _6;
-            pd_[24] = _4 * kp.powi(2);
-            pd_[25] = -_7 * kp * _8;
-            pd_[26] = T::cst(3.0) * _4 * _2.powi(2) / _3;
-            pd_[27] = kd * kp * _5;
-            pd_[28] = -_7 * kd * _8;
-            pd_[29] = _4 * kd.powi(2);
+            pd_[18] = _0;
+            pd_[19] = _2;
+            pd_[20] = _4;
+            pd_[21] = _6;
+            pd_[22] = kp * _6;
+            pd_[23] = -_7 * _2 * _6;
+            pd_[24] = kd * _6;
+            pd_[25] = _4 * kp.powi(2);
+            pd_[26] = -_7 * kp * _8;
+            pd_[27] = T::cst(3.0) * _4 * _2.powi(2) / _3;
+            pd_[28] = kd * kp * _5;
+            pd_[29] = -_7 * kd * _8;
+            pd_[30] = _4 * kd.powi(2);
         }
         /// Right-hand side `dx_ = f(t_, x_, xd_, u_, pd_)`:
         /// - `der(s) = ds`
@@ -467,15 +482,15 @@ pub mod aero_lift {
             let m = pd_[0];
             let H = pd_[13];
             let f = pd_[14];
-            let mu11 = pd_[21];
-            let mu12 = pd_[22];
-            let mu21 = pd_[23];
-            let mu31 = pd_[24];
-            let mu32 = pd_[25];
-            let mu33 = pd_[26];
-            let mu41 = pd_[27];
-            let mu42 = pd_[28];
-            let mu51 = pd_[29];
+            let mu11 = pd_[22];
+            let mu12 = pd_[23];
+            let mu21 = pd_[24];
+            let mu31 = pd_[25];
+            let mu32 = pd_[26];
+            let mu33 = pd_[27];
+            let mu41 = pd_[28];
+            let mu42 = pd_[29];
+            let mu51 = pd_[30];
             dx_[0] = ds;
             dx_[1] = (H * (T::cst(6.283185307179586) * f * t).sin() + F_lift
                 - (mu11 * s__t_p + mu12 * s + mu21 * ds__t_d + mu31 * s__t_p.powi(2)
@@ -509,8 +524,8 @@ pub mod aero_lift {
             let kd = pd_[8];
             let H = pd_[13];
             let f = pd_[14];
-            let F_L0 = pd_[17];
-            let I0 = pd_[18];
+            let F_L0 = pd_[18];
+            let I0 = pd_[19];
             let _0 = delta0 + s;
             let _1 = I0 + kp * s__t_p + kd * ds__t_d;
             y_[0] = _0;
@@ -538,12 +553,12 @@ pub mod aero_lift {
             out_: &mut [F],
         ) {
             let m = pd_[0];
-            let mu31 = pd_[24];
-            let mu32 = pd_[25];
-            let mu33 = pd_[26];
-            let mu41 = pd_[27];
-            let mu42 = pd_[28];
-            let mu51 = pd_[29];
+            let mu31 = pd_[25];
+            let mu32 = pd_[26];
+            let mu33 = pd_[27];
+            let mu41 = pd_[28];
+            let mu42 = pd_[29];
+            let mu51 = pd_[30];
             let _0 = 1.0 / m;
             out_[0] = F::zero();
             out_[1] = a_[0] * b_[0] * (-_0 * 2.0 * mu33)
@@ -617,15 +632,15 @@ pub mod aero_lift {
             let s__t_p = xd_[0];
             let ds__t_d = xd_[3];
             let m = pd_[0];
-            let mu11 = pd_[21];
-            let mu12 = pd_[22];
-            let mu21 = pd_[23];
-            let mu31 = pd_[24];
-            let mu32 = pd_[25];
-            let mu33 = pd_[26];
-            let mu41 = pd_[27];
-            let mu42 = pd_[28];
-            let mu51 = pd_[29];
+            let mu11 = pd_[22];
+            let mu12 = pd_[23];
+            let mu21 = pd_[24];
+            let mu31 = pd_[25];
+            let mu32 = pd_[26];
+            let mu33 = pd_[27];
+            let mu41 = pd_[28];
+            let mu42 = pd_[29];
+            let mu51 = pd_[30];
             let _0 = 1.0 / m;
             out_[0] = 1.0;
             out_[1] = -_0 * (mu12 + s__t_p * mu32 + mu33 * 2.0 * s + ds__t_d * mu42);
@@ -676,19 +691,19 @@ pub mod aero_lift {
             let v = pd_[12];
             let H = pd_[13];
             let f = pd_[14];
-            let F_L0 = pd_[17];
-            let I0 = pd_[18];
-            let k2 = pd_[19];
-            let k1 = pd_[20];
-            let mu11 = pd_[21];
-            let mu12 = pd_[22];
-            let mu21 = pd_[23];
-            let mu31 = pd_[24];
-            let mu32 = pd_[25];
-            let mu33 = pd_[26];
-            let mu41 = pd_[27];
-            let mu42 = pd_[28];
-            let mu51 = pd_[29];
+            let F_L0 = pd_[18];
+            let I0 = pd_[19];
+            let k2 = pd_[20];
+            let k1 = pd_[21];
+            let mu11 = pd_[22];
+            let mu12 = pd_[23];
+            let mu21 = pd_[24];
+            let mu31 = pd_[25];
+            let mu32 = pd_[26];
+            let mu33 = pd_[27];
+            let mu41 = pd_[28];
+            let mu42 = pd_[29];
+            let mu51 = pd_[30];
             let _0 = ds__t_d.powi(2);
             let _1 = s.powi(2);
             let _2 = s__t_p.powi(2);
@@ -851,7 +866,10 @@ pub mod aero_lift {
         ) {
             let s = x_[0];
             let delta0 = pd_[2];
-            out_[0] = delta0 + s;
+            let gap_limit = pd_[15];
+            let _0 = delta0 + s;
+            out_[0] = _0;
+            out_[1] = delta0 * gap_limit - _0;
         }
         /// Nonzeros of d2f/dv_j dv_k (j <= k) in the order of `INFO.hess_v_pattern`.
         #[allow(unused_variables)]
@@ -865,12 +883,12 @@ pub mod aero_lift {
             out_: &mut [f64],
         ) {
             let m = pd_[0];
-            let mu31 = pd_[24];
-            let mu32 = pd_[25];
-            let mu33 = pd_[26];
-            let mu41 = pd_[27];
-            let mu42 = pd_[28];
-            let mu51 = pd_[29];
+            let mu31 = pd_[25];
+            let mu32 = pd_[26];
+            let mu33 = pd_[27];
+            let mu41 = pd_[28];
+            let mu42 = pd_[29];
+            let mu51 = pd_[30];
             let _0 = 1.0 / m;
             out_[0] = -_0 * 2.0 * mu33;
             out_[1] = -mu32 * _0;
@@ -910,15 +928,15 @@ pub mod aero_lift {
             let m = pd_[0];
             let H = pd_[13];
             let f = pd_[14];
-            let mu11 = pd_[21];
-            let mu12 = pd_[22];
-            let mu21 = pd_[23];
-            let mu31 = pd_[24];
-            let mu32 = pd_[25];
-            let mu33 = pd_[26];
-            let mu41 = pd_[27];
-            let mu42 = pd_[28];
-            let mu51 = pd_[29];
+            let mu11 = pd_[22];
+            let mu12 = pd_[23];
+            let mu21 = pd_[24];
+            let mu31 = pd_[25];
+            let mu32 = pd_[26];
+            let mu33 = pd_[27];
+            let mu41 = pd_[28];
+            let mu42 = pd_[29];
+            let mu51 = pd_[30];
             let _0 = ds__t_d.abs();
             let _1 = s.abs();
             let _2 = s__t_p.abs();
@@ -1023,7 +1041,7 @@ pub mod aero_lift {
     impl AeroLiftFull {
         /// Names, units, defaults and sparsity patterns.
         pub const INFO: ModelInfo = ModelInfo {
-            guid: "{ce67c018-6c87-13b6-eaef-3721d92a5a08}",
+            guid: "{3379184c-c601-3466-7b43-f940e1fd3de7}",
             name: "aero_lift",
             variant: "full",
             type_name: "AeroLiftFull",
@@ -1198,6 +1216,17 @@ pub mod aero_lift {
                     max: None,
                 },
                 ParamInfo {
+                    name: "gap_limit",
+                    symbol: "n_gap",
+                    unit: "1",
+                    description: "largest air gap the magnet holds, as a multiple of the working gap delta0: beyond it the magnet has lost the rail, a physical fault like a closed gap (a limit of this tool, not of the paper)",
+                    value: 3.0,
+                    tunable: false,
+                    is_delay: false,
+                    min: Some(1.0),
+                    max: None,
+                },
+                ParamInfo {
                     name: "t_p",
                     symbol: "t_p",
                     unit: "s",
@@ -1353,8 +1382,12 @@ pub mod aero_lift {
                     name: "gap_open",
                     message: "the magnet reached the guideway (clearance closed)",
                 },
+                ConstraintInfo {
+                    name: "gap_held",
+                    message: "the magnet fell away from the guideway: the clearance grew beyond gap_limit times the working gap",
+                },
             ],
-            delays: &[15, 16],
+            delays: &[16, 17],
             equations: &[
                 "der(s) = ds",
                 "der(ds) = (m*g + F_L0 + H*sin(2*pi*f*t) + F_lift - mu0*A*N^2*(I0 + kp*s(t - t_p) + kd*ds(t - t_d))^2/(4*(delta0 + s)^2))/m",
@@ -1399,7 +1432,7 @@ pub mod aero_lift {
         /// Number of states.
         pub const N_STATES: usize = 2;
         /// Number of parameters (delays included).
-        pub const N_PARAMS: usize = 17;
+        pub const N_PARAMS: usize = 18;
         /// Number of derived constants.
         pub const N_DERIVED: usize = 13;
         /// Fills `pd_` with the parameters followed by the derived constants:
@@ -1417,7 +1450,7 @@ pub mod aero_lift {
         /// - `mu42` [N s/m2] eq. (8)
         /// - `mu51` [N s2/m2] eq. (8)
         pub fn derive_t<T: Scalar>(p_: &[T], pd_: &mut [T]) {
-            pd_[..17].copy_from_slice(&p_[..17]);
+            pd_[..18].copy_from_slice(&p_[..18]);
             let m = p_[0];
             let mu0 = p_[1];
             let delta0 = p_[2];
@@ -1439,19 +1472,19 @@ pub mod aero_lift {
             let _6 = _2 * _5;
             let _7 = T::cst(1.0) / delta0;
             let _8 = _2 * T::cst(4.0) * _4;
-            pd_[17] = _0;
-            pd_[18] = _2;
-            pd_[19] = _4;
-            pd_[20] = _6;
-            pd_[21] = kp * _6;
-            pd_[22] = -_7 * _2 * _6;
-            pd_[23] = kd * _6;
-            pd_[24] = _4 * kp.powi(2);
-            pd_[25] = -_7 * kp * _8;
-            pd_[26] = T::cst(3.0) * _4 * _2.powi(2) / _3;
-            pd_[27] = kd * kp * _5;
-            pd_[28] = -_7 * kd * _8;
-            pd_[29] = _4 * kd.powi(2);
+            pd_[18] = _0;
+            pd_[19] = _2;
+            pd_[20] = _4;
+            pd_[21] = _6;
+            pd_[22] = kp * _6;
+            pd_[23] = -_7 * _2 * _6;
+            pd_[24] = kd * _6;
+            pd_[25] = _4 * kp.powi(2);
+            pd_[26] = -_7 * kp * _8;
+            pd_[27] = T::cst(3.0) * _4 * _2.powi(2) / _3;
+            pd_[28] = kd * kp * _5;
+            pd_[29] = -_7 * kd * _8;
+            pd_[30] = _4 * kd.powi(2);
         }
         /// Right-hand side `dx_ = f(t_, x_, xd_, u_, pd_)`:
         /// - `der(s) = ds`
@@ -1483,8 +1516,8 @@ pub mod aero_lift {
             let kd = pd_[8];
             let H = pd_[13];
             let f = pd_[14];
-            let F_L0 = pd_[17];
-            let I0 = pd_[18];
+            let F_L0 = pd_[18];
+            let I0 = pd_[19];
             dx_[0] = ds;
             dx_[1] = (F_lift + m * g + F_L0
                 + H * (T::cst(6.283185307179586) * f * t).sin()
@@ -1518,8 +1551,8 @@ pub mod aero_lift {
             let kd = pd_[8];
             let H = pd_[13];
             let f = pd_[14];
-            let F_L0 = pd_[17];
-            let I0 = pd_[18];
+            let F_L0 = pd_[18];
+            let I0 = pd_[19];
             let _0 = delta0 + s;
             let _1 = I0 + kp * s__t_p + kd * ds__t_d;
             y_[0] = _0;
@@ -1556,7 +1589,7 @@ pub mod aero_lift {
             let A = pd_[5];
             let kp = pd_[7];
             let kd = pd_[8];
-            let I0 = pd_[18];
+            let I0 = pd_[19];
             let _0 = delta0 + s;
             let _1 = _0.powi(2);
             let _2 = 4.0 * _1;
@@ -1601,7 +1634,7 @@ pub mod aero_lift {
             let A = pd_[5];
             let kp = pd_[7];
             let kd = pd_[8];
-            let I0 = pd_[18];
+            let I0 = pd_[19];
             let _0 = delta0 + s;
             let _1 = _0.powi(2);
             let _2 = 4.0 * _1;
@@ -1691,7 +1724,7 @@ pub mod aero_lift {
             let A = pd_[5];
             let kp = pd_[7];
             let kd = pd_[8];
-            let I0 = pd_[18];
+            let I0 = pd_[19];
             let _0 = delta0 + s;
             let _1 = 4.0 * _0.powi(2);
             let _2 = I0 + kp * s__t_p + kd * ds__t_d;
@@ -1748,8 +1781,8 @@ pub mod aero_lift {
             let v = pd_[12];
             let H = pd_[13];
             let f = pd_[14];
-            let F_L0 = pd_[17];
-            let I0 = pd_[18];
+            let F_L0 = pd_[18];
+            let I0 = pd_[19];
             let _0 = mu0 * A;
             let _1 = 1.0 / _0;
             let _2 = m * g + F_L0;
@@ -1822,7 +1855,10 @@ pub mod aero_lift {
         ) {
             let s = x_[0];
             let delta0 = pd_[2];
-            out_[0] = delta0 + s;
+            let gap_limit = pd_[15];
+            let _0 = delta0 + s;
+            out_[0] = _0;
+            out_[1] = delta0 * gap_limit - _0;
         }
         /// Nonzeros of d2f/dv_j dv_k (j <= k) in the order of `INFO.hess_v_pattern`.
         #[allow(unused_variables)]
@@ -1845,7 +1881,7 @@ pub mod aero_lift {
             let A = pd_[5];
             let kp = pd_[7];
             let kd = pd_[8];
-            let I0 = pd_[18];
+            let I0 = pd_[19];
             let _0 = delta0 + s;
             let _1 = _0.powi(2);
             let _2 = 4.0 * _1;
@@ -1887,7 +1923,7 @@ pub mod aero_lift {
             let A = pd_[5];
             let kp = pd_[7];
             let kd = pd_[8];
-            let I0 = pd_[18];
+            let I0 = pd_[19];
             let _0 = delta0 + s;
             let _1 = _0.powi(2);
             let _2 = 4.0 * _1;
@@ -1942,8 +1978,8 @@ pub mod aero_lift {
             let kd = pd_[8];
             let H = pd_[13];
             let f = pd_[14];
-            let F_L0 = pd_[17];
-            let I0 = pd_[18];
+            let F_L0 = pd_[18];
+            let I0 = pd_[19];
             out_[0] = ds.abs();
             out_[1] = (1.0 / m).abs()
                 * (F_lift.abs() + m.abs() * g.abs() + F_L0.abs()

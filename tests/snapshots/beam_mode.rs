@@ -22,7 +22,7 @@ pub mod beam_mode {
     impl BeamMode {
         /// Names, units, defaults and sparsity patterns.
         pub const INFO: ModelInfo = ModelInfo {
-            guid: "{86ed0489-946e-0c2f-8f95-5b031343ad33}",
+            guid: "{da4bdaae-a0e1-07dc-f3a1-9aeee651699b}",
             name: "beam_mode",
             variant: "",
             type_name: "BeamMode",
@@ -174,6 +174,17 @@ pub mod beam_mode {
                     min: None,
                     max: None,
                 },
+                ParamInfo {
+                    name: "gap_limit",
+                    symbol: "n_gap",
+                    unit: "1",
+                    description: "largest air gap the magnet holds, as a multiple of the working gap delta0: beyond it the magnet has lost the rail, a physical fault like a closed gap (a limit of this tool, not of the paper)",
+                    value: 3.0,
+                    tunable: false,
+                    is_delay: false,
+                    min: Some(1.0),
+                    max: None,
+                },
             ],
             derived: &[
                 QuantityInfo {
@@ -290,6 +301,10 @@ pub mod beam_mode {
                     name: "gap_open",
                     message: "the magnet reached the rail (air gap closed)",
                 },
+                ConstraintInfo {
+                    name: "gap_held",
+                    message: "the magnet fell away from the rail: the air gap grew beyond gap_limit times the working gap",
+                },
             ],
             delays: &[],
             equations: &[
@@ -369,7 +384,7 @@ pub mod beam_mode {
         /// Number of states.
         pub const N_STATES: usize = 5;
         /// Number of parameters (delays included).
-        pub const N_PARAMS: usize = 13;
+        pub const N_PARAMS: usize = 14;
         /// Number of derived constants.
         pub const N_DERIVED: usize = 4;
         /// Fills `pd_` with the parameters followed by the derived constants:
@@ -378,7 +393,7 @@ pub mod beam_mode {
         /// - `I0` [A] equilibrium current (eq. 12, with the static load F_ext0)
         /// - `u0` [V] equilibrium voltage
         pub fn derive_t<T: Scalar>(p_: &[T], pd_: &mut [T]) {
-            pd_[..13].copy_from_slice(&p_[..13]);
+            pd_[..14].copy_from_slice(&p_[..14]);
             let mu0 = p_[0];
             let m = p_[1];
             let R = p_[2];
@@ -390,10 +405,10 @@ pub mod beam_mode {
             let F_ext0 = p_[12];
             let _0 = T::cst(0.25) * mu0 * N.powi(2) * A_m;
             let _1 = delta0 * ((m * g + F_ext0) / _0).sqrt();
-            pd_[13] = _0;
-            pd_[14] = T::cst(2.0) / m_G;
-            pd_[15] = _1;
-            pd_[16] = R * _1;
+            pd_[14] = _0;
+            pd_[15] = T::cst(2.0) / m_G;
+            pd_[16] = _1;
+            pd_[17] = R * _1;
         }
         /// Right-hand side `dx_ = f(t_, x_, xd_, u_, pd_)`:
         /// - `der(z) = dz`
@@ -428,9 +443,9 @@ pub mod beam_mode {
             let g = pd_[9];
             let kp = pd_[10];
             let kd = pd_[11];
-            let k = pd_[13];
-            let phi1sq = pd_[14];
-            let u0 = pd_[16];
+            let k = pd_[14];
+            let phi1sq = pd_[15];
+            let u0 = pd_[17];
             let _0 = T::cst(1.0) / m;
             let _1 = delta - z_h;
             let _2 = i / _1;
@@ -471,8 +486,8 @@ pub mod beam_mode {
             let delta0 = pd_[4];
             let kp = pd_[10];
             let kd = pd_[11];
-            let k = pd_[13];
-            let u0 = pd_[16];
+            let k = pd_[14];
+            let u0 = pd_[17];
             let _0 = delta - z_h;
             y_[0] = _0;
             y_[1] = i;
@@ -488,8 +503,8 @@ pub mod beam_mode {
             let omega1 = pd_[7];
             let g = pd_[9];
             let F_ext0 = pd_[12];
-            let phi1sq = pd_[14];
-            let I0 = pd_[15];
+            let phi1sq = pd_[15];
+            let I0 = pd_[16];
             x_[0] = delta0 + (m * g + F_ext0) * phi1sq / omega1.powi(2);
             x_[1] = T::cst(0.0);
             x_[2] = delta0;
@@ -518,8 +533,8 @@ pub mod beam_mode {
             let R = pd_[2];
             let kp = pd_[10];
             let kd = pd_[11];
-            let k = pd_[13];
-            let phi1sq = pd_[14];
+            let k = pd_[14];
+            let phi1sq = pd_[15];
             let _0 = delta - z_h;
             let _1 = 1.0 / _0.powi(2);
             let _2 = i * _1;
@@ -568,8 +583,8 @@ pub mod beam_mode {
             let z_h = u_[0];
             let dz_h = u_[1];
             let m = pd_[1];
-            let k = pd_[13];
-            let phi1sq = pd_[14];
+            let k = pd_[14];
+            let phi1sq = pd_[15];
             let _0 = delta - z_h;
             let _1 = 1.0 / _0.powi(4);
             let _2 = 2.0 * _0;
@@ -669,9 +684,9 @@ pub mod beam_mode {
             let eta1 = pd_[8];
             let kp = pd_[10];
             let kd = pd_[11];
-            let k = pd_[13];
-            let phi1sq = pd_[14];
-            let u0 = pd_[16];
+            let k = pd_[14];
+            let phi1sq = pd_[15];
+            let u0 = pd_[17];
             let _0 = delta - z_h;
             let _1 = 1.0 / _0;
             let _2 = i * _1;
@@ -724,9 +739,9 @@ pub mod beam_mode {
             let delta0 = pd_[4];
             let kp = pd_[10];
             let kd = pd_[11];
-            let k = pd_[13];
-            let phi1sq = pd_[14];
-            let u0 = pd_[16];
+            let k = pd_[14];
+            let phi1sq = pd_[15];
+            let u0 = pd_[17];
             let _0 = delta - z_h;
             let _1 = i / _0;
             let _2 = i / _0.powi(2);
@@ -776,10 +791,10 @@ pub mod beam_mode {
             let kp = pd_[10];
             let kd = pd_[11];
             let F_ext0 = pd_[12];
-            let k = pd_[13];
-            let phi1sq = pd_[14];
-            let I0 = pd_[15];
-            let u0 = pd_[16];
+            let k = pd_[14];
+            let phi1sq = pd_[15];
+            let I0 = pd_[16];
+            let u0 = pd_[17];
             let _0 = N.powi(2);
             let _1 = _0 * A_m;
             let _2 = 0.25 * _1;
@@ -853,7 +868,7 @@ pub mod beam_mode {
             let z_h = u_[0];
             let kp = pd_[10];
             let kd = pd_[11];
-            let k = pd_[13];
+            let k = pd_[14];
             let _0 = delta - z_h;
             out_[0] = -1.0;
             out_[1] = k * i * 2.0 * i / _0.powi(2) / _0;
@@ -873,7 +888,11 @@ pub mod beam_mode {
         ) {
             let delta = x_[2];
             let z_h = u_[0];
-            out_[0] = delta - z_h;
+            let delta0 = pd_[4];
+            let gap_limit = pd_[13];
+            let _0 = delta - z_h;
+            out_[0] = _0;
+            out_[1] = delta0 * gap_limit - _0;
         }
         /// Nonzeros of d2f/dv_j dv_k (j <= k) in the order of `INFO.hess_v_pattern`.
         #[allow(unused_variables)]
@@ -895,8 +914,8 @@ pub mod beam_mode {
             let R = pd_[2];
             let kp = pd_[10];
             let kd = pd_[11];
-            let k = pd_[13];
-            let phi1sq = pd_[14];
+            let k = pd_[14];
+            let phi1sq = pd_[15];
             let _0 = delta - z_h;
             let _1 = 1.0 / _0.powi(2);
             let _2 = i * _1;
@@ -942,8 +961,8 @@ pub mod beam_mode {
             let z_h = u_[0];
             let dz_h = u_[1];
             let m = pd_[1];
-            let k = pd_[13];
-            let phi1sq = pd_[14];
+            let k = pd_[14];
+            let phi1sq = pd_[15];
             let _0 = delta - z_h;
             let _1 = 1.0 / _0.powi(4);
             let _2 = 2.0 * _0;
@@ -1004,9 +1023,9 @@ pub mod beam_mode {
             let g = pd_[9];
             let kp = pd_[10];
             let kd = pd_[11];
-            let k = pd_[13];
-            let phi1sq = pd_[14];
-            let u0 = pd_[16];
+            let k = pd_[14];
+            let phi1sq = pd_[15];
+            let u0 = pd_[17];
             let _0 = dz.abs();
             let _1 = (1.0 / m).abs();
             let _2 = i.abs();

@@ -21,7 +21,7 @@ pub mod cascade_pid {
     impl CascadePid {
         /// Names, units, defaults and sparsity patterns.
         pub const INFO: ModelInfo = ModelInfo {
-            guid: "{7ed0d2ac-d229-ac55-edc4-405b4e6d22b6}",
+            guid: "{96822460-a7be-e398-fbb8-0a76c8fd71e2}",
             name: "cascade_pid",
             variant: "",
             type_name: "CascadePid",
@@ -140,6 +140,17 @@ pub mod cascade_pid {
                     min: None,
                     max: None,
                 },
+                ParamInfo {
+                    name: "gap_limit",
+                    symbol: "n_gap",
+                    unit: "1",
+                    description: "largest air gap the magnet holds, as a multiple of the working gap z0: beyond it the magnet has lost the rail, a physical fault like a closed gap (a limit of this tool, not of the paper)",
+                    value: 3.0,
+                    tunable: false,
+                    is_delay: false,
+                    min: Some(1.0),
+                    max: None,
+                },
             ],
             derived: &[
                 QuantityInfo {
@@ -226,6 +237,10 @@ pub mod cascade_pid {
                     name: "gap_open",
                     message: "the magnet reached the rail (air gap closed)",
                 },
+                ConstraintInfo {
+                    name: "gap_held",
+                    message: "the magnet fell away from the rail: the air gap grew beyond gap_limit times the working gap",
+                },
             ],
             delays: &[],
             equations: &[
@@ -283,18 +298,18 @@ pub mod cascade_pid {
         /// Number of states.
         pub const N_STATES: usize = 4;
         /// Number of parameters (delays included).
-        pub const N_PARAMS: usize = 10;
+        pub const N_PARAMS: usize = 11;
         /// Number of derived constants.
         pub const N_DERIVED: usize = 1;
         /// Fills `pd_` with the parameters followed by the derived constants:
         /// - `I0` [A] equilibrium current
         pub fn derive_t<T: Scalar>(p_: &[T], pd_: &mut [T]) {
-            pd_[..10].copy_from_slice(&p_[..10]);
+            pd_[..11].copy_from_slice(&p_[..11]);
             let k = p_[0];
             let m = p_[2];
             let z0 = p_[3];
             let g = p_[4];
-            pd_[10] = z0 * (m * g / k).sqrt();
+            pd_[11] = z0 * (m * g / k).sqrt();
         }
         /// Right-hand side `dx_ = f(t_, x_, xd_, u_, pd_)`:
         /// - `der(z) = dz`
@@ -380,7 +395,7 @@ pub mod cascade_pid {
             let kc2 = pd_[6];
             let kp = pd_[7];
             let ki = pd_[9];
-            let I0 = pd_[10];
+            let I0 = pd_[11];
             x_[0] = z0;
             x_[1] = T::cst(0.0);
             x_[2] = I0;
@@ -684,7 +699,11 @@ pub mod cascade_pid {
         ) {
             let z = x_[0];
             let z_h = u_[0];
-            out_[0] = z - z_h;
+            let z0 = pd_[3];
+            let gap_limit = pd_[10];
+            let _0 = z - z_h;
+            out_[0] = _0;
+            out_[1] = z0 * gap_limit - _0;
         }
         /// Nonzeros of d2f/dv_j dv_k (j <= k) in the order of `INFO.hess_v_pattern`.
         #[allow(unused_variables)]

@@ -22,7 +22,7 @@ pub mod delayed_pd {
     impl DelayedPdPaper {
         /// Names, units, defaults and sparsity patterns.
         pub const INFO: ModelInfo = ModelInfo {
-            guid: "{4d6e7f93-1362-3b06-6749-c43abea75d2b}",
+            guid: "{a573b30a-c0e1-1cb8-9145-aeedcb568ff0}",
             name: "delayed_pd",
             variant: "paper",
             type_name: "DelayedPdPaper",
@@ -142,6 +142,17 @@ pub mod delayed_pd {
                     max: None,
                 },
                 ParamInfo {
+                    name: "gap_limit",
+                    symbol: "n_gap",
+                    unit: "1",
+                    description: "largest air gap the magnet holds, as a multiple of the working gap ze: beyond it the magnet has lost the rail, a physical fault like a closed gap (a limit of this tool, not of the paper)",
+                    value: 3.0,
+                    tunable: false,
+                    is_delay: false,
+                    min: Some(1.0),
+                    max: None,
+                },
+                ParamInfo {
                     name: "tau",
                     symbol: "τ",
                     unit: "s",
@@ -248,8 +259,12 @@ pub mod delayed_pd {
                     name: "force_positive",
                     message: "the square-root argument g - z_a'' of eq. (5) became negative (the magnet would need a repelling force)",
                 },
+                ConstraintInfo {
+                    name: "gap_held",
+                    message: "the magnet fell away from the guideway: the air gap grew beyond gap_limit times the working gap",
+                },
             ],
-            delays: &[10],
+            delays: &[11],
             equations: &[
                 "der(za) = dza",
                 "der(dza) = ddza",
@@ -277,7 +292,7 @@ pub mod delayed_pd {
         /// Number of states.
         pub const N_STATES: usize = 3;
         /// Number of parameters (delays included).
-        pub const N_PARAMS: usize = 11;
+        pub const N_PARAMS: usize = 12;
         /// Number of derived constants.
         pub const N_DERIVED: usize = 5;
         /// Fills `pd_` with the parameters followed by the derived constants:
@@ -287,7 +302,7 @@ pub mod delayed_pd {
         /// - `i0` [A] equilibrium current (eq. 2 at rest)
         /// - `v0` [V] equilibrium voltage
         pub fn derive_t<T: Scalar>(p_: &[T], pd_: &mut [T]) {
-            pd_[..11].copy_from_slice(&p_[..11]);
+            pd_[..12].copy_from_slice(&p_[..12]);
             let N = p_[0];
             let r = p_[1];
             let M = p_[2];
@@ -298,11 +313,11 @@ pub mod delayed_pd {
             let _0 = N.powi(2) * mu0 * S;
             let _1 = T::cst(1.0) / _0;
             let _2 = T::cst(2.0) * ze * (M * g * _1).sqrt();
-            pd_[11] = _0;
-            pd_[12] = T::cst(4.0) * r * _1;
-            pd_[13] = T::cst(2.0) / (_0 * M).sqrt();
-            pd_[14] = _2;
-            pd_[15] = r * _2;
+            pd_[12] = _0;
+            pd_[13] = T::cst(4.0) * r * _1;
+            pd_[14] = T::cst(2.0) / (_0 * M).sqrt();
+            pd_[15] = _2;
+            pd_[16] = r * _2;
         }
         /// Right-hand side `dx_ = f(t_, x_, xd_, u_, pd_)`:
         /// - `der(za) = dza`
@@ -329,8 +344,8 @@ pub mod delayed_pd {
             let kp = pd_[7];
             let kd = pd_[8];
             let ka = pd_[9];
-            let A2 = pd_[12];
-            let A3 = pd_[13];
+            let A2 = pd_[13];
+            let A3 = pd_[14];
             let _0 = -z_h;
             let _1 = g - ddza;
             dx_[0] = dza;
@@ -362,7 +377,7 @@ pub mod delayed_pd {
             let kp = pd_[7];
             let kd = pd_[8];
             let ka = pd_[9];
-            let A1 = pd_[11];
+            let A1 = pd_[12];
             let _0 = -z_h;
             let _1 = ze + za + _0;
             let _2 = M * (g - ddza);
@@ -399,8 +414,8 @@ pub mod delayed_pd {
             let kp = pd_[7];
             let kd = pd_[8];
             let ka = pd_[9];
-            let A2 = pd_[12];
-            let A3 = pd_[13];
+            let A2 = pd_[13];
+            let A3 = pd_[14];
             let _0 = 2.0 * (g - ddza).sqrt();
             let _1 = 1.0 / _0;
             let _2 = A3 * _1;
@@ -434,7 +449,7 @@ pub mod delayed_pd {
             let kp = pd_[7];
             let kd = pd_[8];
             let ka = pd_[9];
-            let A3 = pd_[13];
+            let A3 = pd_[14];
             let _0 = (g - ddza).sqrt();
             let _1 = 2.0 * _0;
             let _2 = 1.0 / _1.powi(2);
@@ -506,8 +521,8 @@ pub mod delayed_pd {
             let kp = pd_[7];
             let kd = pd_[8];
             let ka = pd_[9];
-            let A2 = pd_[12];
-            let A3 = pd_[13];
+            let A2 = pd_[13];
+            let A3 = pd_[14];
             let _0 = g - ddza;
             let _1 = _0.sqrt();
             let _2 = A3 * _1;
@@ -534,8 +549,8 @@ pub mod delayed_pd {
             let ddza = x_[2];
             let g = pd_[6];
             let kp = pd_[7];
-            let A2 = pd_[12];
-            let A3 = pd_[13];
+            let A2 = pd_[13];
+            let A3 = pd_[14];
             let _0 = g - ddza;
             out_[0] = A3 * _0.sqrt() * kp - A2 * _0;
         }
@@ -564,9 +579,9 @@ pub mod delayed_pd {
             let kp = pd_[7];
             let kd = pd_[8];
             let ka = pd_[9];
-            let A1 = pd_[11];
-            let A2 = pd_[12];
-            let A3 = pd_[13];
+            let A1 = pd_[12];
+            let A2 = pd_[13];
+            let A3 = pd_[14];
             let _0 = A1 * M;
             let _1 = 1.0 / _0;
             let _2 = 1.0 / (2.0 * _0.sqrt());
@@ -616,7 +631,7 @@ pub mod delayed_pd {
             let M = pd_[2];
             let g = pd_[6];
             let kp = pd_[7];
-            let A1 = pd_[11];
+            let A1 = pd_[12];
             out_[0] = -1.0;
             out_[1] = -2.0 * (M * (g - ddza) / A1).sqrt();
             out_[2] = -kp;
@@ -637,8 +652,11 @@ pub mod delayed_pd {
             let z_h = u_[0];
             let ze = pd_[4];
             let g = pd_[6];
-            out_[0] = ze + za - z_h;
+            let gap_limit = pd_[10];
+            let _0 = ze + za - z_h;
+            out_[0] = _0;
             out_[1] = g - ddza;
+            out_[2] = ze * gap_limit - _0;
         }
         /// Nonzeros of d2f/dv_j dv_k (j <= k) in the order of `INFO.hess_v_pattern`.
         #[allow(unused_variables)]
@@ -659,8 +677,8 @@ pub mod delayed_pd {
             let kp = pd_[7];
             let kd = pd_[8];
             let ka = pd_[9];
-            let A2 = pd_[12];
-            let A3 = pd_[13];
+            let A2 = pd_[13];
+            let A3 = pd_[14];
             let _0 = 2.0 * (g - ddza).sqrt();
             let _1 = 1.0 / _0;
             let _2 = A3 * _1;
@@ -690,7 +708,7 @@ pub mod delayed_pd {
             let kp = pd_[7];
             let kd = pd_[8];
             let ka = pd_[9];
-            let A3 = pd_[13];
+            let A3 = pd_[14];
             let _0 = (g - ddza).sqrt();
             let _1 = 2.0 * _0;
             let _2 = 1.0 / _1.powi(2);
@@ -725,8 +743,8 @@ pub mod delayed_pd {
             let kp = pd_[7];
             let kd = pd_[8];
             let ka = pd_[9];
-            let A2 = pd_[12];
-            let A3 = pd_[13];
+            let A2 = pd_[13];
+            let A3 = pd_[14];
             let _0 = ddza.abs();
             let _1 = z_h.abs();
             let _2 = za.abs();
@@ -834,7 +852,7 @@ pub mod delayed_pd {
     impl DelayedPdPhysical {
         /// Names, units, defaults and sparsity patterns.
         pub const INFO: ModelInfo = ModelInfo {
-            guid: "{2e7660ef-ad5a-5276-87b1-b945df341b9c}",
+            guid: "{1fc13bcc-0066-c066-4c8f-d44f98cc6f5d}",
             name: "delayed_pd",
             variant: "physical",
             type_name: "DelayedPdPhysical",
@@ -954,6 +972,17 @@ pub mod delayed_pd {
                     max: None,
                 },
                 ParamInfo {
+                    name: "gap_limit",
+                    symbol: "n_gap",
+                    unit: "1",
+                    description: "largest air gap the magnet holds, as a multiple of the working gap ze: beyond it the magnet has lost the rail, a physical fault like a closed gap (a limit of this tool, not of the paper)",
+                    value: 3.0,
+                    tunable: false,
+                    is_delay: false,
+                    min: Some(1.0),
+                    max: None,
+                },
+                ParamInfo {
                     name: "tau",
                     symbol: "τ",
                     unit: "s",
@@ -1060,8 +1089,12 @@ pub mod delayed_pd {
                     name: "force_positive",
                     message: "the square-root argument g - z_a'' of eq. (5) became negative (the magnet would need a repelling force)",
                 },
+                ConstraintInfo {
+                    name: "gap_held",
+                    message: "the magnet fell away from the guideway: the air gap grew beyond gap_limit times the working gap",
+                },
             ],
-            delays: &[10],
+            delays: &[11],
             equations: &[
                 "der(za) = dza",
                 "der(dza) = ddza",
@@ -1089,7 +1122,7 @@ pub mod delayed_pd {
         /// Number of states.
         pub const N_STATES: usize = 3;
         /// Number of parameters (delays included).
-        pub const N_PARAMS: usize = 11;
+        pub const N_PARAMS: usize = 12;
         /// Number of derived constants.
         pub const N_DERIVED: usize = 5;
         /// Fills `pd_` with the parameters followed by the derived constants:
@@ -1099,7 +1132,7 @@ pub mod delayed_pd {
         /// - `i0` [A] equilibrium current (eq. 2 at rest)
         /// - `v0` [V] equilibrium voltage
         pub fn derive_t<T: Scalar>(p_: &[T], pd_: &mut [T]) {
-            pd_[..11].copy_from_slice(&p_[..11]);
+            pd_[..12].copy_from_slice(&p_[..12]);
             let N = p_[0];
             let r = p_[1];
             let M = p_[2];
@@ -1110,11 +1143,11 @@ pub mod delayed_pd {
             let _0 = N.powi(2) * mu0 * S;
             let _1 = T::cst(1.0) / _0;
             let _2 = T::cst(2.0) * ze * (M * g * _1).sqrt();
-            pd_[11] = _0;
-            pd_[12] = T::cst(4.0) * r * _1;
-            pd_[13] = T::cst(2.0) / (_0 * M).sqrt();
-            pd_[14] = _2;
-            pd_[15] = r * _2;
+            pd_[12] = _0;
+            pd_[13] = T::cst(4.0) * r * _1;
+            pd_[14] = T::cst(2.0) / (_0 * M).sqrt();
+            pd_[15] = _2;
+            pd_[16] = r * _2;
         }
         /// Right-hand side `dx_ = f(t_, x_, xd_, u_, pd_)`:
         /// - `der(za) = dza`
@@ -1141,9 +1174,9 @@ pub mod delayed_pd {
             let kp = pd_[7];
             let kd = pd_[8];
             let ka = pd_[9];
-            let A2 = pd_[12];
-            let A3 = pd_[13];
-            let v0 = pd_[15];
+            let A2 = pd_[13];
+            let A3 = pd_[14];
+            let v0 = pd_[16];
             let _0 = -z_h;
             let _1 = g - ddza;
             dx_[0] = dza;
@@ -1175,7 +1208,7 @@ pub mod delayed_pd {
             let kp = pd_[7];
             let kd = pd_[8];
             let ka = pd_[9];
-            let A1 = pd_[11];
+            let A1 = pd_[12];
             let _0 = -z_h;
             let _1 = ze + za + _0;
             let _2 = M * (g - ddza);
@@ -1212,9 +1245,9 @@ pub mod delayed_pd {
             let kp = pd_[7];
             let kd = pd_[8];
             let ka = pd_[9];
-            let A2 = pd_[12];
-            let A3 = pd_[13];
-            let v0 = pd_[15];
+            let A2 = pd_[13];
+            let A3 = pd_[14];
+            let v0 = pd_[16];
             let _0 = 2.0 * (g - ddza).sqrt();
             let _1 = 1.0 / _0;
             let _2 = A3 * _1;
@@ -1249,8 +1282,8 @@ pub mod delayed_pd {
             let kp = pd_[7];
             let kd = pd_[8];
             let ka = pd_[9];
-            let A3 = pd_[13];
-            let v0 = pd_[15];
+            let A3 = pd_[14];
+            let v0 = pd_[16];
             let _0 = (g - ddza).sqrt();
             let _1 = 2.0 * _0;
             let _2 = 1.0 / _1.powi(2);
@@ -1322,9 +1355,9 @@ pub mod delayed_pd {
             let kp = pd_[7];
             let kd = pd_[8];
             let ka = pd_[9];
-            let A2 = pd_[12];
-            let A3 = pd_[13];
-            let v0 = pd_[15];
+            let A2 = pd_[13];
+            let A3 = pd_[14];
+            let v0 = pd_[16];
             let _0 = g - ddza;
             let _1 = _0.sqrt();
             let _2 = A3 * _1;
@@ -1351,8 +1384,8 @@ pub mod delayed_pd {
             let ddza = x_[2];
             let g = pd_[6];
             let kp = pd_[7];
-            let A2 = pd_[12];
-            let A3 = pd_[13];
+            let A2 = pd_[13];
+            let A3 = pd_[14];
             let _0 = g - ddza;
             out_[0] = A3 * _0.sqrt() * kp - A2 * _0;
         }
@@ -1381,11 +1414,11 @@ pub mod delayed_pd {
             let kp = pd_[7];
             let kd = pd_[8];
             let ka = pd_[9];
-            let A1 = pd_[11];
-            let A2 = pd_[12];
-            let A3 = pd_[13];
-            let i0 = pd_[14];
-            let v0 = pd_[15];
+            let A1 = pd_[12];
+            let A2 = pd_[13];
+            let A3 = pd_[14];
+            let i0 = pd_[15];
+            let v0 = pd_[16];
             let _0 = M * g;
             let _1 = 1.0 / A1;
             let _2 = 2.0 * (_1 * _0).sqrt();
@@ -1439,7 +1472,7 @@ pub mod delayed_pd {
             let M = pd_[2];
             let g = pd_[6];
             let kp = pd_[7];
-            let A1 = pd_[11];
+            let A1 = pd_[12];
             out_[0] = -1.0;
             out_[1] = -2.0 * (M * (g - ddza) / A1).sqrt();
             out_[2] = -kp;
@@ -1460,8 +1493,11 @@ pub mod delayed_pd {
             let z_h = u_[0];
             let ze = pd_[4];
             let g = pd_[6];
-            out_[0] = ze + za - z_h;
+            let gap_limit = pd_[10];
+            let _0 = ze + za - z_h;
+            out_[0] = _0;
             out_[1] = g - ddza;
+            out_[2] = ze * gap_limit - _0;
         }
         /// Nonzeros of d2f/dv_j dv_k (j <= k) in the order of `INFO.hess_v_pattern`.
         #[allow(unused_variables)]
@@ -1482,9 +1518,9 @@ pub mod delayed_pd {
             let kp = pd_[7];
             let kd = pd_[8];
             let ka = pd_[9];
-            let A2 = pd_[12];
-            let A3 = pd_[13];
-            let v0 = pd_[15];
+            let A2 = pd_[13];
+            let A3 = pd_[14];
+            let v0 = pd_[16];
             let _0 = 2.0 * (g - ddza).sqrt();
             let _1 = 1.0 / _0;
             let _2 = A3 * _1;
@@ -1514,8 +1550,8 @@ pub mod delayed_pd {
             let kp = pd_[7];
             let kd = pd_[8];
             let ka = pd_[9];
-            let A3 = pd_[13];
-            let v0 = pd_[15];
+            let A3 = pd_[14];
+            let v0 = pd_[16];
             let _0 = (g - ddza).sqrt();
             let _1 = 2.0 * _0;
             let _2 = 1.0 / _1.powi(2);
@@ -1550,9 +1586,9 @@ pub mod delayed_pd {
             let kp = pd_[7];
             let kd = pd_[8];
             let ka = pd_[9];
-            let A2 = pd_[12];
-            let A3 = pd_[13];
-            let v0 = pd_[15];
+            let A2 = pd_[13];
+            let A3 = pd_[14];
+            let v0 = pd_[16];
             let _0 = ddza.abs();
             let _1 = z_h.abs();
             let _2 = za.abs();

@@ -1,0 +1,137 @@
+"""A whole vehicle as an SSP (`maglev ssp build`): a car body (car_body) on
+four levitation points (beam_mode), over a rail step (rail_step), run by
+libcosim (libcosimpy) and compared with a fmpy master loop and fmpy.ssp."""
+
+import os
+import subprocess
+import sys
+import zipfile
+
+import numpy as np
+import pytest
+
+import ssp_run
+from conftest import maglev_exe
+
+G = 9.81
+# beam_mode's levitated mass per point (Hu et al. 2020, Table 1: M = 750 kg) and
+# car_body's default mass: the magnets keep 750 - 2000/4 = 250 kg
+M_POINT, M_BODY = 750.0, 2000.0
+
+
+def build(tmp, name, *sets, cars=1):
+    out = os.path.join(tmp, name)
+    args = [str(maglev_exe()), "ssp", "build", "--out", out, "--cars", str(cars), "--platforms", "linux64"]
+    for s in sets:
+        args += ["--set", s]
+    r = subprocess.run(args, capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    return out
+
+
+@pytest.fixture(scope="module")
+def ssps(tmp_path_factory):
+    tmp = str(tmp_path_factory.mktemp("ssp"))
+    return {"default": build(tmp, "vehicle.ssp"), "kp4500": build(tmp, "kp4500.ssp", "magnet.kp=4500")}
+
+
+GAPS = [(f"car1_magnet{j}", "gap") for j in (1, 2, 3, 4)]
+FORCES = [(f"car1_magnet{j}", "force") for j in (1, 2, 3, 4)]
+BODY = [("car1_body", "z_c"), ("car1_body", "theta"), ("car1_body", "F1"), ("car1_magnet1", "delta")]
+
+
+def test_the_ssd_validates_against_the_ssp_schema(ssps):
+    from fmpy.ssp.ssd import read_ssd
+
+    ssd = read_ssd(ssps["default"], validate=True)
+    comps = {c.name for c in ssd.system.elements}
+    assert comps == {"car1_body", "car1_track"} | {f"car1_magnet{j}" for j in (1, 2, 3, 4)}
+    assert len(ssd.system.connections) == 20
+    names = set(zipfile.ZipFile(ssps["default"]).namelist())
+    assert {"resources/beam_mode.fmu", "resources/car_body.fmu", "resources/rail_step.fmu"} <= names
+
+
+def test_libcosim_settles_with_the_levitation_forces_carrying_the_weight(ssps):
+    r, failed = ssp_run.libcosim(ssps["default"], 0.9, 1e-3, GAPS + FORCES)
+    assert failed is None
+    total = sum(r[k][-1] for k in FORCES)
+    weight = (4 * M_POINT) * G  # four points of 750 kg each: magnets 4 x 250 kg, body 2000 kg
+    assert abs(total - weight) < 1e-6 * weight, total
+    for k in GAPS:
+        assert abs(r[k][-1] - 0.008) < 1e-9, (k, r[k][-1])  # the working gap delta0 of Hu et al.
+
+
+def test_a_rail_step_decays_at_the_default_gains(ssps):
+    r, failed = ssp_run.libcosim(ssps["default"], 6.0, 1e-3, GAPS)
+    assert failed is None
+    t = r["time"]
+    for k in GAPS:
+        g = r[k]
+        amp = lambda a, b: np.nanmax(g[(t >= a) & (t <= b)]) - np.nanmin(g[(t >= a) & (t <= b)])
+        assert amp(1.0, 2.0) > 5e-4, "the 1 mm step moves the magnet"
+        assert amp(5.0, 6.0) < 1e-3 * amp(1.0, 2.0), (k, amp(1.0, 2.0), amp(5.0, 6.0))
+
+
+def test_beyond_the_critical_gain_libcosim_reports_the_discard_and_its_reason(ssps):
+    # the C library logs on stderr: run it in a child at libcosim's WARNING level
+    code = (
+        "import sys; sys.path.insert(0, %r); import ssp_run; "
+        "r, f = ssp_run.libcosim(%r, 6.0, 1e-3, [('car1_magnet1', 'gap')], 'WARNING'); print('failed', f)"
+        % (os.path.dirname(ssp_run.__file__), ssps["kp4500"])
+    )
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert p.returncode == 0, p.stderr
+    failed = float(p.stdout.split("failed")[-1])
+    assert 1.0 < failed < 3.0, "the oscillation from the rail step at 1 s grows until a gap closes"
+    out = p.stdout + p.stderr
+    assert "[warning]" in out and "the magnet reached the rail (air gap closed)" in out, out[-2000:]
+    assert f"cannot continue past t = {failed:g}" in out or "cannot continue past" in out
+
+
+def test_a_fmpy_master_loop_equals_libcosim(ssps):
+    rec = GAPS + FORCES + BODY
+    a, fa = ssp_run.libcosim(ssps["default"], 3.0, 1e-3, rec)
+    b, fb = ssp_run.fmpy_loop(ssps["default"], 3.0, 1e-3, rec)
+    assert fa is None and fb is None
+    for k in rec:
+        scale = np.nanmax(np.abs(b[k]))
+        err = np.nanmax(np.abs(a[k][1:] - b[k][1:])) / scale
+        assert err < 1e-9, (k, err)
+    # and the failure at k_p = 4500 at the same communication point
+    _, fa = ssp_run.libcosim(ssps["kp4500"], 6.0, 1e-3, GAPS[:1])
+    _, fb = ssp_run.fmpy_loop(ssps["kp4500"], 6.0, 1e-3, GAPS[:1])
+    assert fa is not None and fa == fb
+
+
+def test_fmpy_simulate_ssp_runs_it(ssps):
+    """fmpy.ssp.simulate_ssp runs the archive but does not apply the SSD's
+    parameter bindings (and starts every connected input at 0): with the
+    bindings passed as its parameter_set the first 0.5 s stay at rest."""
+    from fmpy.ssp.simulation import simulate_ssp
+    from fmpy.ssp.ssd import Parameter, ParameterSet
+
+    comps, _ = ssp_run.read_system(ssps["default"])
+    bindings = ParameterSet(
+        name="bindings",
+        parameters=[
+            Parameter(name=f"{c}.{n}", type="Real", value=v) for c, (_, values) in comps.items() for n, v in values.items()
+        ],
+    )
+    r = simulate_ssp(ssps["default"], stop_time=0.5, step_size=1e-3, parameter_set=bindings)
+    gap = r["car1_magnet1.gap"]
+    assert abs(gap[-1] - 0.008) < 1e-4, gap[-1]
+    # without them every magnet is on its defaults (750 kg, F_ext0 = 0) under the
+    # body's forces: it falls away, and the FMU says so (the gap_held fault)
+    with pytest.raises(Exception, match="discard"):
+        simulate_ssp(ssps["default"], stop_time=0.5, step_size=1e-3)
+
+
+def test_a_train_of_cars_runs_in_libcosim(tmp_path):
+    ssp = build(str(tmp_path), "train.ssp", cars=2)
+    rec = [("car1_magnet1", "gap"), ("car2_magnet1", "gap")]
+    r, failed = ssp_run.libcosim(ssp, 2.0, 1e-3, rec)
+    assert failed is None
+    t = r["time"]
+    # car 2's front point reaches the step 25 m / 100 m/s = 0.25 s after car 1's
+    first = lambda g: t[np.nanargmax(np.abs(g - 0.008) > 1e-5)]
+    assert abs(first(r[rec[1]]) - first(r[rec[0]]) - 0.25) < 2e-3

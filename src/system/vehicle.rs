@@ -1,0 +1,332 @@
+//! A train of `N` cars as a system of models: per car a body (`car_body`)
+//! on four levitation points (a magnet model each, `beam_mode` by default)
+//! over a track input (`rail_step`), with every parameter made consistent:
+//! each magnet is biased for its quarter of the body's weight
+//! (`F_ext0 = M g / 4`), starts with that force at its suspension input, and
+//! the body's springs are at their static length at the magnets' equilibrium
+//! positions. Known nothing of SSP: [`super::ssd`] writes it.
+//!
+//! The connector names a replacement component must have are those of the
+//! built-in models: a body with inputs `z_m1..4`, `dz_m1..4` and outputs
+//! `F1..4`; a magnet with position states (or outputs) `z`, `dz` and inputs
+//! `z_h`, `dz_h`, `F_ext`; a track with outputs `z_h1..4`, `dz_h1..4`.
+
+use crate::dynamics::model::Model;
+
+/// The levitation points per car.
+pub const POINTS: usize = 4;
+
+/// One model in the system with the values its parameters and inputs start
+/// with (those that differ from the model's defaults).
+#[derive(Clone)]
+pub struct Component {
+    pub name: String,
+    pub model: &'static dyn Model,
+    /// `(name, value)` of parameters and inputs.
+    pub values: Vec<(String, f64)>,
+}
+
+/// An output connected to an input: `(component, variable)` pairs.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Connection {
+    pub from: (String, String),
+    pub to: (String, String),
+}
+
+/// A system of components and their connections.
+#[derive(Clone)]
+pub struct System {
+    pub name: String,
+    pub components: Vec<Component>,
+    pub connections: Vec<Connection>,
+    /// The default experiment's stop time, s.
+    pub stop_time: f64,
+}
+
+impl System {
+    pub fn component(&self, name: &str) -> Option<&Component> {
+        self.components.iter().find(|c| c.name == name)
+    }
+}
+
+/// Which component class a `--set` value is for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Class {
+    Magnet,
+    Body,
+    Track,
+}
+
+impl Class {
+    pub fn name(self) -> &'static str {
+        match self {
+            Class::Magnet => "magnet",
+            Class::Body => "body",
+            Class::Track => "track",
+        }
+    }
+}
+
+/// What the vehicle is made of.
+pub struct Options {
+    pub magnet: &'static dyn Model,
+    pub body: &'static dyn Model,
+    pub track: &'static dyn Model,
+    pub cars: usize,
+    /// Values set by the user: `(class, name, value)`; the class is `None`
+    /// for a bare name (the first class that has it: magnet, body, track).
+    pub sets: Vec<(Option<Class>, String, f64)>,
+    /// Speed of the train, m/s: the track input's delays between the points.
+    pub speed: f64,
+    /// Distance between the centres of neighbouring cars, m.
+    pub car_length: f64,
+    pub stop_time: f64,
+}
+
+/// Errors in building a vehicle; each names the offending value or connector.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum VehicleError {
+    #[error("{0}")]
+    Argument(String),
+    #[error("the {class} model {model} lacks {what} `{name}`, which a vehicle connects (see docs/ssp.md for the connectors)")]
+    Connector { class: &'static str, model: String, what: &'static str, name: String },
+    #[error("`{0}` is not a parameter or input of the magnet ({1}), the body ({2}) or the track ({3})")]
+    UnknownName(String, String, String, String),
+    #[error("{class}.{name} = {value} lies outside its range [{min}, {max}]")]
+    OutOfRange { class: &'static str, name: String, value: f64, min: f64, max: f64 },
+}
+
+fn model_of(o: &Options, c: Class) -> &'static dyn Model {
+    match c {
+        Class::Magnet => o.magnet,
+        Class::Body => o.body,
+        Class::Track => o.track,
+    }
+}
+
+fn settable(m: &dyn Model, name: &str) -> bool {
+    let i = m.info();
+    i.param_index(name).is_some() || i.inputs.iter().any(|q| q.name == name)
+}
+
+/// The user's values per class, each checked against its model.
+fn values_by_class(o: &Options) -> Result<[Vec<(String, f64)>; 3], VehicleError> {
+    let mut out: [Vec<(String, f64)>; 3] = Default::default();
+    for (class, name, value) in &o.sets {
+        if !value.is_finite() {
+            return Err(VehicleError::Argument(format!("{name} = {value} is not finite")));
+        }
+        let class = match class {
+            Some(c) => *c,
+            None => [Class::Magnet, Class::Body, Class::Track]
+                .into_iter()
+                .find(|&c| settable(model_of(o, c), name))
+                .ok_or_else(|| {
+                    let list = |m: &dyn Model| {
+                        let i = m.info();
+                        let mut v: Vec<&str> = i.params.iter().map(|p| p.name).collect();
+                        v.extend(i.inputs.iter().map(|q| q.name));
+                        v.join(", ")
+                    };
+                    VehicleError::UnknownName(name.clone(), list(o.magnet), list(o.body), list(o.track))
+                })?,
+        };
+        let m = model_of(o, class);
+        if !settable(m, name) {
+            return Err(VehicleError::Connector {
+                class: class.name(),
+                model: m.info().full_name(),
+                what: "the parameter or input",
+                name: name.clone(),
+            });
+        }
+        if let Some(k) = m.info().param_index(name) {
+            let p = &m.info().params[k];
+            let (min, max) = (p.min.unwrap_or(f64::NEG_INFINITY), p.max.unwrap_or(f64::INFINITY));
+            if *value < min || *value > max {
+                return Err(VehicleError::OutOfRange {
+                    class: class.name(),
+                    name: name.clone(),
+                    value: *value,
+                    min,
+                    max,
+                });
+            }
+        }
+        let slot = &mut out[class as usize];
+        slot.retain(|(n, _)| n != name);
+        slot.push((name.clone(), *value));
+    }
+    Ok(out)
+}
+
+/// The parameter vector of `m` with `values` applied (inputs skipped).
+fn params_with(m: &dyn Model, values: &[(String, f64)]) -> Vec<f64> {
+    let info = m.info();
+    let mut p = info.default_params();
+    for (n, v) in values {
+        if let Some(k) = info.param_index(n) {
+            p[k] = *v;
+        }
+    }
+    p
+}
+
+fn need(m: &dyn Model, class: Class, what: &'static str, name: &str, present: bool) -> Result<(), VehicleError> {
+    if present {
+        Ok(())
+    } else {
+        Err(VehicleError::Connector { class: class.name(), model: m.info().full_name(), what, name: name.into() })
+    }
+}
+
+fn has_input(m: &dyn Model, name: &str) -> bool {
+    m.info().inputs.iter().any(|q| q.name == name)
+}
+
+fn has_output(m: &dyn Model, name: &str) -> bool {
+    let i = m.info();
+    i.state_index(name).is_some() || i.outputs.iter().any(|q| q.name == name)
+}
+
+/// Builds the train: cars numbered from the front, `car<k>_body`,
+/// `car<k>_magnet<j>`, `car<k>_track`.
+pub fn vehicle(o: &Options) -> Result<System, VehicleError> {
+    if o.cars == 0 || o.cars > 100 {
+        return Err(VehicleError::Argument(format!("--cars {} must lie in [1, 100]", o.cars)));
+    }
+    for (what, v) in [("--speed", o.speed), ("--car-length", o.car_length), ("--stop", o.stop_time)] {
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(VehicleError::Argument(format!("{what} = {v} must be positive")));
+        }
+    }
+    let (mag, body, track) = (o.magnet, o.body, o.track);
+    for n in ["z", "dz"] {
+        need(mag, Class::Magnet, "the position output", n, has_output(mag, n))?;
+    }
+    for n in ["z_h", "dz_h", "F_ext"] {
+        need(mag, Class::Magnet, "the input", n, has_input(mag, n))?;
+    }
+    need(mag, Class::Magnet, "the parameter", "F_ext0", mag.info().param_index("F_ext0").is_some())?;
+    for j in 1..=POINTS {
+        for n in [format!("z_m{j}"), format!("dz_m{j}")] {
+            need(body, Class::Body, "the input", &n, has_input(body, &n))?;
+        }
+        need(body, Class::Body, "the output", &format!("F{j}"), has_output(body, &format!("F{j}")))?;
+        need(
+            body,
+            Class::Body,
+            "the parameter",
+            &format!("x{j}"),
+            body.info().param_index(&format!("x{j}")).is_some(),
+        )?;
+        need(
+            body,
+            Class::Body,
+            "the parameter",
+            &format!("z_ref{j}"),
+            body.info().param_index(&format!("z_ref{j}")).is_some(),
+        )?;
+        for n in [format!("z_h{j}"), format!("dz_h{j}")] {
+            need(track, Class::Track, "the output", &n, has_output(track, &n))?;
+        }
+    }
+    for n in ["M", "g"] {
+        need(body, Class::Body, "the parameter", n, body.info().param_index(n).is_some())?;
+    }
+    let [mut mag_v, body_v, track_v] = values_by_class(o)?;
+
+    // the body's weight shared by its points, the magnets biased for it
+    let bp = params_with(body, &body_v);
+    let bi = body.info();
+    let weight = bp[bi.param("M").map_err(|e| VehicleError::Argument(e.to_string()))?]
+        * bp[bi.param("g").map_err(|e| VehicleError::Argument(e.to_string()))?];
+    let share = weight / POINTS as f64;
+    if !mag_v.iter().any(|(n, _)| n == "F_ext0") {
+        mag_v.push(("F_ext0".into(), share));
+    }
+    // A magnet model's mass m is the levitated mass of its point: the magnet
+    // plus its share of the load (Hu et al. 2020, Table 1). In the vehicle the
+    // body carries the share through the suspension, so the magnet keeps the
+    // rest, m - M/4: the levitated mass per point stays the model's.
+    let mi = mag.info();
+    if let Some(k) = mi.param_index("m") {
+        if !mag_v.iter().any(|(n, _)| n == "m") {
+            let body_mass = weight / bp[bi.param_index("g").expect("checked above")];
+            let rest = mi.params[k].value - body_mass / POINTS as f64;
+            if !(rest > 0.0) {
+                return Err(VehicleError::Argument(format!(
+                    "the magnet model's levitated mass m = {} kg does not exceed the body's share M/4 = {} kg; set magnet.m (the magnet's own mass) or a lighter body.M",
+                    mi.params[k].value,
+                    body_mass / POINTS as f64
+                )));
+            }
+            mag_v.push(("m".into(), rest));
+        }
+    }
+    let mp = params_with(mag, &mag_v);
+    let pd = mag.pd(&mp);
+    if pd.iter().any(|v| !v.is_finite()) {
+        return Err(VehicleError::Argument("the magnet's parameters make a derived constant non-finite".into()));
+    }
+    let x_eq = mag.equilibrium_point(&pd);
+    let state_or_zero = |name: &str| mag.info().state_index(name).map_or(0.0, |k| x_eq[k]);
+    let (z_eq, dz_eq) = (state_or_zero("z"), state_or_zero("dz"));
+    let f_ext0 = mag_v.iter().find(|(n, _)| n == "F_ext0").map_or(share, |(_, v)| *v);
+    let mut magnet_values = mag_v.clone();
+    if !magnet_values.iter().any(|(n, _)| n == "F_ext") {
+        magnet_values.push(("F_ext".into(), f_ext0));
+    }
+
+    let xs: Vec<f64> = (1..=POINTS).map(|j| bp[bi.param_index(&format!("x{j}")).expect("checked above")]).collect();
+    let ti = track.info();
+    let mut sys = System {
+        name: format!("train of {} car{}", o.cars, if o.cars > 1 { "s" } else { "" }),
+        components: vec![],
+        connections: vec![],
+        stop_time: o.stop_time,
+    };
+    for car in 1..=o.cars {
+        let b = format!("car{car}_body");
+        let t = format!("car{car}_track");
+        let mut bv = body_v.clone();
+        for j in 1..=POINTS {
+            // the springs at their static length at the magnets' equilibrium (unless set)
+            if !bv.iter().any(|(n, _)| *n == format!("z_ref{j}")) {
+                bv.push((format!("z_ref{j}"), z_eq));
+            }
+            bv.push((format!("z_m{j}"), z_eq));
+            bv.push((format!("dz_m{j}"), dz_eq));
+        }
+        sys.components.push(Component { name: b.clone(), model: body, values: bv });
+        // the track: point j reaches a feature (x_1 - x_j)/v after point 1; car k's
+        // front point (k - 1) car lengths behind the first car's
+        let mut tv = track_v.clone();
+        for j in 2..=POINTS {
+            let name = format!("tau{j}");
+            if ti.param_index(&name).is_some() && !track_v.iter().any(|(n, _)| *n == name) {
+                tv.push((name, (xs[0] - xs[j - 1]) / o.speed));
+            }
+        }
+        if let Some(k) = ti.param_index("t_step") {
+            let base = track_v.iter().find(|(n, _)| n == "t_step").map_or(ti.params[k].value, |(_, v)| *v);
+            tv.retain(|(n, _)| n != "t_step");
+            tv.push(("t_step".into(), base + (car - 1) as f64 * o.car_length / o.speed));
+        }
+        sys.components.push(Component { name: t.clone(), model: track, values: tv });
+        for j in 1..=POINTS {
+            let m = format!("car{car}_magnet{j}");
+            sys.components.push(Component { name: m.clone(), model: mag, values: magnet_values.clone() });
+            let c = |a: &str, x: &str, b2: &str, y: &str| Connection {
+                from: (a.into(), x.into()),
+                to: (b2.into(), y.into()),
+            };
+            sys.connections.push(c(&m, "z", &b, &format!("z_m{j}")));
+            sys.connections.push(c(&m, "dz", &b, &format!("dz_m{j}")));
+            sys.connections.push(c(&b, &format!("F{j}"), &m, "F_ext"));
+            sys.connections.push(c(&t, &format!("z_h{j}"), &m, "z_h"));
+            sys.connections.push(c(&t, &format!("dz_h{j}"), &m, "dz_h"));
+        }
+    }
+    Ok(sys)
+}
