@@ -4,7 +4,7 @@ the same system in a fmpy master loop with the same Jacobi scheme.
 Both return {(component, variable): array} sampled at every communication
 point, "time" included, and the time of the first failed step (None if none).
 
-    python fmpy-checks/ssp_run.py VEHICLE.ssp [--stop 3] [--step 1e-3]
+    python fmpy-checks/ssp_run.py VEHICLE.ssp [--stop 3] [--step 1e-3] [--plot docs/vehicle_ssp.png]
 """
 
 import argparse
@@ -160,13 +160,65 @@ def fmpy_loop(ssp, stop, step, record):
     return out, failed
 
 
+def plot(ssp, out, stop=3.0, step=1e-3):
+    """The connections of one car and a rail-step run in libcosim, as one picture."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import FancyBboxPatch
+
+    rec = [(f"car1_magnet{j}", "gap") for j in (1, 2, 3, 4)] + [("car1_body", "z_c"), ("car1_body", "theta")]
+    r, failed = libcosim(ssp, stop, step, rec)
+    fig = plt.figure(figsize=(12, 4.6), constrained_layout=True)
+    grid = fig.add_gridspec(2, 2, width_ratios=[1.15, 1])
+    ax = fig.add_subplot(grid[:, 0])
+    ax.set_axis_off()
+    ax.set_xlim(0, 10)
+    ax.set_ylim(0, 7.2)
+
+    def box(x, y, w, h, text, color):
+        ax.add_patch(FancyBboxPatch((x, y), w, h, boxstyle="round,pad=0.05", fc=color, ec="k"))
+        ax.text(x + w / 2, y + h / 2, text, ha="center", va="center", fontsize=8)
+
+    box(1.0, 5.6, 8.0, 1.1, "car1_body (car_body.fmu)\nheave z_c, pitch theta; springs k_s, dampers c_s", "#dbe9f6")
+    for j in range(4):
+        x = 1.0 + 2.05 * j
+        box(x, 2.9, 1.9, 1.2, f"car1_magnet{j + 1}\n(beam_mode.fmu)\nF_ext0 = M g / 4", "#fde2c8")
+        ax.annotate("", xy=(x + 0.55, 5.55), xytext=(x + 0.55, 4.15), arrowprops=dict(arrowstyle="->"))
+        ax.text(x + 0.6, 4.85, f"z, dz\n-> z_m{j + 1}, dz_m{j + 1}", fontsize=6.5)
+        ax.annotate("", xy=(x + 1.45, 4.15), xytext=(x + 1.45, 5.55), arrowprops=dict(arrowstyle="->", color="tab:blue"))
+        ax.text(x + 1.05, 4.25, f"F{j + 1}\n-> F_ext", fontsize=6.5, color="tab:blue")
+        ax.annotate("", xy=(x + 0.95, 2.85), xytext=(x + 0.95, 1.55), arrowprops=dict(arrowstyle="->", color="tab:green"))
+        ax.text(x + 1.0, 2.05, f"z_h{j + 1}, dz_h{j + 1}\n-> z_h, dz_h", fontsize=6.5, color="tab:green")
+    box(1.0, 0.4, 8.0, 1.1, "car1_track (rail_step.fmu): a 1 mm step reached at t_step = 1 s,\npoint j later by (x_1 - x_j)/v", "#dff2df")
+    ax.set_title("one car of `maglev ssp build`: 6 FMUs, 20 connections", fontsize=10)
+    t = r["time"]
+    g = fig.add_subplot(grid[0, 1])
+    for j in (1, 2, 3, 4):
+        g.plot(t, r[(f"car1_magnet{j}", "gap")] * 1e3, lw=0.9, label=f"magnet {j}")
+    g.set(ylabel="air gap [mm]", title="rail step in libcosim (beam_mode, default gains)")
+    g.legend(fontsize=7, ncol=2, loc="upper right")
+    b = fig.add_subplot(grid[1, 1], sharex=g)
+    b.plot(t, r[("car1_body", "z_c")] * 1e3, label="body heave z_c [mm]")
+    b.plot(t, r[("car1_body", "theta")] * 1e3, label="body pitch theta [mrad]")
+    b.set(xlabel="time [s]")
+    b.legend(fontsize=7)
+    fig.savefig(out, dpi=110)
+    return failed
+
+
 if __name__ == "__main__":
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("ssp")
     ap.add_argument("--stop", type=float, default=3.0)
     ap.add_argument("--step", type=float, default=1e-3)
     ap.add_argument("--level", default=None, help="libcosim log level (TRACE ... FATAL)")
+    ap.add_argument("--plot", help="draw the connections and the run to this PNG")
     a = ap.parse_args()
-    rec = [("car1_magnet1", "gap"), ("car1_magnet4", "gap")]
-    r, failed = libcosim(a.ssp, a.stop, a.step, rec, a.level)
-    print("libcosim: failed at", failed, "last gaps", [r[k][-1] for k in rec])
+    if a.plot:
+        print("failed at", plot(a.ssp, a.plot, a.stop, a.step), "; wrote", a.plot)
+    else:
+        rec = [("car1_magnet1", "gap"), ("car1_magnet4", "gap")]
+        r, failed = libcosim(a.ssp, a.stop, a.step, rec, a.level)
+        print("libcosim: failed at", failed, "last gaps", [r[k][-1] for k in rec])

@@ -12,6 +12,7 @@
 //! `z_h`, `dz_h`, `F_ext`; a track with outputs `z_h1..4`, `dz_h1..4`.
 
 use crate::dynamics::model::Model;
+use crate::fmi::START_OFFSET_PREFIX;
 
 /// The levitation points per car.
 pub const POINTS: usize = 4;
@@ -104,9 +105,12 @@ fn model_of(o: &Options, c: Class) -> &'static dyn Model {
     }
 }
 
+/// A parameter, an input or a state's start offset (`start_offset.<state>`, an FMU parameter).
 fn settable(m: &dyn Model, name: &str) -> bool {
     let i = m.info();
-    i.param_index(name).is_some() || i.inputs.iter().any(|q| q.name == name)
+    i.param_index(name).is_some()
+        || i.inputs.iter().any(|q| q.name == name)
+        || name.strip_prefix(START_OFFSET_PREFIX).is_some_and(|s| i.state_index(s).is_some())
 }
 
 /// The user's values per class, each checked against its model.

@@ -18,7 +18,7 @@ pub mod rail_step {
     impl RailStep {
         /// Names, units, defaults and sparsity patterns.
         pub const INFO: ModelInfo = ModelInfo {
-            guid: "{4fe28511-2eb7-2a9d-99b6-519f415ca6ee}",
+            guid: "{b612707a-c446-10e8-3a36-fe3fde6b0270}",
             name: "rail_step",
             variant: "",
             type_name: "RailStep",
@@ -31,7 +31,7 @@ pub mod rail_step {
                     name: "h",
                     symbol: "h",
                     unit: "m",
-                    description: "height of the step, downwards (the rail surface moves away from the magnet: the gap opens)",
+                    description: "height of the step, downwards: towards the magnet below the rail (an EMS magnet is attracted up to the rail), so the gap narrows",
                     value: 0.001,
                     tunable: false,
                     is_delay: false,

@@ -1,0 +1,125 @@
+//! The vehicle system of `maglev ssp build` (src/system): its parameters put
+//! every component at rest at t = 0 (each model's right-hand side vanishes
+//! with its inputs at the values they are connected to), the SSD says what
+//! the system is, and bad requests are refused by name.
+
+use maglev::dynamics::model::Model;
+use maglev::dynamics::models;
+use maglev::system::ssd::system_structure;
+use maglev::system::vehicle::{vehicle, Class, Options, System, VehicleError};
+
+fn options(sets: Vec<(Option<Class>, &str, f64)>, cars: usize) -> Options {
+    Options {
+        magnet: models::find("beam_mode", None).unwrap(),
+        body: models::find("car_body", None).unwrap(),
+        track: models::find("rail_step", None).unwrap(),
+        cars,
+        sets: sets.into_iter().map(|(c, n, v)| (c, n.to_string(), v)).collect(),
+        speed: 100.0,
+        car_length: 25.0,
+        stop_time: 3.0,
+    }
+}
+
+fn value(sys: &System, comp: &str, name: &str) -> Option<f64> {
+    sys.component(comp)?.values.iter().find(|(n, _)| n == name).map(|&(_, v)| v)
+}
+
+/// The parameters and inputs of a component as the model's vectors.
+fn vectors(sys: &System, comp: &str) -> (&'static dyn Model, Vec<f64>, Vec<f64>) {
+    let c = sys.component(comp).unwrap();
+    let info = c.model.info();
+    let (mut p, mut u) = (info.default_params(), info.default_inputs());
+    for (n, v) in &c.values {
+        if let Some(k) = info.param_index(n) {
+            p[k] = *v;
+        } else if let Some(k) = info.inputs.iter().position(|q| q.name == n) {
+            u[k] = *v;
+        }
+    }
+    (c.model, p, u)
+}
+
+/// Every component's right-hand side at its start state, with its inputs at
+/// their bound start values, is zero: the vehicle starts at rest. And each
+/// bound input equals the output it is connected to at t = 0.
+#[test]
+fn every_component_starts_at_rest_with_its_inputs_equal_to_their_sources() {
+    let sys = vehicle(&options(vec![], 2)).unwrap();
+    assert_eq!(sys.components.len(), 12);
+    assert_eq!(sys.connections.len(), 40);
+    let mut outputs = std::collections::HashMap::new();
+    for c in &sys.components {
+        let (m, p, u) = vectors(&sys, &c.name);
+        let info = m.info();
+        let pd = m.pd(&p);
+        let x = m.equilibrium_point(&pd);
+        let xd = m.constant_history(&x);
+        let mut f = vec![0.0; x.len()];
+        m.rhs(0.0, &x, &xd, &u, &pd, &mut f);
+        let mut scale = vec![0.0; x.len()];
+        m.rhs_scale(0.0, &x, &xd, &u, &pd, &mut scale);
+        for (k, (fk, s)) in f.iter().zip(&scale).enumerate() {
+            assert!(fk.abs() <= 1e-12 * s.max(1e-300), "{}: der({}) = {fk} at the start", c.name, info.states[k].name);
+        }
+        let mut y = vec![0.0; info.outputs.len()];
+        m.outputs(0.0, &x, &xd, &u, &pd, &mut y);
+        for (k, q) in info.states.iter().enumerate() {
+            outputs.insert((c.name.clone(), q.name.to_string()), x[k]);
+        }
+        for (k, q) in info.outputs.iter().enumerate() {
+            outputs.insert((c.name.clone(), q.name.to_string()), y[k]);
+        }
+    }
+    for k in &sys.connections {
+        let from = outputs[&k.from];
+        let (_, _, u) = vectors(&sys, &k.to.0);
+        let info = sys.component(&k.to.0).unwrap().model.info();
+        let to = u[info.inputs.iter().position(|q| q.name == k.to.1).unwrap()];
+        assert!((from - to).abs() <= 1e-12 * from.abs().max(1e-12), "{:?} = {from} -> {:?} = {to}", k.from, k.to);
+    }
+    // the shares: 4 x (250 kg magnet + 500 kg of body) = 4 x 750 kg (Hu et al. 2020, Table 1: M = 750 kg)
+    let g = 9.81;
+    assert_eq!(value(&sys, "car1_magnet1", "F_ext0"), Some(2000.0 * g / 4.0));
+    assert_eq!(value(&sys, "car1_magnet1", "m"), Some(250.0));
+    // car 2 reaches the step 25 m / 100 m/s later; point 4 is 6 m behind point 1
+    assert_eq!(value(&sys, "car2_track", "t_step"), Some(1.25));
+    assert_eq!(value(&sys, "car1_track", "tau4"), Some(0.06));
+}
+
+#[test]
+fn the_user_values_win_and_bad_ones_are_named() {
+    let sys = vehicle(&options(vec![(Some(Class::Magnet), "kp", 4500.0), (None, "M", 2400.0), (None, "h", 0.002)], 1))
+        .unwrap();
+    assert_eq!(value(&sys, "car1_magnet3", "kp"), Some(4500.0));
+    assert_eq!(value(&sys, "car1_magnet3", "F_ext0"), Some(2400.0 * 9.81 / 4.0));
+    assert_eq!(value(&sys, "car1_body", "M"), Some(2400.0));
+    assert_eq!(value(&sys, "car1_track", "h"), Some(0.002));
+    let err = |sets, cars| vehicle(&options(sets, cars)).err().unwrap();
+    assert!(matches!(err(vec![(None, "kq", 1.0)], 1), VehicleError::UnknownName(..)));
+    assert!(err(vec![(Some(Class::Body), "kp", 1.0)], 1)
+        .to_string()
+        .contains("car_body lacks the parameter or input `kp`"));
+    assert!(err(vec![(None, "M", 4000.0)], 1).to_string().contains("does not exceed the body's share"));
+    assert!(err(vec![(None, "kp", f64::NAN)], 1).to_string().contains("not finite"));
+    assert!(err(vec![(None, "gap_limit", 0.5)], 1).to_string().contains("outside its range"));
+    assert!(err(vec![], 0).to_string().contains("--cars 0"));
+    let mut o = options(vec![], 1);
+    o.magnet = models::find("delayed_pd", None).unwrap();
+    assert!(vehicle(&o).err().unwrap().to_string().contains("lacks the position output `z`"));
+}
+
+#[test]
+fn the_ssd_names_every_component_connection_and_unit() {
+    let sys = vehicle(&options(vec![], 1)).unwrap();
+    let x = system_structure(&sys);
+    for c in &sys.components {
+        assert!(x.contains(&format!("<ssd:Component name=\"{}\"", c.name)), "{}", c.name);
+    }
+    assert_eq!(x.matches("<ssd:Connection ").count(), 20);
+    assert!(x.contains(
+        "<ssd:Connection startElement=\"car1_body\" startConnector=\"F3\" endElement=\"car1_magnet3\" endConnector=\"F_ext\"/>"
+    ));
+    assert!(x.contains("<ssc:Unit name=\"N\"><ssc:BaseUnit kg=\"1\" m=\"1\" s=\"-2\"/></ssc:Unit>"));
+    assert!(x.contains("<ssv:Parameter name=\"F_ext0\"><ssv:Real value=\"4905.0\"/></ssv:Parameter>"));
+}
