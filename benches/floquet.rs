@@ -68,4 +68,34 @@ fn main() {
             show(t_sim, rho_s)
         );
     }
+    // a short delay: the history is stiff, RK4 needs steps far below the period's;
+    // Radau IIA (Integrator::Auto picks it there) takes the smooth step
+    use maglev::analysis::floquet::Integrator;
+    println!("\nshort delays, Chebyshev 12 nodes: RK4 at its stable step against Radau IIA (what Auto picks)");
+    for tp in [1e-4, 5e-4] {
+        let p = m.info().params_with(&[("H", 25000.0), ("f", 10.0), ("t_p", tp)]).unwrap();
+        let r = ihb::converged(m, &p, omega, 1e-9, 24).expect("the response exists");
+        let sys = PeriodicSystem::of(m, &p, &r);
+        let d = Discretisation::Chebyshev { nodes: 12 };
+        let (t_rk, a) = best(3, || sys.multipliers_by(d, Integrator::Rk4).expect("multipliers"));
+        let (t_ra, b) = best(3, || sys.multipliers_by(d, Integrator::Radau).expect("multipliers"));
+        let (t_auto, c) = best(3, || sys.multipliers(d).expect("multipliers"));
+        println!(
+            "  t_p = {tp:e} s: RK4 {t_rk:.2?} ({} steps), Radau {t_ra:.2?} ({} steps, {:.1}x), Auto {t_auto:.2?}; |mu|max {:.12} / {:.12} / {:.12}",
+            a.steps,
+            b.steps,
+            t_rk.as_secs_f64() / t_ra.as_secs_f64(),
+            a.spectral_radius(),
+            b.spectral_radius(),
+            c.spectral_radius()
+        );
+    }
+    let p = m.info().params_with(&[("H", 25000.0), ("f", 10.0)]).unwrap();
+    let (t_crit, c) = best(3, || {
+        maglev::analysis::summary::critical_delay(m, &p, "t_p", None, "f", 40, 12, None).expect("critical delay")
+    });
+    println!(
+        "\nforced critical t_p on [1e-4, 0.1], 40 samples: {t_crit:.2?} (the issue's table: 1.36 s), t_p = {:?} s",
+        c.critical
+    );
 }

@@ -109,3 +109,45 @@ fn verdict_equals_perturbation_growth_in_simulation() {
         assert_eq!(measured > 1.0, rho > 1.0);
     }
 }
+
+/// A short delay makes the history stiff; Radau IIA then takes the
+/// coefficients' step where RK4 needed thousands. Checked two ways: for
+/// constant coefficients against the characteristic root (y' = a y + b
+/// y(t - tau): lambda = a + b exp(-lambda tau), solved here by Newton), and
+/// for aero_lift's forced response against RK4 at its stable step.
+#[test]
+fn short_delays_by_radau_equal_the_root_and_rk4() {
+    use maglev::analysis::floquet::Integrator;
+    let (a, b) = (-1.0, -2.0);
+    for tau in [1e-4, 1e-3, 1e-2] {
+        let sys = PeriodicSystem::new(0.1, vec![tau], 1, move |_t: f64| {
+            vec![nalgebra::DMatrix::from_element(1, 1, a), nalgebra::DMatrix::from_element(1, 1, b)]
+        });
+        let mut lambda = a + b;
+        for _ in 0..50 {
+            let f = lambda - a - b * (-lambda * tau).exp();
+            let df = 1.0 + b * tau * (-lambda * tau).exp();
+            lambda -= f / df;
+        }
+        let m = sys.multipliers(Discretisation::Chebyshev { nodes: 12 }).unwrap();
+        let exact = (lambda * 0.1).exp();
+        assert!((m.values[0].norm() - exact).abs() < 1e-10 * exact, "tau = {tau}: {} vs {exact}", m.values[0]);
+        if tau < 1e-3 {
+            assert!(m.steps <= 256, "tau = {tau}: {} steps (Radau takes the smooth step)", m.steps);
+        }
+    }
+    for tp in [5e-5, 1e-4] {
+        let (p, r) = response(&[("H", 25000.0), ("t_p", tp)]);
+        let sys = system(&p, &r);
+        let d = Discretisation::Chebyshev { nodes: 12 };
+        let (fast, slow) = (sys.multipliers(d).unwrap(), sys.multipliers_by(d, Integrator::Rk4).unwrap());
+        eprintln!(
+            "t_p = {tp}: Radau {} steps, RK4 {} steps, largest {} vs {}",
+            fast.steps, slow.steps, fast.values[0], slow.values[0]
+        );
+        assert!(fast.steps * 10 < slow.steps, "t_p = {tp}: Radau is used");
+        for z in &fast.values[..4] {
+            assert!(nearest(&slow.values, *z) < 1e-9, "t_p = {tp}: {z} not among RK4's");
+        }
+    }
+}

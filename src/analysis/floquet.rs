@@ -56,6 +56,17 @@ pub enum FloquetError {
     Solution(String),
 }
 
+/// How the fundamental matrix is integrated over the period.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Integrator {
+    /// RK4, or Radau IIA where the history is stiff (a short delay).
+    Auto,
+    /// Classical RK4 with steps within its stability limit.
+    Rk4,
+    /// 3-stage Radau IIA with the coefficients' step.
+    Radau,
+}
+
 /// How the history segment is discretised.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Discretisation {
@@ -298,8 +309,14 @@ impl<'a> PeriodicSystem<'a> {
     }
 
     /// Floquet multipliers with the given discretisation, RK4 over one period
-    /// with steps small enough for the chain's stiffness and the coefficients.
+    /// with steps small enough for the chain's stiffness and the coefficients,
+    /// or Radau IIA where a short delay makes the chain stiff.
     pub fn multipliers(&self, d: Discretisation) -> Result<Multipliers, FloquetError> {
+        self.multipliers_by(d, Integrator::Auto)
+    }
+
+    /// The same with the integrator chosen (to compare the two).
+    pub fn multipliers_by(&self, d: Discretisation, integrator: Integrator) -> Result<Multipliers, FloquetError> {
         self.check()?;
         let chain = self.chain(d)?;
         let dim = self.n * (1 + chain.nodes);
@@ -315,12 +332,32 @@ impl<'a> PeriodicSystem<'a> {
             }
             rate = rate.max(crate::analysis::spectrum::eigenvalues(&sum).iter().map(|v| v.norm()).fold(0.0, f64::max));
         }
-        let mut h_max = t_end / 256.0;
+        let mut h_smooth = t_end / 256.0;
+        if rate > 0.0 {
+            h_smooth = h_smooth.min(0.02 / rate);
+        }
+        // A short delay makes the history chain stiff (its eigenvalues grow like
+        // nodes^2 / tau): RK4 would need steps far below the coefficients' time
+        // scale. There the L-stable Radau IIA method takes the smooth step instead.
+        let stiff = chain.stiffness > 0.0 && 2.0 / chain.stiffness < h_smooth && {
+            // estimated work: RK4 applies the sparse Psi to the dim columns 4 times a step
+            // (4 dim nnz flops, at about a tenth of the dense LU's flop rate: measured
+            // 103 us against 135 us a step for dim 26, benches/floquet.rs); Radau factors
+            // and solves the 3 dim stage system once a step (36 dim^3 flops)
+            let n = self.n as f64;
+            let taps: usize = chain.taps.iter().map(|t| t.len()).sum();
+            let nnz = n * n * (1 + taps) as f64 + n * chain.rows.iter().map(|r| r.len()).sum::<usize>() as f64;
+            let d = dim as f64;
+            let rk4 = (self.period * chain.stiffness / 2.0) * 4.0 * d * nnz * RK4_FLOP_COST;
+            let radau = (self.period / h_smooth) * 36.0 * d.powi(3);
+            rk4 > RADAU_FROM * radau
+        };
+        if integrator == Integrator::Radau || (integrator == Integrator::Auto && stiff) {
+            return self.radau(&chain, d, dim, h_smooth);
+        }
+        let mut h_max = h_smooth;
         if chain.stiffness > 0.0 {
             h_max = h_max.min(2.0 / chain.stiffness);
-        }
-        if rate > 0.0 {
-            h_max = h_max.min(0.02 / rate);
         }
         let steps = (t_end / h_max).ceil() as usize;
         let h = t_end / steps as f64;
@@ -356,6 +393,84 @@ impl<'a> PeriodicSystem<'a> {
             a0 = a1;
         }
         let mut values = crate::analysis::spectrum::eigenvalues(&x.transpose());
+        values.sort_by(|a, b| b.norm().total_cmp(&a.norm()));
+        Ok(Multipliers { values, discretisation: d, dimension: dim, steps })
+    }
+}
+
+/// RK4 is replaced by Radau IIA when the stiffness of a short delay's
+/// history would make RK4's estimated work this many times Radau's.
+const RADAU_FROM: f64 = 1.5;
+
+/// The cost of one of RK4's sparse flops in dense-LU flops (measured).
+const RK4_FLOP_COST: f64 = 10.0;
+
+impl PeriodicSystem<'_> {
+    /// `Psi(t)` as a dense matrix (not transposed) from the coefficients `a`.
+    fn dense(&self, chain: &Chain, a: &[DMatrix<f64>], dim: usize) -> DMatrix<f64> {
+        let n = self.n;
+        let mut psi = DMatrix::<f64>::zeros(dim, dim);
+        // first block row: A_0 y(t) + sum_k A_k y(t - tau_k), y(t - tau_k) = sum_j w_j node_j
+        psi.view_mut((0, 0), (n, n)).copy_from(&a[0]);
+        for (taps, &k) in chain.taps.iter().zip(&chain.which) {
+            for &(j, w) in taps {
+                let mut block = psi.view_mut((0, j * n), (n, n));
+                block += &a[k] * w;
+            }
+        }
+        for (i, row) in chain.rows.iter().enumerate() {
+            for &(j, w) in row {
+                for c in 0..n {
+                    psi[((i + 1) * n + c, j * n + c)] += w;
+                }
+            }
+        }
+        psi
+    }
+
+    /// The monodromy matrix by the 3-stage Radau IIA method (order 5,
+    /// L-stable, stiffly accurate: Hairer & Wanner, *Solving ODEs II*,
+    /// Table IV.5.6) with steps near `h`: each step solves the stage system
+    /// `(I - h (A (x) I) diag(Psi(t + c_j h))) X = 1 (x) Phi` and keeps the last
+    /// stage. The stiff modes of a short delay's history are damped as they
+    /// should be, whatever the step.
+    fn radau(&self, chain: &Chain, d: Discretisation, dim: usize, h: f64) -> Result<Multipliers, FloquetError> {
+        let s6 = 6f64.sqrt();
+        let c = [(4.0 - s6) / 10.0, (4.0 + s6) / 10.0, 1.0];
+        let a = [
+            [(88.0 - 7.0 * s6) / 360.0, (296.0 - 169.0 * s6) / 1800.0, (-2.0 + 3.0 * s6) / 225.0],
+            [(296.0 + 169.0 * s6) / 1800.0, (88.0 + 7.0 * s6) / 360.0, (-2.0 - 3.0 * s6) / 225.0],
+            [(16.0 - s6) / 36.0, (16.0 + s6) / 36.0, 1.0 / 9.0],
+        ];
+        let steps = (self.period / h).ceil() as usize;
+        let h = self.period / steps as f64;
+        let mut phi = DMatrix::<f64>::identity(dim, dim);
+        let mut m = DMatrix::<f64>::zeros(3 * dim, 3 * dim);
+        let mut rhs = DMatrix::<f64>::zeros(3 * dim, dim);
+        for s in 0..steps {
+            let t = s as f64 * h;
+            let psi: Vec<DMatrix<f64>> = c
+                .iter()
+                .map(|&cj| Ok(self.dense(chain, &self.coefficients_at(t + cj * h)?, dim)))
+                .collect::<Result<_, FloquetError>>()?;
+            m.fill(0.0);
+            for i in 0..3 {
+                for j in 0..3 {
+                    let mut block = m.view_mut((i * dim, j * dim), (dim, dim));
+                    block.copy_from(&(&psi[j] * (-h * a[i][j])));
+                }
+                for r in 0..dim {
+                    m[(i * dim + r, i * dim + r)] += 1.0;
+                }
+                rhs.view_mut((i * dim, 0), (dim, dim)).copy_from(&phi);
+            }
+            let x = m.clone().lu().solve(&rhs).ok_or(FloquetError::NonFinite(t))?;
+            phi.copy_from(&x.view((2 * dim, 0), (dim, dim)));
+            if phi.iter().any(|v| !v.is_finite()) {
+                return Err(FloquetError::NonFinite(t));
+            }
+        }
+        let mut values = crate::analysis::spectrum::eigenvalues(&phi);
         values.sort_by(|a, b| b.norm().total_cmp(&a.norm()));
         Ok(Multipliers { values, discretisation: d, dimension: dim, steps })
     }
