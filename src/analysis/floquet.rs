@@ -340,15 +340,17 @@ impl<'a> PeriodicSystem<'a> {
         // nodes^2 / tau): RK4 would need steps far below the coefficients' time
         // scale. There the L-stable Radau IIA method takes the smooth step instead.
         let stiff = chain.stiffness > 0.0 && 2.0 / chain.stiffness < h_smooth && {
-            // estimated work: RK4 applies the sparse Psi to the dim columns 4 times a step
-            // (4 dim nnz flops, at about a tenth of the dense LU's flop rate: measured
-            // 103 us against 135 us a step for dim 26, benches/floquet.rs); Radau factors
-            // and solves the 3 dim stage system once a step (36 dim^3 flops)
+            // estimated work: RK4 multiplies by Psi 4 times a step, dense (8 dim^3 flops)
+            // or, above DENSE_MAX, block-sparse (4 dim nnz flops, at about a tenth of the
+            // dense flop rate, measured in benches/floquet.rs); Radau factors and solves
+            // the 3 dim stage system once a step (36 dim^3 flops)
             let n = self.n as f64;
             let taps: usize = chain.taps.iter().map(|t| t.len()).sum();
             let nnz = n * n * (1 + taps) as f64 + n * chain.rows.iter().map(|r| r.len()).sum::<usize>() as f64;
             let d = dim as f64;
-            let rk4 = (self.period * chain.stiffness / 2.0) * 4.0 * d * nnz * RK4_FLOP_COST;
+            let rk4_steps = self.period * chain.stiffness / 2.0;
+            let rk4 =
+                if dim <= DENSE_MAX { rk4_steps * 8.0 * d.powi(3) } else { rk4_steps * 4.0 * d * nnz * RK4_FLOP_COST };
             let radau = (self.period / h_smooth) * 36.0 * d.powi(3);
             rk4 > RADAU_FROM * radau
         };
@@ -362,6 +364,9 @@ impl<'a> PeriodicSystem<'a> {
         let steps = (t_end / h_max).ceil() as usize;
         let h = t_end / steps as f64;
         // x = Phi^T, RK4 on x' = x Psi^T
+        if dim <= DENSE_MAX {
+            return self.rk4_dense(&chain, d, dim, steps, h);
+        }
         let mut x = DMatrix::<f64>::identity(dim, dim);
         let mut k = DMatrix::<f64>::zeros(dim, dim);
         let mut stage = DMatrix::<f64>::zeros(dim, dim);
@@ -393,6 +398,57 @@ impl<'a> PeriodicSystem<'a> {
             a0 = a1;
         }
         let mut values = crate::analysis::spectrum::eigenvalues(&x.transpose());
+        values.sort_by(|a, b| b.norm().total_cmp(&a.norm()));
+        Ok(Multipliers { values, discretisation: d, dimension: dim, steps })
+    }
+}
+
+/// Up to this dimension RK4 multiplies by `Psi` as a dense matrix (one small
+/// product a stage beats the block-sparse apply's many short loops).
+const DENSE_MAX: usize = 64;
+
+impl PeriodicSystem<'_> {
+    /// RK4 on `Phi' = Psi(t) Phi` with `Psi` dense.
+    fn rk4_dense(
+        &self,
+        chain: &Chain,
+        d: Discretisation,
+        dim: usize,
+        steps: usize,
+        h: f64,
+    ) -> Result<Multipliers, FloquetError> {
+        let mut phi = DMatrix::<f64>::identity(dim, dim);
+        let mut k = DMatrix::<f64>::zeros(dim, dim);
+        let mut stage = DMatrix::<f64>::zeros(dim, dim);
+        let mut acc = DMatrix::<f64>::zeros(dim, dim);
+        let psi =
+            |t: f64| -> Result<DMatrix<f64>, FloquetError> { Ok(self.dense(chain, &self.coefficients_at(t)?, dim)) };
+        let mut p0 = psi(0.0)?;
+        for s in 0..steps {
+            let t = s as f64 * h;
+            let pm = psi(t + h / 2.0)?;
+            let p1 = psi(t + h)?;
+            p0.mul_to(&phi, &mut k);
+            acc.copy_from(&k);
+            stage.copy_from(&phi);
+            axpy(&mut stage, h / 2.0, &k);
+            pm.mul_to(&stage, &mut k);
+            axpy(&mut acc, 2.0, &k);
+            stage.copy_from(&phi);
+            axpy(&mut stage, h / 2.0, &k);
+            pm.mul_to(&stage, &mut k);
+            axpy(&mut acc, 2.0, &k);
+            stage.copy_from(&phi);
+            axpy(&mut stage, h, &k);
+            p1.mul_to(&stage, &mut k);
+            acc += &k;
+            axpy(&mut phi, h / 6.0, &acc);
+            p0 = p1;
+        }
+        if phi.iter().any(|v| !v.is_finite()) {
+            return Err(FloquetError::NonFinite(self.period));
+        }
+        let mut values = crate::analysis::spectrum::eigenvalues(&phi);
         values.sort_by(|a, b| b.norm().total_cmp(&a.norm()));
         Ok(Multipliers { values, discretisation: d, dimension: dim, steps })
     }
