@@ -18,10 +18,15 @@ from . import MaglevError, _model, _native
 ANALYSES = ("stability", "hopf", "critical_delay", "floquet", "simulate")
 
 
-def _grid(grid):
+#: The most points a sweep takes unless told otherwise (``max_points=``):
+#: a grid's points are held in memory, ~100 bytes each.
+MAX_POINTS = 10_000_000
+
+
+def _grid(grid, max_points=MAX_POINTS):
     """The points as (names, list of tuples) from a dict (its product, the
     first name varying slowest) or a pandas DataFrame; every value a finite
-    number."""
+    number, at most ``max_points`` points."""
     try:
         import pandas as pd
     except ImportError:  # pragma: no cover
@@ -42,6 +47,13 @@ def _grid(grid):
         raise MaglevError("grid: no parameters")
     if len(set(names)) != len(names):
         raise MaglevError(f"grid: a name appears twice in {names}")
+    # the size first: a huge product is refused before its values are looked at
+    size = math.prod(len(c) for c in columns) if isinstance(grid, dict) else len(columns[0])
+    if size > max_points:
+        raise MaglevError(
+            f"grid: {size:.3g} points, more than max_points = {max_points:.3g} (raise it to allow, "
+            "or split the study into several sweeps)"
+        )
     for k, col in zip(names, columns):
         if not col:
             raise MaglevError(f"grid: `{k}` has no values")
@@ -180,7 +192,8 @@ def _frame(names, points, parts):
     return pd.concat([inputs, results], axis=1)
 
 
-def sweep(analysis, grid, client=None, chunk=None, retries=1, progress=True, workers=None, **fixed):
+def sweep(analysis, grid, client=None, chunk=None, retries=1, progress=True, workers=None, max_points=MAX_POINTS,
+          **fixed):
     """Evaluates one analysis at every point of a grid on Dask.
 
     analysis: "stability" (the rightmost characteristic root and ``stable``),
@@ -198,11 +211,13 @@ def sweep(analysis, grid, client=None, chunk=None, retries=1, progress=True, wor
     fixed: ``model=...`` (with a named analysis), ``set={...}`` for values
         that stay fixed, and the analysis' own arguments (e.g. ``param="kp"``).
 
+    max_points: the largest grid accepted (its points are held in memory).
+
     Returns a pandas DataFrame: one row per point, in grid order, with the
     point's values and the result's fields (``error`` holds the message where
     an analysis failed at a point, e.g. no Hopf point in range).
     """
-    names, points = _grid(grid)
+    names, points = _grid(grid, max_points)
     spec = None
     if callable(analysis):
         pass
@@ -273,14 +288,14 @@ def _fmu_chunk(fmu, names, points, stop, outputs, step):
 
 
 def fmu_sweep(fmu_path, grid, stop, outputs, step=None, client=None, chunk=None, retries=1, progress=True,
-              workers=None):
+              workers=None, max_points=MAX_POINTS):
     """fmpy simulations of an FMU at every point of a grid (start values of
     its parameters or inputs), as Dask tasks; per point the final, min and
     max of each output, and ``error`` where the run failed (e.g. the FMU's
     fmi2Discard at a closing gap)."""
     import fmpy
 
-    names, points = _grid(grid)
+    names, points = _grid(grid, max_points)
     try:
         description = fmpy.read_model_description(fmu_path)
     except Exception as e:

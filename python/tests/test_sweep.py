@@ -76,6 +76,8 @@ class NoClient:
     ("stability", {"kp": [1.0]}, {"model": "beam_mode", "param": "kp"}, "takes only model="),
     ("hopf", {"tau": [-1.0]}, {"model": "delayed_pd", "param": "kp"}, "outside its range"),
     ("stabilty", {"kp": [1.0]}, {"model": "beam_mode"}, "unknown analysis 'stabilty'"),
+    # 10^12 points would be held in memory: refused at once, not a hang
+    ("stability", {"kp": range(10**6), "kd": range(10**6)}, {"model": "beam_mode"}, "more than max_points"),
 ])
 def test_a_bad_grid_fails_before_any_task(analysis, grid, fixed, message):
     with pytest.raises(maglev.MaglevError, match=message):
