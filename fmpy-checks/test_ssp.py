@@ -85,7 +85,7 @@ def test_beyond_the_critical_gain_libcosim_reports_the_discard_and_its_reason(ss
     assert 1.0 < failed < 3.0, "the oscillation from the rail step at 1 s grows until a gap closes"
     out = p.stdout + p.stderr
     assert "[warning]" in out and "the magnet reached the rail (air gap closed)" in out, out[-2000:]
-    assert f"cannot continue past t = {failed:g}" in out or "cannot continue past" in out
+    assert "cannot continue past" in out
 
 
 def test_a_fmpy_master_loop_equals_libcosim(ssps):

@@ -12,7 +12,7 @@ import math
 import numbers
 import os
 
-from . import MaglevError, _model, _native
+from . import MaglevError, _model, _native, _pairs
 
 #: The named analyses of :func:`sweep`.
 ANALYSES = ("stability", "hopf", "critical_delay", "floquet", "simulate")
@@ -69,7 +69,9 @@ def _grid(grid, max_points=MAX_POINTS):
     return names, points
 
 
-def _check_names(analysis, model, names, fixed):
+def _check_names(analysis, model, names, values, fixed):
+    """The model, after every grid name (and its values, `name -> list`) and
+    the fixed `set=` values are checked against it."""
     m = _model(model, fixed.get("variant"))
     params = m.parameters
     if analysis == "stability":
@@ -84,12 +86,14 @@ def _check_names(analysis, model, names, fixed):
         if p is not None:
             lo = -math.inf if p.min is None else p.min
             hi = math.inf if p.max is None else p.max
-            outside = [v for v in fixed.get("_values", {}).get(n, []) if not lo <= v <= hi]
+            outside = [v for v in values[n] if not lo <= v <= hi]
             if outside:
                 raise MaglevError(f"grid: `{n}` = {outside[0]} {p.unit} is outside its range [{lo}, {hi}] (model file)")
     overlap = set(names) & set((fixed.get("set") or {}))
     if overlap:
         raise MaglevError(f"grid: {sorted(overlap)} also in set=; give each value once")
+    # the fixed values resolved as every task will resolve them (names, finite, ranges)
+    _native.check(m._native, _pairs(fixed.get("set")))
     return m
 
 
@@ -109,7 +113,7 @@ def _flatten(prefix, value, row):
 def _point_row(analysis, model, point, fixed):
     import maglev
 
-    options = {k: v for k, v in fixed.items() if k not in ("set", "_values")}
+    options = {k: v for k, v in fixed.items() if k != "set"}
     values = dict(fixed.get("set") or {})
     values.update(point)
     row = {}
@@ -140,6 +144,21 @@ def _point_row(analysis, model, point, fixed):
     return row
 
 
+_RESTORED = {}
+
+
+def _restored(spec):
+    """A task's model, loaded once per worker process (a model file is
+    generated from its text only the first time)."""
+    import maglev
+
+    if spec is None:
+        return None
+    if spec not in _RESTORED:
+        _RESTORED[spec] = maglev.Model._restore(*spec)
+    return _RESTORED[spec]
+
+
 def _chunk(analysis, spec, names, points, fixed):
     """One task: the results at a chunk of points, as a DataFrame (cheap for
     Dask to size and move, unlike a list of dicts)."""
@@ -147,7 +166,7 @@ def _chunk(analysis, spec, names, points, fixed):
 
     import maglev
 
-    model = maglev.Model._restore(*spec) if spec is not None else None
+    model = _restored(spec)
     if analysis == "stability":
         flat = [float(v) for p in points for v in p]
         out = _native.stability_points(model._native, maglev._pairs(fixed.get("set")), list(names), flat)
@@ -225,14 +244,12 @@ def sweep(analysis, grid, client=None, chunk=None, retries=1, progress=True, wor
         if "model" not in fixed:
             raise MaglevError(f"sweep({analysis!r}) needs model=...")
         model = fixed.pop("model")
-        checked = dict(fixed)
-        checked["_values"] = {n: [p[j] for p in points] for j, n in enumerate(names)}
-        m = _check_names(analysis, model, names, checked)
+        values = {n: [p[j] for p in points] for j, n in enumerate(names)}
+        m = _check_names(analysis, model, names, values, fixed)
         spec = m._spec()
         if analysis == "stability" and set(fixed) - {"set", "variant"}:
             raise MaglevError(f"sweep('stability') takes only model=, set= and variant=, not {sorted(set(fixed) - {'set', 'variant'})}")
         fixed.pop("variant", None)
-        _native.stability(m._native, [(str(k), float(v)) for k, v in (fixed.get("set") or {}).items()])
     else:
         raise MaglevError(f"unknown analysis {analysis!r}; the analyses are: {', '.join(ANALYSES)} (or a callable)")
     if chunk is not None and (not isinstance(chunk, numbers.Integral) or chunk < 1):

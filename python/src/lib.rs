@@ -107,6 +107,13 @@ fn scenario_of(m: &Model, set: &[(String, f64)]) -> PyResult<Scenario> {
     Scenario::with_values(m.model, set).map_err(fail)
 }
 
+/// Checks the values of `set` as every function resolves them (known names,
+/// finite, within their ranges), without computing anything.
+#[pyfunction]
+fn check(m: &Model, set: Vec<(String, f64)>) -> PyResult<()> {
+    scenario_of(m, &set).map(|_| ())
+}
+
 /// The equilibrium state for the parameters in `set`.
 #[pyfunction]
 fn equilibrium(py: Python<'_>, m: &Model, set: Vec<(String, f64)>) -> PyResult<Vec<f64>> {
@@ -350,6 +357,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(load, m)?)?;
     m.add_function(wrap_pyfunction!(load_text, m)?)?;
     m.add_function(wrap_pyfunction!(models, m)?)?;
+    m.add_function(wrap_pyfunction!(check, m)?)?;
     m.add_function(wrap_pyfunction!(equilibrium, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(hopf, m)?)?;

@@ -51,8 +51,8 @@ def test_a_sweep_survives_a_killed_worker(cluster, tmp_marker):
     for _, row in df.iterrows():
         s = maglev.stability("beam_mode", set={"kp": row.kp, "kd": row.kd})
         assert row.stable == s.stable and row.re == s.rightmost[0]
-    # the cluster has its two workers again
-    assert len(cluster.scheduler_info()["workers"]) == 2 or cluster.wait_for_workers(2, timeout=30) is None
+    # the cluster has its two workers again (raises if not within 30 s)
+    cluster.wait_for_workers(2, timeout=30)
 
 
 class NoClient:

@@ -363,41 +363,23 @@ impl<'a> PeriodicSystem<'a> {
         }
         let steps = (t_end / h_max).ceil() as usize;
         let h = t_end / steps as f64;
-        // x = Phi^T, RK4 on x' = x Psi^T
-        if dim <= DENSE_MAX {
-            return self.rk4_dense(&chain, d, dim, steps, h);
-        }
-        let mut x = DMatrix::<f64>::identity(dim, dim);
-        let mut k = DMatrix::<f64>::zeros(dim, dim);
-        let mut stage = DMatrix::<f64>::zeros(dim, dim);
-        let mut acc = DMatrix::<f64>::zeros(dim, dim);
-        let transposed = |t: f64| -> Result<Vec<DMatrix<f64>>, FloquetError> {
-            Ok(self.coefficients_at(t)?.into_iter().map(|m| m.transpose()).collect())
+        let phi = if dim <= DENSE_MAX {
+            // Phi' = Psi Phi with Psi dense
+            rk4(
+                dim,
+                steps,
+                h,
+                |t| Ok(self.dense(&chain, &self.coefficients_at(t)?, dim)),
+                |psi, x, out| psi.mul_to(x, out),
+            )?
+        } else {
+            // x = Phi^T, x' = x Psi^T by the block-sparse apply
+            let transposed = |t: f64| -> Result<Vec<DMatrix<f64>>, FloquetError> {
+                Ok(self.coefficients_at(t)?.into_iter().map(|m| m.transpose()).collect())
+            };
+            rk4(dim, steps, h, transposed, |at, x, out| self.apply(&chain, at, x, out))?.transpose()
         };
-        // the coefficients at the end of a step start the next one
-        let mut a0 = transposed(0.0)?;
-        for s in 0..steps {
-            let t = s as f64 * h;
-            let am = transposed(t + h / 2.0)?;
-            let a1 = transposed(t + h)?;
-            self.apply(&chain, &a0, &x, &mut k);
-            acc.copy_from(&k);
-            stage.copy_from(&x);
-            axpy(&mut stage, h / 2.0, &k);
-            self.apply(&chain, &am, &stage, &mut k);
-            axpy(&mut acc, 2.0, &k);
-            stage.copy_from(&x);
-            axpy(&mut stage, h / 2.0, &k);
-            self.apply(&chain, &am, &stage, &mut k);
-            axpy(&mut acc, 2.0, &k);
-            stage.copy_from(&x);
-            axpy(&mut stage, h, &k);
-            self.apply(&chain, &a1, &stage, &mut k);
-            acc += &k;
-            axpy(&mut x, h / 6.0, &acc);
-            a0 = a1;
-        }
-        let mut values = crate::analysis::spectrum::eigenvalues(&x.transpose());
+        let mut values = crate::analysis::spectrum::eigenvalues(&phi);
         values.sort_by(|a, b| b.norm().total_cmp(&a.norm()));
         Ok(Multipliers { values, discretisation: d, dimension: dim, steps })
     }
@@ -407,51 +389,46 @@ impl<'a> PeriodicSystem<'a> {
 /// product a stage beats the block-sparse apply's many short loops).
 const DENSE_MAX: usize = 64;
 
-impl PeriodicSystem<'_> {
-    /// RK4 on `Phi' = Psi(t) Phi` with `Psi` dense.
-    fn rk4_dense(
-        &self,
-        chain: &Chain,
-        d: Discretisation,
-        dim: usize,
-        steps: usize,
-        h: f64,
-    ) -> Result<Multipliers, FloquetError> {
-        let mut phi = DMatrix::<f64>::identity(dim, dim);
-        let mut k = DMatrix::<f64>::zeros(dim, dim);
-        let mut stage = DMatrix::<f64>::zeros(dim, dim);
-        let mut acc = DMatrix::<f64>::zeros(dim, dim);
-        let psi =
-            |t: f64| -> Result<DMatrix<f64>, FloquetError> { Ok(self.dense(chain, &self.coefficients_at(t)?, dim)) };
-        let mut p0 = psi(0.0)?;
-        for s in 0..steps {
-            let t = s as f64 * h;
-            let pm = psi(t + h / 2.0)?;
-            let p1 = psi(t + h)?;
-            p0.mul_to(&phi, &mut k);
-            acc.copy_from(&k);
-            stage.copy_from(&phi);
-            axpy(&mut stage, h / 2.0, &k);
-            pm.mul_to(&stage, &mut k);
-            axpy(&mut acc, 2.0, &k);
-            stage.copy_from(&phi);
-            axpy(&mut stage, h / 2.0, &k);
-            pm.mul_to(&stage, &mut k);
-            axpy(&mut acc, 2.0, &k);
-            stage.copy_from(&phi);
-            axpy(&mut stage, h, &k);
-            p1.mul_to(&stage, &mut k);
-            acc += &k;
-            axpy(&mut phi, h / 6.0, &acc);
-            p0 = p1;
-        }
-        if phi.iter().any(|v| !v.is_finite()) {
-            return Err(FloquetError::NonFinite(self.period));
-        }
-        let mut values = crate::analysis::spectrum::eigenvalues(&phi);
-        values.sort_by(|a, b| b.norm().total_cmp(&a.norm()));
-        Ok(Multipliers { values, discretisation: d, dimension: dim, steps })
+/// Classical RK4 for the fundamental matrix of `X' = F(t) X`, `X(0) = I`,
+/// over `steps` steps of `h`: `coefficients(t)` prepares `F(t)` (the one at a
+/// step's end starts the next step), `mul(F, X, out)` sets `out = F X`.
+fn rk4<C>(
+    dim: usize,
+    steps: usize,
+    h: f64,
+    coefficients: impl Fn(f64) -> Result<C, FloquetError>,
+    mul: impl Fn(&C, &DMatrix<f64>, &mut DMatrix<f64>),
+) -> Result<DMatrix<f64>, FloquetError> {
+    let mut x = DMatrix::<f64>::identity(dim, dim);
+    let mut k = DMatrix::<f64>::zeros(dim, dim);
+    let mut stage = DMatrix::<f64>::zeros(dim, dim);
+    let mut acc = DMatrix::<f64>::zeros(dim, dim);
+    let mut c0 = coefficients(0.0)?;
+    for s in 0..steps {
+        let t = s as f64 * h;
+        let cm = coefficients(t + h / 2.0)?;
+        let c1 = coefficients(t + h)?;
+        mul(&c0, &x, &mut k);
+        acc.copy_from(&k);
+        stage.copy_from(&x);
+        axpy(&mut stage, h / 2.0, &k);
+        mul(&cm, &stage, &mut k);
+        axpy(&mut acc, 2.0, &k);
+        stage.copy_from(&x);
+        axpy(&mut stage, h / 2.0, &k);
+        mul(&cm, &stage, &mut k);
+        axpy(&mut acc, 2.0, &k);
+        stage.copy_from(&x);
+        axpy(&mut stage, h, &k);
+        mul(&c1, &stage, &mut k);
+        acc += &k;
+        axpy(&mut x, h / 6.0, &acc);
+        c0 = c1;
     }
+    if x.iter().any(|v| !v.is_finite()) {
+        return Err(FloquetError::NonFinite(h * steps as f64));
+    }
+    Ok(x)
 }
 
 /// RK4 is replaced by Radau IIA when the stiffness of a short delay's

@@ -156,7 +156,8 @@ pub fn default_binary(platform: Platform) -> PathBuf {
     newest.map(|(_, p)| p).unwrap_or_else(|| candidates[0].clone())
 }
 
-fn esc(s: &str) -> String {
+/// Text for XML or HTML, in elements or double-quoted attributes.
+pub(crate) fn esc(s: &str) -> String {
     s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
 }
 

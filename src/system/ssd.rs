@@ -7,15 +7,10 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use crate::fmi::package::{build_fmu, Binaries, PackageError};
+use crate::fmi::package::{build_fmu, esc, Binaries, PackageError};
 use crate::fmi::units;
 use crate::fmi::{model_identifier, Layout, Role};
 use crate::system::vehicle::System;
-
-/// XML text with `& < > " '` escaped.
-fn esc(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;").replace('\'', "&apos;")
-}
 
 /// The SSD's path of a component's FMU.
 pub fn source(c: &crate::system::vehicle::Component) -> String {
