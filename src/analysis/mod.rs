@@ -17,3 +17,4 @@ pub mod orbit;
 pub mod region;
 pub mod spectrum;
 pub mod summary;
+pub mod winding;
