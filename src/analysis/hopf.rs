@@ -1,10 +1,14 @@
 //! Hopf bifurcations of equilibria in one parameter, and the normal form of
 //! the bifurcating oscillation.
 //!
-//! Crossings are found by following the rightmost characteristic roots
-//! (collocation + Newton, [`crate::analysis::spectrum`]) along the parameter and
-//! refined by Newton on `Re lambda(mu) = 0` with `d lambda / d mu` from the
-//! eigenvector formula. At the crossing `lambda = i omega`:
+//! Crossings are found by following the rightmost characteristic roots along
+//! the parameter and refined by Newton on `Re lambda(mu) = 0` with
+//! `d lambda / d mu` from the eigenvector formula. For a delay model the roots
+//! come from collocation at the first sample ([`crate::analysis::spectrum`]),
+//! are followed from sample to sample by Newton on `det Delta(lambda) = 0`,
+//! and at every sample are confirmed to be all the roots right of a line by
+//! the argument principle ([`crate::analysis::winding`]); collocation again
+//! only where that fails. At the crossing `lambda = i omega`:
 //!
 //! - right and left null vectors `Delta(i omega) q = 0`, `p^H Delta(i omega) = 0`,
 //!   normalised by `p^H Delta'(i omega) q = 1` (for an ODE `Delta' = I`, so
@@ -128,8 +132,9 @@ pub struct Tracker<'m> {
     pub base: Vec<f64>,
     pub index: usize,
     pub opts: SpectrumOptions,
-    /// Follow the roots of a delay model by Newton between collocations at
-    /// every 8th sample (the default), or collocate at every sample.
+    /// Follow the roots of a delay model by Newton from sample to sample,
+    /// each sample's set confirmed by the argument principle (the default),
+    /// or collocate at every sample.
     pub tracking: bool,
 }
 
@@ -203,20 +208,14 @@ impl<'m> Tracker<'m> {
         // (the sample where the roots stop being trustworthy, and why)
         let mut stop = self.unresolved(&first).map(|why| (mus[0], why));
         let delays = !lin0.delays.iter().all(|&t| t == 0.0);
-        let mut i = 0;
-        while i + 1 < mus.len() && stop.is_none() {
-            let end = (i + CONFIRM_EVERY).min(mus.len() - 1);
-            let lists = self.block(&mus[i..=end], &prev, delays)?;
-            for (j, w) in mus[i..=end].windows(2).enumerate() {
-                let next = &lists[j + 1];
-                stop = stop.or_else(|| self.unresolved(next).map(|why| (w[1], why)));
-                if stop.is_some() {
-                    break;
-                }
-                self.scan(w[0], w[1], &lists[j], next, 0, &mut found)?;
+        for w in mus.windows(2) {
+            let (next, _) = self.roots_at(w[1], w[0], &prev, delays)?;
+            stop = self.unresolved(&next).map(|why| (w[1], why));
+            if stop.is_some() {
+                break;
             }
-            prev = lists.last().cloned().unwrap_or_default();
-            i = end;
+            self.scan(w[0], w[1], &prev, &next, 0, delays, &mut found)?;
+            prev = next;
         }
         if let Some((at, why)) = stop {
             // beyond here the count of unstable roots cannot be trusted: say so
@@ -252,56 +251,39 @@ impl<'m> Tracker<'m> {
         Ok(found)
     }
 
-    /// The rightmost roots at the samples `mus` (the first's are `first`):
-    /// for a delay model followed from sample to sample by Newton on the
-    /// characteristic equation, and confirmed by collocation at the block's
-    /// last sample (the same number of unstable roots, and no untracked root
-    /// to the right of the tracked ones); where tracking fails or the
-    /// confirmation disagrees, collocation at every sample of the block.
-    fn block(&self, mus: &[f64], first: &[Root], delays: bool) -> Result<Vec<Vec<Root>>, HopfError> {
-        let mut lists = vec![first.to_vec()];
-        let collocate = |lists: &mut Vec<Vec<Root>>| -> Result<(), HopfError> {
-            lists.truncate(1);
-            for &mu in &mus[1..] {
-                lists.push(self.lin(mu)?.roots(self.opts));
-            }
-            Ok(())
-        };
-        if !delays || first.is_empty() || !self.tracking {
-            collocate(&mut lists)?;
-            return Ok(lists);
-        }
-        let mut last_lin = None;
-        for &mu in &mus[1..] {
-            let lin = self.lin(mu)?;
-            match track(&lin, lists.last().map_or(&[][..], |v| v.as_slice())) {
-                Some(r) => lists.push(r),
-                None => {
-                    collocate(&mut lists)?;
-                    return Ok(lists);
+    /// The rightmost roots at `mu`: for a delay model those at a nearby
+    /// parameter `(prev_mu, prev)` followed by Newton on the characteristic
+    /// equation, in 1, 4 or 16 steps, and confirmed complete to the right of
+    /// a line by the argument principle ([`complete`]); where that fails (or
+    /// without delays, or with tracking off), the collocation eigenvalues.
+    /// With whether they were tracked.
+    fn roots_at(&self, mu: f64, prev_mu: f64, prev: &[Root], delays: bool) -> Result<(Vec<Root>, bool), HopfError> {
+        let lin = self.lin(mu)?;
+        if delays && self.tracking && !prev.is_empty() {
+            for pieces in [1usize, 4, 16] {
+                let mut roots = Some(prev.to_vec());
+                for k in 1..=pieces {
+                    let Some(from) = roots.take() else { break };
+                    roots = if k == pieces {
+                        track(&lin, &from)
+                    } else {
+                        track(&self.lin(prev_mu + (mu - prev_mu) * k as f64 / pieces as f64)?, &from)
+                    };
+                }
+                let Some(mut roots) = roots else { continue };
+                if complete(&lin, &mut roots) {
+                    for r in &mut roots {
+                        r.residual = lin.residual(r.lambda);
+                    }
+                    return Ok((roots, true));
+                }
+                // shorter steps help a root Newton lost, not one never followed
+                if roots.len() >= prev.len() {
+                    break;
                 }
             }
-            last_lin = Some(lin);
         }
-        // the last sample's linearisation, already made while tracking
-        let confirmed = match last_lin {
-            Some(lin) => lin.roots(self.opts),
-            None => return Ok(lists),
-        };
-        let tracked = lists.last().map_or(&[][..], |v| v.as_slice());
-        let unstable = |r: &[Root]| r.iter().filter(|x| x.lambda.re > 0.0).count();
-        let rightmost_tracked = tracked.iter().map(|r| r.lambda.re).fold(f64::NEG_INFINITY, f64::max);
-        let rightmost = confirmed.first().map_or(f64::NEG_INFINITY, |r| r.lambda.re);
-        let agrees = unstable(&confirmed) == unstable(tracked)
-            && (rightmost - rightmost_tracked).abs()
-                <= 1e-9 * confirmed.first().map_or(1.0, |r| r.lambda.norm().max(1.0));
-        if agrees {
-            let last = lists.len() - 1;
-            lists[last] = confirmed;
-        } else {
-            collocate(&mut lists)?;
-        }
-        Ok(lists)
+        Ok((lin.roots(self.opts), false))
     }
 
     /// Why the computed roots at a sample cannot be trusted for counting, if
@@ -324,68 +306,69 @@ impl<'m> Tracker<'m> {
         None
     }
 
+    /// The crossings in `(a, b)` between the roots `ra` at `a` and `rb` at
+    /// `b`: each complex root of either list followed by Newton to the other
+    /// end (a root that crossed is in the list that saw it, whichever that
+    /// is); the interval is halved where the unstable count changes by more
+    /// than the crossings found explain.
+    #[allow(clippy::too_many_arguments)]
     fn scan(
         &self,
         a: f64,
         b: f64,
-        ra: &[crate::analysis::spectrum::Root],
-        rb: &[crate::analysis::spectrum::Root],
+        ra: &[Root],
+        rb: &[Root],
         depth: usize,
+        delays: bool,
         found: &mut Vec<HopfPoint>,
     ) -> Result<(), HopfError> {
-        let unstable = |r: &[crate::analysis::spectrum::Root]| {
-            r.iter()
-                .map(|x| {
-                    if x.lambda.re > 0.0 {
-                        if x.lambda.im > 0.0 {
-                            2
-                        } else {
-                            1
-                        }
-                    } else {
-                        0
-                    }
-                })
-                .sum::<usize>()
+        let unstable = |r: &[Root]| {
+            r.iter().map(|x| if x.lambda.re > 0.0 { 1 + (x.lambda.im > 0.0) as i64 } else { 0 }).sum::<i64>()
         };
-        let lin_b = self.lin(b)?;
+        let change = unstable(rb) - unstable(ra);
+        let (lin_a, lin_b) = (self.lin(a)?, self.lin(b)?);
         let mut tracked_all = true;
-        let mut hit = false;
-        // the change of the unstable count the crossings found here explain (2 per pair)
-        let mut explained: i64 = 0;
-        for r in ra.iter().filter(|r| r.lambda.im > 1e-6 * r.lambda.norm().max(1e-9)) {
-            let Some(l1) = lin_b.refine(r.lambda) else {
-                tracked_all = false;
-                continue;
+        // the crossings met here (critical value, the change of the unstable count: 2 per pair)
+        let mut here: Vec<(f64, i64)> = Vec::new();
+        let from_a = ra.iter().map(|r| (r.lambda, &lin_b, true));
+        let from_b = rb.iter().map(|r| (r.lambda, &lin_a, false));
+        for (l0, other, forward) in from_a.chain(from_b).filter(|(l, _, _)| l.im > 1e-6 * l.norm().max(1e-9)) {
+            let l1 = match other.refine(l0) {
+                Some(l1) if l1.is_finite() && (l1 - l0).norm() <= 0.25 * l0.norm().max(1.0) => l1,
+                _ => {
+                    tracked_all = false;
+                    continue;
+                }
             };
-            if (l1 - r.lambda).norm() > 0.25 * r.lambda.norm().max(1.0) || !l1.is_finite() {
-                tracked_all = false;
+            if l0.re.signum() == l1.re.signum() || l1.im <= 0.0 {
                 continue;
             }
-            if r.lambda.re.signum() != l1.re.signum() && l1.im > 0.0 {
-                // a bracket in which tracking switched roots does not converge: it is subdivided
-                if let Ok(hp) = self.refine(a, b, r.lambda, l1) {
-                    hit = true;
-                    explained += if l1.re > 0.0 { 2 } else { -2 };
-                    if !found.iter().any(|f| (f.critical - hp.critical).abs() < 1e-7 * hp.critical.abs().max(1e-9)) {
-                        found.push(hp);
-                    }
-                }
+            let (la, lb) = if forward { (l0, l1) } else { (l1, l0) };
+            // a bracket in which tracking switched roots does not converge: it is subdivided
+            let Ok((mu, omega)) = self.crossing(a, b, la, lb) else { continue };
+            let same = |c: f64| (c - mu).abs() < 1e-7 * mu.abs().max(1e-9);
+            if here.iter().any(|&(c, _)| same(c)) {
+                continue;
+            }
+            here.push((mu, if lb.re > 0.0 { 2 } else { -2 }));
+            if !found.iter().any(|f| same(f.critical)) {
+                found.push(self.normal_form(mu, omega)?);
             }
         }
-        let change = unstable(rb) as i64 - unstable(ra) as i64;
+        let explained: i64 = here.iter().map(|h| h.1).sum();
         // subdivided where the count changes and the crossings found do not account for it
-        if depth < 14 && change != 0 && (!hit || (!tracked_all && change != explained)) {
+        if depth < 14 && change != 0 && (here.is_empty() || (!tracked_all && change != explained)) {
             let mid = 0.5 * (a + b);
-            let rm = self.lin(mid)?.roots(self.opts);
-            self.scan(a, mid, ra, &rm, depth + 1, found)?;
-            self.scan(mid, b, &rm, rb, depth + 1, found)?;
+            let (rm, _) = self.roots_at(mid, a, ra, delays)?;
+            self.scan(a, mid, ra, &rm, depth + 1, delays, found)?;
+            self.scan(mid, b, &rm, rb, depth + 1, delays, found)?;
         }
         Ok(())
     }
 
-    /// Newton on `Re lambda(mu) = 0` from a bracket, then the normal form.
-    fn refine(&self, a: f64, b: f64, la: C64, lb: C64) -> Result<HopfPoint, HopfError> {
+    /// Newton on `Re lambda(mu) = 0` from a bracket: the critical value and
+    /// the frequency.
+    fn crossing(&self, a: f64, b: f64, la: C64, lb: C64) -> Result<(f64, f64), HopfError> {
         let name = self.model.info().params[self.index].name.to_string();
         let (mut a, mut b, mut la) = (a, b, la);
         let mut mu = a - la.re * (b - a) / (lb.re - la.re);
@@ -422,7 +405,7 @@ impl<'m> Tracker<'m> {
         if !(mu >= a.min(b) && mu <= a.max(b)) || lambda.re.abs() > 1e-9 * lambda.norm() {
             return Err(HopfError::Refinement(name, mu));
         }
-        self.normal_form(mu, lambda.im.abs())
+        Ok((mu, lambda.im.abs()))
     }
 
     /// The normal form at a Hopf point `mu` with frequency `omega`.
@@ -469,35 +452,121 @@ impl<'m> Tracker<'m> {
     }
 }
 
-/// Samples followed by Newton between two collocations (see [`Tracker::crossings`]).
-const CONFIRM_EVERY: usize = 8;
+/// Evaluations of the characteristic matrix allowed for one count by the
+/// argument principle: for the paper models a count takes 50-250; a count
+/// that needs more (a long delay's many roots near the line, or a far line
+/// of large `exp(-c tau)`) is left to collocation.
+const COUNT_BUDGET: usize = 4000;
+
+/// Whether `roots` (conjugate pairs listed once) are all the roots right of
+/// a line `Re lambda = c` with `c <= 0` and `c` below the rightmost of them,
+/// by the argument principle ([`crate::analysis::winding`]): then their
+/// unstable count and their rightmost root are the model's. Where the count
+/// is larger, the roots missing are looked for by Newton from the walk's
+/// dips of `|det Delta|` (a root near the line, e.g. one that just crossed
+/// it) and added. The roots right of the line get `error` 0: they are the
+/// complete set there, whatever collocation would have given.
+fn complete(lin: &Linearization, roots: &mut Vec<Root>) -> bool {
+    let Some(c) = count_line(lin, roots) else { return false };
+    let Ok(count) = crate::analysis::winding::roots_right_of(lin, c, COUNT_BUDGET) else { return false };
+    let right = |roots: &[Root]| -> usize {
+        roots.iter().filter(|r| r.lambda.re > c).map(|r| if r.lambda.im > 0.0 { 2 } else { 1 }).sum()
+    };
+    if right(roots) < count.roots {
+        let starts = count.dips.iter().map(|&w| C64::new(c, w)).chain(std::iter::once(C64::new(c, 0.0)));
+        for start in starts {
+            let Some(l) = lin.refine(start).filter(|l| l.is_finite() && l.re > c) else { continue };
+            let l = if l.im < 0.0 { l.conj() } else { l };
+            let l = if l.im.abs() < 1e-12 * l.norm().max(1.0) { C64::new(l.re, 0.0) } else { l };
+            if !roots.iter().any(|o| (o.lambda - l).norm() < 1e-9 * l.norm().max(1.0)) {
+                roots.push(Root { lambda: l, error: 0.0, residual: f64::NAN });
+            }
+        }
+        roots.sort_by(|a, b| b.lambda.re.total_cmp(&a.lambda.re));
+    }
+    if right(roots) != count.roots {
+        return false;
+    }
+    for r in roots.iter_mut().filter(|r| r.lambda.re > c) {
+        r.error = 0.0;
+    }
+    true
+}
+
+/// The line for [`complete`]: 0 itself when clear of every root and below
+/// the rightmost, else a point of the first gap below both: its middle, or
+/// nearer its upper end where the middle is far left of a long delay
+/// (`exp(-c tau)`, and with it the contour, grows; `-c tau <= 1` keeps them
+/// small). None when there is no such gap, or only one far left (where
+/// collocation is the cheaper way).
+fn count_line(lin: &Linearization, roots: &[Root]) -> Option<f64> {
+    let mut re: Vec<f64> = roots.iter().map(|r| r.lambda.re).collect();
+    re.sort_by(|a, b| b.total_cmp(a));
+    let &first = re.first()?;
+    let size = roots.iter().map(|r| r.lambda.norm()).fold(1.0, f64::max);
+    let margin = 1e-6 * size;
+    let top = first.min(0.0);
+    let tau_max = lin.delays.iter().copied().fold(0.0, f64::max);
+    let clear = |c: f64| re.iter().all(|r| (r - c).abs() > margin);
+    let c = if clear(0.0) && first > margin {
+        0.0
+    } else {
+        // (below the last root: as far below it as it is from 0, or 1 rad/s)
+        let last = re[re.len() - 1];
+        let floor = last - last.abs().max(1.0);
+        re.windows(2)
+            .map(|w| (w[0], 0.5 * (w[0] + w[1])))
+            .chain(std::iter::once((last, 0.5 * (last + floor))))
+            .map(|(upper, mid)| {
+                let near = if tau_max > 0.0 { mid.max(-1.0 / tau_max) } else { mid };
+                if near < upper - margin {
+                    near
+                } else {
+                    mid
+                }
+            })
+            .find(|&c| c < top - margin && clear(c))?
+    };
+    (-c * tau_max <= 3.0).then_some(c)
+}
 
 /// The roots `prev` followed to the linearisation `lin` by Newton, each its
-/// collocation error estimate carried along. A root of the far left that
-/// does not converge, jumps or merges with another is dropped (the
-/// confirmation by collocation counts the unstable ones anyway); None when
-/// that happens to one of the two rightmost.
+/// collocation error estimate carried along. A root that does not converge,
+/// jumps or merges with another is dropped: whether the rest are all the
+/// roots that matter is for [`complete`] to say. A real root is also
+/// followed from just off the axis, so that two real roots meeting and
+/// leaving as a pair are followed. None when no root is left.
 fn track(lin: &Linearization, prev: &[Root]) -> Option<Vec<Root>> {
     let mut out: Vec<Root> = Vec::with_capacity(prev.len());
-    for (k, r) in prev.iter().enumerate() {
-        let essential = k < 2;
-        let l = match lin.refine(r.lambda) {
-            Some(l) if l.is_finite() && (l - r.lambda).norm() <= 0.25 * r.lambda.norm().max(1.0) => l,
-            _ if essential => return None,
-            _ => continue,
-        };
+    let add = |l: C64, r: &Root, out: &mut Vec<Root>| {
         let l = if l.im < 0.0 { l.conj() } else { l };
         let l = if l.im.abs() < 1e-12 * l.norm().max(1.0) { C64::new(l.re, 0.0) } else { l };
-        if out.iter().any(|o| (o.lambda - l).norm() < 1e-9 * l.norm().max(1.0)) {
-            if essential {
-                return None;
-            }
-            continue;
+        if !out.iter().any(|o| (o.lambda - l).norm() < 1e-9 * l.norm().max(1.0)) {
+            // (the residual is the caller's to compute, for the roots it keeps)
+            out.push(Root { lambda: l, error: r.error, residual: f64::NAN });
         }
-        out.push(Root { lambda: l, error: r.error, residual: lin.residual(l) });
+    };
+    for r in prev {
+        let near = |l: &C64| l.is_finite() && (l - r.lambda).norm() <= 0.25 * r.lambda.norm().max(1.0);
+        if let Some(l) = lin.refine(r.lambda).filter(near) {
+            add(l, r, &mut out);
+            // a pair that met on the real axis leaves as two real roots: the
+            // other one mirrored about where the pair was
+            if r.lambda.im > 0.0 && l.im.abs() < 1e-12 * l.norm().max(1.0) {
+                if let Some(l2) = lin.refine(C64::new(2.0 * r.lambda.re - l.re, 0.0)).filter(near) {
+                    add(l2, r, &mut out);
+                }
+            }
+        }
+        if r.lambda.im == 0.0 {
+            let off = C64::new(r.lambda.re, 1e-3 * r.lambda.norm().max(1e-3));
+            if let Some(l) = lin.refine(off).filter(near) {
+                add(l, r, &mut out);
+            }
+        }
     }
     out.sort_by(|a, b| b.lambda.re.total_cmp(&a.lambda.re));
-    Some(out)
+    (!out.is_empty()).then_some(out)
 }
 
 /// `Q = [v, v e^{-lambda tau_1}, ...]`: a vector on the stacked argument for

@@ -281,7 +281,8 @@ pub struct Root {
     pub lambda: C64,
     /// |Newton-refined root - collocation eigenvalue|: an upper estimate of
     /// the collocation error; the refined root itself solves det = 0 to
-    /// `residual`.
+    /// `residual`. 0 for a root followed by Newton and confirmed by the
+    /// argument principle to belong to the complete set right of a line.
     pub error: f64,
     /// Smallest singular value of the characteristic matrix at `lambda`,
     /// relative to its largest.

@@ -38,7 +38,7 @@ pub enum CountFailure {
 }
 
 /// A count of roots to the right of a line, with its cost.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Count {
     /// Roots with `Re lambda > c`, with multiplicity (a conjugate pair is 2).
     pub roots: usize,
@@ -46,6 +46,9 @@ pub struct Count {
     pub evaluations: usize,
     /// The radius `R` of the contour, rad/s.
     pub radius: f64,
+    /// Where `|det Delta(c + i omega)|` has a local minimum along the walk,
+    /// rad/s: near a root close to the line (a start for Newton on it).
+    pub dips: Vec<f64>,
 }
 
 /// `log det` of a complex matrix by LU with partial pivoting (unit phase,
@@ -158,6 +161,7 @@ pub fn roots_right_of(lin: &Linearization, c: f64, budget: usize) -> Result<Coun
     let mut omega = 0.0;
     let mut here = eval(0.0)?;
     let mut turned = 0.0;
+    let mut dips = Vec::new();
     let mut h = (0.25 / here.2.norm()).min(radius / 16.0);
     while omega < radius {
         let step = h.min(radius - omega);
@@ -176,6 +180,10 @@ pub fn roots_right_of(lin: &Linearization, c: f64, budget: usize) -> Result<Coun
             continue;
         }
         turned += d_arg;
+        if here.2.re < 0.0 && next.2.re >= 0.0 {
+            // d log|det| / d omega changes sign: interpolated
+            dips.push(omega + step * here.2.re / (here.2.re - next.2.re));
+        }
         omega += step;
         here = next;
         h = (2.0 * step).min(0.25 / here.2.norm().max(f64::MIN_POSITIVE));
@@ -185,7 +193,7 @@ pub fn roots_right_of(lin: &Linearization, c: f64, budget: usize) -> Result<Coun
     if (estimate - k).abs() > 0.25 || k < 0.0 {
         return Err(CountFailure::NotInteger { estimate });
     }
-    Ok(Count { roots: k as usize, evaluations, radius })
+    Ok(Count { roots: k as usize, evaluations, radius, dips })
 }
 
 #[cfg(test)]
