@@ -37,3 +37,32 @@ fn wang2007_roots_two_resolutions_and_newton_agree() {
         }
     }
 }
+
+/// `log_det` (the allocation-free kernel of Newton and of the count) against
+/// nalgebra's LU determinant and `tr(Delta^-1 Delta')` by its inverse, on
+/// random delay equations of 1 to 10 states (the large path above 8 too).
+#[test]
+fn log_det_equals_nalgebra_determinant_and_trace() {
+    use maglev::dynamics::model::C64;
+    use nalgebra::DMatrix;
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand::rngs::StdRng::seed_from_u64(7);
+    for case in 0..300 {
+        let n = rng.random_range(1..=10);
+        let k = rng.random_range(0..=2);
+        let a: Vec<DMatrix<f64>> =
+            (0..=k).map(|_| DMatrix::from_fn(n, n, |_, _| rng.random_range(-5.0..5.0))).collect();
+        let delays: Vec<f64> = (0..k).map(|_| rng.random_range(0.01..1.0)).collect();
+        let lin = Linearization { a, delays };
+        let lambda = C64::new(rng.random_range(-3.0..3.0), rng.random_range(-20.0..20.0));
+        let d = lin.log_det(lambda).unwrap();
+        let det = lin.char_matrix(lambda).lu().determinant();
+        let ours = d.phase * d.log_modulus.exp();
+        assert!((ours - det).norm() <= 1e-10 * det.norm(), "case {case}: {ours} vs {det}");
+        let tr = (lin.char_matrix(lambda).try_inverse().unwrap() * lin.char_matrix_deriv(lambda)).trace();
+        assert!((d.trace - tr).norm() <= 1e-9 * tr.norm().max(1.0), "case {case}: {} vs {tr}", d.trace);
+    }
+    // singular: x' = 0 at lambda = 0
+    let zero = Linearization { a: vec![DMatrix::zeros(2, 2)], delays: vec![] };
+    assert!(zero.log_det(C64::new(0.0, 0.0)).is_none());
+}

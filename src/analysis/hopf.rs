@@ -202,15 +202,14 @@ impl<'m> Tracker<'m> {
             })
             .collect();
         let mut found: Vec<HopfPoint> = Vec::new();
-        let lin0 = self.lin(mus[0])?;
-        let first = lin0.roots(self.opts);
+        let delays = !self.lin(mus[0])?.delays.iter().all(|&t| t == 0.0);
+        let (first, confirmed) = self.roots_at(mus[0], mus[0], &[], delays)?;
         let mut prev = first.clone();
         // (the sample where the roots stop being trustworthy, and why)
-        let mut stop = self.unresolved(&first).map(|why| (mus[0], why));
-        let delays = !lin0.delays.iter().all(|&t| t == 0.0);
+        let mut stop = if confirmed { None } else { self.unresolved(&first).map(|why| (mus[0], why)) };
         for w in mus.windows(2) {
-            let (next, _) = self.roots_at(w[1], w[0], &prev, delays)?;
-            stop = self.unresolved(&next).map(|why| (w[1], why));
+            let (next, confirmed) = self.roots_at(w[1], w[0], &prev, delays)?;
+            stop = if confirmed { None } else { self.unresolved(&next).map(|why| (w[1], why)) };
             if stop.is_some() {
                 break;
             }
@@ -253,13 +252,23 @@ impl<'m> Tracker<'m> {
 
     /// The rightmost roots at `mu`: for a delay model those at a nearby
     /// parameter `(prev_mu, prev)` followed by Newton on the characteristic
-    /// equation, in 1, 4 or 16 steps, and confirmed complete to the right of
-    /// a line by the argument principle ([`complete`]); where that fails (or
-    /// without delays, or with tracking off), the collocation eigenvalues.
-    /// With whether they were tracked.
+    /// equation, in 1, 4 or 16 steps, or else those of a coarse collocation
+    /// ([`COARSE_NODES`]) refined by Newton, confirmed complete to the right
+    /// of a line by the argument principle ([`complete`]); where that fails
+    /// (or without delays, or with tracking off), the collocation eigenvalues
+    /// at the full resolution. With whether they were confirmed.
     fn roots_at(&self, mu: f64, prev_mu: f64, prev: &[Root], delays: bool) -> Result<(Vec<Root>, bool), HopfError> {
         let lin = self.lin(mu)?;
-        if delays && self.tracking && !prev.is_empty() {
+        let confirmed = |mut roots: Vec<Root>| -> Vec<Root> {
+            for r in &mut roots {
+                r.residual = lin.residual(r.lambda);
+            }
+            roots
+        };
+        if !(delays && self.tracking) {
+            return Ok((lin.roots(self.opts), false));
+        }
+        if !prev.is_empty() {
             for pieces in [1usize, 4, 16] {
                 let mut roots = Some(prev.to_vec());
                 for k in 1..=pieces {
@@ -272,15 +281,19 @@ impl<'m> Tracker<'m> {
                 }
                 let Some(mut roots) = roots else { continue };
                 if complete(&lin, &mut roots) {
-                    for r in &mut roots {
-                        r.residual = lin.residual(r.lambda);
-                    }
-                    return Ok((roots, true));
+                    return Ok((confirmed(roots), true));
                 }
                 // shorter steps help a root Newton lost, not one never followed
                 if roots.len() >= prev.len() {
                     break;
                 }
+            }
+        }
+        if self.opts.nodes > COARSE_NODES {
+            let mut roots = lin.roots(SpectrumOptions { nodes: COARSE_NODES, count: self.opts.count });
+            roots.retain(|r| r.error.is_finite());
+            if complete(&lin, &mut roots) {
+                return Ok((confirmed(roots), true));
             }
         }
         Ok((lin.roots(self.opts), false))
@@ -451,6 +464,11 @@ impl<'m> Tracker<'m> {
         })
     }
 }
+
+/// Chebyshev nodes of the collocation that starts a set of roots to be
+/// confirmed by the argument principle: its eigenvalues need only be close
+/// enough for Newton, the count says whether any is missing.
+const COARSE_NODES: usize = 12;
 
 /// Evaluations of the characteristic matrix allowed for one count by the
 /// argument principle: for the paper models a count takes 50-250; a count

@@ -275,6 +275,18 @@ pub struct Linearization {
     pub delays: Vec<f64>,
 }
 
+/// `det Delta(lambda)` in polar form with its logarithmic derivative
+/// ([`Linearization::log_det`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LogDet {
+    /// `det Delta / |det Delta|`.
+    pub phase: C64,
+    /// `ln |det Delta|`.
+    pub log_modulus: f64,
+    /// `d log det Delta / d lambda = tr(Delta^-1 Delta')`.
+    pub trace: C64,
+}
+
 /// A characteristic root with its accuracy.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Root {
@@ -446,22 +458,107 @@ impl Linearization {
     pub fn refine(&self, guess: C64) -> Option<C64> {
         let mut l = guess;
         for _ in 0..50 {
-            let dm = self.char_matrix(l);
-            let Some(inv) = dm.lu().try_inverse() else {
+            let Some(d) = self.log_det(l) else {
                 // Delta(l) is singular to working precision: l is a root
                 return Some(l);
             };
-            let tr = (inv * self.char_matrix_deriv(l)).trace();
-            if tr.norm() == 0.0 || !tr.is_finite() {
+            if d.trace.norm() == 0.0 || !d.trace.is_finite() {
                 return None;
             }
-            let step = C64::new(1.0, 0.0) / tr;
+            let step = C64::new(1.0, 0.0) / d.trace;
             l -= step;
             if step.norm() <= 1e-15 * l.norm().max(1.0) {
                 return Some(l);
             }
         }
         Some(l)
+    }
+
+    /// `det Delta(lambda)` as a unit phase and a log modulus, and its
+    /// logarithmic derivative `d log det Delta / d lambda = tr(Delta^-1
+    /// Delta')` (Jacobi's formula), by LU with partial pivoting; None when
+    /// `Delta(lambda)` is singular to working precision (or not finite).
+    /// The kernel of the Newton steps on the roots and of the
+    /// argument-principle count: no allocation for up to 8 states.
+    pub fn log_det(&self, lambda: C64) -> Option<LogDet> {
+        let n = self.n();
+        let mut small = [C64::new(0.0, 0.0); 128];
+        let mut large = Vec::new();
+        let buf: &mut [C64] = if 2 * n * n <= small.len() {
+            &mut small[..2 * n * n]
+        } else {
+            large.resize(2 * n * n, C64::new(0.0, 0.0));
+            &mut large
+        };
+        let (m, d) = buf.split_at_mut(n * n);
+        // row-major: m = Delta, d = Delta'
+        for r in 0..n {
+            for c in 0..n {
+                m[r * n + c] = C64::new(-self.a[0][(r, c)], 0.0);
+            }
+            m[r * n + r] += lambda;
+            d[r * n + r] = C64::new(1.0, 0.0);
+        }
+        for (ak, &tau) in self.a[1..].iter().zip(&self.delays) {
+            let e = (-lambda * tau).exp();
+            let et = e * tau;
+            for r in 0..n {
+                for c in 0..n {
+                    let v = ak[(r, c)];
+                    if v != 0.0 {
+                        m[r * n + c] -= e * v;
+                        d[r * n + c] += et * v;
+                    }
+                }
+            }
+        }
+        let mut phase = C64::new(1.0, 0.0);
+        let mut log_modulus = 0.0;
+        for k in 0..n {
+            let (p, big) =
+                (k..n).map(|i| (i, m[i * n + k].norm())).fold((k, -1.0), |a, b| if b.1 > a.1 { b } else { a });
+            if !(big > 0.0) || !big.is_finite() {
+                return None;
+            }
+            if p != k {
+                for j in 0..n {
+                    m.swap(k * n + j, p * n + j);
+                    d.swap(k * n + j, p * n + j);
+                }
+                phase = -phase;
+            }
+            let pivot = m[k * n + k];
+            phase *= pivot / big;
+            log_modulus += big.ln();
+            for i in k + 1..n {
+                let f = m[i * n + k] / pivot;
+                if f == C64::new(0.0, 0.0) {
+                    continue;
+                }
+                for j in k + 1..n {
+                    let v = m[k * n + j];
+                    m[i * n + j] -= f * v;
+                }
+                for j in 0..n {
+                    let v = d[k * n + j];
+                    d[i * n + j] -= f * v;
+                }
+            }
+        }
+        // diag(U^-1 L^-1 P Delta'): each column by back substitution, in place
+        let mut trace = C64::new(0.0, 0.0);
+        for col in 0..n {
+            for i in (0..n).rev() {
+                let mut s = d[i * n + col];
+                for j in i + 1..n {
+                    s -= m[i * n + j] * d[j * n + col];
+                }
+                d[i * n + col] = s / m[i * n + i];
+            }
+            trace += d[col * n + col];
+        }
+        let ok = phase.is_finite() && log_modulus.is_finite() && trace.is_finite();
+        ok.then_some(LogDet { phase, log_modulus, trace })
     }
 
     /// Relative smallest singular value of `Delta(lambda)`.

@@ -51,58 +51,6 @@ pub struct Count {
     pub dips: Vec<f64>,
 }
 
-/// `log det` of a complex matrix by LU with partial pivoting (unit phase,
-/// log modulus), and `tr(M^-1 N)`; None when a pivot vanishes.
-fn log_det_and_trace(m: &mut [C64], rhs: &mut [C64], n: usize) -> Option<(C64, f64, C64)> {
-    let mut phase = C64::new(1.0, 0.0);
-    let mut log_mod = 0.0;
-    for k in 0..n {
-        let (p, big) = (k..n).map(|i| (i, m[i * n + k].norm())).fold((k, -1.0), |a, b| if b.1 > a.1 { b } else { a });
-        if !(big > 0.0) || !big.is_finite() {
-            return None;
-        }
-        if p != k {
-            for j in 0..n {
-                m.swap(k * n + j, p * n + j);
-                rhs.swap(k * n + j, p * n + j);
-            }
-            phase = -phase;
-        }
-        let pivot = m[k * n + k];
-        phase *= pivot / big;
-        log_mod += big.ln();
-        for i in k + 1..n {
-            let f = m[i * n + k] / pivot;
-            if f == C64::new(0.0, 0.0) {
-                continue;
-            }
-            for j in k + 1..n {
-                let v = m[k * n + j];
-                m[i * n + j] -= f * v;
-            }
-            for j in 0..n {
-                let v = rhs[k * n + j];
-                rhs[i * n + j] -= f * v;
-            }
-        }
-    }
-    // back substitution, column by column of the right-hand side; only the
-    // diagonal of M^-1 N is needed, but each entry depends on those below it
-    let mut trace = C64::new(0.0, 0.0);
-    let mut x = vec![C64::new(0.0, 0.0); n];
-    for col in 0..n {
-        for i in (0..n).rev() {
-            let mut s = rhs[i * n + col];
-            for j in i + 1..n {
-                s -= m[i * n + j] * x[j];
-            }
-            x[i] = s / m[i * n + i];
-        }
-        trace += x[col];
-    }
-    Some((phase, log_mod, trace))
-}
-
 /// The Collatz-Wielandt bound `B` on `|lambda|` for the roots with
 /// `Re lambda >= c` (module docs): `v` from a power iteration on `S` made
 /// positive; the bound holds for any positive `v`, the iteration makes it
@@ -147,10 +95,8 @@ pub fn roots_right_of(lin: &Linearization, c: f64, budget: usize) -> Result<Coun
         if evaluations > budget {
             return Err(CountFailure::Budget { evaluations: evaluations - 1 });
         }
-        let lambda = C64::new(c, omega);
-        let mut m: Vec<C64> = lin.char_matrix(lambda).transpose().iter().copied().collect();
-        let mut d: Vec<C64> = lin.char_matrix_deriv(lambda).transpose().iter().copied().collect();
-        let (phase, log_mod, trace) = log_det_and_trace(&mut m, &mut d, n).ok_or(CountFailure::OnLine { omega })?;
+        let d = lin.log_det(C64::new(c, omega)).ok_or(CountFailure::OnLine { omega })?;
+        let (phase, log_mod, trace) = (d.phase, d.log_modulus, d.trace);
         // d/d omega = i d/d lambda
         let g = C64::new(0.0, 1.0) * trace;
         if !(phase.is_finite() && log_mod.is_finite() && g.is_finite()) {
