@@ -18,7 +18,7 @@ fn wang2007_roots_two_resolutions_and_newton_agree() {
         let ev60 = lin.collocation_eigenvalues(32);
         for (a, b) in coarse.iter().zip(&fine) {
             assert!((a.lambda - b.lambda).norm() < 1e-10 * b.lambda.norm(), "tau {tau}: {} vs {}", a.lambda, b.lambda);
-            assert!(b.residual < 1e-12, "tau {tau}: residual {}", b.residual);
+            assert!(lin.residual(b.lambda) < 1e-12, "tau {tau}: residual {}", lin.residual(b.lambda));
             // the 60-node collocation eigenvalue itself is within 1e-10 of the refined root
             let nearest = ev60.iter().map(|z| (z - b.lambda).norm()).fold(f64::INFINITY, f64::min);
             let nearest30 = ev30.iter().map(|z| (z - b.lambda).norm()).fold(f64::INFINITY, f64::min);

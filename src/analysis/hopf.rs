@@ -259,12 +259,6 @@ impl<'m> Tracker<'m> {
     /// at the full resolution. With whether they were confirmed.
     fn roots_at(&self, mu: f64, prev_mu: f64, prev: &[Root], delays: bool) -> Result<(Vec<Root>, bool), HopfError> {
         let lin = self.lin(mu)?;
-        let confirmed = |mut roots: Vec<Root>| -> Vec<Root> {
-            for r in &mut roots {
-                r.residual = lin.residual(r.lambda);
-            }
-            roots
-        };
         if !(delays && self.tracking) {
             return Ok((lin.roots(self.opts), false));
         }
@@ -281,7 +275,7 @@ impl<'m> Tracker<'m> {
                 }
                 let Some(mut roots) = roots else { continue };
                 if complete(&lin, &mut roots) {
-                    return Ok((confirmed(roots), true));
+                    return Ok((roots, true));
                 }
                 // shorter steps help a root Newton lost, not one never followed
                 if roots.len() >= prev.len() {
@@ -293,7 +287,7 @@ impl<'m> Tracker<'m> {
             let mut roots = lin.roots(SpectrumOptions { nodes: COARSE_NODES, count: self.opts.count });
             roots.retain(|r| r.error.is_finite());
             if complete(&lin, &mut roots) {
-                return Ok((confirmed(roots), true));
+                return Ok((roots, true));
             }
         }
         Ok((lin.roots(self.opts), false))
@@ -339,24 +333,49 @@ impl<'m> Tracker<'m> {
             r.iter().map(|x| if x.lambda.re > 0.0 { 1 + (x.lambda.im > 0.0) as i64 } else { 0 }).sum::<i64>()
         };
         let change = unstable(rb) - unstable(ra);
-        let (lin_a, lin_b) = (self.lin(a)?, self.lin(b)?);
-        let mut tracked_all = true;
-        // the crossings met here (critical value, the change of the unstable count: 2 per pair)
+        // (made only for a root without a clear partner at the other end)
+        let (lin_a, lin_b) = (std::cell::OnceCell::new(), std::cell::OnceCell::new());
+        // the crossings met here: Hopf (critical value, +-2 to the unstable
+        // count) and real (the real root at b, +-1)
         let mut here: Vec<(f64, i64)> = Vec::new();
-        let from_a = ra.iter().map(|r| (r.lambda, &lin_b, true));
-        let from_b = rb.iter().map(|r| (r.lambda, &lin_a, false));
-        for (l0, other, forward) in from_a.chain(from_b).filter(|(l, _, _)| l.im > 1e-6 * l.norm().max(1e-9)) {
-            let l1 = match other.refine(l0) {
-                Some(l1) if l1.is_finite() && (l1 - l0).norm() <= 0.25 * l0.norm().max(1.0) => l1,
-                _ => {
-                    tracked_all = false;
-                    continue;
+        let mut real: Vec<(f64, i64)> = Vec::new();
+        let from_a = ra.iter().map(|r| (r.lambda, (&lin_b, b), ra, rb, true));
+        let from_b = rb.iter().map(|r| (r.lambda, (&lin_a, a), rb, ra, false));
+        for (l0, other, own, theirs, forward) in from_a.chain(from_b) {
+            // the same root at the other end: its unambiguous nearest there,
+            // else (and always for the one met from both ends) by Newton
+            let paired = partner(l0, own, theirs);
+            if paired.is_some() && !forward {
+                continue;
+            }
+            let l1 = match paired {
+                Some(l1) => Some(l1),
+                None => {
+                    let (cell, at) = other;
+                    if cell.get().is_none() {
+                        let _ = cell.set(self.lin(at)?);
+                    }
+                    cell.get().and_then(|lin: &Linearization| lin.refine(l0))
                 }
             };
-            if l0.re.signum() == l1.re.signum() || l1.im <= 0.0 {
+            let Some(l1) = l1.filter(|l1| l1.is_finite() && (l1 - l0).norm() <= 0.25 * l0.norm().max(1.0)) else {
+                continue;
+            };
+            if l0.re.signum() == l1.re.signum() {
                 continue;
             }
             let (la, lb) = if forward { (l0, l1) } else { (l1, l0) };
+            let is_real = |l: C64| l.im.abs() <= 1e-6 * l.norm().max(1e-9);
+            if is_real(l0) && is_real(l1) {
+                // a real root crossing: no Hopf point, but it explains a change of 1
+                if !real.iter().any(|&(r, _)| (r - lb.re).abs() <= 1e-9 * lb.re.abs().max(1e-9)) {
+                    real.push((lb.re, if lb.re > 0.0 { 1 } else { -1 }));
+                }
+                continue;
+            }
+            if l0.im.abs() <= 1e-6 * l0.norm().max(1e-9) || l1.im <= 0.0 {
+                continue;
+            }
             // a bracket in which tracking switched roots does not converge: it is subdivided
             let Ok((mu, omega)) = self.crossing(a, b, la, lb) else { continue };
             let same = |c: f64| (c - mu).abs() < 1e-7 * mu.abs().max(1e-9);
@@ -368,9 +387,9 @@ impl<'m> Tracker<'m> {
                 found.push(self.normal_form(mu, omega)?);
             }
         }
-        let explained: i64 = here.iter().map(|h| h.1).sum();
-        // subdivided where the count changes and the crossings found do not account for it
-        if depth < 14 && change != 0 && (here.is_empty() || (!tracked_all && change != explained)) {
+        let explained: i64 = here.iter().chain(&real).map(|h| h.1).sum();
+        // subdivided where the unstable count changes by other than the crossings found
+        if depth < 14 && change != explained {
             let mid = 0.5 * (a + b);
             let (rm, _) = self.roots_at(mid, a, ra, delays)?;
             self.scan(a, mid, ra, &rm, depth + 1, delays, found)?;
@@ -383,6 +402,10 @@ impl<'m> Tracker<'m> {
     /// the frequency.
     fn crossing(&self, a: f64, b: f64, la: C64, lb: C64) -> Result<(f64, f64), HopfError> {
         let name = self.model.info().params[self.index].name.to_string();
+        // the step of d lambda / d mu's forward difference: 1e-7 of the bracket
+        // or of mu (the difference is needed to 1e-7 only: Newton's rate is then
+        // still 1e-7 per step once close)
+        let h = 1e-7 * (b - a).abs().max(1e-7 * a.abs().max(b.abs()));
         let (mut a, mut b, mut la) = (a, b, la);
         let mut mu = a - la.re * (b - a) / (lb.re - la.re);
         let mut lambda = la + (lb - la) * ((mu - a) / (b - a));
@@ -390,7 +413,8 @@ impl<'m> Tracker<'m> {
             // lambda from the previous iterate is the Newton guess at the new mu
             let lin = self.lin(mu)?;
             lambda = lin.refine(lambda).ok_or_else(|| HopfError::Refinement(name.clone(), mu))?;
-            let (_, _, dl) = self.eigen(&lin, mu, lambda)?;
+            let ahead = self.lin(mu + h)?.refine(lambda).ok_or_else(|| HopfError::Refinement(name.clone(), mu))?;
+            let dl = (ahead - lambda) / h;
             // keep the bracket
             if lambda.re.signum() == la.re.signum() {
                 a = mu;
@@ -465,6 +489,33 @@ impl<'m> Tracker<'m> {
     }
 }
 
+/// The root of `theirs` that is `l0` of `own` followed to the other end of
+/// an interval, when the pairing is unambiguous: each the other's nearest,
+/// and the nearest closer by 4 times than the next. The roots of both ends are exact (eigenvalues, or Newton
+/// confirmed by the count), so a clear pairing needs no Newton.
+fn partner(l0: C64, own: &[Root], theirs: &[Root]) -> Option<C64> {
+    let nearest = |z: C64, list: &[Root]| -> Option<(C64, f64, f64)> {
+        let mut best: Option<(C64, f64)> = None;
+        let mut second = f64::INFINITY;
+        for r in list {
+            let d = (r.lambda - z).norm();
+            match best {
+                Some((_, bd)) if d >= bd => second = second.min(d),
+                _ => {
+                    if let Some((_, bd)) = best {
+                        second = second.min(bd);
+                    }
+                    best = Some((r.lambda, d));
+                }
+            }
+        }
+        best.map(|(l, d)| (l, d, second))
+    };
+    let (l1, d, second) = nearest(l0, theirs)?;
+    let (back, _, _) = nearest(l1, own)?;
+    (back == l0 && d < 0.25 * second).then_some(l1)
+}
+
 /// Chebyshev nodes of the collocation that starts a set of roots to be
 /// confirmed by the argument principle: its eigenvalues need only be close
 /// enough for Newton, the count says whether any is missing.
@@ -497,7 +548,7 @@ fn complete(lin: &Linearization, roots: &mut Vec<Root>) -> bool {
             let l = if l.im < 0.0 { l.conj() } else { l };
             let l = if l.im.abs() < 1e-12 * l.norm().max(1.0) { C64::new(l.re, 0.0) } else { l };
             if !roots.iter().any(|o| (o.lambda - l).norm() < 1e-9 * l.norm().max(1.0)) {
-                roots.push(Root { lambda: l, error: 0.0, residual: f64::NAN });
+                roots.push(Root { lambda: l, error: 0.0 });
             }
         }
         roots.sort_by(|a, b| b.lambda.re.total_cmp(&a.lambda.re));
@@ -560,8 +611,7 @@ fn track(lin: &Linearization, prev: &[Root]) -> Option<Vec<Root>> {
         let l = if l.im < 0.0 { l.conj() } else { l };
         let l = if l.im.abs() < 1e-12 * l.norm().max(1.0) { C64::new(l.re, 0.0) } else { l };
         if !out.iter().any(|o| (o.lambda - l).norm() < 1e-9 * l.norm().max(1.0)) {
-            // (the residual is the caller's to compute, for the roots it keeps)
-            out.push(Root { lambda: l, error: r.error, residual: f64::NAN });
+            out.push(Root { lambda: l, error: r.error });
         }
     };
     for r in prev {

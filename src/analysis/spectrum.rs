@@ -293,12 +293,9 @@ pub struct Root {
     pub lambda: C64,
     /// |Newton-refined root - collocation eigenvalue|: an upper estimate of
     /// the collocation error; the refined root itself solves det = 0 to
-    /// `residual`. 0 for a root followed by Newton and confirmed by the
+    /// [`Linearization::residual`]. 0 for a root followed by Newton and confirmed by the
     /// argument principle to belong to the complete set right of a line.
     pub error: f64,
-    /// Smallest singular value of the characteristic matrix at `lambda`,
-    /// relative to its largest.
-    pub residual: f64,
 }
 
 /// Resolution of the spectral method.
@@ -454,9 +451,12 @@ impl Linearization {
         eigenvalues(&m)
     }
 
-    /// Newton on `det Delta(lambda) = 0` (step `1 / tr(Delta^-1 Delta')`).
+    /// Newton on `det Delta(lambda) = 0` (step `1 / tr(Delta^-1 Delta')`),
+    /// until the step is below 1e-15 of the root, or stops shrinking once
+    /// below 1e-10 of it (the rounding floor of `det Delta` is reached).
     pub fn refine(&self, guess: C64) -> Option<C64> {
         let mut l = guess;
+        let mut last = f64::INFINITY;
         for _ in 0..50 {
             let Some(d) = self.log_det(l) else {
                 // Delta(l) is singular to working precision: l is a root
@@ -467,9 +467,11 @@ impl Linearization {
             }
             let step = C64::new(1.0, 0.0) / d.trace;
             l -= step;
-            if step.norm() <= 1e-15 * l.norm().max(1.0) {
+            let size = step.norm();
+            if size <= 1e-15 * l.norm().max(1.0) || (size >= 0.5 * last && size <= 1e-10 * l.norm().max(1.0)) {
                 return Some(l);
             }
+            last = size;
         }
         Some(l)
     }
@@ -596,7 +598,7 @@ impl Linearization {
             if out.iter().any(|r| (r.lambda - lambda).norm() < 1e-9 * lambda.norm().max(1.0)) {
                 continue;
             }
-            out.push(Root { lambda, error, residual: self.residual(lambda) });
+            out.push(Root { lambda, error });
         }
         out.sort_by(|a, b| b.lambda.re.total_cmp(&a.lambda.re));
         out
