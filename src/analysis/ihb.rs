@@ -374,48 +374,69 @@ pub(crate) fn finish(model: &dyn Model, omega: f64, n: usize, a: Vec<DVector<f64
 }
 
 /// The largest (`sign` = 1) or smallest (-1) value of the Fourier series
-/// `c = [a0, a1..aN, b1..bN]` over a period: the best of 2048 samples, then
-/// Newton on `x'(theta) = 0` from it (the series' own derivatives), so that
-/// the amplitude is that of the solution, not of its samples.
+/// `c = [a0, a1..aN, b1..bN]` over a period, that of the series itself: on
+/// `M = 16 N + 32` samples, every local maximum of `sign * x` within reach of
+/// the best is polished by Newton on `x'(theta) = 0` (the series' own
+/// derivatives) and the largest kept. Within reach: by Bernstein's
+/// inequality `|x''| <= N^2 sum_k (|a_k| + |b_k|)`, so the true maximum is
+/// at most `N^2 sum (|a_k| + |b_k|) (pi / M)^2 / 2` above the sample
+/// nearest it, and no sample further below the best can be next to it.
 fn extremum(c: &[f64], n: usize, sign: f64) -> f64 {
-    let value = |th: f64| {
-        let (b, _) = basis(n, th);
-        b.iter().zip(c).map(|(x, y)| x * y).sum::<f64>()
-    };
-    let samples = 2048;
-    let step = 2.0 * std::f64::consts::PI / samples as f64;
-    let (mut th, mut best) = (0..samples)
-        .map(|j| (j as f64 * step, sign * value(j as f64 * step)))
-        .fold((0.0, f64::NEG_INFINITY), |acc, x| if x.1 > acc.1 { x } else { acc });
-    let start = th;
-    for _ in 0..8 {
-        // x' and x'' of the series at theta
-        let (mut d1, mut d2) = (0.0, 0.0);
-        for k in 1..=n {
-            let kf = k as f64;
-            let (sn, cs) = (kf * th).sin_cos();
-            d1 += kf * (-c[k] * sn + c[n + k] * cs);
-            d2 -= kf * kf * (c[k] * cs + c[n + k] * sn);
+    let value = |th: f64| series(c, n, th).0;
+    let m = 16 * n + 32;
+    let step = 2.0 * std::f64::consts::PI / m as f64;
+    let samples: Vec<f64> = (0..m).map(|j| sign * value(j as f64 * step)).collect();
+    let best = samples.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let spread: f64 = c[1..].iter().map(|v| v.abs()).sum();
+    let reach = (n * n) as f64 * spread * (0.5 * step).powi(2) / 2.0;
+    let mut top = best;
+    for j in 0..m {
+        let (before, here, after) = (samples[(j + m - 1) % m], samples[j], samples[(j + 1) % m]);
+        if here < before || here < after || here < best - reach {
+            continue;
         }
-        // a maximum of sign * x needs sign * x'' < 0; stay within a sample of the start
-        if !(sign * d2 < 0.0) {
-            break;
+        let start = j as f64 * step;
+        let (mut th, mut v) = (start, here);
+        for _ in 0..8 {
+            let (_, d1, d2) = series(c, n, th);
+            // a maximum of sign * x needs sign * x'' < 0; stay within a sample of the start
+            if !(sign * d2 < 0.0) {
+                break;
+            }
+            let next = th - d1 / d2;
+            if !next.is_finite() || (next - start).abs() > step {
+                break;
+            }
+            let w = sign * value(next);
+            if w < v {
+                break;
+            }
+            let done = (next - th).abs() < 1e-15;
+            (th, v) = (next, w);
+            if done {
+                break;
+            }
         }
-        let next = th - d1 / d2;
-        if !next.is_finite() || (next - start).abs() > step {
-            break;
-        }
-        let v = sign * value(next);
-        if v < best {
-            break;
-        }
-        let done = (next - th).abs() < 1e-15;
-        (th, best) = (next, v);
-        if done {
-            break;
-        }
+        top = top.max(v);
     }
-    sign * best
+    sign * top
+}
+
+/// The Fourier series `c = [a0, a1..aN, b1..bN]` and its first two
+/// derivatives in `theta`, the harmonics by the angle-addition recurrence.
+fn series(c: &[f64], n: usize, theta: f64) -> (f64, f64, f64) {
+    let (s1, c1) = theta.sin_cos();
+    let (mut sk, mut ck) = (0.0, 1.0);
+    let (mut x, mut d1, mut d2) = (c[0], 0.0, 0.0);
+    for k in 1..=n {
+        (sk, ck) = (sk * c1 + ck * s1, ck * c1 - sk * s1);
+        let kf = k as f64;
+        let (a, b) = (c[k], c[n + k]);
+        x += a * ck + b * sk;
+        d1 += kf * (b * ck - a * sk);
+        d2 -= kf * kf * (a * ck + b * sk);
+    }
+    (x, d1, d2)
 }
 
 /// The coefficients of `r` with `n` harmonics (truncated or padded with zeros).
@@ -859,8 +880,40 @@ pub fn branch(
 
 #[cfg(test)]
 mod tests {
-    use super::{Balance, DVector};
+    use super::{basis, extremum, Balance, DVector};
     use crate::dynamics::models;
+
+    /// The extrema of random Fourier series (1 to 24 harmonics, coefficients
+    /// decaying or not, sharp peaks among them) are at least the largest and
+    /// smallest of 200 000 samples of the series evaluated independently
+    /// (`basis`), and within rounding of them: sampling is below the true
+    /// maximum, the polished value is a value of the series.
+    #[test]
+    fn extremum_is_the_series_own() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand::rngs::StdRng::seed_from_u64(16);
+        for case in 0..60 {
+            let n = rng.random_range(1..=24);
+            let decay: f64 = if case % 3 == 0 { 1.0 } else { rng.random_range(0.3..0.9) };
+            let c: Vec<f64> = (0..2 * n + 1)
+                .map(|i| {
+                    let k = if i == 0 { 0 } else { (i - 1) % n + 1 };
+                    rng.random_range(-1.0..1.0) * decay.powi(k as i32)
+                })
+                .collect();
+            let samples = 200_000;
+            let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+            for j in 0..samples {
+                let (b, _) = basis(n, j as f64 * 2.0 * std::f64::consts::PI / samples as f64);
+                let v: f64 = b.iter().zip(&c).map(|(x, y)| x * y).sum();
+                (lo, hi) = (lo.min(v), hi.max(v));
+            }
+            let scale: f64 = c.iter().map(|v| v.abs()).sum();
+            let (max, min) = (extremum(&c, n, 1.0), extremum(&c, n, -1.0));
+            assert!(max >= hi - 1e-13 * scale && max - hi < 1e-6 * scale, "case {case}: max {max} vs sampled {hi}");
+            assert!(min <= lo + 1e-13 * scale && lo - min < 1e-6 * scale, "case {case}: min {min} vs sampled {lo}");
+        }
+    }
 
     /// The Jacobian assembled from Fourier sums equals central differences of
     /// the residual (summed point by point) for an ODE and a delay model, at
