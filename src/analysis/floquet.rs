@@ -364,14 +364,12 @@ impl<'a> PeriodicSystem<'a> {
         let steps = (t_end / h_max).ceil() as usize;
         let h = t_end / steps as f64;
         let phi = if dim <= DENSE_MAX {
-            // Phi' = Psi Phi with Psi dense
-            rk4(
-                dim,
-                steps,
-                h,
-                |t| Ok(self.dense(&chain, &self.coefficients_at(t)?, dim)),
-                |psi, x, out| psi.mul_to(x, out),
-            )?
+            // x = Phi^T, x' = x Psi^T as two dense products (see `apply_dense`)
+            let w_t = self.chain_rows(&chain).transpose();
+            let top_t = |t: f64| -> Result<DMatrix<f64>, FloquetError> {
+                Ok(self.first_row(&chain, &self.coefficients_at(t)?, dim).transpose())
+            };
+            rk4(dim, steps, h, top_t, |top_t, x, out| self.apply_dense(&w_t, top_t, x, out))?.transpose()
         } else {
             // x = Phi^T, x' = x Psi^T by the block-sparse apply
             let transposed = |t: f64| -> Result<Vec<DMatrix<f64>>, FloquetError> {
@@ -404,25 +402,29 @@ fn rk4<C>(
     let mut stage = DMatrix::<f64>::zeros(dim, dim);
     let mut acc = DMatrix::<f64>::zeros(dim, dim);
     let mut c0 = coefficients(0.0)?;
+    // stage = x + a k and acc (+)= b k in one pass
+    let fused =
+        |stage: &mut DMatrix<f64>, acc: &mut DMatrix<f64>, x: &DMatrix<f64>, k: &DMatrix<f64>, a: f64, b: f64| {
+            let (st, ac) = (stage.as_mut_slice(), acc.as_mut_slice());
+            for (i, (&xi, &ki)) in x.as_slice().iter().zip(k.as_slice()).enumerate() {
+                st[i] = xi + a * ki;
+                ac[i] = if b == 0.0 { ki } else { ac[i] + b * ki };
+            }
+        };
     for s in 0..steps {
         let t = s as f64 * h;
         let cm = coefficients(t + h / 2.0)?;
         let c1 = coefficients(t + h)?;
         mul(&c0, &x, &mut k);
-        acc.copy_from(&k);
-        stage.copy_from(&x);
-        axpy(&mut stage, h / 2.0, &k);
+        fused(&mut stage, &mut acc, &x, &k, h / 2.0, 0.0);
         mul(&cm, &stage, &mut k);
-        axpy(&mut acc, 2.0, &k);
-        stage.copy_from(&x);
-        axpy(&mut stage, h / 2.0, &k);
+        fused(&mut stage, &mut acc, &x, &k, h / 2.0, 2.0);
         mul(&cm, &stage, &mut k);
-        axpy(&mut acc, 2.0, &k);
-        stage.copy_from(&x);
-        axpy(&mut stage, h, &k);
+        fused(&mut stage, &mut acc, &x, &k, h, 2.0);
         mul(&c1, &stage, &mut k);
-        acc += &k;
-        axpy(&mut x, h / 6.0, &acc);
+        for ((xi, &ai), &ki) in x.as_mut_slice().iter_mut().zip(acc.as_slice()).zip(k.as_slice()) {
+            *xi += h / 6.0 * (ai + ki);
+        }
         c0 = c1;
     }
     if x.iter().any(|v| !v.is_finite()) {
@@ -443,14 +445,7 @@ impl PeriodicSystem<'_> {
     fn dense(&self, chain: &Chain, a: &[DMatrix<f64>], dim: usize) -> DMatrix<f64> {
         let n = self.n;
         let mut psi = DMatrix::<f64>::zeros(dim, dim);
-        // first block row: A_0 y(t) + sum_k A_k y(t - tau_k), y(t - tau_k) = sum_j w_j node_j
-        psi.view_mut((0, 0), (n, n)).copy_from(&a[0]);
-        for (taps, &k) in chain.taps.iter().zip(&chain.which) {
-            for &(j, w) in taps {
-                let mut block = psi.view_mut((0, j * n), (n, n));
-                block += &a[k] * w;
-            }
-        }
+        psi.rows_mut(0, n).copy_from(&self.first_row(chain, a, dim));
         for (i, row) in chain.rows.iter().enumerate() {
             for &(j, w) in row {
                 for c in 0..n {
@@ -459,6 +454,51 @@ impl PeriodicSystem<'_> {
             }
         }
         psi
+    }
+
+    /// The first block row of `Psi(t)` (`n x dim`): `A_0 y(t) + sum_k A_k
+    /// y(t - tau_k)` with `y(t - tau_k) = sum_j w_j node_j`.
+    fn first_row(&self, chain: &Chain, a: &[DMatrix<f64>], dim: usize) -> DMatrix<f64> {
+        let n = self.n;
+        let mut top = DMatrix::<f64>::zeros(n, dim);
+        top.view_mut((0, 0), (n, n)).copy_from(&a[0]);
+        for (taps, &k) in chain.taps.iter().zip(&chain.which) {
+            for &(j, w) in taps {
+                let mut block = top.view_mut((0, j * n), (n, n));
+                block += &a[k] * w;
+            }
+        }
+        top
+    }
+
+    /// The chain's rows as one matrix `W` (`nodes x (nodes + 1)`, node 0 the
+    /// current state): `Psi` below its first block row is `W (x) I_n`.
+    fn chain_rows(&self, chain: &Chain) -> DMatrix<f64> {
+        let mut w = DMatrix::<f64>::zeros(chain.nodes, chain.nodes + 1);
+        for (i, row) in chain.rows.iter().enumerate() {
+            for &(j, v) in row {
+                w[(i, j)] += v;
+            }
+        }
+        w
+    }
+
+    /// `(Psi Phi)^T` from `x = Phi^T` in two products: the first block row
+    /// `x T^T`, and the chain `(W (x) I_n)`, which on the transpose is `V W^T`
+    /// for `V` the same memory as `x` seen as a `(dim n) x (nodes + 1)`
+    /// matrix (node `j`'s `n` columns of `x` are its contiguous column `j`).
+    /// `2 dim n (dim + nodes (nodes + 1))` flops instead of the dense `2 dim^3`.
+    fn apply_dense(&self, w_t: &DMatrix<f64>, top_t: &DMatrix<f64>, x: &DMatrix<f64>, out: &mut DMatrix<f64>) {
+        let n = self.n;
+        let dim = x.nrows();
+        out.columns_mut(0, n).gemm(1.0, x, top_t, 0.0);
+        let (nodes1, nodes) = (w_t.nrows(), w_t.ncols());
+        if nodes == 0 {
+            return;
+        }
+        let v = nalgebra::DMatrixView::from_slice(x.as_slice(), dim * n, nodes1);
+        let mut lower = nalgebra::DMatrixViewMut::from_slice(&mut out.as_mut_slice()[dim * n..], dim * n, nodes);
+        lower.gemm(1.0, &v, w_t, 0.0);
     }
 
     /// The monodromy matrix by the 3-stage Radau IIA method (order 5,
@@ -506,13 +546,6 @@ impl PeriodicSystem<'_> {
         let mut values = crate::analysis::spectrum::eigenvalues(&phi);
         values.sort_by(|a, b| b.norm().total_cmp(&a.norm()));
         Ok(Multipliers { values, discretisation: d, dimension: dim, steps })
-    }
-}
-
-/// `y += a x` over whole matrices.
-fn axpy(y: &mut DMatrix<f64>, a: f64, x: &DMatrix<f64>) {
-    for (yi, xi) in y.as_mut_slice().iter_mut().zip(x.as_slice()) {
-        *yi += a * xi;
     }
 }
 

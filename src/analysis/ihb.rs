@@ -45,8 +45,7 @@ pub struct Response {
 impl Response {
     /// The states at time `t` (s), `x_i = C(omega t) A_i` (eq. (16)).
     pub fn at(&self, t: f64) -> Vec<f64> {
-        let (c, _) = basis(self.harmonics, self.omega * t);
-        self.coefficients.iter().map(|a| c.iter().zip(a).map(|(x, y)| x * y).sum()).collect()
+        self.coefficients.iter().map(|a| series(a, self.harmonics, self.omega * t).0).collect()
     }
 
     /// Period of the response, s.
@@ -230,17 +229,33 @@ impl<'m> Balance<'m> {
         let mut x = vec![0.0; ns];
         let mut xd = vec![0.0; ns * nk];
         let mut f = vec![0.0; ns];
+        // the delayed coefficients Gamma(omega tau_k) A_i (eq. (19)), once:
+        // C(theta_j - phi) A_i = C(theta_j) Gamma(phi) A_i
+        let n = self.n;
+        let delayed: Vec<Vec<DVector<f64>>> = phis
+            .iter()
+            .map(|&phi| {
+                a.iter()
+                    .map(|ai| {
+                        let mut g = ai.clone();
+                        for k in 1..=n {
+                            let (sn, cs) = (k as f64 * phi).sin_cos();
+                            (g[k], g[n + k]) = (ai[k] * cs - ai[n + k] * sn, ai[k] * sn + ai[n + k] * cs);
+                        }
+                        g
+                    })
+                    .collect()
+            })
+            .collect();
         for j in 0..m {
             let t = self.thetas[j] / omega;
             let (c, d) = (&self.basis[j], &self.dbasis[j]);
             for i in 0..ns {
                 x[i] = dot(c, &a[i]);
             }
-            for (k, &phi) in phis.iter().enumerate() {
-                // C(theta_j - phi) A_i
-                let (cd, _) = basis(self.n, self.thetas[j] - phi);
+            for (k, dk) in delayed.iter().enumerate() {
                 for i in 0..ns {
-                    xd[k * ns + i] = dot(&cd, &a[i]);
+                    xd[k * ns + i] = dot(c, &dk[i]);
                 }
             }
             self.model.rhs(t, &x, &xd, &u, &pd, &mut f);
