@@ -16,8 +16,9 @@
 //! ([`crate::analysis::hopf::Tracker::normal_form`]) and the generalised-Hopf
 //! (Bautin) points where it changes sign, and how many other roots are
 //! unstable (where none is, the curve is a boundary of the stable region;
-//! counted by collocation at every 8th point, and at every point between two
-//! counts that differ: a change and its undoing within 8 points is missed).
+//! counted by the argument principle at every 8th point, and at every point
+//! between two counts that differ: a change and its undoing within 8 points
+//! is missed).
 //! The curve is followed both ways from its start until `P1` leaves its range,
 //! `P2` leaves its declared range, `omega` reaches zero (a zero-Hopf or
 //! Bogdanov-Takens point) or the continuation cannot go on.
@@ -150,9 +151,19 @@ impl Curve for Characteristic<'_> {
     }
 }
 
-/// Roots with positive real part besides the pair `+-i omega`.
+/// Roots with positive real part besides the pair `+-i omega`: those right
+/// of the line `Re lambda = 1e-7 max(omega, 1)` (the pair is on the axis) by
+/// the argument principle ([`crate::analysis::winding`]) for a delay model,
+/// where it is the cheaper way; the eigenvalues for an ODE, and collocation
+/// where the count fails.
 fn others_unstable(model: &dyn Model, p: &[f64], omega: f64) -> usize {
     let Ok(lin) = Linearization::of(model, p) else { return 0 };
+    let delays = lin.delays.iter().any(|&t| t > 0.0);
+    if delays {
+        if let Ok(c) = crate::analysis::winding::roots_right_of(&lin, 1e-7 * omega.max(1.0), 4000) {
+            return c.roots;
+        }
+    }
     let roots = lin.roots(SpectrumOptions { nodes: 24, count: 8 });
     roots
         .iter()
@@ -232,7 +243,7 @@ pub fn from_hopf(model: &dyn Model, hopf: &HopfPoint, p2: usize, opts: &Options)
             CurvePoint { p1: y[1], p2: y[2], omega: y[0], l1, others_unstable: 0 }
         })
         .collect();
-    // the other roots by collocation (most of the cost): at every STRIDE-th
+    // the other roots by the argument principle: at every STRIDE-th
     // point and the last, and at every point between two that differ
     const STRIDE: usize = 8;
     let count = |k: usize| others_unstable(model, &char_eq.params(&ys[k]), ys[k][0]);
