@@ -45,7 +45,18 @@ pub struct Response {
 impl Response {
     /// The states at time `t` (s), `x_i = C(omega t) A_i` (eq. (16)).
     pub fn at(&self, t: f64) -> Vec<f64> {
-        self.coefficients.iter().map(|a| series(a, self.harmonics, self.omega * t).0).collect()
+        let n = self.harmonics;
+        let mut out: Vec<f64> = self.coefficients.iter().map(|a| a[0]).collect();
+        // the harmonics once for every state, by angle addition
+        let (s1, c1) = (self.omega * t).sin_cos();
+        let (mut sk, mut ck) = (0.0, 1.0);
+        for k in 1..=n {
+            (sk, ck) = (sk * c1 + ck * s1, ck * c1 - sk * s1);
+            for (x, a) in out.iter_mut().zip(&self.coefficients) {
+                *x += a[k] * ck + a[n + k] * sk;
+            }
+        }
+        out
     }
 
     /// Period of the response, s.
