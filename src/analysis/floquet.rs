@@ -340,22 +340,27 @@ impl<'a> PeriodicSystem<'a> {
         // nodes^2 / tau): RK4 would need steps far below the coefficients' time
         // scale. There the L-stable Radau IIA method takes the smooth step instead.
         let stiff = chain.stiffness > 0.0 && 2.0 / chain.stiffness < h_smooth && {
-            // estimated work: RK4 multiplies by Psi 4 times a step, dense (8 dim^3 flops)
-            // or, above DENSE_MAX, block-sparse (4 dim nnz flops, at about a tenth of the
-            // dense flop rate, measured in benches/floquet.rs); Radau factors and solves
-            // the 3 dim stage system once a step (36 dim^3 flops)
+            // estimated work in dense-product flops: RK4 multiplies by Psi 4 times a
+            // step, up to DENSE_MAX as two dense products (`apply_dense`:
+            // 2 dim n (dim + nodes (nodes + 1)) flops), above it block-sparse (dim nnz
+            // flops at RK4_FLOP_COST each); Radau factors and solves the 3 dim stage
+            // system once a step (36 dim^3 flops at RADAU_FLOP_COST each)
             let n = self.n as f64;
             let taps: usize = chain.taps.iter().map(|t| t.len()).sum();
             let nnz = n * n * (1 + taps) as f64 + n * chain.rows.iter().map(|r| r.len()).sum::<usize>() as f64;
             let d = dim as f64;
-            let rk4_steps = self.period * chain.stiffness / 2.0;
-            let rk4 =
-                if dim <= DENSE_MAX { rk4_steps * 8.0 * d.powi(3) } else { rk4_steps * 4.0 * d * nnz * RK4_FLOP_COST };
-            let radau = (self.period / h_smooth) * 36.0 * d.powi(3);
+            let nodes = chain.nodes as f64;
+            let rk4_steps = (self.period * chain.stiffness / 2.0).max(self.period / h_smooth);
+            let rk4 = if dim <= DENSE_MAX {
+                rk4_steps * 4.0 * 2.0 * d * n * (d + nodes * (nodes + 1.0))
+            } else {
+                rk4_steps * 4.0 * d * nnz * RK4_FLOP_COST
+            };
+            let radau = (self.period / (RADAU_STEPS_PER_RK4 * h_smooth)) * 36.0 * d.powi(3) * RADAU_FLOP_COST;
             rk4 > RADAU_FROM * radau
         };
         if integrator == Integrator::Radau || (integrator == Integrator::Auto && stiff) {
-            return self.radau(&chain, d, dim, h_smooth);
+            return self.radau(&chain, d, dim, RADAU_STEPS_PER_RK4 * h_smooth);
         }
         let mut h_max = h_smooth;
         if chain.stiffness > 0.0 {
@@ -450,7 +455,18 @@ fn rk4<C>(
 /// history would make RK4's estimated work this many times Radau's.
 const RADAU_FROM: f64 = 1.5;
 
-/// The cost of one of RK4's sparse flops in dense-LU flops (measured).
+/// Radau IIA (order 5) takes this many of RK4's smooth steps in one. Measured
+/// on aero_lift's forced response (H = 25 kN, f = 10 Hz, t_p = 5e-5 to 1e-3
+/// s, Chebyshev 12 nodes), the largest multipliers' distance to RK4's at its
+/// stable step: 1x 3e-13, 2x 2e-13, 4x 5e-12, 8x 2e-10 (the order-5 factor
+/// of 32 per doubling).
+const RADAU_STEPS_PER_RK4: f64 = 4.0;
+
+/// The cost of one of Radau's LU and solve flops in RK4's dense-product flops
+/// (measured with examples on aero_lift, 12 and 16 nodes: 2.2-3).
+const RADAU_FLOP_COST: f64 = 2.5;
+
+/// The cost of one of RK4's block-sparse flops in dense-product flops (measured).
 const RK4_FLOP_COST: f64 = 10.0;
 
 impl PeriodicSystem<'_> {
