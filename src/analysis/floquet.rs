@@ -420,25 +420,30 @@ fn rk4<C>(
     let mut stage = DMatrix::<f64>::zeros(dim, dim);
     let mut acc = DMatrix::<f64>::zeros(dim, dim);
     let mut c0 = coefficients(0.0)?;
-    // stage = x + a k and acc (+)= b k in one pass
-    let fused =
-        |stage: &mut DMatrix<f64>, acc: &mut DMatrix<f64>, x: &DMatrix<f64>, k: &DMatrix<f64>, a: f64, b: f64| {
-            let (st, ac) = (stage.as_mut_slice(), acc.as_mut_slice());
-            for (i, (&xi, &ki)) in x.as_slice().iter().zip(k.as_slice()).enumerate() {
-                st[i] = xi + a * ki;
-                ac[i] = if b == 0.0 { ki } else { ac[i] + b * ki };
-            }
-        };
+    // stage = x + a k and acc = b acc + c k in one pass
+    let fused = |stage: &mut DMatrix<f64>,
+                 acc: &mut DMatrix<f64>,
+                 x: &DMatrix<f64>,
+                 k: &DMatrix<f64>,
+                 a: f64,
+                 b: f64,
+                 c: f64| {
+        let lanes = stage.as_mut_slice().iter_mut().zip(acc.as_mut_slice()).zip(x.as_slice().iter().zip(k.as_slice()));
+        for ((st, ac), (&xi, &ki)) in lanes {
+            *st = xi + a * ki;
+            *ac = b * *ac + c * ki;
+        }
+    };
     for s in 0..steps {
         let t = s as f64 * h;
         let cm = coefficients(t + h / 2.0)?;
         let c1 = coefficients(t + h)?;
         mul(&c0, &x, &mut k);
-        fused(&mut stage, &mut acc, &x, &k, h / 2.0, 0.0);
+        fused(&mut stage, &mut acc, &x, &k, h / 2.0, 0.0, 1.0);
         mul(&cm, &stage, &mut k);
-        fused(&mut stage, &mut acc, &x, &k, h / 2.0, 2.0);
+        fused(&mut stage, &mut acc, &x, &k, h / 2.0, 1.0, 2.0);
         mul(&cm, &stage, &mut k);
-        fused(&mut stage, &mut acc, &x, &k, h, 2.0);
+        fused(&mut stage, &mut acc, &x, &k, h, 1.0, 2.0);
         mul(&c1, &stage, &mut k);
         for ((xi, &ai), &ki) in x.as_mut_slice().iter_mut().zip(acc.as_slice()).zip(k.as_slice()) {
             *xi += h / 6.0 * (ai + ki);
@@ -520,7 +525,21 @@ impl PeriodicSystem<'_> {
     fn apply_dense(&self, w_t: &DMatrix<f64>, top_t: &DMatrix<f64>, x: &DMatrix<f64>, out: &mut DMatrix<f64>) {
         let n = self.n;
         let dim = x.nrows();
-        out.columns_mut(0, n).gemm(1.0, x, top_t, 0.0);
+        // (a few columns: by columns of x, each read once for all of them)
+        let (xs, ts) = (x.as_slice(), top_t.as_slice());
+        let (top, _) = out.as_mut_slice().split_at_mut(dim * n);
+        top.fill(0.0);
+        for r in 0..dim {
+            let xr = &xs[r * dim..(r + 1) * dim];
+            for c in 0..n {
+                let w = ts[c * dim + r];
+                if w != 0.0 {
+                    for (o, &v) in top[c * dim..(c + 1) * dim].iter_mut().zip(xr) {
+                        *o += w * v;
+                    }
+                }
+            }
+        }
         let (nodes1, nodes) = (w_t.nrows(), w_t.ncols());
         if nodes == 0 {
             return;

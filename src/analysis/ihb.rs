@@ -91,6 +91,7 @@ pub fn gamma(n: usize, phi: f64) -> DMatrix<f64> {
     g
 }
 
+#[cfg(test)]
 fn basis(n: usize, theta: f64) -> (Vec<f64>, Vec<f64>) {
     let mut c = vec![0.0; 2 * n + 1];
     let mut d = vec![0.0; 2 * n + 1];
@@ -143,11 +144,20 @@ impl<'m> Balance<'m> {
         let nb = 2 * n + 1;
         let m = 8 * n + 16;
         let thetas: Vec<f64> = (0..m).map(|j| 2.0 * std::f64::consts::PI * j as f64 / m as f64).collect();
-        let (basis, dbasis): (Vec<Vec<f64>>, Vec<Vec<f64>>) = thetas.iter().map(|&th| basis(n, th)).unzip();
-        let harmonics = |f: fn(f64) -> f64| -> Vec<Vec<f64>> {
-            thetas.iter().map(|&th| (0..=2 * n).map(|k| f(k as f64 * th)).collect()).collect()
-        };
-        let (cos2, sin2) = (harmonics(f64::cos), harmonics(f64::sin));
+        // on the uniform grid cos(k theta_j) = cos(2 pi (k j mod M) / M): one table
+        let (sin_t, cos_t): (Vec<f64>, Vec<f64>) = thetas.iter().map(|th| th.sin_cos()).unzip();
+        let (mut basis, mut dbasis) = (vec![vec![0.0; nb]; m], vec![vec![0.0; nb]; m]);
+        for j in 0..m {
+            basis[j][0] = 1.0;
+            for k in 1..=n {
+                let (c, sn, kf) = (cos_t[k * j % m], sin_t[k * j % m], k as f64);
+                (basis[j][k], basis[j][n + k]) = (c, sn);
+                (dbasis[j][k], dbasis[j][n + k]) = (-kf * sn, kf * c);
+            }
+        }
+        let harmonics =
+            |t: &[f64]| -> Vec<Vec<f64>> { (0..m).map(|j| (0..=2 * n).map(|k| t[k * j % m]).collect()).collect() };
+        let (cos2, sin2) = (harmonics(&cos_t), harmonics(&sin_t));
         let w = 2.0 / m as f64;
         let mut derivative = DMatrix::<f64>::zeros(nb, nb);
         for (c, d) in basis.iter().zip(&dbasis) {
@@ -236,7 +246,7 @@ impl<'m> Balance<'m> {
         let w = 2.0 / m as f64;
         // the Jacobian's entries at every point: g[(row, col)][j]
         let mut g = if jac { vec![vec![0.0; m]; ns * ns * (nk + 1)] } else { Vec::new() };
-        let dot = |c: &[f64], v: &DVector<f64>| c.iter().zip(v.iter()).map(|(x, y)| x * y).sum::<f64>();
+        let dot = |c: &[f64], v: &DVector<f64>| c.iter().zip(v.as_slice()).map(|(x, y)| x * y).sum::<f64>();
         let mut x = vec![0.0; ns];
         let mut xd = vec![0.0; ns * nk];
         let mut f = vec![0.0; ns];
