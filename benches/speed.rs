@@ -1,0 +1,260 @@
+//! The performance issue's table, measured in one run: every row's analysis
+//! now, the previous method where the library still has it (timed in the
+//! same process), and the ratios to the issue's figures (measured when it
+//! was filed, on this kind of machine) and to DDE-BIFTOOL's (Octave 7.3,
+//! exact derivatives, same models, ranges and accuracy, start-up excluded;
+//! quoted from the issue, not re-run here).
+//!
+//! `cargo bench --bench speed` prints the table; `-- --write docs/speed.md`
+//! also writes it there.
+
+use std::time::Instant;
+
+use maglev::analysis::floquet::{Discretisation, PeriodicSystem};
+use maglev::analysis::hopf::Tracker;
+use maglev::analysis::hopf_curve;
+use maglev::analysis::ihb;
+use maglev::analysis::region::{critical_delay_curve, linspace, stability_region};
+use maglev::analysis::summary;
+use maglev::dynamics::models;
+use maglev::dynamics::params::with;
+
+/// Best wall time of `runs` calls, s, and the last result.
+fn best<T>(runs: usize, mut f: impl FnMut() -> T) -> (f64, T) {
+    let mut t = f64::INFINITY;
+    let mut out = None;
+    for _ in 0..runs {
+        let s = Instant::now();
+        let v = f();
+        t = t.min(s.elapsed().as_secs_f64());
+        out = Some(v);
+    }
+    (t, out.expect("at least one run"))
+}
+
+/// One row: what, the time now, the previous method's (if run), the issue's
+/// figure, DDE-BIFTOOL's range (s), and what the row computed.
+struct Row {
+    work: &'static str,
+    now: f64,
+    previous: Option<(&'static str, f64)>,
+    before: f64,
+    reference: Option<(f64, f64)>,
+    result: String,
+}
+
+fn ms(t: f64) -> String {
+    if t >= 1.0 {
+        format!("{t:.2} s")
+    } else if t >= 0.01 {
+        format!("{:.0} ms", t * 1e3)
+    } else if t >= 0.001 {
+        format!("{:.2} ms", t * 1e3)
+    } else {
+        format!("{:.3} ms", t * 1e3)
+    }
+}
+
+fn ratio(a: f64, b: f64) -> String {
+    let r = a / b;
+    if r >= 100.0 {
+        format!("{r:.0}x")
+    } else {
+        format!("{r:.1}x")
+    }
+}
+
+fn main() {
+    let mut rows = Vec::new();
+    let dpd = models::find("delayed_pd", Some("paper")).expect("built in");
+    let aero = models::find("aero_lift", Some("paper")).expect("built in");
+    let beam = models::find("beam_mode", None).expect("built in");
+
+    // Hopf scans of the delay models: followed roots against collocation at every sample
+    for (model, param, lo, hi, before, reference, work) in [
+        (
+            dpd,
+            "tau",
+            0.001,
+            1.0,
+            0.115,
+            (1.4, 1.6),
+            "Hopf points + l1 of `delayed_pd` in tau on [0.001, 1] s, 41 samples",
+        ),
+        (
+            aero,
+            "t_p",
+            0.001,
+            0.1,
+            0.057,
+            (2.5, 2.5),
+            "Hopf point + l1 of `aero_lift` in t_p on [0.001, 0.1] s, 41 samples",
+        ),
+    ] {
+        let mut t = Tracker::new(model, &model.info().default_params(), param).expect("parameter");
+        let (now, found) = best(5, || t.crossings(lo, hi, 40).expect("crossings"));
+        t.tracking = false;
+        let (old, again) = best(3, || t.crossings(lo, hi, 40).expect("crossings"));
+        let same = found.len() == again.len()
+            && found.iter().zip(&again).all(|(a, b)| (a.critical - b.critical).abs() <= 1e-9 * b.critical);
+        rows.push(Row {
+            work,
+            now,
+            previous: Some(("collocation at every sample", old)),
+            before,
+            reference: Some(reference),
+            result: format!(
+                "{param}_c = {:.10} s, l1 = {:.4e} ({} crossing{}{})",
+                found[0].critical,
+                found[0].l1,
+                found.len(),
+                if found.len() == 1 { "" } else { "s" },
+                if same { ", equal to the previous method's" } else { ", NOT equal to the previous method's" }
+            ),
+        });
+    }
+    // the ODE model's Hopf scan
+    let bp = beam.info().default_params();
+    let kp = bp[beam.info().param("kp").expect("kp")];
+    let t = Tracker::new(beam, &bp, "kp").expect("kp");
+    let (now, found) = best(20, || t.crossings(0.5 * kp, 2.0 * kp, 40).expect("crossing"));
+    rows.push(Row {
+        work: "Hopf point + l1 of `beam_mode` in k_p (ODE) on [825, 3300] V/m, 41 samples",
+        now,
+        previous: None,
+        before: 0.0016,
+        reference: Some((0.66, 0.66)),
+        result: format!("k_p0 = {:.6} V/m, l1 = {:.4e}", found[0].critical, found[0].l1),
+    });
+
+    // a forced response and its multipliers
+    let omega = 2.0 * std::f64::consts::PI * 10.0;
+    let p = aero.info().params_with(&[("H", 25000.0), ("f", 10.0), ("t_p", 0.005)]).expect("parameters");
+    let (now, rho) = best(10, || {
+        let r = ihb::converged(aero, &p, omega, 1e-9, 24).expect("the response exists");
+        let sys = PeriodicSystem::of(aero, &p, &r);
+        let m = sys.multipliers(Discretisation::Chebyshev { nodes: 12 }).expect("multipliers");
+        m.spectral_radius()
+    });
+    rows.push(Row {
+        work: "forced response + Floquet multipliers of `aero_lift` (H = 25 kN, f = 10 Hz, t_p = 5 ms)",
+        now,
+        previous: None,
+        before: 0.016,
+        reference: Some((0.15, 0.85)),
+        result: format!("spectral radius {rho:.10}"),
+    });
+
+    // the forced critical delay
+    let pf = aero.info().params_with(&[("H", 25000.0), ("f", 10.0)]).expect("parameters");
+    let (now, c) = best(3, || summary::critical_delay(aero, &pf, "t_p", None, "f", 40, 12, None).expect("critical"));
+    rows.push(Row {
+        work: "forced critical t_p of `aero_lift` on [1e-4, 0.1] s, 41 samples",
+        now,
+        previous: None,
+        before: 1.36,
+        reference: Some((1.3, 2.1)),
+        result: format!("t_p,c = {:.8} s", c.critical.unwrap_or(f64::NAN)),
+    });
+
+    // analyze floquet's default against the previous default (with the cross-check)
+    let pa = aero.info().default_params();
+    let (now, s) = best(3, || summary::floquet(aero, &pa, "f", None, false, 16, None, 6).expect("floquet"));
+    let (old, _) = best(1, || summary::floquet(aero, &pa, "f", None, false, 16, Some(50), 6).expect("floquet"));
+    rows.push(Row {
+        work: "`maglev analyze floquet aero_lift` (its default)",
+        now,
+        previous: Some(("with the finite-difference cross-check (now `--check`)", old)),
+        before: 1.34,
+        reference: Some((0.62, 0.62)),
+        result: format!("spectral radius {:.10}", s.largest),
+    });
+
+    // Wang et al. 2007, Fig. 2a: tau_c against k_p, a Hopf curve against 41 scans
+    let dbase = dpd.info().default_params();
+    let h = Tracker::new(dpd, &dbase, "tau").expect("tau").crossings(0.001, 0.3, 40).expect("a crossing").remove(0);
+    let mut o = hopf_curve::Options::new((0.001, 0.3));
+    o.max_points = 100;
+    let ikp = dpd.info().param("kp").expect("kp");
+    let (now, curve) = best(5, || hopf_curve::from_hopf(dpd, &h, ikp, &o).expect("curve"));
+    let (old, _) =
+        best(1, || critical_delay_curve(dpd, &dbase, "kp", &linspace(1200.0, 4000.0, 41), "tau", 0.3).expect("scans"));
+    rows.push(Row {
+        work: "tau_c against k_p of `delayed_pd` (Wang et al. 2007, Fig. 2a)",
+        now,
+        previous: Some(("41 scans of tau_c", old)),
+        before: 4.7,
+        reference: Some((5.8, 7.2)),
+        result: format!("a Hopf curve of {} points", curve.points.len()),
+    });
+
+    // Hu et al. 2020, Fig. 2: the (k_p, k_d) boundary, a Hopf curve against a grid
+    let bkd = with(&bp, beam.info().param("kd").expect("kd"), 100.0);
+    let h = Tracker::new(beam, &bkd, "kp").expect("kp").crossings(1300.0, 2500.0, 40).expect("a crossing").remove(0);
+    let mut o = hopf_curve::Options::new((1300.0, 2500.0));
+    o.max_points = 100;
+    let ikd = beam.info().param("kd").expect("kd");
+    let (now, curve) = best(5, || hopf_curve::from_hopf(beam, &h, ikd, &o).expect("curve"));
+    let (xs, ys) = (linspace(1300.0, 2500.0, 100), linspace(0.0, 400.0, 100));
+    let (old, _) = best(3, || stability_region(beam, &bp, "kp", &xs, "kd", &ys).expect("grid"));
+    rows.push(Row {
+        work: "(k_p, k_d) stability boundary of `beam_mode` (Hu et al. 2020, Fig. 2)",
+        now,
+        previous: Some(("100 x 100 grid", old)),
+        before: 0.058,
+        reference: None,
+        result: format!("a Hopf curve of {} points", curve.points.len()),
+    });
+
+    let cpu = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("model name"))
+                .map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown CPU".into());
+    let mut out = String::new();
+    out.push_str("<!-- generated by `cargo bench --bench speed -- --write docs/speed.md`; do not edit -->\n");
+    out.push_str("# Speed: the performance issue's table, measured\n\n");
+    out.push_str(&format!(
+        "One run of `cargo bench --bench speed` on {} ({} cores available), best of several calls each. \
+         \"Before\" is the issue's figure for the same work when it was filed; DDE-BIFTOOL's (Octave 7.3, exact \
+         derivatives, same models, ranges and accuracy, start-up excluded) was measured then on the same kind of \
+         machine and is quoted, not re-run. Where the library still has the previous method, it is timed in this \
+         run.\n\n",
+        cpu,
+        std::thread::available_parallelism().map_or(1, |n| n.get())
+    ));
+    out.push_str("| work | now | previous method, this run | before | now vs before | DDE-BIFTOOL | now vs DDE-BIFTOOL | result |\n");
+    out.push_str("|---|---|---|---|---|---|---|---|\n");
+    for r in &rows {
+        let previous = match r.previous {
+            Some((what, t)) => format!("{} ({what}; {} slower)", ms(t), ratio(t, r.now)),
+            None => "-".into(),
+        };
+        let (refs, vs) = match r.reference {
+            Some((a, b)) if a == b => (ms(a), ratio(a, r.now)),
+            Some((a, b)) => (format!("{}-{}", ms(a), ms(b)), format!("{}-{}", ratio(a, r.now), ratio(b, r.now))),
+            None => ("-".into(), "-".into()),
+        };
+        out.push_str(&format!(
+            "| {} | {} | {} | {} | {} | {} | {} | {} |\n",
+            r.work,
+            ms(r.now),
+            previous,
+            ms(r.before),
+            ratio(r.before, r.now),
+            refs,
+            vs,
+            r.result
+        ));
+    }
+    print!("{out}");
+    let args: Vec<String> = std::env::args().collect();
+    if let Some(i) = args.iter().position(|a| a == "--write") {
+        let path = args.get(i + 1).expect("--write FILE");
+        std::fs::write(path, &out).expect("the table is written");
+        eprintln!("written to {path}");
+    }
+}
