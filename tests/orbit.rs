@@ -217,3 +217,39 @@ fn subcritical_branches_are_unstable() {
         }
     }
 }
+
+/// The amplitude of a shot orbit is the orbit's own: (max - min) / 2 of
+/// every state is at least that of 200 000 samples of a simulation of the
+/// same orbit (from its x0 over one period, DOPRI5 at 1e-12) and above it by
+/// no more than their sampling error, (pi / 200 000)^2 / 2 = 1.2e-10 of the
+/// amplitude (the 400 samples it starts from are off by up to 3e-5).
+#[test]
+fn orbit_amplitude_is_the_solutions_not_its_samples() {
+    use maglev::dynamics::dde::{Options, Simulator};
+    let m = models::find("beam_mode", None).unwrap();
+    let base = m.info().params_with(&[("kd", 100.0)]).unwrap();
+    let h = Tracker::new(m, &base, "kp").unwrap().crossings(1500.0, 1900.0, 20).unwrap().remove(0);
+    let section = (0..5).max_by(|&a, &b| h.q[a].norm().total_cmp(&h.q[b].norm())).unwrap();
+    let kp = 1700.0;
+    let p = m.info().params_with(&[("kd", 100.0), ("kp", kp)]).unwrap();
+    let x_eq = m.equilibrium_point(&m.pd(&p));
+    let rho = (h.dlambda.re * (kp - h.critical) / -h.c1.re).sqrt();
+    let guess: Vec<f64> = (0..5).map(|i| x_eq[i] + 2.0 * (h.q[i] * C64::new(0.0, rho)).re).collect();
+    let o = shoot(m, &p, &guess, h.period, section).unwrap();
+    let opts = Options { rtol: 1e-12, atol: 1e-15, h_max: o.period / 2000.0, ..Options::default() };
+    let mut sim = Simulator::new(m, &p, &o.x0, 0.0, opts).unwrap();
+    let n = 200_000;
+    let (mut lo, mut hi) = (o.x0.clone(), o.x0.clone());
+    for k in 1..=n {
+        sim.advance(o.period * k as f64 / n as f64).unwrap();
+        for (i, &v) in sim.state().iter().enumerate() {
+            (lo[i], hi[i]) = (lo[i].min(v), hi[i].max(v));
+        }
+    }
+    for i in 0..5 {
+        let dense = (hi[i] - lo[i]) / 2.0;
+        println!("state {i}: amplitude {:.12e}, dense samples {dense:.12e}", o.amplitude[i]);
+        let above = (o.amplitude[i] - dense) / dense;
+        assert!(above > -1e-11 && above < 2e-10, "state {i}: {} vs {dense} ({above:.1e})", o.amplitude[i]);
+    }
+}

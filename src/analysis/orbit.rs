@@ -60,6 +60,51 @@ fn flow(
     Ok(sim.state().to_vec())
 }
 
+/// The largest (`sign` = 1) or smallest (-1) value of state `i` along the
+/// orbit sampled every `dt` in `samples` (one period, the last sample the
+/// first): the best sample, then Newton in time on `x_i'(t) = f_i(x(t)) = 0`
+/// (`x_i'' = (J f)_i`), each iterate reached by the flow from the sample
+/// before the best, so that the amplitude is the orbit's, not its samples'.
+fn extremum(
+    model: &dyn Model,
+    p: &[f64],
+    samples: &[Vec<f64>],
+    dt: f64,
+    i: usize,
+    sign: f64,
+) -> Result<f64, OrbitError> {
+    let info = model.info();
+    let (pd, u) = (model.pd(p), info.default_inputs());
+    let m = samples.len() - 1;
+    let k = (0..m).fold(0, |b, j| if sign * samples[j][i] > sign * samples[b][i] { j } else { b });
+    let from = &samples[(k + m - 1) % m];
+    // offset from `from`: the best sample is at dt
+    let (mut at, mut best, mut x) = (dt, sign * samples[k][i], samples[k].clone());
+    for _ in 0..6 {
+        let mut f = vec![0.0; x.len()];
+        model.rhs(0.0, &x, &[], &u, &pd, &mut f);
+        let j = model.jacobian_v(0.0, &x, &[], &u, &pd);
+        let d2: f64 = (0..x.len()).map(|c| j[(i, c)] * f[c]).sum();
+        if !(sign * d2 < 0.0) {
+            break;
+        }
+        let next = at - f[i] / d2;
+        if !(next.is_finite() && next > 0.0 && next < 2.0 * dt) {
+            break;
+        }
+        let y = flow(model, p, from, next, None)?;
+        if sign * y[i] < best {
+            break;
+        }
+        let done = (next - at).abs() <= 1e-15 * dt.max(1e-300) * m as f64;
+        (at, best, x) = (next, sign * y[i], y);
+        if done {
+            break;
+        }
+    }
+    Ok(sign * best)
+}
+
 fn sorted_eigs(m: &DMatrix<f64>) -> Vec<C64> {
     let mut ev = crate::analysis::spectrum::eigenvalues(m);
     ev.sort_by(|a, b| b.norm().total_cmp(&a.norm()));
@@ -159,13 +204,10 @@ pub fn shoot(model: &dyn Model, p: &[f64], guess: &[f64], period: f64, section: 
     }
     let mut samples = Vec::new();
     flow(model, p, &x, t, Some(&mut samples))?;
+    let dt = t / (samples.len() - 1) as f64;
     let amplitude = (0..n)
-        .map(|i| {
-            let (lo, hi) =
-                samples.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), s| (a.min(s[i]), b.max(s[i])));
-            (hi - lo) / 2.0
-        })
-        .collect();
+        .map(|i| Ok((extremum(model, p, &samples, dt, i, 1.0)? - extremum(model, p, &samples, dt, i, -1.0)?) / 2.0))
+        .collect::<Result<_, OrbitError>>()?;
     let mv = monodromy_variational(model, p, &x, t, 4000);
     let mf = monodromy_fd(model, p, &x, t)?;
     Ok(Orbit { x0: x, period: t, amplitude, multipliers: sorted_eigs(&mv), multipliers_fd: sorted_eigs(&mf) })
