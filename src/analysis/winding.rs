@@ -108,7 +108,7 @@ pub fn roots_right_of(lin: &Linearization, c: f64, budget: usize) -> Result<Coun
     let mut here = eval(0.0)?;
     let mut turned = 0.0;
     let mut dips = Vec::new();
-    let mut h = (0.25 / here.2.norm()).min(radius / 16.0);
+    let mut h = (0.5 / here.2.norm()).min(radius / 16.0);
     while omega < radius {
         let step = h.min(radius - omega);
         let next = eval(omega + step)?;
@@ -118,7 +118,7 @@ pub fn roots_right_of(lin: &Linearization, c: f64, budget: usize) -> Result<Coun
         // samples must be the one it predicts, not one a multiple of 2 pi off
         let trap = (here.2 + next.2) * (0.5 * step);
         let miss = (d_arg - trap.im).hypot(d_log - trap.re);
-        if miss > 0.05 || d_arg.abs() > 0.5 {
+        if miss > 0.1 || d_arg.abs() > 1.0 {
             h = 0.25 * step;
             if h <= 1e-13 * omega.max(radius * 1e-3) {
                 return Err(CountFailure::OnLine { omega });
@@ -132,7 +132,7 @@ pub fn roots_right_of(lin: &Linearization, c: f64, budget: usize) -> Result<Coun
         }
         omega += step;
         here = next;
-        h = (2.0 * step).min(0.25 / here.2.norm().max(f64::MIN_POSITIVE));
+        h = (2.0 * step).min(0.5 / here.2.norm().max(f64::MIN_POSITIVE));
     }
     let estimate = n as f64 / 2.0 - turned / PI;
     let k = estimate.round();
