@@ -515,13 +515,22 @@ impl Linearization {
             }
         }
         let mut phase = C64::new(1.0, 0.0);
-        let mut log_modulus = 0.0;
+        // |det| as a product, its logarithm taken once (by parts should the
+        // product leave the floating-point range)
+        let (mut modulus, mut log_modulus) = (1.0f64, 0.0);
         for k in 0..n {
-            let (p, big) =
-                (k..n).map(|i| (i, m[i * n + k].norm())).fold((k, -1.0), |a, b| if b.1 > a.1 { b } else { a });
-            if !(big > 0.0) || !big.is_finite() {
+            // pivot by |re| + |im| (no square roots); its modulus once
+            let (p, l1) = (k..n).map(|i| (i, m[i * n + k].re.abs() + m[i * n + k].im.abs())).fold((k, -1.0), |a, b| {
+                if b.1 > a.1 {
+                    b
+                } else {
+                    a
+                }
+            });
+            if !(l1 > 0.0) || !l1.is_finite() {
                 return None;
             }
+            let big = m[p * n + k].norm();
             if p != k {
                 for j in 0..n {
                     m.swap(k * n + j, p * n + j);
@@ -531,7 +540,11 @@ impl Linearization {
             }
             let pivot = m[k * n + k];
             phase *= pivot / big;
-            log_modulus += big.ln();
+            modulus *= big;
+            if !(modulus > 1e-200 && modulus < 1e200) {
+                log_modulus += modulus.ln();
+                modulus = 1.0;
+            }
             for i in k + 1..n {
                 let f = m[i * n + k] / pivot;
                 if f == C64::new(0.0, 0.0) {
@@ -559,6 +572,7 @@ impl Linearization {
             }
             trace += d[col * n + col];
         }
+        log_modulus += modulus.ln();
         let ok = phase.is_finite() && log_modulus.is_finite() && trace.is_finite();
         ok.then_some(LogDet { phase, log_modulus, trace })
     }
