@@ -6,7 +6,10 @@
 //! At every trial delay the response is recomputed by harmonic balance
 //! ([`crate::analysis::ihb::converged`]) and its multipliers by [`crate::analysis::floquet`]; the
 //! crossing of `|mu|_max = 1` is bracketed on a grid and then refined by the
-//! Illinois variant of regula falsi.
+//! Illinois variant of regula falsi. The grid's verdicts, which need only
+//! their sign, come from a coarse collocation wherever two coarse
+//! resolutions agree to a tenth of the distance from 1; the refinement is
+//! the full discretisation's.
 
 use crate::analysis::floquet::{Discretisation, FloquetError, Multipliers, PeriodicSystem};
 use crate::analysis::ihb::{self, IhbError, Response};
@@ -55,6 +58,27 @@ pub fn stability(model: &dyn Model, p: &[f64], f_index: usize, d: Discretisation
     Ok(Stability { response, multipliers })
 }
 
+/// `|mu|max - 1` at `p` when a coarse Chebyshev collocation settles its sign:
+/// with `max(4, nodes / 3)` and two more nodes, when the two agree to `e`
+/// and the value is further than `10 e` (and 1e-6) from 0. None where that
+/// does not settle it, or `d` is not a Chebyshev collocation of more than 8
+/// nodes. The history of a short delay needs few nodes (the error falls like
+/// `(tau |lambda|)^nodes`), and few nodes make the system small and the
+/// history less stiff; the verdict near the crossing is `d`'s own.
+fn verdict(model: &dyn Model, p: &[f64], f_index: usize, d: Discretisation) -> Result<Option<f64>, CriticalError> {
+    let Discretisation::Chebyshev { nodes } = d else { return Ok(None) };
+    if nodes <= 8 {
+        return Ok(None);
+    }
+    let coarse = (nodes / 3).max(4);
+    let s = stability(model, p, f_index, Discretisation::Chebyshev { nodes: coarse })?;
+    let sys = PeriodicSystem::of(model, p, &s.response);
+    let finer = sys.multipliers(Discretisation::Chebyshev { nodes: coarse + 2 })?.spectral_radius();
+    let e = (finer - s.multipliers.spectral_radius()).abs();
+    let v = finer - 1.0;
+    Ok((v.abs() > 10.0 * e && v.abs() > 1e-6).then_some(v))
+}
+
 /// A critical delay.
 #[derive(Clone, Debug)]
 pub struct Critical {
@@ -84,19 +108,27 @@ pub fn critical_delay(
     tol: f64,
     d: Discretisation,
 ) -> Result<Option<Critical>, CriticalError> {
-    let mut evaluations = 0;
-    let mut g = |tau: f64| -> Result<(f64, Stability), CriticalError> {
+    let evaluations = std::cell::Cell::new(0);
+    let g = |tau: f64| -> Result<(f64, Stability), CriticalError> {
         let q = with(p, delay, tau);
-        evaluations += 1;
+        evaluations.set(evaluations.get() + 1);
         let s = stability(model, &q, f_index, d)?;
         Ok((s.multipliers.spectral_radius() - 1.0, s))
     };
+    // the grid's verdicts need only their sign: by a coarse collocation where
+    // it is clearly right (see `verdict`), else by `d` itself
+    let sign = |tau: f64| -> Result<f64, CriticalError> {
+        match verdict(model, &with(p, delay, tau), f_index, d)? {
+            Some(v) => Ok(v),
+            None => Ok(g(tau)?.0),
+        }
+    };
     let samples = samples.max(1);
-    let (mut a, mut fa) = (lo, g(lo)?.0);
+    let (mut a, mut fa) = (lo, sign(lo)?);
     let mut bracket = None;
     for k in 1..=samples {
         let b = lo + (hi - lo) * k as f64 / samples as f64;
-        let fb = g(b)?.0;
+        let fb = sign(b)?;
         if fa < 0.0 && fb >= 0.0 {
             bracket = Some((a, fa, b, fb));
             break;
@@ -130,11 +162,56 @@ pub fn critical_delay(
         }
     }
     let (c, s) = last.expect("at least one refinement step");
-    Ok(Some(Critical { delay: c, multiplier: s.multipliers.values[0], response: s.response, evaluations }))
+    Ok(Some(Critical {
+        delay: c,
+        multiplier: s.multipliers.values[0],
+        response: s.response,
+        evaluations: evaluations.get(),
+    }))
 }
 
 /// Richardson extrapolation of a first-order method's result from
 /// resolutions `n` (`at_n`) and `2n` (`at_2n`): `2 at_2n - at_n`.
 pub fn richardson(at_n: f64, at_2n: f64) -> f64 {
     2.0 * at_2n - at_n
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{stability, verdict};
+    use crate::analysis::floquet::Discretisation;
+    use crate::dynamics::models;
+
+    /// Wherever the coarse verdict speaks, its sign is that of the full
+    /// 12-node collocation's `|mu|max - 1`, and its value is within a tenth
+    /// of it (what the rule "further than 10 e from 0" claims): aero_lift under two forcings over 30 delays in [1e-4, 0.03] s, on
+    /// both sides of the crossings (the full value is computed independently).
+    #[test]
+    fn coarse_verdicts_have_the_full_collocations_sign() {
+        let m = models::find("aero_lift", Some("paper")).unwrap();
+        let fi = m.info().param("f").unwrap();
+        let d = Discretisation::Chebyshev { nodes: 12 };
+        let (mut spoke, mut signs, mut worst) = (0, [0, 0], 0.0f64);
+        for h in [5000.0, 25000.0] {
+            for k in 0..30 {
+                let tp = 1e-4 + (0.03 - 1e-4) * k as f64 / 29.0;
+                let p = m.info().params_with(&[("H", h), ("f", 10.0), ("t_p", tp)]).unwrap();
+                let Ok(full) = stability(m, &p, fi, d) else { continue };
+                let full = full.multipliers.spectral_radius() - 1.0;
+                if let Some(v) = verdict(m, &p, fi, d).unwrap() {
+                    assert_eq!(v > 0.0, full > 0.0, "H = {h}, t_p = {tp}: coarse {v}, full {full}");
+                    assert!((v - full).abs() < 0.1 * full.abs(), "H = {h}, t_p = {tp}: coarse {v}, full {full}");
+                    spoke += 1;
+                    worst = worst.max((v - full).abs() / full.abs());
+                    signs[(v > 0.0) as usize] += 1;
+                }
+            }
+        }
+        println!(
+            "the coarse verdict spoke at {spoke} of 60 delays (stable {}, unstable {}), off by {worst:.1e} of the value at most",
+            signs[0],
+            signs[1]
+        );
+        assert!(spoke > 40 && signs[0] > 5 && signs[1] > 5, "{spoke} {signs:?}");
+    }
 }
