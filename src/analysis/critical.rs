@@ -44,18 +44,24 @@ impl Stability {
 /// Hz; harmonics raised until the amplitude changes by less than 1e-9) and
 /// its multipliers with the discretisation `d`.
 pub fn stability(model: &dyn Model, p: &[f64], f_index: usize, d: Discretisation) -> Result<Stability, CriticalError> {
+    let response = response(model, p, f_index)?;
+    let multipliers = PeriodicSystem::of(model, p, &response).multipliers(d)?;
+    Ok(Stability { response, multipliers })
+}
+
+/// The forced response at `p` (harmonics raised until the amplitude changes
+/// by less than 1e-9), the forcing frequency `p[f_index]` (Hz).
+fn response(model: &dyn Model, p: &[f64], f_index: usize) -> Result<Response, CriticalError> {
     let f = p[f_index];
     if !(f.is_finite() && f > 0.0) {
         return Err(CriticalError::Frequency(f));
     }
     let omega = 2.0 * std::f64::consts::PI * f;
-    let response = ihb::converged(model, p, omega, 1e-9, 24).map_err(|source| CriticalError::Response {
+    ihb::converged(model, p, omega, 1e-9, 24).map_err(|source| CriticalError::Response {
         name: model.info().params[f_index].name.to_string(),
         value: f,
         source,
-    })?;
-    let multipliers = PeriodicSystem::of(model, p, &response).multipliers(d)?;
-    Ok(Stability { response, multipliers })
+    })
 }
 
 /// `|mu|max - 1` at `p` when a coarse Chebyshev collocation settles its sign:
@@ -65,16 +71,16 @@ pub fn stability(model: &dyn Model, p: &[f64], f_index: usize, d: Discretisation
 /// nodes. The history of a short delay needs few nodes (the error falls like
 /// `(tau |lambda|)^nodes`), and few nodes make the system small and the
 /// history less stiff; the verdict near the crossing is `d`'s own.
-fn verdict(model: &dyn Model, p: &[f64], f_index: usize, d: Discretisation) -> Result<Option<f64>, CriticalError> {
+fn verdict(model: &dyn Model, p: &[f64], response: &Response, d: Discretisation) -> Result<Option<f64>, CriticalError> {
     let Discretisation::Chebyshev { nodes } = d else { return Ok(None) };
     if nodes <= 8 {
         return Ok(None);
     }
     let coarse = (nodes / 3).max(4);
-    let s = stability(model, p, f_index, Discretisation::Chebyshev { nodes: coarse })?;
-    let sys = PeriodicSystem::of(model, p, &s.response);
+    let sys = PeriodicSystem::of(model, p, response);
+    let rough = sys.multipliers(Discretisation::Chebyshev { nodes: coarse })?.spectral_radius();
     let finer = sys.multipliers(Discretisation::Chebyshev { nodes: coarse + 2 })?.spectral_radius();
-    let e = (finer - s.multipliers.spectral_radius()).abs();
+    let e = (finer - rough).abs();
     let v = finer - 1.0;
     Ok((v.abs() > 10.0 * e && v.abs() > 1e-6).then_some(v))
 }
@@ -118,10 +124,14 @@ pub fn critical_delay(
     // the grid's verdicts need only their sign: by a coarse collocation where
     // it is clearly right (see `verdict`), else by `d` itself
     let sign = |tau: f64| -> Result<f64, CriticalError> {
-        match verdict(model, &with(p, delay, tau), f_index, d)? {
-            Some(v) => Ok(v),
-            None => Ok(g(tau)?.0),
+        let q = with(p, delay, tau);
+        let r = response(model, &q, f_index)?;
+        if let Some(v) = verdict(model, &q, &r, d)? {
+            return Ok(v);
         }
+        evaluations.set(evaluations.get() + 1);
+        let full = PeriodicSystem::of(model, &q, &r).multipliers(d)?.spectral_radius();
+        Ok(full - 1.0)
     };
     let samples = samples.max(1);
     let (mut a, mut fa) = (lo, sign(lo)?);
@@ -178,7 +188,7 @@ pub fn richardson(at_n: f64, at_2n: f64) -> f64 {
 
 #[cfg(test)]
 mod tests {
-    use super::{stability, verdict};
+    use super::{response, stability, verdict};
     use crate::analysis::floquet::Discretisation;
     use crate::dynamics::models;
 
@@ -198,7 +208,7 @@ mod tests {
                 let p = m.info().params_with(&[("H", h), ("f", 10.0), ("t_p", tp)]).unwrap();
                 let Ok(full) = stability(m, &p, fi, d) else { continue };
                 let full = full.multipliers.spectral_radius() - 1.0;
-                if let Some(v) = verdict(m, &p, fi, d).unwrap() {
+                if let Some(v) = verdict(m, &p, &response(m, &p, fi).unwrap(), d).unwrap() {
                     assert_eq!(v > 0.0, full > 0.0, "H = {h}, t_p = {tp}: coarse {v}, full {full}");
                     assert!((v - full).abs() < 0.1 * full.abs(), "H = {h}, t_p = {tp}: coarse {v}, full {full}");
                     spoke += 1;

@@ -372,20 +372,7 @@ impl<'a> PeriodicSystem<'a> {
             // x = Phi^T, x' = x Psi^T as two dense products (see `apply_dense`)
             let w_t = self.chain_rows(&chain).transpose();
             let top_t = |t: f64| -> Result<DMatrix<f64>, FloquetError> {
-                let a = self.coefficients_at(t)?;
-                let n = self.n;
-                let mut top_t = DMatrix::<f64>::zeros(dim, n);
-                top_t.view_mut((0, 0), (n, n)).tr_copy_from(&a[0]);
-                for (taps, &k) in chain.taps.iter().zip(&chain.which) {
-                    for &(j, w) in taps {
-                        for r in 0..n {
-                            for c in 0..n {
-                                top_t[(j * n + c, r)] += w * a[k][(r, c)];
-                            }
-                        }
-                    }
-                }
-                Ok(top_t)
+                Ok(self.first_row(&chain, &self.coefficients_at(t)?, dim).transpose())
             };
             rk4(dim, steps, h, top_t, |top_t, x, out| self.apply_dense(&w_t, top_t, x, out))?.transpose()
         } else {

@@ -202,18 +202,17 @@ impl<'m> Tracker<'m> {
             })
             .collect();
         let mut found: Vec<HopfPoint> = Vec::new();
-        let delays = !self.lin(mus[0])?.delays.iter().all(|&t| t == 0.0);
-        let (first, confirmed) = self.roots_at(mus[0], mus[0], &[], delays)?;
+        let (first, confirmed) = self.roots_at(mus[0], mus[0], &[])?;
         let mut prev = first.clone();
         // (the sample where the roots stop being trustworthy, and why)
         let mut stop = if confirmed { None } else { self.unresolved(&first).map(|why| (mus[0], why)) };
         for w in mus.windows(2) {
-            let (next, confirmed) = self.roots_at(w[1], w[0], &prev, delays)?;
+            let (next, confirmed) = self.roots_at(w[1], w[0], &prev)?;
             stop = if confirmed { None } else { self.unresolved(&next).map(|why| (w[1], why)) };
             if stop.is_some() {
                 break;
             }
-            self.scan(w[0], w[1], &prev, &next, 0, delays, &mut found)?;
+            self.scan(w[0], w[1], &prev, &next, 0, &mut found)?;
             prev = next;
         }
         if let Some((at, why)) = stop {
@@ -255,11 +254,11 @@ impl<'m> Tracker<'m> {
     /// equation, in 1, 4 or 16 steps, or else those of a coarse collocation
     /// ([`COARSE_NODES`]) refined by Newton, confirmed complete to the right
     /// of a line by the argument principle ([`complete`]); where that fails
-    /// (or without delays, or with tracking off), the collocation eigenvalues
-    /// at the full resolution. With whether they were confirmed.
-    fn roots_at(&self, mu: f64, prev_mu: f64, prev: &[Root], delays: bool) -> Result<(Vec<Root>, bool), HopfError> {
+    /// (or without a positive delay, or with tracking off), the collocation
+    /// eigenvalues at the full resolution. With whether they were confirmed.
+    fn roots_at(&self, mu: f64, prev_mu: f64, prev: &[Root]) -> Result<(Vec<Root>, bool), HopfError> {
         let lin = self.lin(mu)?;
-        if !(delays && self.tracking) {
+        if !(self.tracking && lin.delays.iter().any(|&t| t > 0.0)) {
             return Ok((lin.roots(self.opts), false));
         }
         if !prev.is_empty() {
@@ -318,7 +317,6 @@ impl<'m> Tracker<'m> {
     /// end (a root that crossed is in the list that saw it, whichever that
     /// is); the interval is halved where the unstable count changes by more
     /// than the crossings found explain.
-    #[allow(clippy::too_many_arguments)]
     fn scan(
         &self,
         a: f64,
@@ -326,13 +324,13 @@ impl<'m> Tracker<'m> {
         ra: &[Root],
         rb: &[Root],
         depth: usize,
-        delays: bool,
         found: &mut Vec<HopfPoint>,
     ) -> Result<(), HopfError> {
         let unstable = |r: &[Root]| {
             r.iter().map(|x| if x.lambda.re > 0.0 { 1 + (x.lambda.im > 0.0) as i64 } else { 0 }).sum::<i64>()
         };
         let change = unstable(rb) - unstable(ra);
+        let is_real = |l: C64| l.im.abs() <= 1e-6 * l.norm().max(1e-9);
         // (made only for a root without a clear partner at the other end)
         let (lin_a, lin_b) = (std::cell::OnceCell::new(), std::cell::OnceCell::new());
         // the crossings met here: Hopf (critical value, +-2 to the unstable
@@ -365,7 +363,6 @@ impl<'m> Tracker<'m> {
                 continue;
             }
             let (la, lb) = if forward { (l0, l1) } else { (l1, l0) };
-            let is_real = |l: C64| l.im.abs() <= 1e-6 * l.norm().max(1e-9);
             if is_real(l0) && is_real(l1) {
                 // a real root crossing: no Hopf point, but it explains a change of 1
                 if !real.iter().any(|&(r, _)| (r - lb.re).abs() <= 1e-9 * lb.re.abs().max(1e-9)) {
@@ -373,7 +370,7 @@ impl<'m> Tracker<'m> {
                 }
                 continue;
             }
-            if l0.im.abs() <= 1e-6 * l0.norm().max(1e-9) || l1.im <= 0.0 {
+            if is_real(l0) || l1.im <= 0.0 {
                 continue;
             }
             // a bracket in which tracking switched roots does not converge: it is subdivided
@@ -391,9 +388,9 @@ impl<'m> Tracker<'m> {
         // subdivided where the unstable count changes by other than the crossings found
         if depth < 14 && change != explained {
             let mid = 0.5 * (a + b);
-            let (rm, _) = self.roots_at(mid, a, ra, delays)?;
-            self.scan(a, mid, ra, &rm, depth + 1, delays, found)?;
-            self.scan(mid, b, &rm, rb, depth + 1, delays, found)?;
+            let (rm, _) = self.roots_at(mid, a, ra)?;
+            self.scan(a, mid, ra, &rm, depth + 1, found)?;
+            self.scan(mid, b, &rm, rb, depth + 1, found)?;
         }
         Ok(())
     }
@@ -491,8 +488,9 @@ impl<'m> Tracker<'m> {
 
 /// The root of `theirs` that is `l0` of `own` followed to the other end of
 /// an interval, when the pairing is unambiguous: each the other's nearest,
-/// and the nearest closer by 4 times than the next. The roots of both ends are exact (eigenvalues, or Newton
-/// confirmed by the count), so a clear pairing needs no Newton.
+/// and the nearest closer by 4 times than the next. The roots of both ends
+/// are exact (eigenvalues, or Newton confirmed by the count), so a clear
+/// pairing needs no Newton.
 fn partner(l0: C64, own: &[Root], theirs: &[Root]) -> Option<C64> {
     let nearest = |z: C64, list: &[Root]| -> Option<(C64, f64, f64)> {
         let mut best: Option<(C64, f64)> = None;
@@ -514,6 +512,17 @@ fn partner(l0: C64, own: &[Root], theirs: &[Root]) -> Option<C64> {
     let (l1, d, second) = nearest(l0, theirs)?;
     let (back, _, _) = nearest(l1, own)?;
     (back == l0 && d < 0.25 * second).then_some(l1)
+}
+
+/// Adds the root `l` to `roots` in the form they are listed in (the member
+/// of a conjugate pair with `Im >= 0`, a real root's rounding-level
+/// imaginary part dropped) unless it is there already (to 1e-9).
+fn add_root(roots: &mut Vec<Root>, l: C64, error: f64) {
+    let l = if l.im < 0.0 { l.conj() } else { l };
+    let l = if l.im.abs() < 1e-12 * l.norm().max(1.0) { C64::new(l.re, 0.0) } else { l };
+    if !roots.iter().any(|o| (o.lambda - l).norm() < 1e-9 * l.norm().max(1.0)) {
+        roots.push(Root { lambda: l, error });
+    }
 }
 
 /// Chebyshev nodes of the collocation that starts a set of roots to be
@@ -544,11 +553,8 @@ fn complete(lin: &Linearization, roots: &mut Vec<Root>) -> bool {
     if right(roots) < count.roots {
         let starts = count.dips.iter().map(|&w| C64::new(c, w)).chain(std::iter::once(C64::new(c, 0.0)));
         for start in starts {
-            let Some(l) = lin.refine(start).filter(|l| l.is_finite() && l.re > c) else { continue };
-            let l = if l.im < 0.0 { l.conj() } else { l };
-            let l = if l.im.abs() < 1e-12 * l.norm().max(1.0) { C64::new(l.re, 0.0) } else { l };
-            if !roots.iter().any(|o| (o.lambda - l).norm() < 1e-9 * l.norm().max(1.0)) {
-                roots.push(Root { lambda: l, error: 0.0 });
+            if let Some(l) = lin.refine(start).filter(|l| l.is_finite() && l.re > c) {
+                add_root(roots, l, 0.0);
             }
         }
         roots.sort_by(|a, b| b.lambda.re.total_cmp(&a.lambda.re));
@@ -607,29 +613,22 @@ fn count_line(lin: &Linearization, roots: &[Root]) -> Option<f64> {
 /// leaving as a pair are followed. None when no root is left.
 fn track(lin: &Linearization, prev: &[Root]) -> Option<Vec<Root>> {
     let mut out: Vec<Root> = Vec::with_capacity(prev.len());
-    let add = |l: C64, r: &Root, out: &mut Vec<Root>| {
-        let l = if l.im < 0.0 { l.conj() } else { l };
-        let l = if l.im.abs() < 1e-12 * l.norm().max(1.0) { C64::new(l.re, 0.0) } else { l };
-        if !out.iter().any(|o| (o.lambda - l).norm() < 1e-9 * l.norm().max(1.0)) {
-            out.push(Root { lambda: l, error: r.error });
-        }
-    };
     for r in prev {
         let near = |l: &C64| l.is_finite() && (l - r.lambda).norm() <= 0.25 * r.lambda.norm().max(1.0);
         if let Some(l) = lin.refine(r.lambda).filter(near) {
-            add(l, r, &mut out);
+            add_root(&mut out, l, r.error);
             // a pair that met on the real axis leaves as two real roots: the
             // other one mirrored about where the pair was
             if r.lambda.im > 0.0 && l.im.abs() < 1e-12 * l.norm().max(1.0) {
                 if let Some(l2) = lin.refine(C64::new(2.0 * r.lambda.re - l.re, 0.0)).filter(near) {
-                    add(l2, r, &mut out);
+                    add_root(&mut out, l2, r.error);
                 }
             }
         }
         if r.lambda.im == 0.0 {
             let off = C64::new(r.lambda.re, 1e-3 * r.lambda.norm().max(1e-3));
             if let Some(l) = lin.refine(off).filter(near) {
-                add(l, r, &mut out);
+                add_root(&mut out, l, r.error);
             }
         }
     }
