@@ -1,5 +1,5 @@
 //! Runs the generator over every `models/*.toml` and writes the result to
-//! `$OUT_DIR/models.rs`, which `src/models.rs` includes.
+//! `$OUT_DIR/models.rs`, which `src/dynamics/models.rs` includes.
 
 fn main() {
     println!("cargo:rerun-if-changed=models");

@@ -92,7 +92,8 @@ fn main() {
     }
     let p = m.info().params_with(&[("H", 25000.0), ("f", 10.0)]).unwrap();
     let (t_crit, c) = best(3, || {
-        maglev::analysis::summary::critical_delay(m, &p, "t_p", None, "f", 40, 12, None).expect("critical delay")
+        let req = maglev::api::critical::CriticalRequest { delay: "t_p".into(), ..Default::default() };
+        req.run(m, &p).expect("critical delay")
     });
     println!(
         "\nforced critical t_p on [1e-4, 0.1], 40 samples: {t_crit:.2?} (the issue's table: 1.36 s), t_p = {:?} s",

@@ -15,7 +15,8 @@ use maglev::analysis::hopf::Tracker;
 use maglev::analysis::hopf_curve;
 use maglev::analysis::ihb;
 use maglev::analysis::region::{critical_delay_curve, linspace, stability_region};
-use maglev::analysis::summary;
+use maglev::api::critical::CriticalRequest;
+use maglev::api::floquet::FloquetRequest;
 use maglev::dynamics::models;
 use maglev::dynamics::params::with;
 
@@ -147,7 +148,10 @@ fn main() {
 
     // the forced critical delay
     let pf = aero.info().params_with(&[("H", 25000.0), ("f", 10.0)]).expect("parameters");
-    let (now, c) = best(3, || summary::critical_delay(aero, &pf, "t_p", None, "f", 40, 12, None).expect("critical"));
+    let (now, c) = {
+        let req = CriticalRequest { delay: "t_p".into(), ..Default::default() };
+        best(3, || req.run(aero, &pf).expect("critical"))
+    };
     rows.push(Row {
         work: "forced critical t_p of `aero_lift` on [1e-4, 0.1] s, 41 samples",
         now,
@@ -159,8 +163,10 @@ fn main() {
 
     // analyze floquet's default against the previous default (with the cross-check)
     let pa = aero.info().default_params();
-    let (now, s) = best(3, || summary::floquet(aero, &pa, "f", None, false, 16, None, 6).expect("floquet"));
-    let (old, _) = best(1, || summary::floquet(aero, &pa, "f", None, false, 16, Some(50), 6).expect("floquet"));
+    let req = FloquetRequest::default();
+    let (now, s) = best(3, || req.run(aero, &pa).expect("floquet"));
+    let check = FloquetRequest { check: Some(50), ..Default::default() };
+    let (old, _) = best(1, || check.run(aero, &pa).expect("floquet"));
     rows.push(Row {
         work: "`maglev analyze floquet aero_lift` (its default)",
         now,

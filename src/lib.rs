@@ -4,6 +4,7 @@
 //! Layers, each knowing only the ones above it in this list:
 //! - [`dynamics`]: the `Model` trait, the generated models, the delay integrator;
 //! - [`analysis`]: equilibria, spectra, Hopf points, harmonic balance, Floquet multipliers;
+//! - [`api`]: each analysis as a typed request and its serialisable result;
 //! - [`fmi`]: the FMI 2.0 model description and FMU packaging, generic over `Model`;
 //! - [`system`]: a vehicle of car bodies on levitation FMUs, as an SSP 1.0 archive;
 //! - [`report`]: the reproduction of the four papers and the stability charts.
@@ -14,6 +15,8 @@
 
 #[cfg(feature = "tools")]
 pub mod analysis;
+#[cfg(feature = "tools")]
+pub mod api;
 pub mod dynamics;
 pub mod fmi;
 #[cfg(feature = "tools")]

@@ -287,8 +287,8 @@ fn resource_arguments_beyond_their_limits_are_refused_at_once() {
 fn simulate_refuses_empty_and_unbounded_outputs() {
     for (args, msg) in [
         (&["simulate", "delayed_pd", "--stop", "1", "--dt", "2"][..], "longer than stop"),
-        (&["simulate", "delayed_pd", "--stop", "1e12"][..], "more than max-rows"),
-        (&["simulate", "delayed_pd", "--stop", "1", "--dt", "1e-300"][..], "more than max-rows"),
+        (&["simulate", "delayed_pd", "--stop", "1e12"][..], "more than max_rows"),
+        (&["simulate", "delayed_pd", "--stop", "1", "--dt", "1e-300"][..], "more than max_rows"),
     ] {
         let (ok, _, err) = maglev(args);
         assert!(!ok && err.contains(msg), "{args:?}: {err}");

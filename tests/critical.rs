@@ -3,7 +3,7 @@
 //! finite-difference approximation (Richardson-extrapolated) and against the
 //! spectral method's critical delay of the equilibrium alone.
 
-use maglev::analysis::critical::{critical_delay, richardson};
+use maglev::analysis::critical::{critical_delay, richardson, Search};
 use maglev::analysis::floquet::Discretisation;
 use maglev::analysis::hopf::Tracker;
 use maglev::dynamics::models;
@@ -17,13 +17,13 @@ fn forced_critical_delay_two_discretisations_and_the_equilibrium() {
     let (fi, ti) = (info.param_index("f").unwrap(), info.param_index("t_p").unwrap());
     for (cl, h) in [(0.0, 25000.0), (-1.2, 25000.0), (0.0, 1.0)] {
         let p = m.info().params_with(&[("H", h), ("f", 10.0), ("C_L", cl)]).unwrap();
-        let c = critical_delay(m, &p, fi, ti, 0.001, 0.03, 29, 1e-10, CHEB)
-            .unwrap()
-            .expect("loses stability in (1, 30) ms");
+        let search = |range, samples, d| Search { forcing: fi, delay: ti, range, samples, tol: 1e-10, d };
+        let c =
+            critical_delay(m, &p, &search((0.001, 0.03), 29, CHEB)).unwrap().expect("loses stability in (1, 30) ms");
         assert!((c.multiplier.norm() - 1.0).abs() < 1e-8);
         let (lo, hi) = (0.98 * c.delay, 1.02 * c.delay);
         let fd = |n| {
-            critical_delay(m, &p, fi, ti, lo, hi, 1, 1e-10, Discretisation::FiniteDifference { stages: n })
+            critical_delay(m, &p, &search((lo, hi), 1, Discretisation::FiniteDifference { stages: n }))
                 .unwrap()
                 .unwrap()
                 .delay
@@ -56,7 +56,8 @@ fn upward_lift_at_600_kmh_is_unstable_at_every_delay() {
     let pd = m.pd(&p);
     let i0 = pd[info.params.len() + info.derived.iter().position(|d| d.name == "I0").unwrap()];
     assert!(i0 > 2000.0 * 0.01, "I0 = {i0} A");
-    assert!(critical_delay(m, &p, fi, ti, 0.0, 0.03, 30, 1e-9, CHEB).unwrap().is_none());
+    let s = Search { forcing: fi, delay: ti, range: (0.0, 0.03), samples: 30, tol: 1e-9, d: CHEB };
+    assert!(critical_delay(m, &p, &s).unwrap().is_none());
     let s = maglev::analysis::critical::stability(m, &p, fi, CHEB).unwrap();
     assert!(
         s.multipliers.values[0].im.abs() < 1e-9 && s.multipliers.values[0].re > 1.0,

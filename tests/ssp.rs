@@ -17,7 +17,7 @@ fn options(sets: Vec<(Option<Class>, &str, f64)>, cars: usize) -> Options {
         sets: sets.into_iter().map(|(c, n, v)| (c, n.to_string(), v)).collect(),
         speed: 100.0,
         car_length: 25.0,
-        stop_time: 3.0,
+        stop: 3.0,
     }
 }
 
@@ -103,7 +103,8 @@ fn the_user_values_win_and_bad_ones_are_named() {
     assert!(err(vec![(None, "M", 4000.0)], 1).to_string().contains("does not exceed the body's share"));
     assert!(err(vec![(None, "kp", f64::NAN)], 1).to_string().contains("not finite"));
     assert!(err(vec![(None, "gap_limit", 0.5)], 1).to_string().contains("outside its range"));
-    assert!(err(vec![], 0).to_string().contains("--cars 0"));
+    assert!(matches!(err(vec![], 0), VehicleError::Invalid { field: "cars", .. }));
+    assert_eq!(err(vec![], 0).to_string(), "cars = 0 must lie in [1, 100]");
     let mut o = options(vec![], 1);
     o.magnet = models::find("delayed_pd", None).unwrap();
     assert!(vehicle(&o).err().unwrap().to_string().contains("lacks the position output `z`"));

@@ -1,7 +1,7 @@
 //! Model files: the TOML schema (read with serde) and its resolution into a
 //! checked model whose expressions live in one symbolic [`Graph`].
 //!
-//! The format is documented in the project README; every error names the
+//! The format is documented in docs/model-files.md; every error names the
 //! file, line and column.
 
 use std::collections::{BTreeMap, HashMap, HashSet};

@@ -15,6 +15,7 @@ Parameter studies over grids run on Dask: :func:`sweep`, :func:`fmu_sweep`.
 """
 
 import json as _json
+import math as _math
 import os as _os
 
 from . import _native
@@ -27,6 +28,7 @@ __all__ = [
     "Result",
     "Model",
     "models",
+    "defaults",
     "simulate",
     "stability",
     "stability_region",
@@ -180,24 +182,42 @@ def _pairs(values):
     return out
 
 
-def _range(r, what="range"):
-    if r is None:
-        return None
-    try:
-        lo, hi = r
-        return (float(lo), float(hi))
-    except (TypeError, ValueError):
-        raise MaglevError(f"{what} must be a pair (LO, HI) of numbers, not {r!r}") from None
-
-
 def models():
     """Every built-in model's description (``maglev models --json``)."""
     return _objects(_native.models())
 
 
-def simulate(model, stop, set=None, dt=1e-3, rtol=1e-6, atol=1e-9, rk4=None, max_rows=10_000_000, variant=None):
+def defaults(analysis):
+    """The options an analysis takes where a keyword is left at ``None``:
+    ``maglev.defaults("floquet").nodes`` is 16. ``analysis`` is one of
+    "hopf", "floquet", "ihb", "critical_delay", "branch", "hopf_curve",
+    "simulate"."""
+    return _objects(_native.defaults(analysis))
+
+
+def _plain(name, value):
+    """A keyword's value as JSON takes it: numpy scalars as Python numbers,
+    tuples as lists; a float that is not finite refused by name."""
+    if hasattr(value, "tolist") and callable(value.tolist):  # numpy scalars and arrays
+        value = value.tolist()
+    if isinstance(value, (list, tuple)):
+        return [_plain(name, v) for v in value]
+    if isinstance(value, float) and not _math.isfinite(value):
+        raise MaglevError(f"{name} = {value} is not a finite number")
+    return value
+
+
+def _request(**options):
+    """The request's JSON: the options given (``None`` ones take the
+    request's defaults), by the names of its fields."""
+    return _json.dumps({k: _plain(k, v) for k, v in options.items() if v is not None})
+
+
+def simulate(model, stop, set=None, dt=None, rtol=None, atol=None, rk4=None, max_rows=None, variant=None):
     """Integrates the model from its equilibrium (or the states in ``set``) to
-    ``stop`` s, sampled every ``dt`` s (``maglev simulate``).
+    ``stop`` s, sampled every ``dt`` s (``maglev simulate``; options left at
+    ``None`` take ``defaults("simulate")``: dt 1 ms, rtol 1e-6,
+    atol 1e-9, adaptive Dormand-Prince unless ``rk4`` gives a fixed step).
 
     Returns ``{"time": array, <state>: array, ..., <output>: array}`` (numpy,
     SI units). A run that leaves the model's domain raises
@@ -209,16 +229,16 @@ def simulate(model, stop, set=None, dt=1e-3, rtol=1e-6, atol=1e-9, rk4=None, max
 
     m = _model(model, variant)
     names, raw, fault = _native.simulate(
-        m._native, _pairs(set), float(stop), float(dt), float(rtol), float(atol),
-        None if rk4 is None else float(rk4), int(max_rows),
+        m._native, _pairs(set),
+        _request(stop=stop, dt=dt, rtol=rtol, atol=atol, rk4=rk4, max_rows=max_rows),
     )
     rows = np.frombuffer(raw, dtype=np.float64).reshape(-1, len(names))
     result = {n: rows[:, j].copy() for j, n in enumerate(names)}
     if fault is not None:
-        t, constraint, message = fault
-        if constraint is not None:
-            raise PhysicalFault(message, t, message, result, constraint)
-        raise SimulationError(message, t, message, result)
+        f = _json.loads(fault)
+        if f["constraint"] is not None:
+            raise PhysicalFault(f["message"], f["time"], f["message"], result, f["constraint"])
+        raise SimulationError(f["message"], f["time"], f["message"], result)
     return result
 
 
@@ -239,64 +259,60 @@ def stability_region(model, x, xs, y, ys, set=None, variant=None):
     return np.array(rows, dtype=bool).reshape(len(ys), len(xs))
 
 
-def hopf(model, param, range=None, set=None, samples=40, variant=None):
+# Each analysis below passes its keywords, by the names of the request's
+# fields, to the same request the command line builds from its flags
+# (``samples`` is ``--samples``); an option left at ``None`` takes the
+# request's default (:func:`defaults`).
+
+def hopf(model, param, range=None, set=None, samples=None, variant=None):
     """Hopf points of the equilibrium in ``param`` with the normal form of the
     cycle (``maglev analyze hopf``): the first, the others in ``others``."""
     m = _model(model, variant)
-    return _objects(_native.hopf(m._native, _pairs(set), param, _range(range), int(samples)))
+    return _objects(_native.hopf(m._native, _pairs(set), _request(param=param, range=range, samples=samples)))
 
 
-def floquet(model, forcing="f", param=None, set=None, ignore_constraints=False, nodes=16, check=None, count=6,
+def floquet(model, forcing=None, param=None, set=None, ignore_constraints=None, nodes=None, check=None, count=None,
             variant=None):
     """Floquet multipliers of the periodic response of a forced model, or of
     the orbit of an autonomous one born at its Hopf point in ``param``
     (``maglev analyze floquet``); ``check=N`` adds the finite-difference
     cross-check with N stages."""
     m = _model(model, variant)
-    return _objects(_native.floquet(
-        m._native, _pairs(set), forcing, param, bool(ignore_constraints), int(nodes),
-        None if check is None else int(check), int(count),
-    ))
+    req = _request(forcing=forcing, param=param, ignore_constraints=ignore_constraints, nodes=nodes, check=check,
+                   count=count)
+    return _objects(_native.floquet(m._native, _pairs(set), req))
 
 
-def ihb(model, range, param="f", set=None, points=None, harmonics=6, variant=None):
+def ihb(model, range, param=None, set=None, points=None, harmonics=None, variant=None):
     """Periodic responses along the forcing frequency by harmonic balance
-    (``maglev analyze ihb``)."""
+    (``maglev analyze ihb``); ``range`` (LO, HI) in Hz is required."""
     m = _model(model, variant)
-    r = _range(range)
-    if r is None:
-        raise MaglevError("range (LO, HI) is required")
-    return _objects(_native.ihb(m._native, _pairs(set), param, r, None if points is None else int(points),
-                                int(harmonics)))
+    req = _request(range=range, param=param, points=points, harmonics=harmonics)
+    return _objects(_native.ihb(m._native, _pairs(set), req))
 
 
-def critical_delay(model, delay, range=None, set=None, forcing="f", samples=40, nodes=12, check=None, variant=None):
+def critical_delay(model, delay, range=None, set=None, forcing=None, samples=None, nodes=None, check=None,
+                   variant=None):
     """The delay at which the periodic response (forced model) or the
     equilibrium loses stability (``maglev analyze critical-delay``)."""
     m = _model(model, variant)
-    return _objects(_native.critical_delay(
-        m._native, _pairs(set), delay, _range(range), forcing, int(samples), int(nodes),
-        None if check is None else int(check),
-    ))
+    req = _request(delay=delay, range=range, forcing=forcing, samples=samples, nodes=nodes, check=check)
+    return _objects(_native.critical_delay(m._native, _pairs(set), req))
 
 
-def branch(model, param, range=None, set=None, ignore_constraints=False, nodes=24, variant=None):
+def branch(model, param, range=None, set=None, ignore_constraints=None, nodes=None, variant=None):
     """The branch of periodic orbits from a Hopf point in ``param``
     (``maglev analyze branch``)."""
     m = _model(model, variant)
-    return _objects(_native.branch(m._native, _pairs(set), param, _range(range), bool(ignore_constraints),
-                                   int(nodes)))
+    req = _request(param=param, range=range, ignore_constraints=ignore_constraints, nodes=nodes)
+    return _objects(_native.branch(m._native, _pairs(set), req))
 
 
 def hopf_curve(model, params, range=None, set=None, variant=None):
     """The Hopf curve in two parameters ``params = (p1, p2)`` with the first
     Lyapunov coefficient along it (``maglev analyze hopf-curve``)."""
     m = _model(model, variant)
-    try:
-        p1, p2 = params
-    except (TypeError, ValueError):
-        raise MaglevError(f"params must be two parameter names (P1, P2), not {params!r}") from None
-    return _objects(_native.hopf_curve(m._native, _pairs(set), p1, p2, _range(range)))
+    return _objects(_native.hopf_curve(m._native, _pairs(set), _request(params=params, range=range)))
 
 
 from ._sweep import fmu_sweep, sweep  # noqa: E402

@@ -2,19 +2,25 @@
 //!
 //! A thin shell like the command line: each function resolves the model and
 //! its `set` values as the CLI's `MODEL --set NAME=VALUE` does
-//! ([`Scenario::with_values`]), calls the same library function the CLI
-//! calls (mostly [`maglev::analysis::summary`]) with the GIL released, and
-//! returns the result's JSON serialisation, the one the CLI prints with
-//! `--json`; `maglev/__init__.py` turns it into Python objects. Errors raise
-//! `MaglevError` with the message the CLI prints after `error: `.
+//! ([`Scenario::with_values`]), deserialises the keyword arguments (as JSON)
+//! into the same request of [`maglev::api`] the CLI builds from its flags,
+//! runs it with the GIL released, and returns the result's JSON
+//! serialisation, the one the CLI prints with `--json`;
+//! `maglev/__init__.py` turns it into Python objects. Errors raise
+//! `MaglevError` with the library's message, which names a request field as
+//! Python's keyword (`nodes`) where the CLI shows its flag (`--nodes`).
 
 use pyo3::create_exception;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyBytes;
 
-use maglev::analysis::summary::{self, ModelSummary};
-use maglev::dynamics::dde::{Method, Options, OutputGrid, SimError, Simulator};
+use maglev::api::{
+    self, branch::BranchRequest, critical::CriticalRequest, floquet::FloquetRequest, hopf::HopfRequest,
+    hopf_curve::HopfCurveRequest, ihb::FrequencyRequest, models::ModelSummary, simulate::Fault,
+    simulate::SimulateRequest,
+};
+use maglev::dynamics::dde::SimError;
 use maglev::dynamics::model::Model as _;
 use maglev::dynamics::runtime;
 use maglev::dynamics::scenario::{self, Scenario};
@@ -121,174 +127,120 @@ fn equilibrium(py: Python<'_>, m: &Model, set: Vec<(String, f64)>) -> PyResult<V
     py.detach(|| maglev::analysis::equilibrium::equilibrium(sc.model, &sc.params, &sc.inputs)).map_err(fail)
 }
 
-/// A fault that ended a run early: time, s; the constraint that was
-/// violated (a physical fault) or none (a numerical failure); the message.
-type Fault = (f64, Option<String>, String);
-
-/// A run sampled every `dt` to `stop` (`maglev simulate`): the column names,
-/// the rows as native-endian f64 bytes (time, states, outputs), and the fault
-/// that ended it early, if one did.
+/// A run sampled every `dt` to `stop` (`maglev simulate`; the request's
+/// JSON holds `stop`, `dt`, ...): the column names, the rows as
+/// native-endian f64 bytes (time, states, outputs), and the fault that
+/// ended it early, as JSON, if one did.
 #[pyfunction]
-#[pyo3(signature = (m, set, stop, dt, rtol, atol, rk4, max_rows))]
-#[allow(clippy::too_many_arguments)]
 fn simulate<'py>(
     py: Python<'py>,
     m: &Model,
     set: Vec<(String, f64)>,
-    stop: f64,
-    dt: f64,
-    rtol: f64,
-    atol: f64,
-    rk4: Option<f64>,
-    max_rows: u64,
-) -> PyResult<(Vec<String>, Bound<'py, PyBytes>, Option<Fault>)> {
+    request: &str,
+) -> PyResult<(Vec<String>, Bound<'py, PyBytes>, Option<String>)> {
     let sc = scenario_of(m, &set)?;
+    let req: SimulateRequest = api::from_json(request).map_err(fail)?;
     let info = sc.model.info();
-    let grid = OutputGrid::new(stop, dt, max_rows).map_err(fail)?;
-    let method = match rk4 {
-        Some(step) => Method::Rk4 { step },
-        None => Method::Dopri5,
-    };
-    let opts = Options { method, rtol, atol, ..Options::default() };
+    let steps = req.grid().map_err(fail)?.steps;
     let (rows, fault) = py.detach(|| -> PyResult<(Vec<f64>, Option<Fault>)> {
-        let mut sim = Simulator::new(sc.model, &sc.params, &sc.x0, 0.0, opts).map_err(fail)?;
-        sim.set_inputs(&sc.inputs).map_err(fail)?;
         let width = 1 + info.n_states() + info.outputs.len();
-        let mut rows = Vec::with_capacity(width * (grid.steps + 1));
-        let mut record = |sim: &mut Simulator| {
-            rows.push(sim.time());
-            rows.extend_from_slice(sim.state());
-            rows.extend(sim.outputs());
-        };
-        record(&mut sim);
-        for k in 1..=grid.steps {
-            if let Err(e) = sim.advance(grid.time(k)) {
-                let (t, name) = match &e {
-                    SimError::Constraint { t, name, .. } => (*t, Some(name.to_string())),
-                    SimError::NonFinite { t, .. }
-                    | SimError::StepTooSmall { t, .. }
-                    | SimError::TooManySteps { t, .. } => (*t, None),
-                    SimError::Invalid(_) => (sim.time(), None),
-                };
-                return Ok((rows, Some((t, name, e.to_string()))));
-            }
-            record(&mut sim);
-        }
-        Ok((rows, None))
+        let mut rows = Vec::with_capacity(width * (steps + 1));
+        let run = req
+            .run(&sc, |sim, _| -> Result<(), SimError> {
+                rows.push(sim.time());
+                rows.extend_from_slice(sim.state());
+                rows.extend(sim.outputs());
+                Ok(())
+            })
+            .map_err(fail)?;
+        let fault = run.failure.as_ref().map(|e| Fault::of(e, &run.sim));
+        Ok((rows, fault))
     })?;
     let mut names = vec!["time".to_string()];
     names.extend(info.states.iter().map(|q| q.name.to_string()));
     names.extend(info.outputs.iter().map(|q| q.name.to_string()));
     let bytes: Vec<u8> = rows.iter().flat_map(|v| v.to_ne_bytes()).collect();
+    let fault = fault.map(|f| json(&f)).transpose()?;
     Ok((names, PyBytes::new(py, &bytes), fault))
+}
+
+/// Runs an analysis: the request from its JSON text (the keyword
+/// arguments), in the scenario of `set`, with the GIL released; the
+/// result's JSON.
+fn analyse<R, S>(
+    py: Python<'_>,
+    m: &Model,
+    set: &[(String, f64)],
+    request: &str,
+    run: impl FnOnce(&R, &'static dyn maglev::dynamics::model::Model, &[f64]) -> Result<S, api::AnalysisError> + Send,
+) -> PyResult<String>
+where
+    R: serde::de::DeserializeOwned + Sync,
+    S: serde::Serialize + Send,
+{
+    let sc = scenario_of(m, set)?;
+    let req: R = api::from_json(request).map_err(fail)?;
+    json(&py.detach(|| run(&req, sc.model, &sc.params)).map_err(fail)?)
 }
 
 /// `maglev analyze hopf --json`.
 #[pyfunction]
-fn hopf(
-    py: Python<'_>,
-    m: &Model,
-    set: Vec<(String, f64)>,
-    param: &str,
-    range: Option<(f64, f64)>,
-    samples: usize,
-) -> PyResult<String> {
-    let sc = scenario_of(m, &set)?;
-    json(&py.detach(|| summary::hopf(sc.model, &sc.params, param, range, samples)).map_err(fail)?)
+fn hopf(py: Python<'_>, m: &Model, set: Vec<(String, f64)>, request: &str) -> PyResult<String> {
+    analyse(py, m, &set, request, |r: &HopfRequest, model, p| r.run(model, p))
 }
 
 /// `maglev analyze floquet --json`.
 #[pyfunction]
-#[allow(clippy::too_many_arguments)]
-fn floquet(
-    py: Python<'_>,
-    m: &Model,
-    set: Vec<(String, f64)>,
-    forcing: &str,
-    param: Option<&str>,
-    ignore_constraints: bool,
-    nodes: usize,
-    check: Option<usize>,
-    count: usize,
-) -> PyResult<String> {
-    let sc = scenario_of(m, &set)?;
-    let s =
-        py.detach(|| summary::floquet(sc.model, &sc.params, forcing, param, ignore_constraints, nodes, check, count));
-    json(&s.map_err(fail)?)
+fn floquet(py: Python<'_>, m: &Model, set: Vec<(String, f64)>, request: &str) -> PyResult<String> {
+    analyse(py, m, &set, request, |r: &FloquetRequest, model, p| r.run(model, p))
 }
 
 /// `maglev analyze ihb --json`.
 #[pyfunction]
-fn ihb(
-    py: Python<'_>,
-    m: &Model,
-    set: Vec<(String, f64)>,
-    param: &str,
-    range: (f64, f64),
-    points: Option<usize>,
-    harmonics: usize,
-) -> PyResult<String> {
-    let sc = scenario_of(m, &set)?;
-    let s = py.detach(|| summary::frequency_response(sc.model, &sc.params, param, range, points, harmonics));
-    json(&s.map_err(fail)?)
+fn ihb(py: Python<'_>, m: &Model, set: Vec<(String, f64)>, request: &str) -> PyResult<String> {
+    analyse(py, m, &set, request, |r: &FrequencyRequest, model, p| r.run(model, p))
 }
 
 /// `maglev analyze critical-delay --json`.
 #[pyfunction]
-#[allow(clippy::too_many_arguments)]
-fn critical_delay(
-    py: Python<'_>,
-    m: &Model,
-    set: Vec<(String, f64)>,
-    delay: &str,
-    range: Option<(f64, f64)>,
-    forcing: &str,
-    samples: usize,
-    nodes: usize,
-    check: Option<usize>,
-) -> PyResult<String> {
-    let sc = scenario_of(m, &set)?;
-    let s = py.detach(|| summary::critical_delay(sc.model, &sc.params, delay, range, forcing, samples, nodes, check));
-    json(&s.map_err(fail)?)
+fn critical_delay(py: Python<'_>, m: &Model, set: Vec<(String, f64)>, request: &str) -> PyResult<String> {
+    analyse(py, m, &set, request, |r: &CriticalRequest, model, p| r.run(model, p))
 }
 
 /// `maglev analyze branch --json`.
 #[pyfunction]
-fn branch(
-    py: Python<'_>,
-    m: &Model,
-    set: Vec<(String, f64)>,
-    param: &str,
-    range: Option<(f64, f64)>,
-    ignore_constraints: bool,
-    nodes: usize,
-) -> PyResult<String> {
-    let sc = scenario_of(m, &set)?;
-    let s = py.detach(|| {
-        summary::branch(sc.model, &sc.params, param, range, ignore_constraints, nodes, |_| {}).map(|(s, _)| s)
-    });
-    json(&s.map_err(fail)?)
+fn branch(py: Python<'_>, m: &Model, set: Vec<(String, f64)>, request: &str) -> PyResult<String> {
+    analyse(py, m, &set, request, |r: &BranchRequest, model, p| r.run(model, p, |_| {}).map(|(s, _)| s))
 }
 
 /// `maglev analyze hopf-curve --json`.
 #[pyfunction]
-fn hopf_curve(
-    py: Python<'_>,
-    m: &Model,
-    set: Vec<(String, f64)>,
-    p1: &str,
-    p2: &str,
-    range: Option<(f64, f64)>,
-) -> PyResult<String> {
-    let sc = scenario_of(m, &set)?;
-    json(&py.detach(|| summary::hopf_curve(sc.model, &sc.params, p1, p2, range)).map_err(fail)?)
+fn hopf_curve(py: Python<'_>, m: &Model, set: Vec<(String, f64)>, request: &str) -> PyResult<String> {
+    analyse(py, m, &set, request, |r: &HopfCurveRequest, model, p| r.run(model, p))
+}
+
+/// The default request of the analysis `name` ("hopf", "floquet", "ihb",
+/// "critical_delay", "branch", "hopf_curve", "simulate"), as JSON: the
+/// values the Python functions' `None` options take.
+#[pyfunction]
+fn defaults(name: &str) -> PyResult<String> {
+    match name {
+        "hopf" => json(&HopfRequest::default()),
+        "floquet" => json(&FloquetRequest::default()),
+        "ihb" => json(&FrequencyRequest::default()),
+        "critical_delay" => json(&CriticalRequest::default()),
+        "branch" => json(&BranchRequest::default()),
+        "hopf_curve" => json(&HopfCurveRequest::default()),
+        "simulate" => json(&SimulateRequest::default()),
+        _ => Err(fail(format!("no analysis `{name}`"))),
+    }
 }
 
 /// `maglev analyze stability --json`.
 #[pyfunction]
 fn stability(py: Python<'_>, m: &Model, set: Vec<(String, f64)>) -> PyResult<String> {
     let sc = scenario_of(m, &set)?;
-    json(&py.detach(|| summary::stability(sc.model, &sc.params)))
+    json(&py.detach(|| api::stability::run(sc.model, &sc.params)))
 }
 
 /// The parameter indices of `names`, each a parameter of the model.
@@ -325,7 +277,7 @@ fn stability_points(
                 for (&i, &v) in idx.iter().zip(point) {
                     p[i] = v;
                 }
-                let s = summary::stability(sc.model, &p);
+                let s = api::stability::run(sc.model, &p);
                 let [re, im] = s.rightmost.unwrap_or([f64::NAN, f64::NAN]);
                 (re, im, s.stable)
             })
@@ -367,6 +319,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(branch, m)?)?;
     m.add_function(wrap_pyfunction!(hopf_curve, m)?)?;
     m.add_function(wrap_pyfunction!(stability, m)?)?;
+    m.add_function(wrap_pyfunction!(defaults, m)?)?;
     m.add_function(wrap_pyfunction!(stability_points, m)?)?;
     m.add_function(wrap_pyfunction!(stability_region, m)?)?;
     Ok(())

@@ -103,7 +103,6 @@ def test_a_physical_fault_is_an_exception_with_time_and_reason():
     (lambda: maglev.stability("beam_mode", set={"kq": 1}), ["analyze", "stability", "beam_mode", "--set", "kq=1"]),
     (lambda: maglev.stability("nonesuch"), ["analyze", "stability", "nonesuch"]),
     (lambda: maglev.stability("delayed_pd", variant="x"), ["analyze", "stability", "delayed_pd", "--variant", "x"]),
-    (lambda: maglev.floquet("beam_mode", nodes=100000), ["analyze", "floquet", "beam_mode", "--nodes", "100000"]),
     (lambda: maglev.simulate("beam_mode", 1, dt=2), ["simulate", "beam_mode", "--stop", "1", "--dt", "2"]),
     (lambda: maglev.stability("no/such/file.toml"), ["analyze", "stability", "no/such/file.toml"]),
 ])
@@ -113,6 +112,63 @@ def test_errors_carry_the_cli_message(call, args):
         call()
     assert isinstance(e.value, ValueError)
     assert err.strip().splitlines()[-1] == f"error: {e.value}"
+
+
+# (python call, the same as CLI arguments, the request field the message names)
+NAMED = [
+    (lambda: maglev.floquet("beam_mode", nodes=100000), ["analyze", "floquet", "beam_mode", "--nodes", "100000"],
+     "nodes"),
+    (lambda: maglev.hopf("delayed_pd", "tau", samples=1), ["analyze", "hopf", "delayed_pd", "--param", "tau",
+                                                          "--samples", "1"], "samples"),
+    (lambda: maglev.branch("beam_mode", "kp", range=(5, 1)), ["analyze", "branch", "beam_mode", "--param", "kp",
+                                                              "--range", "5", "1"], "range"),
+    (lambda: maglev.critical_delay("aero_lift", "t_p", check=10**7),
+     ["analyze", "critical-delay", "aero_lift", "--delay", "t_p", "--check", "10000000"], "check"),
+    (lambda: maglev.floquet("delayed_pd", param="tau", set={"tau": 0.047}),
+     ["analyze", "floquet", "delayed_pd", "--param", "tau", "--set", "tau=0.047"], "ignore_constraints"),
+]
+
+
+@pytest.mark.parametrize("call,args,field", NAMED, ids=[f for _, _, f in NAMED])
+def test_errors_name_the_keyword_where_the_cli_names_the_flag(call, args, field):
+    _, err = cli(*args, ok=False)
+    with pytest.raises(maglev.MaglevError) as e:
+        call()
+    message = str(e.value)
+    flag = "--" + field.replace("_", "-")
+    assert "--" not in message and field in message, message
+    assert err.strip().splitlines()[-1] == "error: " + message.replace(field, flag, 1)
+
+
+def test_bad_keywords_are_refused_by_name():
+    with pytest.raises(maglev.MaglevError, match=r"^nodes is not valid: invalid type: string \"many\", expected usize$"):
+        maglev.floquet("aero_lift", nodes="many")
+    with pytest.raises(maglev.MaglevError, match=r"^range = nan is not a finite number$"):
+        maglev.hopf("beam_mode", "kp", range=(float("nan"), 1.0))
+    with pytest.raises(maglev.MaglevError, match=r"^samples is not valid: invalid value: integer `-3`"):
+        maglev.hopf("beam_mode", "kp", samples=-3)
+
+
+@pytest.mark.parametrize("analysis,command", [
+    ("hopf", ["analyze", "hopf"]), ("floquet", ["analyze", "floquet"]), ("ihb", ["analyze", "ihb"]),
+    ("critical_delay", ["analyze", "critical-delay"]), ("branch", ["analyze", "branch"]),
+    ("simulate", ["simulate"]),
+])
+def test_defaults_are_the_cli_defaults(analysis, command):
+    """A keyword left at None takes the value the CLI's flag defaults to."""
+    import re
+    help_text = subprocess.run([str(CLI), *command, "--help"], check=True, capture_output=True, text=True).stdout
+    shown = dict(re.findall(r"--([a-z-]+) <[A-Z_]+> [^\[\n]*\[default: ([^\]]+)\]", help_text))
+    given = maglev.defaults(analysis)
+    assert shown, help_text
+    for flag, text in shown.items():
+        value = given[flag.replace("-", "_")]
+        assert (float(text) == value) if isinstance(value, (int, float)) else (text == value), (flag, text, value)
+
+
+def test_an_unknown_analysis_has_no_defaults():
+    with pytest.raises(maglev.MaglevError, match="no analysis `nonesuch`"):
+        maglev.defaults("nonesuch")
 
 
 def test_nan_and_non_numbers_are_refused_by_name():

@@ -124,8 +124,9 @@ pub struct OrbitPoint {
     pub margin: Option<(f64, usize)>,
 }
 
-/// What happens at a special point.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// What happens at a special point (serialised by its [`name`](SpecialKind::name)).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum SpecialKind {
     /// Fold (saddle-node) of cycles: the parameter turns, a real multiplier passes +1.
     Fold,
@@ -135,6 +136,12 @@ pub enum SpecialKind {
     Torus,
     /// A constraint of the model first fails on the orbit.
     Constraint,
+}
+
+impl std::fmt::Display for SpecialKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
 }
 
 impl SpecialKind {

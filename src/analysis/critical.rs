@@ -98,22 +98,26 @@ pub struct Critical {
     pub evaluations: usize,
 }
 
-/// The smallest delay in `[lo, hi]` (index `delay` into the parameters,
-/// s) at which the response's largest multiplier reaches 1, bracketed on
-/// `samples` equal steps and refined to `tol` (s). `None` when the response
-/// is stable (or unstable) over the whole range.
-#[allow(clippy::too_many_arguments)]
-pub fn critical_delay(
-    model: &dyn Model,
-    p: &[f64],
-    f_index: usize,
-    delay: usize,
-    lo: f64,
-    hi: f64,
-    samples: usize,
-    tol: f64,
-    d: Discretisation,
-) -> Result<Option<Critical>, CriticalError> {
+/// What a critical-delay search looks for: the smallest value of the delay
+/// (index `delay` into the parameters, s) in `range` at which the response
+/// to the forcing frequency (index `forcing`, Hz) loses stability, bracketed
+/// on `samples` equal steps and refined to `tol` (s), with the multipliers
+/// of discretisation `d`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Search {
+    pub forcing: usize,
+    pub delay: usize,
+    pub range: (f64, f64),
+    pub samples: usize,
+    pub tol: f64,
+    pub d: Discretisation,
+}
+
+/// The smallest delay of `search` at which the response's largest
+/// multiplier reaches 1; `None` when the response is stable (or unstable)
+/// over the whole range.
+pub fn critical_delay(model: &dyn Model, p: &[f64], search: &Search) -> Result<Option<Critical>, CriticalError> {
+    let Search { forcing: f_index, delay, range: (lo, hi), samples, tol, d } = *search;
     let evaluations = std::cell::Cell::new(0);
     let g = |tau: f64| -> Result<(f64, Stability), CriticalError> {
         let q = with(p, delay, tau);

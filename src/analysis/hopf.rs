@@ -51,8 +51,9 @@ pub enum HopfError {
     Unresolved { param: String, at: f64, nodes: usize, count: usize, why: String, found: String },
 }
 
-/// Direction of the bifurcation.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// Direction of the bifurcation (serialised by its [`name`](Direction::name)).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Direction {
     /// `l1 < 0`: a stable cycle on the unstable side.
     Supercritical,
@@ -61,6 +62,12 @@ pub enum Direction {
     /// `l1 = 0` (to 1e-10 of |c1|, e.g. a linear model): the cubic normal form
     /// predicts no cycle; the amplitudes and the period slope are NaN.
     Degenerate,
+}
+
+impl std::fmt::Display for Direction {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
 }
 
 impl Direction {

@@ -16,5 +16,4 @@ pub mod ihb;
 pub mod orbit;
 pub mod region;
 pub mod spectrum;
-pub mod summary;
 pub mod winding;

@@ -1,8 +1,10 @@
 //! The subcommands of `maglev`, one module each: a clap `Args` struct with a
 //! `run()` that calls the library and prints its result. No analysis lives
-//! here: what a command computes is a library call (mostly
-//! [`maglev::analysis::summary`]) whose serialisable result the command prints
-//! as a table or, with `--json`, as JSON.
+//! here: a command converts its flags into a request of
+//! [`maglev::api`], runs it, and prints its serialisable result as a table
+//! or, with `--json`, as JSON. A request field is the flag's name without
+//! `--` (`nodes` for `--nodes`): messages naming a field are shown with
+//! the flag ([`flag`]).
 
 pub mod analyze;
 pub mod check;
@@ -54,7 +56,7 @@ pub enum CliError {
     #[error(transparent)]
     Package(#[from] maglev::fmi::package::PackageError),
     #[error(transparent)]
-    Analysis(#[from] maglev::analysis::summary::AnalysisError),
+    Analysis(#[from] maglev::api::AnalysisError),
     #[error(transparent)]
     Chart(#[from] maglev::report::charts::ChartError),
 }
@@ -64,9 +66,15 @@ impl CliError {
     pub fn message(&self) -> String {
         match self {
             CliError::Gen(e) => e.to_string(),
+            CliError::Analysis(e) => format!("error: {}", e.spelt(flag)),
             e => format!("error: {e}"),
         }
     }
+}
+
+/// The flag of a request field: `--ignore-constraints` for `ignore_constraints`.
+pub fn flag(field: &str) -> String {
+    format!("--{}", field.replace('_', "-"))
 }
 
 /// Prints a result as pretty JSON.
@@ -104,4 +112,9 @@ impl ModelArgs {
     pub fn scenario(&self) -> Result<maglev::dynamics::scenario::Scenario, CliError> {
         scenario(&self.model, self.variant.as_deref(), &self.set)
     }
+}
+
+/// `--range LO HI` as the request's `(LO, HI)` (clap gives exactly two values).
+pub fn range(r: &Option<Vec<f64>>) -> Option<(f64, f64)> {
+    r.as_ref().map(|r| (r[0], r[1]))
 }

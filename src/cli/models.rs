@@ -1,6 +1,6 @@
 //! `maglev models`: the built-in models and their variants.
 
-use maglev::analysis::summary::ModelSummary;
+use maglev::api::models::ModelSummary;
 
 use super::{print_json, sayln, CliError};
 

@@ -1,6 +1,7 @@
 //! `maglev simulate`: a model integrated by the method of steps.
 
-use maglev::dynamics::dde::{Method, Options, OutputGrid, Simulator};
+use maglev::api::simulate::{SimulateRequest, MAX_ROWS};
+use maglev::dynamics::dde::Simulator;
 
 use super::{sayln, CliError, ModelArgs};
 
@@ -13,13 +14,13 @@ pub struct Args {
     #[arg(long)]
     pub stop: f64,
     /// Output interval, s.
-    #[arg(long, default_value_t = 1e-3)]
+    #[arg(long, default_value_t = SimulateRequest::default().dt)]
     pub dt: f64,
     /// Relative tolerance of the adaptive Dormand-Prince method.
-    #[arg(long, default_value_t = 1e-6)]
+    #[arg(long, default_value_t = SimulateRequest::default().rtol)]
     pub rtol: f64,
     /// Absolute tolerance (SI units of the states).
-    #[arg(long, default_value_t = 1e-9)]
+    #[arg(long, default_value_t = SimulateRequest::default().atol)]
     pub atol: f64,
     /// Use fixed-step RK4 with this step (s) instead.
     #[arg(long)]
@@ -32,24 +33,20 @@ pub struct Args {
     pub max_rows: u64,
 }
 
-/// Rows a run may print or write unless `--max-rows` says otherwise.
-pub const MAX_ROWS: u64 = 10_000_000;
-
 impl Args {
     pub fn run(&self) -> Result<(), CliError> {
         use std::io::Write;
         let sc = self.model.scenario()?;
-        let model = sc.model;
-        let grid = OutputGrid::new(self.stop, self.dt, self.max_rows)?;
-        let steps = grid.steps;
-        let method = match self.rk4 {
-            Some(step) => Method::Rk4 { step },
-            None => Method::Dopri5,
+        let req = SimulateRequest {
+            stop: self.stop,
+            dt: self.dt,
+            rtol: self.rtol,
+            atol: self.atol,
+            rk4: self.rk4,
+            max_rows: self.max_rows,
         };
-        let opts = Options { method, rtol: self.rtol, atol: self.atol, ..Options::default() };
-        let mut sim = Simulator::new(model, &sc.params, &sc.x0, 0.0, opts)?;
-        sim.set_inputs(&sc.inputs)?;
-        let info = model.info();
+        let steps = req.grid()?.steps;
+        let info = sc.model.info();
         let mut header = vec!["time [s]".to_string()];
         header.extend(info.states.iter().map(|s| format!("{} [{}]", s.name, s.unit)));
         header.extend(info.outputs.iter().map(|s| format!("{} [{}]", s.name, s.unit)));
@@ -89,16 +86,8 @@ impl Args {
             last = r;
             Ok(())
         };
-        record(&mut sim, 0)?;
-        let mut failure = None;
-        for k in 1..=steps {
-            let t = grid.time(k);
-            if let Err(e) = sim.advance(t) {
-                failure = Some(e);
-                break;
-            }
-            record(&mut sim, k)?;
-        }
+        let run = req.run(&sc, &mut record)?;
+        let sim = run.sim;
         if let Some((mut w, path)) = csv {
             w.flush().map_err(|e| CliError::Write(path.clone(), e))?;
             eprintln!("wrote {rows} rows to {path}");
@@ -116,7 +105,7 @@ impl Args {
                 tail.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), r| (a.min(r[j].0), b.max(r[j].1)));
             sayln!("  {h:<28} final {:>14.6e}   last quarter: min {:>14.6e} max {:>14.6e}", last[j], lo, hi);
         }
-        match failure {
+        match run.failure {
             Some(e) => Err(e.into()),
             None => Ok(()),
         }

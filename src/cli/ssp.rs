@@ -3,10 +3,10 @@
 use std::path::Path;
 
 use maglev::dynamics::scenario::{find_model, parse_assignment};
-use maglev::system::vehicle::{self, Class, Options};
+use maglev::system::vehicle::{self, Class, Options, VehicleError};
 
 use super::fmu::BinaryArgs;
-use super::{sayln, CliError};
+use super::{flag, sayln, CliError};
 
 /// Systems of FMUs as SSP 1.0 archives.
 #[derive(clap::Subcommand, Debug)]
@@ -83,9 +83,12 @@ impl Build {
             sets,
             speed: self.speed,
             car_length: self.car_length,
-            stop_time: self.stop,
+            stop: self.stop,
         };
-        let sys = vehicle::vehicle(&opts).map_err(|e| CliError::Usage(e.to_string()))?;
+        let sys = vehicle::vehicle(&opts).map_err(|e| match e {
+            VehicleError::Invalid { field, message } => CliError::Usage(format!("{} {message}", flag(field))),
+            e => CliError::Usage(e.to_string()),
+        })?;
         let path = maglev::system::ssd::write_ssp(&sys, &self.binaries.binaries(), Path::new(&self.out))?;
         sayln!("{}", path.display());
         eprintln!("{}: {} components, {} connections", sys.name, sys.components.len(), sys.connections.len());

@@ -82,7 +82,7 @@ impl OutputGrid {
         let steps = (stop / dt).round();
         if steps > max_rows as f64 {
             return Err(SimError::Invalid(format!(
-                "stop {stop} s with dt {dt:e} s makes {steps:.3e} rows, more than max-rows {max_rows} (raise it to allow)"
+                "stop {stop} s with dt {dt:e} s makes {steps:.3e} rows, more than max_rows = {max_rows} (raise it to allow)"
             )));
         }
         Ok(OutputGrid { stop, dt, steps: steps as usize })

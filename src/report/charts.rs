@@ -19,7 +19,7 @@ pub enum ChartError {
     #[error(transparent)]
     UnknownParam(#[from] crate::dynamics::params::UnknownName),
     #[error(transparent)]
-    Analysis(#[from] crate::analysis::summary::AnalysisError),
+    Analysis(#[from] crate::api::AnalysisError),
 }
 
 fn write(path: &Path, text: &str) -> Result<(), ChartError> {

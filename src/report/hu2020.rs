@@ -11,7 +11,7 @@ use crate::analysis::hopf_curve;
 use crate::analysis::orbit::simulated_cycle;
 use crate::analysis::region::{linspace, stability_region};
 use crate::analysis::spectrum::{self, fmt_num};
-use crate::analysis::summary::AnalysisError;
+use crate::api::AnalysisError;
 use crate::dynamics::models;
 use crate::dynamics::params::with;
 use crate::report::charts::{region_files, ChartError};

@@ -11,7 +11,7 @@ use crate::analysis::orbit::simulated_cycle;
 use crate::analysis::region::Curve;
 use crate::analysis::region::{critical_delay_curve, linspace};
 use crate::analysis::spectrum::{self, fmt_num};
-use crate::analysis::summary::AnalysisError;
+use crate::api::AnalysisError;
 use crate::dynamics::models;
 use crate::report::charts::{curves_csv, curves_svg, ChartError};
 

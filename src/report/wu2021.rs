@@ -11,7 +11,7 @@ use std::path::Path;
 use rayon::prelude::*;
 
 use super::{header, params_with, Report};
-use crate::analysis::critical::{critical_delay, richardson, stability};
+use crate::analysis::critical::{critical_delay, richardson, stability, Search};
 use crate::analysis::floquet::Discretisation;
 use crate::analysis::hopf::Tracker;
 use crate::analysis::orbit::simulated_cycle;
@@ -43,7 +43,9 @@ fn response(m: &dyn Model, p: &[f64]) -> (Option<f64>, bool) {
 }
 
 fn critical(m: &dyn Model, p: &[f64], delay: &str, hi: f64) -> Option<f64> {
-    critical_delay(m, p, index(m, "f"), index(m, delay), 1e-4, hi, 24, 1e-8, CHEB).ok().flatten().map(|c| c.delay)
+    let s =
+        Search { forcing: index(m, "f"), delay: index(m, delay), range: (1e-4, hi), samples: 24, tol: 1e-8, d: CHEB };
+    critical_delay(m, p, &s).ok().flatten().map(|c| c.delay)
 }
 
 /// The model's static terms and characteristic quasi-polynomial for three lift coefficients.
@@ -119,23 +121,15 @@ pub fn table2(out: &mut Report) {
         for (j, f) in [10.0, 20.0].iter().enumerate() {
             let p = base(m, &[("C_L", *cl), ("f", *f)]);
             let (fi, ti) = (index(m, "f"), index(m, "t_p"));
-            let ours = match critical_delay(m, &p, fi, ti, 1e-3, 0.03, 29, 1e-10, CHEB) {
+            let search = |range, samples, d| Search { forcing: fi, delay: ti, range, samples, tol: 1e-10, d };
+            let ours = match critical_delay(m, &p, &search((1e-3, 0.03), 29, CHEB)) {
                 Ok(Some(c)) => {
                     let fd = |n| {
-                        critical_delay(
-                            m,
-                            &p,
-                            fi,
-                            ti,
-                            0.98 * c.delay,
-                            1.02 * c.delay,
-                            1,
-                            1e-10,
-                            Discretisation::FiniteDifference { stages: n },
-                        )
-                        .ok()
-                        .flatten()
-                        .map(|c| c.delay)
+                        let d = Discretisation::FiniteDifference { stages: n };
+                        critical_delay(m, &p, &search((0.98 * c.delay, 1.02 * c.delay), 1, d))
+                            .ok()
+                            .flatten()
+                            .map(|c| c.delay)
                     };
                     let check = match (fd(50), fd(100)) {
                         (Some(a), Some(b)) => format!("{:.6}", richardson(a, b)),

@@ -50,7 +50,7 @@ impl System {
     }
 }
 
-/// Which component class a `--set` value is for.
+/// Which component class a set value (`magnet.kp`) is for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Class {
     Magnet,
@@ -81,12 +81,15 @@ pub struct Options {
     pub speed: f64,
     /// Distance between the centres of neighbouring cars, m.
     pub car_length: f64,
-    pub stop_time: f64,
+    pub stop: f64,
 }
 
 /// Errors in building a vehicle; each names the offending value or connector.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum VehicleError {
+    /// An option (named as the field of [`Options`]) out of its range.
+    #[error("{field} {message}")]
+    Invalid { field: &'static str, message: String },
     #[error("{0}")]
     Argument(String),
     #[error("the {class} model {model} lacks {what} `{name}`, which a vehicle connects (see docs/ssp.md for the connectors)")]
@@ -197,11 +200,11 @@ fn has_output(m: &dyn Model, name: &str) -> bool {
 /// `car<k>_magnet<j>`, `car<k>_track`.
 pub fn vehicle(o: &Options) -> Result<System, VehicleError> {
     if o.cars == 0 || o.cars > 100 {
-        return Err(VehicleError::Argument(format!("--cars {} must lie in [1, 100]", o.cars)));
+        return Err(VehicleError::Invalid { field: "cars", message: format!("= {} must lie in [1, 100]", o.cars) });
     }
-    for (what, v) in [("--speed", o.speed), ("--car-length", o.car_length), ("--stop", o.stop_time)] {
+    for (field, v) in [("speed", o.speed), ("car_length", o.car_length), ("stop", o.stop)] {
         if !(v > 0.0 && v.is_finite()) {
-            return Err(VehicleError::Argument(format!("{what} = {v} must be positive")));
+            return Err(VehicleError::Invalid { field, message: format!("= {v} must be positive") });
         }
     }
     let (mag, body, track) = (o.magnet, o.body, o.track);
@@ -288,7 +291,7 @@ pub fn vehicle(o: &Options) -> Result<System, VehicleError> {
         name: format!("train of {} car{}", o.cars, if o.cars > 1 { "s" } else { "" }),
         components: vec![],
         connections: vec![],
-        stop_time: o.stop_time,
+        stop_time: o.stop,
     };
     for car in 1..=o.cars {
         let b = format!("car{car}_body");

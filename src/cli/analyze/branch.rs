@@ -4,10 +4,11 @@ use std::fmt::Write as _;
 use std::io::IsTerminal as _;
 use std::path::Path;
 
-use maglev::analysis::summary::{self, BranchSummary};
+use maglev::api::branch::{BranchRequest, BranchSummary};
+use maglev::api::AnalysisError;
 use maglev::report::charts::{self, Mark};
 
-use crate::cli::{print_json, sayln, CliError, ModelArgs};
+use crate::cli::{print_json, range, sayln, CliError, ModelArgs};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -25,7 +26,7 @@ pub struct Args {
     #[arg(long)]
     pub ignore_constraints: bool,
     /// Chebyshev nodes of the Floquet collocation (delay models).
-    #[arg(long, default_value_t = 24)]
+    #[arg(long, default_value_t = BranchRequest::default().nodes)]
     pub nodes: usize,
     /// Print JSON instead of a table.
     #[arg(long)]
@@ -41,19 +42,23 @@ pub struct Args {
 impl Args {
     pub fn run(&self) -> Result<(), CliError> {
         let sc = self.model.scenario()?;
-        let range = self.range.as_ref().map(|r| (r[0], r[1]));
         let tty = std::io::stderr().is_terminal();
-        let (s, _) =
-            summary::branch(sc.model, &sc.params, &self.param, range, self.ignore_constraints, self.nodes, |n| {
-                if tty && n % 10 == 0 {
-                    eprint!("\r  {n} orbits");
-                }
-            })?;
+        let req = BranchRequest {
+            param: self.param.clone(),
+            range: range(&self.range),
+            ignore_constraints: self.ignore_constraints,
+            nodes: self.nodes,
+        };
+        let (s, _) = req.run(sc.model, &sc.params, |n| {
+            if tty && n % 10 == 0 {
+                eprint!("\r  {n} orbits");
+            }
+        })?;
         if tty {
             eprint!("\r");
         }
         let info = sc.model.info();
-        let unit = info.params[info.param(&self.param).map_err(summary::AnalysisError::from)?].unit;
+        let unit = info.params[info.param(&self.param).map_err(AnalysisError::from)?].unit;
         if let Some(path) = &self.csv {
             write_csv(Path::new(path), &s)?;
         }

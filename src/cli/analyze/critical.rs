@@ -1,8 +1,9 @@
 //! `maglev analyze critical-delay`: the delay at which a response loses stability.
 
-use maglev::analysis::summary;
+use maglev::api::critical::CriticalRequest;
+use maglev::api::Solution;
 
-use crate::cli::{print_json, sayln, CliError, ModelArgs};
+use crate::cli::{print_json, range, sayln, CliError, ModelArgs};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -15,13 +16,13 @@ pub struct Args {
     #[arg(long, num_args = 2, value_names = ["LO", "HI"])]
     pub range: Option<Vec<f64>>,
     /// The forcing-frequency parameter (Hz) of a forced model.
-    #[arg(long, default_value = "f")]
+    #[arg(long, default_value_t = CriticalRequest::default().forcing)]
     pub forcing: String,
     /// Grid steps that bracket the crossing.
-    #[arg(long, default_value_t = 40)]
+    #[arg(long, default_value_t = CriticalRequest::default().samples)]
     pub samples: usize,
     /// Chebyshev nodes of the collocation.
-    #[arg(long, default_value_t = 12)]
+    #[arg(long, default_value_t = CriticalRequest::default().nodes)]
     pub nodes: usize,
     /// Also find it with the paper's finite differences (N and 2N stages, extrapolated).
     #[arg(long, value_name = "N")]
@@ -34,29 +35,27 @@ impl Args {
     pub fn run(&self) -> Result<(), CliError> {
         let sc = self.model.scenario()?;
         let info = sc.model.info();
-        let range = self.range.as_ref().map(|r| (r[0], r[1]));
         if let Some(n) = self.check {
             eprintln!(
                 "with --check: the critical delay is also found with finite differences, N = {n} and {} stages",
                 2 * n
             );
         }
-        let s = summary::critical_delay(
-            sc.model,
-            &sc.params,
-            &self.delay,
-            range,
-            &self.forcing,
-            self.samples,
-            self.nodes,
-            self.check,
-        )?;
+        let req = CriticalRequest {
+            delay: self.delay.clone(),
+            range: range(&self.range),
+            forcing: self.forcing.clone(),
+            samples: self.samples,
+            nodes: self.nodes,
+            check: self.check,
+        };
+        let s = req.run(sc.model, &sc.params)?;
         if self.json {
             print_json(&s);
             return Ok(());
         }
         let (delay, [lo, hi]) = (&self.delay, s.range);
-        if s.kind == "forced response" {
+        if s.kind == Solution::ForcedResponse {
             match (s.critical, s.multiplier, &s.amplitude) {
                 (Some(c), Some(mu), Some(amp)) => {
                     let first = &info.states[0];

@@ -1,6 +1,7 @@
 //! `maglev analyze floquet`: Floquet multipliers of a periodic solution, two ways.
 
-use maglev::analysis::summary;
+use maglev::api::floquet::FloquetRequest;
+use maglev::api::Solution;
 
 use crate::cli::{print_json, sayln, CliError, ModelArgs};
 
@@ -9,7 +10,7 @@ pub struct Args {
     #[command(flatten)]
     pub model: ModelArgs,
     /// The forcing-frequency parameter (Hz) of a forced model.
-    #[arg(long, default_value = "f")]
+    #[arg(long, default_value_t = FloquetRequest::default().forcing)]
     pub forcing: String,
     /// For an autonomous model: the parameter of the Hopf point the orbit is born at; the orbit
     /// is reached along its branch (see `maglev analyze branch`).
@@ -20,14 +21,14 @@ pub struct Args {
     #[arg(long)]
     pub ignore_constraints: bool,
     /// Chebyshev nodes of the collocation.
-    #[arg(long, default_value_t = 16)]
+    #[arg(long, default_value_t = FloquetRequest::default().nodes)]
     pub nodes: usize,
     /// Cross-check by the paper's finite-difference approximation with this many stages per
     /// delay (also run with twice as many, and extrapolated); most of the run time, so opt-in.
     #[arg(long, value_name = "STAGES", num_args = 0..=1, default_missing_value = "50")]
     pub check: Option<usize>,
     /// How many multipliers to print.
-    #[arg(long, default_value_t = 6)]
+    #[arg(long, default_value_t = FloquetRequest::default().count)]
     pub count: usize,
     #[arg(long)]
     pub json: bool,
@@ -36,22 +37,21 @@ pub struct Args {
 impl Args {
     pub fn run(&self) -> Result<(), CliError> {
         let sc = self.model.scenario()?;
-        let s = summary::floquet(
-            sc.model,
-            &sc.params,
-            &self.forcing,
-            self.param.as_deref(),
-            self.ignore_constraints,
-            self.nodes,
-            self.check,
-            self.count,
-        )?;
+        let req = FloquetRequest {
+            forcing: self.forcing.clone(),
+            param: self.param.clone(),
+            ignore_constraints: self.ignore_constraints,
+            nodes: self.nodes,
+            check: self.check,
+            count: self.count,
+        };
+        let s = req.run(sc.model, &sc.params)?;
         if self.json {
             print_json(&s);
             return Ok(());
         }
         let info = sc.model.info();
-        let what = if s.kind == "orbit" { "periodic orbit" } else { "periodic response" };
+        let what = if s.kind == Solution::Orbit { "periodic orbit" } else { "periodic response" };
         sayln!(
             "Floquet multipliers of the {what} of {} (period {:.6} s, {} harmonics):",
             info.full_name(),

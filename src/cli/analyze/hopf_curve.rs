@@ -2,10 +2,10 @@
 
 use std::path::Path;
 
-use maglev::analysis::summary::{self, HopfCurveSummary};
+use maglev::api::hopf_curve::{HopfCurveRequest, HopfCurveSummary};
 use maglev::report::charts;
 
-use crate::cli::{print_json, sayln, CliError, ModelArgs};
+use crate::cli::{print_json, range, sayln, CliError, ModelArgs};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -28,8 +28,9 @@ pub struct Args {
 impl Args {
     pub fn run(&self) -> Result<(), CliError> {
         let sc = self.model.scenario()?;
-        let range = self.range.as_ref().map(|r| (r[0], r[1]));
-        let s = summary::hopf_curve(sc.model, &sc.params, &self.params[0], &self.params[1], range)?;
+        let req =
+            HopfCurveRequest { params: (self.params[0].clone(), self.params[1].clone()), range: range(&self.range) };
+        let s = req.run(sc.model, &sc.params)?;
         let info = sc.model.info();
         let unit = |name: &str| info.param(name).map(|i| info.params[i].unit).unwrap_or("");
         if let Some(path) = &self.svg {

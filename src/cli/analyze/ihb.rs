@@ -1,6 +1,6 @@
 //! `maglev analyze ihb`: the periodic response along the forcing frequency.
 
-use maglev::analysis::summary;
+use maglev::api::ihb::FrequencyRequest;
 
 use crate::cli::{print_json, sayln, CliError, ModelArgs};
 
@@ -9,7 +9,7 @@ pub struct Args {
     #[command(flatten)]
     pub model: ModelArgs,
     /// The frequency parameter (Hz), swept over --range.
-    #[arg(long, default_value = "f")]
+    #[arg(long, default_value_t = FrequencyRequest::default().param)]
     pub param: String,
     #[arg(long, num_args = 2, value_names = ["LO", "HI"])]
     pub range: Vec<f64>,
@@ -19,7 +19,7 @@ pub struct Args {
     pub points: Option<usize>,
     /// Harmonics per state (with arc-length continuation: the first number tried, raised until
     /// the largest response changes by less than 1e-6 with two more).
-    #[arg(long, default_value_t = 6)]
+    #[arg(long, default_value_t = FrequencyRequest::default().harmonics)]
     pub harmonics: usize,
     #[arg(long)]
     pub json: bool,
@@ -28,11 +28,16 @@ pub struct Args {
 impl Args {
     pub fn run(&self) -> Result<(), CliError> {
         let sc = self.model.scenario()?;
-        let range = match self.range[..] {
-            [lo, hi] => (lo, hi),
-            _ => return Err(CliError::Usage("--range LO HI is required".into())),
+        let req = FrequencyRequest {
+            param: self.param.clone(),
+            range: match self.range[..] {
+                [lo, hi] => Some((lo, hi)),
+                _ => None,
+            },
+            points: self.points,
+            harmonics: self.harmonics,
         };
-        let r = summary::frequency_response(sc.model, &sc.params, &self.param, range, self.points, self.harmonics)?;
+        let r = req.run(sc.model, &sc.params)?;
         if self.json {
             print_json(&r);
             return Ok(());

@@ -1,7 +1,5 @@
 //! `maglev analyze stability`: the rightmost characteristic root of the equilibrium.
 
-use maglev::analysis::summary;
-
 use crate::cli::{print_json, sayln, CliError, ModelArgs};
 
 #[derive(clap::Args, Debug)]
@@ -16,7 +14,7 @@ pub struct Args {
 impl Args {
     pub fn run(&self) -> Result<(), CliError> {
         let sc = self.model.scenario()?;
-        let s = summary::stability(sc.model, &sc.params);
+        let s = maglev::api::stability::run(sc.model, &sc.params);
         if self.json {
             print_json(&s);
             return Ok(());

@@ -1,0 +1,25 @@
+//! The stability of the equilibrium at one set of parameters (`maglev
+//! analyze stability`, `maglev.stability`, every stability chart and sweep).
+
+use serde::Serialize;
+
+use super::pair;
+use crate::analysis::region;
+use crate::dynamics::model::Model;
+
+/// The equilibrium's verdict by its rightmost characteristic root
+/// ([`region::rightmost`]).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct StabilitySummary {
+    /// The rightmost characteristic root `[re, im]`, 1/s and rad/s; `None`
+    /// where the equilibrium does not exist.
+    pub rightmost: Option<[f64; 2]>,
+    /// Whether the rightmost root lies in the open left half-plane.
+    pub stable: bool,
+}
+
+/// The stability of the equilibrium of `model` at parameters `p`.
+pub fn run(model: &dyn Model, p: &[f64]) -> StabilitySummary {
+    let r = region::rightmost(model, p);
+    StabilitySummary { rightmost: r.as_ref().map(|r| pair(r.lambda)), stable: r.is_some_and(|r| r.lambda.re < 0.0) }
+}
