@@ -4,7 +4,7 @@
 //! - 100 orbits of beam_mode (k_d = 100) and of delayed_pd (paper variant,
 //!   constraints ignored) by `branch::from_hopf` (pseudo-arc-length, harmonics
 //!   adapted), without and with Floquet multipliers, against
-//!   `ihb::branch` (the amplitude stepped in 100 equal increments to the same
+//!   `harmonic::branch` (the amplitude stepped in 100 equal increments to the same
 //!   final amplitude, fixed harmonics, no multipliers), which is how orbits
 //!   were continued before;
 //! - a Hopf curve of about 200 points: beam_mode in (k_p, k_d) against the
@@ -17,9 +17,9 @@
 use std::time::Instant;
 
 use maglev::analysis::branch::{self, from_hopf};
+use maglev::analysis::harmonic;
 use maglev::analysis::hopf::{HopfPoint, Tracker};
 use maglev::analysis::hopf_curve;
-use maglev::analysis::ihb;
 use maglev::analysis::region::{critical_delay_curve, linspace, stability_region};
 use maglev::dynamics::model::Model;
 use maglev::dynamics::models;
@@ -57,14 +57,14 @@ fn orbits(m: &'static dyn Model, p: &[f64], name: &str, range: (f64, f64), ignor
     let a_end = last.response.coefficients[s][1].hypot(last.response.coefficients[s][last.response.harmonics + 1]);
     let a0 = b.points[0].response.coefficients[s][1];
     let amps = linspace(a0, a_end, 100);
-    let (t_old, old) = best_of(3, || ihb::branch(m, &h, s, &amps, 7));
+    let (t_old, old) = best_of(3, || harmonic::branch(m, &h, s, &amps, 7));
     let reached = match &old {
         Ok(v) => format!("all 100 orbits, last at {} = {:.6}", name, v.last().unwrap().param),
         Err(e) => format!("failed: {e}"),
     };
     println!(
         "{:<22} 100 orbits to {name} = {:.6} (N up to {}): arc-length {:>8.1} ms, with multipliers {:>8.1} ms; \
-         amplitude stepping (ihb::branch, N = 7) {:>8.1} ms ({reached}); ratio old/new {:.2}",
+         amplitude stepping (harmonic::branch, N = 7) {:>8.1} ms ({reached}); ratio old/new {:.2}",
         m.info().full_name(),
         last.param,
         last.response.harmonics,

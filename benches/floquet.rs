@@ -10,7 +10,7 @@
 use std::time::{Duration, Instant};
 
 use maglev::analysis::floquet::{Discretisation, PeriodicSystem};
-use maglev::analysis::ihb;
+use maglev::analysis::harmonic;
 use maglev::dynamics::models;
 
 fn best<T>(reps: usize, mut f: impl FnMut() -> T) -> (Duration, T) {
@@ -39,7 +39,7 @@ fn main() {
     );
     for tp in [0.009, 0.0105] {
         let p = m.info().params_with(&[("H", 25000.0), ("f", 10.0), ("t_p", tp)]).unwrap();
-        let (t_ihb, r) = best(5, || ihb::converged(m, &p, omega, 1e-9, 24).expect("the response exists"));
+        let (t_ihb, r) = best(5, || harmonic::converged(m, &p, omega, 1e-9, 24).expect("the response exists"));
         let sys = PeriodicSystem::of(m, &p, &r);
         let (t_cheb, rho_c) = best(5, || {
             sys.multipliers(Discretisation::Chebyshev { nodes: 12 }).expect("multipliers").spectral_radius()
@@ -74,7 +74,7 @@ fn main() {
     println!("\nshort delays, Chebyshev 12 nodes: RK4 at its stable step against Radau IIA (what Auto picks)");
     for tp in [1e-4, 5e-4] {
         let p = m.info().params_with(&[("H", 25000.0), ("f", 10.0), ("t_p", tp)]).unwrap();
-        let r = ihb::converged(m, &p, omega, 1e-9, 24).expect("the response exists");
+        let r = harmonic::converged(m, &p, omega, 1e-9, 24).expect("the response exists");
         let sys = PeriodicSystem::of(m, &p, &r);
         let d = Discretisation::Chebyshev { nodes: 12 };
         let (t_rk, a) = best(3, || sys.multipliers_by(d, Integrator::Rk4).expect("multipliers"));

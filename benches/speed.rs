@@ -11,9 +11,9 @@
 use std::time::Instant;
 
 use maglev::analysis::floquet::{Discretisation, PeriodicSystem};
+use maglev::analysis::harmonic;
 use maglev::analysis::hopf::Tracker;
 use maglev::analysis::hopf_curve;
-use maglev::analysis::ihb;
 use maglev::analysis::region::{critical_delay_curve, linspace, stability_region};
 use maglev::api::critical::CriticalRequest;
 use maglev::api::floquet::FloquetRequest;
@@ -132,7 +132,7 @@ fn main() {
     let omega = 2.0 * std::f64::consts::PI * 10.0;
     let p = aero.info().params_with(&[("H", 25000.0), ("f", 10.0), ("t_p", 0.005)]).expect("parameters");
     let (now, rho) = best(10, || {
-        let r = ihb::converged(aero, &p, omega, 1e-9, 24).expect("the response exists");
+        let r = harmonic::converged(aero, &p, omega, 1e-9, 24).expect("the response exists");
         let sys = PeriodicSystem::of(aero, &p, &r);
         let m = sys.multipliers(Discretisation::Chebyshev { nodes: 12 }).expect("multipliers");
         m.spectral_radius()

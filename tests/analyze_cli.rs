@@ -107,7 +107,7 @@ fn ihb_sweep_json_and_agreement_with_the_library() {
     // the 10 Hz point equals the converged harmonic balance of tests/ihb.rs
     let m = maglev::dynamics::models::find("aero_lift", Some("paper")).unwrap();
     let p = m.info().params_with(&[("H", 25000.0), ("t_p", 0.004)]).unwrap();
-    let r = maglev::analysis::ihb::converged(m, &p, 2.0 * std::f64::consts::PI * 10.0, 1e-8, 12).unwrap();
+    let r = maglev::analysis::harmonic::converged(m, &p, 2.0 * std::f64::consts::PI * 10.0, 1e-8, 12).unwrap();
     let a = pts[1]["amplitude"]["s"].as_f64().unwrap();
     assert!((a - r.amplitude[0]).abs() < 1e-6 * a, "{a} vs {}", r.amplitude[0]);
     let (ok, _, err) = maglev(&["analyze", "ihb", "aero_lift", "--range", "12", "8"]);

@@ -5,23 +5,23 @@
 //! simulation.
 
 use maglev::analysis::floquet::{Discretisation, PeriodicSystem};
-use maglev::analysis::ihb;
+use maglev::analysis::harmonic;
 use maglev::analysis::spectrum::{Linearization, SpectrumOptions};
 use maglev::dynamics::model::C64;
 use maglev::dynamics::models;
 
 const F: f64 = 10.0;
 
-fn response(set: &[(&str, f64)]) -> (Vec<f64>, ihb::Response) {
+fn response(set: &[(&str, f64)]) -> (Vec<f64>, harmonic::Response) {
     let m = models::find("aero_lift", Some("paper")).unwrap();
     let mut s = vec![("f", F)];
     s.extend_from_slice(set);
     let p = m.info().params_with(&s).unwrap();
-    let r = ihb::converged(m, &p, 2.0 * std::f64::consts::PI * F, 1e-10, 16).unwrap();
+    let r = harmonic::converged(m, &p, 2.0 * std::f64::consts::PI * F, 1e-10, 16).unwrap();
     (p, r)
 }
 
-fn system<'a>(p: &[f64], r: &'a ihb::Response) -> PeriodicSystem<'a> {
+fn system<'a>(p: &[f64], r: &'a harmonic::Response) -> PeriodicSystem<'a> {
     let m = models::find("aero_lift", Some("paper")).unwrap();
     PeriodicSystem::of(m, p, r)
 }

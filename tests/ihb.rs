@@ -1,7 +1,7 @@
 //! Harmonic balance of aero_lift against long direct simulation (Wu et al.
 //! 2021, Fig. 2: k_p = 2000, k_d = 20, f = 10 Hz, a range of t_p, H = 25 kN).
 
-use maglev::analysis::ihb;
+use maglev::analysis::harmonic;
 use maglev::dynamics::dde::{Options, Simulator};
 use maglev::dynamics::models;
 
@@ -17,7 +17,7 @@ fn gamma_shifts_the_basis() {
         nalgebra::DMatrix::from_row_slice(1, 2 * n + 1, &v)
     };
     let lhs = c(theta - phi);
-    let rhs = c(theta) * ihb::gamma(n, phi);
+    let rhs = c(theta) * harmonic::gamma(n, phi);
     assert!((lhs - rhs).amax() < 1e-15);
 }
 
@@ -28,7 +28,7 @@ fn wu2021_ihb_amplitude_equals_simulation_within_1_percent() {
     for tp in [0.001, 0.004, 0.007] {
         let p =
             m.info().params_with(&[("H", 25000.0), ("f", 10.0), ("t_p", tp), ("kp", 2000.0), ("kd", 20.0)]).unwrap();
-        let r = ihb::converged(m, &p, omega, 1e-8, 12).unwrap_or_else(|e| panic!("t_p = {tp}: {e}"));
+        let r = harmonic::converged(m, &p, omega, 1e-8, 12).unwrap_or_else(|e| panic!("t_p = {tp}: {e}"));
         let x0 = m.equilibrium_point(&m.pd(&p));
         let mut sim =
             Simulator::new(m, &p, &x0, 0.0, Options { rtol: 1e-9, atol: 1e-12, ..Options::default() }).unwrap();
@@ -85,7 +85,8 @@ fn arc_length_goes_round_the_fold_of_the_resonance() {
     let m = models::find("aero_lift", Some("paper")).unwrap();
     let fi = m.info().param_index("f").unwrap();
     let p = m.info().params_with(&[("H", 900.0), ("t_p", 0.008)]).unwrap();
-    let tr = ihb::trace(m, &p, fi, 0.5, 4.0, ihb::TraceOptions { harmonics: 10, ..Default::default() }).unwrap();
+    let tr =
+        harmonic::trace(m, &p, fi, 0.5, 4.0, harmonic::TraceOptions { harmonics: 10, ..Default::default() }).unwrap();
     let turns: Vec<usize> = (1..tr.len() - 1)
         .filter(|&k| (tr[k].frequency - tr[k - 1].frequency) * (tr[k + 1].frequency - tr[k].frequency) < 0.0)
         .collect();
@@ -105,7 +106,8 @@ fn arc_length_goes_round_the_fold_of_the_resonance() {
     let mut found = Vec::new();
     for w in tr.windows(2) {
         if (w[0].frequency - fs) * (w[1].frequency - fs) <= 0.0 {
-            let r = ihb::solve(m, &q, 2.0 * std::f64::consts::PI * fs, 10, Some(&w[0].response.coefficients)).unwrap();
+            let r =
+                harmonic::solve(m, &q, 2.0 * std::f64::consts::PI * fs, 10, Some(&w[0].response.coefficients)).unwrap();
             let mu = PeriodicSystem::of(m, &q, &r).multipliers(Discretisation::Chebyshev { nodes: 12 }).unwrap();
             println!("  amplitude {:.6e} m, multipliers {:.4} {:.4}", r.amplitude[0], mu.values[0], mu.values[1]);
             found.push((r, mu));
@@ -142,10 +144,11 @@ fn arc_length_equals_natural_continuation_without_folds() {
     let m = models::find("aero_lift", Some("paper")).unwrap();
     let fi = m.info().param_index("f").unwrap();
     let p = m.info().params_with(&[("H", 25000.0), ("t_p", 0.002)]).unwrap();
-    let tr = ihb::trace(m, &p, fi, 5.0, 25.0, ihb::TraceOptions { harmonics: 6, ..Default::default() }).unwrap();
+    let tr =
+        harmonic::trace(m, &p, fi, 5.0, 25.0, harmonic::TraceOptions { harmonics: 6, ..Default::default() }).unwrap();
     assert!(tr.windows(2).all(|w| w[1].frequency > w[0].frequency));
     let fs: Vec<f64> = tr.iter().map(|s| s.frequency).filter(|&f| f <= 25.0).collect();
-    let sw = ihb::sweep(m, &p, fi, &fs, 6).unwrap();
+    let sw = harmonic::sweep(m, &p, fi, &fs, 6).unwrap();
     for (a, b) in tr.iter().zip(&sw) {
         assert!(
             (a.response.amplitude[0] - b.response.amplitude[0]).abs() < 1e-9 * b.response.amplitude[0],
@@ -163,11 +166,19 @@ fn traced_harmonics_are_converged() {
     let m = models::find("aero_lift", Some("paper")).unwrap();
     let fi = m.info().param_index("f").unwrap();
     let p = m.info().params_with(&[("H", 25000.0), ("t_p", 0.002)]).unwrap();
-    let tr =
-        ihb::trace_converged(m, &p, fi, 5.0, 25.0, 1e-7, 24, ihb::TraceOptions { harmonics: 1, ..Default::default() })
-            .unwrap();
+    let tr = harmonic::trace_converged(
+        m,
+        &p,
+        fi,
+        5.0,
+        25.0,
+        1e-7,
+        24,
+        harmonic::TraceOptions { harmonics: 1, ..Default::default() },
+    )
+    .unwrap();
     let q = m.info().params_with(&[("H", 25000.0), ("t_p", 0.002), ("f", 5.0)]).unwrap();
-    let r = ihb::converged(m, &q, 2.0 * std::f64::consts::PI * 5.0, 1e-10, 24).unwrap();
+    let r = harmonic::converged(m, &q, 2.0 * std::f64::consts::PI * 5.0, 1e-10, 24).unwrap();
     println!(
         "trace: {} harmonics, {:.9e} m; converged: {} harmonics, {:.9e} m",
         tr[0].response.harmonics, tr[0].response.amplitude[0], r.harmonics, r.amplitude[0]

@@ -70,7 +70,7 @@ fn wang2007_delay_cycles_match_the_normal_form_and_are_stable() {
     let p = m.info().default_params();
     let h = Tracker::new(m, &p, "tau").unwrap().crossings(0.001, 0.1, 20).unwrap().remove(0);
     let amps = [5e-5, 2e-4, 1e-3, 2e-3, 5e-3];
-    let b = maglev::analysis::ihb::branch(m, &h, 0, &amps, 7).unwrap();
+    let b = maglev::analysis::harmonic::branch(m, &h, 0, &amps, 7).unwrap();
     for pt in &b {
         let dmu = pt.param - h.critical;
         assert!(dmu > 0.0, "supercritical: the cycles exist above tau_c");
@@ -135,7 +135,7 @@ fn hu2020_harmonic_balance_branch_equals_shooting() {
     let state = 2;
     // first-harmonic amplitude of the gap state for k_p - k_p0 of about 1 and 4
     let amps = [h.amplitude[state] * 1.0, h.amplitude[state] * 2.0];
-    let b = maglev::analysis::ihb::branch(m, &h, state, &amps, 9).unwrap();
+    let b = maglev::analysis::harmonic::branch(m, &h, state, &amps, 9).unwrap();
     for pt in &b {
         let p = m.info().params_with(&[("kd", 100.0), ("kp", pt.param)]).unwrap();
         let x_eq = m.equilibrium_point(&m.pd(&p));
@@ -180,7 +180,7 @@ fn subcritical_branches_are_unstable() {
         // far enough from the Hopf point that the radial multiplier stands 2e-4 clear of 1
         let dmu = 1e-4 / (h.dlambda.re.abs() * h.period);
         let amp = h.amplitude[state] * dmu.sqrt();
-        let b = maglev::analysis::ihb::branch(m, &h, state, &[amp / 8.0, amp], 7)
+        let b = maglev::analysis::harmonic::branch(m, &h, state, &[amp / 8.0, amp], 7)
             .unwrap_or_else(|e| panic!("{name}: {e} (amplitude {amp}, state {state}, dmu {dmu})"));
         for pt in &b {
             let dmu = pt.param - h.critical;

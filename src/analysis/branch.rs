@@ -1,7 +1,7 @@
 //! Branches of periodic orbits of autonomous models (ODE or delay) in one
 //! parameter, from a Hopf point, far from it.
 //!
-//! Discretisation: harmonic balance ([`crate::analysis::ihb`]), every state a
+//! Discretisation: harmonic balance ([`crate::analysis::harmonic`]), every state a
 //! Fourier series of `N` harmonics, the frequency `omega` and the parameter
 //! `mu` unknown, the phase fixed by a zero sine coefficient of the first
 //! harmonic of one state. The curve `(A, omega, mu)` is followed by
@@ -31,8 +31,8 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::analysis::continuation::{self, Curve, Evaluation, Flow, Options as StepOptions};
 use crate::analysis::floquet::{Discretisation, FloquetError, PeriodicSystem};
+use crate::analysis::harmonic::{self, Balance, Extra, IhbError, Response};
 use crate::analysis::hopf::HopfPoint;
-use crate::analysis::ihb::{self, Balance, Extra, IhbError, Response};
 use crate::dynamics::model::{Model, C64};
 use crate::dynamics::params::with;
 
@@ -249,7 +249,7 @@ impl OrbitCurve<'_, '_> {
     fn pack(&self, a: &[DVector<f64>], omega: f64, mu: f64) -> DVector<f64> {
         let m = self.unknowns();
         let mut y = DVector::<f64>::zeros(m + 2);
-        y.rows_mut(0, m).copy_from(&ihb::flat(a));
+        y.rows_mut(0, m).copy_from(&harmonic::flat(a));
         y[m] = omega;
         y[m + 1] = mu;
         y
@@ -258,7 +258,7 @@ impl OrbitCurve<'_, '_> {
     fn unpack(&self, y: &DVector<f64>) -> (Vec<DVector<f64>>, f64, f64) {
         let m = self.unknowns();
         let nb = self.bal.nb();
-        (ihb::unflat(&y.rows(0, m).into_owned(), m / nb, nb), y[m], y[m + 1])
+        (harmonic::unflat(&y.rows(0, m).into_owned(), m / nb, nb), y[m], y[m + 1])
     }
 
     fn phase_index(&self) -> usize {
@@ -284,9 +284,9 @@ impl Curve for OrbitCurve<'_, '_> {
         let mut j = DMatrix::<f64>::zeros(m + 1, m + 2);
         j.view_mut((0, 0), (m, m)).copy_from(&e.jac);
         let hw = 1e-6 * omega.abs().max(1.0);
-        j.set_column(m, &extend(ihb::column(&self.bal, &q, omega, &a, Extra::Omega { forcing: None }, hw)));
+        j.set_column(m, &extend(harmonic::column(&self.bal, &q, omega, &a, Extra::Omega { forcing: None }, hw)));
         let hm = 1e-6 * mu.abs().max(1e-6 * self.mu_scale).max(1e-12);
-        j.set_column(m + 1, &extend(ihb::column(&self.bal, &q, omega, &a, Extra::Param(self.index), hm)));
+        j.set_column(m + 1, &extend(harmonic::column(&self.bal, &q, omega, &a, Extra::Param(self.index), hm)));
         j[(m, self.phase_index())] = 1.0;
         Some(Evaluation { residual, jacobian: j, tolerance: 1e-11 * e.scale.max(1e-300) })
     }
@@ -295,7 +295,7 @@ impl Curve for OrbitCurve<'_, '_> {
     fn scales(&self, y: &DVector<f64>) -> DVector<f64> {
         let (a, omega, _) = self.unpack(y);
         let mut sc = DVector::<f64>::zeros(y.len());
-        ihb::coefficient_scales(&a, &mut sc);
+        harmonic::coefficient_scales(&a, &mut sc);
         let m = self.unknowns();
         sc[m] = omega.abs().max(1e-300);
         sc[m + 1] = self.mu_scale;
@@ -431,10 +431,13 @@ pub fn from_hopf(
         let bal = Balance::new(model, n);
         let nb = bal.nb();
         let amp = hopf.amplitude[state] * d.sqrt();
-        let a: Vec<DVector<f64>> =
-            ihb::hopf_guess(hopf, state, amp, n).coefficients.iter().map(|c| DVector::from_column_slice(c)).collect();
+        let a: Vec<DVector<f64>> = harmonic::hopf_guess(hopf, state, amp, n)
+            .coefficients
+            .iter()
+            .map(|c| DVector::from_column_slice(c))
+            .collect();
         let mu = hopf.critical + if hopf.above { d } else { -d };
-        let (a, omega, q) = ihb::solve_free(
+        let (a, omega, q) = harmonic::solve_free(
             &bal,
             &with(&p, index, mu),
             a,
@@ -455,7 +458,7 @@ pub fn from_hopf(
     for _ in 0..6 {
         let moved = match (
             at_rest,
-            margin(model, &with(&p, index, first.mu), &ihb::finish(model, first.omega, n, first.a.clone())),
+            margin(model, &with(&p, index, first.mu), &harmonic::finish(model, first.omega, n, first.a.clone())),
         ) {
             (Some((g0, _)), Some((g, _))) => g < 0.9 * g0,
             _ => false,
@@ -466,7 +469,7 @@ pub fn from_hopf(
         d /= 100.0;
         first = solve_first(n, d)?;
     }
-    while tail(&ihb::finish(model, first.omega, n, first.a.clone())) > opts.tail && n < opts.max_harmonics {
+    while tail(&harmonic::finish(model, first.omega, n, first.a.clone())) > opts.tail && n < opts.max_harmonics {
         n = (n + n / 2).min(opts.max_harmonics);
         first = solve_first(n, d)?;
     }
@@ -502,7 +505,7 @@ pub fn from_hopf(
         let mut seen: Vec<(Response, Option<(f64, usize)>)> = Vec::new();
         let (points, failed) = continuation::follow_partial(&curve, start, &towards, copts, |y| {
             let (a, omega, mu) = curve.unpack(y);
-            let r = ihb::finish(model, omega, n, a);
+            let r = harmonic::finish(model, omega, n, a);
             let g = margin(model, &with(&p, index, mu), &r);
             let flow = if tail(&r) > opts.tail {
                 more_harmonics = true;
@@ -548,9 +551,9 @@ pub fn from_hopf(
             if let Some(o) = &orientation {
                 let m_old = dim - 2;
                 let ns = model.info().n_states();
-                let a_o = ihb::unflat(&o.rows(0, m_old).into_owned(), ns, 2 * n + 1);
+                let a_o = harmonic::unflat(&o.rows(0, m_old).into_owned(), ns, 2 * n + 1);
                 let mut y = DVector::<f64>::zeros(ns * (2 * n_new + 1) + 2);
-                y.rows_mut(0, ns * (2 * n_new + 1)).copy_from(&ihb::flat(&pad_to(&a_o, n, n_new)));
+                y.rows_mut(0, ns * (2 * n_new + 1)).copy_from(&harmonic::flat(&pad_to(&a_o, n, n_new)));
                 let len = y.len();
                 y[len - 2] = o[m_old];
                 y[len - 1] = o[m_old + 1];
@@ -689,7 +692,7 @@ impl Family<'_> {
             }
             a[state][1] = amp;
             a[state][n + 1] = 0.0;
-            let (a, omega, q) = ihb::solve_free(
+            let (a, omega, q) = harmonic::solve_free(
                 &bal,
                 &with(p, index, from.mu),
                 a,
@@ -747,7 +750,7 @@ fn analyse_all(
         let (response, margin) = match &raw.seen {
             Some((r, g)) => (r.clone(), *g),
             None => {
-                let r = ihb::finish(model, raw.omega, raw.n, raw.a.clone());
+                let r = harmonic::finish(model, raw.omega, raw.n, raw.a.clone());
                 let g = margin(model, &q, &r);
                 (r, g)
             }
@@ -833,8 +836,9 @@ impl Family<'_> {
     /// (inside) and `b` (outside): the parameter and the period.
     fn constraint_crossing(&self, a: &Raw, b: &Raw) -> Option<(f64, f64)> {
         let (model, p, index) = (self.model, self.p, self.index);
-        let g =
-            |r: &Raw| margin(model, &with(p, index, r.mu), &ihb::finish(model, r.omega, r.n, r.a.clone())).map(|m| m.0);
+        let g = |r: &Raw| {
+            margin(model, &with(p, index, r.mu), &harmonic::finish(model, r.omega, r.n, r.a.clone())).map(|m| m.0)
+        };
         let r = self.zero_between(a, b, g)?;
         Some((r.mu, 2.0 * std::f64::consts::PI / r.omega))
     }
@@ -862,7 +866,7 @@ impl Family<'_> {
         let nb = bal.nb();
         let q = with(p, index, target);
         let (a, omega, _) =
-            ihb::solve_free(&bal, &q, near.a.clone(), near.omega, &[state * nb + near.n + 1], None).ok()?;
+            harmonic::solve_free(&bal, &q, near.a.clone(), near.omega, &[state * nb + near.n + 1], None).ok()?;
         Some(Raw { mu: target, a, omega, n: near.n, seen: None })
     }
 }

@@ -4,7 +4,7 @@
 //! Table 2).
 //!
 //! At every trial delay the response is recomputed by harmonic balance
-//! ([`crate::analysis::ihb::converged`]) and its multipliers by [`crate::analysis::floquet`]; the
+//! ([`crate::analysis::harmonic::converged`]) and its multipliers by [`crate::analysis::floquet`]; the
 //! crossing of `|mu|_max = 1` is bracketed on a grid and then refined by the
 //! Illinois variant of regula falsi. The grid's verdicts, which need only
 //! their sign, come from a coarse collocation wherever two coarse
@@ -12,7 +12,7 @@
 //! the full discretisation's.
 
 use crate::analysis::floquet::{Discretisation, FloquetError, Multipliers, PeriodicSystem};
-use crate::analysis::ihb::{self, IhbError, Response};
+use crate::analysis::harmonic::{self, IhbError, Response};
 use crate::dynamics::model::Model;
 use crate::dynamics::params::with;
 
@@ -57,7 +57,7 @@ fn response(model: &dyn Model, p: &[f64], f_index: usize) -> Result<Response, Cr
         return Err(CriticalError::Frequency(f));
     }
     let omega = 2.0 * std::f64::consts::PI * f;
-    ihb::converged(model, p, omega, 1e-9, 24).map_err(|source| CriticalError::Response {
+    harmonic::converged(model, p, omega, 1e-9, 24).map_err(|source| CriticalError::Response {
         name: model.info().params[f_index].name.to_string(),
         value: f,
         source,

@@ -10,8 +10,8 @@ use super::{around, floquet_sizes, nearest_hopf, pairs, AnalysisError, Hint, Sol
 use crate::analysis::branch::{self, End, OrbitPoint};
 use crate::analysis::critical;
 use crate::analysis::floquet::{Discretisation, Multipliers, PeriodicSystem};
+use crate::analysis::harmonic;
 use crate::analysis::hopf::Direction;
-use crate::analysis::ihb;
 use crate::dynamics::model::Model;
 
 /// Floquet multipliers of the periodic response of a forced model (forcing
@@ -108,7 +108,7 @@ impl FloquetRequest {
                         self.forcing
                     )));
                 }
-                (ihb::converged(model, p, 2.0 * PI * f, 1e-9, 24)?, false)
+                (harmonic::converged(model, p, 2.0 * PI * f, 1e-9, 24)?, false)
             }
             (_, Some(name)) => {
                 (orbit_on_branch(model, p, name, self.ignore_constraints, nodes.max(16))?.response, true)

@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use super::{bounded, limits, required, AnalysisError, StateValues};
 use crate::analysis::floquet::{Discretisation, PeriodicSystem};
-use crate::analysis::ihb::{self, TraceOptions};
+use crate::analysis::harmonic::{self, TraceOptions};
 use crate::dynamics::model::Model;
 use crate::dynamics::params::with;
 
@@ -92,11 +92,18 @@ impl FrequencyRequest {
         let sweep = match self.points {
             Some(points) => {
                 let fs: Vec<f64> = (0..points).map(|k| lo + (hi - lo) * k as f64 / (points - 1) as f64).collect();
-                ihb::sweep(model, p, fi, &fs, harmonics)?
+                harmonic::sweep(model, p, fi, &fs, harmonics)?
             }
-            None => {
-                ihb::trace_converged(model, p, fi, lo, hi, 1e-6, 24, TraceOptions { harmonics, ..Default::default() })?
-            }
+            None => harmonic::trace_converged(
+                model,
+                p,
+                fi,
+                lo,
+                hi,
+                1e-6,
+                24,
+                TraceOptions { harmonics, ..Default::default() },
+            )?,
         };
         let points = sweep
             .iter()

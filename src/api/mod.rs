@@ -41,9 +41,9 @@ use serde::Serialize;
 use crate::analysis::branch::BranchError;
 use crate::analysis::critical::CriticalError;
 use crate::analysis::floquet::FloquetError;
+use crate::analysis::harmonic::IhbError;
 use crate::analysis::hopf::{HopfError, HopfPoint, Tracker};
 use crate::analysis::hopf_curve::HopfCurveError;
-use crate::analysis::ihb::IhbError;
 use crate::dynamics::model::{Model, ModelInfo, C64};
 use crate::dynamics::params::UnknownName;
 

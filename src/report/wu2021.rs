@@ -93,7 +93,7 @@ pub fn harmonic_balance(out: &mut Report) {
     let omega = 2.0 * std::f64::consts::PI * 10.0;
     for tp in [0.001, 0.004, 0.007] {
         let p = params_with(m, &[("H", 25000.0), ("f", 10.0), ("t_p", tp)]);
-        match crate::analysis::ihb::converged(m, &p, omega, 1e-8, 12) {
+        match crate::analysis::harmonic::converged(m, &p, omega, 1e-8, 12) {
             Ok(r) => {
                 let x0 = m.equilibrium_point(&m.pd(&p));
                 let sim = simulated_cycle(m, &p, &x0, 0, 58.0, 60.0)
@@ -236,7 +236,7 @@ pub fn figures(out: &mut Report, dir: &Path) -> Result<(), ChartError> {
                 .map(|&cl| {
                     let p = base(m, &[("C_L", cl), (delay, d)]);
                     let fi = index(m, "f");
-                    let b: Branch = match crate::analysis::ihb::trace_converged(
+                    let b: Branch = match crate::analysis::harmonic::trace_converged(
                         m,
                         &p,
                         fi,
@@ -244,7 +244,11 @@ pub fn figures(out: &mut Report, dir: &Path) -> Result<(), ChartError> {
                         5.0,
                         1e-4,
                         16,
-                        crate::analysis::ihb::TraceOptions { harmonics: 6, max_points: 1000, ..Default::default() },
+                        crate::analysis::harmonic::TraceOptions {
+                            harmonics: 6,
+                            max_points: 1000,
+                            ..Default::default()
+                        },
                     ) {
                         // from the small responses at 30 Hz down to 5 Hz, kept within the range
                         Ok(tr) => tr
