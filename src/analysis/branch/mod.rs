@@ -1,0 +1,374 @@
+//! Branches of periodic orbits of autonomous models (ODE or delay) in one
+//! parameter, from a Hopf point, far from it.
+//!
+//! Discretisation: harmonic balance ([`crate::analysis::harmonic`]), every state a
+//! Fourier series of `N` harmonics, the frequency `omega` and the parameter
+//! `mu` unknown, the phase fixed by a zero sine coefficient of the first
+//! harmonic of one state. The curve `(A, omega, mu)` is followed by
+//! pseudo-arc-length ([`crate::analysis::continuation`]), through folds of
+//! cycles. `N` is raised (by half) whenever the highest two harmonics of an
+//! orbit exceed `tail` times its amplitude: for an analytic orbit the
+//! coefficients decay geometrically, so the truncation error of a point is
+//! about its tail, which is reported with it as the accuracy estimate.
+//!
+//! Along the branch: Floquet multipliers of every orbit (Chebyshev
+//! collocation of the variational equation, [`crate::analysis::floquet`]),
+//! with the trivial one's distance from 1 as a check, stability, and the
+//! special points where stability changes: a fold of cycles (the parameter
+//! turns, a real multiplier through +1), period doubling (-1) and a torus
+//! (Neimark-Sacker) bifurcation (a complex pair through the unit circle),
+//! located by interpolation between the two orbits around the crossing.
+//!
+//! The branch ends with a reason ([`End`]): the end of the range, an orbit
+//! that leaves the model's physical domain (a constraint of the model file is
+//! not positive somewhere on it; with `ignore_constraints` this is recorded
+//! and the mathematical branch continued), a period grown past
+//! `max_period_ratio` times the Hopf period, harmonics beyond
+//! `max_harmonics`, a return to the equilibrium (another Hopf point), or a
+//! continuation that cannot go on. Never NaN: a non-finite orbit ends it.
+
+//!
+//! The rooms: `start` (the first orbit from the Hopf point), `curve` (the
+//! orbits' equations and their continuation) and [`events`] (special points,
+//! detected and located).
+
+mod curve;
+pub mod events;
+mod start;
+
+pub use events::{SpecialKind, SpecialPoint};
+
+use nalgebra::DVector;
+
+use crate::analysis::floquet::{Discretisation, FloquetError, PeriodicSystem};
+use crate::analysis::harmonic::{self, IhbError, Response};
+use crate::analysis::hopf::HopfPoint;
+use crate::dynamics::model::{Model, C64};
+
+use crate::dynamics::params::with;
+use curve::tail;
+use events::margin;
+
+/// Largest `|mu - 1|` of the trivial multiplier for which an orbit's
+/// multipliers (and its stability) are reported as reliable.
+pub const TRIVIAL_TOLERANCE: f64 = 1e-4;
+
+/// Settings of a branch.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Options {
+    /// The parameter's range; the branch ends where it leaves it.
+    pub range: (f64, f64),
+    /// Harmonics at the start.
+    pub harmonics: usize,
+    /// The branch ends when an orbit needs more.
+    pub max_harmonics: usize,
+    /// Largest size of the highest two harmonics relative to the amplitude.
+    pub tail: f64,
+    /// Continuation steps in scaled arc length: first and largest.
+    pub step: f64,
+    pub max_step: f64,
+    /// Orbits at most.
+    pub max_points: usize,
+    /// Chebyshev nodes of the Floquet collocation (delay models); 0: no
+    /// multipliers along the branch (when only its end is wanted).
+    pub nodes: usize,
+    /// Continue past orbits that violate a constraint of the model.
+    pub ignore_constraints: bool,
+    /// The branch ends when the period exceeds this multiple of the Hopf period.
+    pub max_period_ratio: f64,
+}
+
+impl Options {
+    /// Defaults for a range.
+    pub fn new(range: (f64, f64)) -> Self {
+        Options {
+            range,
+            harmonics: 6,
+            max_harmonics: 160,
+            tail: 1e-11,
+            step: 0.02,
+            max_step: 0.2,
+            max_points: 400,
+            nodes: 24,
+            ignore_constraints: false,
+            max_period_ratio: 50.0,
+        }
+    }
+}
+
+/// Errors that prevent a branch from starting.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum BranchError {
+    #[error("the Hopf point at {param} = {value} is degenerate (l1 = 0): no branch of small orbits to start from")]
+    Degenerate { param: String, value: f64 },
+    #[error("the range [{0}, {1}] is empty or not finite")]
+    Range(f64, f64),
+    #[error("the Hopf point at {param} = {value} lies outside the range [{lo}, {hi}]")]
+    Outside { param: String, value: f64, lo: f64, hi: f64 },
+    #[error("the first orbit next to the Hopf point was not found: {0}")]
+    Start(IhbError),
+    #[error("Floquet multipliers: {0}")]
+    Floquet(#[from] FloquetError),
+}
+
+/// One orbit of the branch.
+#[derive(Clone, Debug)]
+pub struct OrbitPoint {
+    /// The parameter's value.
+    pub param: f64,
+    pub response: Response,
+    /// Floquet multipliers, largest modulus first, the trivial one removed.
+    pub multipliers: Vec<C64>,
+    /// The trivial multiplier (ideally 1).
+    pub trivial: C64,
+    /// Largest modulus of the nontrivial multipliers.
+    pub largest: f64,
+    /// All nontrivial multipliers inside the unit circle (false when not `reliable`).
+    pub stable: bool,
+    /// The multipliers can be trusted: the trivial one is within
+    /// [`TRIVIAL_TOLERANCE`] of 1. Far outside a model's domain (a gap through
+    /// zero) the variational equation is nearly singular and they cannot.
+    pub reliable: bool,
+    /// Size of the highest two harmonics relative to the amplitude: the
+    /// estimated relative truncation error of the orbit.
+    pub accuracy: f64,
+    /// Smallest value of the model's constraints on the orbit (positive:
+    /// inside the domain) and the index of that constraint.
+    pub margin: Option<(f64, usize)>,
+}
+
+/// Why the branch ends.
+#[derive(Clone, Debug, PartialEq)]
+pub enum End {
+    /// The parameter reached the end of the range.
+    Range,
+    /// The orbit left the model's domain (constraints not ignored).
+    Constraint(String),
+    /// The period grew past the limit (as towards a homoclinic orbit).
+    Period(f64),
+    /// The orbit needs more harmonics than allowed.
+    Harmonics(usize),
+    /// The amplitude returned to zero: another Hopf point.
+    Hopf,
+    /// The continuation could not go on.
+    Continuation(String),
+    /// The model is not finite on the orbit (a singularity, e.g. a closed gap).
+    Singular(String),
+    /// As many orbits as allowed.
+    MaxPoints,
+}
+
+impl End {
+    /// A short key (`range`, `constraint`, `period`, `harmonics`, `hopf`, `continuation`, `max-points`).
+    pub fn key(&self) -> &'static str {
+        match self {
+            End::Range => "range",
+            End::Constraint(_) => "constraint",
+            End::Period(_) => "period",
+            End::Harmonics(_) => "harmonics",
+            End::Hopf => "hopf",
+            End::Continuation(_) => "continuation",
+            End::Singular(_) => "singular",
+            End::MaxPoints => "max-points",
+        }
+    }
+
+    /// The reason in words.
+    pub fn reason(&self) -> String {
+        match self {
+            End::Range => "the end of the range".into(),
+            End::Constraint(m) => format!("the orbit leaves the model's domain: {m}"),
+            End::Period(t) => format!("the period grew to {t:.6e} s (towards a homoclinic orbit?)"),
+            End::Harmonics(n) => format!("the orbit needs more than {n} harmonics"),
+            End::Hopf => "the amplitude returned to zero (another Hopf point)".into(),
+            End::Continuation(m) => format!("the continuation cannot go on: {m}"),
+            End::Singular(m) => m.clone(),
+            End::MaxPoints => "the largest number of orbits was reached".into(),
+        }
+    }
+}
+
+/// A branch of periodic orbits from a Hopf point.
+#[derive(Clone, Debug)]
+pub struct Branch {
+    pub hopf: HopfPoint,
+    /// The state whose first-harmonic sine coefficient is zero (the phase condition).
+    pub phase_state: usize,
+    pub points: Vec<OrbitPoint>,
+    pub special: Vec<SpecialPoint>,
+    pub end: End,
+}
+
+/// The family of orbits being continued: the model, its parameters, the
+/// continuation parameter and the phase state.
+struct Family<'a> {
+    model: &'a dyn Model,
+    p: &'a [f64],
+    index: usize,
+    state: usize,
+}
+
+/// A raw orbit of the continuation before its Floquet multipliers.
+struct Raw {
+    mu: f64,
+    a: Vec<DVector<f64>>,
+    omega: f64,
+    n: usize,
+    /// The response and its constraint margin, when the continuation's
+    /// checks have made them already.
+    seen: Option<(Response, Option<(f64, usize)>)>,
+}
+
+/// The branch of periodic orbits born at the Hopf point `hopf` (its
+/// parameter `hopf.param_index`, the other parameters `hopf.params`),
+/// continued within `opts.range`. `progress` sees the number of orbits found.
+pub fn from_hopf(
+    model: &dyn Model,
+    hopf: &HopfPoint,
+    opts: &Options,
+    mut progress: impl FnMut(usize),
+) -> Result<Branch, BranchError> {
+    let (lo, hi) = (opts.range.0.min(opts.range.1), opts.range.0.max(opts.range.1));
+    if !(lo.is_finite() && hi.is_finite() && hi > lo) {
+        return Err(BranchError::Range(opts.range.0, opts.range.1));
+    }
+    let index = hopf.param_index;
+    if hopf.direction == crate::analysis::hopf::Direction::Degenerate {
+        return Err(BranchError::Degenerate { param: hopf.param.clone(), value: hopf.critical });
+    }
+    if hopf.critical < lo || hopf.critical > hi {
+        return Err(BranchError::Outside { param: hopf.param.clone(), value: hopf.critical, lo, hi });
+    }
+    let start = start::first_orbit(model, hopf, opts, hi - lo)?;
+    let (raws, end) = curve::follow(model, hopf, opts, (lo, hi), start, &mut progress);
+    let (p, state) = (&hopf.params, start::phase_state(hopf));
+    let (mut points, end) = analysed(model, hopf, &raws, opts.nodes, end)?;
+    let mut end = end.unwrap_or(End::MaxPoints);
+    let mut special = events::special_points(model, &mut points, opts.ignore_constraints, &mut end);
+    let fam = Family { model, p, index, state };
+    events::locate(&fam, &raws, &mut special, opts.nodes, &mut end);
+    Ok(Branch { hopf: hopf.clone(), phase_state: state, points, special, end })
+}
+
+/// The multipliers and constraint margins of every orbit (on every core);
+/// a Jacobian that is not finite on an orbit ends the branch there.
+fn analysed(
+    model: &dyn Model,
+    hopf: &HopfPoint,
+    raws: &[Raw],
+    nodes: usize,
+    mut end: Option<End>,
+) -> Result<(Vec<OrbitPoint>, Option<End>), BranchError> {
+    let (p, index) = (&hopf.params, hopf.param_index);
+    // multipliers and constraints of every orbit, on every core
+    let analysed = analyse_all(model, p, index, raws, nodes);
+    let mut points = Vec::with_capacity(raws.len());
+    for (raw, result) in raws.iter().zip(analysed) {
+        match result {
+            Ok(pt) => points.push(pt),
+            // the variational equation is not finite on the orbit: a singularity of the model
+            Err(FloquetError::NonFinite(t)) if !points.is_empty() => {
+                end = Some(End::Singular(format!(
+                    "the model's Jacobian is not finite on the orbit at {} = {} (t = {t:.6} s of the period)",
+                    hopf.param, raw.mu
+                )));
+                break;
+            }
+            Err(e) => return Err(e.into()),
+        }
+    }
+    Ok((points, end))
+}
+
+impl Branch {
+    /// The orbit at `value` of the parameter, corrected from the branch's
+    /// orbit nearest to it (Newton at the fixed value), with its multipliers.
+    /// None when no orbit of the branch lies within one step of `value` on
+    /// both sides, or Newton fails.
+    pub fn at(&self, model: &dyn Model, value: f64, nodes: usize) -> Option<OrbitPoint> {
+        let (below, above) =
+            (self.points.iter().any(|q| q.param <= value), self.points.iter().any(|q| q.param >= value));
+        if !(below && above) {
+            return None;
+        }
+        let near = self.points.iter().min_by(|a, b| (a.param - value).abs().total_cmp(&(b.param - value).abs()))?;
+        let r = &near.response;
+        let raw = Raw {
+            mu: near.param,
+            a: r.coefficients.iter().map(|c| DVector::from_column_slice(c)).collect(),
+            omega: r.omega,
+            n: r.harmonics,
+            seen: None,
+        };
+        let p = &self.hopf.params;
+        let fam = Family { model, p, index: self.hopf.param_index, state: self.phase_state };
+        let at = fam.at_param(&raw, value)?;
+        analyse_all(model, p, self.hopf.param_index, &[at], nodes).pop()?.ok()
+    }
+}
+
+/// Floquet multipliers (Chebyshev collocation, `nodes`) and constraint
+/// margins of every orbit, in parallel over the available cores.
+fn analyse_all(
+    model: &dyn Model,
+    p: &[f64],
+    index: usize,
+    raws: &[Raw],
+    nodes: usize,
+) -> Vec<Result<OrbitPoint, FloquetError>> {
+    let one = |raw: &Raw| -> Result<OrbitPoint, FloquetError> {
+        let q = with(p, index, raw.mu);
+        let (response, margin) = match &raw.seen {
+            Some((r, g)) => (r.clone(), *g),
+            None => {
+                let r = harmonic::finish(model, raw.omega, raw.n, raw.a.clone());
+                let g = margin(model, &q, &r);
+                (r, g)
+            }
+        };
+        let (trivial, rest) = if nodes == 0 {
+            (C64::new(f64::NAN, 0.0), Vec::new())
+        } else {
+            PeriodicSystem::of(model, &q, &response).multipliers(Discretisation::Chebyshev { nodes })?.nontrivial()
+        };
+        let largest = rest.first().map_or(0.0, |z| z.norm());
+        Ok(OrbitPoint {
+            param: raw.mu,
+            accuracy: tail(&response),
+            margin,
+            response,
+            multipliers: rest,
+            trivial,
+            largest,
+            stable: nodes > 0 && largest < 1.0 && (trivial - 1.0).norm() <= TRIVIAL_TOLERANCE,
+            reliable: nodes > 0 && (trivial - 1.0).norm() <= TRIVIAL_TOLERANCE,
+        })
+    };
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get()).min(raws.len());
+    if threads <= 1 {
+        return raws.iter().map(one).collect();
+    }
+    let chunk = raws.len().div_ceil(threads);
+    std::thread::scope(|s| {
+        let handles: Vec<_> =
+            raws.chunks(chunk).map(|c| s.spawn(move || c.iter().map(one).collect::<Vec<_>>())).collect();
+        // a worker's panic is the caller's: results stay aligned with `raws`
+        handles.into_iter().flat_map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e))).collect()
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::curve::pad_to;
+    use nalgebra::DVector;
+
+    #[test]
+    fn padding_keeps_the_harmonics() {
+        // [a0, a1, a2, b1, b2] -> [a0, a1, a2, 0, b1, b2, 0]
+        let a = vec![DVector::from_vec(vec![1.0, 2.0, 3.0, 4.0, 5.0])];
+        let p = pad_to(&a, 2, 3);
+        assert_eq!(p[0].as_slice(), &[1.0, 2.0, 3.0, 0.0, 4.0, 5.0, 0.0]);
+        let back = pad_to(&p, 3, 2);
+        assert_eq!(back[0].as_slice(), a[0].as_slice());
+    }
+}
