@@ -7,7 +7,7 @@
 use std::hint::black_box;
 use std::time::Instant;
 
-use maglev::dynamics::model::{GenericModel, Model, Scalar};
+use maglev::dynamics::model::{At, GenericModel, Model, Scalar};
 use maglev::dynamics::models::beam_mode::BeamMode;
 use num_dual::{Dual64, HyperDual64, HyperHyperDual64};
 
@@ -44,12 +44,12 @@ fn main() {
     let a: Vec<f64> = (0..n).map(|i| 0.3 + 0.1 * i as f64).collect();
     let b: Vec<f64> = (0..n).map(|i| -0.2 + 0.15 * i as f64).collect();
     let c: Vec<f64> = (0..n).map(|i| 0.5 - 0.05 * i as f64).collect();
-    let f = |xx: &[f64], out: &mut [f64]| M::rhs_g(0.0, xx, &[], &u, &pd, out);
+    let f = |xx: &[f64], out: &mut [f64]| M::rhs_g(At { t: 0.0, x: xx, xd: &[], u: &u, pd: &pd }, out);
 
     // ---- Jacobian
     let mut vals = vec![0.0; info.jac_v_pattern.len()];
     let gen_j = time(|| {
-        m.jac_v(0.0, black_box(&x), &xd, &u, &pd, &mut vals);
+        m.jac_v(At { t: 0.0, x: black_box(&x), xd: &xd, u: &u, pd: &pd }, &mut vals);
         black_box(&vals);
     });
     let pd_d: Vec<Dual64> = pd.iter().map(|&v| Dual64::cst(v)).collect();
@@ -62,7 +62,7 @@ fn main() {
             for k in 0..n {
                 xs[k] = if k == j { Dual64::cst(xx[k]).derivative() } else { Dual64::cst(xx[k]) };
             }
-            M::rhs_g(0.0, &xs, &[], &[], &pd_d, &mut o);
+            M::rhs_g(At { t: 0.0, x: &xs, xd: &[], u: &[], pd: &pd_d }, &mut o);
             for i in 0..n {
                 jd[i * n + j] = o[i].eps;
             }
@@ -91,7 +91,7 @@ fn main() {
     // ---- B(a, b)
     let mut bo = vec![0.0; n];
     let gen_b = time(|| {
-        M::bilinear_g(0.0, black_box(&x), &xd, &u, &pd, &a, &b, &mut bo);
+        M::bilinear_g(At { t: 0.0, x: black_box(&x), xd: &xd, u: &u, pd: &pd }, &a, &b, &mut bo);
         black_box(&bo);
     });
     let pd_h: Vec<HyperDual64> = pd.iter().map(|&v| HyperDual64::cst(v)).collect();
@@ -102,7 +102,7 @@ fn main() {
         for k in 0..n {
             xs[k] = HyperDual64::new(xx[k], a[k], b[k], 0.0);
         }
-        M::rhs_g(0.0, &xs, &[], &[], &pd_h, &mut o);
+        M::rhs_g(At { t: 0.0, x: &xs, xd: &[], u: &[], pd: &pd_h }, &mut o);
         for i in 0..n {
             bo[i] = o[i].eps1eps2;
         }
@@ -129,7 +129,7 @@ fn main() {
     // ---- C(a, b, c)
     let mut co = vec![0.0; n];
     let gen_c = time(|| {
-        M::trilinear_g(0.0, black_box(&x), &xd, &u, &pd, &a, &b, &c, &mut co);
+        M::trilinear_g(At { t: 0.0, x: black_box(&x), xd: &xd, u: &u, pd: &pd }, &a, &b, &c, &mut co);
         black_box(&co);
     });
     let pd_h3: Vec<HyperHyperDual64> = pd.iter().map(|&v| HyperHyperDual64::cst(v)).collect();
@@ -140,7 +140,7 @@ fn main() {
         for k in 0..n {
             xs[k] = HyperHyperDual64::new(xx[k], a[k], b[k], c[k], 0.0, 0.0, 0.0, 0.0);
         }
-        M::rhs_g(0.0, &xs, &[], &[], &pd_h3, &mut o);
+        M::rhs_g(At { t: 0.0, x: &xs, xd: &[], u: &[], pd: &pd_h3 }, &mut o);
         for i in 0..n {
             co[i] = o[i].eps1eps2eps3;
         }

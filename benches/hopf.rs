@@ -9,7 +9,7 @@ use std::time::Instant;
 
 use maglev::analysis::hopf::Tracker;
 use maglev::analysis::region::{linspace, stability_region};
-use maglev::dynamics::model::{Model, ModelInfo, C64};
+use maglev::dynamics::model::{At, Model, ModelInfo, C64};
 use maglev::dynamics::models;
 
 /// A model whose derivatives are central differences of its right-hand side.
@@ -19,7 +19,7 @@ impl Fd {
     fn f(&self, t: f64, v: &[f64], u: &[f64], pd: &[f64]) -> Vec<f64> {
         let n = self.0.info().n_states();
         let mut out = vec![0.0; n];
-        self.0.rhs(t, &v[..n], &v[n..], u, pd, &mut out);
+        self.0.rhs(At { t, x: &v[..n], xd: &v[n..], u, pd }, &mut out);
         out
     }
     fn stack(x: &[f64], xd: &[f64]) -> Vec<f64> {
@@ -69,16 +69,17 @@ impl Model for Fd {
     fn derive(&self, p: &[f64], pd: &mut [f64]) {
         self.0.derive(p, pd)
     }
-    fn rhs(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], dx: &mut [f64]) {
-        self.0.rhs(t, x, xd, u, pd, dx)
+    fn rhs(&self, at: At, dx: &mut [f64]) {
+        self.0.rhs(at, dx)
     }
-    fn outputs(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], y: &mut [f64]) {
-        self.0.outputs(t, x, xd, u, pd, y)
+    fn outputs(&self, at: At, y: &mut [f64]) {
+        self.0.outputs(at, y)
     }
     fn equilibrium(&self, pd: &[f64], u: &[f64], x: &mut [f64]) {
         self.0.equilibrium(pd, u, x)
     }
-    fn jac_v(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]) {
+    fn jac_v(&self, at: At, out: &mut [f64]) {
+        let At { t, x, xd, u, pd } = at;
         let v = Self::stack(x, xd);
         let m = v.len();
         let cols: Vec<Vec<f64>> = (0..m)
@@ -92,28 +93,29 @@ impl Model for Fd {
             out[k] = cols[j][i];
         }
     }
-    fn jac_u(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]) {
-        self.0.jac_u(t, x, xd, u, pd, out)
+    fn jac_u(&self, at: At, out: &mut [f64]) {
+        self.0.jac_u(at, out)
     }
-    fn jac_p(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]) {
-        self.0.jac_p(t, x, xd, u, pd, out)
+    fn jac_p(&self, at: At, out: &mut [f64]) {
+        self.0.jac_p(at, out)
     }
-    fn jac_yu(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]) {
-        self.0.jac_yu(t, x, xd, u, pd, out)
+    fn jac_yu(&self, at: At, out: &mut [f64]) {
+        self.0.jac_yu(at, out)
     }
-    fn constraints(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]) {
-        self.0.constraints(t, x, xd, u, pd, out)
+    fn constraints(&self, at: At, out: &mut [f64]) {
+        self.0.constraints(at, out)
     }
-    fn hess_v(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]) {
-        self.0.hess_v(t, x, xd, u, pd, out)
+    fn hess_v(&self, at: At, out: &mut [f64]) {
+        self.0.hess_v(at, out)
     }
-    fn third_v(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]) {
-        self.0.third_v(t, x, xd, u, pd, out)
+    fn third_v(&self, at: At, out: &mut [f64]) {
+        self.0.third_v(at, out)
     }
-    fn rhs_scale(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]) {
-        self.0.rhs_scale(t, x, xd, u, pd, out)
+    fn rhs_scale(&self, at: At, out: &mut [f64]) {
+        self.0.rhs_scale(at, out)
     }
-    fn bilinear(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], a: &[C64], b: &[C64], out: &mut [C64]) {
+    fn bilinear(&self, at: At, a: &[C64], b: &[C64], out: &mut [C64]) {
+        let At { t, x, xd, u, pd } = at;
         let v = Self::stack(x, xd);
         let (ar, ai) = unscale(&v, a);
         let (br, bi) = unscale(&v, b);
@@ -123,18 +125,8 @@ impl Model for Fd {
             out[i] = C64::new(rr[i] - ii[i], ri[i] + ir[i]);
         }
     }
-    fn trilinear(
-        &self,
-        t: f64,
-        x: &[f64],
-        xd: &[f64],
-        u: &[f64],
-        pd: &[f64],
-        a: &[C64],
-        b: &[C64],
-        c: &[C64],
-        out: &mut [C64],
-    ) {
+    fn trilinear(&self, at: At, a: &[C64], b: &[C64], c: &[C64], out: &mut [C64]) {
+        let At { t, x, xd, u, pd } = at;
         let v = Self::stack(x, xd);
         let parts = |w: &[C64]| unscale(&v, w);
         let (pa, pb, pc) = (parts(a), parts(b), parts(c));

@@ -12,7 +12,7 @@ use std::time::Instant;
 
 use maglev::analysis::hopf::Tracker;
 use maglev::dynamics::dde::{Options, Simulator};
-use maglev::dynamics::model::Model;
+use maglev::dynamics::model::{At, Model};
 use maglev::dynamics::{models, runtime};
 
 /// Seconds per call of `f`, the best of 5 runs of enough calls for ~0.2 s.
@@ -72,8 +72,8 @@ fn main() {
             let mut dx = vec![0.0; x.len()];
             let mut jac = vec![0.0; info.jac_v_pattern.len()];
             time(|| {
-                m.rhs(0.0, black_box(&x), &xd, &u, &pd, &mut dx);
-                m.jac_v(0.0, black_box(&x), &xd, &u, &pd, &mut jac);
+                m.rhs(At { t: 0.0, x: black_box(&x), xd: &xd, u: &u, pd: &pd }, &mut dx);
+                m.jac_v(At { t: 0.0, x: black_box(&x), xd: &xd, u: &u, pd: &pd }, &mut jac);
                 black_box(&jac);
             })
         };

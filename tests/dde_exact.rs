@@ -51,40 +51,29 @@ impl Model for Lag {
     fn derive(&self, p: &[f64], pd: &mut [f64]) {
         pd.copy_from_slice(p);
     }
-    fn rhs(&self, _t: f64, _x: &[f64], xd: &[f64], _u: &[f64], _pd: &[f64], dx: &mut [f64]) {
-        dx[0] = -xd[0];
+    fn rhs(&self, at: At, dx: &mut [f64]) {
+        dx[0] = -at.xd[0];
     }
-    fn outputs(&self, _: f64, _: &[f64], _: &[f64], _: &[f64], _: &[f64], _: &mut [f64]) {}
+    fn outputs(&self, _: At, _: &mut [f64]) {}
     fn equilibrium(&self, _: &[f64], _: &[f64], x: &mut [f64]) {
         x[0] = 0.0;
     }
-    fn jac_v(&self, _: f64, _: &[f64], _: &[f64], _: &[f64], _: &[f64], out: &mut [f64]) {
+    fn jac_v(&self, _: At, out: &mut [f64]) {
         out[0] = -1.0;
     }
-    fn jac_u(&self, _: f64, _: &[f64], _: &[f64], _: &[f64], _: &[f64], _: &mut [f64]) {}
-    fn jac_p(&self, _: f64, _: &[f64], _: &[f64], _: &[f64], _: &[f64], _: &mut [f64]) {}
-    fn jac_yu(&self, _: f64, _: &[f64], _: &[f64], _: &[f64], _: &[f64], _: &mut [f64]) {}
-    fn constraints(&self, _: f64, _: &[f64], _: &[f64], _: &[f64], _: &[f64], _: &mut [f64]) {}
-    fn hess_v(&self, _: f64, _: &[f64], _: &[f64], _: &[f64], _: &[f64], _: &mut [f64]) {}
-    fn third_v(&self, _: f64, _: &[f64], _: &[f64], _: &[f64], _: &[f64], _: &mut [f64]) {}
-    fn rhs_scale(&self, _: f64, _: &[f64], xd: &[f64], _: &[f64], _: &[f64], out: &mut [f64]) {
-        out[0] = xd[0].abs();
+    fn jac_u(&self, _: At, _: &mut [f64]) {}
+    fn jac_p(&self, _: At, _: &mut [f64]) {}
+    fn jac_yu(&self, _: At, _: &mut [f64]) {}
+    fn constraints(&self, _: At, _: &mut [f64]) {}
+    fn hess_v(&self, _: At, _: &mut [f64]) {}
+    fn third_v(&self, _: At, _: &mut [f64]) {}
+    fn rhs_scale(&self, at: At, out: &mut [f64]) {
+        out[0] = at.xd[0].abs();
     }
-    fn bilinear(&self, _: f64, _: &[f64], _: &[f64], _: &[f64], _: &[f64], _: &[C64], _: &[C64], out: &mut [C64]) {
+    fn bilinear(&self, _: At, _: &[C64], _: &[C64], out: &mut [C64]) {
         out[0] = C64::new(0.0, 0.0);
     }
-    fn trilinear(
-        &self,
-        _: f64,
-        _: &[f64],
-        _: &[f64],
-        _: &[f64],
-        _: &[f64],
-        _: &[C64],
-        _: &[C64],
-        _: &[C64],
-        out: &mut [C64],
-    ) {
+    fn trilinear(&self, _: At, _: &[C64], _: &[C64], _: &[C64], out: &mut [C64]) {
         out[0] = C64::new(0.0, 0.0);
     }
 }

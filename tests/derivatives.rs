@@ -2,7 +2,7 @@
 //! (num-dual's hyper-hyper-dual numbers), at 100 random points near the
 //! equilibrium of every model variant.
 
-use maglev::dynamics::model::{GenericModel, Model, Scalar, C64};
+use maglev::dynamics::model::{At, GenericModel, Model, Scalar, C64};
 use maglev::dynamics::models::{aero_lift, beam_mode, cascade_pid, delayed_pd};
 use num_dual::HyperHyperDual64 as H3;
 use rand::{Rng, SeedableRng};
@@ -69,7 +69,7 @@ fn h3_rhs<M: GenericModel>(pt: &Point, seeds: [Option<usize>; 3]) -> Vec<H3> {
     let u: Vec<H3> = pt.u.iter().map(|&c| H3::cst(c)).collect();
     let pd: Vec<H3> = pt.pd.iter().map(|&c| H3::cst(c)).collect();
     let mut dx = vec![H3::cst(0.0); n];
-    M::rhs_g(pt.t, &v[..n], &v[n..], &u, &pd, &mut dx);
+    M::rhs_g(At { t: pt.t, x: &v[..n], xd: &v[n..], u: &u, pd: &pd }, &mut dx);
     dx
 }
 
@@ -84,7 +84,7 @@ fn check_model<M: GenericModel + Default>() {
         let pt = random_point(&m, &mut rng);
         // values: f64 rhs equals the dual number's real part
         let mut dx = vec![0.0; n];
-        m.rhs(pt.t, &pt.x, &pt.xd, &pt.u, &pt.pd, &mut dx);
+        m.rhs(At { t: pt.t, x: &pt.x, xd: &pt.xd, u: &pt.u, pd: &pt.pd }, &mut dx);
         let plain = h3_rhs::<M>(&pt, [None, None, None]);
         for i in 0..n {
             assert!(close(dx[i], plain[i].re, 0.0), "{name}: rhs[{i}]");
@@ -92,7 +92,7 @@ fn check_model<M: GenericModel + Default>() {
 
         // first derivatives w.r.t. v
         let mut jac = vec![0.0; info.jac_v_pattern.len()];
-        m.jac_v(pt.t, &pt.x, &pt.xd, &pt.u, &pt.pd, &mut jac);
+        m.jac_v(At { t: pt.t, x: &pt.x, xd: &pt.xd, u: &pt.u, pd: &pt.pd }, &mut jac);
         let mut dense = vec![vec![0.0; nv]; n];
         for (k, &(i, j)) in info.jac_v_pattern.iter().enumerate() {
             dense[i][j] = jac[k];
@@ -118,8 +118,8 @@ fn check_model<M: GenericModel + Default>() {
 
         // second and third derivatives: dense tensors from the generated
         // sparse ones, against AD over every (j <= k <= l)
-        let hess = m.hessian_dense(pt.t, &pt.x, &pt.xd, &pt.u, &pt.pd);
-        let third = m.third_dense(pt.t, &pt.x, &pt.xd, &pt.u, &pt.pd);
+        let hess = m.hessian_dense(At { t: pt.t, x: &pt.x, xd: &pt.xd, u: &pt.u, pd: &pt.pd });
+        let third = m.third_dense(At { t: pt.t, x: &pt.x, xd: &pt.xd, u: &pt.u, pd: &pt.pd });
         let mut h_ad = vec![vec![0.0; nv * nv]; n];
         let mut t_ad = vec![vec![0.0; nv * nv * nv]; n];
         for j in 0..nv {
@@ -157,8 +157,8 @@ fn check_model<M: GenericModel + Default>() {
         let (a, b, c) = (rc(&mut rng), rc(&mut rng), rc(&mut rng));
         let mut bo = vec![C64::new(0.0, 0.0); n];
         let mut co = vec![C64::new(0.0, 0.0); n];
-        m.bilinear(pt.t, &pt.x, &pt.xd, &pt.u, &pt.pd, &a, &b, &mut bo);
-        m.trilinear(pt.t, &pt.x, &pt.xd, &pt.u, &pt.pd, &a, &b, &c, &mut co);
+        m.bilinear(At { t: pt.t, x: &pt.x, xd: &pt.xd, u: &pt.u, pd: &pt.pd }, &a, &b, &mut bo);
+        m.trilinear(At { t: pt.t, x: &pt.x, xd: &pt.xd, u: &pt.u, pd: &pt.pd }, &a, &b, &c, &mut co);
         for i in 0..n {
             let sym2 = |j: usize, k: usize| if j <= k { h_ad[i][j * nv + k] } else { h_ad[i][k * nv + j] };
             let mut want = C64::new(0.0, 0.0);
@@ -189,21 +189,21 @@ fn check_model<M: GenericModel + Default>() {
 
         // inputs and parameters (parameters through the derived constants)
         let mut ju = vec![0.0; info.jac_u_pattern.len()];
-        m.jac_u(pt.t, &pt.x, &pt.xd, &pt.u, &pt.pd, &mut ju);
+        m.jac_u(At { t: pt.t, x: &pt.x, xd: &pt.xd, u: &pt.u, pd: &pt.pd }, &mut ju);
         for j in 0..info.inputs.len() {
             let v: Vec<H3> = pt.x.iter().chain(pt.xd.iter()).map(|&c| H3::cst(c)).collect();
             let mut u: Vec<H3> = pt.u.iter().map(|&c| H3::cst(c)).collect();
             u[j] = u[j].derivative1();
             let pd: Vec<H3> = pt.pd.iter().map(|&c| H3::cst(c)).collect();
             let mut f = vec![H3::cst(0.0); n];
-            M::rhs_g(pt.t, &v[..n], &v[n..], &u, &pd, &mut f);
+            M::rhs_g(At { t: pt.t, x: &v[..n], xd: &v[n..], u: &u, pd: &pd }, &mut f);
             for i in 0..n {
                 let g = info.jac_u_pattern.iter().position(|&(a, b)| a == i && b == j).map(|k| ju[k]).unwrap_or(0.0);
                 assert!(close(g, f[i].eps1, 0.0), "{name}: df{i}/du{j}");
             }
         }
         let mut jp = vec![0.0; info.jac_p_pattern.len()];
-        m.jac_p(pt.t, &pt.x, &pt.xd, &pt.u, &pt.pd, &mut jp);
+        m.jac_p(At { t: pt.t, x: &pt.x, xd: &pt.xd, u: &pt.u, pd: &pt.pd }, &mut jp);
         for j in 0..info.params.len() {
             let v: Vec<H3> = pt.x.iter().chain(pt.xd.iter()).map(|&c| H3::cst(c)).collect();
             let u: Vec<H3> = pt.u.iter().map(|&c| H3::cst(c)).collect();
@@ -212,12 +212,12 @@ fn check_model<M: GenericModel + Default>() {
             let mut pd = vec![H3::cst(0.0); info.n_pd()];
             M::derive_g(&p, &mut pd);
             let mut f = vec![H3::cst(0.0); n];
-            M::rhs_g(pt.t, &v[..n], &v[n..], &u, &pd, &mut f);
+            M::rhs_g(At { t: pt.t, x: &v[..n], xd: &v[n..], u: &u, pd: &pd }, &mut f);
             for i in 0..n {
                 let g = info.jac_p_pattern.iter().position(|&(a, b)| a == i && b == j).map(|k| jp[k]).unwrap_or(0.0);
                 // scale: the parameter's contribution relative to the equation's terms
                 let mut sc = vec![0.0; n];
-                m.rhs_scale(pt.t, &pt.x, &pt.xd, &pt.u, &pt.pd, &mut sc);
+                m.rhs_scale(At { t: pt.t, x: &pt.x, xd: &pt.xd, u: &pt.u, pd: &pt.pd }, &mut sc);
                 let s = sc[i] / pt.p[j].abs().max(1e-300);
                 assert!(
                     close(g, f[i].eps1, s),
@@ -273,8 +273,8 @@ fn equilibria_are_exact() {
         let u = info.default_inputs();
         let mut f = vec![0.0; x.len()];
         let mut s = vec![0.0; x.len()];
-        m.rhs(0.0, &x, &xd, &u, &pd, &mut f);
-        m.rhs_scale(0.0, &x, &xd, &u, &pd, &mut s);
+        m.rhs(At { t: 0.0, x: &x, xd: &xd, u: &u, pd: &pd }, &mut f);
+        m.rhs_scale(At { t: 0.0, x: &x, xd: &xd, u: &u, pd: &pd }, &mut s);
         for i in 0..x.len() {
             let scaled = if s[i] == 0.0 { f[i].abs() } else { f[i].abs() / s[i] };
             assert!(

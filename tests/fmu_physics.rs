@@ -5,6 +5,7 @@
 mod common;
 
 use common::*;
+use maglev::dynamics::model::At;
 
 /// za of delayed_pd (paper) from 1 mm at tau = 0.045 s, sampled every `h` up to 2 s.
 fn delayed_pd_run(h: f64, sets: &[(&str, f64)]) -> Vec<(f64, f64)> {
@@ -84,7 +85,7 @@ fn rk4_method_of_steps(tau: f64, n_per_tau: usize, t_end: f64, za0: f64) -> Vec<
     };
     let pd = m.pd(&p);
     let h = tau / n_per_tau as f64;
-    let f = |x: &[f64], xd: &[f64], out: &mut [f64]| m.rhs(0.0, x, xd, &[0.0], &pd, out);
+    let f = |x: &[f64], xd: &[f64], out: &mut [f64]| m.rhs(At { t: 0.0, x, xd, u: &[0.0], pd: &pd }, out);
     let x0 = vec![za0, 0.0, 0.0];
     let mut xs: Vec<Vec<f64>> = vec![x0.clone()];
     let mut fs: Vec<Vec<f64>> = Vec::new();

@@ -6,7 +6,7 @@
 //! points near the equilibrium of every variant, the same sparsity patterns,
 //! and hence the same Hopf points.
 
-use maglev::dynamics::model::{Model, C64};
+use maglev::dynamics::model::{At, Model, C64};
 use maglev::dynamics::{models, runtime};
 use rand::{Rng, SeedableRng};
 
@@ -67,22 +67,23 @@ fn every_function_equals_the_compiled_code() {
             let xd: Vec<f64> = c.constant_history(&x0).iter().map(|&v| jitter(v)).collect();
             let u: Vec<f64> = ci.default_inputs().iter().map(|&v| jitter(v)).collect();
             let t = rng.random_range(0.0..1.0);
-            type F = fn(&dyn Model, f64, &[f64], &[f64], &[f64], &[f64], &mut [f64]);
+            type F = fn(&dyn Model, At, &mut [f64]);
             let fns: [(&str, usize, F); 10] = [
-                ("rhs", n, |m, t, x, xd, u, pd, o| m.rhs(t, x, xd, u, pd, o)),
-                ("outputs", ci.outputs.len(), |m, t, x, xd, u, pd, o| m.outputs(t, x, xd, u, pd, o)),
-                ("jac_v", ci.jac_v_pattern.len(), |m, t, x, xd, u, pd, o| m.jac_v(t, x, xd, u, pd, o)),
-                ("jac_u", ci.jac_u_pattern.len(), |m, t, x, xd, u, pd, o| m.jac_u(t, x, xd, u, pd, o)),
-                ("jac_p", ci.jac_p_pattern.len(), |m, t, x, xd, u, pd, o| m.jac_p(t, x, xd, u, pd, o)),
-                ("jac_yu", ci.jac_yu_pattern.len(), |m, t, x, xd, u, pd, o| m.jac_yu(t, x, xd, u, pd, o)),
-                ("constraints", ci.constraints.len(), |m, t, x, xd, u, pd, o| m.constraints(t, x, xd, u, pd, o)),
-                ("hess_v", ci.hess_v_pattern.len(), |m, t, x, xd, u, pd, o| m.hess_v(t, x, xd, u, pd, o)),
-                ("third_v", ci.third_v_pattern.len(), |m, t, x, xd, u, pd, o| m.third_v(t, x, xd, u, pd, o)),
-                ("rhs_scale", n, |m, t, x, xd, u, pd, o| m.rhs_scale(t, x, xd, u, pd, o)),
+                ("rhs", n, |m, at, o| m.rhs(at, o)),
+                ("outputs", ci.outputs.len(), |m, at, o| m.outputs(at, o)),
+                ("jac_v", ci.jac_v_pattern.len(), |m, at, o| m.jac_v(at, o)),
+                ("jac_u", ci.jac_u_pattern.len(), |m, at, o| m.jac_u(at, o)),
+                ("jac_p", ci.jac_p_pattern.len(), |m, at, o| m.jac_p(at, o)),
+                ("jac_yu", ci.jac_yu_pattern.len(), |m, at, o| m.jac_yu(at, o)),
+                ("constraints", ci.constraints.len(), |m, at, o| m.constraints(at, o)),
+                ("hess_v", ci.hess_v_pattern.len(), |m, at, o| m.hess_v(at, o)),
+                ("third_v", ci.third_v_pattern.len(), |m, at, o| m.third_v(at, o)),
+                ("rhs_scale", n, |m, at, o| m.rhs_scale(at, o)),
             ];
             // the rhs is judged against each equation's residual scale (its terms cancel near x*)
             let mut rhs_scale = vec![0.0; n];
-            c.rhs_scale(t, &x, &xd, &u, &pd_c, &mut rhs_scale);
+            let at = At { t, x: &x, xd: &xd, u: &u, pd: &pd_c };
+            c.rhs_scale(at, &mut rhs_scale);
             // and df/dp likewise: where the terms' parameter derivatives cancel (delayed_pd's
             // physical variant: A2 and v0 both grow with r), the scale is the derivative of
             // the sum of the terms' magnitudes (a central difference: only its size matters)
@@ -91,20 +92,20 @@ fn every_function_equals_the_compiled_code() {
                 .iter()
                 .map(|&(i, k)| {
                     let h = 1e-6 * p[k].abs().max(1e-12);
-                    let at = |d: f64| {
+                    let scale_at = |d: f64| {
                         let mut q = p.clone();
                         q[k] += d;
                         let mut s = vec![0.0; n];
-                        c.rhs_scale(t, &x, &xd, &u, &c.pd(&q), &mut s);
+                        c.rhs_scale(At { pd: &c.pd(&q), ..at }, &mut s);
                         s[i]
                     };
-                    ((at(h) - at(-h)) / (2.0 * h)).abs()
+                    ((scale_at(h) - scale_at(-h)) / (2.0 * h)).abs()
                 })
                 .collect();
             for (what, len, f) in fns {
                 let (mut a, mut b) = (vec![0.0; len], vec![0.0; len]);
-                f(c, t, &x, &xd, &u, &pd_c, &mut a);
-                f(rt, t, &x, &xd, &u, &pd_c, &mut b);
+                f(c, at, &mut a);
+                f(rt, at, &mut b);
                 let scale = match what {
                     "rhs" => Some(&rhs_scale[..]),
                     "jac_p" => Some(&jac_p_scale[..]),
@@ -117,12 +118,12 @@ fn every_function_equals_the_compiled_code() {
             };
             let (a, b, cc) = (z(&mut rng), z(&mut rng), z(&mut rng));
             let (mut bc, mut br) = (vec![C64::new(0.0, 0.0); n], vec![C64::new(0.0, 0.0); n]);
-            c.bilinear(t, &x, &xd, &u, &pd_c, &a, &b, &mut bc);
-            rt.bilinear(t, &x, &xd, &u, &pd_c, &a, &b, &mut br);
+            c.bilinear(at, &a, &b, &mut bc);
+            rt.bilinear(at, &a, &b, &mut br);
             let parts = |v: &[C64]| v.iter().flat_map(|z| [z.re, z.im]).collect::<Vec<_>>();
             close(&parts(&bc), &parts(&br), &format!("{name}: B(a, b)"));
-            c.trilinear(t, &x, &xd, &u, &pd_c, &a, &b, &cc, &mut bc);
-            rt.trilinear(t, &x, &xd, &u, &pd_c, &a, &b, &cc, &mut br);
+            c.trilinear(at, &a, &b, &cc, &mut bc);
+            rt.trilinear(at, &a, &b, &cc, &mut br);
             close(&parts(&bc), &parts(&br), &format!("{name}: C(a, b, c)"));
         }
     }

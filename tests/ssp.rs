@@ -3,7 +3,7 @@
 //! with its inputs at the values they are connected to), the SSD says what
 //! the system is, and bad requests are refused by name.
 
-use maglev::dynamics::model::Model;
+use maglev::dynamics::model::{At, Model};
 use maglev::dynamics::models;
 use maglev::system::ssd::system_structure;
 use maglev::system::vehicle::{vehicle, Class, Options, System, VehicleError};
@@ -56,14 +56,14 @@ fn every_component_starts_at_rest_with_its_inputs_equal_to_their_sources() {
         let x = m.equilibrium_point(&pd);
         let xd = m.constant_history(&x);
         let mut f = vec![0.0; x.len()];
-        m.rhs(0.0, &x, &xd, &u, &pd, &mut f);
+        m.rhs(At { t: 0.0, x: &x, xd: &xd, u: &u, pd: &pd }, &mut f);
         let mut scale = vec![0.0; x.len()];
-        m.rhs_scale(0.0, &x, &xd, &u, &pd, &mut scale);
+        m.rhs_scale(At { t: 0.0, x: &x, xd: &xd, u: &u, pd: &pd }, &mut scale);
         for (k, (fk, s)) in f.iter().zip(&scale).enumerate() {
             assert!(fk.abs() <= 1e-12 * s.max(1e-300), "{}: der({}) = {fk} at the start", c.name, info.states[k].name);
         }
         let mut y = vec![0.0; info.outputs.len()];
-        m.outputs(0.0, &x, &xd, &u, &pd, &mut y);
+        m.outputs(At { t: 0.0, x: &x, xd: &xd, u: &u, pd: &pd }, &mut y);
         for (k, q) in info.states.iter().enumerate() {
             outputs.insert((c.name.clone(), q.name.to_string()), x[k]);
         }

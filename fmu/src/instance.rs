@@ -4,7 +4,7 @@
 
 use maglev::dynamics::bytes::{all_finite, finite, fnv1a64, BytesError, Reader, Writer};
 use maglev::dynamics::dde::{Method, Options, SimError, Simulator};
-use maglev::dynamics::model::Model;
+use maglev::dynamics::model::{At, Model};
 use maglev::fmi::{Layout, LogCategory, Role, SolverVar, METHOD_NAME, VR_METHOD};
 
 use crate::status::Status;
@@ -217,7 +217,7 @@ impl Instance {
                 let xd = self.model.constant_history(&x);
                 let mut y = vec![0.0; info.outputs.len()];
                 let pd = self.model.pd(&self.p);
-                self.model.outputs(self.t_start, &x, &xd, &self.u, &pd, &mut y);
+                self.model.outputs(At { t: self.t_start, x: &x, xd: &xd, u: &self.u, pd: &pd }, &mut y);
                 (x, y)
             }
         }
@@ -492,7 +492,7 @@ impl Instance {
         };
         let pd = self.model.pd(&self.p);
         let mut vals = vec![0.0; info.jac_yu_pattern.len()];
-        self.model.jac_yu(t, &x, &xd, &self.u, &pd, &mut vals);
+        self.model.jac_yu(At { t, x: &x, xd: &xd, u: &self.u, pd: &pd }, &mut vals);
         for (o, r) in dv_unknown.iter_mut().zip(&uin) {
             *o = 0.0;
             if let Role::Output(yi) = *r {

@@ -495,6 +495,21 @@ fn assign_fn(
 const STATE_ARGS_T: [&str; 5] = ["t_: f64", "x_: &[T]", "xd_: &[T]", "u_: &[T]", "pd_: &[T]"];
 const POINT_ARGS: [&str; 5] = ["t_: f64", "x_: &[f64]", "xd_: &[f64]", "u_: &[f64]", "pd_: &[f64]"];
 
+/// The evaluation point of the trait methods, taken apart into the names the bodies use.
+const AT_ARG: &str = "at_: At<'_>";
+const AT_ARG_T: &str = "at_: At<'_, T>";
+const UNPACK_AT: &str = "let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;";
+
+/// A trait method on the evaluation point that forwards to `target` with the point's parts.
+fn forward_at(name: &str, at: &str, rest: &[&str], target: &str) -> Function {
+    let mut args = vec![at];
+    args.extend_from_slice(rest);
+    let mut f = Function::new(name).args(&args);
+    let names: Vec<&str> = rest.iter().map(|a| a.split(':').next().unwrap_or(a)).collect();
+    f.body = vec![UNPACK_AT.to_string(), format!("Self::{target}(t_, x_, xd_, u_, pd_, {})", names.join(", "))];
+    f
+}
+
 fn with_last(base: &[&str], last: &[&str]) -> Vec<String> {
     base.iter().chain(last).map(|a| a.to_string()).collect()
 }
@@ -694,17 +709,8 @@ fn inherent_impl(r: &Resolved, d: &Derivs, ty: &str) -> Impl {
 fn model_impl(r: &Resolved, d: &Derivs, ty: &str) -> Impl {
     let method = |f: Function| Function { by_ref_self: true, ..f };
     let sparse = |name: &str, doc: &str, roots: Vec<Id>| {
-        let mut f = assign_fn(
-            r,
-            &r.graph,
-            "pd_",
-            Mode::F64,
-            name,
-            &strs(&with_last(&POINT_ARGS, &["out_: &mut [f64]"])),
-            "out_",
-            &roots,
-            0,
-        );
+        let mut f = assign_fn(r, &r.graph, "pd_", Mode::F64, name, &[AT_ARG, "out_: &mut [f64]"], "out_", &roots, 0);
+        f.body.insert(0, UNPACK_AT.to_string());
         f.doc = vec![doc.to_string()];
         f.allow_unused = true;
         Item::Function(method(f))
@@ -721,16 +727,8 @@ fn model_impl(r: &Resolved, d: &Derivs, ty: &str) -> Impl {
         items: vec![
             Item::Function(method(info)),
             Item::Function(method(Function::new("derive").args(&["p_: &[f64]", "pd_: &mut [f64]"]).forward("derive_t"))),
-            Item::Function(method(
-                Function::new("rhs")
-                    .args(&["t_: f64", "x_: &[f64]", "xd_: &[f64]", "u_: &[f64]", "pd_: &[f64]", "dx_: &mut [f64]"])
-                    .forward("rhs_t"),
-            )),
-            Item::Function(method(
-                Function::new("outputs")
-                    .args(&["t_: f64", "x_: &[f64]", "xd_: &[f64]", "u_: &[f64]", "pd_: &[f64]", "y_: &mut [f64]"])
-                    .forward("outputs_t"),
-            )),
+            Item::Function(method(forward_at("rhs", AT_ARG, &["dx_: &mut [f64]"], "rhs_t"))),
+            Item::Function(method(forward_at("outputs", AT_ARG, &["y_: &mut [f64]"], "outputs_t"))),
             Item::Function(method(
                 Function::new("equilibrium").args(&["pd_: &[f64]", "u_: &[f64]", "x_: &mut [f64]"]).forward("equilibrium_t"),
             )),
@@ -762,47 +760,41 @@ fn model_impl(r: &Resolved, d: &Derivs, ty: &str) -> Impl {
                 "Each equation evaluated with every sum replaced by the sum of its terms' magnitudes (the scale of a residual).",
                 d.scale.clone(),
             ),
-            Item::Function(method(
-                Function::new("bilinear")
-                    .args(&strs(&with_last(&POINT_ARGS, &["a_: &[C64]", "b_: &[C64]", "out_: &mut [C64]"])))
-                    .forward("bilinear_t"),
-            )),
-            Item::Function(method(
-                Function::new("trilinear")
-                    .args(&strs(&with_last(&POINT_ARGS, &["a_: &[C64]", "b_: &[C64]", "c_: &[C64]", "out_: &mut [C64]"])))
-                    .forward("trilinear_t"),
-            )),
+            Item::Function(method(forward_at(
+                "bilinear",
+                AT_ARG,
+                &["a_: &[C64]", "b_: &[C64]", "out_: &mut [C64]"],
+                "bilinear_t",
+            ))),
+            Item::Function(method(forward_at(
+                "trilinear",
+                AT_ARG,
+                &["a_: &[C64]", "b_: &[C64]", "c_: &[C64]", "out_: &mut [C64]"],
+                "trilinear_t",
+            ))),
         ],
     }
 }
 
 /// `impl GenericModel for Type`: the functions over any scalar or field.
 fn generic_impl(ty: &str) -> Impl {
-    let g = |name: &str, generics: &str, args: Vec<String>, target: &str| {
-        Item::Function(Function {
-            generics: Some(generics.into()),
-            ..Function::new(name).args(&strs(&args)).forward(target)
-        })
-    };
-    let own = |v: &[&str]| v.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+    let g = |generics: &str, f: Function| Item::Function(Function { generics: Some(generics.into()), ..f });
     Impl {
         trait_name: Some("GenericModel".into()),
         ty: ty.to_string(),
         items: vec![
-            g("derive_g", "T: Scalar", own(&["p_: &[T]", "pd_: &mut [T]"]), "derive_t"),
-            g("rhs_g", "T: Scalar", with_last(&STATE_ARGS_T, &["dx_: &mut [T]"]), "rhs_t"),
-            g("outputs_g", "T: Scalar", with_last(&STATE_ARGS_T, &["y_: &mut [T]"]), "outputs_t"),
+            g("T: Scalar", Function::new("derive_g").args(&["p_: &[T]", "pd_: &mut [T]"]).forward("derive_t")),
+            g("T: Scalar", forward_at("rhs_g", AT_ARG_T, &["dx_: &mut [T]"], "rhs_t")),
+            g("T: Scalar", forward_at("outputs_g", AT_ARG_T, &["y_: &mut [T]"], "outputs_t")),
+            g("F: Field", forward_at("bilinear_g", AT_ARG, &["a_: &[F]", "b_: &[F]", "out_: &mut [F]"], "bilinear_t")),
             g(
-                "bilinear_g",
                 "F: Field",
-                with_last(&POINT_ARGS, &["a_: &[F]", "b_: &[F]", "out_: &mut [F]"]),
-                "bilinear_t",
-            ),
-            g(
-                "trilinear_g",
-                "F: Field",
-                with_last(&POINT_ARGS, &["a_: &[F]", "b_: &[F]", "c_: &[F]", "out_: &mut [F]"]),
-                "trilinear_t",
+                forward_at(
+                    "trilinear_g",
+                    AT_ARG,
+                    &["a_: &[F]", "b_: &[F]", "c_: &[F]", "out_: &mut [F]"],
+                    "trilinear_t",
+                ),
             ),
         ],
     }

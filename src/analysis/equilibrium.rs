@@ -3,7 +3,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::dynamics::model::Model;
+use crate::dynamics::model::{At, Model};
 
 /// Why no equilibrium was found.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -39,8 +39,9 @@ pub fn newton(model: &dyn Model, pd: &[f64], u: &[f64], mut x: Vec<f64>) -> Resu
     let residual =
         |x: &[f64], f: &mut [f64], scale: &mut [f64]| -> f64 {
             let xd = model.constant_history(x);
-            model.rhs(0.0, x, &xd, u, pd, f);
-            model.rhs_scale(0.0, x, &xd, u, pd, scale);
+            let at = At { t: 0.0, x, xd: &xd, u, pd };
+            model.rhs(at, f);
+            model.rhs_scale(at, scale);
             // NaN must not vanish in the maximum: an unusable residual is infinite
             f.iter()
                 .zip(scale.iter())
@@ -56,7 +57,7 @@ pub fn newton(model: &dyn Model, pd: &[f64], u: &[f64], mut x: Vec<f64>) -> Resu
             return Ok(x);
         }
         let xd = model.constant_history(&x);
-        let j = model.jacobian_v(0.0, &x, &xd, u, pd);
+        let j = model.jacobian_v(At { t: 0.0, x: &x, xd: &xd, u, pd });
         let mut a = DMatrix::<f64>::zeros(n, n);
         for k in 0..=info.n_delays() {
             a += j.columns(k * n, n);

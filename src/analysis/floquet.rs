@@ -39,7 +39,7 @@
 
 use nalgebra::DMatrix;
 
-use crate::dynamics::model::{Model, C64};
+use crate::dynamics::model::{At, Model, C64};
 
 /// Errors of the Floquet computation.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -182,7 +182,7 @@ impl<'a> PeriodicSystem<'a> {
         PeriodicSystem::new(period, delays, n, move |t| {
             let xt = x(t);
             let xd: Vec<f64> = taus.iter().flat_map(|&tau| x(t - tau)).collect();
-            let j = model.jacobian_v(t, &xt, &xd, &u, &pd);
+            let j = model.jacobian_v(At { t, x: &xt, xd: &xd, u: &u, pd: &pd });
             (0..=taus.len()).map(|k| j.columns(k * n, n).into_owned()).collect()
         })
     }

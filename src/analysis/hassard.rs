@@ -11,7 +11,7 @@
 
 use nalgebra::DMatrix;
 
-use crate::dynamics::model::{Model, C64};
+use crate::dynamics::model::{At, Model, C64};
 
 /// The paper's quantities (eq. (27), (28), Table 3).
 #[derive(Clone, Debug)]
@@ -77,8 +77,8 @@ pub fn hassard(model: &dyn Model, params: &[f64], x: &[f64], omega: f64, dlambda
     }
     let pinv = p.clone().try_inverse().expect("the eigenvectors are independent");
     // F(y) = P^-1 f(P y): derivatives at y = 0 from the generated tensors
-    let h = model.hessian_dense(0.0, x, &xd, &u, &pd);
-    let c3 = model.third_dense(0.0, x, &xd, &u, &pd);
+    let at = At { t: 0.0, x, xd: &xd, u: &u, pd: &pd };
+    let (h, c3) = (model.hessian_dense(at), model.third_dense(at));
     let m = info.n_stacked();
     // second derivatives of f in y: f2[a](j, k) = sum_bc h[a][b,c] P[b,j] P[c,k] (no delays: m = n)
     let f2: Vec<DMatrix<C64>> = (0..n).map(|aa| p.transpose() * h[aa].map(|v| C64::new(v, 0.0)) * &p).collect();

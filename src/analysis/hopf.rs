@@ -27,7 +27,7 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::analysis::equilibrium::{equilibrium, EquilibriumError};
 use crate::analysis::spectrum::{Linearization, Root, SpectrumOptions};
-use crate::dynamics::model::{Model, C64};
+use crate::dynamics::model::{At, Model, C64};
 use crate::dynamics::params::{with, UnknownName};
 
 /// Errors of the Hopf analysis.
@@ -675,8 +675,9 @@ pub fn cubic_coefficient(
     let qb: Vec<C64> = qq.iter().map(|z| z.conj()).collect();
     let mut b_qq = vec![C64::new(0.0, 0.0); n];
     let mut b_qqb = vec![C64::new(0.0, 0.0); n];
-    model.bilinear(0.0, &x, &xd, &u, &pd, &qq, &qq, &mut b_qq);
-    model.bilinear(0.0, &x, &xd, &u, &pd, &qq, &qb, &mut b_qqb);
+    let at = At { t: 0.0, x: &x, xd: &xd, u: &u, pd: &pd };
+    model.bilinear(at, &qq, &qq, &mut b_qq);
+    model.bilinear(at, &qq, &qb, &mut b_qqb);
     let solve =
         |m: DMatrix<C64>, rhs: &[C64]| -> Option<DVector<C64>> { m.lu().solve(&DVector::from_column_slice(rhs)) };
     let name = info.full_name();
@@ -688,9 +689,9 @@ pub fn cubic_coefficient(
     let mut c = vec![C64::new(0.0, 0.0); n];
     let mut b1 = vec![C64::new(0.0, 0.0); n];
     let mut b2 = vec![C64::new(0.0, 0.0); n];
-    model.trilinear(0.0, &x, &xd, &u, &pd, &qq, &qq, &qb, &mut c);
-    model.bilinear(0.0, &x, &xd, &u, &pd, &qb, &h20s, &mut b1);
-    model.bilinear(0.0, &x, &xd, &u, &pd, &qq, &h11s, &mut b2);
+    model.trilinear(at, &qq, &qq, &qb, &mut c);
+    model.bilinear(at, &qb, &h20s, &mut b1);
+    model.bilinear(at, &qq, &h11s, &mut b2);
     let g: Vec<C64> = (0..n).map(|i| c[i] + b1[i] + b2[i] * 2.0).collect();
     let s: C64 = p.iter().zip(&g).map(|(pi, gi)| pi.conj() * gi).sum();
     Ok(s * 0.5)

@@ -9,7 +9,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::dynamics::dde::{Options, Simulator};
-use crate::dynamics::model::{Model, C64};
+use crate::dynamics::model::{At, Model, C64};
 
 /// Errors of the orbit computation.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -82,8 +82,9 @@ fn extremum(
     let (mut at, mut best, mut x) = (dt, sign * samples[k][i], samples[k].clone());
     for _ in 0..6 {
         let mut f = vec![0.0; x.len()];
-        model.rhs(0.0, &x, &[], &u, &pd, &mut f);
-        let j = model.jacobian_v(0.0, &x, &[], &u, &pd);
+        let point = At { t: 0.0, x: &x, xd: &[], u: &u, pd: &pd };
+        model.rhs(point, &mut f);
+        let j = model.jacobian_v(point);
         let d2: f64 = (0..x.len()).map(|c| j[(i, c)] * f[c]).sum();
         if !(sign * d2 < 0.0) {
             break;
@@ -119,8 +120,9 @@ pub fn monodromy_variational(model: &dyn Model, p: &[f64], x0: &[f64], period: f
     let u = info.default_inputs();
     let rhs = |x: &[f64], y: &DMatrix<f64>| -> (Vec<f64>, DMatrix<f64>) {
         let mut dx = vec![0.0; n];
-        model.rhs(0.0, x, &[], &u, &pd, &mut dx);
-        let a = model.jacobian_v(0.0, x, &[], &u, &pd);
+        let at = At { t: 0.0, x, xd: &[], u: &u, pd: &pd };
+        model.rhs(at, &mut dx);
+        let a = model.jacobian_v(at);
         (dx, a * y)
     };
     let h = period / steps as f64;
@@ -182,7 +184,7 @@ pub fn shoot(model: &dyn Model, p: &[f64], guess: &[f64], period: f64, section: 
         }
         let m = monodromy_variational(model, p, &x, t, 2000);
         let mut f_end = vec![0.0; n];
-        model.rhs(0.0, &end, &[], &u, &pd, &mut f_end);
+        model.rhs(At { t: 0.0, x: &end, xd: &[], u: &u, pd: &pd }, &mut f_end);
         // columns: free state components of (M - I), then f at the end for T
         let mut jac = DMatrix::<f64>::zeros(n, n);
         for (c, j) in (0..n).filter(|&j| j != section).enumerate() {

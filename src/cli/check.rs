@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use maglev::dynamics::model::Model;
+use maglev::dynamics::model::{At, Model};
 
 use super::{sayln, CliError};
 
@@ -47,7 +47,7 @@ impl Args {
             let pd = m.pd(&i.default_params());
             let x = m.equilibrium_point(&pd);
             let mut f = vec![0.0; x.len()];
-            m.rhs(0.0, &x, &m.constant_history(&x), &i.default_inputs(), &pd, &mut f);
+            m.rhs(At { t: 0.0, x: &x, xd: &m.constant_history(&x), u: &i.default_inputs(), pd: &pd }, &mut f);
             let worst = f.iter().fold(0.0f64, |a, v| a.max(v.abs()));
             sayln!(
                 "  at the defaults: |f(x*)|max = {worst:.3e}{}",

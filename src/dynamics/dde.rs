@@ -24,7 +24,7 @@
 
 use crate::dynamics::bytes::{BytesError, Reader, Writer};
 use crate::dynamics::history::{History, Segment};
-use crate::dynamics::model::Model;
+use crate::dynamics::model::{At, Model};
 
 /// Integration method.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -391,7 +391,7 @@ impl<'m> Simulator<'m> {
     fn rhs(&mut self, ts: f64, xs: &[f64], out: &mut [f64]) {
         self.fill_delayed(ts, xs);
         self.stats.rhs_evals += 1;
-        self.model.rhs(self.origin + ts, xs, &self.xd, &self.u, &self.pd, out);
+        self.model.rhs(At { t: self.origin + ts, x: xs, xd: &self.xd, u: &self.u, pd: &self.pd }, out);
     }
 
     /// The outputs at the current time.
@@ -400,7 +400,7 @@ impl<'m> Simulator<'m> {
         let mut y = vec![0.0; info.outputs.len()];
         let x = self.x.clone();
         self.fill_delayed(self.t, &x);
-        self.model.outputs(self.origin + self.t, &self.x, &self.xd, &self.u, &self.pd, &mut y);
+        self.model.outputs(At { t: self.origin + self.t, x: &self.x, xd: &self.xd, u: &self.u, pd: &self.pd }, &mut y);
         y
     }
 
@@ -420,7 +420,7 @@ impl<'m> Simulator<'m> {
         }
         let mut c = vec![0.0; info.constraints.len()];
         self.fill_delayed(ts, xs);
-        self.model.constraints(self.origin + ts, xs, &self.xd, &self.u, &self.pd, &mut c);
+        self.model.constraints(At { t: self.origin + ts, x: xs, xd: &self.xd, u: &self.u, pd: &self.pd }, &mut c);
         c.iter().enumerate().find(|(_, &v)| !(v > 0.0)).map(|(i, &v)| (i, v))
     }
 
@@ -650,7 +650,8 @@ impl<'m> Simulator<'m> {
             let c = self.model.info().constraints[ci];
             let mut vals = vec![0.0; self.model.info().constraints.len()];
             self.fill_delayed(hi, &xs);
-            self.model.constraints(self.origin + hi, &xs, &self.xd, &self.u, &self.pd, &mut vals);
+            self.model
+                .constraints(At { t: self.origin + hi, x: &xs, xd: &self.xd, u: &self.u, pd: &self.pd }, &mut vals);
             return Ok(Some(SimError::Constraint {
                 t: self.origin + hi,
                 name: c.name,

@@ -271,6 +271,20 @@ impl ModelInfo {
     }
 }
 
+/// The point a model is evaluated at: the time `t` (s), the state `x`,
+/// the delayed states `xd` (`x(t - tau_k)` for every delay `k`, stacked),
+/// the inputs `u`, and the parameters followed by the derived constants
+/// (`pd`, see [`Model::pd`]). Over `f64` for the model's entry points, over
+/// any [`Scalar`] for the generic right-hand side.
+#[derive(Clone, Copy, Debug)]
+pub struct At<'a, T = f64> {
+    pub t: f64,
+    pub x: &'a [T],
+    pub xd: &'a [T],
+    pub u: &'a [T],
+    pub pd: &'a [T],
+}
+
 /// A generated model: the right-hand side of
 /// `dx/dt = f(t, x(t), x(t - tau_1), ..., u, p)` and its exact derivatives.
 ///
@@ -286,38 +300,27 @@ pub trait Model: Send + Sync {
     fn info(&self) -> &'static ModelInfo;
     /// Fills `pd` (length `n_pd`) from the parameters `p`.
     fn derive(&self, p: &[f64], pd: &mut [f64]);
-    fn rhs(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], dx: &mut [f64]);
-    fn outputs(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], y: &mut [f64]);
+    fn rhs(&self, at: At, dx: &mut [f64]);
+    fn outputs(&self, at: At, y: &mut [f64]);
     /// Closed-form equilibrium or a Newton guess (see `ModelInfo::equilibrium_exact`).
     fn equilibrium(&self, pd: &[f64], u: &[f64], x: &mut [f64]);
     /// Nonzeros of df/dv, in the order of `jac_v_pattern`.
-    fn jac_v(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]);
-    fn jac_u(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]);
-    fn jac_p(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]);
+    fn jac_v(&self, at: At, out: &mut [f64]);
+    fn jac_u(&self, at: At, out: &mut [f64]);
+    fn jac_p(&self, at: At, out: &mut [f64]);
     /// Nonzeros of d(outputs)/d(inputs), in the order of `jac_yu_pattern`.
-    fn jac_yu(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]);
+    fn jac_yu(&self, at: At, out: &mut [f64]);
     /// Constraint values (each must stay positive), in the order of `constraints`.
-    fn constraints(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]);
-    fn hess_v(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]);
-    fn third_v(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]);
+    fn constraints(&self, at: At, out: &mut [f64]);
+    fn hess_v(&self, at: At, out: &mut [f64]);
+    fn third_v(&self, at: At, out: &mut [f64]);
     /// Per equation, its value with every sum replaced by the sum of the terms' magnitudes:
     /// the scale against which a residual that cancels is judged.
-    fn rhs_scale(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]);
-    #[allow(clippy::too_many_arguments)]
-    fn bilinear(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], a: &[C64], b: &[C64], out: &mut [C64]);
-    #[allow(clippy::too_many_arguments)]
-    fn trilinear(
-        &self,
-        t: f64,
-        x: &[f64],
-        xd: &[f64],
-        u: &[f64],
-        pd: &[f64],
-        a: &[C64],
-        b: &[C64],
-        c: &[C64],
-        out: &mut [C64],
-    );
+    fn rhs_scale(&self, at: At, out: &mut [f64]);
+    /// The second derivative of `f` over `v` applied to `a` and `b`.
+    fn bilinear(&self, at: At, a: &[C64], b: &[C64], out: &mut [C64]);
+    /// The third derivative of `f` over `v` applied to `a`, `b` and `c`.
+    fn trilinear(&self, at: At, a: &[C64], b: &[C64], c: &[C64], out: &mut [C64]);
 
     /// The text of the model file a run-time model was loaded from (an FMU of
     /// it carries the file in `resources/`); `None` for compiled-in models.
@@ -348,10 +351,10 @@ pub trait Model: Send + Sync {
     }
 
     /// Dense df/dv (n x n(K+1)) at a point.
-    fn jacobian_v(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64]) -> DMatrix<f64> {
+    fn jacobian_v(&self, at: At) -> DMatrix<f64> {
         let info = self.info();
         let mut vals = vec![0.0; info.jac_v_pattern.len()];
-        self.jac_v(t, x, xd, u, pd, &mut vals);
+        self.jac_v(at, &mut vals);
         let mut m = DMatrix::zeros(info.n_states(), info.n_stacked());
         for (k, &(i, j)) in info.jac_v_pattern.iter().enumerate() {
             m[(i, j)] = vals[k];
@@ -365,7 +368,7 @@ pub trait Model: Send + Sync {
         let info = self.info();
         let n = info.n_states();
         let xd = self.constant_history(x);
-        let j = self.jacobian_v(0.0, x, &xd, &info.default_inputs(), pd);
+        let j = self.jacobian_v(At { t: 0.0, x, xd: &xd, u: &info.default_inputs(), pd });
         (0..=info.n_delays()).map(|k| j.columns(k * n, n).into_owned()).collect()
     }
 
@@ -389,11 +392,11 @@ pub trait Model: Send + Sync {
     }
 
     /// Dense second-derivative tensor `h[i][j][k]` over `v`.
-    fn hessian_dense(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64]) -> Vec<DMatrix<f64>> {
+    fn hessian_dense(&self, at: At) -> Vec<DMatrix<f64>> {
         let info = self.info();
         let m = info.n_stacked();
         let mut vals = vec![0.0; info.hess_v_pattern.len()];
-        self.hess_v(t, x, xd, u, pd, &mut vals);
+        self.hess_v(at, &mut vals);
         let mut h = vec![DMatrix::zeros(m, m); info.n_states()];
         for (k, &(i, a, b)) in info.hess_v_pattern.iter().enumerate() {
             h[i][(a, b)] = vals[k];
@@ -403,11 +406,11 @@ pub trait Model: Send + Sync {
     }
 
     /// Dense third-derivative tensor, `c[i][(j * m + k) * m + l]` over `v`.
-    fn third_dense(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64]) -> Vec<Vec<f64>> {
+    fn third_dense(&self, at: At) -> Vec<Vec<f64>> {
         let info = self.info();
         let m = info.n_stacked();
         let mut vals = vec![0.0; info.third_v_pattern.len()];
-        self.third_v(t, x, xd, u, pd, &mut vals);
+        self.third_v(at, &mut vals);
         let mut c = vec![vec![0.0; m * m * m]; info.n_states()];
         for (k, &(i, a, b, d)) in info.third_v_pattern.iter().enumerate() {
             for (p, q, r) in [(a, b, d), (a, d, b), (b, a, d), (b, d, a), (d, a, b), (d, b, a)] {
@@ -422,20 +425,8 @@ pub trait Model: Send + Sync {
 /// side over any [`Scalar`], used with dual numbers to check derivatives.
 pub trait GenericModel: Model {
     fn derive_g<T: Scalar>(p: &[T], pd: &mut [T]);
-    fn rhs_g<T: Scalar>(t: f64, x: &[T], xd: &[T], u: &[T], pd: &[T], dx: &mut [T]);
-    fn outputs_g<T: Scalar>(t: f64, x: &[T], xd: &[T], u: &[T], pd: &[T], y: &mut [T]);
-    #[allow(clippy::too_many_arguments)]
-    fn bilinear_g<F: Field>(t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], a: &[F], b: &[F], out: &mut [F]);
-    #[allow(clippy::too_many_arguments)]
-    fn trilinear_g<F: Field>(
-        t: f64,
-        x: &[f64],
-        xd: &[f64],
-        u: &[f64],
-        pd: &[f64],
-        a: &[F],
-        b: &[F],
-        c: &[F],
-        out: &mut [F],
-    );
+    fn rhs_g<T: Scalar>(at: At<T>, dx: &mut [T]);
+    fn outputs_g<T: Scalar>(at: At<T>, y: &mut [T]);
+    fn bilinear_g<F: Field>(at: At, a: &[F], b: &[F], out: &mut [F]);
+    fn trilinear_g<F: Field>(at: At, a: &[F], b: &[F], c: &[F], out: &mut [F]);
 }

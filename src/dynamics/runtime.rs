@@ -31,12 +31,12 @@
 //! [equilibrium]
 //! values = { q = "0", v = "0" }
 //! "#).unwrap();
-//! use maglev::dynamics::model::Model;
+//! use maglev::dynamics::model::{At, Model};
 //! let models = maglev::dynamics::runtime::load(&path).unwrap();
 //! let m = models[0];
 //! let pd = m.pd(&m.info().default_params());
 //! let mut dx = [0.0; 2];
-//! m.rhs(0.0, &[1.0, 2.0], &[0.5, 0.0], &[], &pd, &mut dx);
+//! m.rhs(At { t: 0.0, x: &[1.0, 2.0], xd: &[0.5, 0.0], u: &[], pd: &pd }, &mut dx);
 //! assert_eq!(dx, [2.0, -2.0]);
 //! ```
 
@@ -47,7 +47,7 @@ use std::sync::Mutex;
 use maglev_gen::tape::{Leaf, Op, Program, TapeModel};
 
 use crate::dynamics::model::{
-    ConstraintInfo, Field, InputInfo, Model, ModelInfo, ParamInfo, QuantityInfo, Scalar, C64,
+    At, ConstraintInfo, Field, InputInfo, Model, ModelInfo, ParamInfo, QuantityInfo, Scalar, C64,
 };
 
 /// Why a model file could not be loaded.
@@ -172,14 +172,14 @@ impl Frame {
     }
 
     /// Evaluates into `out`, with `r` as the register file.
-    fn eval(&self, l: Layout, a: &Args<f64>, r: &mut Vec<f64>, out: &mut [f64]) {
+    fn eval(&self, l: Layout, a: &At<f64>, r: &mut Vec<f64>, out: &mut [f64]) {
         r.clear();
         r.resize(l.consts, 0.0);
         r[0] = a.t;
         r[l.x..l.x + a.x.len()].copy_from_slice(a.x);
         r[l.xd..l.xd + a.xd.len()].copy_from_slice(a.xd);
         r[l.u..l.u + a.u.len()].copy_from_slice(a.u);
-        r[l.p..l.p + a.p.len()].copy_from_slice(a.p);
+        r[l.p..l.p + a.pd.len()].copy_from_slice(a.pd);
         r.extend_from_slice(&self.consts);
         for ins in &self.ins {
             let v = match *ins {
@@ -300,17 +300,8 @@ fn info_of(t: &TapeModel) -> &'static ModelInfo {
     }))
 }
 
-/// The leaves of one evaluation.
-struct Args<'a, T> {
-    t: f64,
-    x: &'a [T],
-    xd: &'a [T],
-    u: &'a [T],
-    p: &'a [T],
-}
-
 /// Runs `prog`, writing its outputs to `out` (the registers in a fresh buffer).
-fn run<T: Scalar>(prog: &Program, a: &Args<T>, out: &mut [T]) {
+fn run<T: Scalar>(prog: &Program, a: &At<T>, out: &mut [T]) {
     let mut r: Vec<T> = Vec::with_capacity(prog.ops.len());
     exec(prog, a, &mut r, out);
 }
@@ -321,7 +312,7 @@ thread_local! {
 }
 
 /// A frame evaluated with the thread's register buffer (no allocation per call).
-fn run_f64(frame: &Frame, l: Layout, a: &Args<f64>, out: &mut [f64]) {
+fn run_f64(frame: &Frame, l: Layout, a: &At<f64>, out: &mut [f64]) {
     REGISTERS.with(|r| match r.try_borrow_mut() {
         Ok(mut r) => frame.eval(l, a, &mut r, out),
         // re-entered on this thread (cannot happen today): a fresh buffer
@@ -329,7 +320,7 @@ fn run_f64(frame: &Frame, l: Layout, a: &Args<f64>, out: &mut [f64]) {
     })
 }
 
-fn exec<T: Scalar>(prog: &Program, a: &Args<T>, r: &mut Vec<T>, out: &mut [T]) {
+fn exec<T: Scalar>(prog: &Program, a: &At<T>, r: &mut Vec<T>, out: &mut [T]) {
     r.clear();
     for op in &prog.ops {
         let v = match *op {
@@ -339,7 +330,7 @@ fn exec<T: Scalar>(prog: &Program, a: &Args<T>, r: &mut Vec<T>, out: &mut [T]) {
                 Leaf::State(i) => a.x[i as usize],
                 Leaf::Delayed(k) => a.xd[k as usize],
                 Leaf::Input(i) => a.u[i as usize],
-                Leaf::Param(i) => a.p[i as usize],
+                Leaf::Param(i) => a.pd[i as usize],
             },
             Op::Add(x, y) => r[x as usize] + r[y as usize],
             Op::Mul(x, y) => r[x as usize] * r[y as usize],
@@ -376,13 +367,13 @@ fn exec<T: Scalar>(prog: &Program, a: &Args<T>, r: &mut Vec<T>, out: &mut [T]) {
 
 impl RuntimeModel {
     /// The models' programs evaluated over any [`Scalar`] (e.g. dual numbers).
-    pub fn rhs_generic<T: Scalar>(&self, t: f64, x: &[T], xd: &[T], u: &[T], pd: &[T], dx: &mut [T]) {
-        run(&self.tape.rhs, &Args { t, x, xd, u, p: pd }, dx);
+    pub fn rhs_generic<T: Scalar>(&self, at: At<T>, dx: &mut [T]) {
+        run(&self.tape.rhs, &at, dx);
     }
 
     /// `pd` from `p` over any [`Scalar`].
     pub fn derive_generic<T: Scalar>(&self, p: &[T], pd: &mut [T]) {
-        run(&self.tape.derive, &Args { t: 0.0, x: &[], xd: &[], u: &[], p }, pd);
+        run(&self.tape.derive, &At { t: 0.0, x: &[], xd: &[], u: &[], pd: p }, pd);
     }
 
     fn multilinear<F: Field>(&self, coef: &[f64], args: &[&[F]], out: &mut [F]) {
@@ -424,60 +415,49 @@ impl Model for RuntimeModel {
         Some(&self.text)
     }
     fn derive(&self, p: &[f64], pd: &mut [f64]) {
-        run_f64(&self.fast.derive, self.fast.layout, &Args { t: 0.0, x: &[], xd: &[], u: &[], p }, pd)
+        run_f64(&self.fast.derive, self.fast.layout, &At { t: 0.0, x: &[], xd: &[], u: &[], pd: p }, pd)
     }
-    fn rhs(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], dx: &mut [f64]) {
-        run_f64(&self.fast.rhs, self.fast.layout, &Args { t, x, xd, u, p: pd }, dx)
+    fn rhs(&self, at: At, dx: &mut [f64]) {
+        run_f64(&self.fast.rhs, self.fast.layout, &at, dx)
     }
-    fn outputs(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], y: &mut [f64]) {
-        run_f64(&self.fast.output_fn, self.fast.layout, &Args { t, x, xd, u, p: pd }, y)
+    fn outputs(&self, at: At, y: &mut [f64]) {
+        run_f64(&self.fast.output_fn, self.fast.layout, &at, y)
     }
     fn equilibrium(&self, pd: &[f64], u: &[f64], x: &mut [f64]) {
-        run_f64(&self.fast.equilibrium, self.fast.layout, &Args { t: 0.0, x: &[], xd: &[], u, p: pd }, x)
+        run_f64(&self.fast.equilibrium, self.fast.layout, &At { t: 0.0, x: &[], xd: &[], u, pd }, x)
     }
-    fn jac_v(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]) {
-        run_f64(&self.fast.jac_v, self.fast.layout, &Args { t, x, xd, u, p: pd }, out)
+    fn jac_v(&self, at: At, out: &mut [f64]) {
+        run_f64(&self.fast.jac_v, self.fast.layout, &at, out)
     }
-    fn jac_u(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]) {
-        run_f64(&self.fast.jac_u, self.fast.layout, &Args { t, x, xd, u, p: pd }, out)
+    fn jac_u(&self, at: At, out: &mut [f64]) {
+        run_f64(&self.fast.jac_u, self.fast.layout, &at, out)
     }
-    fn jac_p(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]) {
-        run_f64(&self.fast.jac_p, self.fast.layout, &Args { t, x, xd, u, p: pd }, out)
+    fn jac_p(&self, at: At, out: &mut [f64]) {
+        run_f64(&self.fast.jac_p, self.fast.layout, &at, out)
     }
-    fn jac_yu(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]) {
-        run_f64(&self.fast.jac_yu, self.fast.layout, &Args { t, x, xd, u, p: pd }, out)
+    fn jac_yu(&self, at: At, out: &mut [f64]) {
+        run_f64(&self.fast.jac_yu, self.fast.layout, &at, out)
     }
-    fn constraints(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]) {
-        run_f64(&self.fast.constraint_fn, self.fast.layout, &Args { t, x, xd, u, p: pd }, out)
+    fn constraints(&self, at: At, out: &mut [f64]) {
+        run_f64(&self.fast.constraint_fn, self.fast.layout, &at, out)
     }
-    fn hess_v(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]) {
-        run_f64(&self.fast.hess_v, self.fast.layout, &Args { t, x, xd, u, p: pd }, out)
+    fn hess_v(&self, at: At, out: &mut [f64]) {
+        run_f64(&self.fast.hess_v, self.fast.layout, &at, out)
     }
-    fn third_v(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]) {
-        run_f64(&self.fast.third_v, self.fast.layout, &Args { t, x, xd, u, p: pd }, out)
+    fn third_v(&self, at: At, out: &mut [f64]) {
+        run_f64(&self.fast.third_v, self.fast.layout, &at, out)
     }
-    fn rhs_scale(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], out: &mut [f64]) {
-        run_f64(&self.fast.rhs_scale, self.fast.layout, &Args { t, x, xd, u, p: pd }, out)
+    fn rhs_scale(&self, at: At, out: &mut [f64]) {
+        run_f64(&self.fast.rhs_scale, self.fast.layout, &at, out)
     }
-    fn bilinear(&self, t: f64, x: &[f64], xd: &[f64], u: &[f64], pd: &[f64], a: &[C64], b: &[C64], out: &mut [C64]) {
+    fn bilinear(&self, at: At, a: &[C64], b: &[C64], out: &mut [C64]) {
         let mut coef = vec![0.0; self.info.hess_v_pattern.len()];
-        self.hess_v(t, x, xd, u, pd, &mut coef);
+        self.hess_v(at, &mut coef);
         self.multilinear(&coef, &[a, b], out);
     }
-    fn trilinear(
-        &self,
-        t: f64,
-        x: &[f64],
-        xd: &[f64],
-        u: &[f64],
-        pd: &[f64],
-        a: &[C64],
-        b: &[C64],
-        c: &[C64],
-        out: &mut [C64],
-    ) {
+    fn trilinear(&self, at: At, a: &[C64], b: &[C64], c: &[C64], out: &mut [C64]) {
         let mut coef = vec![0.0; self.info.third_v_pattern.len()];
-        self.third_v(t, x, xd, u, pd, &mut coef);
+        self.third_v(at, &mut coef);
         self.multilinear(&coef, &[a, b, c], out);
     }
 }

@@ -592,26 +592,12 @@ pub mod aero_lift {
         fn derive(&self, p_: &[f64], pd_: &mut [f64]) {
             Self::derive_t(p_, pd_)
         }
-        fn rhs(
-            &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            dx_: &mut [f64],
-        ) {
+        fn rhs(&self, at_: At<'_>, dx_: &mut [f64]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             Self::rhs_t(t_, x_, xd_, u_, pd_, dx_)
         }
-        fn outputs(
-            &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            y_: &mut [f64],
-        ) {
+        fn outputs(&self, at_: At<'_>, y_: &mut [f64]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             Self::outputs_t(t_, x_, xd_, u_, pd_, y_)
         }
         fn equilibrium(&self, pd_: &[f64], u_: &[f64], x_: &mut [f64]) {
@@ -619,15 +605,8 @@ pub mod aero_lift {
         }
         /// Nonzeros of df/dv in the order of `INFO.jac_v_pattern`.
         #[allow(unused_variables)]
-        fn jac_v(
-            &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            out_: &mut [f64],
-        ) {
+        fn jac_v(&self, at_: At<'_>, out_: &mut [f64]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             let s = x_[0];
             let s__t_p = xd_[0];
             let ds__t_d = xd_[3];
@@ -649,29 +628,15 @@ pub mod aero_lift {
         }
         /// Nonzeros of df/du in the order of `INFO.jac_u_pattern`.
         #[allow(unused_variables)]
-        fn jac_u(
-            &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            out_: &mut [f64],
-        ) {
+        fn jac_u(&self, at_: At<'_>, out_: &mut [f64]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             let m = pd_[0];
             out_[0] = 1.0 / m;
         }
         /// Nonzeros of df/dp (through the derived constants) in the order of `INFO.jac_p_pattern`.
         #[allow(unused_variables)]
-        fn jac_p(
-            &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            out_: &mut [f64],
-        ) {
+        fn jac_p(&self, at_: At<'_>, out_: &mut [f64]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             let t = t_;
             let s = x_[0];
             let s__t_p = xd_[0];
@@ -842,28 +807,14 @@ pub mod aero_lift {
         }
         /// Nonzeros of dy/du (outputs by inputs) in the order of `INFO.jac_yu_pattern`.
         #[allow(unused_variables)]
-        fn jac_yu(
-            &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            out_: &mut [f64],
-        ) {
+        fn jac_yu(&self, at_: At<'_>, out_: &mut [f64]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             out_[0] = 1.0;
         }
         /// Values that must stay positive, in the order of `INFO.constraints`.
         #[allow(unused_variables)]
-        fn constraints(
-            &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            out_: &mut [f64],
-        ) {
+        fn constraints(&self, at_: At<'_>, out_: &mut [f64]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             let s = x_[0];
             let delta0 = pd_[2];
             let gap_limit = pd_[15];
@@ -873,15 +824,8 @@ pub mod aero_lift {
         }
         /// Nonzeros of d2f/dv_j dv_k (j <= k) in the order of `INFO.hess_v_pattern`.
         #[allow(unused_variables)]
-        fn hess_v(
-            &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            out_: &mut [f64],
-        ) {
+        fn hess_v(&self, at_: At<'_>, out_: &mut [f64]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             let m = pd_[0];
             let mu31 = pd_[25];
             let mu32 = pd_[26];
@@ -899,26 +843,13 @@ pub mod aero_lift {
         }
         /// Nonzeros of d3f/dv_j dv_k dv_l (j <= k <= l) in the order of `INFO.third_v_pattern`.
         #[allow(unused_variables)]
-        fn third_v(
-            &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            out_: &mut [f64],
-        ) {}
+        fn third_v(&self, at_: At<'_>, out_: &mut [f64]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
+        }
         /// Each equation evaluated with every sum replaced by the sum of its terms' magnitudes (the scale of a residual).
         #[allow(unused_variables)]
-        fn rhs_scale(
-            &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            out_: &mut [f64],
-        ) {
+        fn rhs_scale(&self, at_: At<'_>, out_: &mut [f64]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             let t = t_;
             let s = x_[0];
             let ds = x_[1];
@@ -947,31 +878,19 @@ pub mod aero_lift {
                 + mu33.abs() * _1.powi(2) + _0 * _2 * mu41.abs() + _0 * _1 * mu42.abs()
                 + mu51.abs() * _0.powi(2)) * (1.0 / m).abs();
         }
-        fn bilinear(
-            &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            a_: &[C64],
-            b_: &[C64],
-            out_: &mut [C64],
-        ) {
+        fn bilinear(&self, at_: At<'_>, a_: &[C64], b_: &[C64], out_: &mut [C64]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             Self::bilinear_t(t_, x_, xd_, u_, pd_, a_, b_, out_)
         }
         fn trilinear(
             &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
+            at_: At<'_>,
             a_: &[C64],
             b_: &[C64],
             c_: &[C64],
             out_: &mut [C64],
         ) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             Self::trilinear_t(t_, x_, xd_, u_, pd_, a_, b_, c_, out_)
         }
     }
@@ -979,49 +898,26 @@ pub mod aero_lift {
         fn derive_g<T: Scalar>(p_: &[T], pd_: &mut [T]) {
             Self::derive_t(p_, pd_)
         }
-        fn rhs_g<T: Scalar>(
-            t_: f64,
-            x_: &[T],
-            xd_: &[T],
-            u_: &[T],
-            pd_: &[T],
-            dx_: &mut [T],
-        ) {
+        fn rhs_g<T: Scalar>(at_: At<'_, T>, dx_: &mut [T]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             Self::rhs_t(t_, x_, xd_, u_, pd_, dx_)
         }
-        fn outputs_g<T: Scalar>(
-            t_: f64,
-            x_: &[T],
-            xd_: &[T],
-            u_: &[T],
-            pd_: &[T],
-            y_: &mut [T],
-        ) {
+        fn outputs_g<T: Scalar>(at_: At<'_, T>, y_: &mut [T]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             Self::outputs_t(t_, x_, xd_, u_, pd_, y_)
         }
-        fn bilinear_g<F: Field>(
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            a_: &[F],
-            b_: &[F],
-            out_: &mut [F],
-        ) {
+        fn bilinear_g<F: Field>(at_: At<'_>, a_: &[F], b_: &[F], out_: &mut [F]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             Self::bilinear_t(t_, x_, xd_, u_, pd_, a_, b_, out_)
         }
         fn trilinear_g<F: Field>(
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
+            at_: At<'_>,
             a_: &[F],
             b_: &[F],
             c_: &[F],
             out_: &mut [F],
         ) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             Self::trilinear_t(t_, x_, xd_, u_, pd_, a_, b_, c_, out_)
         }
     }
@@ -1678,26 +1574,12 @@ pub mod aero_lift {
         fn derive(&self, p_: &[f64], pd_: &mut [f64]) {
             Self::derive_t(p_, pd_)
         }
-        fn rhs(
-            &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            dx_: &mut [f64],
-        ) {
+        fn rhs(&self, at_: At<'_>, dx_: &mut [f64]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             Self::rhs_t(t_, x_, xd_, u_, pd_, dx_)
         }
-        fn outputs(
-            &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            y_: &mut [f64],
-        ) {
+        fn outputs(&self, at_: At<'_>, y_: &mut [f64]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             Self::outputs_t(t_, x_, xd_, u_, pd_, y_)
         }
         fn equilibrium(&self, pd_: &[f64], u_: &[f64], x_: &mut [f64]) {
@@ -1705,15 +1587,8 @@ pub mod aero_lift {
         }
         /// Nonzeros of df/dv in the order of `INFO.jac_v_pattern`.
         #[allow(unused_variables)]
-        fn jac_v(
-            &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            out_: &mut [f64],
-        ) {
+        fn jac_v(&self, at_: At<'_>, out_: &mut [f64]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             let s = x_[0];
             let s__t_p = xd_[0];
             let ds__t_d = xd_[3];
@@ -1739,29 +1614,15 @@ pub mod aero_lift {
         }
         /// Nonzeros of df/du in the order of `INFO.jac_u_pattern`.
         #[allow(unused_variables)]
-        fn jac_u(
-            &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            out_: &mut [f64],
-        ) {
+        fn jac_u(&self, at_: At<'_>, out_: &mut [f64]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             let m = pd_[0];
             out_[0] = 1.0 / m;
         }
         /// Nonzeros of df/dp (through the derived constants) in the order of `INFO.jac_p_pattern`.
         #[allow(unused_variables)]
-        fn jac_p(
-            &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            out_: &mut [f64],
-        ) {
+        fn jac_p(&self, at_: At<'_>, out_: &mut [f64]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             let t = t_;
             let s = x_[0];
             let s__t_p = xd_[0];
@@ -1831,28 +1692,14 @@ pub mod aero_lift {
         }
         /// Nonzeros of dy/du (outputs by inputs) in the order of `INFO.jac_yu_pattern`.
         #[allow(unused_variables)]
-        fn jac_yu(
-            &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            out_: &mut [f64],
-        ) {
+        fn jac_yu(&self, at_: At<'_>, out_: &mut [f64]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             out_[0] = 1.0;
         }
         /// Values that must stay positive, in the order of `INFO.constraints`.
         #[allow(unused_variables)]
-        fn constraints(
-            &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            out_: &mut [f64],
-        ) {
+        fn constraints(&self, at_: At<'_>, out_: &mut [f64]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             let s = x_[0];
             let delta0 = pd_[2];
             let gap_limit = pd_[15];
@@ -1862,15 +1709,8 @@ pub mod aero_lift {
         }
         /// Nonzeros of d2f/dv_j dv_k (j <= k) in the order of `INFO.hess_v_pattern`.
         #[allow(unused_variables)]
-        fn hess_v(
-            &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            out_: &mut [f64],
-        ) {
+        fn hess_v(&self, at_: At<'_>, out_: &mut [f64]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             let s = x_[0];
             let s__t_p = xd_[0];
             let ds__t_d = xd_[3];
@@ -1904,15 +1744,8 @@ pub mod aero_lift {
         }
         /// Nonzeros of d3f/dv_j dv_k dv_l (j <= k <= l) in the order of `INFO.third_v_pattern`.
         #[allow(unused_variables)]
-        fn third_v(
-            &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            out_: &mut [f64],
-        ) {
+        fn third_v(&self, at_: At<'_>, out_: &mut [f64]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             let s = x_[0];
             let s__t_p = xd_[0];
             let ds__t_d = xd_[3];
@@ -1953,15 +1786,8 @@ pub mod aero_lift {
         }
         /// Each equation evaluated with every sum replaced by the sum of its terms' magnitudes (the scale of a residual).
         #[allow(unused_variables)]
-        fn rhs_scale(
-            &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            out_: &mut [f64],
-        ) {
+        fn rhs_scale(&self, at_: At<'_>, out_: &mut [f64]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             let t = t_;
             let s = x_[0];
             let ds = x_[1];
@@ -1988,31 +1814,19 @@ pub mod aero_lift {
                         * (I0.abs() + kp.abs() * s__t_p.abs() + kd.abs() * ds__t_d.abs())
                             .powi(2) * (1.0 / (4.0 * (delta0 + s).powi(2))).abs());
         }
-        fn bilinear(
-            &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            a_: &[C64],
-            b_: &[C64],
-            out_: &mut [C64],
-        ) {
+        fn bilinear(&self, at_: At<'_>, a_: &[C64], b_: &[C64], out_: &mut [C64]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             Self::bilinear_t(t_, x_, xd_, u_, pd_, a_, b_, out_)
         }
         fn trilinear(
             &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
+            at_: At<'_>,
             a_: &[C64],
             b_: &[C64],
             c_: &[C64],
             out_: &mut [C64],
         ) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             Self::trilinear_t(t_, x_, xd_, u_, pd_, a_, b_, c_, out_)
         }
     }
@@ -2020,49 +1834,26 @@ pub mod aero_lift {
         fn derive_g<T: Scalar>(p_: &[T], pd_: &mut [T]) {
             Self::derive_t(p_, pd_)
         }
-        fn rhs_g<T: Scalar>(
-            t_: f64,
-            x_: &[T],
-            xd_: &[T],
-            u_: &[T],
-            pd_: &[T],
-            dx_: &mut [T],
-        ) {
+        fn rhs_g<T: Scalar>(at_: At<'_, T>, dx_: &mut [T]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             Self::rhs_t(t_, x_, xd_, u_, pd_, dx_)
         }
-        fn outputs_g<T: Scalar>(
-            t_: f64,
-            x_: &[T],
-            xd_: &[T],
-            u_: &[T],
-            pd_: &[T],
-            y_: &mut [T],
-        ) {
+        fn outputs_g<T: Scalar>(at_: At<'_, T>, y_: &mut [T]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             Self::outputs_t(t_, x_, xd_, u_, pd_, y_)
         }
-        fn bilinear_g<F: Field>(
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            a_: &[F],
-            b_: &[F],
-            out_: &mut [F],
-        ) {
+        fn bilinear_g<F: Field>(at_: At<'_>, a_: &[F], b_: &[F], out_: &mut [F]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             Self::bilinear_t(t_, x_, xd_, u_, pd_, a_, b_, out_)
         }
         fn trilinear_g<F: Field>(
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
+            at_: At<'_>,
             a_: &[F],
             b_: &[F],
             c_: &[F],
             out_: &mut [F],
         ) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             Self::trilinear_t(t_, x_, xd_, u_, pd_, a_, b_, c_, out_)
         }
     }

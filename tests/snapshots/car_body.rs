@@ -543,26 +543,12 @@ pub mod car_body {
         fn derive(&self, p_: &[f64], pd_: &mut [f64]) {
             Self::derive_t(p_, pd_)
         }
-        fn rhs(
-            &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            dx_: &mut [f64],
-        ) {
+        fn rhs(&self, at_: At<'_>, dx_: &mut [f64]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             Self::rhs_t(t_, x_, xd_, u_, pd_, dx_)
         }
-        fn outputs(
-            &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            y_: &mut [f64],
-        ) {
+        fn outputs(&self, at_: At<'_>, y_: &mut [f64]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             Self::outputs_t(t_, x_, xd_, u_, pd_, y_)
         }
         fn equilibrium(&self, pd_: &[f64], u_: &[f64], x_: &mut [f64]) {
@@ -570,15 +556,8 @@ pub mod car_body {
         }
         /// Nonzeros of df/dv in the order of `INFO.jac_v_pattern`.
         #[allow(unused_variables)]
-        fn jac_v(
-            &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            out_: &mut [f64],
-        ) {
+        fn jac_v(&self, at_: At<'_>, out_: &mut [f64]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             let M = pd_[0];
             let J = pd_[1];
             let k_s = pd_[2];
@@ -611,15 +590,8 @@ pub mod car_body {
         }
         /// Nonzeros of df/du in the order of `INFO.jac_u_pattern`.
         #[allow(unused_variables)]
-        fn jac_u(
-            &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            out_: &mut [f64],
-        ) {
+        fn jac_u(&self, at_: At<'_>, out_: &mut [f64]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             let M = pd_[0];
             let J = pd_[1];
             let k_s = pd_[2];
@@ -651,15 +623,8 @@ pub mod car_body {
         }
         /// Nonzeros of df/dp (through the derived constants) in the order of `INFO.jac_p_pattern`.
         #[allow(unused_variables)]
-        fn jac_p(
-            &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            out_: &mut [f64],
-        ) {
+        fn jac_p(&self, at_: At<'_>, out_: &mut [f64]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             let z_c = x_[0];
             let dz_c = x_[1];
             let theta = x_[2];
@@ -743,15 +708,8 @@ pub mod car_body {
         }
         /// Nonzeros of dy/du (outputs by inputs) in the order of `INFO.jac_yu_pattern`.
         #[allow(unused_variables)]
-        fn jac_yu(
-            &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            out_: &mut [f64],
-        ) {
+        fn jac_yu(&self, at_: At<'_>, out_: &mut [f64]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             let k_s = pd_[2];
             let c_s = pd_[3];
             let _0 = -k_s;
@@ -767,48 +725,23 @@ pub mod car_body {
         }
         /// Values that must stay positive, in the order of `INFO.constraints`.
         #[allow(unused_variables)]
-        fn constraints(
-            &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            out_: &mut [f64],
-        ) {}
+        fn constraints(&self, at_: At<'_>, out_: &mut [f64]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
+        }
         /// Nonzeros of d2f/dv_j dv_k (j <= k) in the order of `INFO.hess_v_pattern`.
         #[allow(unused_variables)]
-        fn hess_v(
-            &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            out_: &mut [f64],
-        ) {}
+        fn hess_v(&self, at_: At<'_>, out_: &mut [f64]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
+        }
         /// Nonzeros of d3f/dv_j dv_k dv_l (j <= k <= l) in the order of `INFO.third_v_pattern`.
         #[allow(unused_variables)]
-        fn third_v(
-            &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            out_: &mut [f64],
-        ) {}
+        fn third_v(&self, at_: At<'_>, out_: &mut [f64]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
+        }
         /// Each equation evaluated with every sum replaced by the sum of its terms' magnitudes (the scale of a residual).
         #[allow(unused_variables)]
-        fn rhs_scale(
-            &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            out_: &mut [f64],
-        ) {
+        fn rhs_scale(&self, at_: At<'_>, out_: &mut [f64]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             let z_c = x_[0];
             let dz_c = x_[1];
             let theta = x_[2];
@@ -867,31 +800,19 @@ pub mod car_body {
                 + _6 * (_19 + _18 * (_12 + _17 + _6 * _16) + _11 * (_1 + _0 + _6 * _5)))
                 * (1.0 / J).abs();
         }
-        fn bilinear(
-            &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            a_: &[C64],
-            b_: &[C64],
-            out_: &mut [C64],
-        ) {
+        fn bilinear(&self, at_: At<'_>, a_: &[C64], b_: &[C64], out_: &mut [C64]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             Self::bilinear_t(t_, x_, xd_, u_, pd_, a_, b_, out_)
         }
         fn trilinear(
             &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
+            at_: At<'_>,
             a_: &[C64],
             b_: &[C64],
             c_: &[C64],
             out_: &mut [C64],
         ) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             Self::trilinear_t(t_, x_, xd_, u_, pd_, a_, b_, c_, out_)
         }
     }
@@ -899,49 +820,26 @@ pub mod car_body {
         fn derive_g<T: Scalar>(p_: &[T], pd_: &mut [T]) {
             Self::derive_t(p_, pd_)
         }
-        fn rhs_g<T: Scalar>(
-            t_: f64,
-            x_: &[T],
-            xd_: &[T],
-            u_: &[T],
-            pd_: &[T],
-            dx_: &mut [T],
-        ) {
+        fn rhs_g<T: Scalar>(at_: At<'_, T>, dx_: &mut [T]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             Self::rhs_t(t_, x_, xd_, u_, pd_, dx_)
         }
-        fn outputs_g<T: Scalar>(
-            t_: f64,
-            x_: &[T],
-            xd_: &[T],
-            u_: &[T],
-            pd_: &[T],
-            y_: &mut [T],
-        ) {
+        fn outputs_g<T: Scalar>(at_: At<'_, T>, y_: &mut [T]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             Self::outputs_t(t_, x_, xd_, u_, pd_, y_)
         }
-        fn bilinear_g<F: Field>(
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            a_: &[F],
-            b_: &[F],
-            out_: &mut [F],
-        ) {
+        fn bilinear_g<F: Field>(at_: At<'_>, a_: &[F], b_: &[F], out_: &mut [F]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             Self::bilinear_t(t_, x_, xd_, u_, pd_, a_, b_, out_)
         }
         fn trilinear_g<F: Field>(
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
+            at_: At<'_>,
             a_: &[F],
             b_: &[F],
             c_: &[F],
             out_: &mut [F],
         ) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             Self::trilinear_t(t_, x_, xd_, u_, pd_, a_, b_, c_, out_)
         }
     }

@@ -476,26 +476,12 @@ pub mod delayed_pd {
         fn derive(&self, p_: &[f64], pd_: &mut [f64]) {
             Self::derive_t(p_, pd_)
         }
-        fn rhs(
-            &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            dx_: &mut [f64],
-        ) {
+        fn rhs(&self, at_: At<'_>, dx_: &mut [f64]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             Self::rhs_t(t_, x_, xd_, u_, pd_, dx_)
         }
-        fn outputs(
-            &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            y_: &mut [f64],
-        ) {
+        fn outputs(&self, at_: At<'_>, y_: &mut [f64]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             Self::outputs_t(t_, x_, xd_, u_, pd_, y_)
         }
         fn equilibrium(&self, pd_: &[f64], u_: &[f64], x_: &mut [f64]) {
@@ -503,15 +489,8 @@ pub mod delayed_pd {
         }
         /// Nonzeros of df/dv in the order of `INFO.jac_v_pattern`.
         #[allow(unused_variables)]
-        fn jac_v(
-            &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            out_: &mut [f64],
-        ) {
+        fn jac_v(&self, at_: At<'_>, out_: &mut [f64]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             let za = x_[0];
             let ddza = x_[2];
             let dza__tau = xd_[1];
@@ -537,15 +516,8 @@ pub mod delayed_pd {
         }
         /// Nonzeros of df/du in the order of `INFO.jac_u_pattern`.
         #[allow(unused_variables)]
-        fn jac_u(
-            &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            out_: &mut [f64],
-        ) {
+        fn jac_u(&self, at_: At<'_>, out_: &mut [f64]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             let ddza = x_[2];
             let g = pd_[6];
             let kp = pd_[7];
@@ -556,15 +528,8 @@ pub mod delayed_pd {
         }
         /// Nonzeros of df/dp (through the derived constants) in the order of `INFO.jac_p_pattern`.
         #[allow(unused_variables)]
-        fn jac_p(
-            &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            out_: &mut [f64],
-        ) {
+        fn jac_p(&self, at_: At<'_>, out_: &mut [f64]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             let za = x_[0];
             let ddza = x_[2];
             let dza__tau = xd_[1];
@@ -618,15 +583,8 @@ pub mod delayed_pd {
         }
         /// Nonzeros of dy/du (outputs by inputs) in the order of `INFO.jac_yu_pattern`.
         #[allow(unused_variables)]
-        fn jac_yu(
-            &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            out_: &mut [f64],
-        ) {
+        fn jac_yu(&self, at_: At<'_>, out_: &mut [f64]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             let ddza = x_[2];
             let M = pd_[2];
             let g = pd_[6];
@@ -638,15 +596,8 @@ pub mod delayed_pd {
         }
         /// Values that must stay positive, in the order of `INFO.constraints`.
         #[allow(unused_variables)]
-        fn constraints(
-            &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            out_: &mut [f64],
-        ) {
+        fn constraints(&self, at_: At<'_>, out_: &mut [f64]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             let za = x_[0];
             let ddza = x_[2];
             let z_h = u_[0];
@@ -660,15 +611,8 @@ pub mod delayed_pd {
         }
         /// Nonzeros of d2f/dv_j dv_k (j <= k) in the order of `INFO.hess_v_pattern`.
         #[allow(unused_variables)]
-        fn hess_v(
-            &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            out_: &mut [f64],
-        ) {
+        fn hess_v(&self, at_: At<'_>, out_: &mut [f64]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             let za = x_[0];
             let ddza = x_[2];
             let dza__tau = xd_[1];
@@ -691,15 +635,8 @@ pub mod delayed_pd {
         }
         /// Nonzeros of d3f/dv_j dv_k dv_l (j <= k <= l) in the order of `INFO.third_v_pattern`.
         #[allow(unused_variables)]
-        fn third_v(
-            &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            out_: &mut [f64],
-        ) {
+        fn third_v(&self, at_: At<'_>, out_: &mut [f64]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             let za = x_[0];
             let ddza = x_[2];
             let dza__tau = xd_[1];
@@ -724,15 +661,8 @@ pub mod delayed_pd {
         }
         /// Each equation evaluated with every sum replaced by the sum of its terms' magnitudes (the scale of a residual).
         #[allow(unused_variables)]
-        fn rhs_scale(
-            &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            out_: &mut [f64],
-        ) {
+        fn rhs_scale(&self, at_: At<'_>, out_: &mut [f64]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             let za = x_[0];
             let dza = x_[1];
             let ddza = x_[2];
@@ -757,31 +687,19 @@ pub mod delayed_pd {
                 + A3.abs() * (g - ddza).sqrt().abs()
                     * (kp.abs() * (_2 + _1) + kd.abs() * dza__tau.abs() + _0 * ka.abs());
         }
-        fn bilinear(
-            &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            a_: &[C64],
-            b_: &[C64],
-            out_: &mut [C64],
-        ) {
+        fn bilinear(&self, at_: At<'_>, a_: &[C64], b_: &[C64], out_: &mut [C64]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             Self::bilinear_t(t_, x_, xd_, u_, pd_, a_, b_, out_)
         }
         fn trilinear(
             &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
+            at_: At<'_>,
             a_: &[C64],
             b_: &[C64],
             c_: &[C64],
             out_: &mut [C64],
         ) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             Self::trilinear_t(t_, x_, xd_, u_, pd_, a_, b_, c_, out_)
         }
     }
@@ -789,49 +707,26 @@ pub mod delayed_pd {
         fn derive_g<T: Scalar>(p_: &[T], pd_: &mut [T]) {
             Self::derive_t(p_, pd_)
         }
-        fn rhs_g<T: Scalar>(
-            t_: f64,
-            x_: &[T],
-            xd_: &[T],
-            u_: &[T],
-            pd_: &[T],
-            dx_: &mut [T],
-        ) {
+        fn rhs_g<T: Scalar>(at_: At<'_, T>, dx_: &mut [T]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             Self::rhs_t(t_, x_, xd_, u_, pd_, dx_)
         }
-        fn outputs_g<T: Scalar>(
-            t_: f64,
-            x_: &[T],
-            xd_: &[T],
-            u_: &[T],
-            pd_: &[T],
-            y_: &mut [T],
-        ) {
+        fn outputs_g<T: Scalar>(at_: At<'_, T>, y_: &mut [T]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             Self::outputs_t(t_, x_, xd_, u_, pd_, y_)
         }
-        fn bilinear_g<F: Field>(
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            a_: &[F],
-            b_: &[F],
-            out_: &mut [F],
-        ) {
+        fn bilinear_g<F: Field>(at_: At<'_>, a_: &[F], b_: &[F], out_: &mut [F]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             Self::bilinear_t(t_, x_, xd_, u_, pd_, a_, b_, out_)
         }
         fn trilinear_g<F: Field>(
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
+            at_: At<'_>,
             a_: &[F],
             b_: &[F],
             c_: &[F],
             out_: &mut [F],
         ) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             Self::trilinear_t(t_, x_, xd_, u_, pd_, a_, b_, c_, out_)
         }
     }
@@ -1310,26 +1205,12 @@ pub mod delayed_pd {
         fn derive(&self, p_: &[f64], pd_: &mut [f64]) {
             Self::derive_t(p_, pd_)
         }
-        fn rhs(
-            &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            dx_: &mut [f64],
-        ) {
+        fn rhs(&self, at_: At<'_>, dx_: &mut [f64]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             Self::rhs_t(t_, x_, xd_, u_, pd_, dx_)
         }
-        fn outputs(
-            &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            y_: &mut [f64],
-        ) {
+        fn outputs(&self, at_: At<'_>, y_: &mut [f64]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             Self::outputs_t(t_, x_, xd_, u_, pd_, y_)
         }
         fn equilibrium(&self, pd_: &[f64], u_: &[f64], x_: &mut [f64]) {
@@ -1337,15 +1218,8 @@ pub mod delayed_pd {
         }
         /// Nonzeros of df/dv in the order of `INFO.jac_v_pattern`.
         #[allow(unused_variables)]
-        fn jac_v(
-            &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            out_: &mut [f64],
-        ) {
+        fn jac_v(&self, at_: At<'_>, out_: &mut [f64]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             let za = x_[0];
             let ddza = x_[2];
             let dza__tau = xd_[1];
@@ -1372,15 +1246,8 @@ pub mod delayed_pd {
         }
         /// Nonzeros of df/du in the order of `INFO.jac_u_pattern`.
         #[allow(unused_variables)]
-        fn jac_u(
-            &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            out_: &mut [f64],
-        ) {
+        fn jac_u(&self, at_: At<'_>, out_: &mut [f64]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             let ddza = x_[2];
             let g = pd_[6];
             let kp = pd_[7];
@@ -1391,15 +1258,8 @@ pub mod delayed_pd {
         }
         /// Nonzeros of df/dp (through the derived constants) in the order of `INFO.jac_p_pattern`.
         #[allow(unused_variables)]
-        fn jac_p(
-            &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            out_: &mut [f64],
-        ) {
+        fn jac_p(&self, at_: At<'_>, out_: &mut [f64]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             let za = x_[0];
             let ddza = x_[2];
             let dza__tau = xd_[1];
@@ -1459,15 +1319,8 @@ pub mod delayed_pd {
         }
         /// Nonzeros of dy/du (outputs by inputs) in the order of `INFO.jac_yu_pattern`.
         #[allow(unused_variables)]
-        fn jac_yu(
-            &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            out_: &mut [f64],
-        ) {
+        fn jac_yu(&self, at_: At<'_>, out_: &mut [f64]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             let ddza = x_[2];
             let M = pd_[2];
             let g = pd_[6];
@@ -1479,15 +1332,8 @@ pub mod delayed_pd {
         }
         /// Values that must stay positive, in the order of `INFO.constraints`.
         #[allow(unused_variables)]
-        fn constraints(
-            &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            out_: &mut [f64],
-        ) {
+        fn constraints(&self, at_: At<'_>, out_: &mut [f64]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             let za = x_[0];
             let ddza = x_[2];
             let z_h = u_[0];
@@ -1501,15 +1347,8 @@ pub mod delayed_pd {
         }
         /// Nonzeros of d2f/dv_j dv_k (j <= k) in the order of `INFO.hess_v_pattern`.
         #[allow(unused_variables)]
-        fn hess_v(
-            &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            out_: &mut [f64],
-        ) {
+        fn hess_v(&self, at_: At<'_>, out_: &mut [f64]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             let za = x_[0];
             let ddza = x_[2];
             let dza__tau = xd_[1];
@@ -1533,15 +1372,8 @@ pub mod delayed_pd {
         }
         /// Nonzeros of d3f/dv_j dv_k dv_l (j <= k <= l) in the order of `INFO.third_v_pattern`.
         #[allow(unused_variables)]
-        fn third_v(
-            &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            out_: &mut [f64],
-        ) {
+        fn third_v(&self, at_: At<'_>, out_: &mut [f64]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             let za = x_[0];
             let ddza = x_[2];
             let dza__tau = xd_[1];
@@ -1567,15 +1399,8 @@ pub mod delayed_pd {
         }
         /// Each equation evaluated with every sum replaced by the sum of its terms' magnitudes (the scale of a residual).
         #[allow(unused_variables)]
-        fn rhs_scale(
-            &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            out_: &mut [f64],
-        ) {
+        fn rhs_scale(&self, at_: At<'_>, out_: &mut [f64]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             let za = x_[0];
             let dza = x_[1];
             let ddza = x_[2];
@@ -1599,31 +1424,19 @@ pub mod delayed_pd {
                     * (_0 * ka.abs() + kd.abs() * dza__tau.abs() + kp.abs() * (_2 + _1)
                         + v0.abs());
         }
-        fn bilinear(
-            &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            a_: &[C64],
-            b_: &[C64],
-            out_: &mut [C64],
-        ) {
+        fn bilinear(&self, at_: At<'_>, a_: &[C64], b_: &[C64], out_: &mut [C64]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             Self::bilinear_t(t_, x_, xd_, u_, pd_, a_, b_, out_)
         }
         fn trilinear(
             &self,
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
+            at_: At<'_>,
             a_: &[C64],
             b_: &[C64],
             c_: &[C64],
             out_: &mut [C64],
         ) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             Self::trilinear_t(t_, x_, xd_, u_, pd_, a_, b_, c_, out_)
         }
     }
@@ -1631,49 +1444,26 @@ pub mod delayed_pd {
         fn derive_g<T: Scalar>(p_: &[T], pd_: &mut [T]) {
             Self::derive_t(p_, pd_)
         }
-        fn rhs_g<T: Scalar>(
-            t_: f64,
-            x_: &[T],
-            xd_: &[T],
-            u_: &[T],
-            pd_: &[T],
-            dx_: &mut [T],
-        ) {
+        fn rhs_g<T: Scalar>(at_: At<'_, T>, dx_: &mut [T]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             Self::rhs_t(t_, x_, xd_, u_, pd_, dx_)
         }
-        fn outputs_g<T: Scalar>(
-            t_: f64,
-            x_: &[T],
-            xd_: &[T],
-            u_: &[T],
-            pd_: &[T],
-            y_: &mut [T],
-        ) {
+        fn outputs_g<T: Scalar>(at_: At<'_, T>, y_: &mut [T]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             Self::outputs_t(t_, x_, xd_, u_, pd_, y_)
         }
-        fn bilinear_g<F: Field>(
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
-            a_: &[F],
-            b_: &[F],
-            out_: &mut [F],
-        ) {
+        fn bilinear_g<F: Field>(at_: At<'_>, a_: &[F], b_: &[F], out_: &mut [F]) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             Self::bilinear_t(t_, x_, xd_, u_, pd_, a_, b_, out_)
         }
         fn trilinear_g<F: Field>(
-            t_: f64,
-            x_: &[f64],
-            xd_: &[f64],
-            u_: &[f64],
-            pd_: &[f64],
+            at_: At<'_>,
             a_: &[F],
             b_: &[F],
             c_: &[F],
             out_: &mut [F],
         ) {
+            let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
             Self::trilinear_t(t_, x_, xd_, u_, pd_, a_, b_, c_, out_)
         }
     }

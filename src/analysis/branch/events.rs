@@ -8,7 +8,7 @@ use super::curve::pad_to;
 use super::{analyse_all, End, Family, OrbitPoint, Raw};
 
 use crate::analysis::harmonic::{self, Balance, Response};
-use crate::dynamics::model::{Model, C64};
+use crate::dynamics::model::{At, Model, C64};
 use crate::dynamics::params::with;
 
 /// What happens at a special point (serialised by its [`name`](SpecialKind::name)).
@@ -73,7 +73,7 @@ pub(super) fn margin(model: &dyn Model, p: &[f64], r: &Response) -> Option<(f64,
         let t = period * j as f64 / samples as f64;
         let x = r.at(t);
         let xd: Vec<f64> = taus.iter().flat_map(|&tau| r.at(t - tau)).collect();
-        model.constraints(t, &x, &xd, &u, &pd, &mut out);
+        model.constraints(At { t, x: &x, xd: &xd, u: &u, pd: &pd }, &mut out);
         for (k, &v) in out.iter().enumerate() {
             let v = if v.is_nan() { f64::NEG_INFINITY } else { v };
             if v < best.0 {
@@ -92,7 +92,7 @@ pub(super) fn margin_at(model: &dyn Model, p: &[f64], x: &[f64]) -> Option<(f64,
     }
     let xd: Vec<f64> = info.delays.iter().flat_map(|_| x.iter().copied()).collect();
     let mut out = vec![0.0; info.constraints.len()];
-    model.constraints(0.0, x, &xd, &info.default_inputs(), &model.pd(p), &mut out);
+    model.constraints(At { t: 0.0, x, xd: &xd, u: &info.default_inputs(), pd: &model.pd(p) }, &mut out);
     out.iter().copied().enumerate().map(|(k, v)| (v, k)).min_by(|a, b| a.0.total_cmp(&b.0))
 }
 

@@ -6,7 +6,7 @@ use nalgebra::{DMatrix, DVector};
 
 use super::series::extremum;
 use super::{IhbError, Response};
-use crate::dynamics::model::Model;
+use crate::dynamics::model::{At, Model};
 
 /// The Galerkin form of the balance with `n` harmonics: residual and
 /// Jacobian of `omega x' - f(t, x, x(t - tau_k), u, p)` tested against `C^T`
@@ -181,9 +181,9 @@ impl<'m> Balance<'m> {
                     xd[k * ns + i] = dot(c, &dk[i]);
                 }
             }
-            self.model.rhs(t, &x, &xd, &u, &pd, &mut f);
+            self.model.rhs(At { t, x: &x, xd: &xd, u: &u, pd: &pd }, &mut f);
             if jac {
-                let jv = self.model.jacobian_v(t, &x, &xd, &u, &pd);
+                let jv = self.model.jacobian_v(At { t, x: &x, xd: &xd, u: &u, pd: &pd });
                 for (e, gv) in g.iter_mut().enumerate() {
                     let (i, col) = (e / (ns * (nk + 1)), e % (ns * (nk + 1)));
                     gv[j] = jv[(i, col)];
