@@ -20,6 +20,22 @@ pub struct Segment {
 }
 
 impl Segment {
+    /// The cubic Hermite segment on `[t, t + h]` through `ya` and `yb` with
+    /// slopes `fa` and `fb`, in the layout of Dormand-Prince's dense output
+    /// (Hairer, Norsett, Wanner, eq. (II.6.12); its fifth coefficient zero).
+    pub fn hermite(t: f64, h: f64, ya: &[f64], yb: &[f64], fa: &[f64], fb: &[f64]) -> Self {
+        let n = ya.len();
+        let mut r = vec![0.0; 5 * n];
+        for i in 0..n {
+            let d = yb[i] - ya[i];
+            r[i] = ya[i];
+            r[n + i] = d;
+            r[2 * n + i] = h * fa[i] - d;
+            r[3 * n + i] = d - h * fb[i] - r[2 * n + i];
+        }
+        Segment { t, h, r }
+    }
+
     pub fn end(&self) -> f64 {
         self.t + self.h
     }
