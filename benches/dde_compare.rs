@@ -3,7 +3,7 @@
 //! error against a reference by another method (fixed-step RK4, h = 1e-5 s).
 //! Prints one line per scenario: `name,seconds,max_error`.
 
-#[path = "../tests/common/mod.rs"]
+#[path = "../tests/support/fmi.rs"]
 mod common;
 
 use std::time::Instant;

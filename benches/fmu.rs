@@ -4,7 +4,7 @@
 //!
 //! `cargo bench --bench fmu` (needs the workspace built: `cargo build --release --workspace`)
 
-#[path = "../tests/common/mod.rs"]
+#[path = "../tests/support/fmi.rs"]
 mod common;
 
 use std::time::Instant;

@@ -113,7 +113,7 @@ def test_wu2021_floquet_verdict_seen_through_fmpy(fmus, tp, h):
     from the equilibrium settles on the response in the first case and
     departs from it in the second, its free oscillation growing by about the
     largest multiplier per period. (Under 25 kN the start from rest at 9 ms
-    already leaves the stable response's basin: tests/ihb.rs, a_runaway_fails_fast.)"""
+    already leaves the stable response's basin: tests/analysis/ihb.rs, a_runaway_fails_fast.)"""
     import json
     import subprocess
 

@@ -1,7 +1,7 @@
 /* A minimal FMI 2.0 Co-Simulation master for comparing the FMU library across
  * platforms: the same source is compiled for Linux (dlopen) and for win64
  * (LoadLibrary, run under Wine), so two runs differ only in the binary under
- * test. Test-only; see tests/windows.rs.
+ * test. Test-only; see tests/fmu/windows.rs.
  *
  * driver LIBRARY GUID RESOURCE_URI STEPS DT [options]
  *   -s VR=VALUE        fmi2SetReal before initialization (parameters, starts)

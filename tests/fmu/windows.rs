@@ -14,8 +14,7 @@
 //! passes, unless `MAGLEV_WIN64_REQUIRED` is set (`scripts/test-all` sets it
 //! when it has built the library): then it fails.
 
-#[path = "support/run.rs"]
-mod run;
+use crate::support::run;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;

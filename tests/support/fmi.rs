@@ -335,13 +335,21 @@ impl Drop for Inst<'_> {
     }
 }
 
-/// Runs the `#[ignore]`d test `name` of this test binary in a child process
-/// with a time limit, so that a crash or a hang of the FMU under test fails
-/// the calling test (with the child's output) instead of the whole run.
-pub fn isolated(name: &str, limit_s: u64) {
+/// Runs the `#[ignore]`d test `name` of module `module` (its
+/// `module_path!()`) of this test binary in a child process with a time
+/// limit, so that a crash or a hang of the FMU under test fails the calling
+/// test (with the child's output) instead of the whole run.
+pub fn isolated(module: &str, name: &str, limit_s: u64) {
     use std::time::{Duration, Instant};
+    // libtest names a test by its path without the crate
+    let path = match module.split_once("::") {
+        Some((_, inner)) => format!("{inner}::{name}"),
+        None => name.to_string(),
+    };
+    let name = path.as_str();
     let exe = std::env::current_exe().expect("the test binary");
-    let log = std::env::temp_dir().join(format!("maglev-isolated-{name}-{}.log", std::process::id()));
+    let log =
+        std::env::temp_dir().join(format!("maglev-isolated-{}-{}.log", name.replace(':', "_"), std::process::id()));
     let out = std::fs::File::create(&log).expect("a log file");
     let err = out.try_clone().expect("a log file");
     let mut child = std::process::Command::new(exe)

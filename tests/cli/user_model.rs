@@ -6,10 +6,9 @@
 use std::path::Path;
 
 /// A delayed oscillator `q'' = -k q(t - tau) - c q'` (k = 4, c = 0.5), a user's model file.
-const OSC: &str = include_str!("data/delayed_oscillator.toml");
+const OSC: &str = include_str!("../data/delayed_oscillator.toml");
 
-#[path = "support/run.rs"]
-mod run;
+use crate::support::run;
 
 /// `maglev args...` in `cwd`, in a child process with a time limit.
 fn maglev(cwd: &Path, args: &[&str]) -> (bool, String, String) {

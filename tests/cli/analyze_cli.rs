@@ -1,8 +1,7 @@
 //! `maglev analyze hopf` from the command line: JSON keys, and clear errors
 //! with a non-zero exit for bad input.
 
-#[path = "support/run.rs"]
-mod run;
+use crate::support::run;
 
 /// `maglev args...` in a child process with a time limit.
 fn maglev(args: &[&str]) -> (bool, String, String) {
@@ -104,7 +103,7 @@ fn ihb_sweep_json_and_agreement_with_the_library() {
     let pts = v["points"].as_array().unwrap();
     assert_eq!(pts.len(), 3);
     assert_eq!(pts[1]["frequency"].as_f64().unwrap(), 10.0);
-    // the 10 Hz point equals the converged harmonic balance of tests/ihb.rs
+    // the 10 Hz point equals the converged harmonic balance of tests/analysis/ihb.rs
     let m = maglev::dynamics::models::find("aero_lift", Some("paper")).unwrap();
     let p = m.info().params_with(&[("H", 25000.0), ("t_p", 0.004)]).unwrap();
     let r = maglev::analysis::harmonic::converged(m, &p, 2.0 * std::f64::consts::PI * 10.0, 1e-8, 12).unwrap();
@@ -136,7 +135,7 @@ fn floquet_json_for_a_forced_response_and_an_orbit() {
     ] {
         assert!(v.get(k).is_some(), "missing {k}");
     }
-    // the library's verdict for the same response (tests/floquet.rs checks it against simulation)
+    // the library's verdict for the same response (tests/analysis/floquet.rs checks it against simulation)
     let m = maglev::dynamics::models::find("aero_lift", Some("paper")).unwrap();
     let p = m.info().params_with(&[("H", 25000.0), ("t_p", 0.009)]).unwrap();
     let fi = m.info().param_index("f").unwrap();
@@ -208,7 +207,7 @@ fn critical_delay_json_and_errors() {
     }
     let c = v["critical"].as_f64().unwrap();
     let e = v["equilibrium_critical"].as_f64().unwrap();
-    // tests/critical.rs: the forced response moves the equilibrium's 10.0095 ms by less than 0.1 %
+    // tests/analysis/critical.rs: the forced response moves the equilibrium's 10.0095 ms by less than 0.1 %
     assert!((c - e).abs() < 1e-3 * e, "{c} vs {e}");
     let z = &v["multiplier"];
     assert!((z[0].as_f64().unwrap().hypot(z[1].as_f64().unwrap()) - 1.0).abs() < 1e-8);

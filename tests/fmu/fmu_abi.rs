@@ -3,9 +3,7 @@
 //! serialised and restored; every bad call answered with the right status
 //! and a clear message; two FMUs side by side in one process.
 
-mod common;
-
-use common::*;
+use crate::support::fmi::*;
 
 const IDS: [&str; 8] = [
     "aero_lift_paper",
@@ -263,7 +261,7 @@ fn two_fmus_side_by_side_with_several_instances() {
 /// is a step that passes a declared stopTime; a step up to it is fine.
 #[test]
 fn a_declared_stop_time_bounds_the_steps() {
-    isolated("a_declared_stop_time_bounds_the_steps_case", 60);
+    isolated(module_path!(), "a_declared_stop_time_bounds_the_steps_case", 60);
 }
 
 #[test]
@@ -293,7 +291,7 @@ fn a_declared_stop_time_bounds_the_steps_case() {
 /// fmi2Error or a state, never fmi2Fatal (a panic).
 #[test]
 fn corrupt_state_bytes_are_refused_without_a_panic() {
-    isolated("corrupt_state_bytes_are_refused_without_a_panic_case", 60);
+    isolated(module_path!(), "corrupt_state_bytes_are_refused_without_a_panic_case", 60);
 }
 
 #[test]
@@ -340,7 +338,7 @@ fn corrupt_state_bytes_are_refused_without_a_panic_case() {
 /// (aero_lift is forced by H sin(2 pi f t)).
 #[test]
 fn the_start_time_does_not_change_the_trajectory() {
-    isolated("the_start_time_does_not_change_the_trajectory_case", 60);
+    isolated(module_path!(), "the_start_time_does_not_change_the_trajectory_case", 60);
 }
 
 #[test]
@@ -398,7 +396,7 @@ fn the_start_time_does_not_change_the_trajectory_case() {
 /// range. The limits themselves are accepted.
 #[test]
 fn settings_beyond_the_integrators_limits_are_refused() {
-    isolated("settings_beyond_the_integrators_limits_are_refused_case", 60);
+    isolated(module_path!(), "settings_beyond_the_integrators_limits_are_refused_case", 60);
 }
 
 #[test]
@@ -459,7 +457,7 @@ fn seal(body: &[u8]) -> Vec<u8> {
 /// fmi2Fatal.
 #[test]
 fn fuzzed_states_are_refused_or_step_promptly() {
-    isolated("fuzzed_states_are_refused_or_step_promptly_case", 300);
+    isolated(module_path!(), "fuzzed_states_are_refused_or_step_promptly_case", 300);
 }
 
 #[test]

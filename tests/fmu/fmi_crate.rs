@@ -2,7 +2,7 @@
 //! FMU from its zip, instantiates it for Co-Simulation, initialises it from
 //! a disturbed state and steps it, and saves and serialises its state.
 
-mod common;
+use crate::support::fmi as common;
 
 use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::instance::{CoSimulation, Common};

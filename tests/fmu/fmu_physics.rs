@@ -2,9 +2,7 @@
 //! `maglev simulate` at a 1000x tighter tolerance and to an independent
 //! fixed-step RK4 method of steps, and showing the papers' behaviour.
 
-mod common;
-
-use common::*;
+use crate::support::fmi::*;
 use maglev::dynamics::model::At;
 
 /// za of delayed_pd (paper) from 1 mm at tau = 0.045 s, sampled every `h` up to 2 s.

@@ -1,0 +1,10 @@
+//! The command line: every analysis' JSON and errors, a user's own model
+//! file through every command, and docs/reproduction.md equal to what
+//! `maglev reproduce` computes now.
+
+#[path = "../support/mod.rs"]
+mod support;
+
+mod analyze_cli;
+mod reproduction;
+mod user_model;

@@ -1,0 +1,7 @@
+//! What the test binaries share: `fmi`, a small FMI 2.0 importer over the
+//! raw C ABI (libloading), and `run`, the `maglev` binary run with a time
+//! limit. Each binary uses part of it.
+#![allow(dead_code)]
+
+pub mod fmi;
+pub mod run;
