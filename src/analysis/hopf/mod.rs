@@ -22,12 +22,23 @@
 //!   delay equations the same through the characteristic matrix);
 //! - the cycle `x = x* + 2 Re(rho e^{i omega t} q)` with
 //!   `rho^2 = -Re(lambda') (mu - mu_c) / Re c1`.
+//!
+//! This module: the Hopf points of a parameter scan and their normal
+//! forms ([`Tracker`]); `roots`: the characteristic roots followed along
+//! the scan; [`normal_form`]: `c1` of the Poincare normal form.
+
+pub mod normal_form;
+mod roots;
+
+pub use normal_form::{cubic_coefficient, stacked};
+
+use roots::{complete, partner, track, COARSE_NODES};
 
 use nalgebra::{DMatrix, DVector};
 
 use crate::analysis::equilibrium::{equilibrium, EquilibriumError};
 use crate::analysis::spectrum::{Linearization, Root, SpectrumOptions};
-use crate::dynamics::model::{At, Model, C64};
+use crate::dynamics::model::{Model, C64};
 use crate::dynamics::params::{with, UnknownName};
 
 /// Errors of the Hopf analysis.
@@ -491,208 +502,4 @@ impl<'m> Tracker<'m> {
             params: p,
         })
     }
-}
-
-/// The root of `theirs` that is `l0` of `own` followed to the other end of
-/// an interval, when the pairing is unambiguous: each the other's nearest,
-/// and the nearest closer by 4 times than the next. The roots of both ends
-/// are exact (eigenvalues, or Newton confirmed by the count), so a clear
-/// pairing needs no Newton.
-fn partner(l0: C64, own: &[Root], theirs: &[Root]) -> Option<C64> {
-    let nearest = |z: C64, list: &[Root]| -> Option<(C64, f64, f64)> {
-        let mut best: Option<(C64, f64)> = None;
-        let mut second = f64::INFINITY;
-        for r in list {
-            let d = (r.lambda - z).norm();
-            match best {
-                Some((_, bd)) if d >= bd => second = second.min(d),
-                _ => {
-                    if let Some((_, bd)) = best {
-                        second = second.min(bd);
-                    }
-                    best = Some((r.lambda, d));
-                }
-            }
-        }
-        best.map(|(l, d)| (l, d, second))
-    };
-    let (l1, d, second) = nearest(l0, theirs)?;
-    let (back, _, _) = nearest(l1, own)?;
-    (back == l0 && d < 0.25 * second).then_some(l1)
-}
-
-/// Adds the root `l` to `roots` in the form they are listed in (the member
-/// of a conjugate pair with `Im >= 0`, a real root's rounding-level
-/// imaginary part dropped) unless it is there already (to 1e-9).
-fn add_root(roots: &mut Vec<Root>, l: C64, error: f64) {
-    let l = if l.im < 0.0 { l.conj() } else { l };
-    let l = if l.im.abs() < 1e-12 * l.norm().max(1.0) { C64::new(l.re, 0.0) } else { l };
-    if !roots.iter().any(|o| (o.lambda - l).norm() < 1e-9 * l.norm().max(1.0)) {
-        roots.push(Root { lambda: l, error });
-    }
-}
-
-/// Chebyshev nodes of the collocation that starts a set of roots to be
-/// confirmed by the argument principle: its eigenvalues need only be close
-/// enough for Newton, the count says whether any is missing.
-const COARSE_NODES: usize = 12;
-
-/// Evaluations of the characteristic matrix allowed for one count by the
-/// argument principle: for the paper models a count takes 50-250; a count
-/// that needs more (a long delay's many roots near the line, or a far line
-/// of large `exp(-c tau)`) is left to collocation.
-const COUNT_BUDGET: usize = 4000;
-
-/// Whether `roots` (conjugate pairs listed once) are all the roots right of
-/// a line `Re lambda = c` with `c <= 0` and `c` below the rightmost of them,
-/// by the argument principle ([`crate::analysis::winding`]): then their
-/// unstable count and their rightmost root are the model's. Where the count
-/// is larger, the roots missing are looked for by Newton from the walk's
-/// dips of `|det Delta|` (a root near the line, e.g. one that just crossed
-/// it) and added. The roots right of the line get `error` 0: they are the
-/// complete set there, whatever collocation would have given.
-fn complete(lin: &Linearization, roots: &mut Vec<Root>) -> bool {
-    let Some(c) = count_line(lin, roots) else { return false };
-    let Ok(count) = crate::analysis::winding::roots_right_of(lin, c, COUNT_BUDGET) else { return false };
-    let right = |roots: &[Root]| -> usize {
-        roots.iter().filter(|r| r.lambda.re > c).map(|r| if r.lambda.im > 0.0 { 2 } else { 1 }).sum()
-    };
-    if right(roots) < count.roots {
-        let starts = count.dips.iter().map(|&w| C64::new(c, w)).chain(std::iter::once(C64::new(c, 0.0)));
-        for start in starts {
-            if let Some(l) = lin.refine(start).filter(|l| l.is_finite() && l.re > c) {
-                add_root(roots, l, 0.0);
-            }
-        }
-        roots.sort_by(|a, b| b.lambda.re.total_cmp(&a.lambda.re));
-    }
-    if right(roots) != count.roots {
-        return false;
-    }
-    for r in roots.iter_mut().filter(|r| r.lambda.re > c) {
-        r.error = 0.0;
-    }
-    true
-}
-
-/// The line for [`complete`]: 0 itself when clear of every root and below
-/// the rightmost, else a point of the first gap below both: its middle, or
-/// nearer its upper end where the middle is far left of a long delay
-/// (`exp(-c tau)`, and with it the contour, grows; `-c tau <= 1` keeps them
-/// small). None when there is no such gap, or only one far left (where
-/// collocation is the cheaper way).
-fn count_line(lin: &Linearization, roots: &[Root]) -> Option<f64> {
-    let mut re: Vec<f64> = roots.iter().map(|r| r.lambda.re).collect();
-    re.sort_by(|a, b| b.total_cmp(a));
-    let &first = re.first()?;
-    let size = roots.iter().map(|r| r.lambda.norm()).fold(1.0, f64::max);
-    let margin = 1e-6 * size;
-    let top = first.min(0.0);
-    let tau_max = lin.delays.iter().copied().fold(0.0, f64::max);
-    let clear = |c: f64| re.iter().all(|r| (r - c).abs() > margin);
-    let c = if clear(0.0) && first > margin {
-        0.0
-    } else {
-        // (below the last root: as far below it as it is from 0, or 1 rad/s)
-        let last = re[re.len() - 1];
-        let floor = last - last.abs().max(1.0);
-        re.windows(2)
-            .map(|w| (w[0], 0.5 * (w[0] + w[1])))
-            .chain(std::iter::once((last, 0.5 * (last + floor))))
-            .map(|(upper, mid)| {
-                let near = if tau_max > 0.0 { mid.max(-1.0 / tau_max) } else { mid };
-                if near < upper - margin {
-                    near
-                } else {
-                    mid
-                }
-            })
-            .find(|&c| c < top - margin && clear(c))?
-    };
-    (-c * tau_max <= 3.0).then_some(c)
-}
-
-/// The roots `prev` followed to the linearisation `lin` by Newton, each its
-/// collocation error estimate carried along. A root that does not converge,
-/// jumps or merges with another is dropped: whether the rest are all the
-/// roots that matter is for [`complete`] to say. A real root is also
-/// followed from just off the axis, so that two real roots meeting and
-/// leaving as a pair are followed. None when no root is left.
-fn track(lin: &Linearization, prev: &[Root]) -> Option<Vec<Root>> {
-    let mut out: Vec<Root> = Vec::with_capacity(prev.len());
-    for r in prev {
-        let near = |l: &C64| l.is_finite() && (l - r.lambda).norm() <= 0.25 * r.lambda.norm().max(1.0);
-        if let Some(l) = lin.refine(r.lambda).filter(near) {
-            add_root(&mut out, l, r.error);
-            // a pair that met on the real axis leaves as two real roots: the
-            // other one mirrored about where the pair was
-            if r.lambda.im > 0.0 && l.im.abs() < 1e-12 * l.norm().max(1.0) {
-                if let Some(l2) = lin.refine(C64::new(2.0 * r.lambda.re - l.re, 0.0)).filter(near) {
-                    add_root(&mut out, l2, r.error);
-                }
-            }
-        }
-        if r.lambda.im == 0.0 {
-            let off = C64::new(r.lambda.re, 1e-3 * r.lambda.norm().max(1e-3));
-            if let Some(l) = lin.refine(off).filter(near) {
-                add_root(&mut out, l, r.error);
-            }
-        }
-    }
-    out.sort_by(|a, b| b.lambda.re.total_cmp(&a.lambda.re));
-    (!out.is_empty()).then_some(out)
-}
-
-/// `Q = [v, v e^{-lambda tau_1}, ...]`: a vector on the stacked argument for
-/// the eigenfunction `e^{lambda theta} v`.
-pub fn stacked(v: &DVector<C64>, lambda: C64, delays: &[f64]) -> Vec<C64> {
-    let mut out: Vec<C64> = v.iter().copied().collect();
-    for &tau in delays {
-        let e = (-lambda * tau).exp();
-        out.extend(v.iter().map(|z| z * e));
-    }
-    out
-}
-
-/// `c1` of the Poincare normal form for eigenvectors `q`, `p` (normalised by
-/// `p^H Delta'(i omega) q = 1`) at the equilibrium of `p_params`.
-pub fn cubic_coefficient(
-    model: &dyn Model,
-    params: &[f64],
-    lin: &Linearization,
-    omega: f64,
-    q: &DVector<C64>,
-    p: &DVector<C64>,
-) -> Result<C64, HopfError> {
-    let info = model.info();
-    let n = info.n_states();
-    let pd = model.pd(params);
-    let x = equilibrium(model, params, &info.default_inputs())?;
-    let xd = model.constant_history(&x);
-    let u = info.default_inputs();
-    let iw = C64::new(0.0, omega);
-    let qq = stacked(q, iw, &lin.delays);
-    let qb: Vec<C64> = qq.iter().map(|z| z.conj()).collect();
-    let mut b_qq = vec![C64::new(0.0, 0.0); n];
-    let mut b_qqb = vec![C64::new(0.0, 0.0); n];
-    let at = At { t: 0.0, x: &x, xd: &xd, u: &u, pd: &pd };
-    model.bilinear(at, &qq, &qq, &mut b_qq);
-    model.bilinear(at, &qq, &qb, &mut b_qqb);
-    let solve =
-        |m: DMatrix<C64>, rhs: &[C64]| -> Option<DVector<C64>> { m.lu().solve(&DVector::from_column_slice(rhs)) };
-    let name = info.full_name();
-    let h20 = solve(lin.char_matrix(iw * 2.0), &b_qq).ok_or_else(|| HopfError::Refinement(name.clone(), omega))?;
-    let h11 =
-        solve(lin.char_matrix(C64::new(0.0, 0.0)), &b_qqb).ok_or_else(|| HopfError::Refinement(name.clone(), omega))?;
-    let h20s = stacked(&h20, iw * 2.0, &lin.delays);
-    let h11s = stacked(&h11, C64::new(0.0, 0.0), &lin.delays);
-    let mut c = vec![C64::new(0.0, 0.0); n];
-    let mut b1 = vec![C64::new(0.0, 0.0); n];
-    let mut b2 = vec![C64::new(0.0, 0.0); n];
-    model.trilinear(at, &qq, &qq, &qb, &mut c);
-    model.bilinear(at, &qb, &h20s, &mut b1);
-    model.bilinear(at, &qq, &h11s, &mut b2);
-    let g: Vec<C64> = (0..n).map(|i| c[i] + b1[i] + b2[i] * 2.0).collect();
-    let s: C64 = p.iter().zip(&g).map(|(pi, gi)| pi.conj() * gi).sum();
-    Ok(s * 0.5)
 }
