@@ -1,0 +1,224 @@
+//! Expressions of the model language lowered into the symbolic graph: names
+//! resolved in their scope (parameters, derived constants, states, inputs,
+//! delayed states where the context allows them), every error at its
+//! file, line and column.
+
+use std::collections::HashMap;
+
+use crate::error::{ErrorKind, GenError, Locator};
+use crate::parse::{parse_expr, Ast, AstKind, BinOp};
+use crate::sym::{Fun, Graph, Id, Var};
+
+/// What a name means inside expressions.
+#[derive(Clone, Copy, Debug)]
+pub(super) enum Sym {
+    Param(usize),
+    Derived,
+    State(usize),
+    Input(usize),
+}
+
+pub(super) struct Scope {
+    pub(super) names: HashMap<String, Sym>,
+    /// delay name -> delay index
+    pub(super) delays: HashMap<String, usize>,
+}
+
+/// Where an expression may appear, which decides the allowed leaves.
+#[derive(Clone, Copy, PartialEq)]
+pub(super) enum Ctx {
+    Derived,
+    Equilibrium,
+    Dynamic,
+}
+
+pub(super) struct Lowerer<'a> {
+    pub(super) loc: &'a Locator<'a>,
+    pub(super) scope: &'a Scope,
+    pub(super) graph: &'a mut Graph,
+    /// derived name -> final derived index (filled in evaluation order)
+    pub(super) derived_index: &'a HashMap<String, usize>,
+    pub(super) base: usize,
+    pub(super) ctx: Ctx,
+}
+
+impl Lowerer<'_> {
+    pub(super) fn err(&self, span_start: usize, kind: ErrorKind) -> GenError {
+        self.loc.err(self.base + span_start, kind)
+    }
+
+    pub(super) fn lower(&mut self, a: &Ast) -> Result<Id, GenError> {
+        match &a.kind {
+            AstKind::Num(v) => Ok(self.graph.cst(*v)),
+            AstKind::Ident(name) => {
+                if name == "pi" {
+                    return Ok(self.graph.cst(std::f64::consts::PI));
+                }
+                if name == "t" {
+                    if self.ctx != Ctx::Dynamic {
+                        return Err(self.err(a.span.start, self.leaf_error("t")));
+                    }
+                    return Ok(self.graph.var(Var::Time));
+                }
+                match self.scope.names.get(name) {
+                    Some(Sym::Param(i)) => Ok(self.graph.var(Var::Param(*i))),
+                    Some(Sym::Derived) => {
+                        let j = self.derived_index[name];
+                        Ok(self.graph.var(Var::Derived(j)))
+                    }
+                    Some(Sym::State(i)) => {
+                        if self.ctx != Ctx::Dynamic {
+                            return Err(self.err(a.span.start, self.leaf_error(name)));
+                        }
+                        Ok(self.graph.var(Var::State(*i)))
+                    }
+                    Some(Sym::Input(i)) => {
+                        if self.ctx == Ctx::Derived {
+                            return Err(self.err(a.span.start, self.leaf_error(name)));
+                        }
+                        Ok(self.graph.var(Var::Input(*i)))
+                    }
+                    None => {
+                        let hint = if self.scope.delays.contains_key(name) {
+                            String::new()
+                        } else {
+                            suggest(name, self.scope.names.keys())
+                        };
+                        Err(self.err(a.span.start, ErrorKind::UnknownSymbol(name.clone(), hint)))
+                    }
+                }
+            }
+            AstKind::Neg(x) => {
+                let x = self.lower(x)?;
+                Ok(self.graph.neg(x))
+            }
+            AstKind::Bin(op, l, r) => {
+                let (li, ri) = (self.lower(l)?, self.lower(r)?);
+                let id = match op {
+                    BinOp::Add => self.graph.add(li, ri),
+                    BinOp::Sub => self.graph.sub(li, ri),
+                    BinOp::Mul => self.graph.mul(li, ri),
+                    BinOp::Div => {
+                        if self.graph.as_const(ri) == Some(0.0) {
+                            return Err(self.err(r.span.start, ErrorKind::DivisionByZero));
+                        }
+                        self.graph.div(li, ri)
+                    }
+                    BinOp::Pow => self.graph.pow(li, ri),
+                };
+                self.check_const(id, a)?;
+                Ok(id)
+            }
+            AstKind::Call(name, name_span, args) => {
+                if let Some(Sym::State(i)) = self.scope.names.get(name) {
+                    return self.delayed(*i, name, *name_span, args, a);
+                }
+                if self.scope.names.contains_key(name) {
+                    return Err(self.err(name_span.start, ErrorKind::DelayOfNonState(name.clone())));
+                }
+                if name == "pow" {
+                    if args.len() != 2 {
+                        return Err(self.err(
+                            name_span.start,
+                            ErrorKind::Arity { name: name.clone(), expected: 2, got: args.len() },
+                        ));
+                    }
+                    let (b, e) = (self.lower(&args[0])?, self.lower(&args[1])?);
+                    let id = self.graph.pow(b, e);
+                    self.check_const(id, a)?;
+                    return Ok(id);
+                }
+                let Some(f) = Fun::from_name(name) else {
+                    return Err(self.err(name_span.start, ErrorKind::UnknownFunction(name.clone())));
+                };
+                if args.len() != 1 {
+                    return Err(self
+                        .err(name_span.start, ErrorKind::Arity { name: name.clone(), expected: 1, got: args.len() }));
+                }
+                let x = self.lower(&args[0])?;
+                let id = self.graph.fun(f, x);
+                self.check_const(id, a)?;
+                Ok(id)
+            }
+        }
+    }
+
+    pub(super) fn leaf_error(&self, name: &str) -> ErrorKind {
+        match self.ctx {
+            Ctx::Derived => ErrorKind::DerivedUsesVariable(name.to_string()),
+            _ => ErrorKind::EquilibriumUsesVariable(name.to_string()),
+        }
+    }
+
+    pub(super) fn check_const(&self, id: Id, a: &Ast) -> Result<(), GenError> {
+        if let Some(c) = self.graph.as_const(id) {
+            if !c.is_finite() {
+                let kind =
+                    if c.is_infinite() { ErrorKind::DivisionByZero } else { ErrorKind::NonFinite(format!("{c}")) };
+                return Err(self.err(a.span.start, kind));
+            }
+        }
+        Ok(())
+    }
+
+    pub(super) fn delayed(
+        &mut self,
+        state: usize,
+        name: &str,
+        name_span: crate::parse::Span,
+        args: &[Ast],
+        a: &Ast,
+    ) -> Result<Id, GenError> {
+        if self.ctx != Ctx::Dynamic {
+            return Err(self.err(a.span.start, self.leaf_error(name)));
+        }
+        if args.len() != 1 {
+            return Err(self.err(name_span.start, ErrorKind::BadDelayArgument(name.to_string())));
+        }
+        let arg = &args[0];
+        let AstKind::Bin(BinOp::Sub, l, r) = &arg.kind else {
+            return Err(self.err(arg.span.start, ErrorKind::BadDelayArgument(name.to_string())));
+        };
+        if !matches!(&l.kind, AstKind::Ident(t) if t == "t") {
+            return Err(self.err(arg.span.start, ErrorKind::BadDelayArgument(name.to_string())));
+        }
+        let AstKind::Ident(dname) = &r.kind else {
+            return Err(self.err(r.span.start, ErrorKind::BadDelayArgument(name.to_string())));
+        };
+        match self.scope.delays.get(dname) {
+            Some(&k) => Ok(self.graph.var(Var::Delayed { delay: k, state })),
+            None => Err(self.err(r.span.start, ErrorKind::NotADelay(dname.clone()))),
+        }
+    }
+}
+
+/// Lowers one expression of the model language whose names are the
+/// parameters `vars` (index `i` becomes `Var::Param(i)`), with the same
+/// checks as a derived constant: the one lowering the generator uses, also
+/// behind [`crate::evaluate`].
+pub(crate) fn lower_expression(file: &str, text: &str, vars: &[&str], graph: &mut Graph) -> Result<Id, GenError> {
+    let loc = Locator { file, text };
+    let ast = parse_expr(text).map_err(|e| loc.err(e.offset, ErrorKind::Syntax(e.message)))?;
+    let scope = Scope {
+        names: vars.iter().enumerate().map(|(i, n)| (n.to_string(), Sym::Param(i))).collect(),
+        delays: HashMap::new(),
+    };
+    let derived_index = HashMap::new();
+    let mut lw = Lowerer { loc: &loc, scope: &scope, graph, derived_index: &derived_index, base: 0, ctx: Ctx::Derived };
+    lw.lower(&ast)
+}
+
+pub(super) fn suggest<'a>(name: &str, known: impl Iterator<Item = &'a String>) -> String {
+    let lower = name.to_lowercase();
+    let mut best: Option<&String> = None;
+    for k in known {
+        if k.to_lowercase() == lower || (k.len() > 2 && (k.starts_with(name) || name.starts_with(k.as_str()))) {
+            best = Some(k);
+            break;
+        }
+    }
+    match best {
+        Some(k) => format!(" (did you mean `{k}`?)"),
+        None => String::new(),
+    }
+}
