@@ -2,7 +2,9 @@
 //! generated model and the shared delay integrator. Nothing here is C: the
 //! ABI wrappers in `lib.rs` translate pointers and catch panics.
 
-use maglev::dynamics::bytes::{all_finite, finite, fnv1a64, BytesError, Reader, Writer};
+mod derivative;
+mod state;
+
 use maglev::dynamics::dde::{Method, Options, SimError, Simulator};
 use maglev::dynamics::model::{At, Model};
 use maglev::fmi::{Layout, LogCategory, Role, SolverVar, METHOD_NAME, VR_METHOD};
@@ -82,11 +84,6 @@ pub struct Instance {
     terminated: bool,
     last_step_status: Status,
 }
-
-const STATE_MAGIC: &[u8; 8] = b"MGLVFMU\0";
-/// 2: the simulator runs in time since the start (its origin is the saved startTime).
-/// 3: the start offsets follow the set starts.
-const STATE_VERSION: u32 = 3;
 
 fn solver_index(s: SolverVar) -> usize {
     SolverVar::ALL.iter().position(|&x| x == s).expect("every solver variable is listed")
@@ -440,197 +437,5 @@ impl Instance {
 
     pub fn last_step_status(&self) -> Status {
         self.last_step_status
-    }
-
-    /// d(unknowns)/d(knowns) * dv for outputs and states by inputs.
-    pub fn directional_derivative(
-        &mut self,
-        unknowns: &[u32],
-        knowns: &[u32],
-        dv_known: &[f64],
-        dv_unknown: &mut [f64],
-    ) -> Outcome {
-        self.require(
-            &[Phase::Initialization, Phase::StepComplete, Phase::StepFailed, Phase::Terminated],
-            "fmi2GetDirectionalDerivative",
-        )?;
-        let mut kin = Vec::new();
-        for &k in knowns {
-            match self.role(k)? {
-                Role::Input(j) => kin.push(j),
-                r => return Err(error(format!("fmi2GetDirectionalDerivative: known {} (vr {k}) is not an input; derivatives are provided with respect to inputs", self.layout.name(r)))),
-            }
-        }
-        let mut uin = Vec::new();
-        for &k in unknowns {
-            match self.role(k)? {
-                r @ (Role::Output(_) | Role::State(_)) => uin.push(r),
-                r => {
-                    return Err(error(format!(
-                        "fmi2GetDirectionalDerivative: unknown {} (vr {k}) is not an output",
-                        self.layout.name(r)
-                    )))
-                }
-            }
-        }
-        let info = self.model.info();
-        let (x, xd, t) = match &self.sim {
-            Some(sim) if self.phase != Phase::Initialization => {
-                let x = sim.state().to_vec();
-                let n = x.len();
-                let mut xd = vec![0.0; n * info.n_delays()];
-                for (k, &pi) in info.delays.iter().enumerate() {
-                    sim.state_at(sim.time() - self.p[pi], &mut xd[k * n..(k + 1) * n]);
-                }
-                (x, xd, sim.time_origin() + sim.time())
-            }
-            _ => {
-                let x = self.initial_state();
-                let xd = self.model.constant_history(&x);
-                (x, xd, self.t_start)
-            }
-        };
-        let pd = self.model.pd(&self.p);
-        let mut vals = vec![0.0; info.jac_yu_pattern.len()];
-        self.model.jac_yu(At { t, x: &x, xd: &xd, u: &self.u, pd: &pd }, &mut vals);
-        for (o, r) in dv_unknown.iter_mut().zip(&uin) {
-            *o = 0.0;
-            if let Role::Output(yi) = *r {
-                for (kk, &(oi, j)) in info.jac_yu_pattern.iter().enumerate() {
-                    if oi == yi {
-                        if let Some(pos) = kin.iter().position(|&q| q == j) {
-                            *o += vals[kk] * dv_known[pos];
-                        }
-                    }
-                }
-            }
-        }
-        Ok(Status::Ok)
-    }
-
-    /// The complete instance state as versioned, position-independent bytes.
-    pub fn save(&self) -> Vec<u8> {
-        let mut w = Writer::default();
-        w.buf.extend_from_slice(STATE_MAGIC);
-        w.u32(STATE_VERSION);
-        w.str(self.model.info().guid);
-        w.u32(self.phase.code());
-        w.f64s(&self.p);
-        w.f64s(&self.solver);
-        w.u32(self.method as u32);
-        w.f64s(&self.x_start);
-        w.f64s(&self.x_set.iter().map(|&b| if b { 1.0 } else { 0.0 }).collect::<Vec<_>>());
-        w.f64s(&self.x_offset);
-        w.f64s(&self.u);
-        w.f64(self.t_start);
-        w.bool(self.terminated);
-        w.u32(self.last_step_status.code() as u32);
-        match &self.sim {
-            Some(s) => {
-                w.bool(true);
-                s.write(&mut w);
-            }
-            None => w.bool(false),
-        }
-        // sealed: the last 8 bytes are FNV-1a-64 of all before them
-        let sum = fnv1a64(&w.buf);
-        w.u64(sum);
-        w.buf
-    }
-
-    /// Restores bytes written by [`Instance::save`] for the same model.
-    pub fn restore(&mut self, bytes: &[u8]) -> Result<(), BytesError> {
-        if bytes.len() < 16 || &bytes[..8] != STATE_MAGIC {
-            return Err(BytesError::BadMagic);
-        }
-        let (body, sum) = bytes.split_at(bytes.len() - 8);
-        if u64::from_le_bytes(sum.try_into().map_err(|_| BytesError::Truncated)?) != fnv1a64(body) {
-            return Err(BytesError::Checksum);
-        }
-        let mut r = Reader::new(&body[8..]);
-        let version = r.u32()?;
-        if version != STATE_VERSION {
-            return Err(BytesError::Version(version, STATE_VERSION));
-        }
-        let guid = r.str()?;
-        if guid != self.model.info().guid {
-            return Err(BytesError::OtherModel(guid));
-        }
-        let phase = Phase::from_code(r.u32()?).ok_or(BytesError::Malformed("unknown phase"))?;
-        let p = r.f64s()?;
-        let solver = r.f64s()?;
-        let method = r.u32()? as i32;
-        let x_start = r.f64s()?;
-        let x_set: Vec<bool> = r.f64s()?.into_iter().map(|v| v != 0.0).collect();
-        let x_offset = r.f64s()?;
-        let u = r.f64s()?;
-        let t_start = r.f64()?;
-        let terminated = r.bool()?;
-        let last_step_status = Status::from_code(r.u32()?).ok_or(BytesError::Malformed("unknown step status"))?;
-        let mut sim = if r.bool()? { Some(Simulator::read(self.model, &mut r)?) } else { None };
-        if !r.done() {
-            return Err(BytesError::Malformed("trailing bytes"));
-        }
-        let info = self.model.info();
-        if p.len() != info.params.len()
-            || solver.len() != 4
-            || x_start.len() != info.n_states()
-            || x_set.len() != info.n_states()
-            || x_offset.len() != info.n_states()
-            || u.len() != info.inputs.len()
-        {
-            return Err(BytesError::Malformed("sizes do not match the model"));
-        }
-        // every field by the rules fmi2SetReal and the state machine apply
-        all_finite("p", &p)?;
-        for (k, q) in info.params.iter().enumerate() {
-            let v = p[k];
-            if q.min.is_some_and(|m| v < m) || q.max.is_some_and(|m| v > m) {
-                return Err(BytesError::Invalid(format!("parameter {} = {v} lies outside its range", q.name)));
-            }
-        }
-        for (s, &v) in SolverVar::ALL.iter().zip(&solver) {
-            let (lo, hi) = s.range();
-            if !(v >= lo && v <= hi) {
-                return Err(BytesError::Invalid(format!("{} = {v} lies outside [{lo:e}, {hi:e}]", s.name())));
-            }
-        }
-        if method != 0 && method != 1 {
-            return Err(BytesError::Invalid(format!("{METHOD_NAME} = {method} is neither 0 nor 1")));
-        }
-        all_finite("x_start", &x_start)?;
-        all_finite("x_offset", &x_offset)?;
-        all_finite("u", &u)?;
-        finite("t_start", t_start)?;
-        let running = matches!(phase, Phase::StepComplete | Phase::StepFailed);
-        let before = matches!(phase, Phase::Instantiated | Phase::Initialization);
-        if (running && sim.is_none()) || (before && sim.is_some()) {
-            return Err(BytesError::Invalid(format!(
-                "phase `{}` {} a simulation",
-                phase.name(),
-                if sim.is_some() { "cannot have" } else { "needs" }
-            )));
-        }
-        if let Some(s) = &sim {
-            if s.params() != &p[..] {
-                return Err(BytesError::Invalid("the simulation's parameters differ from the instance's".into()));
-            }
-        }
-        self.phase = phase;
-        self.p = p;
-        self.solver.copy_from_slice(&solver);
-        self.method = method;
-        self.x_start = x_start;
-        self.x_set = x_set;
-        self.x_offset = x_offset;
-        self.u = u;
-        self.t_start = t_start;
-        if let Some(sim) = sim.as_mut() {
-            sim.set_time_origin(t_start);
-        }
-        self.terminated = terminated;
-        self.last_step_status = last_step_status;
-        self.sim = sim;
-        Ok(())
     }
 }
