@@ -124,7 +124,7 @@ fn check(m: &Model, set: Vec<(String, f64)>) -> PyResult<()> {
 #[pyfunction]
 fn equilibrium(py: Python<'_>, m: &Model, set: Vec<(String, f64)>) -> PyResult<Vec<f64>> {
     let sc = scenario_of(m, &set)?;
-    py.detach(|| maglev::analysis::equilibrium::equilibrium(sc.model, &sc.params, &sc.inputs)).map_err(fail)
+    py.detach(|| api::models::equilibrium(sc.model, &sc.params, &sc.inputs)).map_err(fail)
 }
 
 /// A run sampled every `dt` to `stop` (`maglev simulate`; the request's
@@ -299,7 +299,7 @@ fn stability_region(
     ys: Vec<f64>,
 ) -> PyResult<Vec<Vec<bool>>> {
     let sc = scenario_of(m, &set)?;
-    py.detach(|| maglev::analysis::region::stability_region(sc.model, &sc.params, x, &xs, y, &ys)).map_err(fail)
+    py.detach(|| api::stability::region(sc.model, &sc.params, (x, &xs), (y, &ys))).map_err(fail)
 }
 
 #[pymodule]

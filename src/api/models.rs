@@ -5,6 +5,10 @@ use serde::Serialize;
 
 use crate::dynamics::model::ModelInfo;
 
+/// The equilibrium state of a model at parameters `p` and inputs `u`
+/// (`maglev.Model.equilibrium`).
+pub use crate::analysis::equilibrium::equilibrium;
+
 /// A parameter as a user sees it.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ParameterSummary {

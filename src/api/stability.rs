@@ -3,7 +3,7 @@
 
 use serde::Serialize;
 
-use super::pair;
+use super::{pair, AnalysisError};
 use crate::analysis::region;
 use crate::dynamics::model::Model;
 
@@ -16,6 +16,18 @@ pub struct StabilitySummary {
     pub rightmost: Option<[f64; 2]>,
     /// Whether the rightmost root lies in the open left half-plane.
     pub stable: bool,
+}
+
+/// Whether the equilibrium is stable on the grid `xs` x `ys` of the
+/// parameters `x` and `y` (rows: `ys`), every core at once: the chart a
+/// sweep of [`run`] over the same grid reproduces point for point.
+pub fn region(
+    model: &dyn Model,
+    p: &[f64],
+    (x, xs): (&str, &[f64]),
+    (y, ys): (&str, &[f64]),
+) -> Result<Vec<Vec<bool>>, AnalysisError> {
+    Ok(region::stability_region(model, p, x, xs, y, ys)?)
 }
 
 /// The stability of the equilibrium of `model` at parameters `p`.

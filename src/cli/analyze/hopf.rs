@@ -1,6 +1,5 @@
 //! `maglev analyze hopf`: Hopf points of the equilibrium with their normal forms.
 
-use maglev::analysis::hopf::HopfPoint;
 use maglev::api::hopf::{HopfRequest, HopfSummary, Side};
 use maglev::api::AnalysisError;
 
@@ -65,5 +64,5 @@ fn table(h: &HopfSummary, info: &maglev::dynamics::model::ModelInfo, unit: &str)
             sayln!("    {:<26} {:.6e} {} per sqrt({unit})", s.name, h.amplitude[s.name], s.unit);
         }
     }
-    sayln!("  normalisation: {}", HopfPoint::normalization());
+    sayln!("  normalisation: {}", h.normalization);
 }
