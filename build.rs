@@ -28,6 +28,18 @@ fn main() {
         }
     }
     code.push_str(&maglev_gen::registry(&generated));
+    // the model files themselves, so that an installed binary can show them
+    // (`maglev models --export`, `gen` and `check` of a built-in name)
+    code.push_str("\n/// The model file of every built-in model: `(model name, path in the repository, text)`.\n");
+    code.push_str("pub const FILES: &[(&str, &str, &str)] = &[\n");
+    for (f, g) in files.iter().zip(&generated) {
+        let path = f.to_string_lossy().replace('\\', "/");
+        code.push_str(&format!(
+            "    ({:?}, {path:?}, include_str!(concat!(env!(\"CARGO_MANIFEST_DIR\"), \"/{path}\"))),\n",
+            g.module
+        ));
+    }
+    code.push_str("];\n");
     let out = std::path::Path::new(&std::env::var("OUT_DIR").expect("cargo sets OUT_DIR")).join("models.rs");
     std::fs::write(out, code).expect("OUT_DIR is writable");
 }

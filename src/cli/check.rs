@@ -9,14 +9,20 @@ use super::{sayln, CliError};
 /// Check a model file: errors with file:line:col, or a summary of every variant.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// Path to a model file (TOML).
+    /// A model file (TOML), or a built-in model's name (its embedded model file).
     pub file: String,
 }
 
 impl Args {
     pub fn run(&self) -> Result<(), CliError> {
-        let models =
-            maglev::dynamics::runtime::load(Path::new(&self.file)).map_err(|e| CliError::Usage(e.to_string()))?;
+        let models = if maglev::dynamics::scenario::is_path(&self.file) {
+            maglev::dynamics::runtime::load(Path::new(&self.file))
+        } else {
+            let (path, text) = super::model_file(&self.file)?;
+            let recorded = Path::new(&path).file_name().map_or(path.clone(), |n| n.to_string_lossy().to_string());
+            maglev::dynamics::runtime::load_str(&path, &recorded, &text)
+        }
+        .map_err(|e| CliError::Usage(e.to_string()))?;
         for m in models {
             let i = m.info();
             let names = |v: &mut dyn Iterator<Item = String>| v.collect::<Vec<_>>().join(", ");

@@ -77,6 +77,22 @@ pub fn flag(field: &str) -> String {
     format!("--{}", field.replace('_', "-"))
 }
 
+/// A model file named as every command names a model: a path is read, a bare
+/// name is a built-in model's file (`delayed_pd`: `models/delayed_pd.toml`,
+/// embedded in the binary). `(path shown, text)`.
+pub fn model_file(model: &str) -> Result<(String, String), CliError> {
+    use maglev::dynamics::scenario::{is_path, ScenarioError};
+    if is_path(model) {
+        let text = std::fs::read_to_string(model)
+            .map_err(|e| CliError::Usage(format!("cannot read the model file {model}: {e}")))?;
+        return Ok((model.to_string(), text));
+    }
+    match maglev::dynamics::models::file_of(model) {
+        Some((path, text)) => Ok((path.to_string(), text.to_string())),
+        None => Err(ScenarioError::UnknownModel(model.to_string(), maglev::dynamics::models::catalogue()).into()),
+    }
+}
+
 /// Prints a result as pretty JSON.
 pub fn print_json(value: &impl serde::Serialize) {
     match serde_json::to_string_pretty(value) {
@@ -112,6 +128,29 @@ impl ModelArgs {
     pub fn scenario(&self) -> Result<maglev::dynamics::scenario::Scenario, CliError> {
         scenario(&self.model, self.variant.as_deref(), &self.set)
     }
+}
+
+/// Whether one of a command's outputs (`--csv -`, `--svg -`, `--json`)
+/// takes standard output, which then carries nothing else; two of them
+/// cannot share it.
+pub fn stdout_taken(outputs: &[(&str, Option<&String>)], json: bool) -> Result<bool, CliError> {
+    let mut takers: Vec<&str> = outputs.iter().filter(|(_, p)| p.is_some_and(|p| p == "-")).map(|(f, _)| *f).collect();
+    if json {
+        takers.push("--json");
+    }
+    if takers.len() > 1 {
+        let both = if takers.len() == 2 { "both" } else { "all" };
+        return Err(CliError::Usage(format!(
+            "{} cannot {both} write to standard output; give all but one of them a file",
+            takers.join(" and ")
+        )));
+    }
+    Ok(takers.iter().any(|t| *t != "--json"))
+}
+
+/// Writes `text` to an output path (its folders created, `-` for standard output).
+pub fn write_output(path: &str, text: &str) -> Result<(), CliError> {
+    maglev::report::output::write(std::path::Path::new(path), text).map_err(|e| CliError::Write(path.to_string(), e))
 }
 
 /// `--range LO HI` as the request's `(LO, HI)` (clap gives exactly two values).

@@ -22,7 +22,7 @@ impl Args {
         say!("{}", figures.text());
         if let Some(path) = &self.markdown {
             report.append(figures);
-            std::fs::write(path, report.markdown()).map_err(|e| CliError::Write(path.clone(), e))?;
+            super::write_output(path, &report.markdown())?;
             eprintln!("wrote {path}");
         }
         Ok(())

@@ -3,7 +3,7 @@
 use maglev::api::simulate::{SimulateRequest, MAX_ROWS};
 use maglev::dynamics::dde::Simulator;
 
-use super::{sayln, CliError, ModelArgs};
+use super::{say, CliError, ModelArgs};
 
 /// Simulate a model from its equilibrium (or a state set with --set) by the method of steps.
 #[derive(clap::Args, Debug)]
@@ -53,8 +53,8 @@ impl Args {
         // rows are streamed to the CSV file; only the last quarter's range is kept
         let mut csv = match &self.csv {
             Some(path) => {
-                let f = std::fs::File::create(path).map_err(|e| CliError::Write(path.clone(), e))?;
-                let mut w = std::io::BufWriter::new(f);
+                let mut w = maglev::report::output::open(std::path::Path::new(path))
+                    .map_err(|e| CliError::Write(path.clone(), e))?;
                 writeln!(w, "{}", header.join(",")).map_err(|e| CliError::Write(path.clone(), e))?;
                 Some((w, path.clone()))
             }
@@ -88,12 +88,16 @@ impl Args {
         };
         let run = req.run(&sc, &mut record)?;
         let sim = run.sim;
+        // with the rows on standard output (`--csv -`) the summary goes to standard error
+        let piped = self.csv.as_deref() == Some("-");
         if let Some((mut w, path)) = csv {
             w.flush().map_err(|e| CliError::Write(path.clone(), e))?;
-            eprintln!("wrote {rows} rows to {path}");
+            if !piped {
+                eprintln!("wrote {rows} rows to {path}");
+            }
         }
-        sayln!(
-            "{} from t = 0 to {} s ({} accepted steps, {} rejected)",
+        let mut summary = format!(
+            "{} from t = 0 to {} s ({} accepted steps, {} rejected)\n",
             info.full_name(),
             sim.time(),
             sim.stats.accepted,
@@ -103,7 +107,15 @@ impl Args {
         for (j, h) in header.iter().enumerate().skip(1) {
             let (lo, hi) =
                 tail.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), r| (a.min(r[j].0), b.max(r[j].1)));
-            sayln!("  {h:<28} final {:>14.6e}   last quarter: min {:>14.6e} max {:>14.6e}", last[j], lo, hi);
+            summary.push_str(&format!(
+                "  {h:<28} final {:>14.6e}   last quarter: min {:>14.6e} max {:>14.6e}\n",
+                last[j], lo, hi
+            ));
+        }
+        if piped {
+            eprint!("{summary}");
+        } else {
+            say!("{summary}");
         }
         match run.failure {
             Some(e) => Err(e.into()),

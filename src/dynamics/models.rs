@@ -10,6 +10,12 @@ pub fn find(name: &str, variant: Option<&str>) -> Option<&'static dyn Model> {
     ALL.iter().copied().find(|m| m.info().name == name && variant.is_none_or(|v| m.info().variant == v))
 }
 
+/// The model file a built-in model was generated from: its path in the
+/// repository (`models/NAME.toml`) and its text.
+pub fn file_of(name: &str) -> Option<(&'static str, &'static str)> {
+    FILES.iter().find(|f| f.0 == name).map(|f| (f.1, f.2))
+}
+
 /// Every model name with its variants, for messages.
 pub fn catalogue() -> String {
     ALL.iter().map(|m| m.info().full_name()).collect::<Vec<_>>().join(", ")

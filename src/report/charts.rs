@@ -22,11 +22,10 @@ pub enum ChartError {
     Analysis(#[from] crate::api::AnalysisError),
 }
 
+/// Writes a chart's text to `path` ([`output::write`](crate::report::output::write):
+/// its folders created, `-` for standard output).
 fn write(path: &Path, text: &str) -> Result<(), ChartError> {
-    if let Some(dir) = path.parent() {
-        std::fs::create_dir_all(dir).map_err(|e| ChartError::Io(dir.display().to_string(), e))?;
-    }
-    std::fs::write(path, text).map_err(|e| ChartError::Io(path.display().to_string(), e))
+    crate::report::output::write(path, text).map_err(|e| ChartError::Io(path.display().to_string(), e))
 }
 
 /// CSV of curves sharing nothing but their labels: `label,x,y` rows.
@@ -73,43 +72,46 @@ pub fn region_files(
     }
     write(csv, &s)?;
     let err = |e: String| ChartError::Draw(svg.display().to_string(), e);
-    let root = SVGBackend::new(svg, (720, 480)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
-    let (dx, dy) = (xs[1] - xs[0], ys[1] - ys[0]);
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 20))
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(64)
-        .build_cartesian_2d(xs[0]..xs[xs.len() - 1] + dx, ys[0]..ys[ys.len() - 1] + dy)
-        .map_err(|e| err(e.to_string()))?;
-    chart.configure_mesh().x_desc(xlabel).y_desc(ylabel).draw().map_err(|e| err(e.to_string()))?;
-    let cells = ys.iter().enumerate().flat_map(|(j, &y)| {
-        xs.iter()
-            .enumerate()
-            .filter(move |(i, _)| grid[j][*i])
-            .map(move |(_, &x)| Rectangle::new([(x, y), (x + dx, y + dy)], BLUE.mix(0.35).filled()))
-    });
-    chart.draw_series(cells).map_err(|e| err(e.to_string()))?;
-    let colors = [RED, BLACK, GREEN, MAGENTA];
-    for (k, (name, pts)) in overlay.iter().enumerate() {
-        let c = colors[k % colors.len()];
-        chart
-            .draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(2)))
-            .map_err(|e| err(e.to_string()))?
-            .label(name.clone())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
-    }
-    if !overlay.is_empty() {
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()
+    let mut text = String::new();
+    {
+        let root = SVGBackend::with_string(&mut text, (720, 480)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
+        let (dx, dy) = (xs[1] - xs[0], ys[1] - ys[0]);
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 20))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(64)
+            .build_cartesian_2d(xs[0]..xs[xs.len() - 1] + dx, ys[0]..ys[ys.len() - 1] + dy)
             .map_err(|e| err(e.to_string()))?;
+        chart.configure_mesh().x_desc(xlabel).y_desc(ylabel).draw().map_err(|e| err(e.to_string()))?;
+        let cells = ys.iter().enumerate().flat_map(|(j, &y)| {
+            xs.iter()
+                .enumerate()
+                .filter(move |(i, _)| grid[j][*i])
+                .map(move |(_, &x)| Rectangle::new([(x, y), (x + dx, y + dy)], BLUE.mix(0.35).filled()))
+        });
+        chart.draw_series(cells).map_err(|e| err(e.to_string()))?;
+        let colors = [RED, BLACK, GREEN, MAGENTA];
+        for (k, (name, pts)) in overlay.iter().enumerate() {
+            let c = colors[k % colors.len()];
+            chart
+                .draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(2)))
+                .map_err(|e| err(e.to_string()))?
+                .label(name.clone())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+        }
+        if !overlay.is_empty() {
+            chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.8))
+                .border_style(BLACK)
+                .draw()
+                .map_err(|e| err(e.to_string()))?;
+        }
+        root.present().map_err(|e| err(e.to_string()))?;
     }
-    root.present().map_err(|e| err(e.to_string()))?;
-    Ok(())
+    write(svg, &text)
 }
 
 /// A curve whose points carry a stability verdict: `(x, y, stable)`.
@@ -173,74 +175,80 @@ fn lines_svg(
     let (y0, y1) = pts.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.1), b.max(p.1)));
     let pad = 0.05 * (y1 - y0).max(1e-12 * y1.abs().max(1e-300));
     let x1 = if x1 > x0 { x1 } else { x0 + 1.0 };
-    let root = SVGBackend::new(path, (720, 480)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 18))
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(72)
-        .build_cartesian_2d(x0..x1, (y0 - pad)..(y1 + pad))
-        .map_err(|e| err(e.to_string()))?;
-    chart.configure_mesh().x_desc(xlabel).y_desc(ylabel).draw().map_err(|e| err(e.to_string()))?;
-    let colors = [RED, BLUE, GREEN, MAGENTA, CYAN, BLACK];
-    for (k, (name, data)) in series.iter().enumerate() {
-        let c = colors[k % colors.len()];
-        // runs of equal stability, each joined to the next run's first point
-        let mut runs: Vec<(bool, Vec<(f64, f64)>)> = Vec::new();
-        for &(x, y, st) in data {
-            let Some(y) = y else {
-                runs.push((st, Vec::new()));
-                continue;
-            };
-            match runs.last_mut() {
-                Some((s, run)) if *s == st => run.push((x, y)),
-                Some((_, run)) => {
-                    if !run.is_empty() {
-                        run.push((x, y));
-                    }
-                    runs.push((st, vec![(x, y)]));
-                }
-                None => runs.push((st, vec![(x, y)])),
-            }
-        }
-        let mut labelled = false;
-        for (st, run) in runs {
-            if run.is_empty() {
-                continue;
-            }
-            let style = if st { c.stroke_width(2) } else { c.mix(0.45).stroke_width(1) };
-            let s = chart.draw_series(LineSeries::new(run, style)).map_err(|e| err(e.to_string()))?;
-            if !labelled {
-                s.label(name.clone())
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
-                labelled = true;
-            }
-        }
-        if !labelled {
-            chart
-                .draw_series(LineSeries::new(Vec::<(f64, f64)>::new(), c.stroke_width(2)))
-                .map_err(|e| err(e.to_string()))?
-                .label(format!("{name} (no value)"))
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(1)));
-        }
-    }
-    for (x, y, label) in marks {
-        let (x, y) = (*x, *y);
-        chart.draw_series(std::iter::once(Circle::new((x, y), 4, BLACK.filled()))).map_err(|e| err(e.to_string()))?;
-        chart
-            .draw_series(std::iter::once(Text::new(label.clone(), (x, y), ("sans-serif", 12))))
+    // drawn into memory, then written as every other output is
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (720, 480)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 18))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(72)
+            .build_cartesian_2d(x0..x1, (y0 - pad)..(y1 + pad))
             .map_err(|e| err(e.to_string()))?;
+        chart.configure_mesh().x_desc(xlabel).y_desc(ylabel).draw().map_err(|e| err(e.to_string()))?;
+        let colors = [RED, BLUE, GREEN, MAGENTA, CYAN, BLACK];
+        for (k, (name, data)) in series.iter().enumerate() {
+            let c = colors[k % colors.len()];
+            // runs of equal stability, each joined to the next run's first point
+            let mut runs: Vec<(bool, Vec<(f64, f64)>)> = Vec::new();
+            for &(x, y, st) in data {
+                let Some(y) = y else {
+                    runs.push((st, Vec::new()));
+                    continue;
+                };
+                match runs.last_mut() {
+                    Some((s, run)) if *s == st => run.push((x, y)),
+                    Some((_, run)) => {
+                        if !run.is_empty() {
+                            run.push((x, y));
+                        }
+                        runs.push((st, vec![(x, y)]));
+                    }
+                    None => runs.push((st, vec![(x, y)])),
+                }
+            }
+            let mut labelled = false;
+            for (st, run) in runs {
+                if run.is_empty() {
+                    continue;
+                }
+                let style = if st { c.stroke_width(2) } else { c.mix(0.45).stroke_width(1) };
+                let s = chart.draw_series(LineSeries::new(run, style)).map_err(|e| err(e.to_string()))?;
+                if !labelled {
+                    s.label(name.clone())
+                        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+                    labelled = true;
+                }
+            }
+            if !labelled {
+                chart
+                    .draw_series(LineSeries::new(Vec::<(f64, f64)>::new(), c.stroke_width(2)))
+                    .map_err(|e| err(e.to_string()))?
+                    .label(format!("{name} (no value)"))
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(1)));
+            }
+        }
+        for (x, y, label) in marks {
+            let (x, y) = (*x, *y);
+            chart
+                .draw_series(std::iter::once(Circle::new((x, y), 4, BLACK.filled())))
+                .map_err(|e| err(e.to_string()))?;
+            chart
+                .draw_series(std::iter::once(Text::new(label.clone(), (x, y), ("sans-serif", 12))))
+                .map_err(|e| err(e.to_string()))?;
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()
+            .map_err(|e| err(e.to_string()))?;
+        if let Some(text) = footer {
+            root.draw(&Text::new(text, (90, 455), ("sans-serif", 13))).map_err(|e| err(e.to_string()))?;
+        }
+        root.present().map_err(|e| err(e.to_string()))?;
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()
-        .map_err(|e| err(e.to_string()))?;
-    if let Some(text) = footer {
-        root.draw(&Text::new(text, (90, 455), ("sans-serif", 13))).map_err(|e| err(e.to_string()))?;
-    }
-    root.present().map_err(|e| err(e.to_string()))?;
-    Ok(())
+    write(path, &svg)
 }

@@ -15,6 +15,7 @@ use crate::dynamics::model::{Model, C64};
 
 pub mod charts;
 mod hu2020;
+pub mod output;
 mod shi2005;
 mod wang2007;
 mod wu2021;

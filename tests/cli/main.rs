@@ -1,10 +1,11 @@
-//! The command line: every analysis' JSON and errors, a user's own model
-//! file through every command, and docs/reproduction.md equal to what
-//! `maglev reproduce` computes now.
+//! The command line: every analysis' JSON and errors, where outputs go, a
+//! user's own model file through every command, and docs/reproduction.md
+//! equal to what `maglev reproduce` computes now.
 
 #[path = "../support/mod.rs"]
 mod support;
 
 mod analyze_cli;
+mod outputs;
 mod reproduction;
 mod user_model;

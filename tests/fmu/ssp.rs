@@ -48,36 +48,7 @@ fn every_component_starts_at_rest_with_its_inputs_equal_to_their_sources() {
     let sys = vehicle(&options(vec![], 2)).unwrap();
     assert_eq!(sys.components.len(), 12);
     assert_eq!(sys.connections.len(), 40);
-    let mut outputs = std::collections::HashMap::new();
-    for c in &sys.components {
-        let (m, p, u) = vectors(&sys, &c.name);
-        let info = m.info();
-        let pd = m.pd(&p);
-        let x = m.equilibrium_point(&pd);
-        let xd = m.constant_history(&x);
-        let mut f = vec![0.0; x.len()];
-        m.rhs(At { t: 0.0, x: &x, xd: &xd, u: &u, pd: &pd }, &mut f);
-        let mut scale = vec![0.0; x.len()];
-        m.rhs_scale(At { t: 0.0, x: &x, xd: &xd, u: &u, pd: &pd }, &mut scale);
-        for (k, (fk, s)) in f.iter().zip(&scale).enumerate() {
-            assert!(fk.abs() <= 1e-12 * s.max(1e-300), "{}: der({}) = {fk} at the start", c.name, info.states[k].name);
-        }
-        let mut y = vec![0.0; info.outputs.len()];
-        m.outputs(At { t: 0.0, x: &x, xd: &xd, u: &u, pd: &pd }, &mut y);
-        for (k, q) in info.states.iter().enumerate() {
-            outputs.insert((c.name.clone(), q.name.to_string()), x[k]);
-        }
-        for (k, q) in info.outputs.iter().enumerate() {
-            outputs.insert((c.name.clone(), q.name.to_string()), y[k]);
-        }
-    }
-    for k in &sys.connections {
-        let from = outputs[&k.from];
-        let (_, _, u) = vectors(&sys, &k.to.0);
-        let info = sys.component(&k.to.0).unwrap().model.info();
-        let to = u[info.inputs.iter().position(|q| q.name == k.to.1).unwrap()];
-        assert!((from - to).abs() <= 1e-12 * from.abs().max(1e-12), "{:?} = {from} -> {:?} = {to}", k.from, k.to);
-    }
+    at_rest(&sys);
     // the shares: 4 x (250 kg magnet + 500 kg of body) = 4 x 750 kg (Hu et al. 2020, Table 1: M = 750 kg)
     let g = 9.81;
     assert_eq!(value(&sys, "car1_magnet1", "F_ext0"), Some(2000.0 * g / 4.0));
@@ -123,4 +94,65 @@ fn the_ssd_names_every_component_connection_and_unit() {
     ));
     assert!(x.contains("<ssc:Unit name=\"N\"><ssc:BaseUnit kg=\"1\" m=\"1\" s=\"-2\"/></ssc:Unit>"));
     assert!(x.contains("<ssv:Parameter name=\"F_ext0\"><ssv:Real value=\"4905.0\"/></ssv:Parameter>"));
+}
+
+/// Every component of `sys` at rest at t = 0 and every bound input equal to
+/// the output it is connected to.
+fn at_rest(sys: &System) {
+    let mut outputs = std::collections::HashMap::new();
+    for c in &sys.components {
+        let (m, p, u) = vectors(sys, &c.name);
+        let info = m.info();
+        let pd = m.pd(&p);
+        let x = m.equilibrium_point(&pd);
+        let xd = m.constant_history(&x);
+        let mut f = vec![0.0; x.len()];
+        m.rhs(At { t: 0.0, x: &x, xd: &xd, u: &u, pd: &pd }, &mut f);
+        let mut scale = vec![0.0; x.len()];
+        m.rhs_scale(At { t: 0.0, x: &x, xd: &xd, u: &u, pd: &pd }, &mut scale);
+        for (k, (fk, s)) in f.iter().zip(&scale).enumerate() {
+            assert!(fk.abs() <= 1e-12 * s.max(1e-300), "{}: der({}) = {fk} at the start", c.name, info.states[k].name);
+        }
+        let mut y = vec![0.0; info.outputs.len()];
+        m.outputs(At { t: 0.0, x: &x, xd: &xd, u: &u, pd: &pd }, &mut y);
+        for (k, q) in info.states.iter().enumerate() {
+            outputs.insert((c.name.clone(), q.name.to_string()), x[k]);
+        }
+        for (k, q) in info.outputs.iter().enumerate() {
+            outputs.insert((c.name.clone(), q.name.to_string()), y[k]);
+        }
+    }
+    for k in &sys.connections {
+        let from = outputs[&k.from];
+        let (_, _, u) = vectors(sys, &k.to.0);
+        let info = sys.component(&k.to.0).unwrap().model.info();
+        let to = u[info.inputs.iter().position(|q| q.name == k.to.1).unwrap()];
+        assert!((from - to).abs() <= 1e-12 * from.abs().max(1e-12), "{:?} = {from} -> {:?} = {to}", k.from, k.to);
+    }
+}
+
+/// Every built-in model with a magnet's connectors (position outputs `z`,
+/// `dz`, inputs `z_h`, `dz_h`, `F_ext`, parameter `F_ext0`; docs/ssp.md)
+/// carries a car at rest: cascade_pid as well as beam_mode.
+#[test]
+fn every_built_in_magnet_carries_a_car_at_rest() {
+    let has = |m: &dyn Model, name: &str| {
+        let i = m.info();
+        i.state_index(name).is_some()
+            || i.outputs.iter().any(|q| q.name == name)
+            || i.inputs.iter().any(|q| q.name == name)
+            || i.param_index(name).is_some()
+    };
+    let magnets: Vec<_> = models::ALL
+        .iter()
+        .filter(|m| ["z", "dz", "z_h", "dz_h", "F_ext", "F_ext0"].iter().all(|n| has(**m, n)))
+        .collect();
+    let names: Vec<&str> = magnets.iter().map(|m| m.info().name).collect();
+    assert!(names.contains(&"beam_mode") && names.contains(&"cascade_pid"), "{names:?}");
+    for m in magnets {
+        let mut o = options(vec![(Some(Class::Magnet), "m", 150.0)], 1);
+        o.magnet = *m;
+        let sys = vehicle(&o).unwrap_or_else(|e| panic!("{}: {e}", m.info().name));
+        at_rest(&sys);
+    }
 }

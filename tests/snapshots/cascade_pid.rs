@@ -21,7 +21,7 @@ pub mod cascade_pid {
     impl CascadePid {
         /// Names, units, defaults and sparsity patterns.
         pub const INFO: ModelInfo = ModelInfo {
-            guid: "{96822460-a7be-e398-fbb8-0a76c8fd71e2}",
+            guid: "{c6cce917-3cca-4097-af6c-8956cc9ef7c1}",
             name: "cascade_pid",
             variant: "",
             type_name: "CascadePid",
@@ -151,13 +151,24 @@ pub mod cascade_pid {
                     min: Some(1.0),
                     max: None,
                 },
+                ParamInfo {
+                    name: "F_ext0",
+                    symbol: "F_ext0",
+                    unit: "N",
+                    description: "static external load on the magnet (a vehicle's weight share at the input F_ext) that the equilibrium current is designed for; 0 in the paper (a vehicle connector, not of the paper)",
+                    value: 0.0,
+                    tunable: false,
+                    is_delay: false,
+                    min: None,
+                    max: None,
+                },
             ],
             derived: &[
                 QuantityInfo {
                     name: "I0",
                     symbol: "I0",
                     unit: "A",
-                    description: "equilibrium current",
+                    description: "equilibrium current (with the static load F_ext0 at F_ext)",
                 },
             ],
             states: &[
@@ -298,18 +309,19 @@ pub mod cascade_pid {
         /// Number of states.
         pub const N_STATES: usize = 4;
         /// Number of parameters (delays included).
-        pub const N_PARAMS: usize = 11;
+        pub const N_PARAMS: usize = 12;
         /// Number of derived constants.
         pub const N_DERIVED: usize = 1;
         /// Fills `pd_` with the parameters followed by the derived constants:
-        /// - `I0` [A] equilibrium current
+        /// - `I0` [A] equilibrium current (with the static load F_ext0 at F_ext)
         pub fn derive_t<T: Scalar>(p_: &[T], pd_: &mut [T]) {
-            pd_[..11].copy_from_slice(&p_[..11]);
+            pd_[..12].copy_from_slice(&p_[..12]);
             let k = p_[0];
             let m = p_[2];
             let z0 = p_[3];
             let g = p_[4];
-            pd_[11] = z0 * (m * g / k).sqrt();
+            let F_ext0 = p_[11];
+            pd_[12] = z0 * ((m * g + F_ext0) / k).sqrt();
         }
         /// Right-hand side `dx_ = f(t_, x_, xd_, u_, pd_)`:
         /// - `der(z) = dz`
@@ -395,7 +407,7 @@ pub mod cascade_pid {
             let kc2 = pd_[6];
             let kp = pd_[7];
             let ki = pd_[9];
-            let I0 = pd_[11];
+            let I0 = pd_[12];
             x_[0] = z0;
             x_[1] = T::cst(0.0);
             x_[2] = I0;

@@ -8,7 +8,7 @@ use maglev::api::branch::{BranchRequest, BranchSummary};
 use maglev::api::AnalysisError;
 use maglev::report::charts::{self, Mark};
 
-use crate::cli::{print_json, range, sayln, CliError, ModelArgs};
+use crate::cli::{print_json, range, sayln, stdout_taken, write_output, CliError, ModelArgs};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -59,8 +59,9 @@ impl Args {
         }
         let info = sc.model.info();
         let unit = info.params[info.param(&self.param).map_err(AnalysisError::from)?].unit;
+        let piped = stdout_taken(&[("--csv", self.csv.as_ref()), ("--svg", self.svg.as_ref())], self.json)?;
         if let Some(path) = &self.csv {
-            write_csv(Path::new(path), &s)?;
+            write_csv(path, &s)?;
         }
         if let Some(path) = &self.svg {
             let state = &info.states[0];
@@ -89,14 +90,14 @@ impl Args {
         }
         if self.json {
             print_json(&s);
-            return Ok(());
+        } else if !piped {
+            table(&s, info, unit);
         }
-        table(&s, info, unit);
         Ok(())
     }
 }
 
-fn write_csv(path: &Path, s: &BranchSummary) -> Result<(), CliError> {
+fn write_csv(path: &str, s: &BranchSummary) -> Result<(), CliError> {
     let states: Vec<&String> = s.points.first().map(|o| o.amplitude.keys().collect()).unwrap_or_default();
     let mut text = format!("{},period,harmonics,accuracy", s.param);
     for st in &states {
@@ -111,7 +112,7 @@ fn write_csv(path: &Path, s: &BranchSummary) -> Result<(), CliError> {
         let margin = o.margin.map(|m| m.to_string()).unwrap_or_default();
         let _ = writeln!(text, ",{},{:e},{},{},{margin}", o.largest, o.trivial_error, o.stable as u8, o.reliable as u8);
     }
-    std::fs::write(path, text).map_err(|e| CliError::Usage(format!("cannot write {}: {e}", path.display())))
+    write_output(path, &text)
 }
 
 fn table(s: &BranchSummary, info: &maglev::dynamics::model::ModelInfo, unit: &str) {

@@ -5,7 +5,7 @@ use std::path::Path;
 use maglev::api::hopf_curve::{HopfCurveRequest, HopfCurveSummary};
 use maglev::report::charts;
 
-use crate::cli::{print_json, range, sayln, CliError, ModelArgs};
+use crate::cli::{print_json, range, sayln, stdout_taken, CliError, ModelArgs};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -33,6 +33,7 @@ impl Args {
         let s = req.run(sc.model, &sc.params)?;
         let info = sc.model.info();
         let unit = |name: &str| info.param(name).map(|i| info.params[i].unit).unwrap_or("");
+        let piped = stdout_taken(&[("--svg", self.svg.as_ref())], self.json)?;
         if let Some(path) = &self.svg {
             let [p1, p2] = &s.params;
             let series: charts::Branch =
@@ -47,9 +48,9 @@ impl Args {
         }
         if self.json {
             print_json(&s);
-            return Ok(());
+        } else if !piped {
+            table(&s, &unit);
         }
-        table(&s, &unit);
         Ok(())
     }
 }
