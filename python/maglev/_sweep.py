@@ -275,8 +275,114 @@ def sweep(analysis, grid, client=None, chunk=None, retries=1, progress=True, wor
 _EXTRACTED = {}
 
 
+# fmpy routes every FMU's log calls through one C proxy (it formats the
+# FMI logger's varargs) that keeps the callbacks of the last call that armed
+# it; callbacks that live as long as the process, re-armed before each use,
+# keep it from calling freed memory.
+_CALLBACKS = None
+_MESSAGES = {}
+
+
+_PRINTING = None
+
+
+def _record(env, instance, status, category, message):
+    name = instance.decode("utf-8", "replace") if instance else ""
+    if name.startswith("maglev_sweep_"):
+        _MESSAGES.setdefault(name, []).append((status, message.decode("utf-8", "replace") if message else ""))
+
+
+def _armed(logger):
+    """Process-long callbacks with `logger`, the proxy armed with them."""
+    from ctypes import byref
+
+    from fmpy import calloc, free
+    from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
+                           fmi2CallbackLoggerTYPE)
+    from fmpy.logging import addLoggerProxy
+
+    cb = fmi2CallbackFunctions()
+    cb.logger = fmi2CallbackLoggerTYPE(logger)
+    cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+    cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+    addLoggerProxy(byref(cb))
+    return cb
+
+
+def _callbacks():
+    """The recording callbacks, armed (made once per process)."""
+    from ctypes import byref
+
+    from fmpy.logging import addLoggerProxy
+
+    global _CALLBACKS
+    if _CALLBACKS is None:
+        _CALLBACKS = _armed(_record)
+    addLoggerProxy(byref(_CALLBACKS))
+    return _CALLBACKS
+
+
+def _printing_again():
+    """The proxy armed with process-long callbacks that print, as fmpy's own
+    do, for the runs that follow in this process."""
+    from ctypes import byref
+
+    from fmpy.fmi2 import printLogMessage
+    from fmpy.logging import addLoggerProxy
+
+    global _PRINTING
+    if _PRINTING is None:
+        _PRINTING = _armed(printLogMessage)
+    addLoggerProxy(byref(_PRINTING))
+
+
+def _stop_reason(where, description, names, point, stop, step):
+    """Why a run of the FMU that fmpy ended early stopped: the same run once
+    more, step by step, with the FMU's log messages kept; the last warning or
+    error it logged (its fmi2Discard reason)."""
+    import itertools as _it
+
+    from fmpy.fmi2 import FMU2Slave
+
+    name = f"maglev_sweep_{os.getpid()}_{next(_RUNS)}"
+    vrs = {v.name: v.valueReference for v in description.modelVariables}
+    fmu = FMU2Slave(guid=description.guid, unzipDirectory=where,
+                    modelIdentifier=description.coSimulation.modelIdentifier, instanceName=name)
+    try:
+        fmu.instantiate(callbacks=_callbacks(), loggingOn=True)
+        fmu.setupExperiment(startTime=0.0)
+        fmu.setReal([vrs[n] for n in names], [float(v) for v in point])
+        fmu.enterInitializationMode()
+        fmu.exitInitializationMode()
+        for k in _it.count():
+            t = k * step
+            if t >= stop:
+                break
+            fmu.doStep(currentCommunicationPoint=t, communicationStepSize=min(step, stop - t))
+    except Exception:  # the discard (or error) itself: its reason was logged
+        pass
+    finally:
+        try:
+            fmu.terminate()
+        except Exception:
+            pass
+        try:
+            fmu.freeInstance()
+        except Exception:
+            pass
+        _printing_again()
+    logged = [m for status, m in _MESSAGES.pop(name, []) if status >= 1]
+    return logged[-1] if logged else "no reason logged"
+
+
+_RUNS = itertools.count()
+
+
 def _fmu_chunk(fmu, names, points, stop, outputs, step):
-    """One task: fmpy simulations of a chunk of points (the FMU extracted once per worker)."""
+    """One task: fmpy simulations of a chunk of points (the FMU extracted once
+    per worker). A run that ends before `stop` (fmpy stops quietly at an
+    fmi2Discard with terminated) is the point's error, with the time it
+    stopped and the FMU's reason."""
     import fmpy
 
     key = os.path.abspath(fmu)
@@ -296,9 +402,14 @@ def _fmu_chunk(fmu, names, points, stop, outputs, step):
             for o in outputs:
                 v = r[o]
                 row[f"{o}.final"], row[f"{o}.min"], row[f"{o}.max"] = float(v[-1]), float(v.min()), float(v.max())
-            row["time.final"] = float(r["time"][-1])
-            row["error"] = None
-        except Exception as e:  # fmpy raises on fmi2Discard / fmi2Error: the point's result
+            t_end = float(r["time"][-1])
+            row["time.final"] = t_end
+            if t_end < stop - 0.5 * step:
+                reason = _stop_reason(where, description, names, p, stop, step)
+                row["error"] = f"the FMU stopped the run at t = {t_end} s of {stop} s: {reason}"
+            else:
+                row["error"] = None
+        except Exception as e:  # fmpy raises on fmi2Error: the point's result
             row["error"] = str(e)
         rows.append(row)
     return pd.DataFrame.from_records(rows)

@@ -136,6 +136,23 @@ def test_an_fmu_sweep_equals_fmpy_runs(cluster, delayed_pd_fmu):
         maglev.fmu_sweep(delayed_pd_fmu, {"kd": [float("nan")]}, stop=1.0, outputs="gap", client=NoClient())
 
 
+def test_an_fmu_run_that_stops_early_is_the_points_error(cluster, delayed_pd_fmu):
+    """delayed_pd at kd = 300 with the rail 0.2 mm up closes its gap before
+    3 s (the FMU's fmi2Discard): that row carries the time it stopped and the
+    FMU's reason; the stable one beside it none."""
+    import fmpy
+
+    df = maglev.fmu_sweep(delayed_pd_fmu, {"kd": [60.0, 300.0], "z_h": [2e-4]}, stop=3.0, outputs="gap",
+                          step=1e-3, client=cluster, progress=False)
+    ok, bad = df.iloc[0], df.iloc[1]
+    assert ok.error is None and ok["time.final"] == 3.0
+    r = fmpy.simulate_fmu(delayed_pd_fmu, stop_time=3.0, output_interval=1e-3,
+                          start_values={"kd": 300.0, "z_h": 2e-4}, output=["gap"])
+    assert 0 < bad["time.final"] == r["time"][-1] < 3.0
+    assert f"stopped the run at t = {bad['time.final']} s of 3.0 s" in bad.error, bad.error
+    assert "gap" in bad.error, bad.error
+
+
 def test_the_gil_is_released_during_an_analysis():
     import threading
     import time
