@@ -174,23 +174,68 @@ def _chunk(analysis, spec, names, points, fixed):
     return pd.DataFrame.from_records([_point_row(analysis, model, dict(zip(names, p)), fixed) for p in points])
 
 
-def _client_and_cleanup(client, workers):
-    if client is not None:
-        return client, lambda: None
-    from dask.distributed import Client, LocalCluster
+_SESSION = None
 
-    # threads in this process: the analyses release the GIL, so they run in
-    # parallel, and a script needs no `if __name__ == "__main__"` guard (process
-    # workers are spawned and re-import the main module); pass a Client for
-    # process workers or a cluster of machines
-    cluster = LocalCluster(n_workers=1, threads_per_worker=workers, processes=False, dashboard_address=None)
-    c = Client(cluster)
 
-    def close():
-        c.close()
+def _session_client(workers):
+    """The client a sweep runs on when none is given: the Dask client already
+    open in this session (``distributed.get_client()``), else one LocalCluster
+    of this package's, made on the first sweep and kept for the session
+    (closed at exit): threads in this process (the analyses release the GIL,
+    so they run in parallel, and a script needs no ``if __name__ ==
+    "__main__"`` guard, which spawned process workers would need)."""
+    global _SESSION
+    from dask.distributed import Client, LocalCluster, get_client
+
+    try:
+        return get_client()
+    except ValueError:  # no client in this session
+        pass
+    if _SESSION is None or _SESSION[1].status != "running":
+        cluster = LocalCluster(n_workers=1, threads_per_worker=workers, processes=False, dashboard_address=None)
+        _SESSION = (cluster, Client(cluster, set_as_default=False))
+        import atexit
+
+        atexit.register(_close_session)
+    return _SESSION[1]
+
+
+def _close_session():
+    global _SESSION
+    if _SESSION is not None:
+        cluster, client = _SESSION
+        _SESSION = None
+        client.close()
         cluster.close()
 
-    return c, close
+
+def _client_and_cleanup(client, workers):
+    """The client to use; nothing to clean up (a session's cluster stays)."""
+    if client is not None:
+        return client, lambda: None
+    return _session_client(workers), lambda: None
+
+
+def _gather(client, futures, progress):
+    """The futures' results in order; with ``progress``, a count of the
+    finished tasks on standard error (a widget in a notebook), so that
+    standard output carries nothing but what the user prints."""
+    if progress and len(futures) > 1:
+        import sys
+
+        if "ipykernel" in sys.modules:
+            from dask.distributed import progress as bar
+
+            bar(futures)
+        else:
+            from dask.distributed import as_completed
+
+            done = 0
+            for _ in as_completed(futures, loop=client.loop):
+                done += 1
+                print(f"\r  {done}/{len(futures)} tasks", end="", file=sys.stderr, flush=True)
+            print(file=sys.stderr)
+    return client.gather(futures)
 
 
 def _workers(client):
@@ -222,10 +267,14 @@ def sweep(analysis, grid, client=None, chunk=None, retries=1, progress=True, wor
     grid: ``{name: values}`` (their product; the first name varies slowest) or
         a pandas DataFrame of points. Names are parameters (also states or
         inputs, except for "stability") of the model.
-    client: a ``dask.distributed.Client``; default a LocalCluster made for
-        this call: ``workers`` threads (default: the cores) in this process
-        (the analyses release the GIL). Give a client of process workers, or
-        of a cluster (dask-jobqueue, dask-kubernetes), for more.
+    client: a ``dask.distributed.Client``; default the session's client
+        (``distributed.get_client()``) if one is open, else a LocalCluster
+        made once for the session: ``workers`` threads (default: the cores)
+        in this process (the analyses release the GIL). Give a client of
+        process workers, or of a cluster (dask-jobqueue, dask-kubernetes),
+        for more.
+    progress: a count of finished tasks on standard error (a widget in a
+        notebook); standard output carries only what you print.
     chunk: points per task (default: about 8 tasks per worker).
     fixed: ``model=...`` (with a named analysis), ``set={...}`` for values
         that stay fixed, and the analysis' own arguments (e.g. ``param="kp"``).
@@ -262,11 +311,7 @@ def sweep(analysis, grid, client=None, chunk=None, retries=1, progress=True, wor
             _chunk, [analysis] * len(blocks), [spec] * len(blocks), [names] * len(blocks), blocks,
             [fixed] * len(blocks), retries=retries, pure=False,
         )
-        if progress:
-            from dask.distributed import progress as bar
-
-            bar(futures)
-        parts = client.gather(futures)
+        parts = _gather(client, futures, progress)
     finally:
         close()
     return _frame(names, points, parts)
@@ -450,11 +495,7 @@ def fmu_sweep(fmu_path, grid, stop, outputs, step=None, client=None, chunk=None,
             [float(stop)] * len(blocks), [outputs] * len(blocks), [float(step)] * len(blocks),
             retries=retries, pure=False,
         )
-        if progress:
-            from dask.distributed import progress as bar
-
-            bar(futures)
-        parts = client.gather(futures)
+        parts = _gather(client, futures, progress)
     finally:
         close()
     return _frame(names, points, parts)

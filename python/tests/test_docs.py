@@ -15,7 +15,7 @@ def test_the_readme_example_prints_what_the_readme_shows():
     assert len(code.strip().splitlines()) == 5
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300, cwd=ROOT)
     assert r.returncode == 0, r.stderr
-    # Dask's text progress bar rewrites its line with \r and clears it with ESC[2K
-    out = re.sub(r"\r?\[#* *\] \| +\d+% Completed \| +[\d.]+\w*\s*(\x1b\[2K)?\r?", "", r.stdout)
-    lines = [line for line in out.splitlines() if line.strip()]
-    assert lines == shown.strip().splitlines()
+    # standard output carries exactly what the example prints (the progress count is on stderr)
+    assert r.stdout.splitlines() == shown.strip().splitlines()
+    # and no Dask traceback or error at the end of the sweep (or at exit)
+    assert "Traceback" not in r.stderr and "ERROR" not in r.stderr, r.stderr

@@ -172,3 +172,30 @@ def test_the_gil_is_released_during_an_analysis():
     elapsed = time.perf_counter() - t0
     # Python kept running beside the native call: ~1 tick per ms of it
     assert elapsed > 0.02 and ticks > 0.3 * elapsed / 0.001, (ticks, elapsed)
+
+
+def test_a_sweep_reuses_the_sessions_client_and_makes_its_own_cluster_once():
+    """client=None: the Dask client already open in the session; without one,
+    one cluster of the package's for the whole session, not one per call."""
+    import subprocess
+    import sys
+
+    code = """
+import maglev, maglev._sweep as s
+from dask.distributed import Client, LocalCluster
+grid = {"kd": [60.0, 100.0], "kp": [1500.0, 1700.0]}
+a = maglev.sweep("stability", grid, model="beam_mode", progress=False)
+first = s._SESSION
+b = maglev.sweep("stability", grid, model="beam_mode", progress=False)
+assert s._SESSION is first and first is not None, "the session cluster is made once"
+s._close_session()
+with LocalCluster(n_workers=1, processes=False, dashboard_address=None) as c, Client(c) as mine:
+    d = maglev.sweep("stability", grid, model="beam_mode", progress=False)
+    assert s._SESSION is None, "the open client is used, no cluster of its own"
+assert a.equals(b) and a.equals(d)
+print("ok")
+"""
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout == "ok\n"
+    assert "Traceback" not in r.stderr and "ERROR" not in r.stderr, r.stderr
