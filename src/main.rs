@@ -56,3 +56,72 @@ fn main() -> ExitCode {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use clap::CommandFactory;
+
+    /// Every subcommand and every one of its options says what it is for
+    /// (`--help` shows no bare flag).
+    #[test]
+    fn every_command_and_option_has_a_help_text() {
+        fn walk(cmd: &clap::Command, path: &str, missing: &mut Vec<String>) {
+            for arg in cmd.get_arguments() {
+                let id = arg.get_id().as_str();
+                if id != "help" && id != "version" && arg.get_help().is_none() {
+                    missing.push(format!("{path} {id}"));
+                }
+            }
+            for sub in cmd.get_subcommands() {
+                let p = format!("{path} {}", sub.get_name());
+                if sub.get_about().is_none() {
+                    missing.push(p.clone());
+                }
+                walk(sub, &p, missing);
+            }
+        }
+        let mut missing = Vec::new();
+        walk(&super::Cli::command(), "maglev", &mut missing);
+        assert!(missing.is_empty(), "without a help text: {missing:?}");
+    }
+
+    /// docs/cli.md names every command (`maglev analyze hopf`) and, in that
+    /// command's entry, every option it takes.
+    #[test]
+    fn docs_cli_md_names_every_command_and_option() {
+        let doc = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/cli.md")).unwrap();
+        // a command's entry: from its first "`maglev <path>" to the next entry of another command
+        let entry = |path: &str| -> Option<String> {
+            let start = doc.find(&format!("`{path} ")).or_else(|| doc.find(&format!("`{path}`")))?;
+            let rest = &doc[start + 1..];
+            let end = rest.find("\n- `maglev ").map_or(rest.len(), |e| e + 1);
+            Some(rest[..end].to_string())
+        };
+        fn leaves(cmd: &clap::Command, path: String, out: &mut Vec<(String, Vec<String>)>) {
+            let subs: Vec<_> = cmd.get_subcommands().filter(|s| s.get_name() != "help").collect();
+            if subs.is_empty() {
+                let flags = cmd
+                    .get_arguments()
+                    .filter_map(|a| a.get_long())
+                    .filter(|l| *l != "help" && *l != "version")
+                    .map(|l| format!("--{l}"))
+                    .collect();
+                out.push((path.clone(), flags));
+            }
+            for s in subs {
+                leaves(s, format!("{path} {}", s.get_name()), out);
+            }
+        }
+        let mut commands = Vec::new();
+        leaves(&super::Cli::command(), "maglev".into(), &mut commands);
+        let mut missing = Vec::new();
+        for (path, flags) in commands {
+            match entry(&path) {
+                None => missing.push(path),
+                Some(text) => missing
+                    .extend(flags.into_iter().filter(|f| !text.contains(f.as_str())).map(|f| format!("{path} {f}"))),
+            }
+        }
+        assert!(missing.is_empty(), "docs/cli.md does not name: {missing:?}");
+    }
+}

@@ -27,6 +27,7 @@ pub struct Args {
     /// Also find it with the paper's finite differences (N and 2N stages, extrapolated).
     #[arg(long, value_name = "N")]
     pub check: Option<usize>,
+    /// Print JSON instead of a sentence.
     #[arg(long)]
     pub json: bool,
 }

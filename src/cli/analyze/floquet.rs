@@ -30,6 +30,7 @@ pub struct Args {
     /// How many multipliers to print.
     #[arg(long, default_value_t = FloquetRequest::default().count)]
     pub count: usize,
+    /// Print JSON instead of a table.
     #[arg(long)]
     pub json: bool,
 }

@@ -11,6 +11,7 @@ pub struct Args {
     /// The frequency parameter (Hz), swept over --range.
     #[arg(long, default_value_t = FrequencyRequest::default().param)]
     pub param: String,
+    /// The frequency range, Hz (0 < LO < HI).
     #[arg(long, num_args = 2, value_names = ["LO", "HI"])]
     pub range: Vec<f64>,
     /// Natural continuation on this many equally spaced frequencies
@@ -21,6 +22,7 @@ pub struct Args {
     /// the largest response changes by less than 1e-6 with two more).
     #[arg(long, default_value_t = FrequencyRequest::default().harmonics)]
     pub harmonics: usize,
+    /// Print JSON instead of a table.
     #[arg(long)]
     pub json: bool,
 }
