@@ -39,11 +39,13 @@ def main():
     im = left.pcolormesh(kp, kd, re, cmap="RdBu_r", vmin=-2, vmax=2, shading="auto")
     left.contour(kp, kd, beam.stable.values.reshape(len(kd), len(kp)).astype(float), levels=[0.5], colors="k")
     fig.colorbar(im, ax=left, label="Re of the rightmost root [1/s] (clipped to +-2)", extend="both")
-    left.set(xlabel="k_p [A/m]", ylabel="k_d [A s/m]", title="beam_mode: stable where Re < 0 (black: boundary)")
+    # axis labels in the units the models declare (the sweep's df.attrs["units"])
+    label = lambda df, n: f"{n} [{df.attrs['units'][n]}]"  # noqa: E731
+    left.set(xlabel=label(beam, "kp"), ylabel=label(beam, "kd"), title="beam_mode: stable where Re < 0 (black: boundary)")
     tc = delay.critical.values.reshape(len(kd2), len(kp2)) * 1e3
     im = right.pcolormesh(kp2, kd2, tc, cmap="viridis", shading="auto")
     fig.colorbar(im, ax=right, label="critical delay t_p [ms]")
-    right.set(xlabel="k_p [A/m]", ylabel="k_d [A s/m]", title="aero_lift: critical delay of the equilibrium")
+    right.set(xlabel=label(delay, "kp"), ylabel=label(delay, "kd"), title="aero_lift: critical delay of the equilibrium")
     # no crossing: the magnet's negative stiffness exceeds k_p's, unstable at any delay
     none = np.isnan(tc)
     if none.any():

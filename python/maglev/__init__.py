@@ -18,7 +18,7 @@ import json as _json
 import math as _math
 import os as _os
 
-from . import _native
+from . import _native, _results
 from ._native import MaglevError
 
 __all__ = [
@@ -26,6 +26,7 @@ __all__ = [
     "PhysicalFault",
     "SimulationError",
     "Result",
+    "Run",
     "Model",
     "models",
     "defaults",
@@ -40,6 +41,7 @@ __all__ = [
     "hopf_curve",
     "sweep",
     "fmu_sweep",
+    "plot",
 ]
 
 
@@ -55,6 +57,70 @@ class Result(dict):
 
     def __dir__(self):
         return list(self) + list(super().__dir__())
+
+    @property
+    def units(self):
+        """Field -> SI unit (from the model the result names), the fields
+        flattened as in :meth:`to_frame` (``amplitude.z``)."""
+        return _results.units(self)
+
+    def to_frame(self):
+        """A pandas DataFrame: a branch's, a Hopf curve's or a frequency
+        response's points, one row each; any other result as one row. The
+        units are in ``df.attrs["units"]``."""
+        return _results.frame(self)
+
+    def plot(self, ax=None, **options):
+        """Draws the result with matplotlib (a branch, a Hopf curve or a
+        frequency response; stable solid, unstable dashed, special points
+        labelled, axes with units); returns the axes."""
+        return _results.plot(self, ax=ax, **options)
+
+    def _repr_html_(self):
+        return _results.html(self)
+
+
+class Run(dict):
+    """A simulation: ``{"time": array, <state>: array, ..., <output>: array}``
+    (numpy, SI units), with :meth:`to_frame` and :meth:`plot`."""
+
+    def __init__(self, columns, model):
+        super().__init__(columns)
+        self.model = model
+
+    @property
+    def units(self):
+        """Column -> SI unit."""
+        m = self.model
+        table = {"time": "s"}
+        for group in (m.states, m.outputs):
+            table.update({k: v.unit for k, v in group.items()})
+        return {k: table.get(k, "") for k in self}
+
+    def to_frame(self):
+        """The rows as a pandas DataFrame with a ``time`` column (units in ``df.attrs["units"]``)."""
+        import pandas as pd
+
+        df = pd.DataFrame(dict(self))
+        df.attrs["model"], df.attrs["units"] = self.model.name, self.units
+        return df
+
+    def plot(self, names=None, ax=None):
+        """The variables `names` (default: the first state) against time; returns the axes."""
+        import matplotlib.pyplot as plt
+
+        if ax is None:
+            _, ax = plt.subplots()
+        names = [names] if isinstance(names, str) else (names or [next(iter(self.model.states))])
+        u = self.units
+        for n in names:
+            ax.plot(self["time"], self[n], label=f"{n} [{u[n]}]" if u[n] else n)
+        ax.set_xlabel("time [s]")
+        ax.set_ylabel(", ".join(f"{n} [{u[n]}]" if u[n] else n for n in names))
+        ax.set_title(self.model.name)
+        if len(names) > 1:
+            ax.legend(loc="best", fontsize=9)
+        return ax
 
 
 def _objects(text):
@@ -233,7 +299,7 @@ def simulate(model, stop, set=None, dt=None, rtol=None, atol=None, rk4=None, max
         _request(stop=stop, dt=dt, rtol=rtol, atol=atol, rk4=rk4, max_rows=max_rows),
     )
     rows = np.frombuffer(raw, dtype=np.float64).reshape(-1, len(names))
-    result = {n: rows[:, j].copy() for j, n in enumerate(names)}
+    result = Run({n: rows[:, j].copy() for j, n in enumerate(names)}, m)
     if fault is not None:
         f = _json.loads(fault)
         if f["constraint"] is not None:
@@ -316,3 +382,4 @@ def hopf_curve(model, params, range=None, set=None, variant=None):
 
 
 from ._sweep import fmu_sweep, sweep  # noqa: E402
+from . import plot  # noqa: E402,F401

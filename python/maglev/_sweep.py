@@ -314,7 +314,20 @@ def sweep(analysis, grid, client=None, chunk=None, retries=1, progress=True, wor
         parts = _gather(client, futures, progress)
     finally:
         close()
-    return _frame(names, points, parts)
+    df = _frame(names, points, parts)
+    if spec is not None:
+        # what the grid's columns are, for plots with the model's units
+        df.attrs["analysis"] = analysis
+        df.attrs["model"], df.attrs["variant"] = m.name, m.variant
+        df.attrs["units"] = {n: _unit(m, n) for n in names}
+    return df
+
+
+def _unit(m, name):
+    for table in (m.parameters, m.states, m.inputs):
+        if name in table:
+            return table[name].unit
+    return ""
 
 
 _EXTRACTED = {}
