@@ -81,16 +81,25 @@ def units(r):
     return out
 
 
-def _flat(d, prefix=""):
+# the [re, im] pairs of results; every other pair of numbers is a range
+# (`range_lo`, `range_hi`) or two values (`stages.0`, `stages.1`)
+COMPLEX = {"c1", "dlambda_dparam", "multiplier", "rightmost"}
+
+
+def flatten(d, prefix=""):
+    """A result's fields as columns, one naming for DataFrames, sweeps and
+    CSV: a dict by `prefix.key` (``amplitude.z``), a complex pair [re, im]
+    as ``c1_re``, ``c1_im``, a range as ``range_lo``, ``range_hi``, another
+    pair of numbers as ``name.0``, ``name.1``; anything else as it is."""
     out = {}
     for key, v in d.items():
         name = f"{prefix}{key}"
         if isinstance(v, dict):
-            out.update(_flat(v, name + "."))
-        elif isinstance(v, list) and len(v) == 2 and all(isinstance(x, (int, float)) for x in v) \
-                and key in ("c1", "dlambda_dparam", "multiplier", "rightmost", "range"):
-            out[name + "_re" if key != "range" else name + "_lo"] = v[0]
-            out[name + "_im" if key != "range" else name + "_hi"] = v[1]
+            out.update(flatten(v, name + "."))
+        elif (isinstance(v, list) and len(v) == 2 and all(isinstance(x, (int, float)) for x in v)
+              and not any(isinstance(x, bool) for x in v)):
+            a, b = ("_re", "_im") if key in COMPLEX else ("_lo", "_hi") if key == "range" else (".0", ".1")
+            out[name + a], out[name + b] = v
         else:
             out[name] = v
     return out
@@ -105,12 +114,12 @@ def frame(r):
 
     k = kind(r)
     if k == "point":
-        row = {key: v for key, v in _flat(r).items() if not isinstance(v, list)}
+        row = {key: v for key, v in flatten(r).items() if not isinstance(v, list)}
         df = pd.DataFrame([row])
     else:
         rows = []
         for p in r["points"]:
-            row = _flat({key: v for key, v in p.items() if key != "multipliers"})
+            row = flatten({key: v for key, v in p.items() if key != "multipliers"})
             if k == "branch":
                 row = {r["param"]: row.pop("param"), **row}
             rows.append(row)

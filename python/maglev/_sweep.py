@@ -98,16 +98,11 @@ def _check_names(analysis, model, names, values, fixed):
 
 
 def _flatten(prefix, value, row):
-    """A result's fields as columns: numbers and strings as they are, a pair
-    [re, im] as `_re`/`_im`, a dict by `prefix.key`, other lists as objects."""
-    if isinstance(value, dict):
-        for k, v in value.items():
-            _flatten(f"{prefix}.{k}" if prefix else k, v, row)
-    elif (isinstance(value, list) and len(value) == 2 and all(isinstance(v, numbers.Real) for v in value)
-          and not any(isinstance(v, bool) for v in value)):
-        row[f"{prefix}_re"], row[f"{prefix}_im"] = value
-    else:
-        row[prefix] = value
+    """A result's fields as columns (the one naming of
+    :func:`maglev._results.flatten`)."""
+    from ._results import flatten
+
+    row.update(flatten(value if isinstance(value, dict) else {prefix: value}, f"{prefix}." if prefix and isinstance(value, dict) else ""))
 
 
 def _point_row(analysis, model, point, fixed):
@@ -253,7 +248,18 @@ def _frame(names, points, parts):
     results = pd.concat(parts, ignore_index=True) if parts else pd.DataFrame()
     # a column that is a grid name too (a callable returning its input) keeps the grid's
     results = results.drop(columns=[c for c in results.columns if c in names])
-    return pd.concat([inputs, results], axis=1)
+    df = pd.concat([inputs, results], axis=1)
+    # what describes the study rather than a point (the model, the parameter, the
+    # normalisation of c1), the same for every point, is a property of the frame
+    for c in _DESCRIPTIVE & set(df.columns):
+        values = df[c].dropna().unique()
+        if len(values) == 1 and df[c].notna().all():
+            df.attrs[c] = values[0]
+            df = df.drop(columns=[c])
+    return df
+
+
+_DESCRIPTIVE = {"model", "variant", "param", "delay", "normalization", "method", "continuation"}
 
 
 def sweep(analysis, grid, client=None, chunk=None, retries=1, progress=True, workers=None, max_points=MAX_POINTS,

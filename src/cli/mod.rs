@@ -64,12 +64,27 @@ pub enum CliError {
 impl CliError {
     /// The line printed on stderr.
     pub fn message(&self) -> String {
-        match self {
-            CliError::Gen(e) => e.to_string(),
-            CliError::Analysis(e) => format!("error: {}", e.spelt(flag)),
-            e => format!("error: {e}"),
+        let text = match self {
+            CliError::Analysis(e) => e.spelt(flag),
+            e => e.to_string(),
+        };
+        // a model file's error is already `FILE:LINE:COL: error: ...` (the compiler's form),
+        // wherever it passed through: it says `error:` once
+        if located(&text) {
+            text
+        } else {
+            format!("error: {text}")
         }
     }
+}
+
+/// Whether `text` starts `FILE:LINE:COL: error: ` (a located model-file error).
+fn located(text: &str) -> bool {
+    let Some((place, _)) = text.split_once(": error: ") else { return false };
+    let mut parts = place.rsplitn(3, ':');
+    let (col, line) = (parts.next(), parts.next());
+    let digits = |s: Option<&str>| s.is_some_and(|s| !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit()));
+    digits(col) && digits(line) && parts.next().is_some_and(|f| !f.is_empty())
 }
 
 /// The flag of a request field: `--ignore-constraints` for `ignore_constraints`.

@@ -100,6 +100,10 @@ fn bad_model_files_get_one_clear_line_from_every_command() {
             let (ok, _, err) = maglev(dir.path(), &args);
             assert!(!ok, "{args:?} succeeded");
             assert!(err.contains(&expect), "{args:?}: {err}");
+            // `error:` once: a located model-file error in the compiler's form, others prefixed
+            let located = path == b;
+            assert_eq!(err.starts_with("error: "), !located, "{args:?}: {err}");
+            assert!(!(err.starts_with("error: ") && err.contains(": error: ")), "{args:?}: {err}");
             assert_eq!(err.trim().lines().count(), 1, "{args:?}: one line, got {err}");
             assert!(!err.contains("panicked"), "{err}");
         }

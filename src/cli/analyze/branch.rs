@@ -101,7 +101,7 @@ fn write_csv(path: &str, s: &BranchSummary) -> Result<(), CliError> {
     let states: Vec<&String> = s.points.first().map(|o| o.amplitude.keys().collect()).unwrap_or_default();
     let mut text = format!("{},period,harmonics,accuracy", s.param);
     for st in &states {
-        let _ = write!(text, ",amplitude_{st}");
+        let _ = write!(text, ",amplitude.{st}");
     }
     text.push_str(",largest,trivial_error,stable,reliable,margin\n");
     for o in &s.points {
