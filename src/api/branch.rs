@@ -157,6 +157,7 @@ impl BranchRequest {
         let name = &self.param;
         let (lo, hi) = self.range.unwrap_or_else(|| around(p[index]));
         ordered("range", (lo, hi))?;
+        super::admitted(info, index, "range", (lo, hi))?;
         let h = nearest_hopf(model, p, name, lo, hi)?;
         let mut opts = branch::Options::new((lo, hi));
         opts.ignore_constraints = self.ignore_constraints;

@@ -93,6 +93,7 @@ impl CriticalRequest {
         let info = model.info();
         let di = info.delay(&self.delay)?;
         let (lo, hi) = self.validate(model)?;
+        super::admitted(info, di, "range", (lo, hi))?;
         let (samples, nodes) = (self.samples, self.nodes);
         // the equilibrium's Hopf point: none in the range is an answer, a range the
         // sampling cannot resolve is an error

@@ -109,6 +109,7 @@ impl HopfRequest {
             None if v != 0.0 => (0.5 * v.min(2.0 * v), 2.0 * v.max(0.5 * v)),
             None => (0.0, 1.0),
         };
+        super::admitted(model.info(), t.index, "range", (lo, hi))?;
         let points = t.crossings(lo, hi, self.samples)?;
         let info = model.info();
         let mut first = HopfSummary::of(info, &points[0]);

@@ -84,6 +84,7 @@ impl HopfCurveRequest {
         let (i1, i2) = (info.param(p1)?, info.param(p2)?);
         self.validate()?;
         let (lo, hi) = ordered("range", self.range.unwrap_or_else(|| around(p[i1])))?;
+        super::admitted(info, i1, "range", (lo, hi))?;
         let h = nearest_hopf(model, p, p1, lo, hi)?;
         let c = hopf_curve::from_hopf(model, &h, i2, &hopf_curve::Options::new((lo, hi)))?;
         let named = |a: f64, b: f64| BTreeMap::from([(p1.to_string(), a), (p2.to_string(), b)]);

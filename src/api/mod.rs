@@ -191,6 +191,21 @@ fn ordered(field: &str, (lo, hi): (f64, f64)) -> Result<(f64, f64), AnalysisErro
     Ok((lo, hi))
 }
 
+/// A range `field` of the parameter `index` within the values it takes
+/// ([`ParamInfo::bounds`](crate::dynamics::model::ParamInfo::bounds): a
+/// delay is not negative, a declared min and max hold).
+fn admitted(info: &ModelInfo, index: usize, field: &str, (lo, hi): (f64, f64)) -> Result<(), AnalysisError> {
+    let q = &info.params[index];
+    if !(q.admits(lo) && q.admits(hi)) {
+        let (min, max) = q.bounds();
+        return Err(AnalysisError::invalid(
+            field,
+            format!("LO HI = ({lo}, {hi}) leaves the values of {} [{min}, {max}] {}", q.name, q.unit),
+        ));
+    }
+    Ok(())
+}
+
 /// A name field that must be given.
 fn required(field: &str, value: &str) -> Result<(), AnalysisError> {
     if value.is_empty() {

@@ -27,6 +27,17 @@ pub fn region(
     (x, xs): (&str, &[f64]),
     (y, ys): (&str, &[f64]),
 ) -> Result<Vec<Vec<bool>>, AnalysisError> {
+    let info = model.info();
+    for (field, name, values) in [("xs", x, xs), ("ys", y, ys)] {
+        let q = &info.params[info.param(name)?];
+        if let Some((k, v)) = values.iter().enumerate().find(|(_, v)| !q.admits(**v)) {
+            let (min, max) = q.bounds();
+            return Err(AnalysisError::invalid(
+                &format!("{field}[{k}]"),
+                format!("= {v} is not a value of {name}: finite within [{min}, {max}] {}", q.unit),
+            ));
+        }
+    }
     Ok(region::stability_region(model, p, x, xs, y, ys)?)
 }
 

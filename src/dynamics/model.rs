@@ -169,6 +169,27 @@ pub struct ParamInfo {
     pub max: Option<f64>,
 }
 
+impl ParamInfo {
+    /// The closed range of values the parameter takes: its declared `min`
+    /// and `max`, and for a delay at most `[0, dde::limits::DELAY.1]` (a
+    /// negative delay is no delay of the past). Every entry (command line,
+    /// Python, sweeps, requests, FMUs, the vehicle) checks against this.
+    pub fn bounds(&self) -> (f64, f64) {
+        let (mut lo, mut hi) = (self.min.unwrap_or(f64::NEG_INFINITY), self.max.unwrap_or(f64::INFINITY));
+        if self.is_delay {
+            lo = lo.max(0.0);
+            hi = hi.min(crate::dynamics::dde::limits::DELAY.1);
+        }
+        (lo, hi)
+    }
+
+    /// Whether `v` is a value of the parameter: finite and within [`bounds`](Self::bounds).
+    pub fn admits(&self, v: f64) -> bool {
+        let (lo, hi) = self.bounds();
+        v.is_finite() && v >= lo && v <= hi
+    }
+}
+
 /// A named quantity with a unit.
 #[derive(Clone, Copy, Debug)]
 pub struct QuantityInfo {

@@ -22,7 +22,7 @@ pub enum ScenarioError {
     UnknownName(String, String, String),
     #[error("{0} = {1} is not finite")]
     NotFinite(String, f64),
-    #[error("{name} = {value} {unit} is outside its range [{min}, {max}] (model file)")]
+    #[error("{name} = {value} {unit} is outside its range [{min}, {max}] (its model file's min and max; a delay is never negative)")]
     OutOfRange { name: String, value: f64, unit: String, min: f64, max: f64 },
 }
 
@@ -96,8 +96,8 @@ impl Scenario {
         for (k, v) in assigns {
             if let Some(i) = info.param_index(k) {
                 let q = &info.params[i];
-                let (min, max) = (q.min.unwrap_or(f64::NEG_INFINITY), q.max.unwrap_or(f64::INFINITY));
-                if *v < min || *v > max {
+                let (min, max) = q.bounds();
+                if !q.admits(*v) {
                     return Err(ScenarioError::OutOfRange {
                         name: k.clone(),
                         value: *v,

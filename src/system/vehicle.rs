@@ -149,8 +149,8 @@ fn values_by_class(o: &Options) -> Result<[Vec<(String, f64)>; 3], VehicleError>
         }
         if let Some(k) = m.info().param_index(name) {
             let p = &m.info().params[k];
-            let (min, max) = (p.min.unwrap_or(f64::NEG_INFINITY), p.max.unwrap_or(f64::INFINITY));
-            if *value < min || *value > max {
+            let (min, max) = p.bounds();
+            if !p.admits(*value) {
                 return Err(VehicleError::OutOfRange {
                     class: class.name(),
                     name: name.clone(),

@@ -454,3 +454,25 @@ fn hopf_curve_json() {
         assert!(!ok && err.contains(says), "{args:?}: {err}");
     }
 }
+
+/// A delay is never negative, and a value beyond a parameter's range is
+/// refused wherever it enters (issue 24: `--set tau=-0.1` was analysed as
+/// tau = 0 and called stable): `--set`, and the range of every analysis of
+/// that parameter.
+#[test]
+fn values_outside_a_parameters_range_are_refused_at_every_entry() {
+    let cases: [&[&str]; 7] = [
+        &["analyze", "stability", "delayed_pd", "--set", "tau=-0.1"],
+        &["simulate", "delayed_pd", "--set", "tau=-0.1", "--stop", "1"],
+        &["analyze", "hopf", "delayed_pd", "--param", "tau", "--range", "-1", "1"],
+        &["analyze", "critical-delay", "delayed_pd", "--delay", "tau", "--range", "0", "1000"],
+        &["analyze", "branch", "delayed_pd", "--param", "tau", "--range", "-0.5", "0.06"],
+        &["analyze", "hopf-curve", "delayed_pd", "--params", "tau", "kp", "--range", "-1", "0.1"],
+        &["analyze", "hopf", "beam_mode", "--param", "gap_limit", "--range", "0.1", "2"],
+    ];
+    for args in cases {
+        let (ok, _, err) = maglev(args);
+        assert!(!ok, "{args:?} succeeded");
+        assert!(err.contains("outside its range") || err.contains("leaves the values of"), "{args:?}: {err}");
+    }
+}

@@ -118,7 +118,7 @@ fn bad_calls_get_errors_with_messages() {
     expect(&i, i.set("z_h", f64::NAN), ERROR, "z_h (vr");
     expect(&i, i.set("kp", f64::INFINITY), ERROR, "is not finite");
     // out of range and outputs
-    expect(&i, i.set("tau", -0.01), ERROR, "tau = -0.01 lies outside [0, inf]");
+    expect(&i, i.set("tau", -0.01), ERROR, "tau = -0.01 lies outside [0, 100]");
     expect(&i, i.set("gap", 0.01), ERROR, "gap (vr");
     iv = 7;
     let mvr = 0u32;

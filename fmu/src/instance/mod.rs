@@ -262,12 +262,9 @@ impl Instance {
                             "fmi2SetReal: parameter {name} (vr {vr}) is fixed and cannot change after initialisation"
                         )));
                     }
-                    if p.min.is_some_and(|m| v < m) || p.max.is_some_and(|m| v > m) {
-                        return Err(error(format!(
-                            "fmi2SetReal: {name} = {v} lies outside [{}, {}]",
-                            p.min.unwrap_or(f64::NEG_INFINITY),
-                            p.max.unwrap_or(f64::INFINITY)
-                        )));
+                    if !p.admits(v) {
+                        let (min, max) = p.bounds();
+                        return Err(error(format!("fmi2SetReal: {name} = {v} lies outside [{min}, {max}]")));
                     }
                     let (lo, hi) = maglev::dynamics::dde::limits::DELAY;
                     if p.is_delay && v != 0.0 && !(v >= lo && v <= hi) {

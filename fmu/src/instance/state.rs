@@ -92,7 +92,7 @@ impl Instance {
         all_finite("p", &p)?;
         for (k, q) in info.params.iter().enumerate() {
             let v = p[k];
-            if q.min.is_some_and(|m| v < m) || q.max.is_some_and(|m| v > m) {
+            if !q.admits(v) {
                 return Err(BytesError::Invalid(format!("parameter {} = {v} lies outside its range", q.name)));
             }
         }
