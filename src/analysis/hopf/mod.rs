@@ -57,7 +57,7 @@ pub enum HopfError {
     #[error("the crossing of {0} near {1} could not be refined")]
     Refinement(String, f64),
     #[error(
-        "the spectral method ({nodes} nodes, {count} roots) cannot resolve the characteristic roots at {param} = {at}: {why}; crossings found below it (where roots crowd, not necessarily all): {found}; narrow the range to below {at} (or raise the resolution)"
+        "the spectral method ({nodes} nodes, {count} roots) cannot resolve the characteristic roots at {param} = {at}: {why}; crossings found below it (where roots crowd, not necessarily all): {found}; narrow the range to below {at}"
     )]
     Unresolved { param: String, at: f64, nodes: usize, count: usize, why: String, found: String },
 }
