@@ -203,7 +203,7 @@ def test_a_model_file_pickles_with_its_text(tmp_path):
 
 
 def test_a_stability_map_refuses_values_outside_a_parameters_range():
-    with pytest.raises(maglev.MaglevError, match=r"^xs\[0\] = -1 is not a value of tau: finite within \[0, 100\] s$"):
+    with pytest.raises(maglev.MaglevError, match=r"^xs\[0\] = -1 is not a value of tau: finite within \[0, inf\] s$"):
         maglev.stability_region("delayed_pd", "tau", [-1.0, 0.05], "kp", [1000.0])
     with pytest.raises(maglev.MaglevError, match=r"^ys\[1\] = NaN is not a value of kp"):
         maglev.stability_region("delayed_pd", "tau", [0.05], "kp", [1000.0, float("nan")])

@@ -171,14 +171,15 @@ pub struct ParamInfo {
 
 impl ParamInfo {
     /// The closed range of values the parameter takes: its declared `min`
-    /// and `max`, and for a delay at most `[0, dde::limits::DELAY.1]` (a
-    /// negative delay is no delay of the past). Every entry (command line,
-    /// Python, sweeps, requests, FMUs, the vehicle) checks against this.
+    /// and `max`, and for a delay at least 0 (a negative delay is no delay
+    /// of the past). Every entry (command line, Python, sweeps, requests,
+    /// FMUs, the vehicle) checks against this; what the integrator can step
+    /// (a delay within `dde::limits::DELAY`, or 0) it checks itself, since
+    /// the analyses of the characteristic equation take any delay.
     pub fn bounds(&self) -> (f64, f64) {
-        let (mut lo, mut hi) = (self.min.unwrap_or(f64::NEG_INFINITY), self.max.unwrap_or(f64::INFINITY));
+        let (mut lo, hi) = (self.min.unwrap_or(f64::NEG_INFINITY), self.max.unwrap_or(f64::INFINITY));
         if self.is_delay {
             lo = lo.max(0.0);
-            hi = hi.min(crate::dynamics::dde::limits::DELAY.1);
         }
         (lo, hi)
     }

@@ -52,10 +52,10 @@ pub fn model_description(model: &dyn Model) -> Result<String, DescriptionError> 
     let mut types: BTreeMap<String, (String, Option<f64>, Option<f64>)> = BTreeMap::new();
     let bounds = |r: Role| -> (Option<f64>, Option<f64>) {
         match r {
-            Role::Param(k) if info.params[k].is_delay => {
-                let (lo, hi) = info.params[k].bounds();
-                (Some(lo), Some(hi))
-            }
+            Role::Param(k) if info.params[k].is_delay => (
+                Some(info.params[k].bounds().0),
+                Some(info.params[k].max.unwrap_or(crate::dynamics::dde::limits::DELAY.1)),
+            ),
             Role::Param(k) => (info.params[k].min, info.params[k].max),
             Role::Solver(s) => (Some(s.range().0), Some(s.range().1)),
             _ => (None, None),

@@ -465,7 +465,7 @@ fn values_outside_a_parameters_range_are_refused_at_every_entry() {
         &["analyze", "stability", "delayed_pd", "--set", "tau=-0.1"],
         &["simulate", "delayed_pd", "--set", "tau=-0.1", "--stop", "1"],
         &["analyze", "hopf", "delayed_pd", "--param", "tau", "--range", "-1", "1"],
-        &["analyze", "critical-delay", "delayed_pd", "--delay", "tau", "--range", "0", "1000"],
+        &["analyze", "floquet", "delayed_pd", "--param", "tau", "--set", "tau=-0.05"],
         &["analyze", "branch", "delayed_pd", "--param", "tau", "--range", "-0.5", "0.06"],
         &["analyze", "hopf-curve", "delayed_pd", "--params", "tau", "kp", "--range", "-1", "0.1"],
         &["analyze", "hopf", "beam_mode", "--param", "gap_limit", "--range", "0.1", "2"],

@@ -118,7 +118,7 @@ fn bad_calls_get_errors_with_messages() {
     expect(&i, i.set("z_h", f64::NAN), ERROR, "z_h (vr");
     expect(&i, i.set("kp", f64::INFINITY), ERROR, "is not finite");
     // out of range and outputs
-    expect(&i, i.set("tau", -0.01), ERROR, "tau = -0.01 lies outside [0, 100]");
+    expect(&i, i.set("tau", -0.01), ERROR, "tau = -0.01 lies outside [0, inf]");
     expect(&i, i.set("gap", 0.01), ERROR, "gap (vr");
     iv = 7;
     let mvr = 0u32;
@@ -217,7 +217,7 @@ fn a_closing_gap_ends_the_step_with_discard_and_the_time() {
     assert_eq!((logged, category.as_str()), (WARNING, "logStatusDiscard"));
     assert!(i.terminated());
     let t_fail = i.last_successful_time();
-    assert!(msg.contains(&format!("cannot continue past t = {t_fail}")), "{msg}");
+    assert!(msg.contains(&format!("cannot continue past t = {}", maglev::dynamics::number::shown(t_fail))), "{msg}");
     assert!(traj.last().unwrap().1 > 0.0 && t_fail > 1.0);
     // the instance is in a defined state: values readable, further steps refused, terminate works
     assert!(i.get("gap") > 0.0);
