@@ -99,7 +99,7 @@ impl Args {
         let mut summary = format!(
             "{} from t = 0 to {} s ({} accepted steps, {} rejected)\n",
             info.full_name(),
-            sim.time(),
+            maglev::dynamics::number::shown(sim.time()),
             sim.stats.accepted,
             sim.stats.rejected
         );

@@ -8,6 +8,7 @@ pub mod dde;
 pub mod history;
 pub mod model;
 pub mod models;
+pub mod number;
 pub mod params;
 pub mod runtime;
 pub mod scenario;

@@ -7,6 +7,7 @@ mod state;
 
 use maglev::dynamics::dde::{Method, Options, SimError, Simulator};
 use maglev::dynamics::model::{At, Model};
+use maglev::dynamics::number::shown;
 use maglev::fmi::{Layout, LogCategory, Role, SolverVar, METHOD_NAME, VR_METHOD};
 
 use crate::status::Status;
@@ -415,8 +416,9 @@ impl Instance {
                 let text = match &e {
                     SimError::Invalid(_) => format!("fmi2DoStep: {e}"),
                     _ => format!(
-                        "fmi2DoStep from t = {now} s: {e}; the simulation cannot continue past t = {} s",
-                        sim.time_origin() + sim.time()
+                        "fmi2DoStep from t = {} s: {e}; the simulation cannot continue past t = {} s",
+                        shown(now),
+                        shown(sim.time_origin() + sim.time())
                     ),
                 };
                 Err(Message { status: Status::Discard, category: LogCategory::StatusDiscard, text })
