@@ -22,6 +22,46 @@ pub enum ChartError {
     Analysis(#[from] crate::api::AnalysisError),
 }
 
+/// The Okabe-Ito palette (Okabe and Ito 2008): told apart with every common
+/// form of colour blindness, and in grey.
+const PALETTE: [RGBColor; 7] = [
+    RGBColor(0, 114, 178),
+    RGBColor(213, 94, 0),
+    RGBColor(0, 158, 115),
+    RGBColor(204, 121, 167),
+    RGBColor(230, 159, 0),
+    RGBColor(86, 180, 233),
+    RGBColor(0, 0, 0),
+];
+
+/// A tick's number as it reads (1500, not 1500.0; 0.045, not 0.045000000000000005).
+fn tick(v: &f64) -> String {
+    crate::dynamics::number::shown(*v)
+}
+
+/// The corner of the plot with the fewest of `pts` near it, for the legend:
+/// legends off the data.
+fn emptiest_corner(pts: &[(f64, f64)], (x0, x1): (f64, f64), (y0, y1): (f64, f64)) -> SeriesLabelPosition {
+    let (wx, wy) = ((x1 - x0).max(1e-300), (y1 - y0).max(1e-300));
+    let count = |right: bool, upper: bool| {
+        pts.iter()
+            .filter(|(x, y)| {
+                let (u, v) = ((x - x0) / wx, (y - y0) / wy);
+                (if right { u > 0.55 } else { u < 0.45 }) && (if upper { v > 0.6 } else { v < 0.4 })
+            })
+            .count()
+    };
+    [
+        (SeriesLabelPosition::UpperRight, count(true, true)),
+        (SeriesLabelPosition::UpperLeft, count(false, true)),
+        (SeriesLabelPosition::LowerRight, count(true, false)),
+        (SeriesLabelPosition::LowerLeft, count(false, false)),
+    ]
+    .into_iter()
+    .min_by_key(|c| c.1)
+    .map_or(SeriesLabelPosition::UpperRight, |c| c.0)
+}
+
 /// Writes a chart's text to `path` ([`output::write`](crate::report::output::write):
 /// its folders created, `-` for standard output).
 fn write(path: &Path, text: &str) -> Result<(), ChartError> {
@@ -80,19 +120,27 @@ pub fn region_files(
         let mut chart = ChartBuilder::on(&root)
             .caption(title, ("sans-serif", 20))
             .margin(12)
+            .margin_right(36)
             .x_label_area_size(40)
             .y_label_area_size(64)
             .build_cartesian_2d(xs[0]..xs[xs.len() - 1] + dx, ys[0]..ys[ys.len() - 1] + dy)
             .map_err(|e| err(e.to_string()))?;
-        chart.configure_mesh().x_desc(xlabel).y_desc(ylabel).draw().map_err(|e| err(e.to_string()))?;
+        chart
+            .configure_mesh()
+            .x_desc(xlabel)
+            .y_desc(ylabel)
+            .x_label_formatter(&tick)
+            .y_label_formatter(&tick)
+            .draw()
+            .map_err(|e| err(e.to_string()))?;
         let cells = ys.iter().enumerate().flat_map(|(j, &y)| {
             xs.iter()
                 .enumerate()
                 .filter(move |(i, _)| grid[j][*i])
-                .map(move |(_, &x)| Rectangle::new([(x, y), (x + dx, y + dy)], BLUE.mix(0.35).filled()))
+                .map(move |(_, &x)| Rectangle::new([(x, y), (x + dx, y + dy)], PALETTE[5].mix(0.45).filled()))
         });
         chart.draw_series(cells).map_err(|e| err(e.to_string()))?;
-        let colors = [RED, BLACK, GREEN, MAGENTA];
+        let colors = [PALETTE[1], PALETTE[6], PALETTE[2], PALETTE[3]];
         for (k, (name, pts)) in overlay.iter().enumerate() {
             let c = colors[k % colors.len()];
             chart
@@ -104,6 +152,17 @@ pub fn region_files(
         if !overlay.is_empty() {
             chart
                 .configure_series_labels()
+                .position(emptiest_corner(
+                    &overlay
+                        .iter()
+                        .flat_map(|o| o.1.iter().copied())
+                        .chain(ys.iter().enumerate().flat_map(|(j, &y)| {
+                            xs.iter().enumerate().filter(move |(i, _)| grid[j][*i]).map(move |(_, &x)| (x, y))
+                        }))
+                        .collect::<Vec<_>>(),
+                    (xs[0], xs[xs.len() - 1] + dx),
+                    (ys[0], ys[ys.len() - 1] + dy),
+                ))
                 .background_style(WHITE.mix(0.8))
                 .border_style(BLACK)
                 .draw()
@@ -183,12 +242,20 @@ fn lines_svg(
         let mut chart = ChartBuilder::on(&root)
             .caption(title, ("sans-serif", 18))
             .margin(12)
+            .margin_right(36)
             .x_label_area_size(40)
             .y_label_area_size(72)
             .build_cartesian_2d(x0..x1, (y0 - pad)..(y1 + pad))
             .map_err(|e| err(e.to_string()))?;
-        chart.configure_mesh().x_desc(xlabel).y_desc(ylabel).draw().map_err(|e| err(e.to_string()))?;
-        let colors = [RED, BLUE, GREEN, MAGENTA, CYAN, BLACK];
+        chart
+            .configure_mesh()
+            .x_desc(xlabel)
+            .y_desc(ylabel)
+            .x_label_formatter(&tick)
+            .y_label_formatter(&tick)
+            .draw()
+            .map_err(|e| err(e.to_string()))?;
+        let colors = PALETTE;
         for (k, (name, data)) in series.iter().enumerate() {
             let c = colors[k % colors.len()];
             // runs of equal stability, each joined to the next run's first point
@@ -241,6 +308,7 @@ fn lines_svg(
         }
         chart
             .configure_series_labels()
+            .position(emptiest_corner(&pts, (x0, x1), (y0 - pad, y1 + pad)))
             .background_style(WHITE.mix(0.8))
             .border_style(BLACK)
             .draw()
@@ -251,4 +319,24 @@ fn lines_svg(
         root.present().map_err(|e| err(e.to_string()))?;
     }
     write(path, &svg)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The legend goes to the corner the data leave empty, and ticks read as numbers.
+    #[test]
+    fn legends_off_the_data_and_plain_ticks() {
+        // a curve falling from the upper left to the lower right leaves the other two corners
+        let falling: Vec<(f64, f64)> = (0..=100).map(|k| (k as f64, 100.0 - k as f64)).collect();
+        let at = emptiest_corner(&falling, (0.0, 100.0), (0.0, 100.0));
+        assert!(matches!(at, SeriesLabelPosition::UpperRight | SeriesLabelPosition::LowerLeft));
+        // data only in the upper half: a lower corner
+        let high: Vec<(f64, f64)> = (0..=100).map(|k| (k as f64, 80.0 + (k % 7) as f64)).collect();
+        let at = emptiest_corner(&high, (0.0, 100.0), (0.0, 100.0));
+        assert!(matches!(at, SeriesLabelPosition::LowerRight | SeriesLabelPosition::LowerLeft));
+        assert_eq!(tick(&1500.0), "1500");
+        assert_eq!(tick(&(0.015 + 0.03)), "0.045");
+    }
 }
