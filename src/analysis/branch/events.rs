@@ -399,7 +399,7 @@ pub(super) fn locate(fam: &Family, raws: &[Raw], special: &mut [SpecialPoint], n
     }
     if let End::Constraint(why) = end {
         if let Some(sp) = special.iter().find(|s| s.kind == SpecialKind::Constraint) {
-            *why = format!("{} first at {} = {:.9e}", sp.detail, param, sp.param);
+            *why = format!("{} first at {} = {}", sp.detail, param, crate::dynamics::number::shown(sp.param));
         }
     }
 }

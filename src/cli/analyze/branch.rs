@@ -6,6 +6,7 @@ use std::path::Path;
 
 use maglev::api::branch::{BranchRequest, BranchSummary};
 use maglev::api::AnalysisError;
+use maglev::dynamics::number::shown;
 use maglev::report::charts::{self, Mark};
 
 use crate::cli::{print_json, range, sayln, stdout_taken, write_output, CliError, ModelArgs};
@@ -152,13 +153,20 @@ fn table(s: &BranchSummary, info: &maglev::dynamics::model::ModelInfo, unit: &st
     }
     for sp in &s.special {
         let mu = sp.multiplier.map(|z| format!(", multiplier {:.6} {:+.6}i", z[0], z[1])).unwrap_or_default();
-        sayln!("  {} at {} = {:.9e} {unit} (period {:.6} s{mu}): {}", sp.kind, s.param, sp.param, sp.period, sp.detail);
+        sayln!(
+            "  {} at {} = {} {unit} (period {:.6} s{mu}): {}",
+            sp.kind,
+            s.param,
+            shown(sp.param),
+            sp.period,
+            sp.detail
+        );
     }
     sayln!(
-        "  {} orbits; the branch ends at {} = {:.9e} {unit}: {}",
+        "  {} orbits; the branch ends at {} = {} {unit}: {}",
         s.points.len(),
         s.param,
-        s.end.param,
+        shown(s.end.param),
         s.end.message
     );
 }

@@ -3,6 +3,7 @@
 use std::path::Path;
 
 use maglev::api::hopf_curve::{HopfCurveRequest, HopfCurveSummary};
+use maglev::dynamics::number::shown;
 use maglev::report::charts;
 
 use crate::cli::{print_json, range, sayln, stdout_taken, CliError, ModelArgs};
@@ -90,10 +91,10 @@ fn table(s: &HopfCurveSummary, unit: &dyn Fn(&str) -> &'static str) {
     sayln!("  others: characteristic roots with positive real part besides +-i omega (0: a stability boundary)");
     for b in &s.special {
         sayln!(
-            "  {} point at {p1} = {:.9e}, {p2} = {:.9e} (omega {:.6} rad/s)",
+            "  {} point at {p1} = {}, {p2} = {} (omega {:.6} rad/s)",
             b.kind,
-            b.params[p1],
-            b.params[p2],
+            shown(b.params[p1]),
+            shown(b.params[p2]),
             b.omega
         );
     }
