@@ -39,6 +39,26 @@ fn tick(v: &f64) -> String {
     crate::dynamics::number::shown(*v)
 }
 
+/// The axes of every chart: their labels, ticks as numbers read.
+fn axes(
+    chart: &mut ChartContext<
+        '_,
+        SVGBackend<'_>,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
+    xlabel: &str,
+    ylabel: &str,
+) -> Result<(), String> {
+    chart
+        .configure_mesh()
+        .x_desc(xlabel)
+        .y_desc(ylabel)
+        .x_label_formatter(&tick)
+        .y_label_formatter(&tick)
+        .draw()
+        .map_err(|e| e.to_string())
+}
+
 /// The corner of the plot with the fewest of `pts` near it, for the legend:
 /// legends off the data.
 fn emptiest_corner(pts: &[(f64, f64)], (x0, x1): (f64, f64), (y0, y1): (f64, f64)) -> SeriesLabelPosition {
@@ -125,14 +145,7 @@ pub fn region_files(
             .y_label_area_size(64)
             .build_cartesian_2d(xs[0]..xs[xs.len() - 1] + dx, ys[0]..ys[ys.len() - 1] + dy)
             .map_err(|e| err(e.to_string()))?;
-        chart
-            .configure_mesh()
-            .x_desc(xlabel)
-            .y_desc(ylabel)
-            .x_label_formatter(&tick)
-            .y_label_formatter(&tick)
-            .draw()
-            .map_err(|e| err(e.to_string()))?;
+        axes(&mut chart, xlabel, ylabel).map_err(err)?;
         let cells = ys.iter().enumerate().flat_map(|(j, &y)| {
             xs.iter()
                 .enumerate()
@@ -247,14 +260,7 @@ fn lines_svg(
             .y_label_area_size(72)
             .build_cartesian_2d(x0..x1, (y0 - pad)..(y1 + pad))
             .map_err(|e| err(e.to_string()))?;
-        chart
-            .configure_mesh()
-            .x_desc(xlabel)
-            .y_desc(ylabel)
-            .x_label_formatter(&tick)
-            .y_label_formatter(&tick)
-            .draw()
-            .map_err(|e| err(e.to_string()))?;
+        axes(&mut chart, xlabel, ylabel).map_err(err)?;
         let colors = PALETTE;
         for (k, (name, data)) in series.iter().enumerate() {
             let c = colors[k % colors.len()];
