@@ -33,6 +33,7 @@
 pub mod derivs;
 pub mod emit;
 pub mod error;
+pub mod identity;
 pub mod parse;
 pub mod rust;
 pub mod spec;

@@ -7,8 +7,9 @@
 use std::collections::HashMap;
 
 use crate::derivs::{derivatives, Derivs};
-use crate::emit::{guid, type_name};
+use crate::emit::type_name;
 use crate::error::GenError;
+use crate::identity::guid;
 use crate::spec::{resolve_str, Input, Param, Quantity, Resolved};
 use crate::sym::{Fun, Graph, Id, Node, Var};
 

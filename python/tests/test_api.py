@@ -202,6 +202,25 @@ def test_a_model_file_pickles_with_its_text(tmp_path):
     assert maglev.hopf(back, "tau", range=(0.05, 0.5)) == maglev.hopf(m, "tau", range=(0.05, 0.5))
 
 
+def test_two_files_that_differ_in_a_derived_constant_are_two_models(tmp_path):
+    # the same file name in two folders, one process: the second file's
+    # trajectory, not the first one's (the identity hashes every expression)
+    text = USER_MODEL.read_text().replace(
+        "[[state]]\nname = \"q\"",
+        '[[derived]]\nname = "w"\nexpr = "W"\nunit = "1/s"\n\n[[state]]\nname = "q"',
+    ).replace("-k*q(t - tau)", "-w*w*q(t - tau)")
+    runs = []
+    for folder, w in (("d1", "sqrt(k)"), ("d2", "3*sqrt(k)")):
+        (tmp_path / folder).mkdir()
+        f = tmp_path / folder / "osc.toml"
+        f.write_text(text.replace('"W"', f'"{w}"'))
+        runs.append((maglev.Model(str(f))._native.guid, maglev.simulate(str(f), 2.0, set={"q": 1e-3})["q"]))
+    (g1, q1), (g2, q2) = runs
+    assert g1 != g2
+    # w^2 = k against 9 k: the periods differ by 3, so the trajectories part at once
+    assert abs(q1[-1] - q2[-1]) > 1e-5, (q1[-1], q2[-1])
+
+
 def test_a_stability_map_refuses_values_outside_a_parameters_range():
     with pytest.raises(maglev.MaglevError, match=r"^xs\[0\] = -1 is not a value of tau: finite within \[0, inf\] s$"):
         maglev.stability_region("delayed_pd", "tau", [-1.0, 0.05], "kp", [1000.0])

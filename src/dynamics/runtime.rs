@@ -464,8 +464,16 @@ impl Model for RuntimeModel {
 
 /// Loaded models by GUID: a file loaded again (or a second FMU instance of
 /// it) reuses the same model, so the leaked descriptions stay bounded by the
-/// number of distinct models in the process.
+/// number of distinct models in the process. The GUID hashes the model's
+/// canonical resolved form (`maglev_gen::identity`), so two files that
+/// differ in anything that defines the model are two models.
 static LOADED: Mutex<Option<HashMap<String, &'static RuntimeModel>>> = Mutex::new(None);
+
+/// Loaded files by their recorded name and text: the same text again (an FMU
+/// instantiated again, a sweep's next point) is not parsed, resolved and
+/// differentiated again.
+type Texts = HashMap<(String, String), Vec<&'static RuntimeModel>>;
+static TEXTS: Mutex<Option<Texts>> = Mutex::new(None);
 
 /// Every variant of the model file at `path`, as run-time models.
 pub fn load(path: &Path) -> Result<Vec<&'static RuntimeModel>, LoadError> {
@@ -482,20 +490,28 @@ pub fn load(path: &Path) -> Result<Vec<&'static RuntimeModel>, LoadError> {
 /// Every variant of a model file's text; `file` names it in messages,
 /// `recorded` is the file name the models record (and their GUIDs hash).
 pub fn load_str(file: &str, recorded: &str, text: &str) -> Result<Vec<&'static RuntimeModel>, LoadError> {
+    let key = (recorded.to_string(), text.to_string());
+    if let Some(models) = TEXTS.lock().unwrap_or_else(|e| e.into_inner()).get_or_insert_with(HashMap::new).get(&key) {
+        return Ok(models.clone());
+    }
     let tapes = maglev_gen::tape::tape_models(file, recorded, text).map_err(|e| LoadError::Model(e.to_string()))?;
-    let mut cache = LOADED.lock().unwrap_or_else(|e| e.into_inner());
-    let cache = cache.get_or_insert_with(HashMap::new);
-    Ok(tapes
-        .into_iter()
-        .map(|t| {
-            *cache.entry(t.guid.clone()).or_insert_with(|| {
-                Box::leak(Box::new(RuntimeModel {
-                    info: info_of(&t),
-                    fast: Fast::of(&t),
-                    tape: t,
-                    text: text.to_string(),
-                }))
+    let models: Vec<&'static RuntimeModel> = {
+        let mut cache = LOADED.lock().unwrap_or_else(|e| e.into_inner());
+        let cache = cache.get_or_insert_with(HashMap::new);
+        tapes
+            .into_iter()
+            .map(|t| {
+                *cache.entry(t.guid.clone()).or_insert_with(|| {
+                    Box::leak(Box::new(RuntimeModel {
+                        info: info_of(&t),
+                        fast: Fast::of(&t),
+                        tape: t,
+                        text: text.to_string(),
+                    }))
+                })
             })
-        })
-        .collect())
+            .collect()
+    };
+    TEXTS.lock().unwrap_or_else(|e| e.into_inner()).get_or_insert_with(HashMap::new).insert(key, models.clone());
+    Ok(models)
 }

@@ -201,6 +201,38 @@ fn instantiation_checks_guid_type_and_resources() {
     assert!(e.contains("instanceName is NULL or empty"), "{e}");
 }
 
+/// An FMU built from a model file runs the model its GUID names, or none: its
+/// `resources/` edited after the build (a derived constant, an output, a
+/// number of the equations) is refused at instantiation, and the model file as
+/// built runs again once restored.
+#[test]
+fn a_model_file_fmu_refuses_resources_that_are_not_its_model() {
+    let text = include_str!("../data/delayed_oscillator.toml");
+    let (_tmp, fmu) = crate::support::fmi::build_from_text("osc", text);
+    let dir = fmu.dir.clone();
+    let resource = dir.join("resources/osc.toml");
+    let res = uri(&dir.join("resources"));
+    assert!(fmu.instantiate_with("as built", &fmu.guid, Some(&res)).is_ok(), "the FMU as built runs");
+    let edits = [
+        ("-k*q(t - tau)", "-1.01*k*q(t - tau)"),
+        ("value = 4.0", "value = 4.5"),
+        ("value = 0.1\nunit = \"s\"", "value = 0.2\nunit = \"s\""),
+        ("values = { q = \"0\", v = \"0\" }", "values = { q = \"0.001\", v = \"0\" }"),
+        ("[dynamics]", "[[output]]\nname = \"y\"\nexpr = \"q\"\nunit = \"m\"\n\n[dynamics]"),
+    ];
+    for (from, to) in edits {
+        assert!(text.contains(from), "{from}");
+        std::fs::write(&resource, text.replace(from, to)).unwrap();
+        let e = fmu
+            .instantiate_with("edited", &fmu.guid, Some(&res))
+            .err()
+            .unwrap_or_else(|| panic!("`{from}` -> `{to}` was accepted"));
+        assert!(e.contains("wrong GUID") && e.contains("osc.toml (other GUIDs)"), "{e}");
+    }
+    std::fs::write(&resource, text).unwrap();
+    assert!(fmu.instantiate_with("restored", &fmu.guid, Some(&res)).is_ok());
+}
+
 #[test]
 fn a_closing_gap_ends_the_step_with_discard_and_the_time() {
     // delayed_pd, paper variant, tau = 0.05 s > tau_c: the oscillation grows until the magnet reaches the guideway.

@@ -8,6 +8,7 @@ mod support;
 
 mod dde_exact;
 mod derivatives;
+mod identity;
 mod linear;
 mod runtime;
 mod snapshots;

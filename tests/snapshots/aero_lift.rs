@@ -21,7 +21,7 @@ pub mod aero_lift {
     impl AeroLiftPaper {
         /// Names, units, defaults and sparsity patterns.
         pub const INFO: ModelInfo = ModelInfo {
-            guid: "{9cfa751e-38dd-344a-5e81-fd671a16a1e2}",
+            guid: "{a7c900b7-2e30-8d16-2e0a-1df95eba2f32}",
             name: "aero_lift",
             variant: "paper",
             type_name: "AeroLiftPaper",
@@ -937,7 +937,7 @@ pub mod aero_lift {
     impl AeroLiftFull {
         /// Names, units, defaults and sparsity patterns.
         pub const INFO: ModelInfo = ModelInfo {
-            guid: "{3379184c-c601-3466-7b43-f940e1fd3de7}",
+            guid: "{40153683-1cca-0b69-4a8d-a95b877545d6}",
             name: "aero_lift",
             variant: "full",
             type_name: "AeroLiftFull",

@@ -22,7 +22,7 @@ pub mod beam_mode {
     impl BeamMode {
         /// Names, units, defaults and sparsity patterns.
         pub const INFO: ModelInfo = ModelInfo {
-            guid: "{da4bdaae-a0e1-07dc-f3a1-9aeee651699b}",
+            guid: "{cc1181aa-4638-bc48-c23c-49b4172655bc}",
             name: "beam_mode",
             variant: "",
             type_name: "BeamMode",

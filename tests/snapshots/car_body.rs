@@ -21,7 +21,7 @@ pub mod car_body {
     impl CarBody {
         /// Names, units, defaults and sparsity patterns.
         pub const INFO: ModelInfo = ModelInfo {
-            guid: "{4f855e66-c408-3aca-874e-4b52c650b99c}",
+            guid: "{156cee18-6073-22e1-3da5-2d74fedcf7ab}",
             name: "car_body",
             variant: "",
             type_name: "CarBody",

@@ -21,7 +21,7 @@ pub mod cascade_pid {
     impl CascadePid {
         /// Names, units, defaults and sparsity patterns.
         pub const INFO: ModelInfo = ModelInfo {
-            guid: "{c6cce917-3cca-4097-af6c-8956cc9ef7c1}",
+            guid: "{c9144c40-d83d-450e-9d13-f2c1e89a66e2}",
             name: "cascade_pid",
             variant: "",
             type_name: "CascadePid",

@@ -22,7 +22,7 @@ pub mod delayed_pd {
     impl DelayedPdPaper {
         /// Names, units, defaults and sparsity patterns.
         pub const INFO: ModelInfo = ModelInfo {
-            guid: "{a573b30a-c0e1-1cb8-9145-aeedcb568ff0}",
+            guid: "{b64fd367-97b9-ee66-cf38-65de6ab3f4e1}",
             name: "delayed_pd",
             variant: "paper",
             type_name: "DelayedPdPaper",
@@ -747,7 +747,7 @@ pub mod delayed_pd {
     impl DelayedPdPhysical {
         /// Names, units, defaults and sparsity patterns.
         pub const INFO: ModelInfo = ModelInfo {
-            guid: "{1fc13bcc-0066-c066-4c8f-d44f98cc6f5d}",
+            guid: "{f937a1d2-a72a-915a-de0e-ac240cac08b1}",
             name: "delayed_pd",
             variant: "physical",
             type_name: "DelayedPdPhysical",

@@ -18,7 +18,7 @@ pub mod rail_step {
     impl RailStep {
         /// Names, units, defaults and sparsity patterns.
         pub const INFO: ModelInfo = ModelInfo {
-            guid: "{b612707a-c446-10e8-3a36-fe3fde6b0270}",
+            guid: "{86018007-82f7-ae25-6888-52944c422973}",
             name: "rail_step",
             variant: "",
             type_name: "RailStep",

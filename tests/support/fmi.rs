@@ -80,6 +80,28 @@ pub fn unzip(id: &str) -> PathBuf {
     dir
 }
 
+/// Builds the FMU of a model file's text (`<id>.toml`, model name `id`) with
+/// `maglev fmu build` and unzips it; the folder lives as long as the TempDir.
+pub fn build_from_text(id: &str, text: &str) -> (tempfile::TempDir, Fmu) {
+    let tmp = tempfile::Builder::new().prefix(&format!("{id} from text ")).tempdir().unwrap();
+    let file = tmp.path().join(format!("{id}.toml"));
+    std::fs::write(&file, text).unwrap();
+    let out = tmp.path().join("fmus");
+    let st = std::process::Command::new(env!("CARGO_BIN_EXE_maglev"))
+        .args(["fmu", "build"])
+        .arg(&file)
+        .arg("--out")
+        .arg(&out)
+        .status()
+        .unwrap();
+    assert!(st.success(), "maglev fmu build {}", file.display());
+    let dir = tmp.path().join(format!("{id} unzipped"));
+    let fmu = std::fs::File::open(out.join(format!("{id}.fmu"))).unwrap();
+    zip::ZipArchive::new(fmu).unwrap().extract(&dir).unwrap();
+    let fmu = Fmu::open(id, dir);
+    (tmp, fmu)
+}
+
 /// Reads `guid="..."` from an unzipped FMU.
 pub fn guid(dir: &Path) -> String {
     let xml = std::fs::read_to_string(dir.join("modelDescription.xml")).unwrap();
@@ -167,7 +189,11 @@ pub struct Fmu {
 
 impl Fmu {
     pub fn load(id: &str) -> Fmu {
-        let dir = unzip(id);
+        Fmu::open(id, unzip(id))
+    }
+
+    /// An FMU unzipped into `dir`, its model identifier `id`.
+    pub fn open(id: &str, dir: PathBuf) -> Fmu {
         let api = Api::load(&dir.join(format!("binaries/linux64/{id}.so")));
         let xml = std::fs::read_to_string(dir.join("modelDescription.xml")).unwrap();
         let mut vrs = std::collections::HashMap::new();

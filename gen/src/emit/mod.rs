@@ -302,19 +302,17 @@ fn multilinear_fn(r: &Resolved, entries: &[(Vec<usize>, Id)], trilinear: bool, n
     f
 }
 
-/// The model's GUID: a hash of its `INFO` (names, units, defaults, patterns,
-/// the model file's name as recorded) and its equations, so that it changes
-/// whenever the variables or equations do.
-pub fn guid(r: &Resolved, d: &Derivs) -> String {
-    let unhashed = Value::Struct("ModelInfo", model_info(r, d, &type_name(r))).render();
-    guid_of(&format!("{unhashed}{}", r.equation_src.join("\n")))
+/// The model's description as rendered in `INFO` (without its GUID): part
+/// of the model's canonical form ([`crate::identity`]).
+pub(crate) fn model_info_text(r: &Resolved, d: &Derivs, ty: &str) -> String {
+    Value::Struct("ModelInfo", model_info(r, d, ty)).render()
 }
 
 /// `impl Type`: INFO with its GUID, the sizes, and the generic functions.
 fn inherent_impl(r: &Resolved, d: &Derivs, ty: &str) -> Impl {
     let (n, np, nd) = (r.states.len(), r.params.len(), r.derived.len());
     let mut fields = model_info(r, d, ty);
-    fields.insert(0, ("guid", Value::Str(guid(r, d))));
+    fields.insert(0, ("guid", Value::Str(crate::identity::guid(r, d))));
     let info = Value::Struct("ModelInfo", fields).render();
     let cst = |doc: &str, name: &str, ty: &str, value: String| Item::Const {
         doc: doc.to_string(),
@@ -507,18 +505,6 @@ fn generic_impl(ty: &str) -> Impl {
             ),
         ],
     }
-}
-
-/// A GUID from a 128-bit FNV-1a hash of the model's description: it changes
-/// whenever the variables, patterns or equations do.
-fn guid_of(text: &str) -> String {
-    let mut h: u128 = 0x6c62272e07bb014262b821756295c58d;
-    for b in text.bytes() {
-        h ^= b as u128;
-        h = h.wrapping_mul(0x0000000001000000000000000000013B);
-    }
-    let x = format!("{h:032x}");
-    format!("{{{}-{}-{}-{}-{}}}", &x[0..8], &x[8..12], &x[12..16], &x[16..20], &x[20..32])
 }
 
 fn paren_coef(e: &str) -> String {
