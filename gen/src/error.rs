@@ -59,6 +59,8 @@ pub enum ErrorKind {
     MissingEquilibrium(String),
     #[error("`{0}` is not a parameter of the model")]
     UnknownParameter(String),
+    #[error("{0}")]
+    Range(String),
 }
 
 /// An error located in a model file.

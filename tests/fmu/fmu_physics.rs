@@ -220,3 +220,83 @@ fn hu2020_limit_cycles_above_kp0_and_their_periods() {
     }
     assert!(periods[1] > periods[0], "period at k_p = 1800 ({}) exceeds that at 1700 ({})", periods[1], periods[0]);
 }
+
+/// `q'' = -k q(t - tau) - c q'` (k = 4, c = 0.5) from q = 1 mm at rest (and
+/// that constant past), tau = `tau0` until `t_switch` and `tau1` after, by a
+/// fixed-step RK4 method of steps that keeps its whole past (cubic Hermite
+/// between grid points, from the stored derivatives); q at `t_end`.
+fn oscillator_with_switched_delay(tau0: f64, tau1: f64, t_switch: f64, t_end: f64, h: f64) -> f64 {
+    let (k, c) = (4.0, 0.5);
+    let steps = (t_end / h).round() as usize;
+    let mut xs: Vec<[f64; 2]> = vec![[1e-3, 0.0]];
+    let mut fs: Vec<[f64; 2]> = Vec::new();
+    // q at s from the past: constant before 0, Hermite on [jh, (j+1)h] (velocity as its slope)
+    let q_at = |xs: &[[f64; 2]], s: f64| -> f64 {
+        if s <= 0.0 {
+            return 1e-3;
+        }
+        let j = ((s / h).floor() as usize).min(xs.len() - 2);
+        let th = s / h - j as f64;
+        let (q0, q1, d0, d1) = (xs[j][0], xs[j + 1][0], xs[j][1] * h, xs[j + 1][1] * h);
+        let (h00, h10, h01, h11) = (
+            2.0 * th.powi(3) - 3.0 * th * th + 1.0,
+            th.powi(3) - 2.0 * th * th + th,
+            -2.0 * th.powi(3) + 3.0 * th * th,
+            th.powi(3) - th * th,
+        );
+        h00 * q0 + h10 * d0 + h01 * q1 + h11 * d1
+    };
+    for n in 0..steps {
+        let t = n as f64 * h;
+        let tau = if t < t_switch - 1e-12 { tau0 } else { tau1 };
+        let x = xs[n];
+        let f = |s: f64, x: [f64; 2], xs: &[[f64; 2]]| [x[1], -k * q_at(xs, s - tau) - c * x[1]];
+        // a stage reads the past at s - tau <= t + h - tau <= t: stored (tau >= h)
+        let k1 = f(t, x, &xs);
+        let k2 = f(t + h / 2.0, [x[0] + h / 2.0 * k1[0], x[1] + h / 2.0 * k1[1]], &xs);
+        let k3 = f(t + h / 2.0, [x[0] + h / 2.0 * k2[0], x[1] + h / 2.0 * k2[1]], &xs);
+        let k4 = f(t + h, [x[0] + h * k3[0], x[1] + h * k3[1]], &xs);
+        fs.push(k1);
+        xs.push([
+            x[0] + h / 6.0 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
+            x[1] + h / 6.0 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]),
+        ]);
+    }
+    xs[steps][0]
+}
+
+/// A tunable delay that grows during a run reads the past it had: the FMU
+/// keeps the past the delay's declared maximum needs. tau 0.1 -> 1.5 s at
+/// t = 1 s, and for several other switches, against the method of steps above.
+#[test]
+fn a_tunable_delay_that_grows_reads_the_past_it_had() {
+    let text = include_str!("../data/delayed_oscillator.toml")
+        .replace("value = 0.1\nunit = \"s\"", "value = 0.1\nunit = \"s\"\ntunable = true\nmax = 2.0");
+    let (_tmp, fmu) = build_from_text("osc", &text);
+    for (tau1, t_switch, t_end) in [(1.5f64, 1.0f64, 3.0f64), (2.0, 0.5, 4.0), (0.7, 2.0, 4.0), (0.05, 1.0, 2.0)] {
+        let i = fmu.instantiate("switched");
+        i.init(&[("q", 1e-3), ("solver.rtol", 1e-10), ("solver.atol", 1e-14)]);
+        let h: f64 = 1e-3;
+        let mut t = 0.0;
+        let n_switch = (t_switch / h).round() as usize;
+        for n in 0..(t_end / h).round() as usize {
+            if n == n_switch {
+                assert_eq!(i.set("tau", tau1), OK, "{}", i.log.last());
+            }
+            assert_eq!(i.step(t, h), OK, "{}", i.log.last());
+            t = (n + 1) as f64 * h;
+        }
+        let fmu_q = i.get("q");
+        let reference = oscillator_with_switched_delay(0.1, tau1, t_switch, t_end, 5e-4);
+        assert!(
+            (fmu_q - reference).abs() < 1e-6 * 1e-3,
+            "tau 0.1 -> {tau1} s at {t_switch} s: q({t_end}) = {fmu_q} by the FMU, {reference} by the method of steps"
+        );
+    }
+    // beyond the declared maximum: refused, with the range
+    let i = fmu.instantiate("too long");
+    i.init(&[]);
+    assert_eq!(i.step(0.0, 0.1), OK);
+    assert_ne!(i.set("tau", 2.5), OK);
+    assert!(i.log.last().contains("outside [0, 2]"), "{}", i.log.last());
+}

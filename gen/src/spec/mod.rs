@@ -125,6 +125,48 @@ pub fn resolve_str(file: &str, text: &str) -> Result<Vec<Resolved>, GenError> {
     Ok(out)
 }
 
+/// A parameter's declared range is a range (`min`, `max` numbers, `min <=
+/// max`, at least 0 for a delay) that holds its value; a tunable delay
+/// declares `max`, the longest past an FMU keeps for it.
+fn check_range(loc: &Locator, p: &Param, value_at: usize, d: &schema::ParamSpec) -> Result<(), GenError> {
+    let bad = |at: usize, why: String| Err(loc.err(at, ErrorKind::Range(format!("parameter {}: {why}", p.name))));
+    for (key, bound) in [("min", &d.min), ("max", &d.max)] {
+        if let Some(b) = bound {
+            if b.get_ref().is_nan() {
+                return bad(b.span().start, format!("{key} = NaN is not a number"));
+            }
+        }
+    }
+    let lo = p.min.unwrap_or(f64::NEG_INFINITY).max(if p.is_delay { 0.0 } else { f64::NEG_INFINITY });
+    let hi = p.max.unwrap_or(f64::INFINITY);
+    if let (Some(min), Some(max)) = (&d.min, &d.max) {
+        if min.get_ref() > max.get_ref() {
+            return bad(min.span().start, format!("min = {} exceeds max = {}", min.get_ref(), max.get_ref()));
+        }
+    }
+    if p.is_delay && hi < 0.0 {
+        return bad(
+            d.max.as_ref().map_or(value_at, |m| m.span().start),
+            format!("max = {hi} s: a delay is at least 0 s"),
+        );
+    }
+    if !(p.value >= lo && p.value <= hi) {
+        let why = if p.is_delay && p.value < 0.0 {
+            format!("{} = {} s: a delay is at least 0 s (a negative delay would read the future)", p.name, p.value)
+        } else {
+            format!("{} = {} lies outside its declared range [{lo}, {hi}]", p.name, p.value)
+        };
+        return bad(value_at, why);
+    }
+    if p.is_delay && p.tunable && !hi.is_finite() {
+        return bad(
+            d.name.span().start,
+            "a tunable delay declares `max` (s): an FMU keeps the past that the longest value needs".into(),
+        );
+    }
+    Ok(())
+}
+
 fn check_name(loc: &Locator, name: &S<String>) -> Result<(), GenError> {
     let n = name.get_ref();
     let ok = n.chars().next().is_some_and(|c| c.is_ascii_alphabetic())
@@ -247,8 +289,8 @@ fn resolve_variant(loc: &Locator, spec: &FileSpec, variant: Option<&VariantSpec>
             description: p.description.clone(),
             tunable: p.tunable,
             is_delay,
-            min: p.min,
-            max: p.max,
+            min: p.min.as_ref().map(|m| *m.get_ref()),
+            max: p.max.as_ref().map(|m| *m.get_ref()),
         })
         .collect();
     // where each value was given, for messages: the declaration's value, or a variant's key
@@ -264,10 +306,12 @@ fn resolve_variant(loc: &Locator, spec: &FileSpec, variant: Option<&VariantSpec>
             }
         }
     }
-    for (p, &at) in params.iter().zip(&given) {
+    let declared: Vec<_> = spec.parameter.iter().chain(spec.delay.iter()).collect();
+    for ((p, &at), d) in params.iter().zip(&given).zip(&declared) {
         if !p.value.is_finite() {
             return Err(loc.err(at, ErrorKind::NonFiniteValue(format!("parameter {} = {}", p.name, p.value))));
         }
+        check_range(loc, p, at, d)?;
     }
     let mut scope = Scope { names: HashMap::new(), delays: HashMap::new() };
     for (i, p) in params.iter().enumerate() {

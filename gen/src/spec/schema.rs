@@ -62,8 +62,8 @@ pub(super) struct ParamSpec {
     #[serde(default)]
     pub(super) tunable: bool,
     /// Lower bound a user may set (FMU `min`), optional.
-    pub(super) min: Option<f64>,
-    pub(super) max: Option<f64>,
+    pub(super) min: Option<S<f64>>,
+    pub(super) max: Option<S<f64>>,
 }
 
 #[derive(Deserialize, Clone)]

@@ -236,6 +236,24 @@ impl<'m> Simulator<'m> {
         self.model.info().delays.iter().map(|&i| self.p[i]).collect()
     }
 
+    /// The longest past a later step may read: each delay as it is, a
+    /// tunable one (which may grow during the run) at its declared maximum,
+    /// within [`limits::DELAY`]. `None`: the model has no delays.
+    fn past_needed(&self) -> Option<f64> {
+        let info = self.model.info();
+        info.delays
+            .iter()
+            .map(|&i| {
+                let p = &info.params[i];
+                if p.tunable {
+                    p.bounds().1.min(limits::DELAY.1).max(self.p[i])
+                } else {
+                    self.p[i]
+                }
+            })
+            .max_by(f64::total_cmp)
+    }
+
     fn set_breakpoints(&mut self) {
         let t0 = self.history.t_start;
         let mut b: Vec<f64> = Vec::new();
@@ -423,7 +441,7 @@ impl<'m> Simulator<'m> {
                     self.rk4_step(h)?
                 }
             }
-            if let Some(tau_max) = self.delays().into_iter().max_by(f64::total_cmp) {
+            if let Some(tau_max) = self.past_needed() {
                 // what the next step's stages can reach, with a margin of at most one delay
                 self.history.prune_before(self.t - tau_max - self.opts.h_max.min(tau_max));
             } else {
