@@ -23,7 +23,7 @@ fn main() {
             .unwrap();
         let m = maglev::dynamics::models::find(model, Some(variant)).unwrap();
         let mut p = m.info().default_params();
-        let mut x0 = m.equilibrium_point(&m.pd(&p));
+        let mut x0 = maglev::dynamics::equilibrium::equilibrium(m, &p, &m.info().default_inputs(&p)).unwrap();
         for (k, v) in sets.iter() {
             if let Some(i) = m.info().param_index(k) {
                 p[i] = *v;

@@ -37,7 +37,7 @@ fn main() {
     let info = m.info();
     let n = info.n_states();
     let pd = m.pd(&info.default_params());
-    let x0 = m.equilibrium_point(&pd);
+    let x0 = maglev::dynamics::equilibrium::equilibrium_pd(&m, &pd, &m.info().default_inputs(&pd)).unwrap();
     let x: Vec<f64> = x0.iter().enumerate().map(|(i, v)| v * (1.0 + 0.01 * (i as f64 + 1.0)) + 1e-4).collect();
     let u: Vec<f64> = vec![];
     let xd: Vec<f64> = vec![];

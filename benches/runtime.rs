@@ -63,9 +63,10 @@ fn main() {
         let info = compiled.info();
         let p = info.params_with(&c.set).unwrap();
         let pd = compiled.pd(&p);
-        let x = compiled.equilibrium_point(&pd);
+        let x =
+            maglev::dynamics::equilibrium::equilibrium_pd(compiled, &pd, &compiled.info().default_inputs(&p)).unwrap();
         let xd = compiled.constant_history(&x);
-        let u = info.default_inputs();
+        let u = info.default_inputs(&p);
         let mut x0 = x.clone();
         x0[c.start.0] = c.start.1;
         let eval = |m: &dyn Model| {

@@ -13,6 +13,7 @@ pub enum Value {
     Bool(bool),
     Usize(usize),
     OptF64(Option<f64>),
+    OptUsize(Option<usize>),
     /// `(a, b, ...)`.
     Tuple(Vec<Value>),
     /// `&[a, b]`: a borrowed slice, elements joined by `, `.
@@ -38,6 +39,8 @@ impl Value {
             Value::Usize(n) => n.to_string(),
             Value::OptF64(Some(v)) => format!("Some({v:?})"),
             Value::OptF64(None) => "None".to_string(),
+            Value::OptUsize(Some(v)) => format!("Some({v})"),
+            Value::OptUsize(None) => "None".to_string(),
             Value::Tuple(vs) => format!("({})", join(vs)),
             Value::Slice(vs) => format!("&[{}]", join(vs)),
             Value::SliceTrailing(vs) => format!("&[{}]", vs.iter().map(|v| v.render() + ",").collect::<String>()),

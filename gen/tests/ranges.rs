@@ -86,3 +86,29 @@ fn a_declared_range_is_accepted_exactly_when_it_holds_its_value() {
     }
     assert!(accepted > 100 && refused > 500, "accepted {accepted}, refused {refused}");
 }
+
+/// An input's default: a number, or the name of a parameter (not a delay),
+/// whose value it takes; anything else is located on its line.
+#[test]
+fn an_inputs_default_is_a_number_or_a_parameter() {
+    let with = |default: &str| {
+        format!(
+            "[model]\nname = \"osc\"\ndescription = \"d\"\nsource = \"s\"\n\n\
+             [[parameter]]\nname = \"F0\"\nvalue = 2.5\nunit = \"N\"\n\n\
+             [[delay]]\nname = \"tau\"\nvalue = 0.1\nunit = \"s\"\n\n\
+             [[input]]\nname = \"F\"\nunit = \"N\"\ndefault = {default}\n\n\
+             [[state]]\nname = \"q\"\nunit = \"m\"\n\n\
+             [dynamics]\nequations = [\"der(q) = -q(t - tau) + F - F0\"]\n\n\
+             [equilibrium]\nvalues = {{ q = \"F - F0\" }}\n"
+        )
+    };
+    for ok in ["0.0", "-3", "\"F0\""] {
+        let g = generate_str("i.toml", &with(ok)).unwrap_or_else(|e| panic!("{ok}: {e}"));
+        assert!(g.code.contains("default_param"), "{ok}");
+    }
+    assert!(generate_str("i.toml", &with("\"F0\"")).unwrap().code.contains("default_param: Some(0)"));
+    for bad in ["\"tau\"", "\"G\"", "\"q\"", "nan", "inf"] {
+        let e = generate_str("i.toml", &with(bad)).expect_err(bad);
+        assert_eq!(e.line, 19, "{bad}: {e}");
+    }
+}

@@ -221,6 +221,27 @@ def test_two_files_that_differ_in_a_derived_constant_are_two_models(tmp_path):
     assert abs(q1[-1] - q2[-1]) > 1e-5, (q1[-1], q2[-1])
 
 
+def test_an_equilibrium_that_is_not_one_is_refused_as_the_cli_refuses_it(tmp_path):
+    # the closed form q = a + e is exact at e = 0 only; the error is the CLI's line
+    f = tmp_path / "off.toml"
+    f.write_text(
+        USER_MODEL.read_text()
+        .replace("-k*q(t - tau)", "-k*(q(t - tau) - a)")
+        .replace("[[delay]]", '[[parameter]]\nname = "a"\nvalue = 1.0\nunit = "m"\n\n'
+                 '[[parameter]]\nname = "e"\nvalue = 0.0\nunit = "m"\n\n[[delay]]')
+        .replace('values = { q = "0", v = "0" }', 'values = { q = "a + e", v = "0" }')
+    )
+    assert maglev.stability(str(f))["stable"] in (True, False)
+    for call, args in (
+        (lambda: maglev.simulate(str(f), 1.0, set={"e": 1e-3}), ["simulate", str(f), "--set", "e=0.001", "--stop", "1"]),
+        (lambda: maglev.stability(str(f), set={"e": 1e-3}), ["analyze", "stability", str(f), "--set", "e=0.001"]),
+    ):
+        with pytest.raises(maglev.MaglevError, match="is not an equilibrium: the equation of `v` has residual") as e:
+            call()
+        _, err = cli(*args, ok=False)
+        assert str(e.value) in err, (str(e.value), err)
+
+
 def test_a_stability_map_refuses_values_outside_a_parameters_range():
     with pytest.raises(maglev.MaglevError, match=r"^xs\[0\] = -1 is not a value of tau: finite within \[0, inf\] s$"):
         maglev.stability_region("delayed_pd", "tau", [-1.0, 0.05], "kp", [1000.0])

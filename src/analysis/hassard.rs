@@ -52,7 +52,7 @@ pub fn hassard(model: &dyn Model, params: &[f64], x: &[f64], omega: f64, dlambda
     let n = info.n_states();
     let pd = model.pd(params);
     let xd = model.constant_history(x);
-    let u = info.default_inputs();
+    let u = info.default_inputs(params);
     let a = model.jacobian_x(0.0, x, &pd);
     // the other eigenvalues, by closeness to none of +-i omega
     let ev = crate::analysis::spectrum::eigenvalues(&a);

@@ -6,7 +6,6 @@
 pub mod branch;
 pub mod continuation;
 pub mod critical;
-pub mod equilibrium;
 pub mod floquet;
 pub mod harmonic;
 pub mod hassard;

@@ -74,7 +74,7 @@ fn extremum(
     sign: f64,
 ) -> Result<f64, OrbitError> {
     let info = model.info();
-    let (pd, u) = (model.pd(p), info.default_inputs());
+    let (pd, u) = (model.pd(p), info.default_inputs(p));
     let m = samples.len() - 1;
     let k = (0..m).fold(0, |b, j| if sign * samples[j][i] > sign * samples[b][i] { j } else { b });
     let from = &samples[(k + m - 1) % m];
@@ -117,7 +117,7 @@ pub fn monodromy_variational(model: &dyn Model, p: &[f64], x0: &[f64], period: f
     let info = model.info();
     let n = info.n_states();
     let pd = model.pd(p);
-    let u = info.default_inputs();
+    let u = info.default_inputs(p);
     let rhs = |x: &[f64], y: &DMatrix<f64>| -> (Vec<f64>, DMatrix<f64>) {
         let mut dx = vec![0.0; n];
         let at = At { t: 0.0, x, xd: &[], u: &u, pd: &pd };
@@ -170,7 +170,7 @@ pub fn shoot(model: &dyn Model, p: &[f64], guess: &[f64], period: f64, section: 
     }
     let n = info.n_states();
     let pd = model.pd(p);
-    let u = info.default_inputs();
+    let u = info.default_inputs(p);
     let mut x = guess.to_vec();
     let mut t = period;
     let scale: Vec<f64> = guess.iter().map(|v| v.abs().max(1e-6)).collect();

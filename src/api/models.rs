@@ -7,7 +7,7 @@ use crate::dynamics::model::ModelInfo;
 
 /// The equilibrium state of a model at parameters `p` and inputs `u`
 /// (`maglev.Model.equilibrium`).
-pub use crate::analysis::equilibrium::equilibrium;
+pub use crate::dynamics::equilibrium::equilibrium;
 
 /// A parameter as a user sees it.
 #[derive(Clone, Debug, PartialEq, Serialize)]

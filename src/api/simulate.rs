@@ -52,7 +52,7 @@ impl Fault {
             SimError::NonFinite { t, .. } | SimError::StepTooSmall { t, .. } | SimError::TooManySteps { t, .. } => {
                 (*t, None)
             }
-            SimError::Invalid(_) => (sim.time(), None),
+            SimError::Invalid(_) | SimError::TooLong(_) => (sim.time(), None),
         };
         Fault { time, constraint, message: e.to_string() }
     }

@@ -51,9 +51,10 @@ impl Args {
                 if i.equilibrium_exact { "in closed form" } else { "by Newton from a guess" }
             );
             let pd = m.pd(&i.default_params());
-            let x = m.equilibrium_point(&pd);
+            let x = maglev::dynamics::equilibrium::equilibrium_pd(m, &pd, &i.default_inputs(&pd))
+                .map_err(|e| CliError::Usage(e.to_string()))?;
             let mut f = vec![0.0; x.len()];
-            m.rhs(At { t: 0.0, x: &x, xd: &m.constant_history(&x), u: &i.default_inputs(), pd: &pd }, &mut f);
+            m.rhs(At { t: 0.0, x: &x, xd: &m.constant_history(&x), u: &i.default_inputs(&pd), pd: &pd }, &mut f);
             let worst = f.iter().fold(0.0f64, |a, v| a.max(v.abs()));
             sayln!(
                 "  at the defaults: |f(x*)|max = {worst:.3e}{}",

@@ -5,6 +5,7 @@
 
 pub mod bytes;
 pub mod dde;
+pub mod equilibrium;
 pub mod history;
 pub mod model;
 pub mod models;

@@ -206,7 +206,11 @@ pub struct InputInfo {
     pub name: &'static str,
     pub unit: &'static str,
     pub description: &'static str,
+    /// The value at the equilibrium, for the default parameters.
     pub default: f64,
+    /// The parameter whose value the default takes (a load the equilibrium
+    /// is designed for), if the model file names one.
+    pub default_param: Option<usize>,
 }
 
 /// A condition `value > 0` the state must keep.
@@ -288,8 +292,8 @@ impl ModelInfo {
         self.params.iter().map(|p| p.value).collect()
     }
     /// Default input values.
-    pub fn default_inputs(&self) -> Vec<f64> {
-        self.inputs.iter().map(|i| i.default).collect()
+    pub fn default_inputs(&self, p: &[f64]) -> Vec<f64> {
+        self.inputs.iter().map(|i| i.default_param.and_then(|k| p.get(k).copied()).unwrap_or(i.default)).collect()
     }
 }
 
@@ -311,10 +315,10 @@ pub struct At<'a, T = f64> {
 /// `dx/dt = f(t, x(t), x(t - tau_1), ..., u, p)` and its exact derivatives.
 ///
 /// ```
-/// use maglev::dynamics::model::Model;
+/// use maglev::dynamics::{equilibrium::equilibrium_pd, model::Model};
 /// let m = maglev::dynamics::models::find("beam_mode", None).unwrap();
 /// let pd = m.pd(&m.info().default_params());
-/// let x = m.equilibrium_point(&pd);
+/// let x = equilibrium_pd(m, &pd, &m.info().default_inputs(&pd)).unwrap();
 /// let a = m.jacobian_x(0.0, &x, &pd);
 /// assert_eq!(a.nrows(), 5);
 /// ```
@@ -359,14 +363,6 @@ pub trait Model: Send + Sync {
         pd
     }
 
-    /// The equilibrium at the default inputs, with every delayed state equal to the current one.
-    fn equilibrium_point(&self, pd: &[f64]) -> Vec<f64> {
-        let info = self.info();
-        let mut x = vec![0.0; info.n_states()];
-        self.equilibrium(pd, &info.default_inputs(), &mut x);
-        x
-    }
-
     /// `x` repeated for every delay: the delayed arguments at an equilibrium.
     fn constant_history(&self, x: &[f64]) -> Vec<f64> {
         x.repeat(self.info().n_delays())
@@ -390,16 +386,8 @@ pub trait Model: Send + Sync {
         let info = self.info();
         let n = info.n_states();
         let xd = self.constant_history(x);
-        let j = self.jacobian_v(At { t: 0.0, x, xd: &xd, u: &info.default_inputs(), pd });
+        let j = self.jacobian_v(At { t: 0.0, x, xd: &xd, u: &info.default_inputs(pd), pd });
         (0..=info.n_delays()).map(|k| j.columns(k * n, n).into_owned()).collect()
-    }
-
-    /// `[A_0, A_1, ..., A_K]` at the closed-form (or guessed) equilibrium of
-    /// the parameters `p` (see [`Model::linearization`]).
-    fn linearization_at(&self, p: &[f64]) -> Vec<DMatrix<f64>> {
-        let pd = self.pd(p);
-        let x = self.equilibrium_point(&pd);
-        self.linearization(&x, &pd)
     }
 
     /// The ODE Jacobian `A_0 + sum_k A_k` at an equilibrium (all delays set to zero).

@@ -281,6 +281,7 @@ fn info_of(t: &TapeModel) -> &'static ModelInfo {
                     unit: leak_str(&i.unit),
                     description: leak_str(&i.description),
                     default: i.default,
+                    default_param: i.default_param,
                 })
                 .collect(),
         ),

@@ -24,6 +24,8 @@ pub enum ScenarioError {
     NotFinite(String, f64),
     #[error("{name} = {value} {unit} is outside its range [{min}, {max}] (its model file's min and max; a delay is never negative)")]
     OutOfRange { name: String, value: f64, unit: String, min: f64, max: f64 },
+    #[error(transparent)]
+    Equilibrium(#[from] crate::dynamics::equilibrium::EquilibriumError),
 }
 
 /// A model with values for everything a simulation needs.
@@ -92,7 +94,6 @@ impl Scenario {
             return Err(ScenarioError::NotFinite(k.clone(), *v));
         }
         let mut params = info.default_params();
-        let mut inputs = info.default_inputs();
         for (k, v) in assigns {
             if let Some(i) = info.param_index(k) {
                 let q = &info.params[i];
@@ -107,6 +108,13 @@ impl Scenario {
                     });
                 }
                 params[i] = *v;
+            }
+        }
+        // the inputs' defaults follow the parameters they name (a design load)
+        let mut inputs = info.default_inputs(&params);
+        for (k, v) in assigns {
+            if info.param_index(k).is_some() {
+                continue;
             } else if let Some(i) = info.inputs.iter().position(|q| q.name == k) {
                 inputs[i] = *v;
             } else if info.state_index(k).is_none() {
@@ -116,9 +124,13 @@ impl Scenario {
                 return Err(ScenarioError::UnknownName(k.clone(), info.full_name(), known.join(", ")));
             }
         }
-        let pd = model.pd(&params);
-        let mut x0 = vec![0.0; info.n_states()];
-        model.equilibrium(&pd, &info.default_inputs(), &mut x0);
+        // the start: the equilibrium (checked), unless every state is given
+        let every_state_given = info.states.iter().all(|s| assigns.iter().any(|(k, _)| k == s.name));
+        let mut x0 = if every_state_given {
+            vec![0.0; info.n_states()]
+        } else {
+            crate::dynamics::equilibrium::equilibrium(model, &params, &info.default_inputs(&params))?
+        };
         for (k, v) in assigns {
             if let Some(i) = info.state_index(k) {
                 x0[i] = *v;

@@ -47,7 +47,7 @@ pub fn write_tree(models: &[&dyn Model], binary: &Path, root: &Path) -> Result<V
         build_fmu(m, &Binaries::linux(binary), &dir)?;
         let opt = format!("StepSize,{STEP}\nStartTime,{START}\nStopTime,{STOP}\nRelTol,{REL_TOL}\n");
         std::fs::write(dir.join(format!("{id}_ref.opt")), opt).map_err(|e| io(&dir, e))?;
-        let u0 = info.default_inputs();
+        let u0 = info.default_inputs(&info.default_params());
         let u1 = step_inputs(m);
         if !info.inputs.is_empty() {
             let names: Vec<&str> = info.inputs.iter().map(|i| i.name).collect();
@@ -62,7 +62,7 @@ pub fn write_tree(models: &[&dyn Model], binary: &Path, root: &Path) -> Result<V
         }
         // reference: the states and outputs, inputs held piecewise constant
         let p = info.default_params();
-        let x0 = m.equilibrium_point(&m.pd(&p));
+        let x0 = super::description::default_start_states(m)?;
         let mut sim = Simulator::new(m, &p, &x0, START, Options { rtol: 1e-10, atol: 1e-13, ..Options::default() })
             .map_err(|e| PackageError::Zip(e.to_string()))?;
         let mut header = vec!["\"time\"".to_string()];

@@ -19,6 +19,8 @@ pub enum DescriptionError {
     DuplicateName(String, String),
     #[error("cannot write the XML: {0}")]
     Xml(String),
+    #[error("the start values: {0}")]
+    Equilibrium(#[from] crate::dynamics::equilibrium::EquilibriumError),
 }
 
 /// Key of a SimpleType: unit and bounds.
@@ -33,10 +35,15 @@ fn type_key(unit: &str, min: Option<f64>, max: Option<f64>) -> String {
     k
 }
 
-/// Start value of each state: the equilibrium at the default parameters.
-pub fn default_start_states(model: &dyn Model) -> Vec<f64> {
+/// Start value of each state: the equilibrium at the default parameters
+/// and inputs (refused where it is not one).
+pub fn default_start_states(model: &dyn Model) -> Result<Vec<f64>, DescriptionError> {
     let info = model.info();
-    model.equilibrium_point(&model.pd(&info.default_params()))
+    Ok(crate::dynamics::equilibrium::equilibrium(
+        model,
+        &info.default_params(),
+        &info.default_inputs(&info.default_params()),
+    )?)
 }
 
 /// The modelDescription of a model variant.
@@ -46,7 +53,7 @@ pub fn model_description(model: &dyn Model) -> Result<String, DescriptionError> 
     if let Some(n) = layout.duplicate_name() {
         return Err(DescriptionError::DuplicateName(n.to_string(), info.full_name()));
     }
-    let x0 = default_start_states(model);
+    let x0 = default_start_states(model)?;
 
     // unit and type definitions
     let mut types: BTreeMap<String, (String, Option<f64>, Option<f64>)> = BTreeMap::new();

@@ -162,10 +162,10 @@ pub(crate) fn esc(s: &str) -> String {
 }
 
 /// The documentation page of an FMU.
-pub fn documentation(model: &dyn Model) -> String {
+pub fn documentation(model: &dyn Model) -> Result<String, DescriptionError> {
     let info = model.info();
     let layout = Layout::new(model);
-    let x0 = default_start_states(model);
+    let x0 = default_start_states(model)?;
     let mut h = String::new();
     h.push_str(&format!(
         "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{0}</title></head><body>\n<h1>{0}</h1>\n<p>{1}</p>\n",
@@ -241,7 +241,7 @@ pub fn documentation(model: &dyn Model) -> String {
         " ends with fmi2Discard and a log message naming the time and the reason; fmi2GetBooleanStatus(fmi2Terminated) is then true and fmi2GetRealStatus(fmi2LastSuccessfulTime) gives the last valid time.</li>\n\
 <li>Directional derivatives of the outputs with respect to the inputs come from the generated analytic Jacobians.</li>\n</ul>\n</body></html>\n",
     );
-    h
+    Ok(h)
 }
 
 /// Builds `out_dir/<modelIdentifier>.fmu` and returns its path.
@@ -267,7 +267,7 @@ pub fn build_fmu(model: &dyn Model, binaries: &Binaries, out_dir: &Path) -> Resu
         equations.push('\n');
     }
     let so_opts = opts.unix_permissions(0o755);
-    let doc = documentation(model);
+    let doc = documentation(model)?;
     let mut entries: Vec<(String, &[u8], zip::write::SimpleFileOptions)> = vec![
         ("modelDescription.xml".into(), xml.as_bytes(), opts),
         ("documentation/index.html".into(), doc.as_bytes(), opts),

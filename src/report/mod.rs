@@ -11,6 +11,7 @@ use std::fmt::Write;
 use std::path::Path;
 
 use crate::analysis::spectrum::fmt_num;
+use crate::dynamics::equilibrium::{equilibrium, EquilibriumError};
 use crate::dynamics::model::{Model, C64};
 
 pub mod charts;
@@ -158,10 +159,17 @@ pub(crate) fn header(out: &mut Report, m: &dyn Model) {
     out.row("quantity", "this project", "paper");
 }
 
+/// The equilibrium of a built-in model at `p` (the report's models have closed forms).
+pub(crate) fn equilibrium_of(m: &dyn Model, p: &[f64]) -> Result<Vec<f64>, EquilibriumError> {
+    equilibrium(m, p, &m.info().default_inputs(p))
+}
+
 pub(crate) fn equilibrium_rows(out: &mut Report, m: &dyn Model, p: &[f64]) {
     let info = m.info();
-    let pd = m.pd(p);
-    let x = m.equilibrium_point(&pd);
+    let x = match equilibrium_of(m, p) {
+        Ok(x) => x,
+        Err(e) => return out.line(format!("  {e}")),
+    };
     for (s, v) in info.states.iter().zip(&x) {
         out.row(&format!("equilibrium {} [{}]", s.name, s.unit), &fmt_num(*v), "");
     }

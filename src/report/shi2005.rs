@@ -17,7 +17,10 @@ pub fn model(out: &mut Report) {
     out.line("  at Table 1, row 1 (k_p = 10, k_i = 300, k_d = 1953.8):");
     equilibrium_rows(out, m, &p);
     let pd = m.pd(&p);
-    let a = m.jacobian_x(0.0, &m.equilibrium_point(&pd), &pd);
+    let a = match super::equilibrium_of(m, &p) {
+        Ok(x) => m.jacobian_x(0.0, &x, &pd),
+        Err(e) => return out.line(format!("  {e}")),
+    };
     let c = spectrum::char_poly(&a);
     out.line(format!(
         "  characteristic polynomial: {}",

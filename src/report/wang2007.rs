@@ -27,7 +27,10 @@ pub fn model(out: &mut Report, variant: &str) {
     let get = |n: &str| pd[m.info().param(n).expect("delayed_pd parameter")];
     let d = |n: &str| pd[m.info().derived(n).expect("delayed_pd derived")];
     let (a2, a3, ze, g, kp, kd, ka) = (d("A2"), d("A3"), get("ze"), get("g"), get("kp"), get("kd"), get("ka"));
-    let q = spectrum::quasi_polynomial(&m.linearization_at(&p));
+    let q = match crate::dynamics::equilibrium::linearization_at(m, &p) {
+        Ok(l) => spectrum::quasi_polynomial(&l),
+        Err(e) => return out.line(format!("  {e}")),
+    };
     out.line(format!(
         "  characteristic quasi-polynomial (from the generated Jacobians):\n    {}",
         spectrum::format_quasi(&q, &["τ"])

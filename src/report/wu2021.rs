@@ -59,8 +59,13 @@ pub fn model(out: &mut Report) {
         let d = |n: &str| pd[info.derived(n).expect("aero_lift derived")];
         out.row(&format!("C_L = {cl:+.1}: F_L0 [N]"), &fmt_num(d("F_L0")), "");
         out.row(&format!("C_L = {cl:+.1}: I0 [A]"), &fmt_num(d("I0")), "");
-        let q = spectrum::quasi_polynomial(&m.linearization_at(&p));
-        out.line(format!("    characteristic quasi-polynomial: {}", spectrum::format_quasi(&q, &["t_p", "t_d"])));
+        match crate::dynamics::equilibrium::linearization_at(m, &p) {
+            Ok(l) => out.line(format!(
+                "    characteristic quasi-polynomial: {}",
+                spectrum::format_quasi(&spectrum::quasi_polynomial(&l), &["t_p", "t_d"])
+            )),
+            Err(e) => out.line(format!("    {e}")),
+        }
     }
 }
 
@@ -95,10 +100,11 @@ pub fn harmonic_balance(out: &mut Report) {
         let p = params_with(m, &[("H", 25000.0), ("f", 10.0), ("t_p", tp)]);
         match crate::analysis::harmonic::converged(m, &p, omega, 1e-8, 12) {
             Ok(r) => {
-                let x0 = m.equilibrium_point(&m.pd(&p));
-                let sim = simulated_cycle(m, &p, &x0, 0, 58.0, 60.0)
+                let sim = super::equilibrium_of(m, &p)
+                    .map_err(|e| e.to_string())
+                    .and_then(|x0| simulated_cycle(m, &p, &x0, 0, 58.0, 60.0).map_err(|e| e.to_string()))
                     .map(|(a, _)| format!("{} m", fmt_num(a)))
-                    .unwrap_or_else(|e| e.to_string());
+                    .unwrap_or_else(|e| e);
                 out.row(
                     &format!("t_p = {tp} s: amplitude of s"),
                     &format!("IHB {} m ({} harmonics), simulation {sim}", fmt_num(r.amplitude[0]), r.harmonics),

@@ -276,10 +276,16 @@ pub fn vehicle(o: &Options) -> Result<System, VehicleError> {
     if pd.iter().any(|v| !v.is_finite()) {
         return Err(VehicleError::Argument("the magnet's parameters make a derived constant non-finite".into()));
     }
-    let x_eq = mag.equilibrium_point(&pd);
+    // the magnet at rest under the load its suspension input carries from the start
+    let f_ext0 = mag_v.iter().find(|(n, _)| n == "F_ext0").map_or(share, |(_, v)| *v);
+    let mut u_rest = mag.info().default_inputs(&mp);
+    if let Some(k) = mag.info().inputs.iter().position(|i| i.name == "F_ext") {
+        u_rest[k] = mag_v.iter().find(|(n, _)| n == "F_ext").map_or(f_ext0, |(_, v)| *v);
+    }
+    let x_eq = crate::dynamics::equilibrium::equilibrium_pd(mag, &pd, &u_rest)
+        .map_err(|e| VehicleError::Argument(format!("the magnet: {e}")))?;
     let state_or_zero = |name: &str| mag.info().state_index(name).map_or(0.0, |k| x_eq[k]);
     let (z_eq, dz_eq) = (state_or_zero("z"), state_or_zero("dz"));
-    let f_ext0 = mag_v.iter().find(|(n, _)| n == "F_ext0").map_or(share, |(_, v)| *v);
     let mut magnet_values = mag_v.clone();
     if !magnet_values.iter().any(|(n, _)| n == "F_ext") {
         magnet_values.push(("F_ext".into(), f_ext0));

@@ -106,7 +106,7 @@ fn beam_mode_branch_equals_simulation_far_from_the_hopf_point() {
         assert!(o.accuracy < 1e-10, "{value}: tail {}", o.accuracy);
         // direct simulation from 1 mm off the equilibrium, settled for 150 cycles
         let q = with(&p, kp, value);
-        let mut x0 = m.equilibrium_point(&m.pd(&q));
+        let mut x0 = maglev::dynamics::equilibrium::equilibrium(m, &q, &m.info().default_inputs(&q)).unwrap();
         x0[0] += 1e-3;
         let sim = Simulator::new(m, &q, &x0, 0.0, tight()).unwrap();
         let (period, amp) = simulated_cycle(sim, 0, 150.0 * r.period(), r.period(), 10).unwrap();

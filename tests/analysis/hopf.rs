@@ -28,7 +28,7 @@ fn wang2007_paper_critical_delay_and_direction() {
     assert!(rel(h.critical, 0.0472784) < 1e-3, "tau_c = {}", h.critical);
     assert_eq!(h.direction, Direction::Supercritical);
     assert!(h.above, "the stable cycle exists for tau > tau_c");
-    let q = spectrum::quasi_polynomial(&m.linearization_at(&p));
+    let q = spectrum::quasi_polynomial(&maglev::dynamics::equilibrium::linearization_at(m, &p).unwrap());
     let c = |e: u32, i: usize| q.iter().find(|t| t.exponents == vec![e]).unwrap().coeffs[i];
     let (beta, tau0) = third_order_crossings(c(0, 2), c(0, 0), c(1, 1))[0];
     assert!(
@@ -54,7 +54,7 @@ fn wang2007_physical_critical_delay_and_direction() {
     let p = m.info().default_params();
     let hs = Tracker::new(m, &p, "tau").unwrap().crossings(0.001, 1.0, 100).unwrap();
     let h = &hs[0];
-    let q = spectrum::quasi_polynomial(&m.linearization_at(&p));
+    let q = spectrum::quasi_polynomial(&maglev::dynamics::equilibrium::linearization_at(m, &p).unwrap());
     let c = |e: u32, i: usize| q.iter().find(|t| t.exponents == vec![e]).unwrap().coeffs[i];
     let (beta, tau0) = third_order_crossings(c(0, 2), c(0, 0), c(1, 1))[0];
     assert!(rel(h.critical, tau0) < 1e-9 && rel(h.omega, beta) < 1e-9);
@@ -143,7 +143,7 @@ fn hu2020_predicted_amplitude_matches_simulation() {
     let kp = 1700.0;
     let predicted = h.amplitude[2] * (kp - h.critical).sqrt();
     let p = beam(kp);
-    let mut x0 = m.equilibrium_point(&m.pd(&p));
+    let mut x0 = maglev::dynamics::equilibrium::equilibrium(m, &p, &m.info().default_inputs(&p)).unwrap();
     x0[2] += 0.5 * predicted;
     let mut sim = Simulator::new(m, &p, &x0, 0.0, Options::default()).unwrap();
     let simulated = half_p2p(&mut sim, 2, 290.0, 300.0);
@@ -176,7 +176,7 @@ fn shi2005_table_rows_and_the_subcritical_threshold() {
     let predicted = h.amplitude[0] * (kd - h.critical).sqrt();
     let rho = (h.dlambda.re / h.c1.re).abs().sqrt() * (kd - h.critical).sqrt();
     let p = m.info().params_with(&[("kp", 2000.0), ("kd", kd)]).unwrap();
-    let x_eq = m.equilibrium_point(&m.pd(&p));
+    let x_eq = maglev::dynamics::equilibrium::equilibrium(m, &p, &m.info().default_inputs(&p)).unwrap();
     let run = |scale: f64| {
         let mut x0 = x_eq.clone();
         for i in 0..4 {
@@ -210,7 +210,7 @@ fn stability_charts_agree_with_closed_forms() {
         let curve = critical_delay_curve(m, &base, gain, &[0.8 * g0, 1.2 * g0], "tau", 0.3).unwrap();
         for (g, tc) in curve {
             let p = m.info().params_with(&[(gain, g)]).unwrap();
-            let q = spectrum::quasi_polynomial(&m.linearization_at(&p));
+            let q = spectrum::quasi_polynomial(&maglev::dynamics::equilibrium::linearization_at(m, &p).unwrap());
             let c = |e: u32, i: usize| q.iter().find(|t| t.exponents == vec![e]).unwrap().coeffs[i];
             let (_, tau0) = third_order_crossings(c(0, 2), c(0, 0), c(1, 1))[0];
             assert!(rel(tc.unwrap(), tau0) < 1e-8, "{gain} = {g}: chart {tc:?} vs eq. (14) {tau0}");

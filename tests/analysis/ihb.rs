@@ -29,7 +29,7 @@ fn wu2021_ihb_amplitude_equals_simulation_within_1_percent() {
         let p =
             m.info().params_with(&[("H", 25000.0), ("f", 10.0), ("t_p", tp), ("kp", 2000.0), ("kd", 20.0)]).unwrap();
         let r = harmonic::converged(m, &p, omega, 1e-8, 12).unwrap_or_else(|e| panic!("t_p = {tp}: {e}"));
-        let x0 = m.equilibrium_point(&m.pd(&p));
+        let x0 = maglev::dynamics::equilibrium::equilibrium(m, &p, &m.info().default_inputs(&p)).unwrap();
         let mut sim =
             Simulator::new(m, &p, &x0, 0.0, Options { rtol: 1e-9, atol: 1e-12, ..Options::default() }).unwrap();
         sim.advance(60.0).unwrap();
@@ -59,7 +59,7 @@ fn a_runaway_fails_fast() {
     let m = models::find("aero_lift", Some("paper")).unwrap();
     for (limit, physical) in [(3.0, true), (1e12, false)] {
         let p = m.info().params_with(&[("H", 25000.0), ("t_p", 0.009), ("gap_limit", limit)]).unwrap();
-        let x0 = m.equilibrium_point(&m.pd(&p));
+        let x0 = maglev::dynamics::equilibrium::equilibrium(m, &p, &m.info().default_inputs(&p)).unwrap();
         let mut sim = Simulator::new(m, &p, &x0, 0.0, Options::default()).unwrap();
         let err = sim.advance(2.0).unwrap_err();
         if physical {
@@ -122,7 +122,7 @@ fn arc_length_goes_round_the_fold_of_the_resonance() {
     let top = found[1].1.values[0];
     assert!(top.im.abs() < 1e-9 && top.re > 1.0, "middle response is a saddle: {top}");
     // direct simulation from the equilibrium settles on the lower response
-    let x0 = m.equilibrium_point(&m.pd(&q));
+    let x0 = maglev::dynamics::equilibrium::equilibrium(m, &q, &m.info().default_inputs(&q)).unwrap();
     let mut sim = Simulator::new(m, &q, &x0, 0.0, Options { rtol: 1e-9, atol: 1e-12, ..Options::default() }).unwrap();
     sim.advance(30.0).unwrap();
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);

@@ -15,7 +15,7 @@ fn hu2020_cycles_near_kp0_match_the_normal_form_and_are_stable() {
     let section = (0..5).max_by(|&a, &b| h.q[a].norm().total_cmp(&h.q[b].norm())).unwrap();
     for kp in [1691.0, 1695.0, 1700.0] {
         let p = m.info().params_with(&[("kd", 100.0), ("kp", kp)]).unwrap();
-        let x_eq = m.equilibrium_point(&m.pd(&p));
+        let x_eq = maglev::dynamics::equilibrium::equilibrium(m, &p, &m.info().default_inputs(&p)).unwrap();
         let rho = (h.dlambda.re * (kp - h.critical) / -h.c1.re).sqrt();
         // a quarter period after the largest component's extreme: it crosses its equilibrium value there
         let guess: Vec<f64> = (0..5).map(|i| x_eq[i] + 2.0 * (h.q[i] * C64::new(0.0, rho)).re).collect();
@@ -138,7 +138,7 @@ fn hu2020_harmonic_balance_branch_equals_shooting() {
     let b = maglev::analysis::harmonic::branch(m, &h, state, &amps, 9).unwrap();
     for pt in &b {
         let p = m.info().params_with(&[("kd", 100.0), ("kp", pt.param)]).unwrap();
-        let x_eq = m.equilibrium_point(&m.pd(&p));
+        let x_eq = maglev::dynamics::equilibrium::equilibrium(m, &p, &m.info().default_inputs(&p)).unwrap();
         let rho = (h.dlambda.re * (pt.param - h.critical) / -h.c1.re).sqrt();
         let guess: Vec<f64> = (0..5).map(|i| x_eq[i] + 2.0 * (h.q[i] * C64::new(0.0, rho)).re).collect();
         let o = shoot(m, &p, &guess, h.period, state).unwrap();
@@ -232,7 +232,7 @@ fn orbit_amplitude_is_the_solutions_not_its_samples() {
     let section = (0..5).max_by(|&a, &b| h.q[a].norm().total_cmp(&h.q[b].norm())).unwrap();
     let kp = 1700.0;
     let p = m.info().params_with(&[("kd", 100.0), ("kp", kp)]).unwrap();
-    let x_eq = m.equilibrium_point(&m.pd(&p));
+    let x_eq = maglev::dynamics::equilibrium::equilibrium(m, &p, &m.info().default_inputs(&p)).unwrap();
     let rho = (h.dlambda.re * (kp - h.critical) / -h.c1.re).sqrt();
     let guess: Vec<f64> = (0..5).map(|i| x_eq[i] + 2.0 * (h.q[i] * C64::new(0.0, rho)).re).collect();
     let o = shoot(m, &p, &guess, h.period, section).unwrap();

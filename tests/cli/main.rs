@@ -8,6 +8,7 @@ mod support;
 
 mod analyze_cli;
 mod docs;
+mod equilibrium;
 mod outputs;
 mod reproduction;
 mod user_model;

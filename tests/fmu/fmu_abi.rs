@@ -233,6 +233,54 @@ fn a_model_file_fmu_refuses_resources_that_are_not_its_model() {
     assert!(fmu.instantiate_with("restored", &fmu.guid, Some(&res)).is_ok());
 }
 
+/// A closed-form equilibrium that is exact at the defaults but not at the
+/// parameters set before initialisation: fmi2ExitInitializationMode refuses
+/// with the residual (it would otherwise start from a point that is none).
+#[test]
+fn an_fmu_refuses_to_start_from_an_equilibrium_that_is_not_one() {
+    let text = include_str!("../data/delayed_oscillator.toml")
+        .replace("-k*q(t - tau)", "-k*(q(t - tau) - a)")
+        .replace("[[delay]]", "[[parameter]]\nname = \"a\"\nvalue = 1.0\nunit = \"m\"\n\n[[parameter]]\nname = \"e\"\nvalue = 0.0\nunit = \"m\"\n\n[[delay]]")
+        .replace("values = { q = \"0\", v = \"0\" }", "values = { q = \"a + e\", v = \"0\" }");
+    let (_tmp, fmu) = build_from_text("osc", &text);
+    for (e, starts) in [(0.0, true), (1e-13, true), (1e-6, false), (0.1, false), (-2.0, false)] {
+        let i = fmu.instantiate("start");
+        assert_eq!(i.setup(), OK);
+        assert_eq!(i.enter_init(), OK);
+        assert_eq!(i.set("e", e), OK);
+        let st = i.exit_init();
+        if starts {
+            assert_eq!(st, OK, "e = {e}: {}", i.log.last());
+            assert!((i.get("q") - 1.0).abs() < 1e-12, "e = {e}: the equilibrium q = a");
+        } else {
+            assert_eq!(st, ERROR, "e = {e}");
+            let msg = i.log.last();
+            assert!(msg.contains("fmi2ExitInitializationMode") && msg.contains("is not an equilibrium"), "{msg}");
+        }
+    }
+}
+
+/// A communication step longer than the integrator can cover in one call
+/// (1e7 internal steps of at most h_max = 0.01 s here: 1e5 s) is a bad
+/// argument: fmi2Error at once, with the longest step it takes, and the
+/// instance goes on as it was. Without the bound, 1e6 s took a minute, 1e9 s
+/// hours, and 1e300 s wrapped the step budget into a fmi2Discard.
+#[test]
+fn a_communication_step_no_integration_can_follow_is_refused_at_once() {
+    let fmu = Fmu::load("delayed_pd_paper");
+    let i = fmu.instantiate("long steps");
+    i.init(&[]);
+    for h in [2e5, 1e6, 1e9, 1e300, f64::MAX] {
+        let t0 = std::time::Instant::now();
+        assert_eq!(i.step(0.0, h), ERROR, "h = {h}");
+        assert!(t0.elapsed().as_secs_f64() < 0.5, "h = {h}: {:?}", t0.elapsed());
+        let msg = i.log.last();
+        assert!(msg.contains("needs at least") && msg.contains("an interval of at most 100000 s"), "{msg}");
+    }
+    assert_eq!(i.step(0.0, 1e-3), OK, "the instance goes on: {}", i.log.last());
+    assert!(!i.terminated());
+}
+
 #[test]
 fn a_closing_gap_ends_the_step_with_discard_and_the_time() {
     // delayed_pd, paper variant, tau = 0.05 s > tau_c: the oscillation grows until the magnet reaches the guideway.
@@ -611,6 +659,7 @@ fn a_start_offset_parameter_disturbs_the_start_like_a_state_start() {
 fn a_magnet_that_falls_away_ends_the_step_with_discard() {
     let fmu = Fmu::load("beam_mode");
     let i = fmu.instantiate("falling");
+    // an input set at initialisation disturbs the equilibrium of the inputs' defaults
     i.init(&[("F_ext", 8000.0)]);
     let (traj, status) = i.run(0.0, 3.0, 1e-3, "gap");
     assert_eq!(status, DISCARD, "{}", i.log.last());

@@ -29,11 +29,15 @@ fn value(sys: &System, comp: &str, name: &str) -> Option<f64> {
 fn vectors(sys: &System, comp: &str) -> (&'static dyn Model, Vec<f64>, Vec<f64>) {
     let c = sys.component(comp).unwrap();
     let info = c.model.info();
-    let (mut p, mut u) = (info.default_params(), info.default_inputs());
+    let mut p = info.default_params();
     for (n, v) in &c.values {
         if let Some(k) = info.param_index(n) {
             p[k] = *v;
-        } else if let Some(k) = info.inputs.iter().position(|q| q.name == n) {
+        }
+    }
+    let mut u = info.default_inputs(&p);
+    for (n, v) in &c.values {
+        if let Some(k) = info.inputs.iter().position(|q| q.name == n) {
             u[k] = *v;
         }
     }
@@ -104,7 +108,8 @@ fn at_rest(sys: &System) {
         let (m, p, u) = vectors(sys, &c.name);
         let info = m.info();
         let pd = m.pd(&p);
-        let x = m.equilibrium_point(&pd);
+        // at rest at the inputs' defaults, as the FMU starts
+        let x = maglev::dynamics::equilibrium::equilibrium_pd(m, &pd, &info.default_inputs(&p)).unwrap();
         let xd = m.constant_history(&x);
         let mut f = vec![0.0; x.len()];
         m.rhs(At { t: 0.0, x: &x, xd: &xd, u: &u, pd: &pd }, &mut f);

@@ -28,7 +28,7 @@ fn random_point<M: Model>(m: &M, rng: &mut impl Rng) -> Point {
     let info = m.info();
     let p = info.default_params();
     let pd = m.pd(&p);
-    let x0 = m.equilibrium_point(&pd);
+    let x0 = maglev::dynamics::equilibrium::equilibrium_pd(m, &pd, &m.info().default_inputs(&pd)).unwrap();
     // Perturb each state by up to 5 % of its magnitude, or by a small absolute
     // amount when its equilibrium is zero (deviation coordinates).
     let scale = |v: f64, small: f64| if v.abs() > 0.0 { 0.05 * v.abs() } else { small };
@@ -268,9 +268,9 @@ fn equilibria_are_exact() {
         let info = m.info();
         assert!(info.equilibrium_exact, "{}", info.full_name());
         let pd = m.pd(&info.default_params());
-        let x = m.equilibrium_point(&pd);
+        let x = maglev::dynamics::equilibrium::equilibrium_pd(*m, &pd, &m.info().default_inputs(&pd)).unwrap();
         let xd = m.constant_history(&x);
-        let u = info.default_inputs();
+        let u = info.default_inputs(&pd);
         let mut f = vec![0.0; x.len()];
         let mut s = vec![0.0; x.len()];
         m.rhs(At { t: 0.0, x: &x, xd: &xd, u: &u, pd: &pd }, &mut f);

@@ -15,7 +15,11 @@ fn beam_mode_eigenvalues_at_kp0() {
     let m = models::find("beam_mode", None).unwrap();
     let p = m.info().params_with(&[("kp", 1690.681), ("kd", 100.0)]).unwrap();
     let pd = m.pd(&p);
-    let a = m.jacobian_x(0.0, &m.equilibrium_point(&pd), &pd);
+    let a = m.jacobian_x(
+        0.0,
+        &maglev::dynamics::equilibrium::equilibrium_pd(m, &pd, &m.info().default_inputs(&pd)).unwrap(),
+        &pd,
+    );
     let ev = spectrum::eigenvalues(&a);
     let hopf = ev.iter().find(|z| (z.im - 20.044).abs() < 0.01).expect("a pair near 20.044i");
     assert!(hopf.re.abs() < 1e-3, "real part {}", hopf.re);
@@ -45,7 +49,7 @@ fn delayed_pd_paper_quasi_polynomial() {
     let a2 = 4.0 * r / a1c;
     let a3 = 2.0 / (mm * a1c).sqrt();
     let (a1, b1, c1) = (a2 * ze + ka * g.sqrt() * a3, g.sqrt() * a3 * kp - a2 * g, kd * g.sqrt() * a3);
-    let q = spectrum::quasi_polynomial(&m.linearization_at(&p));
+    let q = spectrum::quasi_polynomial(&maglev::dynamics::equilibrium::linearization_at(m, &p).unwrap());
     assert_eq!(q.len(), 2, "{q:?}");
     let t0 = q.iter().find(|t| t.exponents == vec![0]).unwrap();
     let t1 = q.iter().find(|t| t.exponents == vec![1]).unwrap();
@@ -68,8 +72,8 @@ fn delayed_pd_physical_a1_is_halved_in_its_ze_part() {
     let paper = models::find("delayed_pd", Some("paper")).unwrap();
     let phys = models::find("delayed_pd", Some("physical")).unwrap();
     let p = paper.info().default_params();
-    let qa = spectrum::quasi_polynomial(&paper.linearization_at(&p));
-    let qb = spectrum::quasi_polynomial(&phys.linearization_at(&p));
+    let qa = spectrum::quasi_polynomial(&maglev::dynamics::equilibrium::linearization_at(paper, &p).unwrap());
+    let qb = spectrum::quasi_polynomial(&maglev::dynamics::equilibrium::linearization_at(phys, &p).unwrap());
     let a1 = |q: &[spectrum::QuasiTerm]| q.iter().find(|t| t.exponents == vec![0]).unwrap().coeffs[2];
     let get = |n: &str| p[paper.info().param_index(n).unwrap()];
     let a2 = 4.0 * get("r") / (get("N").powi(2) * get("mu0") * get("S"));
@@ -86,7 +90,7 @@ fn aero_lift_negative_stiffness() {
         let p = m.info().params_with(&[("C_L", cl)]).unwrap();
         let get = |n: &str| p[m.info().param_index(n).unwrap()];
         let fl0 = 0.5 * cl * get("rho") * get("A_v") * get("v").powi(2) / 8.0;
-        let q = spectrum::quasi_polynomial(&m.linearization_at(&p));
+        let q = spectrum::quasi_polynomial(&maglev::dynamics::equilibrium::linearization_at(m, &p).unwrap());
         let t0 = q.iter().find(|t| t.exponents == vec![0, 0]).unwrap();
         let want = -2.0 * (get("m") * get("g") + fl0) / (get("m") * get("delta0"));
         assert!(rel(t0.coeffs[0], want) < 1e-12, "C_L = {cl}: {} vs {want}", t0.coeffs[0]);

@@ -60,12 +60,15 @@ fn every_function_equals_the_compiled_code() {
                 ci.default_params().iter().map(|v| v * (1.0 + 0.1 * rng.random_range(-1.0..1.0))).collect();
             let (pd_c, pd_r) = (c.pd(&p), rt.pd(&p));
             close(&pd_c, &pd_r, &format!("{name}: derive"));
-            let x0 = c.equilibrium_point(&pd_c);
-            close(&x0, &rt.equilibrium_point(&pd_r), &format!("{name}: equilibrium"));
+            // the closed forms (checked: they solve the equations at every such point)
+            let u0 = ci.default_inputs(&p);
+            let x0 = maglev::dynamics::equilibrium::equilibrium_pd(c, &pd_c, &u0).unwrap();
+            let x0_rt = maglev::dynamics::equilibrium::equilibrium_pd(rt, &pd_r, &u0).unwrap();
+            close(&x0, &x0_rt, &format!("{name}: equilibrium"));
             let mut jitter = |v: f64| v + rng.random_range(-1.0..1.0) * if v != 0.0 { 0.05 * v.abs() } else { 1e-3 };
             let x: Vec<f64> = x0.iter().map(|&v| jitter(v)).collect();
             let xd: Vec<f64> = c.constant_history(&x0).iter().map(|&v| jitter(v)).collect();
-            let u: Vec<f64> = ci.default_inputs().iter().map(|&v| jitter(v)).collect();
+            let u: Vec<f64> = ci.default_inputs(&p).iter().map(|&v| jitter(v)).collect();
             let t = rng.random_range(0.0..1.0);
             type F = fn(&dyn Model, At, &mut [f64]);
             let fns: [(&str, usize, F); 10] = [
@@ -151,5 +154,80 @@ fn the_same_hopf_points() {
         );
         assert!((a.omega - b.omega).abs() <= 1e-12 * a.omega, "{file}");
         assert!((a.c1 - b.c1).norm() <= 1e-9 * a.c1.norm(), "{file}: c1 {} vs {}", a.c1, b.c1);
+    }
+}
+
+/// Every closed-form equilibrium of the project's model files solves its
+/// equations wherever it is used: at 300 random points with every parameter
+/// within 10 % of its default (within its range) and the default inputs,
+/// the residual is at rounding level (`equilibrium_pd` refuses above 1e-9 of
+/// the terms).
+#[test]
+fn every_closed_form_equilibrium_holds_at_every_parameter() {
+    let mut rng = rand::rngs::StdRng::seed_from_u64(24);
+    for m in models::ALL.iter().copied().filter(|m| m.info().equilibrium_exact) {
+        let info = m.info();
+        for _ in 0..300 {
+            let p: Vec<f64> = info
+                .params
+                .iter()
+                .map(|q| {
+                    let v = q.value * (1.0 + 0.1 * rng.random_range(-1.0..1.0));
+                    let (lo, hi) = q.bounds();
+                    v.clamp(lo, hi)
+                })
+                .collect();
+            let pd = m.pd(&p);
+            if let Err(e) = maglev::dynamics::equilibrium::equilibrium_pd(m, &pd, &info.default_inputs(&pd)) {
+                panic!("{e}\n  p = {p:?}");
+            }
+        }
+    }
+}
+
+/// beam_mode's closed form holds under any load and track position (the
+/// vehicle starts its magnets at rest under their share of the body): at 200
+/// random F_ext0 = F_ext in [0, 10 kN] and z_h in [-1, 1] mm the residual is
+/// at rounding level, and at F_ext = F_ext0, z_h = 0 it is Hu et al. 2020,
+/// eq. (12): delta = delta0, i = I0.
+#[test]
+fn beam_modes_closed_form_holds_under_any_load() {
+    let m = models::find("beam_mode", None).unwrap();
+    let info = m.info();
+    let mut rng = rand::rngs::StdRng::seed_from_u64(12);
+    let (kf0, kf, kz) = (
+        info.param_index("F_ext0").unwrap(),
+        info.inputs.iter().position(|i| i.name == "F_ext").unwrap(),
+        info.inputs.iter().position(|i| i.name == "z_h").unwrap(),
+    );
+    for _ in 0..200 {
+        let mut p = info.default_params();
+        let mut u = info.default_inputs(&p);
+        let load = rng.random_range(0.0..1e4);
+        p[kf0] = load;
+        u[kf] = load;
+        u[kz] = rng.random_range(-1e-3..1e-3);
+        let pd = m.pd(&p);
+        let mut x = vec![0.0; info.n_states()];
+        m.equilibrium(&pd, &u, &mut x);
+        let xd = m.constant_history(&x);
+        let (mut f, mut scale) = (vec![0.0; x.len()], vec![0.0; x.len()]);
+        m.rhs(At { t: 0.0, x: &x, xd: &xd, u: &u, pd: &pd }, &mut f);
+        m.rhs_scale(At { t: 0.0, x: &x, xd: &xd, u: &u, pd: &pd }, &mut scale);
+        for k in 0..x.len() {
+            assert!(
+                f[k].abs() <= 1e-12 * scale[k],
+                "F = {load} N, z_h = {}: der({}) = {}",
+                u[kz],
+                info.states[k].name,
+                f[k]
+            );
+        }
+        u[kz] = 0.0;
+        m.equilibrium(&pd, &u, &mut x);
+        let d = |n: &str| pd[info.derived(n).or_else(|_| info.param(n)).unwrap()];
+        let (delta, i) = (x[info.state_index("delta").unwrap()], x[info.state_index("i").unwrap()]);
+        assert!((delta - d("delta0")).abs() <= 1e-12 * d("delta0"), "{delta}");
+        assert!((i - d("I0")).abs() <= 1e-12 * d("I0"), "{i} vs I0 {}", d("I0"));
     }
 }

@@ -21,7 +21,7 @@ pub mod aero_lift {
     impl AeroLiftPaper {
         /// Names, units, defaults and sparsity patterns.
         pub const INFO: ModelInfo = ModelInfo {
-            guid: "{a7c900b7-2e30-8d16-2e0a-1df95eba2f32}",
+            guid: "{32594fb5-f0cf-5a79-637f-d98fc0e9256f}",
             name: "aero_lift",
             variant: "paper",
             type_name: "AeroLiftPaper",
@@ -329,6 +329,7 @@ pub mod aero_lift {
                     unit: "N",
                     description: "external unsteady aerodynamic lift on the magnet, added to H sin(2 pi f t)",
                     default: 0.0,
+                    default_param: None,
                 },
             ],
             outputs: &[
@@ -937,7 +938,7 @@ pub mod aero_lift {
     impl AeroLiftFull {
         /// Names, units, defaults and sparsity patterns.
         pub const INFO: ModelInfo = ModelInfo {
-            guid: "{40153683-1cca-0b69-4a8d-a95b877545d6}",
+            guid: "{0ebff532-d57b-c97d-8344-23eecd4e3411}",
             name: "aero_lift",
             variant: "full",
             type_name: "AeroLiftFull",
@@ -1245,6 +1246,7 @@ pub mod aero_lift {
                     unit: "N",
                     description: "external unsteady aerodynamic lift on the magnet, added to H sin(2 pi f t)",
                     default: 0.0,
+                    default_param: None,
                 },
             ],
             outputs: &[

@@ -22,7 +22,7 @@ pub mod beam_mode {
     impl BeamMode {
         /// Names, units, defaults and sparsity patterns.
         pub const INFO: ModelInfo = ModelInfo {
-            guid: "{cc1181aa-4638-bc48-c23c-49b4172655bc}",
+            guid: "{5a92405a-8e56-dd25-553b-7803daef4af4}",
             name: "beam_mode",
             variant: "",
             type_name: "BeamMode",
@@ -250,18 +250,21 @@ pub mod beam_mode {
                     unit: "m",
                     description: "track irregularity at the magnet (rail surface displacement, downwards): the air gap is delta - z_h",
                     default: 0.0,
+                    default_param: None,
                 },
                 InputInfo {
                     name: "dz_h",
                     unit: "m/s",
                     description: "rate of the track irregularity",
                     default: 0.0,
+                    default_param: None,
                 },
                 InputInfo {
                     name: "F_ext",
                     unit: "N",
-                    description: "external force on the magnet, downwards (secondary suspension of the vehicle)",
+                    description: "external force on the magnet, downwards (secondary suspension of the vehicle); at the equilibrium the static load F_ext0",
                     default: 0.0,
+                    default_param: Some(12),
                 },
             ],
             outputs: &[
@@ -498,18 +501,26 @@ pub mod beam_mode {
         /// The equilibrium in closed form.
         #[allow(unused_variables)]
         pub fn equilibrium_t<T: Scalar>(pd_: &[T], u_: &[T], x_: &mut [T]) {
+            let z_h = u_[0];
+            let F_ext = u_[2];
             let m = pd_[1];
+            let R = pd_[2];
             let delta0 = pd_[4];
             let omega1 = pd_[7];
             let g = pd_[9];
-            let F_ext0 = pd_[12];
+            let kp = pd_[10];
+            let k = pd_[14];
             let phi1sq = pd_[15];
-            let I0 = pd_[16];
-            x_[0] = delta0 + (m * g + F_ext0) * phi1sq / omega1.powi(2);
+            let u0 = pd_[17];
+            let _0 = m * g + F_ext;
+            let _1 = (_0 / k).sqrt();
+            let _2 = (delta0 * kp - u0) / (kp - R * _1);
+            let _3 = z_h + _2;
+            x_[0] = _3 + phi1sq * _0 / omega1.powi(2);
             x_[1] = T::cst(0.0);
-            x_[2] = delta0;
+            x_[2] = _3;
             x_[3] = T::cst(0.0);
-            x_[4] = I0;
+            x_[4] = _1 * _2;
         }
         /// The bilinear form `B(a, b)_i = sum_jk d2f_i/dv_j dv_k a_j b_k` at the point `(x_, xd_)`,
         /// over the stacked argument `v = [x, x(t - tau_1), ...]`.

@@ -21,7 +21,7 @@ pub mod car_body {
     impl CarBody {
         /// Names, units, defaults and sparsity patterns.
         pub const INFO: ModelInfo = ModelInfo {
-            guid: "{156cee18-6073-22e1-3da5-2d74fedcf7ab}",
+            guid: "{80e77d0b-c503-d607-e5dd-82b2e21b1d25}",
             name: "car_body",
             variant: "",
             type_name: "CarBody",
@@ -176,6 +176,18 @@ pub mod car_body {
             ],
             derived: &[
                 QuantityInfo {
+                    name: "S1",
+                    symbol: "S1",
+                    unit: "m",
+                    description: "sum of the points' positions (0 for points symmetric about the centre of mass)",
+                },
+                QuantityInfo {
+                    name: "S2",
+                    symbol: "S2",
+                    unit: "m2",
+                    description: "sum of the squares of the points' positions",
+                },
+                QuantityInfo {
                     name: "W4",
                     symbol: "W4",
                     unit: "N",
@@ -212,50 +224,58 @@ pub mod car_body {
                 InputInfo {
                     name: "z_m1",
                     unit: "m",
-                    description: "position of magnet 1, downwards",
+                    description: "position of magnet 1, downwards (at rest: its reference position)",
                     default: 0.0,
+                    default_param: Some(8),
                 },
                 InputInfo {
                     name: "dz_m1",
                     unit: "m/s",
                     description: "velocity of magnet 1",
                     default: 0.0,
+                    default_param: None,
                 },
                 InputInfo {
                     name: "z_m2",
                     unit: "m",
-                    description: "position of magnet 2, downwards",
+                    description: "position of magnet 2, downwards (at rest: its reference position)",
                     default: 0.0,
+                    default_param: Some(9),
                 },
                 InputInfo {
                     name: "dz_m2",
                     unit: "m/s",
                     description: "velocity of magnet 2",
                     default: 0.0,
+                    default_param: None,
                 },
                 InputInfo {
                     name: "z_m3",
                     unit: "m",
-                    description: "position of magnet 3, downwards",
+                    description: "position of magnet 3, downwards (at rest: its reference position)",
                     default: 0.0,
+                    default_param: Some(10),
                 },
                 InputInfo {
                     name: "dz_m3",
                     unit: "m/s",
                     description: "velocity of magnet 3",
                     default: 0.0,
+                    default_param: None,
                 },
                 InputInfo {
                     name: "z_m4",
                     unit: "m",
-                    description: "position of magnet 4, downwards",
+                    description: "position of magnet 4, downwards (at rest: its reference position)",
                     default: 0.0,
+                    default_param: Some(11),
                 },
                 InputInfo {
                     name: "dz_m4",
                     unit: "m/s",
                     description: "velocity of magnet 4",
                     default: 0.0,
+                    default_param: None,
                 },
             ],
             outputs: &[
@@ -367,14 +387,22 @@ pub mod car_body {
         /// Number of parameters (delays included).
         pub const N_PARAMS: usize = 13;
         /// Number of derived constants.
-        pub const N_DERIVED: usize = 1;
+        pub const N_DERIVED: usize = 3;
         /// Fills `pd_` with the parameters followed by the derived constants:
+        /// - `S1` [m] sum of the points' positions (0 for points symmetric about the centre of mass)
+        /// - `S2` [m2] sum of the squares of the points' positions
         /// - `W4` [N] static force of each suspension: a quarter of the body's weight
         pub fn derive_t<T: Scalar>(p_: &[T], pd_: &mut [T]) {
             pd_[..13].copy_from_slice(&p_[..13]);
             let M = p_[0];
+            let x1 = p_[4];
+            let x2 = p_[5];
+            let x3 = p_[6];
+            let x4 = p_[7];
             let g = p_[12];
-            pd_[13] = T::cst(0.25) * M * g;
+            pd_[13] = x1 + x2 + x3 + x4;
+            pd_[14] = x1.powi(2) + x2.powi(2) + x3.powi(2) + x4.powi(2);
+            pd_[15] = T::cst(0.25) * M * g;
         }
         /// Right-hand side `dx_ = f(t_, x_, xd_, u_, pd_)`:
         /// - `der(z_c) = dz_c`
@@ -417,7 +445,7 @@ pub mod car_body {
             let z_ref3 = pd_[10];
             let z_ref4 = pd_[11];
             let g = pd_[12];
-            let W4 = pd_[13];
+            let W4 = pd_[15];
             let _0 = -dz_m4;
             let _1 = -dz_m3;
             let _2 = -dz_m2;
@@ -481,7 +509,7 @@ pub mod car_body {
             let z_ref2 = pd_[9];
             let z_ref3 = pd_[10];
             let z_ref4 = pd_[11];
-            let W4 = pd_[13];
+            let W4 = pd_[15];
             y_[0] = W4 + k_s * (-(z_m1 - z_ref1) + z_c + x1 * theta)
                 + c_s * (-dz_m1 + dz_c + x1 * dtheta);
             y_[1] = W4 + k_s * (-(z_m2 - z_ref2) + z_c + x2 * theta)
@@ -494,9 +522,32 @@ pub mod car_body {
         /// The equilibrium in closed form.
         #[allow(unused_variables)]
         pub fn equilibrium_t<T: Scalar>(pd_: &[T], u_: &[T], x_: &mut [T]) {
-            x_[0] = T::cst(0.0);
+            let z_m1 = u_[0];
+            let z_m2 = u_[2];
+            let z_m3 = u_[4];
+            let z_m4 = u_[6];
+            let k_s = pd_[2];
+            let x1 = pd_[4];
+            let x2 = pd_[5];
+            let x3 = pd_[6];
+            let x4 = pd_[7];
+            let z_ref1 = pd_[8];
+            let z_ref2 = pd_[9];
+            let z_ref3 = pd_[10];
+            let z_ref4 = pd_[11];
+            let S1 = pd_[13];
+            let S2 = pd_[14];
+            let W4 = pd_[15];
+            let _0 = z_m4 - z_ref4;
+            let _1 = z_m3 - z_ref3;
+            let _2 = z_m2 - z_ref2;
+            let _3 = z_m1 - z_ref1;
+            let _4 = x1 * _3 + x2 * _2 + x3 * _1 + x4 * _0 - W4 * S1 / k_s;
+            let _5 = _0 + _1 + _3 + _2;
+            let _6 = T::cst(1.0) / (T::cst(4.0) * S2 - S1.powi(2));
+            x_[0] = _6 * (_5 * S2 - S1 * _4);
             x_[1] = T::cst(0.0);
-            x_[2] = T::cst(0.0);
+            x_[2] = (T::cst(4.0) * _4 - S1 * _5) * _6;
             x_[3] = T::cst(0.0);
         }
         /// The bilinear form `B(a, b)_i = sum_jk d2f_i/dv_j dv_k a_j b_k` at the point `(x_, xd_)`,
@@ -568,10 +619,10 @@ pub mod car_body {
             let x4 = pd_[7];
             let _0 = 1.0 / M;
             let _1 = x1 + x2 + x3 + x4;
-            let _2 = k_s * x4;
-            let _3 = k_s * x3;
-            let _4 = k_s * x2;
-            let _5 = k_s * x1;
+            let _2 = x4 * k_s;
+            let _3 = x3 * k_s;
+            let _4 = x2 * k_s;
+            let _5 = x1 * k_s;
             let _6 = 1.0 / J;
             let _7 = x4 * c_s;
             let _8 = x3 * c_s;
@@ -580,7 +631,7 @@ pub mod car_body {
             out_[0] = 1.0;
             out_[1] = -_0 * 4.0 * k_s;
             out_[2] = -_0 * 4.0 * c_s;
-            out_[3] = -_0 * k_s * _1;
+            out_[3] = -_0 * _1 * k_s;
             out_[4] = -_0 * _1 * c_s;
             out_[5] = 1.0;
             out_[6] = -_6 * (_5 + _4 + _3 + _2);
@@ -612,13 +663,13 @@ pub mod car_body {
             out_[5] = _2;
             out_[6] = _1;
             out_[7] = _2;
-            out_[8] = _3 * k_s * x1;
+            out_[8] = _3 * x1 * k_s;
             out_[9] = _3 * x1 * c_s;
-            out_[10] = _3 * k_s * x2;
+            out_[10] = _3 * x2 * k_s;
             out_[11] = _3 * x2 * c_s;
-            out_[12] = _3 * k_s * x3;
+            out_[12] = _3 * x3 * k_s;
             out_[13] = _3 * x3 * c_s;
-            out_[14] = _3 * k_s * x4;
+            out_[14] = _3 * x4 * k_s;
             out_[15] = _3 * x4 * c_s;
         }
         /// Nonzeros of df/dp (through the derived constants) in the order of `INFO.jac_p_pattern`.
@@ -650,7 +701,7 @@ pub mod car_body {
             let z_ref3 = pd_[10];
             let z_ref4 = pd_[11];
             let g = pd_[12];
-            let W4 = pd_[13];
+            let W4 = pd_[15];
             let _0 = -dz_m4;
             let _1 = -dz_m3;
             let _2 = -dz_m2;
@@ -700,10 +751,10 @@ pub mod car_body {
             out_[16] = -_16 * (_25 + x2 * _12);
             out_[17] = -_16 * (_22 + x3 * _12);
             out_[18] = -_16 * (_19 + x4 * _12);
-            out_[19] = -_16 * k_s * x1;
-            out_[20] = -_16 * k_s * x2;
-            out_[21] = -_16 * k_s * x3;
-            out_[22] = -_16 * k_s * x4;
+            out_[19] = -_16 * x1 * k_s;
+            out_[20] = -_16 * x2 * k_s;
+            out_[21] = -_16 * x3 * k_s;
+            out_[22] = -_16 * x4 * k_s;
             out_[23] = -_16 * (x1 * _29 + x2 * _29 + x3 * _29 + x4 * _29);
         }
         /// Nonzeros of dy/du (outputs by inputs) in the order of `INFO.jac_yu_pattern`.
@@ -767,7 +818,7 @@ pub mod car_body {
             let z_ref3 = pd_[10];
             let z_ref4 = pd_[11];
             let g = pd_[12];
-            let W4 = pd_[13];
+            let W4 = pd_[15];
             let _0 = dz_c.abs();
             let _1 = dz_m4.abs();
             let _2 = dz_m3.abs();

@@ -21,7 +21,7 @@ pub mod cascade_pid {
     impl CascadePid {
         /// Names, units, defaults and sparsity patterns.
         pub const INFO: ModelInfo = ModelInfo {
-            guid: "{c9144c40-d83d-450e-9d13-f2c1e89a66e2}",
+            guid: "{d794971c-c39a-c1a9-c926-47bce74b9f02}",
             name: "cascade_pid",
             variant: "",
             type_name: "CascadePid",
@@ -203,18 +203,21 @@ pub mod cascade_pid {
                     unit: "m",
                     description: "track irregularity (rail displacement, downwards): the air gap is z - z_h",
                     default: 0.0,
+                    default_param: None,
                 },
                 InputInfo {
                     name: "dz_h",
                     unit: "m/s",
                     description: "rate of the track irregularity",
                     default: 0.0,
+                    default_param: None,
                 },
                 InputInfo {
                     name: "F_ext",
                     unit: "N",
-                    description: "external force on the magnet, downwards (secondary suspension of the vehicle)",
+                    description: "external force on the magnet, downwards (secondary suspension of the vehicle); at the equilibrium the static load F_ext0",
                     default: 0.0,
+                    default_param: Some(11),
                 },
             ],
             outputs: &[

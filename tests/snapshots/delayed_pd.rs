@@ -22,7 +22,7 @@ pub mod delayed_pd {
     impl DelayedPdPaper {
         /// Names, units, defaults and sparsity patterns.
         pub const INFO: ModelInfo = ModelInfo {
-            guid: "{b64fd367-97b9-ee66-cf38-65de6ab3f4e1}",
+            guid: "{a825ac78-c643-795c-80cd-8d9d244d1276}",
             name: "delayed_pd",
             variant: "paper",
             type_name: "DelayedPdPaper",
@@ -222,6 +222,7 @@ pub mod delayed_pd {
                     unit: "m",
                     description: "guideway displacement at the magnet (track irregularity, downwards), eq. (3)",
                     default: 0.0,
+                    default_param: None,
                 },
             ],
             outputs: &[
@@ -747,7 +748,7 @@ pub mod delayed_pd {
     impl DelayedPdPhysical {
         /// Names, units, defaults and sparsity patterns.
         pub const INFO: ModelInfo = ModelInfo {
-            guid: "{f937a1d2-a72a-915a-de0e-ac240cac08b1}",
+            guid: "{edafb09f-a81f-de5c-1c27-4b57559082d2}",
             name: "delayed_pd",
             variant: "physical",
             type_name: "DelayedPdPhysical",
@@ -947,6 +948,7 @@ pub mod delayed_pd {
                     unit: "m",
                     description: "guideway displacement at the magnet (track irregularity, downwards), eq. (3)",
                     default: 0.0,
+                    default_param: None,
                 },
             ],
             outputs: &[

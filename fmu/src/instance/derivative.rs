@@ -51,7 +51,7 @@ impl Instance {
                 (x, xd, sim.time_origin() + sim.time())
             }
             _ => {
-                let x = self.initial_state();
+                let x = self.initial_state().map_err(|e| error(format!("fmi2GetDirectionalDerivative: {e}")))?;
                 let xd = self.model.constant_history(&x);
                 (x, xd, self.t_start)
             }

@@ -6,6 +6,7 @@ mod derivative;
 mod state;
 
 use maglev::dynamics::dde::{Method, Options, SimError, Simulator};
+use maglev::dynamics::equilibrium::{equilibrium_pd, EquilibriumError};
 use maglev::dynamics::model::{At, Model};
 use maglev::dynamics::number::shown;
 use maglev::fmi::{Layout, LogCategory, Role, SolverVar, METHOD_NAME, VR_METHOD};
@@ -90,11 +91,25 @@ fn solver_index(s: SolverVar) -> usize {
     SolverVar::ALL.iter().position(|&x| x == s).expect("every solver variable is listed")
 }
 
+/// The integrator settings of the solver variables and `solver.method`.
+fn options_of(solver: &[f64], method: i32) -> Options {
+    let g = |s| solver[solver_index(s)];
+    let method = if method == 1 { Method::Rk4 { step: g(SolverVar::Rk4Step) } } else { Method::Dopri5 };
+    Options { method, rtol: g(SolverVar::Rtol), atol: g(SolverVar::Atol), h_max: g(SolverVar::HMax) }
+}
+
 impl Instance {
     pub fn new(model: &'static dyn Model) -> Self {
         let info = model.info();
         let p = info.default_params();
-        let x_start = model.equilibrium_point(&model.pd(&p));
+        // the start values before initialisation: the equilibrium (which `maglev fmu build` checked
+        // at these defaults), else the model file's values; exit_initialization checks it again
+        let (pd, u) = (model.pd(&p), info.default_inputs(&p));
+        let x_start = equilibrium_pd(model, &pd, &u).unwrap_or_else(|_| {
+            let mut x = vec![0.0; info.n_states()];
+            model.equilibrium(&pd, &u, &mut x);
+            x
+        });
         Instance {
             model,
             layout: Layout::new(model),
@@ -105,7 +120,7 @@ impl Instance {
             p,
             solver: SolverVar::ALL.map(|s| s.default_value()),
             method: 0,
-            u: info.default_inputs(),
+            u,
             t_start: 0.0,
             t_stop: None,
             sim: None,
@@ -152,21 +167,26 @@ impl Instance {
     }
 
     fn options(&self) -> Options {
-        let g = |s| self.solver[solver_index(s)];
-        let method = if self.method == 1 { Method::Rk4 { step: g(SolverVar::Rk4Step) } } else { Method::Dopri5 };
-        Options { method, rtol: g(SolverVar::Rtol), atol: g(SolverVar::Atol), h_max: g(SolverVar::HMax) }
+        options_of(&self.solver, self.method)
     }
 
     /// The initial state: set values, else the equilibrium of the current
     /// parameters, plus the start offsets.
-    fn initial_state(&self) -> Vec<f64> {
-        let eq = self.model.equilibrium_point(&self.model.pd(&self.p));
-        (0..eq.len()).map(|i| if self.x_set[i] { self.x_start[i] } else { eq[i] } + self.x_offset[i]).collect()
+    fn initial_state(&self) -> Result<Vec<f64>, EquilibriumError> {
+        // the equilibrium of the parameters as set, at the inputs' defaults (inputs set
+        // otherwise disturb it from the start), unless every state is given
+        let eq = if self.x_set.iter().all(|&s| s) {
+            self.x_start.clone()
+        } else {
+            let u = self.model.info().default_inputs(&self.p);
+            equilibrium_pd(self.model, &self.model.pd(&self.p), &u)?
+        };
+        Ok((0..eq.len()).map(|i| if self.x_set[i] { self.x_start[i] } else { eq[i] } + self.x_offset[i]).collect())
     }
 
     pub fn exit_initialization(&mut self) -> Outcome {
         self.require(&[Phase::Initialization], "fmi2ExitInitializationMode")?;
-        let x0 = self.initial_state();
+        let x0 = self.initial_state().map_err(|e| error(format!("fmi2ExitInitializationMode: {e}")))?;
         // the integrator runs in time since the start (see Simulator::with_time_origin)
         let mut sim = Simulator::new(self.model, &self.p, &x0, 0.0, self.options())
             .map_err(|e| error(format!("fmi2ExitInitializationMode: {e}")))?
@@ -206,17 +226,17 @@ impl Instance {
     }
 
     /// The current state and delayed states for evaluating outputs.
-    fn current_outputs(&mut self) -> (Vec<f64>, Vec<f64>) {
+    fn current_outputs(&mut self) -> Result<(Vec<f64>, Vec<f64>), Message> {
         match &mut self.sim {
-            Some(sim) if self.phase != Phase::Initialization => (sim.state().to_vec(), sim.outputs()),
+            Some(sim) if self.phase != Phase::Initialization => Ok((sim.state().to_vec(), sim.outputs())),
             _ => {
-                let x = self.initial_state();
+                let x = self.initial_state().map_err(|e| error(format!("fmi2GetReal: {e}")))?;
                 let info = self.model.info();
                 let xd = self.model.constant_history(&x);
                 let mut y = vec![0.0; info.outputs.len()];
                 let pd = self.model.pd(&self.p);
                 self.model.outputs(At { t: self.t_start, x: &x, xd: &xd, u: &self.u, pd: &pd }, &mut y);
-                (x, y)
+                Ok((x, y))
             }
         }
     }
@@ -228,7 +248,7 @@ impl Instance {
         )?;
         let roles: Vec<Role> = vrs.iter().map(|&v| self.role(v)).collect::<Result<_, _>>()?;
         let need_y = roles.iter().any(|r| matches!(r, Role::State(_) | Role::Output(_)));
-        let (x, y) = if need_y { self.current_outputs() } else { (vec![], vec![]) };
+        let (x, y) = if need_y { self.current_outputs()? } else { (vec![], vec![]) };
         for (o, r) in out.iter_mut().zip(&roles) {
             *o = match *r {
                 Role::Param(k) => self.p[k],
@@ -404,6 +424,10 @@ impl Instance {
         let Some(sim) = self.sim.as_mut() else {
             return Err(error("fmi2DoStep: the instance has no simulation (a restored state without one?)"));
         };
+        // a step no integration can follow is a bad argument: refused, the instance as it was
+        if let Err(e) = sim.check_interval(sim.time() + h) {
+            return Err(error(format!("fmi2DoStep: communicationStepSize = {h} s: {e}; take shorter steps")));
+        }
         match sim.advance(sim.time() + h) {
             Ok(()) => {
                 self.last_step_status = Status::Ok;

@@ -132,6 +132,7 @@ fn model_info(r: &Resolved, d: &Derivs, ty: &str) -> Vec<(&'static str, Value)> 
                     ("unit", Value::str(&q.unit)),
                     ("description", Value::str(&q.description)),
                     ("default", Value::F64(q.default)),
+                    ("default_param", Value::OptUsize(q.default_param)),
                 ],
             )
         })

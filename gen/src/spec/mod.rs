@@ -51,7 +51,10 @@ pub struct Input {
     pub name: String,
     pub unit: String,
     pub description: String,
+    /// The default value (of the parameter below, at its default, where one is named).
     pub default: f64,
+    /// The parameter whose value the default takes, if one is named.
+    pub default_param: Option<usize>,
 }
 
 /// A model with one variant applied, all names resolved and all expressions
@@ -482,6 +485,41 @@ fn resolve_variant(loc: &Locator, spec: &FileSpec, variant: Option<&VariantSpec>
         }
     };
 
+    // ---- inputs: a default is a number or a parameter's name
+    let mut inputs = Vec::new();
+    for i in &spec.input {
+        let (default, default_param) = match i.default.as_ref().map(|d| (d.get_ref(), d.span().start)) {
+            None => (0.0, None),
+            Some((schema::InputDefault::Number(v), at)) => {
+                if !v.is_finite() {
+                    return Err(
+                        loc.err(at, ErrorKind::NonFiniteValue(format!("input {} default = {v}", i.name.get_ref())))
+                    );
+                }
+                (*v, None)
+            }
+            Some((schema::InputDefault::Parameter(name), at)) => match params.iter().position(|p| &p.name == name) {
+                Some(k) if !params[k].is_delay => (params[k].value, Some(k)),
+                _ => {
+                    return Err(loc.err(
+                        at,
+                        ErrorKind::Range(format!(
+                            "input {}: default `{name}` is neither a number nor a parameter",
+                            i.name.get_ref()
+                        )),
+                    ))
+                }
+            },
+        };
+        inputs.push(Input {
+            name: i.name.get_ref().clone(),
+            unit: i.unit.clone(),
+            description: i.description.clone(),
+            default,
+            default_param,
+        });
+    }
+
     let base_variant = spec.model.base_variant.clone();
     let (variant_name, variant_description) = match variant {
         Some(v) => (Some(v.name.get_ref().clone()), v.description.clone()),
@@ -510,16 +548,7 @@ fn resolve_variant(loc: &Locator, spec: &FileSpec, variant: Option<&VariantSpec>
                 symbol: s.symbol.clone().unwrap_or_else(|| s.name.get_ref().clone()),
             })
             .collect(),
-        inputs: spec
-            .input
-            .iter()
-            .map(|i| Input {
-                name: i.name.get_ref().clone(),
-                unit: i.unit.clone(),
-                description: i.description.clone(),
-                default: i.default,
-            })
-            .collect(),
+        inputs,
         outputs: spec
             .output
             .iter()

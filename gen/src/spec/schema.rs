@@ -88,12 +88,20 @@ pub(super) struct StateSpec {
 }
 
 #[derive(Deserialize, Clone)]
+#[serde(untagged)]
+pub(super) enum InputDefault {
+    Number(f64),
+    Parameter(String),
+}
+
+#[derive(Deserialize, Clone)]
 #[serde(deny_unknown_fields)]
 pub(super) struct InputSpec {
     pub(super) name: S<String>,
     pub(super) unit: String,
-    #[serde(default)]
-    pub(super) default: f64,
+    /// The value at the equilibrium: a number, or the name of a parameter
+    /// whose value it takes (a load the equilibrium is designed for).
+    pub(super) default: Option<S<InputDefault>>,
     #[serde(default)]
     pub(super) description: String,
 }

@@ -63,7 +63,7 @@ pub(super) fn margin(model: &dyn Model, p: &[f64], r: &Response) -> Option<(f64,
         return None;
     }
     let pd = model.pd(p);
-    let u = info.default_inputs();
+    let u = info.default_inputs(p);
     let taus: Vec<f64> = info.delays.iter().map(|&i| p[i]).collect();
     let samples = (16 * r.harmonics).max(256);
     let period = r.period();
@@ -92,7 +92,7 @@ pub(super) fn margin_at(model: &dyn Model, p: &[f64], x: &[f64]) -> Option<(f64,
     }
     let xd: Vec<f64> = info.delays.iter().flat_map(|_| x.iter().copied()).collect();
     let mut out = vec![0.0; info.constraints.len()];
-    model.constraints(At { t: 0.0, x, xd: &xd, u: &info.default_inputs(), pd: &model.pd(p) }, &mut out);
+    model.constraints(At { t: 0.0, x, xd: &xd, u: &info.default_inputs(p), pd: &model.pd(p) }, &mut out);
     out.iter().copied().enumerate().map(|(k, v)| (v, k)).min_by(|a, b| a.0.total_cmp(&b.0))
 }
 

@@ -181,7 +181,7 @@ impl<'a> PeriodicSystem<'a> {
         let n = info.n_states();
         let delays: Vec<f64> = info.delays.iter().map(|&i| p[i]).collect();
         let pd = model.pd(p);
-        let u = info.default_inputs();
+        let u = info.default_inputs(p);
         let taus = delays.clone();
         PeriodicSystem::new(period, delays, n, move |t| {
             let xt = x(t);

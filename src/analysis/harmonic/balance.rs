@@ -140,7 +140,7 @@ impl<'m> Balance<'m> {
         let nb = self.nb();
         let m = self.thetas.len();
         let pd = self.model.pd(p);
-        let u = info.default_inputs();
+        let u = info.default_inputs(p);
         let phis: Vec<f64> = info.delays.iter().map(|&i| omega * p[i]).collect();
         let unknowns = ns * nb;
         let mut r = DVector::<f64>::zeros(unknowns);

@@ -137,7 +137,7 @@ mod tests {
             let m = models::find(name, variant).unwrap();
             let info = m.info();
             let p = info.default_params();
-            let x0 = m.equilibrium_point(&m.pd(&p));
+            let x0 = crate::dynamics::equilibrium::equilibrium(m, &p, &info.default_inputs(&p)).unwrap();
             let n = 5;
             let bal = Balance::new(m, n);
             let nb = bal.nb();

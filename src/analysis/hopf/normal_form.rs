@@ -7,8 +7,8 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::HopfError;
-use crate::analysis::equilibrium::equilibrium;
 use crate::analysis::spectrum::Linearization;
+use crate::dynamics::equilibrium::equilibrium;
 use crate::dynamics::model::{At, Model, C64};
 
 /// `Q = [v, v e^{-lambda tau_1}, ...]`: a vector on the stacked argument for
@@ -35,9 +35,9 @@ pub fn cubic_coefficient(
     let info = model.info();
     let n = info.n_states();
     let pd = model.pd(params);
-    let x = equilibrium(model, params, &info.default_inputs())?;
+    let x = equilibrium(model, params, &info.default_inputs(params))?;
     let xd = model.constant_history(&x);
-    let u = info.default_inputs();
+    let u = info.default_inputs(params);
     let iw = C64::new(0.0, omega);
     let qq = stacked(q, iw, &lin.delays);
     let qb: Vec<C64> = qq.iter().map(|z| z.conj()).collect();

@@ -109,13 +109,13 @@ impl Linearization {
     pub fn of(
         model: &dyn crate::dynamics::model::Model,
         p: &[f64],
-    ) -> Result<Self, crate::analysis::equilibrium::EquilibriumError> {
+    ) -> Result<Self, crate::dynamics::equilibrium::EquilibriumError> {
         let info = model.info();
-        let x = crate::analysis::equilibrium::equilibrium(model, p, &info.default_inputs())?;
+        let x = crate::dynamics::equilibrium::equilibrium(model, p, &info.default_inputs(p))?;
         let pd = model.pd(p);
         let a = model.linearization(&x, &pd);
         if a.iter().any(|m| m.iter().any(|v| !v.is_finite())) {
-            return Err(crate::analysis::equilibrium::EquilibriumError::NonFinite { model: info.full_name() });
+            return Err(crate::dynamics::equilibrium::EquilibriumError::NonFinite { model: info.full_name() });
         }
         Ok(Linearization { a, delays: info.delays.iter().map(|&i| p[i]).collect() })
     }

@@ -1,0 +1,161 @@
+//! Equilibria: the model file's closed form, checked, or Newton's method
+//! on the generated residual `f(x, x, ..., x, u, p) = 0` with the generated
+//! Jacobian `A_0 + sum_k A_k`. Every entry that needs an equilibrium (a
+//! simulation's start, an FMU's start values and initialisation, every
+//! analysis, the vehicle builder) takes it from here, so a closed form that
+//! does not solve the equations, or a Newton solve that does not converge,
+//! is refused with its residual wherever it would be used.
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::dynamics::model::{At, Model};
+
+/// Why no equilibrium was found.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum EquilibriumError {
+    #[error(
+        "{model}: Newton found no equilibrium near the guess (residual {residual:.3e} after {iterations} iterations)"
+    )]
+    NoConvergence { model: String, residual: f64, iterations: usize },
+    #[error("{model}: the Jacobian is singular at the equilibrium guess")]
+    Singular { model: String },
+    #[error("{model}: the residual is not finite at the guess")]
+    NonFinite { model: String },
+    #[error(
+        "{model}: the [equilibrium] given in closed form is not an equilibrium: the equation of `{state}` has residual {residual:.3e} relative to its terms (at most {CLOSED_FORM_TOLERANCE:e}); correct it, or set `newton = true` to take it as a guess"
+    )]
+    NotAnEquilibrium { model: String, state: String, residual: f64 },
+}
+
+/// The largest residual, relative to the terms of each equation, that a
+/// closed-form equilibrium may leave: rounding in a long expression, well
+/// below any error of a formula (Newton polishes what lies above 1e-12).
+pub const CLOSED_FORM_TOLERANCE: f64 = 1e-9;
+
+/// The equilibrium for parameters `p` and inputs `u`: at the inputs'
+/// defaults, the model's closed form when its residual is at most
+/// [`CLOSED_FORM_TOLERANCE`] (polished by Newton above 1e-12), else refused;
+/// at other inputs (an FMU initialised under a load) Newton from the closed
+/// form; or Newton from the model's guess.
+///
+/// ```
+/// use maglev::dynamics::{equilibrium::equilibrium, models};
+/// let m = models::find("delayed_pd", Some("paper")).unwrap();
+/// let p = m.info().default_params();
+/// let x = equilibrium(m, &p, &m.info().default_inputs(&p)).unwrap();
+/// assert_eq!(x.len(), 3);
+/// ```
+pub fn equilibrium(model: &dyn Model, p: &[f64], u: &[f64]) -> Result<Vec<f64>, EquilibriumError> {
+    equilibrium_pd(model, &model.pd(p), u)
+}
+
+/// [`equilibrium`] for the parameters followed by the derived constants `pd`.
+pub fn equilibrium_pd(model: &dyn Model, pd: &[f64], u: &[f64]) -> Result<Vec<f64>, EquilibriumError> {
+    let info = model.info();
+    let mut x = vec![0.0; info.n_states()];
+    model.equilibrium(pd, u, &mut x);
+    // a closed form claims the equilibrium at the inputs' defaults (docs/model-files.md)
+    if info.equilibrium_exact && u == info.default_inputs(pd).as_slice() {
+        let (k, r) = worst_equation(model, pd, u, &x);
+        if r.is_nan() {
+            return Err(EquilibriumError::NonFinite { model: info.full_name() });
+        }
+        if r > CLOSED_FORM_TOLERANCE {
+            return Err(EquilibriumError::NotAnEquilibrium {
+                model: info.full_name(),
+                state: info.states[k].name.to_string(),
+                residual: r,
+            });
+        }
+    }
+    newton(model, pd, u, x)
+}
+
+/// `[A_0, A_1, ..., A_K]` (see [`Model::linearization`]) at the equilibrium
+/// of the parameters `p` and the default inputs.
+pub fn linearization_at(model: &dyn Model, p: &[f64]) -> Result<Vec<DMatrix<f64>>, EquilibriumError> {
+    let pd = model.pd(p);
+    let x = equilibrium_pd(model, &pd, &model.info().default_inputs(p))?;
+    Ok(model.linearization(&x, &pd))
+}
+
+/// The equation with the largest residual relative to its terms, and that residual (NaN wins).
+fn worst_equation(model: &dyn Model, pd: &[f64], u: &[f64], x: &[f64]) -> (usize, f64) {
+    let n = x.len();
+    let (mut f, mut scale) = (vec![0.0; n], vec![0.0; n]);
+    let xd = model.constant_history(x);
+    let at = At { t: 0.0, x, xd: &xd, u, pd };
+    model.rhs(at, &mut f);
+    model.rhs_scale(at, &mut scale);
+    let mut worst = (0, 0.0f64);
+    for (k, (a, s)) in f.iter().zip(&scale).enumerate() {
+        let r = if *s > 0.0 { a.abs() / s } else { a.abs() };
+        if r.is_nan() {
+            return (k, f64::NAN);
+        }
+        if r > worst.1 {
+            worst = (k, r);
+        }
+    }
+    worst
+}
+
+/// Newton from a given guess.
+pub fn newton(model: &dyn Model, pd: &[f64], u: &[f64], mut x: Vec<f64>) -> Result<Vec<f64>, EquilibriumError> {
+    let info = model.info();
+    let n = info.n_states();
+    let name = info.full_name();
+    let mut f = vec![0.0; n];
+    let mut scale = vec![0.0; n];
+    let residual =
+        |x: &[f64], f: &mut [f64], scale: &mut [f64]| -> f64 {
+            let xd = model.constant_history(x);
+            let at = At { t: 0.0, x, xd: &xd, u, pd };
+            model.rhs(at, f);
+            model.rhs_scale(at, scale);
+            // NaN must not vanish in the maximum: an unusable residual is infinite
+            f.iter()
+                .zip(scale.iter())
+                .map(|(a, s)| if *s > 0.0 { a.abs() / s } else { a.abs() })
+                .fold(0.0, |m: f64, v| if v.is_nan() || m.is_nan() { f64::NAN } else { m.max(v) })
+        };
+    let mut r = residual(&x, &mut f, &mut scale);
+    for it in 0..50 {
+        if !r.is_finite() {
+            return Err(EquilibriumError::NonFinite { model: name });
+        }
+        if r < 1e-12 {
+            return Ok(x);
+        }
+        let xd = model.constant_history(&x);
+        let j = model.jacobian_v(At { t: 0.0, x: &x, xd: &xd, u, pd });
+        let mut a = DMatrix::<f64>::zeros(n, n);
+        for k in 0..=info.n_delays() {
+            a += j.columns(k * n, n);
+        }
+        let rhs = -DVector::from_column_slice(&f);
+        let dx = a.lu().solve(&rhs).ok_or_else(|| EquilibriumError::Singular { model: name.clone() })?;
+        // damped step: halve until the residual decreases
+        let mut lambda = 1.0;
+        loop {
+            let trial: Vec<f64> = x.iter().zip(dx.iter()).map(|(a, b)| a + lambda * b).collect();
+            let rt = residual(&trial, &mut f, &mut scale);
+            if rt.is_finite() && (rt < r || lambda < 1e-4) {
+                x = trial;
+                r = rt;
+                break;
+            }
+            if lambda < 1e-10 {
+                return Err(EquilibriumError::NoConvergence { model: name, residual: r, iterations: it + 1 });
+            }
+            lambda *= 0.5;
+        }
+        if it == 49 {
+            break;
+        }
+    }
+    if r < 1e-10 {
+        return Ok(x);
+    }
+    Err(EquilibriumError::NoConvergence { model: name, residual: r, iterations: 50 })
+}
