@@ -68,7 +68,11 @@ impl Instance {
         let solver = r.f64s()?;
         let method = r.u32()? as i32;
         let x_start = r.f64s()?;
-        let x_set: Vec<bool> = r.f64s()?.into_iter().map(|v| v != 0.0).collect();
+        let x_set_codes = r.f64s()?;
+        if x_set_codes.iter().any(|&v| v != 0.0 && v != 1.0) {
+            return Err(BytesError::Invalid("x_set holds a value other than 0 and 1".into()));
+        }
+        let x_set: Vec<bool> = x_set_codes.into_iter().map(|v| v == 1.0).collect();
         let x_offset = r.f64s()?;
         let u = r.f64s()?;
         let t_start = r.f64()?;
@@ -122,6 +126,25 @@ impl Instance {
             if s.params() != &p[..] {
                 return Err(BytesError::Invalid("the simulation's parameters differ from the instance's".into()));
             }
+            if s.inputs() != &u[..] {
+                return Err(BytesError::Invalid("the simulation's inputs differ from the instance's".into()));
+            }
+            if s.options() != super::options_of(&solver, method) {
+                return Err(BytesError::Invalid(
+                    "the simulation's settings differ from the instance's solver.*".into(),
+                ));
+            }
+        }
+        // the status flags as fmi2DoStep leaves them: a failed step terminates with Discard
+        let failed = last_step_status == Status::Discard;
+        if !matches!(last_step_status, Status::Ok | Status::Discard)
+            || terminated != failed
+            || (phase == Phase::StepFailed) != (failed && phase != Phase::Terminated && phase != Phase::Error)
+        {
+            return Err(BytesError::Invalid(format!(
+                "inconsistent status: phase `{}`, terminated {terminated}, last step {last_step_status:?}",
+                phase.name()
+            )));
         }
         self.phase = phase;
         self.p = p;
@@ -139,5 +162,47 @@ impl Instance {
         self.last_step_status = last_step_status;
         self.sim = sim;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every combination of phase, `terminated` and last step status written
+    /// into a saved state is restored exactly when fmi2DoStep can have left
+    /// it so (a failed step: StepFailed, terminated, Discard; later
+    /// Terminated keeps the flags), and refused otherwise.
+    #[test]
+    fn status_flags_are_restored_only_as_the_state_machine_leaves_them() {
+        let m = maglev::dynamics::models::find("delayed_pd", Some("paper")).unwrap();
+        let mut a = Instance::new(m);
+        a.setup_experiment(None, 0.0, None).unwrap();
+        a.enter_initialization().unwrap();
+        a.exit_initialization().unwrap();
+        a.do_step(0.0, 1e-3).unwrap();
+        let phases = [Phase::StepComplete, Phase::StepFailed, Phase::Terminated];
+        let statuses = [Status::Ok, Status::Warning, Status::Discard, Status::Error, Status::Fatal, Status::Pending];
+        let mut accepted = 0;
+        for phase in phases {
+            for terminated in [false, true] {
+                for status in statuses {
+                    a.phase = phase;
+                    a.terminated = terminated;
+                    a.last_step_status = status;
+                    let bytes = a.save();
+                    let consistent = match phase {
+                        Phase::StepComplete => !terminated && status == Status::Ok,
+                        Phase::StepFailed => terminated && status == Status::Discard,
+                        _ => (terminated && status == Status::Discard) || (!terminated && status == Status::Ok),
+                    };
+                    let mut b = Instance::new(m);
+                    let got = b.restore(&bytes);
+                    assert_eq!(got.is_ok(), consistent, "{phase:?} terminated {terminated} {status:?}: {got:?}");
+                    accepted += consistent as usize;
+                }
+            }
+        }
+        assert_eq!(accepted, 4);
     }
 }

@@ -12,10 +12,10 @@
 //!
 //! ```
 //! use maglev::dynamics::dde::{Options, Simulator};
-//! use maglev::dynamics::model::Model;
+//! use maglev::dynamics::equilibrium::equilibrium;
 //! let m = maglev::dynamics::models::find("delayed_pd", Some("paper")).unwrap();
 //! let p = m.info().default_params(); // tau = 0.045 s: stable
-//! let mut x0 = m.equilibrium_point(&m.pd(&p));
+//! let mut x0 = equilibrium(m, &p, &m.info().default_inputs(&p)).unwrap();
 //! x0[0] = 1e-3; // 1 mm below the working point
 //! let mut sim = Simulator::new(m, &p, &x0, 0.0, Options::default()).unwrap();
 //! sim.advance(2.0).unwrap();
@@ -31,6 +31,7 @@ mod steps;
 
 use crate::dynamics::history::{History, Segment};
 use crate::dynamics::model::{At, Model};
+use crate::dynamics::number::shown;
 
 /// Integration method.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -109,6 +110,9 @@ pub enum SimError {
     NonFinite { t: f64, state: Vec<f64> },
     #[error("at t = {t:.9} s the step size fell to {h:.3e} s without meeting the tolerance")]
     StepTooSmall { t: f64, h: f64 },
+    /// An interval longer than one call may integrate ([`limits::STEPS`]).
+    #[error("{0}")]
+    TooLong(String),
     #[error("invalid setting: {0}")]
     Invalid(String),
     #[error("at t = {t:.9} s: {steps} internal steps did not reach {t_end} s: the solution may be blowing up, or its steps are held far below the interval (by h_max or the shortest delay)")]
@@ -168,7 +172,7 @@ impl<'m> Simulator<'m> {
             model,
             p: p.to_vec(),
             pd: model.pd(p),
-            u: info.default_inputs(),
+            u: info.default_inputs(p),
             t: t0,
             origin: 0.0,
             x: x0.to_vec(),
@@ -263,6 +267,7 @@ impl<'m> Simulator<'m> {
             }
         }
         b.sort_by(f64::total_cmp);
+        b.dedup();
         b.retain(|&s| s > self.t);
         self.breakpoints = b;
     }
@@ -394,6 +399,30 @@ impl<'m> Simulator<'m> {
         self.delays().into_iter().filter(|&d| d > 0.0).min_by(f64::total_cmp)
     }
 
+    /// The fewest internal steps that reach `t_end`, or why the interval is
+    /// refused: no step is longer than h_max, the RK4 step or the shortest
+    /// delay, and one call takes at most [`limits::STEPS`] of them.
+    pub fn check_interval(&self, t_end: f64) -> Result<f64, SimError> {
+        let mut longest = self.opts.h_max;
+        if let Method::Rk4 { step } = self.opts.method {
+            longest = longest.min(step);
+        }
+        if let Some(tau) = self.min_positive_delay() {
+            longest = longest.min(tau);
+        }
+        let needed = ((t_end - self.t) / longest).ceil();
+        if !(needed <= limits::STEPS) {
+            return Err(SimError::TooLong(format!(
+                "the interval from {} to {} s needs at least {needed:.3e} internal steps of at most {longest:e} s (h_max, the RK4 step or the shortest delay); one call takes at most {:e}, an interval of at most {} s",
+                shown(self.origin + self.t),
+                shown(self.origin + t_end),
+                limits::STEPS,
+                shown(limits::STEPS * longest)
+            )));
+        }
+        Ok(needed.max(0.0))
+    }
+
     /// Integrates to `t_end`, ending a step exactly there.
     pub fn advance(&mut self, t_end: f64) -> Result<(), SimError> {
         if !(t_end >= self.t) {
@@ -403,8 +432,9 @@ impl<'m> Simulator<'m> {
             return Err(e);
         }
         let eps = 1e-13 * t_end.abs().max(1.0);
-        // steps are at most h_max long; far more than that many means trouble
-        let budget = 100_000 + (1000.0 * ((t_end - self.t) / self.opts.h_max).ceil()) as u64;
+        let needed = self.check_interval(t_end)?;
+        // far more steps than needed means trouble (steps collapsing, a solution blowing up)
+        let budget = 100_000 + 1000 * needed as u64;
         let start_steps = self.stats.accepted + self.stats.rejected;
         while t_end - self.t > eps {
             if self.stats.accepted + self.stats.rejected - start_steps > budget {
@@ -464,6 +494,10 @@ pub mod limits {
     pub const ATOL: (f64, f64) = (1e-300, 1.0);
     /// `h_max` and the RK4 step, s.
     pub const STEP: (f64, f64) = (1e-7, 1e6);
+    /// Internal steps one call of `advance` (one FMU doStep) may need at
+    /// least: its interval over the longest step it may take. About 10 s of
+    /// work for a small model; longer intervals are refused, not attempted.
+    pub const STEPS: f64 = 1e7;
     /// A positive delay, s: the method of steps takes steps no longer than the
     /// shortest delay, so a shorter one would make a millisecond cost more than
     /// 1000 steps. A delay of exactly 0 is allowed (no delay).

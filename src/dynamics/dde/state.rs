@@ -1,7 +1,7 @@
 //! The simulator as platform-independent bytes (an FMU's serialised
 //! state): everything but the model, which the reader supplies.
 
-use super::{check_options, check_params, Method, Options, Simulator, Stats};
+use super::{check_options, check_params, limits, Method, Options, Simulator, Stats, BREAKPOINTS_PER_DELAY};
 use crate::dynamics::bytes::{BytesError, Reader, Writer};
 use crate::dynamics::history::History;
 use crate::dynamics::model::Model;
@@ -64,11 +64,36 @@ impl<'m> Simulator<'m> {
         if let Some(f) = &f {
             all_finite("simulator.f", f)?;
         }
-        if !(h_next >= 0.0 && h_next.is_finite()) {
-            return Err(BytesError::Invalid(format!("simulator.h_next = {h_next} must be finite and not negative")));
-        }
         check_options(&opts).map_err(|e| BytesError::Invalid(format!("simulator options: {e}")))?;
+        // the next step: 0 (to be chosen) or one the stepper can have proposed, at least the
+        // shortest step it takes at t and at most 5 h_max (its largest growth from a step <= h_max)
+        let h_min = (16.0 * f64::EPSILON * t.abs()).max(1e-15);
+        if !(h_next == 0.0 || (h_next >= h_min && h_next <= 5.0 * opts.h_max)) {
+            return Err(BytesError::Invalid(format!(
+                "simulator.h_next = {h_next} s must be 0 or within [{h_min:e}, {:e}] s",
+                5.0 * opts.h_max
+            )));
+        }
+        // the breakpoints: what the delays can have produced, sorted, after the run's start
         all_finite("simulator.breakpoints", &breakpoints)?;
+        let most = BREAKPOINTS_PER_DELAY * info.n_delays();
+        if breakpoints.len() > most {
+            return Err(BytesError::Invalid(format!(
+                "simulator.breakpoints: {} of them, but {} delays produce at most {most}",
+                breakpoints.len(),
+                info.n_delays()
+            )));
+        }
+        if breakpoints.windows(2).any(|w| !(w[0] <= w[1])) {
+            return Err(BytesError::Invalid("simulator.breakpoints are not in increasing order".into()));
+        }
+        let latest = history.t_start + BREAKPOINTS_PER_DELAY as f64 * limits::DELAY.1;
+        if breakpoints.iter().any(|&b| !(b > history.t_start && b <= latest)) {
+            return Err(BytesError::Invalid(format!(
+                "simulator.breakpoints must lie in ({}, {latest}] s, after the start of the run",
+                history.t_start
+            )));
+        }
         if history.n_states() != n {
             return Err(BytesError::Malformed("history of the wrong size"));
         }
@@ -127,4 +152,58 @@ fn read_options(r: &mut Reader) -> Result<Options, BytesError> {
         _ => return Err(BytesError::Malformed("unknown integration method")),
     };
     Ok(Options { method, rtol: r.f64()?, atol: r.f64()?, h_max: r.f64()? })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dynamics::models;
+
+    /// delayed_pd (one delay, tau = 0.045 s) after 0.1 s, written with its
+    /// breakpoints and next step replaced, read back.
+    fn restored(breakpoints: &[f64], h_next: f64) -> Result<(), BytesError> {
+        let m = models::find("delayed_pd", Some("paper")).unwrap();
+        let p = m.info().default_params();
+        let x0 = crate::dynamics::equilibrium::equilibrium(m, &p, &m.info().default_inputs(&p)).unwrap();
+        let mut sim = Simulator::new(m, &p, &x0, 0.0, Options::default()).unwrap();
+        sim.advance(0.1).unwrap();
+        sim.breakpoints = breakpoints.to_vec();
+        sim.h_next = h_next;
+        let mut w = Writer::default();
+        sim.write(&mut w);
+        let mut back = Simulator::read(m, &mut Reader::new(&w.buf))?;
+        // and what is accepted steps on
+        back.advance(0.101).map_err(|e| BytesError::Invalid(e.to_string()))
+    }
+
+    /// The class of crafted breakpoints: at most 4 per delay, in increasing
+    /// order, after the start and within 4 of the longest delay allowed;
+    /// 3e6 of them (once a 95 s doStep) are refused at once.
+    #[test]
+    fn breakpoints_are_restored_only_as_the_delays_can_have_made_them() {
+        let ok: [&[f64]; 5] = [&[], &[0.135, 0.18], &[0.09, 0.135, 0.18, 0.2], &[1e-9, 400.0], &[0.2, 0.2]];
+        for b in ok {
+            assert!(restored(b, 0.0).is_ok(), "{b:?}");
+        }
+        let many: Vec<f64> = (1..=3_000_000).map(|k| 0.1 + k as f64 * 2e-10).collect();
+        let bad: [&[f64]; 6] = [&many, &[0.1, 0.2, 0.3, 0.4, 0.5], &[0.2, 0.135], &[0.0, 0.135], &[-1.0], &[400.1]];
+        for b in bad {
+            let t = std::time::Instant::now();
+            let e = restored(b, 0.0).expect_err(&format!("{} breakpoints accepted", b.len()));
+            assert!(e.to_string().contains("simulator.breakpoints"), "{e}");
+            assert!(t.elapsed().as_secs_f64() < 1.0);
+        }
+    }
+
+    /// The next step: 0, or what the stepper can have proposed.
+    #[test]
+    fn the_next_step_is_restored_only_as_the_stepper_can_have_made_it() {
+        for h in [0.0, 1e-15, 1e-6, 0.01, 0.05] {
+            assert!(restored(&[], h).is_ok(), "h_next = {h}");
+        }
+        for h in [5e-324, 1e-16, 0.0501, 1.0, -1e-3, f64::NAN, f64::INFINITY] {
+            let e = restored(&[], h).expect_err(&format!("h_next = {h} accepted"));
+            assert!(e.to_string().contains("simulator.h_next") || e.to_string().contains("not finite"), "{e}");
+        }
+    }
 }
