@@ -113,7 +113,6 @@ impl BinaryArgs {
 
 impl Build {
     pub fn run(&self) -> Result<(), CliError> {
-        let binaries = self.binaries.binaries();
         let selected: Vec<&'static dyn Model> = match (&self.model, self.all) {
             (None, true) => maglev::dynamics::models::ALL.to_vec(),
             (Some(m), false) if maglev::dynamics::scenario::is_path(m) => maglev::dynamics::runtime::load(Path::new(m))
@@ -127,6 +126,8 @@ impl Build {
             }
             _ => return Err(CliError::Usage("give a model file or --all".into())),
         };
+        // after the models: a bad model file gets its one line, not a note first
+        let binaries = self.binaries.binaries();
         for m in selected {
             sayln!("{}", build_fmu(m, &binaries, Path::new(&self.out))?.display());
         }
