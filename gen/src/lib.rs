@@ -53,13 +53,42 @@ pub struct Generated {
     pub types: Vec<String>,
 }
 
+/// The longest model file read, bytes (64 MiB: a 10^4-state model is
+/// about 2 MiB).
+pub const MAX_FILE_BYTES: u64 = 64 << 20;
+
+/// The text of a model file: a regular file (a FIFO, a device or a folder
+/// would block or never end), at most [`MAX_FILE_BYTES`], in UTF-8. The
+/// error is the reason, for the caller to put after the path.
+pub fn read_model_text(path: &std::path::Path) -> Result<String, String> {
+    use std::io::Read;
+    let meta = std::fs::metadata(path).map_err(|e| e.to_string())?;
+    if meta.is_dir() {
+        return Err("it is a folder, not a model file".into());
+    }
+    if !meta.is_file() {
+        return Err("it is not a regular file (a pipe, socket or device): give the model file itself".into());
+    }
+    if meta.len() > MAX_FILE_BYTES {
+        return Err(format!("it has {} bytes, more than the {MAX_FILE_BYTES} a model file may have", meta.len()));
+    }
+    let mut text = String::new();
+    std::fs::File::open(path)
+        .and_then(|f| f.take(MAX_FILE_BYTES + 1).read_to_string(&mut text))
+        .map_err(|e| e.to_string())?;
+    if text.len() as u64 > MAX_FILE_BYTES {
+        return Err(format!("it grew past the {MAX_FILE_BYTES} bytes a model file may have while being read"));
+    }
+    Ok(text)
+}
+
 /// Generates code for a model file on disk.
 pub fn generate_file(path: &str) -> Result<Generated, GenError> {
-    let text = std::fs::read_to_string(path).map_err(|e| GenError {
+    let text = read_model_text(std::path::Path::new(path)).map_err(|e| GenError {
         file: path.to_string(),
         line: 1,
         col: 1,
-        kind: ErrorKind::Io(e.to_string()),
+        kind: ErrorKind::Io(e),
     })?;
     generate_str(path, &text)
 }

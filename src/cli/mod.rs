@@ -98,7 +98,7 @@ pub fn flag(field: &str) -> String {
 pub fn model_file(model: &str) -> Result<(String, String), CliError> {
     use maglev::dynamics::scenario::{is_path, ScenarioError};
     if is_path(model) {
-        let text = std::fs::read_to_string(model)
+        let text = maglev_gen::read_model_text(std::path::Path::new(model))
             .map_err(|e| CliError::Usage(format!("cannot read the model file {model}: {e}")))?;
         return Ok((model.to_string(), text));
     }
@@ -142,6 +142,40 @@ pub struct ModelArgs {
 impl ModelArgs {
     pub fn scenario(&self) -> Result<maglev::dynamics::scenario::Scenario, CliError> {
         scenario(&self.model, self.variant.as_deref(), &self.set)
+    }
+}
+
+/// Checks a command's output files before any work: none may be one of its
+/// input files (`--csv` pointed at the model file would overwrite it), by
+/// the file itself (symbolic and hard links too), not by how it is spelt.
+pub fn distinct_from_inputs(outputs: &[(&str, Option<&str>)], inputs: &[&str]) -> Result<(), CliError> {
+    for (flag, out) in outputs {
+        let Some(out) = out.filter(|o| *o != "-") else { continue };
+        // an output that does not exist yet cannot be an input
+        let Ok(o) = std::fs::metadata(out) else { continue };
+        for input in inputs.iter().filter(|i| maglev::dynamics::scenario::is_path(i)) {
+            if std::fs::metadata(input).is_ok_and(|i| same_file(&o, &i, out, input)) {
+                return Err(CliError::Usage(format!(
+                    "{flag} {out} is the input file {input}: writing it would destroy the input; give another file"
+                )));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Whether two paths' metadata name one file.
+fn same_file(a: &std::fs::Metadata, b: &std::fs::Metadata, pa: &str, pb: &str) -> bool {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        let _ = (pa, pb);
+        a.dev() == b.dev() && a.ino() == b.ino()
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = (a, b);
+        matches!((std::fs::canonicalize(pa), std::fs::canonicalize(pb)), (Ok(x), Ok(y)) if x == y)
     }
 }
 

@@ -3,7 +3,7 @@
 use maglev::api::simulate::{SimulateRequest, MAX_ROWS};
 use maglev::dynamics::dde::Simulator;
 
-use super::{say, CliError, ModelArgs};
+use super::{distinct_from_inputs, say, CliError, ModelArgs};
 
 /// Simulate a model from its equilibrium (or a state set with --set) by the method of steps.
 #[derive(clap::Args, Debug)]
@@ -36,6 +36,7 @@ pub struct Args {
 impl Args {
     pub fn run(&self) -> Result<(), CliError> {
         use std::io::Write;
+        distinct_from_inputs(&[("--csv", self.csv.as_deref())], &[&self.model.model])?;
         let sc = self.model.scenario()?;
         let req = SimulateRequest {
             stop: self.stop,

@@ -66,6 +66,7 @@ fn class(prefix: &str) -> Option<Class> {
 
 impl Build {
     pub fn run(&self) -> Result<(), CliError> {
+        crate::cli::distinct_from_inputs(&[("--out", Some(&self.out))], &[&self.magnet, &self.vehicle, &self.track])?;
         let mut sets = Vec::new();
         for s in &self.set {
             let (name, value) = parse_assignment(s)?;

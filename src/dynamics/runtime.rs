@@ -479,11 +479,7 @@ static TEXTS: Mutex<Option<Texts>> = Mutex::new(None);
 /// Every variant of the model file at `path`, as run-time models.
 pub fn load(path: &Path) -> Result<Vec<&'static RuntimeModel>, LoadError> {
     let shown = path.display().to_string();
-    if path.is_dir() {
-        return Err(LoadError::Read { path: shown, reason: "it is a folder, not a model file".into() });
-    }
-    let text =
-        std::fs::read_to_string(path).map_err(|e| LoadError::Read { path: shown.clone(), reason: e.to_string() })?;
+    let text = maglev_gen::read_model_text(path).map_err(|reason| LoadError::Read { path: shown.clone(), reason })?;
     let recorded = path.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_else(|| shown.clone());
     load_str(&shown, &recorded, &text)
 }

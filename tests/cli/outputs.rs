@@ -90,3 +90,104 @@ fn built_in_names_work_where_model_files_do() {
         assert!(!ok && err.contains("unknown model `nosuch`; the models are: "), "{args:?}: {err}");
     }
 }
+
+/// No output may be an input: for every command that writes a file and
+/// reads a model file, the output named by the same path, by another
+/// spelling (`./`, `sub/../`), a symbolic link or a hard link is refused
+/// before any work, and the model file is left as it was.
+#[test]
+fn an_output_that_is_an_input_is_refused_by_every_spelling() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = repo("models/delayed_pd.toml");
+    std::fs::write(dir.path().join("m.toml"), &text).unwrap();
+    std::fs::create_dir(dir.path().join("sub")).unwrap();
+    std::os::unix::fs::symlink("m.toml", dir.path().join("link.toml")).unwrap();
+    std::fs::hard_link(dir.path().join("m.toml"), dir.path().join("hard.toml")).unwrap();
+    let spellings = ["m.toml", "./m.toml", "sub/../m.toml", "link.toml", "hard.toml"];
+    let commands: Vec<(Vec<&str>, &str)> = vec![
+        (vec!["simulate", "m.toml", "--variant", "paper", "--stop", "0.01"], "--csv"),
+        (
+            vec!["analyze", "branch", "m.toml", "--variant", "paper", "--param", "tau", "--range", "0.05", "0.06"],
+            "--csv",
+        ),
+        (
+            vec!["analyze", "branch", "m.toml", "--variant", "paper", "--param", "tau", "--range", "0.05", "0.06"],
+            "--svg",
+        ),
+        (
+            vec![
+                "analyze",
+                "hopf-curve",
+                "m.toml",
+                "--variant",
+                "paper",
+                "--params",
+                "tau",
+                "kp",
+                "--range",
+                "0.04",
+                "0.06",
+            ],
+            "--svg",
+        ),
+    ];
+    for (args, flag) in &commands {
+        for out in spellings {
+            let mut a = args.clone();
+            a.extend([*flag, out]);
+            let (ok, _, err) = run::maglev_in(dir.path(), &a);
+            assert!(!ok, "{a:?} succeeded");
+            assert!(err.contains(&format!("{flag} {out} is the input file")), "{a:?}: {err}");
+            assert_eq!(err.trim().lines().count(), 1, "{a:?}: one line: {err}");
+            assert_eq!(std::fs::read_to_string(dir.path().join("m.toml")).unwrap(), text, "{a:?} changed the model");
+        }
+    }
+    // an SSP written over the magnet's model file
+    let magnet = repo("models/beam_mode.toml");
+    std::fs::write(dir.path().join("magnet.toml"), &magnet).unwrap();
+    let (ok, _, err) =
+        run::maglev_in(dir.path(), &["ssp", "build", "--magnet", "magnet.toml", "--out", "./magnet.toml"]);
+    assert!(!ok && err.contains("--out ./magnet.toml is the input file"), "{err}");
+    assert_eq!(std::fs::read_to_string(dir.path().join("magnet.toml")).unwrap(), magnet);
+    // a different file of the same name elsewhere is not the input
+    let (ok, _, err) = run::maglev_in(
+        dir.path(),
+        &["simulate", "m.toml", "--variant", "paper", "--stop", "0.01", "--csv", "sub/m.toml"],
+    );
+    assert!(ok, "{err}");
+}
+
+/// A model file is a regular file of bounded size: a FIFO (which would
+/// block the read forever), a character device that never ends and a file
+/// over the 64 MiB limit get one line each, promptly, from every command
+/// that reads a model file.
+#[test]
+fn model_files_that_are_not_regular_files_are_refused_promptly() {
+    let dir = tempfile::tempdir().unwrap();
+    let fifo = dir.path().join("pipe.toml");
+    let made = std::process::Command::new("mkfifo").arg(&fifo).status().map(|s| s.success()).unwrap_or(false);
+    assert!(made, "mkfifo");
+    let big = dir.path().join("big.toml");
+    let f = std::fs::File::create(&big).unwrap();
+    f.set_len(65 << 20).unwrap();
+    let cases = [
+        (fifo.to_str().unwrap(), "not a regular file"),
+        ("/dev/zero", "not a regular file"),
+        (big.to_str().unwrap(), "more than the"),
+    ];
+    for (file, why) in cases {
+        for args in [
+            vec!["check", file],
+            vec!["gen", file],
+            vec!["simulate", file, "--stop", "1"],
+            vec!["fmu", "build", file, "--out", "x"],
+        ] {
+            let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_maglev"));
+            cmd.args(&args).current_dir(dir.path());
+            let (ok, _, err) = run::limited(cmd, 20);
+            assert!(!ok, "{args:?} succeeded");
+            assert!(err.contains(why), "{args:?}: {err}");
+            assert_eq!(err.trim().lines().count(), 1, "{args:?}: one line: {err}");
+        }
+    }
+}

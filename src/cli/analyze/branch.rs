@@ -9,7 +9,7 @@ use maglev::api::AnalysisError;
 use maglev::dynamics::number::shown;
 use maglev::report::charts::{self, Mark};
 
-use crate::cli::{print_json, range, sayln, stdout_taken, write_output, CliError, ModelArgs};
+use crate::cli::{distinct_from_inputs, print_json, range, sayln, stdout_taken, write_output, CliError, ModelArgs};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -42,6 +42,9 @@ pub struct Args {
 
 impl Args {
     pub fn run(&self) -> Result<(), CliError> {
+        let outputs = [("--csv", self.csv.as_ref()), ("--svg", self.svg.as_ref())];
+        let piped = stdout_taken(&outputs, self.json)?;
+        distinct_from_inputs(&outputs.map(|(f, p)| (f, p.map(String::as_str))), &[&self.model.model])?;
         let sc = self.model.scenario()?;
         let tty = std::io::stderr().is_terminal();
         let req = BranchRequest {
@@ -60,7 +63,6 @@ impl Args {
         }
         let info = sc.model.info();
         let unit = info.params[info.param(&self.param).map_err(AnalysisError::from)?].unit;
-        let piped = stdout_taken(&[("--csv", self.csv.as_ref()), ("--svg", self.svg.as_ref())], self.json)?;
         if let Some(path) = &self.csv {
             write_csv(path, &s)?;
         }

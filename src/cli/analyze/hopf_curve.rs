@@ -6,7 +6,7 @@ use maglev::api::hopf_curve::{HopfCurveRequest, HopfCurveSummary};
 use maglev::dynamics::number::shown;
 use maglev::report::charts;
 
-use crate::cli::{print_json, range, sayln, stdout_taken, CliError, ModelArgs};
+use crate::cli::{distinct_from_inputs, print_json, range, sayln, stdout_taken, CliError, ModelArgs};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -28,13 +28,14 @@ pub struct Args {
 
 impl Args {
     pub fn run(&self) -> Result<(), CliError> {
+        let piped = stdout_taken(&[("--svg", self.svg.as_ref())], self.json)?;
+        distinct_from_inputs(&[("--svg", self.svg.as_deref())], &[&self.model.model])?;
         let sc = self.model.scenario()?;
         let req =
             HopfCurveRequest { params: (self.params[0].clone(), self.params[1].clone()), range: range(&self.range) };
         let s = req.run(sc.model, &sc.params)?;
         let info = sc.model.info();
         let unit = |name: &str| info.param(name).map(|i| info.params[i].unit).unwrap_or("");
-        let piped = stdout_taken(&[("--svg", self.svg.as_ref())], self.json)?;
         if let Some(path) = &self.svg {
             let [p1, p2] = &s.params;
             let series: charts::Branch =
