@@ -229,3 +229,48 @@ fn every_malformed_file_gets_a_located_message() {
         assert!(!matches!(e.kind, ErrorKind::Io(_)));
     }
 }
+
+/// A constant expression that is not finite is refused with the operation
+/// and its operands, whatever the operation: an overflow is not called a
+/// division by zero (`10^400` once was), a pole is named as one, and a
+/// value outside a function's domain is undefined. Over many operands of
+/// each class, at the column of the offending operation.
+#[test]
+fn non_finite_constants_name_the_operation_that_made_them() {
+    let mut cases: Vec<(String, String)> = Vec::new();
+    // f64 overflows past 1.797e308: 10^309.., exp(710)..
+    for k in (309..=400).step_by(7) {
+        cases.push((format!("10^{k}"), format!("10 ^ {k} overflows")));
+        cases.push((format!("pow(10, {k})"), format!("pow(10, {k}) overflows")));
+    }
+    for x in (711..=800).step_by(9) {
+        cases.push((format!("exp({x})"), format!("exp({x}) overflows")));
+        cases.push((format!("cosh({x})"), format!("cosh({x}) overflows")));
+    }
+    for m in [2.0, 5.0, 9.9] {
+        cases.push((format!("{m}e307*100"), "* 100 overflows".into()));
+        cases.push((format!("-{m}e307*100"), "overflows".into()));
+    }
+    cases.push(("ln(0)".into(), "ln(0) is infinite (a pole at 0)".into()));
+    cases.push(("pow(0, -1)".into(), "pow(0, -1) is infinite (a pole at 0)".into()));
+    cases.push(("0^(-2)".into(), "0 ^ (-2) is infinite (a pole at 0)".into()));
+    for x in [1.0, 0.5, 3.0, 1e10] {
+        cases.push((format!("ln(-{x})"), "is undefined (outside the operation's domain)".into()));
+        cases.push((format!("sqrt(-{x})"), "is undefined".into()));
+        cases.push((format!("(-{x})^0.5"), "^ 0.5 is undefined".into()));
+    }
+    for e in ["1/0", "k/0", "1/(2 - 2)", "0/0"] {
+        cases.push((e.into(), "division by zero".into()));
+    }
+    for (expr, expected) in &cases {
+        let text = with("expr = \"sqrt(k)\"", &format!("expr = \"{expr}\""));
+        let e = generate_str("m.toml", &text).expect_err(expr);
+        let shown = e.to_string();
+        assert!(shown.starts_with("m.toml:18:"), "{expr}: {shown}");
+        assert!(shown.contains(expected.as_str()), "{expr}: expected {expected:?} in {shown}");
+        if !expr.contains('/') {
+            assert!(!shown.contains("division"), "{expr}: {shown}");
+        }
+    }
+    assert!(cases.len() > 60);
+}

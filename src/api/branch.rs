@@ -3,7 +3,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{around, bounded, limits, nearest_hopf, ordered, pair, pairs, required, AnalysisError, StateValues};
+use super::{
+    around, floquet_bounded, floquet_limits, nearest_hopf, ordered, pair, pairs, required, AnalysisError, StateValues,
+};
 use crate::analysis::branch::{self, Branch, End, SpecialKind};
 use crate::analysis::hopf::Direction;
 use crate::dynamics::model::Model;
@@ -140,7 +142,8 @@ impl BranchRequest {
         if let Some(r) = self.range {
             ordered("range", r)?;
         }
-        bounded("nodes", self.nodes, 2, limits::FLOQUET_DIMENSION / model.info().n_states() - 1)
+        let info = model.info();
+        floquet_bounded(info, "nodes", self.nodes, 2, floquet_limits(info).0)
     }
 
     /// The summary and the branch itself; `progress` is told the number of

@@ -167,20 +167,38 @@ fn bounded(field: &str, value: usize, min: usize, max: usize) -> Result<(), Anal
 }
 
 /// The largest Chebyshev node count and finite-difference stage count (also
-/// run at twice as many) a Floquet discretisation of this model may have.
+/// run at twice as many) a Floquet discretisation of this model may have
+/// (0 when even the smallest would exceed [`limits::FLOQUET_DIMENSION`]).
 fn floquet_limits(info: &ModelInfo) -> (usize, usize) {
-    let n = info.n_states();
+    let n = info.n_states().max(1);
     let k = info.n_delays().max(1);
-    let max_nodes = limits::FLOQUET_DIMENSION / n - 1;
-    let max_stages = (limits::FLOQUET_DIMENSION / n - 1) / (2 * k);
-    (max_nodes, max_stages.max(1))
+    let rows = (limits::FLOQUET_DIMENSION / n).saturating_sub(1);
+    (rows, rows / (2 * k))
+}
+
+/// `nodes` (or `check`) of a Floquet discretisation within `[min, max]`;
+/// a model too large for any says so by its size rather than by an empty
+/// range.
+fn floquet_bounded(info: &ModelInfo, field: &str, value: usize, min: usize, max: usize) -> Result<(), AnalysisError> {
+    if max < min {
+        return Err(AnalysisError::invalid(
+            field,
+            format!(
+                "cannot be chosen for {}: its {} states make even the smallest Floquet discretisation ({min} {field}) larger than {} unknowns",
+                info.full_name(),
+                info.n_states(),
+                limits::FLOQUET_DIMENSION
+            ),
+        ));
+    }
+    bounded(field, value, min, max)
 }
 
 /// The Floquet discretisation sizes `nodes` and `check` (stages) checked.
 fn floquet_sizes(info: &ModelInfo, nodes: usize, check: Option<usize>) -> Result<(), AnalysisError> {
     let (max_nodes, max_stages) = floquet_limits(info);
-    bounded("nodes", nodes, 2, max_nodes)?;
-    bounded("check", check.unwrap_or(1), 1, max_stages)
+    floquet_bounded(info, "nodes", nodes, 2, max_nodes)?;
+    floquet_bounded(info, "check", check.unwrap_or(1), 1, max_stages)
 }
 
 /// A range `(lo, hi)` with both ends finite and `lo < hi`.

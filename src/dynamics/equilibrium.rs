@@ -21,6 +21,8 @@ pub enum EquilibriumError {
     Singular { model: String },
     #[error("{model}: the residual is not finite at the guess")]
     NonFinite { model: String },
+    #[error("{model}: the derived constant `{name}` is {value} at these parameters (its expression divides by zero, overflows or leaves its domain there)")]
+    DerivedNotFinite { model: String, name: String, value: f64 },
     #[error(
         "{model}: the [equilibrium] given in closed form is not an equilibrium: the equation of `{state}` has residual {residual:.3e} relative to its terms (at most {CLOSED_FORM_TOLERANCE:e}); correct it, or set `newton = true` to take it as a guess"
     )]
@@ -52,6 +54,11 @@ pub fn equilibrium(model: &dyn Model, p: &[f64], u: &[f64]) -> Result<Vec<f64>, 
 /// [`equilibrium`] for the parameters followed by the derived constants `pd`.
 pub fn equilibrium_pd(model: &dyn Model, pd: &[f64], u: &[f64]) -> Result<Vec<f64>, EquilibriumError> {
     let info = model.info();
+    let derived = pd.iter().enumerate().skip(info.params.len()).find(|(_, v)| !v.is_finite());
+    if let Some((j, &value)) = derived {
+        let name = info.derived.get(j - info.params.len()).map_or("?", |d| d.name).to_string();
+        return Err(EquilibriumError::DerivedNotFinite { model: info.full_name(), name, value });
+    }
     let mut x = vec![0.0; info.n_states()];
     model.equilibrium(pd, u, &mut x);
     // a closed form claims the equilibrium at the inputs' defaults (docs/model-files.md)

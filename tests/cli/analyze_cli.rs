@@ -280,6 +280,45 @@ fn resource_arguments_beyond_their_limits_are_refused_at_once() {
     }
 }
 
+/// A chain of `n` first-order lags behind one delayed loop, as a model file.
+fn chain(n: usize) -> String {
+    let mut t = String::from("[model]\nname = \"chain\"\ndescription = \"lags\"\nsource = \"test\"\n\n");
+    t += "[[parameter]]\nname = \"k\"\nvalue = 0.5\nunit = \"1/s\"\n\n[[delay]]\nname = \"tau\"\nvalue = 0.1\nunit = \"s\"\n\n";
+    let mut eqs = Vec::new();
+    for i in 0..n {
+        t += &format!("[[state]]\nname = \"x{i}\"\nunit = \"m\"\n\n");
+        let from = if i == 0 { format!("k*x{}(t - tau)", n - 1) } else { format!("x{}", i - 1) };
+        eqs.push(format!("\"der(x{i}) = {from} - x{i}\""));
+    }
+    t += &format!("[dynamics]\nequations = [{}]\n", eqs.join(", "));
+    t
+}
+
+/// Floquet sizes of a model too large for any discretisation (1000 states
+/// leave no room for 2 nodes under the 2000-unknown limit; 2500 once
+/// wrapped the limit's arithmetic) are refused by the model's size, not by
+/// an empty range such as `[2, 1]`.
+#[test]
+fn floquet_sizes_of_a_model_too_large_say_its_size() {
+    let dir = tempfile::tempdir().unwrap();
+    for n in [1000, 2500] {
+        std::fs::write(dir.path().join("chain.toml"), chain(n)).unwrap();
+        for args in [
+            vec!["analyze", "floquet", "chain.toml", "--param", "k"],
+            vec!["analyze", "branch", "chain.toml", "--param", "k", "--range", "0.5", "2"],
+            vec!["analyze", "critical-delay", "chain.toml", "--delay", "tau"],
+        ] {
+            let (ok, _, err) = run::maglev_in(dir.path(), &args);
+            assert!(!ok, "{n}: {args:?} succeeded");
+            assert!(
+                err.contains(&format!("its {n} states make even the smallest Floquet discretisation")),
+                "{n}: {args:?}: {err}"
+            );
+            assert!(!err.contains("must lie in"), "{err}");
+        }
+    }
+}
+
 /// `simulate` refuses runs whose output cannot exist or would not fit: a
 /// --dt longer than --stop, and a row count beyond --max-rows.
 #[test]

@@ -129,3 +129,31 @@ fn a_newton_solve_that_does_not_converge_is_refused_by_every_command() {
         assert!(err.contains("Newton found no equilibrium") || err.contains("singular"), "{args:?}: {err}");
     }
 }
+
+/// A derived constant that is not finite at the parameters given (a pole
+/// of its expression at `k = 4`, an overflow at large `k`, a root of a
+/// negative number below it) is named by every command, never reported as
+/// a residual of the equilibrium or answered.
+#[test]
+fn a_derived_constant_that_is_not_finite_there_is_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let cwd = dir.path();
+    let text = OFF
+        .replace("[[delay]]", "[[derived]]\nname = \"w\"\nexpr = \"sqrt(k - 4)/(k - 4) + exp(k)\"\n\n[[delay]]")
+        .replace("-c*v\"", "-c*v - 0*w*v\"");
+    std::fs::write(cwd.join("w.toml"), text).unwrap();
+    for (k, value) in [("4", "NaN"), ("3", "NaN"), ("1000", "inf"), ("2", "NaN")] {
+        let set = format!("k={k}");
+        for args in [
+            vec!["simulate", "w.toml", "--set", &set, "--stop", "0.5"],
+            vec!["analyze", "stability", "w.toml", "--set", &set],
+            vec!["analyze", "hopf", "w.toml", "--param", "c", "--range", "0.1", "1", "--set", &set],
+        ] {
+            let (ok, out, err) = maglev(cwd, &args);
+            assert!(!ok, "k = {k}: {args:?} answered: {out}");
+            assert!(err.contains(&format!("the derived constant `w` is {value}")), "k = {k}: {args:?}: {err}");
+        }
+    }
+    let (ok, _, err) = maglev(cwd, &["analyze", "stability", "w.toml", "--set", "k=5"]);
+    assert!(ok, "{err}");
+}

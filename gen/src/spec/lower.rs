@@ -106,7 +106,15 @@ impl Lowerer<'_> {
                     }
                     BinOp::Pow => self.graph.pow(li, ri),
                 };
-                self.check_const(id, a)?;
+                let sign = match op {
+                    BinOp::Add => "+",
+                    BinOp::Sub => "-",
+                    BinOp::Mul => "*",
+                    BinOp::Div => "/",
+                    BinOp::Pow => "^",
+                };
+                let operand = |v: &String| if v.starts_with('-') { format!("({v})") } else { v.clone() };
+                self.check_const(id, a, |v| format!("{} {sign} {}", operand(&v[0]), operand(&v[1])), &[li, ri])?;
                 Ok(id)
             }
             AstKind::Call(name, name_span, args) => {
@@ -125,7 +133,7 @@ impl Lowerer<'_> {
                     }
                     let (b, e) = (self.lower(&args[0])?, self.lower(&args[1])?);
                     let id = self.graph.pow(b, e);
-                    self.check_const(id, a)?;
+                    self.check_const(id, a, |v| format!("pow({}, {})", v[0], v[1]), &[b, e])?;
                     return Ok(id);
                 }
                 let Some(f) = Fun::from_name(name) else {
@@ -137,7 +145,7 @@ impl Lowerer<'_> {
                 }
                 let x = self.lower(&args[0])?;
                 let id = self.graph.fun(f, x);
-                self.check_const(id, a)?;
+                self.check_const(id, a, |v| format!("{name}({})", v[0]), &[x])?;
                 Ok(id)
             }
         }
@@ -150,12 +158,28 @@ impl Lowerer<'_> {
         }
     }
 
-    pub(super) fn check_const(&self, id: Id, a: &Ast) -> Result<(), GenError> {
+    /// Refuses a constant operation whose value is not finite, saying
+    /// which operation on which values: `spelt` writes it from its
+    /// operands' values (`10 ^ 400`, `ln(0)`).
+    pub(super) fn check_const(
+        &self,
+        id: Id,
+        a: &Ast,
+        spelt: impl Fn(&[String]) -> String,
+        operands: &[Id],
+    ) -> Result<(), GenError> {
         if let Some(c) = self.graph.as_const(id) {
             if !c.is_finite() {
-                let kind =
-                    if c.is_infinite() { ErrorKind::DivisionByZero } else { ErrorKind::NonFinite(format!("{c}")) };
-                return Err(self.err(a.span.start, kind));
+                let values: Vec<String> =
+                    operands.iter().map(|&i| self.graph.as_const(i).map(plain).unwrap_or("(...)".into())).collect();
+                let why = if c.is_nan() {
+                    "is undefined (outside the operation's domain)"
+                } else if operands.iter().any(|&i| self.graph.as_const(i) == Some(0.0)) {
+                    "is infinite (a pole at 0)"
+                } else {
+                    "overflows: beyond the largest number, 1.8e308"
+                };
+                return Err(self.err(a.span.start, ErrorKind::NonFinite(format!("{c}: {} {why}", spelt(&values)))));
             }
         }
         Ok(())
@@ -220,5 +244,14 @@ pub(super) fn suggest<'a>(name: &str, known: impl Iterator<Item = &'a String>) -
     match best {
         Some(k) => format!(" (did you mean `{k}`?)"),
         None => String::new(),
+    }
+}
+
+/// A constant as a message shows it: `10`, `0.5`, `1e308`.
+fn plain(v: f64) -> String {
+    if v == 0.0 || (1e-4..1e6).contains(&v.abs()) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
     }
 }
