@@ -279,11 +279,13 @@ def _request(**options):
     return _json.dumps({k: _plain(k, v) for k, v in options.items() if v is not None})
 
 
-def simulate(model, stop, set=None, dt=None, rtol=None, atol=None, rk4=None, max_rows=None, variant=None):
+def simulate(model, stop, set=None, dt=None, rtol=None, atol=None, rk4=None, max_rows=None, max_bytes=None, variant=None):
     """Integrates the model from its equilibrium (or the states in ``set``) to
     ``stop`` s, sampled every ``dt`` s (``maglev simulate``; options left at
     ``None`` take ``defaults("simulate")``: dt 1 ms, rtol 1e-6,
     atol 1e-9, adaptive Dormand-Prince unless ``rk4`` gives a fixed step).
+    A run whose rows would take more than ``max_bytes`` (4 GiB) is refused
+    before it starts; the rows are held once, the columns are views of them.
 
     Returns ``{"time": array, <state>: array, ..., <output>: array}`` (numpy,
     SI units). A run that leaves the model's domain raises
@@ -296,10 +298,12 @@ def simulate(model, stop, set=None, dt=None, rtol=None, atol=None, rk4=None, max
     m = _model(model, variant)
     names, raw, fault = _native.simulate(
         m._native, _pairs(set),
-        _request(stop=stop, dt=dt, rtol=rtol, atol=atol, rk4=rk4, max_rows=max_rows),
+        _request(stop=stop, dt=dt, rtol=rtol, atol=atol, rk4=rk4, max_rows=max_rows, max_bytes=max_bytes),
     )
-    rows = np.frombuffer(raw, dtype=np.float64).reshape(-1, len(names))
-    result = Run({n: rows[:, j].copy() for j, n in enumerate(names)}, m)
+    # one copy of the rows, the run's own (numpy reads them in place); the
+    # columns are views of it
+    rows = np.asarray(raw)
+    result = Run({n: rows[:, j] for j, n in enumerate(names)}, m)
     if fault is not None:
         f = _json.loads(fault)
         if f["constraint"] is not None:

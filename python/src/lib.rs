@@ -11,9 +11,10 @@
 //! Python's keyword (`nodes`) where the CLI shows its flag (`--nodes`).
 
 use pyo3::create_exception;
+use pyo3::exceptions::PyKeyboardInterrupt;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use pyo3::types::PyBytes;
+use pyo3::types::PyDict;
 
 use maglev::api::{
     self, branch::BranchRequest, critical::CriticalRequest, floquet::FloquetRequest, hopf::HopfRequest,
@@ -21,6 +22,7 @@ use maglev::api::{
     simulate::SimulateRequest,
 };
 use maglev::dynamics::dde::SimError;
+use maglev::dynamics::interrupt;
 use maglev::dynamics::model::Model as _;
 use maglev::dynamics::runtime;
 use maglev::dynamics::scenario::{self, Scenario};
@@ -124,44 +126,113 @@ fn check(m: &Model, set: Vec<(String, f64)>) -> PyResult<()> {
 #[pyfunction]
 fn equilibrium(py: Python<'_>, m: &Model, set: Vec<(String, f64)>) -> PyResult<Vec<f64>> {
     let sc = scenario_of(m, &set)?;
-    py.detach(|| api::models::equilibrium(sc.model, &sc.params, &sc.inputs)).map_err(fail)
+    interruptible(py, || api::models::equilibrium(sc.model, &sc.params, &sc.inputs))?.map_err(fail)
+}
+
+/// Rows of a run kept for numpy without a copy: `numpy.asarray` reads
+/// them through `__array_interface__` (shape rows x columns, native f64),
+/// and the array keeps this object, the rows' owner, alive.
+#[pyclass(frozen, module = "maglev._native")]
+struct Rows {
+    data: Vec<f64>,
+    width: usize,
+}
+
+#[pymethods]
+impl Rows {
+    #[getter]
+    fn __array_interface__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("shape", (self.data.len() / self.width.max(1), self.width))?;
+        d.set_item("typestr", if cfg!(target_endian = "little") { "<f8" } else { ">f8" })?;
+        // writable: the arrays are the caller's (nothing else reads these rows)
+        d.set_item("data", (self.data.as_ptr() as usize, false))?;
+        d.set_item("version", 3)?;
+        Ok(d)
+    }
+}
+
+/// Runs `f` on a worker thread with the GIL released while this thread
+/// looks for signals every 50 ms: Ctrl-C stops `f` at its next
+/// [`interrupt::check`] and raises `KeyboardInterrupt` (or whatever the
+/// signal's handler raised) here, within a fraction of a second.
+fn interruptible<T: Send>(py: Python<'_>, f: impl FnOnce() -> T + Send) -> PyResult<T> {
+    use std::sync::mpsc::{channel, RecvTimeoutError};
+    py.detach(|| {
+        std::thread::scope(|s| {
+            let (tx, rx) = channel();
+            let worker = s.spawn(move || {
+                // a send fails only when this call has gone, which it cannot while the scope lasts
+                let _ = tx.send(interrupt::run(f));
+            });
+            let mut signal: Option<PyErr> = None;
+            let outcome = loop {
+                match rx.recv_timeout(std::time::Duration::from_millis(50)) {
+                    Ok(r) => break Some(r),
+                    Err(RecvTimeoutError::Disconnected) => break None,
+                    Err(RecvTimeoutError::Timeout) => {
+                        if signal.is_none() {
+                            if let Err(e) = Python::attach(|py| py.check_signals()) {
+                                interrupt::request();
+                                signal = Some(e);
+                            }
+                        }
+                    }
+                }
+            };
+            let joined = worker.join();
+            match (outcome, signal) {
+                (_, Some(e)) => Err(e),
+                (Some(Ok(v)), None) => Ok(v),
+                (Some(Err(interrupt::Interrupted)), None) => Err(PyKeyboardInterrupt::new_err("interrupted")),
+                // the worker panicked: go on unwinding (PyO3 raises PanicException)
+                (None, None) => match joined {
+                    Err(p) => std::panic::resume_unwind(p),
+                    Ok(()) => Err(fail("the computation ended without a result")),
+                },
+            }
+        })
+    })
 }
 
 /// A run sampled every `dt` to `stop` (`maglev simulate`; the request's
-/// JSON holds `stop`, `dt`, ...): the column names, the rows as
-/// native-endian f64 bytes (time, states, outputs), and the fault that
-/// ended it early, as JSON, if one did.
+/// JSON holds `stop`, `dt`, ...): the column names, the rows (time,
+/// states, outputs; for `numpy.asarray`), and the fault that ended it
+/// early, as JSON, if one did. The rows are checked against the request's
+/// `max_bytes` before the run and grow as they come (a run that faults
+/// early takes what it made), held once.
 #[pyfunction]
-fn simulate<'py>(
-    py: Python<'py>,
+fn simulate(
+    py: Python<'_>,
     m: &Model,
     set: Vec<(String, f64)>,
     request: &str,
-) -> PyResult<(Vec<String>, Bound<'py, PyBytes>, Option<String>)> {
+) -> PyResult<(Vec<String>, Rows, Option<String>)> {
     let sc = scenario_of(m, &set)?;
     let req: SimulateRequest = api::from_json(request).map_err(fail)?;
     let info = sc.model.info();
-    let steps = req.grid().map_err(fail)?.steps;
-    let (rows, fault) = py.detach(|| -> PyResult<(Vec<f64>, Option<Fault>)> {
-        let width = 1 + info.n_states() + info.outputs.len();
-        let mut rows = Vec::with_capacity(width * (steps + 1));
+    let width = 1 + info.n_states() + info.outputs.len();
+    let rows = req.kept_rows(width).map_err(fail)?;
+    let (data, fault) = interruptible(py, || -> PyResult<(Vec<f64>, Option<Fault>)> {
+        // a first block, then doubling as the rows come (large blocks grow in place)
+        let mut data = Vec::with_capacity(width * rows.min(4096));
         let run = req
             .run(&sc, |sim, _| -> Result<(), SimError> {
-                rows.push(sim.time());
-                rows.extend_from_slice(sim.state());
-                rows.extend(sim.outputs());
+                data.push(sim.time());
+                data.extend_from_slice(sim.state());
+                data.extend(sim.outputs());
                 Ok(())
             })
             .map_err(fail)?;
+        data.shrink_to_fit();
         let fault = run.failure.as_ref().map(|e| Fault::of(e, &run.sim));
-        Ok((rows, fault))
-    })?;
+        Ok((data, fault))
+    })??;
     let mut names = vec!["time".to_string()];
     names.extend(info.states.iter().map(|q| q.name.to_string()));
     names.extend(info.outputs.iter().map(|q| q.name.to_string()));
-    let bytes: Vec<u8> = rows.iter().flat_map(|v| v.to_ne_bytes()).collect();
     let fault = fault.map(|f| json(&f)).transpose()?;
-    Ok((names, PyBytes::new(py, &bytes), fault))
+    Ok((names, Rows { data, width }, fault))
 }
 
 /// Runs an analysis: the request from its JSON text (the keyword
@@ -180,7 +251,7 @@ where
 {
     let sc = scenario_of(m, set)?;
     let req: R = api::from_json(request).map_err(fail)?;
-    json(&py.detach(|| run(&req, sc.model, &sc.params)).map_err(fail)?)
+    json(&interruptible(py, || run(&req, sc.model, &sc.params))?.map_err(fail)?)
 }
 
 /// `maglev analyze hopf --json`.
@@ -240,7 +311,7 @@ fn defaults(name: &str) -> PyResult<String> {
 #[pyfunction]
 fn stability(py: Python<'_>, m: &Model, set: Vec<(String, f64)>) -> PyResult<String> {
     let sc = scenario_of(m, &set)?;
-    json(&py.detach(|| api::stability::run(sc.model, &sc.params)))
+    json(&interruptible(py, || api::stability::run(sc.model, &sc.params))?)
 }
 
 /// The parameter indices of `names`, each a parameter of the model.
@@ -269,7 +340,7 @@ fn stability_points(
     if let Some(v) = values.iter().find(|v| !v.is_finite()) {
         return Err(fail(format!("a point has the value {v}, not a finite number")));
     }
-    Ok(py.detach(|| {
+    interruptible(py, || {
         values
             .chunks(idx.len())
             .map(|point| {
@@ -282,7 +353,7 @@ fn stability_points(
                 (re, im, s.stable)
             })
             .collect()
-    }))
+    })
 }
 
 /// Whether the equilibrium is stable on the grid `xs` x `ys` of two
@@ -299,13 +370,14 @@ fn stability_region(
     ys: Vec<f64>,
 ) -> PyResult<Vec<Vec<bool>>> {
     let sc = scenario_of(m, &set)?;
-    py.detach(|| api::stability::region(sc.model, &sc.params, (x, &xs), (y, &ys))).map_err(fail)
+    interruptible(py, || api::stability::region(sc.model, &sc.params, (x, &xs), (y, &ys)))?.map_err(fail)
 }
 
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("MaglevError", m.py().get_type::<MaglevError>())?;
     m.add_class::<Model>()?;
+    m.add_class::<Rows>()?;
     m.add_function(wrap_pyfunction!(load, m)?)?;
     m.add_function(wrap_pyfunction!(load_text, m)?)?;
     m.add_function(wrap_pyfunction!(models, m)?)?;

@@ -247,3 +247,43 @@ def test_a_stability_map_refuses_values_outside_a_parameters_range():
         maglev.stability_region("delayed_pd", "tau", [-1.0, 0.05], "kp", [1000.0])
     with pytest.raises(maglev.MaglevError, match=r"^ys\[1\] = NaN is not a value of kp"):
         maglev.stability_region("delayed_pd", "tau", [0.05], "kp", [1000.0, float("nan")])
+
+
+def _chain(n):
+    """`n` first-order lags in a loop, as a model file."""
+    t = '[model]\nname = "chain"\ndescription = "lags"\nsource = "test"\n\n'
+    t += '[[parameter]]\nname = "k"\nvalue = 0.5\nunit = "1/s"\n\n'
+    eqs = []
+    for i in range(n):
+        t += f'[[state]]\nname = "x{i}"\nunit = "m"\n\n'
+        eqs.append(f'"der(x{i}) = {"k*x%d" % (n - 1) if i == 0 else "x%d" % (i - 1)} - x{i}"')
+    return t + f"[dynamics]\nequations = [{', '.join(eqs)}]\n"
+
+
+def test_runs_are_bounded_by_bytes_and_refused_before_they_start(tmp_path):
+    """Issue 24 item 5: a run whose rows would not fit in memory raised an
+    allocation abort of the interpreter (1000 states for 1e4 s: 80 GB);
+    it is refused before it starts, by rows x columns x 8 against
+    max_bytes, for many sizes, and a run within the budget holds its rows
+    once (the columns are views of one block of exactly rows x columns)."""
+    import time
+
+    path = tmp_path / "chain.toml"
+    for n, stop, dt in [(1000, 1e4, 1e-3), (10, 1e7, 1e-3), (200, 1e3, 1e-5), (3, 1e6, 1e-4)]:
+        path.write_text(_chain(n))
+        width = 1 + n
+        rows = round(stop / dt) + 1
+        t = time.time()
+        with pytest.raises(maglev.MaglevError, match=f"makes {rows} rows of {width} columns") as e:
+            maglev.simulate(str(path), stop, dt=dt, max_rows=10**12)
+        assert time.time() - t < 2.0
+        assert "more than max_bytes" in str(e.value)
+    # a small budget refuses what the default takes, by the same arithmetic
+    # (delayed_pd: time, 3 states, 4 outputs)
+    with pytest.raises(maglev.MaglevError, match=r"makes 1001 rows of 8 columns, 6.406e4 bytes, more than max_bytes = 64063:"):
+        maglev.simulate("delayed_pd", 1.0, max_bytes=64063)
+    r = maglev.simulate("delayed_pd", 1.0, max_bytes=64064)
+    cols = list(r)
+    block = r["time"].base
+    assert all(r[c].base is block for c in cols), "every column a view of one block"
+    assert block.nbytes == 1001 * len(cols) * 8 and block.shape == (1001, len(cols))

@@ -167,6 +167,7 @@ fn run(
         // the Jacobian at the converged point, when the corrector ends on it
         let mut at_z: Option<DMatrix<f64>> = None;
         for it in 0..opts.iterations {
+            crate::dynamics::interrupt::check();
             iters = it + 1;
             let Some(e) = curve.evaluate(&z) else { break };
             let arc = w.dot(&(&z - &pred));

@@ -154,6 +154,7 @@ pub fn critical_delay(model: &dyn Model, p: &[f64], search: &Search) -> Result<O
     let mut side = 0;
     let mut last = None;
     for _ in 0..60 {
+        crate::dynamics::interrupt::check();
         let c = if fb != fa { b - fb * (b - a) / (fb - fa) } else { 0.5 * (a + b) };
         let c = if c > a && c < b { c } else { 0.5 * (a + b) };
         let (fc, s) = g(c)?;

@@ -9,6 +9,10 @@ use crate::dynamics::scenario::Scenario;
 /// Rows a run may have unless `max_rows` says otherwise.
 pub const MAX_ROWS: u64 = 10_000_000;
 
+/// Bytes of rows a caller that keeps them (Python) may hold unless
+/// `max_bytes` says otherwise: 4 GiB.
+pub const MAX_BYTES: u64 = 4 << 30;
+
 /// A run from t = 0 to `stop`, sampled every `dt`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -25,11 +29,22 @@ pub struct SimulateRequest {
     pub rk4: Option<f64>,
     /// The most output rows (`stop / dt`) the run may have.
     pub max_rows: u64,
+    /// The most bytes the rows may take where they are kept rather than
+    /// streamed (`maglev.simulate`): rows x columns x 8.
+    pub max_bytes: u64,
 }
 
 impl Default for SimulateRequest {
     fn default() -> Self {
-        SimulateRequest { stop: 0.0, dt: 1e-3, rtol: 1e-6, atol: 1e-9, rk4: None, max_rows: MAX_ROWS }
+        SimulateRequest {
+            stop: 0.0,
+            dt: 1e-3,
+            rtol: 1e-6,
+            atol: 1e-9,
+            rk4: None,
+            max_rows: MAX_ROWS,
+            max_bytes: MAX_BYTES,
+        }
     }
 }
 
@@ -68,6 +83,23 @@ impl SimulateRequest {
     /// The output times (checked: `stop`, `dt`, `max_rows`).
     pub fn grid(&self) -> Result<OutputGrid, SimError> {
         OutputGrid::new(self.stop, self.dt, self.max_rows)
+    }
+
+    /// The rows of a run whose rows have `width` columns, checked against
+    /// `max_bytes` for a caller that keeps them all: a run that would not
+    /// fit is refused before it starts, by its size.
+    pub fn kept_rows(&self, width: usize) -> Result<usize, SimError> {
+        let rows = self.grid()?.steps + 1;
+        let bytes = rows as f64 * width as f64 * 8.0;
+        if bytes > self.max_bytes as f64 {
+            let gib = self.max_bytes as f64 / (1u64 << 30) as f64;
+            let shown = if gib >= 1.0 { format!(" ({gib:.1} GiB)") } else { String::new() };
+            return Err(SimError::Invalid(format!(
+                "stop {} s with dt {:e} s makes {rows} rows of {width} columns, {bytes:.3e} bytes, more than max_bytes = {}{shown}: give a longer dt or a shorter stop, or raise max_bytes",
+                self.stop, self.dt, self.max_bytes
+            )));
+        }
+        Ok(rows)
     }
 
     /// The integrator's settings.

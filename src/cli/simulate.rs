@@ -45,6 +45,8 @@ impl Args {
             atol: self.atol,
             rk4: self.rk4,
             max_rows: self.max_rows,
+            // the rows are streamed, not kept
+            max_bytes: u64::MAX,
         };
         let steps = req.grid()?.steps;
         let info = sc.model.info();

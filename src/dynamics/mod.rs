@@ -7,6 +7,7 @@ pub mod bytes;
 pub mod dde;
 pub mod equilibrium;
 pub mod history;
+pub mod interrupt;
 pub mod model;
 pub mod models;
 pub mod number;

@@ -243,6 +243,7 @@ pub fn solve(
     };
     let mut last = f64::INFINITY;
     for it in 0..50 {
+        crate::dynamics::interrupt::check();
         let e = bal.eval(p, omega, &a, true);
         let norm = e.r.amax();
         last = norm;

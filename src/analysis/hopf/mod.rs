@@ -425,6 +425,7 @@ impl<'m> Tracker<'m> {
         let mut mu = a - la.re * (b - a) / (lb.re - la.re);
         let mut lambda = la + (lb - la) * ((mu - a) / (b - a));
         for _ in 0..60 {
+            crate::dynamics::interrupt::check();
             // lambda from the previous iterate is the Newton guess at the new mu
             let lin = self.lin(mu)?;
             lambda = lin.refine(lambda).ok_or_else(|| HopfError::Refinement(name.clone(), mu))?;

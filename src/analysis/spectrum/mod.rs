@@ -110,6 +110,7 @@ impl Linearization {
         model: &dyn crate::dynamics::model::Model,
         p: &[f64],
     ) -> Result<Self, crate::dynamics::equilibrium::EquilibriumError> {
+        crate::dynamics::interrupt::check();
         let info = model.info();
         let x = crate::dynamics::equilibrium::equilibrium(model, p, &info.default_inputs(p))?;
         let pd = model.pd(p);

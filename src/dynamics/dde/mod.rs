@@ -437,6 +437,7 @@ impl<'m> Simulator<'m> {
         let budget = 100_000 + 1000 * needed as u64;
         let start_steps = self.stats.accepted + self.stats.rejected;
         while t_end - self.t > eps {
+            crate::dynamics::interrupt::check();
             if self.stats.accepted + self.stats.rejected - start_steps > budget {
                 return Err(SimError::TooManySteps {
                     t: self.origin + self.t,
