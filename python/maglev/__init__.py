@@ -16,6 +16,8 @@ Parameter studies over grids run on Dask: :func:`sweep`, :func:`fmu_sweep`.
 
 import json as _json
 import math as _math
+import numbers as _numbers
+from collections import abc as _abc
 import os as _os
 
 from . import _native, _results
@@ -239,13 +241,30 @@ def _pairs(values):
         return []
     if not isinstance(values, dict):
         raise MaglevError(f"set must be a dict of name -> value, not {type(values).__name__}")
-    out = []
-    for k, v in values.items():
-        try:
-            out.append((str(k), float(v)))
-        except (TypeError, ValueError):
-            raise MaglevError(f"`{k}` = {v!r} is not a number") from None
-    return out
+    return [(str(k), _number(f"`{k}`", v)) for k, v in values.items()]
+
+
+def _number(name, v):
+    """``v`` as a float, or MaglevError naming ``name``: not a number (``None``,
+    a string, a bool) or beyond the largest float (``10**400``)."""
+    if isinstance(v, bool) or not isinstance(v, _numbers.Real):
+        raise MaglevError(f"{name} = {v!r} is not a number")
+    try:
+        return float(v)
+    except OverflowError:
+        digits = str(abs(int(v)))
+        shown = f"{'-' if v < 0 else ''}{digits[0]}e{len(digits) - 1}"
+        raise MaglevError(f"{name} = {shown} (about) is beyond the largest number, 1.8e308") from None
+
+
+def _floats(name, values):
+    """A sequence of numbers as floats, or MaglevError naming ``name`` (and
+    the index of the offending value)."""
+    if hasattr(values, "tolist") and callable(values.tolist):
+        values = values.tolist()
+    if isinstance(values, (str, bytes, dict)) or not isinstance(values, _abc.Iterable):
+        raise MaglevError(f"{name} must be a sequence of numbers, not {type(values).__name__}")
+    return [_number(f"{name}[{i}]", v) for i, v in enumerate(values)]
 
 
 def models():
@@ -325,7 +344,7 @@ def stability_region(model, x, xs, y, ys, set=None, variant=None):
     import numpy as np
 
     m = _model(model, variant)
-    rows = _native.stability_region(m._native, _pairs(set), x, [float(v) for v in xs], y, [float(v) for v in ys])
+    rows = _native.stability_region(m._native, _pairs(set), x, _floats("xs", xs), y, _floats("ys", ys))
     return np.array(rows, dtype=bool).reshape(len(ys), len(xs))
 
 

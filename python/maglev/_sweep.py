@@ -133,9 +133,11 @@ def _point_row(analysis, model, point, fixed):
             _flatten("", getattr(maglev, analysis)(model, set=values, **options), row)
         row.setdefault("error", None)
     except MaglevError as e:
-        if callable(analysis):
-            raise
         row["error"] = str(e)
+    except Exception as e:  # a callable's own failure is its point's error, as an analysis' is
+        if not callable(analysis):
+            raise
+        row["error"] = f"{type(e).__name__}: {e}"
     return row
 
 
@@ -289,7 +291,9 @@ def sweep(analysis, grid, client=None, chunk=None, retries=1, progress=True, wor
 
     Returns a pandas DataFrame: one row per point, in grid order, with the
     point's values and the result's fields (``error`` holds the message where
-    an analysis failed at a point, e.g. no Hopf point in range).
+    an analysis failed at a point, e.g. no Hopf point in range, or where a
+    callable raised: ``"ZeroDivisionError: division by zero"``; Ctrl-C and
+    other ``BaseException``\ s still stop the study).
     """
     names, points = _grid(grid, max_points)
     spec = None

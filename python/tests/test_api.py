@@ -141,7 +141,7 @@ def test_errors_name_the_keyword_where_the_cli_names_the_flag(call, args, field)
 
 
 def test_bad_keywords_are_refused_by_name():
-    with pytest.raises(maglev.MaglevError, match=r"^nodes is not valid: invalid type: string \"many\", expected usize$"):
+    with pytest.raises(maglev.MaglevError, match=r"^nodes is not valid: invalid type: string \"many\", expected a whole number, at least 0$"):
         maglev.floquet("aero_lift", nodes="many")
     with pytest.raises(maglev.MaglevError, match=r"^range = nan is not a finite number$"):
         maglev.hopf("beam_mode", "kp", range=(float("nan"), 1.0))
@@ -287,3 +287,43 @@ def test_runs_are_bounded_by_bytes_and_refused_before_they_start(tmp_path):
     block = r["time"].base
     assert all(r[c].base is block for c in cols), "every column a view of one block"
     assert block.nbytes == 1001 * len(cols) * 8 and block.shape == (1001, len(cols))
+
+
+@pytest.mark.parametrize(
+    "call, keyword",
+    [
+        (lambda: maglev.hopf("delayed_pd", "tau", samples=-1), "samples"),
+        (lambda: maglev.hopf("delayed_pd", "tau", samples=2.5), "samples"),
+        (lambda: maglev.hopf("delayed_pd", "tau", samples="3"), "samples"),
+        (lambda: maglev.hopf("delayed_pd", "tau", samples=10**30), "samples"),
+        (lambda: maglev.floquet("aero_lift", nodes=-1, set={"H": 1000}), "nodes"),
+        (lambda: maglev.simulate("delayed_pd", 1.0, max_rows=-1), "max_rows"),
+        (lambda: maglev.simulate("delayed_pd", 1.0, max_bytes=-1), "max_bytes"),
+        (lambda: maglev.simulate("delayed_pd", 10**400), "stop"),
+        (lambda: maglev.simulate("delayed_pd", "1"), "stop"),
+        (lambda: maglev.simulate("delayed_pd", True), "stop"),
+        (lambda: maglev.simulate("delayed_pd", 1, set={"tau": 10**400}), "`tau`"),
+        (lambda: maglev.simulate("delayed_pd", 1, set={"tau": -(10**309)}), "`tau`"),
+        (lambda: maglev.simulate("delayed_pd", 1, set={"tau": None}), "`tau`"),
+        (lambda: maglev.simulate("delayed_pd", 1, set={"tau": True}), "`tau`"),
+        (lambda: maglev.hopf("delayed_pd", None), "param"),
+        (lambda: maglev.hopf("delayed_pd", 3), "param"),
+        (lambda: maglev.hopf("delayed_pd", "tau", range=[1]), "range"),
+        (lambda: maglev.ihb("aero_lift", range=[1, 2], points=-5), "points"),
+        (lambda: maglev.critical_delay("aero_lift", "t_p", samples=-1), "samples"),
+        (lambda: maglev.branch("beam_mode", "kp", range=(1000, 1850), nodes=-3), "nodes"),
+        (lambda: maglev.stability_region("delayed_pd", "tau", None, "kd", [1.0]), "xs"),
+        (lambda: maglev.stability_region("delayed_pd", "tau", [0.1, 10**400], "kd", [1.0]), "xs[1]"),
+        (lambda: maglev.stability_region("delayed_pd", "tau", [0.1], "kd", "abc"), "ys"),
+        (lambda: maglev.stability_region("delayed_pd", "tau", [0.1], "kd", [1.0, None]), "ys[1]"),
+    ],
+)
+def test_arguments_of_the_wrong_sign_or_type_are_refused_by_name(call, keyword):
+    """Issue 24 item 13: every bad argument raises MaglevError naming it
+    (never OverflowError or TypeError), in words, not Rust's types."""
+    with pytest.raises(maglev.MaglevError) as e:
+        call()
+    text = str(e.value)
+    assert text.startswith(keyword) or f" {keyword} " in f" {text}", text
+    for jargon in ("usize", "u64", "f64"):
+        assert jargon not in text, text

@@ -98,6 +98,30 @@ def test_a_dataframe_of_points_and_a_hopf_sweep(cluster):
     assert df.error[0] and "critical" not in df.columns or np.isnan(df.critical[0])
 
 
+def _inverse(x):
+    if x == 0:
+        raise ZeroDivisionError("x is 0")
+    if x < 0:
+        raise maglev.MaglevError("x is negative")
+    return {"inverse": 1.0 / x}
+
+
+def test_a_callable_that_raises_is_its_points_error(cluster):
+    """Issue 24 item 13: a callable that raises at some points records the
+    exception at those points, as a named analysis records its error, and
+    the other points keep their values."""
+    xs = [-2.0, -1.0, 0.0, 0.5, 1.0, 2.0, 0.0, 4.0]
+    df = maglev.sweep(_inverse, {"x": xs}, client=cluster, progress=False)
+    assert len(df) == len(xs)
+    for x, (_, row) in zip(xs, df.iterrows()):
+        if x == 0:
+            assert row.error == "ZeroDivisionError: x is 0" and np.isnan(row.inverse)
+        elif x < 0:
+            assert row.error == "x is negative" and np.isnan(row.inverse)
+        else:
+            assert row.error is None and row.inverse == 1.0 / x
+
+
 def test_a_simulate_sweep_reports_faults(cluster):
     df = maglev.sweep("simulate", {"tau": [0.02, 0.2]}, client=cluster, model="delayed_pd",
                       set={"za": 1e-3}, stop=3.0, progress=False)

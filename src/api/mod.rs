@@ -116,7 +116,13 @@ pub fn from_json<T: serde::de::DeserializeOwned>(text: &str) -> Result<T, Analys
         let path = e.path().to_string();
         let inner = e.into_inner().to_string();
         // serde_json appends the position in the JSON text, which the user never wrote
-        let inner = inner.split(" at line ").next().unwrap_or(&inner).to_string();
+        let inner = inner.split(" at line ").next().unwrap_or(&inner);
+        // in the words of the caller's language, not Rust's types
+        let inner = inner
+            .replace("expected usize", "expected a whole number, at least 0")
+            .replace("expected u64", "expected a whole number, at least 0")
+            .replace("expected f64", "expected a number")
+            .replace("number out of range", "a number beyond the largest, 1.8e308");
         if path == "." {
             AnalysisError::invalid("request", format!("is not valid: {inner}"))
         } else {
