@@ -274,3 +274,53 @@ fn non_finite_constants_name_the_operation_that_made_them() {
     }
     assert!(cases.len() > 60);
 }
+
+/// Control characters (C0 but tab, line feed and carriage return; DEL; C1),
+/// written as TOML escapes in every kind of string of the file, are refused
+/// at the string, naming the character; tab and line feed are text.
+#[test]
+fn control_characters_in_any_string_are_refused_where_they_are() {
+    // (the string in GOOD, its line, its column)
+    let fields = [
+        ("\"osc\"", 2, 8),
+        ("\"delayed oscillator\"", 3, 15),
+        ("\"test\"", 4, 10),
+        ("\"1/s2\"", 9, 8),
+        ("\"sqrt(k)\"", 18, 8),
+        ("\"m/s\"", 26, 8),
+        ("\"der(q) = v\"", 30, 3),
+    ];
+    let controls: Vec<u32> = (0..0x20).filter(|c| ![9, 10, 13].contains(c)).chain(0x7f..0xa0).collect();
+    let mut refused = 0;
+    for (field, line, col) in fields {
+        for &c in &controls {
+            let inner = &field[1..field.len() - 1];
+            let text = with(field, &format!("\"{inner}\\u{c:04X}\""));
+            let e = generate_str("m.toml", &text).expect_err(&format!("{field} with U+{c:04X}"));
+            assert_eq!((e.line, e.col), (line, col), "{field} U+{c:04X}: {e}");
+            assert!(e.to_string().contains(&format!("control character U+{c:04X}")), "{e}");
+            refused += 1;
+        }
+    }
+    assert_eq!(refused, 7 * (29 + 33));
+    // a description may hold tabs and line breaks
+    let text = with("\"delayed oscillator\"", "\"delayed\\toscillator\\nof order 2\"");
+    if let Err(e) = generate_str("m.toml", &text) {
+        panic!("{e}");
+    }
+}
+
+/// A unit's exponents have at most two digits: `m^2147483647 m` once
+/// wrapped to -2147483648 in the FMU's unit definitions.
+#[test]
+fn unit_exponents_beyond_two_digits_are_refused() {
+    for unit in ["m^100", "m^2147483647 m", "m^-2147483648", "s^99999999999999999999", "kg m123", "1/(s m^100)"] {
+        let text = with("unit = \"m/s\"", &format!("unit = \"{unit}\""));
+        let e = generate_str("m.toml", &text).expect_err(unit);
+        assert_eq!((e.line, e.col), (26, 8), "{unit}: {e}");
+        assert!(e.to_string().contains("has more than two digits"), "{unit}: {e}");
+    }
+    for unit in ["m^99", "m^-12 s2", "1/(s m)", "V s2/m"] {
+        assert!(generate_str("m.toml", &with("unit = \"m/s\"", &format!("unit = \"{unit}\""))).is_ok(), "{unit}");
+    }
+}

@@ -10,15 +10,20 @@
 pub struct Dim(pub [i32; 8]);
 
 impl Dim {
-    fn add(self, o: Dim, sign: i32) -> Dim {
+    /// `self + sign * o`, or `None` past the exponents an FMU's `BaseUnit` takes (i32).
+    fn add(self, o: Dim, sign: i32) -> Option<Dim> {
         let mut d = self.0;
         for (a, b) in d.iter_mut().zip(o.0) {
-            *a += sign * b;
+            *a = a.checked_add(sign.checked_mul(b)?)?;
         }
-        Dim(d)
+        Some(Dim(d))
     }
-    fn scale(self, k: i32) -> Dim {
-        Dim(self.0.map(|v| v * k))
+    fn scale(self, k: i32) -> Option<Dim> {
+        let mut d = self.0;
+        for a in d.iter_mut() {
+            *a = a.checked_mul(k)?;
+        }
+        Some(Dim(d))
     }
 }
 
@@ -56,14 +61,14 @@ fn factor(tok: &str) -> Option<Dim> {
             }
         }
     };
-    Some(symbol(base)?.scale(exp))
+    symbol(base)?.scale(exp)
 }
 
 fn product(s: &str) -> Option<Dim> {
     let s = s.trim().trim_start_matches('(').trim_end_matches(')');
     let mut d = Dim::default();
     for tok in s.split_whitespace() {
-        d = d.add(factor(tok)?, 1);
+        d = d.add(factor(tok)?, 1)?;
     }
     Some(d)
 }
@@ -75,7 +80,7 @@ pub fn parse(unit: &str) -> Option<Dim> {
             if den.contains('/') {
                 return None;
             }
-            Some(product(num)?.add(product(den)?, -1))
+            product(num)?.add(product(den)?, -1)
         }
         None => product(unit),
     }
@@ -108,5 +113,10 @@ mod tests {
         assert_eq!(parse("1"), Some(Dim::default()));
         assert_eq!(parse("m^0.5"), None);
         assert_eq!(parse("furlong"), None);
+        // exponents past i32 are no SI unit, not a wrapped one
+        assert_eq!(parse("m^2147483647 m"), None);
+        assert_eq!(parse("m^2147483647 / m^-1"), None);
+        assert_eq!(parse("N^1073741825"), None);
+        assert_eq!(parse("m^2147483647"), Some(Dim([0, 2147483647, 0, 0, 0, 0, 0, 0])));
     }
 }

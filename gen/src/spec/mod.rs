@@ -107,6 +107,10 @@ pub fn resolve_str(file: &str, text: &str) -> Result<Vec<Resolved>, GenError> {
         let off = e.span().map(|s| s.start).unwrap_or(0);
         loc.err(off, ErrorKind::Toml(e.message().trim().to_string()))
     })?;
+    if let Ok(table) = toml::de::DeTable::parse(text) {
+        let value = toml::de::DeValue::Table(table.get_ref().clone());
+        check_text(&loc, None, &toml::Spanned::new(table.span(), value))?;
+    }
     let mut out = Vec::new();
     if spec.variant.is_empty() {
         out.push(resolve_variant(&loc, &spec, None)?);
@@ -126,6 +130,58 @@ pub fn resolve_str(file: &str, text: &str) -> Result<Vec<Resolved>, GenError> {
         }
     }
     Ok(out)
+}
+
+/// Free text (a description, a source) on one line, its runs of white
+/// space (tabs, line breaks of a multi-line string) one space: as an XML
+/// attribute and a doc comment take it.
+fn prose(s: &str) -> String {
+    s.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+/// Every string of the file (keys too) is text that an FMU's XML and a
+/// terminal can carry: no control character but tab, line feed and
+/// carriage return (a NUL makes modelDescription.xml invalid); and every
+/// number in a unit is an exponent of at most two digits (`m^2147483647`
+/// once wrapped to -2147483648 in the FMU's unit definitions).
+fn check_text(loc: &Locator, key: Option<&str>, v: &toml::Spanned<toml::de::DeValue<'_>>) -> Result<(), GenError> {
+    use toml::de::DeValue;
+    let at = v.span().start;
+    match v.get_ref() {
+        DeValue::String(text) => {
+            if let Some((i, c)) =
+                text.chars().enumerate().find(|(_, c)| c.is_control() && !matches!(c, '\t' | '\n' | '\r'))
+            {
+                return Err(loc.err(
+                    at,
+                    ErrorKind::BadText(format!(
+                        "the string has the control character U+{:04X} at character {}: write text without control characters",
+                        c as u32,
+                        i + 1
+                    )),
+                ));
+            }
+            if key == Some("unit") {
+                let digits = text.split(|c: char| !c.is_ascii_digit()).find(|d| d.len() > 2);
+                if let Some(d) = digits {
+                    return Err(loc.err(
+                        at,
+                        ErrorKind::BadText(format!("unit `{text}`: the exponent {d} has more than two digits")),
+                    ));
+                }
+            }
+            Ok(())
+        }
+        DeValue::Array(items) => items.iter().try_for_each(|x| check_text(loc, key, x)),
+        DeValue::Table(t) => t.iter().try_for_each(|(k, x)| {
+            let name = k.get_ref();
+            if name.chars().any(|c| c.is_control()) {
+                return Err(loc.err(k.span().start, ErrorKind::BadText("a key has a control character".into())));
+            }
+            check_text(loc, Some(name), x)
+        }),
+        _ => Ok(()),
+    }
 }
 
 /// A parameter's declared range is a range (`min`, `max` numbers, `min <=
@@ -289,7 +345,7 @@ fn resolve_variant(loc: &Locator, spec: &FileSpec, variant: Option<&VariantSpec>
             value: *p.value.get_ref(),
             unit: if is_delay && p.unit.is_empty() { "s".into() } else { p.unit.clone() },
             symbol: p.symbol.clone().unwrap_or_else(|| p.name.get_ref().clone()),
-            description: p.description.clone(),
+            description: prose(&p.description),
             tunable: p.tunable,
             is_delay,
             min: p.min.as_ref().map(|m| *m.get_ref()),
@@ -368,7 +424,7 @@ fn resolve_variant(loc: &Locator, spec: &FileSpec, variant: Option<&VariantSpec>
         .map(|&j| Quantity {
             name: derived_names[j].clone(),
             unit: derived_specs[j].unit.clone(),
-            description: derived_specs[j].description.clone(),
+            description: prose(&derived_specs[j].description),
             symbol: derived_names[j].clone(),
         })
         .collect();
@@ -514,7 +570,7 @@ fn resolve_variant(loc: &Locator, spec: &FileSpec, variant: Option<&VariantSpec>
         inputs.push(Input {
             name: i.name.get_ref().clone(),
             unit: i.unit.clone(),
-            description: i.description.clone(),
+            description: prose(&i.description),
             default,
             default_param,
         });
@@ -522,10 +578,10 @@ fn resolve_variant(loc: &Locator, spec: &FileSpec, variant: Option<&VariantSpec>
 
     let base_variant = spec.model.base_variant.clone();
     let (variant_name, variant_description) = match variant {
-        Some(v) => (Some(v.name.get_ref().clone()), v.description.clone()),
+        Some(v) => (Some(v.name.get_ref().clone()), prose(&v.description)),
         None => (
             if spec.variant.is_empty() { None } else { Some(base_variant.unwrap_or_else(|| "base".to_string())) },
-            spec.model.base_description.clone().unwrap_or_default(),
+            prose(spec.model.base_description.as_deref().unwrap_or_default()),
         ),
     };
 
@@ -534,8 +590,8 @@ fn resolve_variant(loc: &Locator, spec: &FileSpec, variant: Option<&VariantSpec>
         name: spec.model.name.get_ref().clone(),
         variant: variant_name,
         variant_description,
-        description: spec.model.description.clone(),
-        source: spec.model.source.clone(),
+        description: prose(&spec.model.description),
+        source: prose(&spec.model.source),
         params,
         derived,
         states: spec
@@ -544,7 +600,7 @@ fn resolve_variant(loc: &Locator, spec: &FileSpec, variant: Option<&VariantSpec>
             .map(|s| Quantity {
                 name: s.name.get_ref().clone(),
                 unit: s.unit.clone(),
-                description: s.description.clone(),
+                description: prose(&s.description),
                 symbol: s.symbol.clone().unwrap_or_else(|| s.name.get_ref().clone()),
             })
             .collect(),
@@ -555,7 +611,7 @@ fn resolve_variant(loc: &Locator, spec: &FileSpec, variant: Option<&VariantSpec>
             .map(|o| Quantity {
                 name: o.name.get_ref().clone(),
                 unit: o.unit.clone(),
-                description: o.description.clone(),
+                description: prose(&o.description),
                 symbol: o.name.get_ref().clone(),
             })
             .collect(),
