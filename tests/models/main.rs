@@ -8,6 +8,7 @@ mod support;
 
 mod dde_exact;
 mod derivatives;
+mod hostile;
 mod identity;
 mod linear;
 mod runtime;

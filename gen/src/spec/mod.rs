@@ -118,7 +118,13 @@ pub fn resolve_str(file: &str, text: &str) -> Result<Vec<Resolved>, GenError> {
         out.push(resolve_variant(&loc, &spec, None)?);
         let base = spec.model.base_variant.as_deref().unwrap_or("base");
         let mut seen: Vec<(&str, usize)> = vec![(base, loc.line_of(spec.model.name.span().start))];
+        if let Some(b) = &spec.model.base_variant {
+            // not spanned by serde: located at its key
+            let at = text.find("base_variant").unwrap_or(0);
+            check_name(&loc, &toml::Spanned::new(at..at + b.len(), b.clone()))?;
+        }
         for v in &spec.variant {
+            check_name(&loc, &v.name)?;
             let name = v.name.get_ref().as_str();
             if let Some(&(_, line)) = seen.iter().find(|(n, _)| *n == name) {
                 return Err(loc.err(v.name.span().start, ErrorKind::Duplicate(name.to_string(), line)));
@@ -141,7 +147,9 @@ fn prose(s: &str) -> String {
 
 /// Every string of the file (keys too) is text that an FMU's XML and a
 /// terminal can carry: no control character but tab, line feed and
-/// carriage return (a NUL makes modelDescription.xml invalid); and every
+/// carriage return in free text (a NUL makes modelDescription.xml
+/// invalid; a line break in a unit broke the generated code), nor U+FFFE
+/// and U+FFFF (not XML characters); and every
 /// number in a unit is an exponent of at most two digits (`m^2147483647`
 /// once wrapped to -2147483648 in the FMU's unit definitions).
 fn check_text(loc: &Locator, key: Option<&str>, v: &toml::Spanned<toml::de::DeValue<'_>>) -> Result<(), GenError> {
@@ -149,13 +157,23 @@ fn check_text(loc: &Locator, key: Option<&str>, v: &toml::Spanned<toml::de::DeVa
     let at = v.span().start;
     match v.get_ref() {
         DeValue::String(text) => {
-            if let Some((i, c)) =
-                text.chars().enumerate().find(|(_, c)| c.is_control() && !matches!(c, '\t' | '\n' | '\r'))
+            let not_xml = |c: char| matches!(c, '\u{FFFE}' | '\u{FFFF}');
+            // free text may span lines (folded to one by `prose`); a name, unit or expression may not
+            let prose = matches!(key, Some("description" | "source" | "base_description"));
+            let spacing = |c: char| prose && matches!(c, '\t' | '\n' | '\r');
+            if let Some((i, c)) = text.chars().enumerate().find(|&(_, c)| (c.is_control() && !spacing(c)) || not_xml(c))
             {
+                let what = if not_xml(c) {
+                    "the character"
+                } else if matches!(c, '\t' | '\n' | '\r') {
+                    "a tab or line break (only descriptions and sources may have them), the character"
+                } else {
+                    "the control character"
+                };
                 return Err(loc.err(
                     at,
                     ErrorKind::BadText(format!(
-                        "the string has the control character U+{:04X} at character {}: write text without control characters",
+                        "the string has {what} U+{:04X} at character {}, which an FMU's XML cannot carry: write text without it",
                         c as u32,
                         i + 1
                     )),
