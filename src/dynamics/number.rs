@@ -9,6 +9,9 @@
 //! assert_eq!(shown(0.1 + 0.2), "0.3");
 //! assert_eq!(shown(1451.815583), "1451.815583");
 //! assert_eq!(shown(f64::NAN), "NaN");
+//! assert_eq!(shown(2e302), "2e302");
+//! assert_eq!(shown(-1.5e-300), "-1.5e-300");
+//! assert_eq!(shown(123456789.0), "123456789");
 //! ```
 
 /// `x` rounded to 12 significant digits, in the shortest form that reads
@@ -18,5 +21,10 @@ pub fn shown(x: f64) -> String {
         return format!("{x}");
     }
     let rounded: f64 = format!("{x:.11e}").parse().unwrap_or(x);
-    format!("{rounded}")
+    // beyond 1e15 or below 1e-9 the plain form is a run of zeros
+    if (1e-9..1e15).contains(&rounded.abs()) {
+        format!("{rounded}")
+    } else {
+        format!("{rounded:e}")
+    }
 }

@@ -341,5 +341,39 @@ pub fn vehicle(o: &Options) -> Result<System, VehicleError> {
             sys.connections.push(c(&t, &format!("dz_h{j}"), &m, "dz_h"));
         }
     }
+    for comp in &sys.components {
+        admissible(comp)
+            .map_err(|e| VehicleError::Argument(format!("{} ({}): {e}", comp.name, comp.model.info().full_name())))?;
+    }
     Ok(sys)
+}
+
+/// What the component's FMU will do with the values written for it, done
+/// before anything is written: every name one of its variables, every
+/// parameter within its range ([`Scenario::with_values`]), its derived
+/// constants and equilibrium finite, its delays within the integrator's
+/// limits, and its start (the equilibrium plus any `start_offset.<state>`)
+/// inside the model's constraints. An archive the FMUs would refuse at
+/// instantiation (and libcosim abort on) is never written.
+fn admissible(comp: &Component) -> Result<(), String> {
+    use crate::dynamics::scenario::Scenario;
+    let m = comp.model;
+    let info = m.info();
+    let (offsets, plain): (Vec<_>, Vec<_>) =
+        comp.values.iter().cloned().partition(|(n, _)| n.starts_with(START_OFFSET_PREFIX));
+    let sc = Scenario::with_values(m, &plain).map_err(|e| e.to_string())?;
+    let mut x0 = sc.x0.clone();
+    for (name, v) in &offsets {
+        let state = &name[START_OFFSET_PREFIX.len()..];
+        let k = info.state_index(state).ok_or_else(|| format!("`{name}` names no state of the model"))?;
+        if !v.is_finite() {
+            return Err(format!("{name} = {v} is not finite"));
+        }
+        x0[k] += v;
+    }
+    let mut sim =
+        crate::dynamics::dde::Simulator::new(m, &sc.params, &x0, 0.0, Default::default()).map_err(|e| e.to_string())?;
+    sim.set_inputs(&sc.inputs).map_err(|e| e.to_string())?;
+    // the constraints at the start (an interval of length 0 integrates nothing)
+    sim.advance(0.0).map_err(|e| format!("the start is not admissible: {e}"))
 }

@@ -161,3 +161,46 @@ fn every_built_in_magnet_carries_a_car_at_rest() {
         at_rest(&sys);
     }
 }
+
+/// Issue 24 item 10: the builder wrote archives its own FMUs refuse (and
+/// libcosim then aborts the host): a track delay beyond the integrator's
+/// 100 s (speed 0.05 m/s over the 6 m between points), an absurd speed,
+/// a start offset that opens the gap past its constraint, a negative or
+/// zero mass. Each is refused naming the component, and every value the
+/// builder writes for an accepted train is one its FMU takes: the same
+/// check (`Scenario::with_values`, the delays, the start's constraints)
+/// passes on each component of trains of many speeds and offsets.
+#[test]
+fn no_archive_is_built_that_its_fmus_would_refuse() {
+    let err = |sets: Vec<(Option<Class>, &str, f64)>, speed: f64| {
+        let mut o = options(sets, 2);
+        o.speed = speed;
+        vehicle(&o).err().map(|e| e.to_string())
+    };
+    for speed in [0.05, 0.01, 1e-3, 1e-300] {
+        let e = err(vec![], speed).unwrap_or_else(|| panic!("speed {speed} accepted"));
+        assert!(e.contains("car1_track (rail_step)") && e.contains("lies outside [1e-6, 1e2] s"), "{speed}: {e}");
+    }
+    for offset in [1.0, 0.05, 0.1, -1.0] {
+        let e = err(vec![(Some(Class::Magnet), "start_offset.delta", offset)], 100.0)
+            .unwrap_or_else(|| panic!("offset {offset} accepted"));
+        assert!(e.contains("car1_magnet1 (beam_mode): the start is not admissible"), "{offset}: {e}");
+    }
+    for mass in [-1.0, -1e300, 0.0] {
+        let e = err(vec![(Some(Class::Body), "M", mass)], 100.0).unwrap_or_else(|| panic!("M = {mass} accepted"));
+        // by its range, or (M = 0, on the boundary) by the body's equations that divide by it
+        assert!(e.contains("body.M = ") || e.contains("car1_body (car_body): "), "{mass}: {e}");
+    }
+    for k_s in [-1.0, -1e5] {
+        assert!(err(vec![(Some(Class::Body), "k_s", k_s)], 100.0).is_some(), "k_s = {k_s} accepted");
+    }
+    // accepted trains: slow to fast, small offsets either way
+    for speed in [0.07, 1.0, 30.0, 100.0, 500.0] {
+        for offset in [-1e-3, 0.0, 2e-3] {
+            let mut o = options(vec![(Some(Class::Magnet), "start_offset.delta", offset)], 2);
+            o.speed = speed;
+            let sys = vehicle(&o).unwrap_or_else(|e| panic!("speed {speed}, offset {offset}: {e}"));
+            assert_eq!(sys.components.len(), 12);
+        }
+    }
+}

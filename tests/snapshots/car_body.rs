@@ -21,7 +21,7 @@ pub mod car_body {
     impl CarBody {
         /// Names, units, defaults and sparsity patterns.
         pub const INFO: ModelInfo = ModelInfo {
-            guid: "{80e77d0b-c503-d607-e5dd-82b2e21b1d25}",
+            guid: "{15cfae40-2c8a-f16c-f53a-abdd71f0934d}",
             name: "car_body",
             variant: "",
             type_name: "CarBody",
@@ -38,7 +38,7 @@ pub mod car_body {
                     value: 2000.0,
                     tunable: false,
                     is_delay: false,
-                    min: None,
+                    min: Some(0.0),
                     max: None,
                 },
                 ParamInfo {
@@ -49,7 +49,7 @@ pub mod car_body {
                     value: 8000.0,
                     tunable: false,
                     is_delay: false,
-                    min: None,
+                    min: Some(0.0),
                     max: None,
                 },
                 ParamInfo {
@@ -60,7 +60,7 @@ pub mod car_body {
                     value: 19700.0,
                     tunable: false,
                     is_delay: false,
-                    min: None,
+                    min: Some(0.0),
                     max: None,
                 },
                 ParamInfo {
@@ -71,7 +71,7 @@ pub mod car_body {
                     value: 1900.0,
                     tunable: false,
                     is_delay: false,
-                    min: None,
+                    min: Some(0.0),
                     max: None,
                 },
                 ParamInfo {

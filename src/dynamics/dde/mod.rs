@@ -507,7 +507,10 @@ pub mod limits {
 
 fn within(what: &str, v: f64, (lo, hi): (f64, f64), unit: &str) -> Result<(), SimError> {
     if !(v >= lo && v <= hi) {
-        return Err(SimError::Invalid(format!("{what} = {v}{unit} lies outside [{lo:e}, {hi:e}]{unit}")));
+        return Err(SimError::Invalid(format!(
+            "{what} = {}{unit} lies outside [{lo:e}, {hi:e}]{unit}",
+            crate::dynamics::number::shown(v)
+        )));
     }
     Ok(())
 }
