@@ -39,7 +39,7 @@ CHILD = textwrap.dedent(
 CALLS = {
     "stability_region": "lambda: maglev.stability_region('delayed_pd', 'tau', [0.01 + 1e-6 * i for i in range(3000)], 'kd', [100 + 0.01 * j for j in range(3000)])",
     "simulate": "lambda: maglev.simulate('beam_mode', 1e5, dt=0.01, rtol=1e-12, atol=1e-15)",
-    "hopf": "lambda: maglev.hopf('delayed_pd', 'tau', range=[0.01, 1.0], samples=10000)",
+    "floquet_check": "lambda: maglev.floquet('aero_lift', set={'H': 1000}, nodes=60, check=200)",
     "ihb": "lambda: maglev.ihb('aero_lift', range=[1, 100], points=10000, harmonics=32, set={'H': 1000})",
     "sweep_points": "lambda: maglev._native.stability_points(maglev.Model('delayed_pd')._native, [], ['tau'], [0.01 + 1e-7 * i for i in range(10**6)])",
 }

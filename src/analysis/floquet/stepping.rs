@@ -42,6 +42,7 @@ pub(super) fn rk4<C>(
         }
     };
     for s in 0..steps {
+        crate::dynamics::interrupt::check();
         let t = s as f64 * h;
         let cm = coefficients(t + h / 2.0)?;
         let c1 = coefficients(t + h)?;
@@ -188,6 +189,7 @@ impl PeriodicSystem<'_> {
         let mut m = DMatrix::<f64>::zeros(3 * dim, 3 * dim);
         let mut rhs = DMatrix::<f64>::zeros(3 * dim, dim);
         for s in 0..steps {
+            crate::dynamics::interrupt::check();
             let t = s as f64 * h;
             let psi: Vec<DMatrix<f64>> = c
                 .iter()
