@@ -78,6 +78,12 @@ pub fn equilibrium_pd(model: &dyn Model, pd: &[f64], u: &[f64]) -> Result<Vec<f6
     newton(model, pd, u, x)
 }
 
+/// The rest state of parameters `p`: the equilibrium at the inputs' defaults
+/// (which may follow `p`), where an FMU, a scenario and every analysis start.
+pub fn at_rest(model: &dyn Model, p: &[f64]) -> Result<Vec<f64>, EquilibriumError> {
+    equilibrium(model, p, &model.info().default_inputs(p))
+}
+
 /// `[A_0, A_1, ..., A_K]` (see [`Model::linearization`]) at the equilibrium
 /// of the parameters `p` and the default inputs.
 pub fn linearization_at(model: &dyn Model, p: &[f64]) -> Result<Vec<DMatrix<f64>>, EquilibriumError> {

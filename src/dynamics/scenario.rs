@@ -129,7 +129,7 @@ impl Scenario {
         let mut x0 = if every_state_given {
             vec![0.0; info.n_states()]
         } else {
-            crate::dynamics::equilibrium::equilibrium(model, &params, &info.default_inputs(&params))?
+            crate::dynamics::equilibrium::at_rest(model, &params)?
         };
         for (k, v) in assigns {
             if let Some(i) = info.state_index(k) {

@@ -38,12 +38,7 @@ fn type_key(unit: &str, min: Option<f64>, max: Option<f64>) -> String {
 /// Start value of each state: the equilibrium at the default parameters
 /// and inputs (refused where it is not one).
 pub fn default_start_states(model: &dyn Model) -> Result<Vec<f64>, DescriptionError> {
-    let info = model.info();
-    Ok(crate::dynamics::equilibrium::equilibrium(
-        model,
-        &info.default_params(),
-        &info.default_inputs(&info.default_params()),
-    )?)
+    Ok(crate::dynamics::equilibrium::at_rest(model, &model.info().default_params())?)
 }
 
 /// The modelDescription of a model variant.

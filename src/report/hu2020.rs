@@ -25,7 +25,7 @@ pub fn model(out: &mut Report) {
     let p = params_with(m, &[("kp", 1690.681), ("kd", 100.0)]);
     out.line("  at k_p = 1690.681, k_d = 100 (Table 2):");
     equilibrium_rows(out, m, &p);
-    let a = match super::equilibrium_of(m, &p) {
+    let a = match super::at_rest(m, &p) {
         Ok(x) => m.jacobian_x(0.0, &x, &m.pd(&p)),
         Err(e) => return out.line(format!("  {e}")),
     };
@@ -99,7 +99,7 @@ pub fn simulations(out: &mut Report) {
         out.line("  beam_mode, k_d = 100, from delta = 8.1 mm (paper, Figs. 4-7: decay at 1650, cycles at 1700 and 1800, longer period at 1800):");
         for kp in [1650.0, 1700.0, 1800.0] {
             let p = params_with(m, &[("kp", kp), ("kd", 100.0)]);
-            let cycle = super::equilibrium_of(m, &p).map_err(|e| e.to_string()).and_then(|mut x0| {
+            let cycle = super::at_rest(m, &p).map_err(|e| e.to_string()).and_then(|mut x0| {
                 x0[2] = 0.0081;
                 simulated_cycle(m, &p, &x0, 2, 190.0, 200.0).map_err(|e| e.to_string())
             });

@@ -11,7 +11,7 @@ use std::fmt::Write;
 use std::path::Path;
 
 use crate::analysis::spectrum::fmt_num;
-use crate::dynamics::equilibrium::{equilibrium, EquilibriumError};
+use crate::dynamics::equilibrium::at_rest;
 use crate::dynamics::model::{Model, C64};
 
 pub mod charts;
@@ -159,14 +159,9 @@ pub(crate) fn header(out: &mut Report, m: &dyn Model) {
     out.row("quantity", "this project", "paper");
 }
 
-/// The equilibrium of a built-in model at `p` (the report's models have closed forms).
-pub(crate) fn equilibrium_of(m: &dyn Model, p: &[f64]) -> Result<Vec<f64>, EquilibriumError> {
-    equilibrium(m, p, &m.info().default_inputs(p))
-}
-
 pub(crate) fn equilibrium_rows(out: &mut Report, m: &dyn Model, p: &[f64]) {
     let info = m.info();
-    let x = match equilibrium_of(m, p) {
+    let x = match at_rest(m, p) {
         Ok(x) => x,
         Err(e) => return out.line(format!("  {e}")),
     };

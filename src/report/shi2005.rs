@@ -17,7 +17,7 @@ pub fn model(out: &mut Report) {
     out.line("  at Table 1, row 1 (k_p = 10, k_i = 300, k_d = 1953.8):");
     equilibrium_rows(out, m, &p);
     let pd = m.pd(&p);
-    let a = match super::equilibrium_of(m, &p) {
+    let a = match super::at_rest(m, &p) {
         Ok(x) => m.jacobian_x(0.0, &x, &pd),
         Err(e) => return out.line(format!("  {e}")),
     };

@@ -100,7 +100,7 @@ pub fn harmonic_balance(out: &mut Report) {
         let p = params_with(m, &[("H", 25000.0), ("f", 10.0), ("t_p", tp)]);
         match crate::analysis::harmonic::converged(m, &p, omega, 1e-8, 12) {
             Ok(r) => {
-                let sim = super::equilibrium_of(m, &p)
+                let sim = super::at_rest(m, &p)
                     .map_err(|e| e.to_string())
                     .and_then(|x0| simulated_cycle(m, &p, &x0, 0, 58.0, 60.0).map_err(|e| e.to_string()))
                     .map(|(a, _)| format!("{} m", fmt_num(a)))

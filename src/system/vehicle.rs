@@ -272,10 +272,8 @@ pub fn vehicle(o: &Options) -> Result<System, VehicleError> {
         }
     }
     let mp = params_with(mag, &mag_v);
+    // a derived constant that is not finite is named by the equilibrium
     let pd = mag.pd(&mp);
-    if pd.iter().any(|v| !v.is_finite()) {
-        return Err(VehicleError::Argument("the magnet's parameters make a derived constant non-finite".into()));
-    }
     // the magnet at rest under the load its suspension input carries from the start
     let f_ext0 = mag_v.iter().find(|(n, _)| n == "F_ext0").map_or(share, |(_, v)| *v);
     let mut u_rest = mag.info().default_inputs(&mp);
@@ -341,7 +339,14 @@ pub fn vehicle(o: &Options) -> Result<System, VehicleError> {
             sys.connections.push(c(&t, &format!("dz_h{j}"), &m, "dz_h"));
         }
     }
+    // the cars' magnets (and bodies) share their values: each distinct component checked once
+    let mut checked: Vec<(&str, &Vec<(String, f64)>)> = Vec::new();
     for comp in &sys.components {
+        let key = (comp.model.info().guid, &comp.values);
+        if checked.contains(&key) {
+            continue;
+        }
+        checked.push(key);
         admissible(comp)
             .map_err(|e| VehicleError::Argument(format!("{} ({}): {e}", comp.name, comp.model.info().full_name())))?;
     }

@@ -37,7 +37,7 @@ use roots::{complete, partner, track, COARSE_NODES};
 use nalgebra::{DMatrix, DVector};
 
 use crate::analysis::spectrum::{Linearization, Root, SpectrumOptions};
-use crate::dynamics::equilibrium::{equilibrium, EquilibriumError};
+use crate::dynamics::equilibrium::{at_rest, EquilibriumError};
 use crate::dynamics::model::{Model, C64};
 use crate::dynamics::params::{with, UnknownName};
 
@@ -477,7 +477,7 @@ impl<'m> Tracker<'m> {
         let above = -c1.re / dl.re > 0.0;
         let omega1 = if degenerate { f64::NAN } else { dl.im - c1.im * dl.re / c1.re };
         let two_pi = 2.0 * std::f64::consts::PI;
-        let x = equilibrium(model, &p, &info.default_inputs(&p))?;
+        let x = at_rest(model, &p)?;
         Ok(HopfPoint {
             param: info.params[self.index].name.to_string(),
             param_index: self.index,

@@ -8,7 +8,7 @@ use nalgebra::{DMatrix, DVector};
 
 use super::HopfError;
 use crate::analysis::spectrum::Linearization;
-use crate::dynamics::equilibrium::equilibrium;
+use crate::dynamics::equilibrium::at_rest;
 use crate::dynamics::model::{At, Model, C64};
 
 /// `Q = [v, v e^{-lambda tau_1}, ...]`: a vector on the stacked argument for
@@ -35,7 +35,7 @@ pub fn cubic_coefficient(
     let info = model.info();
     let n = info.n_states();
     let pd = model.pd(params);
-    let x = equilibrium(model, params, &info.default_inputs(params))?;
+    let x = at_rest(model, params)?;
     let xd = model.constant_history(&x);
     let u = info.default_inputs(params);
     let iw = C64::new(0.0, omega);

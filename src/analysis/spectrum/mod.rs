@@ -112,7 +112,7 @@ impl Linearization {
     ) -> Result<Self, crate::dynamics::equilibrium::EquilibriumError> {
         crate::dynamics::interrupt::check();
         let info = model.info();
-        let x = crate::dynamics::equilibrium::equilibrium(model, p, &info.default_inputs(p))?;
+        let x = crate::dynamics::equilibrium::at_rest(model, p)?;
         let pd = model.pd(p);
         let a = model.linearization(&x, &pd);
         if a.iter().any(|m| m.iter().any(|v| !v.is_finite())) {
