@@ -311,7 +311,7 @@ fn defaults(name: &str) -> PyResult<String> {
 #[pyfunction]
 fn stability(py: Python<'_>, m: &Model, set: Vec<(String, f64)>) -> PyResult<String> {
     let sc = scenario_of(m, &set)?;
-    json(&interruptible(py, || api::stability::run(sc.model, &sc.params))?)
+    json(&interruptible(py, || api::stability::run(sc.model, &sc.params))?.map_err(fail)?)
 }
 
 /// The parameter indices of `names`, each a parameter of the model.
@@ -340,6 +340,7 @@ fn stability_points(
     if let Some(v) = values.iter().find(|v| !v.is_finite()) {
         return Err(fail(format!("a point has the value {v}, not a finite number")));
     }
+    api::spectral_size(sc.model.info()).map_err(fail)?;
     interruptible(py, || {
         values
             .chunks(idx.len())
@@ -348,9 +349,10 @@ fn stability_points(
                 for (&i, &v) in idx.iter().zip(point) {
                     p[i] = v;
                 }
-                let s = api::stability::run(sc.model, &p);
-                let [re, im] = s.rightmost.unwrap_or([f64::NAN, f64::NAN]);
-                (re, im, s.stable)
+                // (the size, the only refusal, is checked above)
+                let s = api::stability::run(sc.model, &p).ok();
+                let [re, im] = s.as_ref().and_then(|s| s.rightmost).unwrap_or([f64::NAN, f64::NAN]);
+                (re, im, s.is_some_and(|s| s.stable))
             })
             .collect()
     })

@@ -62,21 +62,19 @@ pub fn root_bound(lin: &Linearization, c: f64) -> f64 {
         s += ak.abs() * (-c * tau).exp();
     }
     let floor = 1e-12 * s.max().max(f64::MIN_POSITIVE);
-    let mut v = vec![1.0; n];
-    let mut w = vec![0.0; n];
+    s.add_scalar_mut(floor);
+    let mut v = nalgebra::DVector::<f64>::from_element(n, 1.0);
     for _ in 0..64 {
-        for i in 0..n {
-            w[i] = (0..n).map(|j| (s[(i, j)] + floor) * v[j]).sum();
-        }
-        let top = w.iter().copied().fold(0.0, f64::max);
+        let w = &s * &v;
+        let top = w.max();
         if !(top > 0.0) || !top.is_finite() {
             break;
         }
-        for i in 0..n {
-            v[i] = w[i] / top;
-        }
+        v = w / top;
     }
-    (0..n).map(|i| (0..n).map(|j| s[(i, j)] * v[j]).sum::<f64>() / v[i]).fold(0.0, f64::max)
+    s.add_scalar_mut(-floor);
+    let w = &s * &v;
+    (0..n).map(|i| w[i] / v[i]).fold(0.0, f64::max)
 }
 
 /// The number of roots of `det Delta(lambda)` with `Re lambda > c`, from at

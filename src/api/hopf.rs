@@ -102,6 +102,7 @@ impl HopfRequest {
     /// The first Hopf point found, with the others in [`HopfSummary::others`].
     pub fn run(&self, model: &dyn Model, p: &[f64]) -> Result<HopfSummary, AnalysisError> {
         self.validate()?;
+        super::spectral_size(model.info())?;
         let t = Tracker::new(model, p, &self.param)?;
         let v = p[t.index];
         let (lo, hi) = match self.range {

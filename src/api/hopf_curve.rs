@@ -83,6 +83,7 @@ impl HopfCurveRequest {
         let (p1, p2) = (&self.params.0, &self.params.1);
         let (i1, i2) = (info.param(p1)?, info.param(p2)?);
         self.validate()?;
+        super::spectral_size(info)?;
         let (lo, hi) = ordered("range", self.range.unwrap_or_else(|| around(p[i1])))?;
         super::admitted(info, i1, "range", (lo, hi))?;
         let h = nearest_hopf(model, p, p1, lo, hi)?;

@@ -164,6 +164,27 @@ pub mod limits {
     pub const HARMONICS: usize = 64;
 }
 
+/// A model whose characteristic roots the spectrum takes on: at most
+/// [`crate::analysis::spectrum::arnoldi::MAX_STATES`] states (each root and
+/// shift is an `n x n` complex factorisation), said by its size otherwise.
+pub fn spectral_size(info: &ModelInfo) -> Result<(), AnalysisError> {
+    let max = crate::analysis::spectrum::arnoldi::MAX_STATES;
+    let n = info.n_states();
+    if n > max {
+        let bytes = 16.0 * (n as f64) * (n as f64);
+        return Err(AnalysisError::Unanswered {
+            message: format!(
+                "{} has {n} states: its characteristic roots need {n} x {n} complex factorisations ({:.1} GB and about {:.0e} operations each), beyond the {max} states the spectrum takes on",
+                info.full_name(),
+                bytes / 1e9,
+                (n as f64).powi(3) * 8.0 / 3.0
+            ),
+            hint: None,
+        });
+    }
+    Ok(())
+}
+
 /// `value` of `field` within `[min, max]`.
 fn bounded(field: &str, value: usize, min: usize, max: usize) -> Result<(), AnalysisError> {
     if value < min || value > max {

@@ -28,6 +28,7 @@ pub fn region(
     (y, ys): (&str, &[f64]),
 ) -> Result<Vec<Vec<bool>>, AnalysisError> {
     let info = model.info();
+    super::spectral_size(info)?;
     for (field, name, values) in [("xs", x, xs), ("ys", y, ys)] {
         let q = &info.params[info.param(name)?];
         if let Some((k, v)) = values.iter().enumerate().find(|(_, v)| !q.admits(**v)) {
@@ -41,8 +42,10 @@ pub fn region(
     Ok(region::stability_region(model, p, x, xs, y, ys)?)
 }
 
-/// The stability of the equilibrium of `model` at parameters `p`.
-pub fn run(model: &dyn Model, p: &[f64]) -> StabilitySummary {
+/// The stability of the equilibrium of `model` at parameters `p`; a model
+/// too large for the spectrum is refused by its size ([`super::spectral_size`]).
+pub fn run(model: &dyn Model, p: &[f64]) -> Result<StabilitySummary, AnalysisError> {
+    super::spectral_size(model.info())?;
     let r = region::rightmost(model, p);
-    StabilitySummary { rightmost: r.as_ref().map(|r| pair(r.lambda)), stable: r.is_some_and(|r| r.lambda.re < 0.0) }
+    Ok(StabilitySummary { rightmost: r.as_ref().map(|r| pair(r.lambda)), stable: r.is_some_and(|r| r.lambda.re < 0.0) })
 }

@@ -66,3 +66,73 @@ fn log_det_equals_nalgebra_determinant_and_trace() {
     let zero = Linearization { a: vec![DMatrix::zeros(2, 2)], delays: vec![] };
     assert!(zero.log_det(C64::new(0.0, 0.0)).is_none());
 }
+
+/// A lag chain `x_0' = -k x_{n-1}(t - tau) - x_0`, `x_i' = x_{i-1} - x_i`: its
+/// characteristic equation is `(lambda + 1)^n + k exp(-lambda tau) = 0`.
+fn chain(n: usize, k: f64, tau: f64) -> Linearization {
+    let mut a0 = nalgebra::DMatrix::<f64>::zeros(n, n);
+    for i in 0..n {
+        a0[(i, i)] = -1.0;
+        if i > 0 {
+            a0[(i, i - 1)] = 1.0;
+        }
+    }
+    let mut a1 = nalgebra::DMatrix::<f64>::zeros(n, n);
+    a1[(0, n - 1)] = -k;
+    Linearization { a: vec![a0, a1], delays: vec![tau] }
+}
+
+/// The chain's rightmost root, independently: Newton on the scalar
+/// `n ln(lambda + 1) + lambda tau - ln k - i pi = 0` (the branch of the
+/// pair nearest the axis, `n arg(lambda + 1) + tau Im lambda = pi`).
+fn chain_root(n: usize, k: f64, tau: f64) -> maglev::dynamics::model::C64 {
+    use maglev::dynamics::model::C64;
+    let mut l = C64::new(0.0, std::f64::consts::PI / n as f64);
+    for _ in 0..60 {
+        let g = (l + 1.0).ln() * n as f64 + l * tau - k.ln() - C64::new(0.0, std::f64::consts::PI);
+        let dg = C64::new(n as f64, 0.0) / (l + 1.0) + tau;
+        l -= g / dg;
+    }
+    l
+}
+
+/// Large delayed models go by shift-invert Arnoldi on the collocation
+/// operator (beyond 600 unknowns): chains of 30 to 800 lags (750 to 20000
+/// unknowns at 24 nodes, far beyond a dense eigenvalue problem) give the
+/// rightmost root of the scalar closed form to 1e-10, and where the dense
+/// problem is still affordable (30 states, 750 unknowns) the same
+/// rightmost roots as it to 1e-10.
+#[test]
+fn large_delayed_chains_rightmost_root_closed_form() {
+    for (n, k) in [(30, 0.5), (200, 2.0), (800, 0.9)] {
+        let lin = chain(n, k, 0.1);
+        let roots = lin.roots(SpectrumOptions { nodes: 24, count: 2 });
+        let want = chain_root(n, k, 0.1);
+        let got = roots[0].lambda;
+        assert!((got - want).norm() < 1e-10 * want.norm().max(1e-3), "n = {n}: {got} vs {want}");
+        if n == 30 {
+            let dense = lin.collocation_eigenvalues(24);
+            let d = dense.iter().map(|z| (z - got).norm()).fold(f64::INFINITY, f64::min);
+            assert!(d < 1e-10, "n = {n}: dense collocation {d:e} from {got}");
+        }
+    }
+}
+
+/// A large model without delays: the eigenvalues of its Jacobian by shifts,
+/// a 900 x 900 tridiagonal matrix's rightmost three against the closed form
+/// `-2 + 2 cos(j pi / (n + 1))`.
+#[test]
+fn large_jacobian_closed_form() {
+    let n = 900;
+    let a = nalgebra::DMatrix::<f64>::from_fn(n, n, |i, j| match i.abs_diff(j) {
+        0 => -2.0,
+        1 => 1.0,
+        _ => 0.0,
+    });
+    let lin = Linearization { a: vec![a], delays: vec![] };
+    let roots = lin.roots(SpectrumOptions { nodes: 24, count: 3 });
+    for (j, r) in roots.iter().enumerate() {
+        let want = -2.0 + 2.0 * ((j + 1) as f64 * std::f64::consts::PI / (n + 1) as f64).cos();
+        assert!((r.lambda.re - want).abs() < 1e-12 && r.lambda.im == 0.0, "{j}: {} vs {want}", r.lambda);
+    }
+}

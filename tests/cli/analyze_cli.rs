@@ -282,12 +282,18 @@ fn resource_arguments_beyond_their_limits_are_refused_at_once() {
 
 /// A chain of `n` first-order lags behind one delayed loop, as a model file.
 fn chain(n: usize) -> String {
+    chain_with(n, "k")
+}
+
+/// A chain whose feedback is `gain * x_{n-1}(t - tau)` (`"k"`: positive, a
+/// real root crosses at k = 1; `"-k"`: negative, pairs cross).
+fn chain_with(n: usize, gain: &str) -> String {
     let mut t = String::from("[model]\nname = \"chain\"\ndescription = \"lags\"\nsource = \"test\"\n\n");
     t += "[[parameter]]\nname = \"k\"\nvalue = 0.5\nunit = \"1/s\"\n\n[[delay]]\nname = \"tau\"\nvalue = 0.1\nunit = \"s\"\n\n";
     let mut eqs = Vec::new();
     for i in 0..n {
         t += &format!("[[state]]\nname = \"x{i}\"\nunit = \"m\"\n\n");
-        let from = if i == 0 { format!("k*x{}(t - tau)", n - 1) } else { format!("x{}", i - 1) };
+        let from = if i == 0 { format!("{gain}*x{}(t - tau)", n - 1) } else { format!("x{}", i - 1) };
         eqs.push(format!("\"der(x{i}) = {from} - x{i}\""));
     }
     t += &format!("[dynamics]\nequations = [{}]\n", eqs.join(", "));
@@ -513,5 +519,59 @@ fn values_outside_a_parameters_range_are_refused_at_every_entry() {
         let (ok, _, err) = maglev(args);
         assert!(!ok, "{args:?} succeeded");
         assert!(err.contains("outside its range") || err.contains("leaves the values of"), "{args:?}: {err}");
+    }
+}
+
+/// Large delayed models answer in seconds (shift-invert Arnoldi on the
+/// collocation operator): the Hopf scan of a 100-lag chain with negative
+/// delayed feedback, `(lambda + 1)^n = -k exp(-lambda tau)`, finds its first
+/// two crossings where the closed form has them, `n atan(omega) + omega tau =
+/// (2 m + 1) pi`, `k = (1 + omega^2)^(n / 2)`, to 1e-8.
+#[test]
+fn a_hundred_lag_chain_hopf_points_closed_form() {
+    let dir = tempfile::tempdir().unwrap();
+    let (n, tau) = (100usize, 0.1);
+    std::fs::write(dir.path().join("chain.toml"), chain_with(n, "-k")).unwrap();
+    let (ok, out, err) = run::maglev_in(
+        dir.path(),
+        &["analyze", "hopf", "chain.toml", "--param", "k", "--range", "0.5", "1.7", "--json"],
+    );
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let mut got = vec![v["critical"].as_f64().unwrap()];
+    got.extend(v["others"].as_array().into_iter().flatten().map(|o| o["critical"].as_f64().unwrap()));
+    for (m, got) in got.iter().enumerate().take(2) {
+        // bisection on n atan(w) + w tau = (2 m + 1) pi
+        let target = (2 * m + 1) as f64 * std::f64::consts::PI;
+        let (mut lo, mut hi) = (0.0f64, 10.0f64);
+        for _ in 0..200 {
+            let w = 0.5 * (lo + hi);
+            if n as f64 * w.atan() + w * tau < target {
+                lo = w;
+            } else {
+                hi = w;
+            }
+        }
+        let w = 0.5 * (lo + hi);
+        let k = (1.0 + w * w).powf(n as f64 / 2.0);
+        assert!((got - k).abs() < 1e-8 * k, "crossing {m}: {got} vs the closed form {k}");
+    }
+    assert!(got.len() >= 2, "{got:?}");
+}
+
+/// Beyond the spectrum's 1000 states a model is refused by its size, at
+/// once: stability, Hopf and Hopf-curve say the model's state count.
+#[test]
+fn stability_of_a_model_too_large_says_its_size() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("chain.toml"), chain(1001)).unwrap();
+    for args in [
+        vec!["analyze", "stability", "chain.toml"],
+        vec!["analyze", "hopf", "chain.toml", "--param", "k", "--range", "0.5", "2"],
+        vec!["analyze", "hopf-curve", "chain.toml", "--params", "k", "tau", "--range", "0.5", "2"],
+    ] {
+        let (ok, _, err) = run::maglev_in(dir.path(), &args);
+        assert!(!ok, "{args:?} succeeded");
+        assert!(err.contains("chain has 1001 states") && err.contains("beyond the 1000 states"), "{args:?}: {err}");
     }
 }

@@ -279,6 +279,19 @@ impl<'m> Tracker<'m> {
         if !(self.tracking && lin.delays.iter().any(|&t| t > 0.0)) {
             return Ok((lin.roots(self.opts), false));
         }
+        if !roots::countable(&lin) {
+            // too large to count: the coarse collocation where Newton moves its
+            // roots by less than 1e-9 of their size, else the full one
+            if self.opts.nodes > COARSE_NODES {
+                let roots = lin.roots(SpectrumOptions { nodes: COARSE_NODES, count: self.opts.count });
+                if roots.len() == self.opts.count
+                    && roots.iter().take(2).all(|r| r.error <= 1e-9 * r.lambda.norm().max(1.0))
+                {
+                    return Ok((roots, false));
+                }
+            }
+            return Ok((lin.roots(self.opts), false));
+        }
         if !prev.is_empty() {
             for pieces in [1usize, 4, 16] {
                 let mut roots = Some(prev.to_vec());

@@ -55,6 +55,17 @@ pub(super) const COARSE_NODES: usize = 12;
 /// of large `exp(-c tau)`) is left to collocation.
 const COUNT_BUDGET: usize = 4000;
 
+/// States beyond which a count is not tried: each of its evaluations is an
+/// `n x n` complex LU, and the walk's length grows with `n` (a 500-state
+/// model: 0.05 s an evaluation, thousands of them), where the shifts of
+/// [`crate::analysis::spectrum::arnoldi`] take seconds.
+pub(super) const COUNT_MAX_STATES: usize = 64;
+
+/// Whether the argument principle is affordable for `lin`.
+pub(super) fn countable(lin: &Linearization) -> bool {
+    lin.n() <= COUNT_MAX_STATES
+}
+
 /// Whether `roots` (conjugate pairs listed once) are all the roots right of
 /// a line `Re lambda = c` with `c <= 0` and `c` below the rightmost of them,
 /// by the argument principle ([`crate::analysis::winding`]): then their
@@ -64,6 +75,9 @@ const COUNT_BUDGET: usize = 4000;
 /// it) and added. The roots right of the line get `error` 0: they are the
 /// complete set there, whatever collocation would have given.
 pub(super) fn complete(lin: &Linearization, roots: &mut Vec<Root>) -> bool {
+    if !countable(lin) {
+        return false;
+    }
     let Some(c) = count_line(lin, roots) else { return false };
     let Ok(count) = crate::analysis::winding::roots_right_of(lin, c, COUNT_BUDGET) else { return false };
     let right = |roots: &[Root]| -> usize {

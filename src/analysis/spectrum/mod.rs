@@ -6,13 +6,14 @@
 //! roots (Chebyshev collocation refined by Newton on `det Delta`) and
 //! `log det Delta`; [`polynomial`]: the closed forms.
 
+pub mod arnoldi;
 pub mod polynomial;
 
 pub use polynomial::{
     char_poly, eigenvalues, eval_quasi, fmt_num, format_quasi, quasi_polynomial, third_order_crossings, QuasiTerm,
 };
 
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, DVector};
 
 use crate::dynamics::model::C64;
 
@@ -47,6 +48,29 @@ pub struct Root {
     /// [`Linearization::residual`]. 0 for a root followed by Newton and confirmed by the
     /// argument principle to belong to the complete set right of a line.
     pub error: f64,
+}
+
+/// States beyond which [`Linearization::refine`] steps by a bordered
+/// solve instead of the trace of `Delta^{-1} Delta'`.
+const BORDERED_FROM: usize = 16;
+
+/// Newton from `guess` by `step(l)` (None: fail; `Some(None)`: `l` is a
+/// root to working precision), until the step is below 1e-15 of the root,
+/// or stops shrinking once below 1e-10 of it (the rounding floor is reached);
+/// at most 50 steps.
+fn newton(guess: C64, mut step: impl FnMut(C64) -> Option<Option<C64>>) -> Option<C64> {
+    let mut l = guess;
+    let mut last = f64::INFINITY;
+    for _ in 0..50 {
+        let Some(s) = step(l)? else { return Some(l) };
+        l -= s;
+        let size = s.norm();
+        if size <= 1e-15 * l.norm().max(1.0) || (size >= 0.5 * last && size <= 1e-10 * l.norm().max(1.0)) {
+            return Some(l);
+        }
+        last = size;
+    }
+    Some(l)
 }
 
 /// Resolution of the spectral method.
@@ -207,25 +231,46 @@ impl Linearization {
     /// until the step is below 1e-15 of the root, or stops shrinking once
     /// below 1e-10 of it (the rounding floor of `det Delta` is reached).
     pub fn refine(&self, guess: C64) -> Option<C64> {
-        let mut l = guess;
-        let mut last = f64::INFINITY;
-        for _ in 0..50 {
-            let Some(d) = self.log_det(l) else {
-                // Delta(l) is singular to working precision: l is a root
-                return Some(l);
-            };
+        if self.n() > BORDERED_FROM {
+            return self.refine_bordered(guess);
+        }
+        newton(guess, |l| {
+            // None: Delta(l) is singular to working precision, l is a root
+            let Some(d) = self.log_det(l) else { return Some(None) };
             if d.trace.norm() == 0.0 || !d.trace.is_finite() {
                 return None;
             }
-            let step = C64::new(1.0, 0.0) / d.trace;
-            l -= step;
-            let size = step.norm();
-            if size <= 1e-15 * l.norm().max(1.0) || (size >= 0.5 * last && size <= 1e-10 * l.norm().max(1.0)) {
-                return Some(l);
+            Some(Some(C64::new(1.0, 0.0) / d.trace))
+        })
+    }
+
+    /// Newton on `f(lambda) = 1 / (c^H Delta(lambda)^{-1} b)`, whose zeros are
+    /// those of `det Delta` for `b`, `c` not orthogonal to the null vectors
+    /// (fixed pseudo-random vectors): the step `f / f' = c^H x / c^H z` with
+    /// `x = Delta^{-1} b`, `z = Delta^{-1} Delta' x` takes one LU and two
+    /// solves, against [`Linearization::log_det`]'s LU and `n` solves for
+    /// the trace. The same stopping rule as [`Linearization::refine`].
+    fn refine_bordered(&self, guess: C64) -> Option<C64> {
+        let n = self.n();
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            C64::new(((seed >> 11) as f64 / (1u64 << 53) as f64) + 0.5, 0.0)
+        };
+        let b = DVector::<C64>::from_fn(n, |_, _| next());
+        let c = DVector::<C64>::from_fn(n, |_, _| next());
+        newton(guess, |l| {
+            crate::dynamics::interrupt::check();
+            let lu = self.char_matrix(l).lu();
+            let Some(x) = lu.solve(&b) else { return Some(None) };
+            let Some(z) = lu.solve(&(self.char_matrix_deriv(l) * &x)) else { return Some(None) };
+            let den = c.dotc(&z);
+            if den.norm() == 0.0 || !den.is_finite() {
+                return None;
             }
-            last = size;
-        }
-        Some(l)
+            let step = c.dotc(&x) / den;
+            step.is_finite().then_some(Some(step))
+        })
     }
 
     /// `det Delta(lambda)` as a unit phase and a log modulus, and its
@@ -343,15 +388,33 @@ impl Linearization {
 
     /// The rightmost characteristic roots: collocation eigenvalues refined
     /// by Newton, conjugate pairs with non-negative imaginary part once.
+    /// Collocation operators larger than [`arnoldi::DENSE_LIMIT`] rows give
+    /// their rightmost eigenvalues by shift-invert Arnoldi ([`arnoldi`]).
     pub fn roots(&self, opts: SpectrumOptions) -> Vec<Root> {
         let tau_max = self.delays.iter().copied().fold(0.0, f64::max);
-        let ev = self.collocation_eigenvalues(opts.nodes);
+        let size = if tau_max > 0.0 { self.n() * (opts.nodes + 1) } else { self.n() };
+        let ev = if size > arnoldi::DENSE_LIMIT {
+            // the rightmost by shifts; both members of a pair are listed
+            let want = opts.count;
+            match arnoldi::rightmost(self, opts.nodes, want) {
+                Some((ev, _)) => ev,
+                None => vec![C64::new(f64::NAN, f64::NAN)],
+            }
+        } else {
+            self.collocation_eigenvalues(opts.nodes)
+        };
+        // a large model's roots beyond the rightmost two are left as the
+        // collocation gives them (error NaN: not refined): each Newton step
+        // is an n x n factorisation
+        let refined = if size > arnoldi::DENSE_LIMIT { 2 } else { usize::MAX };
         let mut out: Vec<Root> = Vec::new();
         for z in ev.into_iter().filter(|z| z.im >= -1e-9 * z.norm().max(1.0)) {
             if out.len() >= opts.count {
                 break;
             }
-            let (lambda, error) = if tau_max > 0.0 {
+            let (lambda, error) = if tau_max > 0.0 && out.len() >= refined {
+                (z, f64::NAN)
+            } else if tau_max > 0.0 {
                 match self.refine(z) {
                     Some(r) if (r - z).norm() < 0.1 * z.norm().max(1.0) => (r, (r - z).norm()),
                     _ => (z, f64::INFINITY),

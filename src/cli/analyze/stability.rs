@@ -14,7 +14,7 @@ pub struct Args {
 impl Args {
     pub fn run(&self) -> Result<(), CliError> {
         let sc = self.model.scenario()?;
-        let s = maglev::api::stability::run(sc.model, &sc.params);
+        let s = maglev::api::stability::run(sc.model, &sc.params)?;
         if self.json {
             print_json(&s);
             return Ok(());
