@@ -68,7 +68,7 @@ impl Model {
     }
     /// The description `maglev models --json` prints for it, as JSON.
     fn describe(&self) -> PyResult<String> {
-        json(&ModelSummary::of(self.model.info()))
+        json(&ModelSummary::of(self.model))
     }
 }
 
@@ -107,7 +107,7 @@ fn load_text(py: Python<'_>, file: &str, text: &str, variant: Option<&str>) -> P
 /// Every built-in model's description, as JSON (`maglev models --json`).
 #[pyfunction]
 fn models() -> PyResult<String> {
-    let all: Vec<ModelSummary> = maglev::dynamics::models::ALL.iter().map(|m| ModelSummary::of(m.info())).collect();
+    let all: Vec<ModelSummary> = maglev::dynamics::models::ALL.iter().map(|m| ModelSummary::of(*m)).collect();
     json(&all)
 }
 

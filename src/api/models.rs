@@ -3,7 +3,7 @@
 
 use serde::Serialize;
 
-use crate::dynamics::model::ModelInfo;
+use crate::dynamics::model::Model;
 
 /// The equilibrium state of a model at parameters `p` and inputs `u`
 /// (`maglev.Model.equilibrium`).
@@ -45,8 +45,12 @@ pub struct ModelSummary {
     pub variant_description: String,
     /// Paper and equation numbers.
     pub source: String,
-    /// The model file it was generated from.
-    pub file: String,
+    /// The model file it was read from; None for a built-in model (compiled
+    /// in: [`ModelSummary::export`] prints its file).
+    pub file: Option<String>,
+    /// For a built-in model, the command that prints its model file (the
+    /// start of a model of one's own): `maglev models --export NAME`.
+    pub export: Option<String>,
     pub parameters: Vec<ParameterSummary>,
     pub states: Vec<VariableSummary>,
     pub inputs: Vec<VariableSummary>,
@@ -54,7 +58,9 @@ pub struct ModelSummary {
 }
 
 impl ModelSummary {
-    pub fn of(info: &ModelInfo) -> Self {
+    pub fn of(model: &dyn Model) -> Self {
+        let info = model.info();
+        let built_in = model.model_file_text().is_none();
         let var = |name: &str, unit: &str, description: &str| VariableSummary {
             name: name.into(),
             unit: unit.into(),
@@ -66,7 +72,8 @@ impl ModelSummary {
             description: info.description.into(),
             variant_description: info.variant_description.into(),
             source: info.source.into(),
-            file: info.file.into(),
+            file: (!built_in).then(|| info.file.into()),
+            export: built_in.then(|| format!("maglev models --export {}", info.name)),
             parameters: info
                 .params
                 .iter()

@@ -27,8 +27,7 @@ impl Args {
             return Ok(());
         }
         if self.json {
-            let all: Vec<ModelSummary> =
-                maglev::dynamics::models::ALL.iter().map(|m| ModelSummary::of(m.info())).collect();
+            let all: Vec<ModelSummary> = maglev::dynamics::models::ALL.iter().map(|m| ModelSummary::of(*m)).collect();
             print_json(&all);
             return Ok(());
         }

@@ -49,12 +49,17 @@ fn axes(
     xlabel: &str,
     ylabel: &str,
 ) -> Result<(), String> {
+    // a tick at zero computed as rounding noise (3e-18) reads 0
+    let spec = chart.as_coord_spec();
+    let (xr, yr) = (spec.get_x_range(), spec.get_y_range());
+    let near_zero = |span: f64| move |v: &f64| if v.abs() <= 1e-9 * span { "0".to_string() } else { tick(v) };
+    let (xt, yt) = (near_zero(xr.end - xr.start), near_zero(yr.end - yr.start));
     chart
         .configure_mesh()
         .x_desc(xlabel)
         .y_desc(ylabel)
-        .x_label_formatter(&tick)
-        .y_label_formatter(&tick)
+        .x_label_formatter(&xt)
+        .y_label_formatter(&yt)
         .draw()
         .map_err(|e| e.to_string())
 }
@@ -86,6 +91,75 @@ fn emptiest_corner(pts: &[(f64, f64)], (x0, x1): (f64, f64), (y0, y1): (f64, f64
 /// its folders created, `-` for standard output).
 fn write(path: &Path, text: &str) -> Result<(), ChartError> {
     crate::report::output::write(path, text).map_err(|e| ChartError::Io(path.display().to_string(), e))
+}
+
+/// Greek letters by the names labels spell them with.
+const GREEK: [(&str, &str); 12] = [
+    ("tau", "τ"),
+    ("omega", "ω"),
+    ("mu", "μ"),
+    ("lambda", "λ"),
+    ("alpha", "α"),
+    ("beta", "β"),
+    ("gamma", "γ"),
+    ("delta", "δ"),
+    ("zeta", "ζ"),
+    ("theta", "θ"),
+    ("sigma", "σ"),
+    ("rho", "ρ"),
+];
+
+/// The text of an SVG's `<text>` elements with `base_sub` written as a
+/// subscript (`k_d` -> k with a lowered, smaller d; `tau_c` -> τ with c), by
+/// `tspan`s shifted with `dy` (which every SVG renderer follows, unlike
+/// `baseline-shift`). A base that names a Greek letter is written as it.
+fn subscripts(svg: &str) -> String {
+    let mut out = String::with_capacity(svg.len() + 256);
+    let mut rest = svg;
+    while let Some(open) = rest.find("<text") {
+        let Some(gt) = rest[open..].find('>').map(|g| open + g + 1) else { break };
+        let Some(close) = rest[gt..].find("</text>").map(|c| gt + c) else { break };
+        out.push_str(&rest[..gt]);
+        out.push_str(&subscript_text(&rest[gt..close]));
+        rest = &rest[close..];
+    }
+    out.push_str(rest);
+    out
+}
+
+/// One text's content with its subscripts ([`subscripts`]).
+fn subscript_text(t: &str) -> String {
+    let word = |c: char| c.is_alphanumeric();
+    let mut out = String::new();
+    let mut rest = t;
+    while let Some(u) = rest.find('_') {
+        let base_start =
+            rest[..u].rfind(|c: char| !word(c)).map_or(0, |i| i + rest[i..].chars().next().map_or(1, char::len_utf8));
+        let sub_len = rest[u + 1..].find(|c: char| !word(c)).unwrap_or(rest.len() - u - 1);
+        let base = &rest[base_start..u];
+        if base.is_empty() || sub_len == 0 {
+            out.push_str(&rest[..=u]);
+            rest = &rest[u + 1..];
+            continue;
+        }
+        let sub = &rest[u + 1..u + 1 + sub_len];
+        out.push_str(&rest[..base_start]);
+        out.push_str(GREEK.iter().find(|(n, _)| *n == base).map_or(base, |(_, g)| g));
+        rest = &rest[u + 1 + sub_len..];
+        // the remainder inside the raised tspan, closed at the end; a space
+        // that starts it, which renderers drop there, as an offset
+        let inner = subscript_text(rest);
+        let (gap, inner) = match inner.strip_prefix(' ') {
+            Some(r) => (" dx=\"0.28em\"", r.to_string()),
+            None => ("", inner),
+        };
+        out.push_str(&format!("<tspan dy=\"0.3em\" font-size=\"75%\">{sub}</tspan><tspan dy=\"-0.3em\"{gap}>"));
+        out.push_str(&inner);
+        out.push_str("</tspan>");
+        return out;
+    }
+    out.push_str(rest);
+    out
 }
 
 /// CSV of curves sharing nothing but their labels: `label,x,y` rows.
@@ -183,7 +257,7 @@ pub fn region_files(
         }
         root.present().map_err(|e| err(e.to_string()))?;
     }
-    write(svg, &text)
+    write(svg, &subscripts(&text))
 }
 
 /// A curve whose points carry a stability verdict: `(x, y, stable)`.
@@ -237,6 +311,8 @@ fn lines_svg(
     footer: Option<&str>,
     marks: &[Mark],
 ) -> Result<(), ChartError> {
+    // the stable/unstable key only where a thin (unstable) line is drawn
+    let footer = footer.filter(|_| series.iter().any(|(_, b)| b.iter().any(|p| p.1.is_some() && !p.2)));
     let pts: Vec<(f64, f64)> =
         series.iter().flat_map(|s| s.1.iter().filter_map(|(x, y, _)| y.map(|y| (*x, y)))).collect();
     let err = |e: String| ChartError::Draw(path.display().to_string(), e);
@@ -247,6 +323,27 @@ fn lines_svg(
     let (y0, y1) = pts.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.1), b.max(p.1)));
     let pad = 0.05 * (y1 - y0).max(1e-12 * y1.abs().max(1e-300));
     let x1 = if x1 > x0 { x1 } else { x0 + 1.0 };
+    // where every corner holds data, headroom above it for the legend (its
+    // rows at 16 px of the plot's 400): the legend goes over no line
+    let mut corner = emptiest_corner(&pts, (x0, x1), (y0 - pad, y1 + pad));
+    let crowded = |c: &SeriesLabelPosition| {
+        let (wx, wy) = (x1 - x0, y1 - y0 + 2.0 * pad);
+        pts.iter()
+            .filter(|(x, y)| {
+                let (u, v) = ((x - x0) / wx, (y - y0 + pad) / wy);
+                let right = matches!(c, SeriesLabelPosition::UpperRight | SeriesLabelPosition::LowerRight);
+                let upper = matches!(c, SeriesLabelPosition::UpperRight | SeriesLabelPosition::UpperLeft);
+                (if right { u > 0.55 } else { u < 0.45 }) && (if upper { v > 0.6 } else { v < 0.4 })
+            })
+            .count()
+            > 0
+    };
+    let mut top = y1 + pad;
+    if crowded(&corner) {
+        let f = ((16 * series.len() + 24) as f64 / 400.0).min(0.5);
+        top = y1 + pad + (y1 - y0 + 2.0 * pad) * f / (1.0 - f);
+        corner = SeriesLabelPosition::UpperRight;
+    }
     // drawn into memory, then written as every other output is
     let mut svg = String::new();
     {
@@ -258,7 +355,7 @@ fn lines_svg(
             .margin_right(36)
             .x_label_area_size(40)
             .y_label_area_size(72)
-            .build_cartesian_2d(x0..x1, (y0 - pad)..(y1 + pad))
+            .build_cartesian_2d(x0..x1, (y0 - pad)..top)
             .map_err(|e| err(e.to_string()))?;
         axes(&mut chart, xlabel, ylabel).map_err(err)?;
         let colors = PALETTE;
@@ -314,7 +411,7 @@ fn lines_svg(
         }
         chart
             .configure_series_labels()
-            .position(emptiest_corner(&pts, (x0, x1), (y0 - pad, y1 + pad)))
+            .position(corner)
             .background_style(WHITE.mix(0.8))
             .border_style(BLACK)
             .draw()
@@ -324,7 +421,27 @@ fn lines_svg(
         }
         root.present().map_err(|e| err(e.to_string()))?;
     }
-    write(path, &svg)
+    write(path, &subscripts(&svg))
+}
+
+#[cfg(test)]
+mod subscript_tests {
+    use super::subscript_text;
+
+    /// Subscripts of plain and Greek bases; text without one unchanged.
+    #[test]
+    fn labels() {
+        assert_eq!(
+            subscript_text("k_d [V s/m]"),
+            "k<tspan dy=\"0.3em\" font-size=\"75%\">d</tspan><tspan dy=\"-0.3em\" dx=\"0.28em\">[V s/m]</tspan>"
+        );
+        assert_eq!(
+            subscript_text("tau_c(k_p)"),
+            "τ<tspan dy=\"0.3em\" font-size=\"75%\">c</tspan><tspan dy=\"-0.3em\">(k<tspan dy=\"0.3em\" font-size=\"75%\">p</tspan><tspan dy=\"-0.3em\">)</tspan></tspan>"
+        );
+        assert_eq!(subscript_text("amplitude [mm]"), "amplitude [mm]");
+        assert_eq!(subscript_text("a _ b_"), "a _ b_");
+    }
 }
 
 #[cfg(test)]

@@ -91,6 +91,33 @@ fn built_in_names_work_where_model_files_do() {
     }
 }
 
+/// `models --json` names no path that exists only in the repository: a
+/// built-in model has `file` null and `export` the command that prints its
+/// file, and that command, run outside the repository, gives a file that
+/// checks as the same model.
+#[test]
+fn models_json_points_to_what_works_outside_the_repository() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = |args: &[&str]| run::maglev_in(dir.path(), args);
+    let (ok, out, err) = m(&["models", "--json"]);
+    assert!(ok, "{err}");
+    let all: Vec<serde_json::Value> = serde_json::from_str(&out).unwrap();
+    assert!(all.len() >= 8, "{}", all.len());
+    for v in &all {
+        let name = v["name"].as_str().unwrap();
+        assert!(v["file"].is_null(), "{name}: {}", v["file"]);
+        let export = v["export"].as_str().unwrap();
+        assert_eq!(export, format!("maglev models --export {name}"));
+        let args: Vec<&str> = export.split(' ').skip(1).collect();
+        let (ok, text, err) = m(&args);
+        assert!(ok && text.contains(&format!("name = \"{name}\"")), "{export}: {err}");
+        let file = format!("{name}_mine.toml");
+        std::fs::write(dir.path().join(&file), &text).unwrap();
+        let (ok, checked, err) = m(&["check", &file]);
+        assert!(ok && checked.contains(name), "{file}: {err}");
+    }
+}
+
 /// No output may be an input: for every command that writes a file and
 /// reads a model file, the output named by the same path, by another
 /// spelling (`./`, `sub/../`), a symbolic link or a hard link is refused
