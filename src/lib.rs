@@ -25,3 +25,7 @@ pub mod report;
 pub mod system;
 
 pub use dynamics::model::Model;
+
+/// The version and the commit this is built from, `0.1.0 (commit 1a2b3c4d5e6f)`:
+/// what `maglev --version` prints and every generated file's tool names.
+pub const VERSION: &str = concat!(env!("CARGO_PKG_VERSION"), " (commit ", env!("MAGLEV_COMMIT"), ")");

@@ -8,7 +8,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 #[derive(Parser)]
-#[command(name = "maglev", version, about = "Maglev levitation dynamics: generated models, analysis, FMUs")]
+#[command(name = "maglev", version = maglev::VERSION, about = "Maglev levitation dynamics: generated models, analysis, FMUs")]
 struct Cli {
     #[command(subcommand)]
     command: Command,

@@ -404,5 +404,61 @@ def hopf_curve(model, params, range=None, set=None, variant=None):
     return _objects(_native.hopf_curve(m._native, _pairs(set), _request(params=params, range=range)))
 
 
+def _fmu_libraries():
+    """The FMU libraries this installation has, ``[(platform, path)]``: the
+    wheel's own (``maglev/bin/``, beside its CLI), else, for a package used
+    in place in a checkout, what ``cargo build --release --workspace`` and
+    ``scripts/build-win64`` built; ``MAGLEV_FMU_LIBRARY`` and
+    ``MAGLEV_FMU_LIBRARY_WIN64`` win over both, as for the CLI."""
+    here = _os.path.dirname(_os.path.abspath(__file__))
+    repo = _os.path.dirname(_os.path.dirname(here))
+    places = {
+        "linux64": ("MAGLEV_FMU_LIBRARY", [_os.path.join(here, "bin", "libmaglev_fmu.so"),
+                                           _os.path.join(repo, "target", "release", "libmaglev_fmu.so")]),
+        "win64": ("MAGLEV_FMU_LIBRARY_WIN64", [_os.path.join(here, "bin", "maglev_fmu.dll"),
+                                               _os.path.join(repo, "target", "win64", "x86_64-pc-windows-gnu",
+                                                             "release", "maglev_fmu.dll")]),
+    }
+    found = []
+    for platform, (var, paths) in places.items():
+        given = _os.environ.get(var)
+        path = given if given else next((p for p in paths if _os.path.isfile(p)), None)
+        if path:
+            found.append((platform, path))
+    return found
+
+
+def fmu_build(model, out, platforms=None):
+    """FMI 2.0 Co-Simulation FMUs of every variant of ``model`` (a built-in
+    name or a model file) in the folder ``out`` (``maglev fmu build MODEL
+    --out OUT``); their paths. ``platforms``: a list of ``"linux64"``,
+    ``"win64"``; by default every platform whose library this installation
+    has (the wheel carries both)."""
+    if not isinstance(model, (str, _os.PathLike)):
+        raise TypeError(f"model must be a built-in name or a model file's path, not {type(model).__name__}")
+    if not isinstance(out, (str, _os.PathLike)):
+        raise TypeError(f"out must be a folder's path, not {type(out).__name__}")
+    have = dict(_fmu_libraries())
+    if platforms is None:
+        chosen = list(have)
+    else:
+        if isinstance(platforms, str) or not all(isinstance(p, str) for p in platforms):
+            raise TypeError("platforms must be a list of platform names, e.g. ['linux64', 'win64']")
+        chosen = list(platforms)
+        for p in chosen:
+            if p not in ("linux64", "win64"):
+                raise MaglevError(f"unknown platform `{p}` (known: linux64, win64)")
+            if p not in have:
+                raise MaglevError(f"this installation has no {p} FMU library (the wheel from scripts/dist carries both)")
+    if not chosen:
+        raise MaglevError("this installation has no FMU library (the wheel from scripts/dist carries them)")
+    paths = _native.fmu_build(_os.fspath(model), _os.fspath(out), [(p, have[p]) for p in chosen])
+    import pathlib
+
+    return [pathlib.Path(p) for p in paths]
+
+
+__version__ = _native.VERSION.split(" ")[0]
+
 from ._sweep import fmu_sweep, sweep  # noqa: E402
 from . import plot  # noqa: E402,F401

@@ -293,7 +293,7 @@ def sweep(analysis, grid, client=None, chunk=None, retries=1, progress=True, wor
     point's values and the result's fields (``error`` holds the message where
     an analysis failed at a point, e.g. no Hopf point in range, or where a
     callable raised: ``"ZeroDivisionError: division by zero"``; Ctrl-C and
-    other ``BaseException``\ s still stop the study).
+    other ``BaseException`` subclasses still stop the study).
     """
     names, points = _grid(grid, max_points)
     spec = None

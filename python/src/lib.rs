@@ -26,6 +26,7 @@ use maglev::dynamics::interrupt;
 use maglev::dynamics::model::Model as _;
 use maglev::dynamics::runtime;
 use maglev::dynamics::scenario::{self, Scenario};
+use maglev::fmi::package::{build_fmu, Binaries, Platform};
 
 create_exception!(
     maglev,
@@ -375,6 +376,28 @@ fn stability_region(
     interruptible(py, || api::stability::region(sc.model, &sc.params, (x, &xs), (y, &ys)))?.map_err(fail)
 }
 
+/// `maglev fmu build MODEL --out OUT`: the FMUs of every variant of `model`
+/// (a built-in name or a model file), each carrying the libraries
+/// `[(platform folder, path)]` (the Python side passes the package's own);
+/// their paths.
+#[pyfunction]
+fn fmu_build(py: Python<'_>, model: &str, out: &str, libraries: Vec<(String, String)>) -> PyResult<Vec<String>> {
+    let models = scenario::variants(model).map_err(fail)?;
+    let mut binaries = Binaries::default();
+    for (folder, path) in &libraries {
+        let p = Platform::from_folder(folder)
+            .ok_or_else(|| fail(format!("unknown platform `{folder}` (known: linux64, win64)")))?;
+        binaries = binaries.with(p, path);
+    }
+    interruptible(py, || {
+        models
+            .iter()
+            .map(|&m| build_fmu(m, &binaries, std::path::Path::new(out)).map(|p| p.display().to_string()))
+            .collect::<Result<Vec<_>, _>>()
+    })?
+    .map_err(fail)
+}
+
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("MaglevError", m.py().get_type::<MaglevError>())?;
@@ -396,5 +419,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(defaults, m)?)?;
     m.add_function(wrap_pyfunction!(stability_points, m)?)?;
     m.add_function(wrap_pyfunction!(stability_region, m)?)?;
+    m.add_function(wrap_pyfunction!(fmu_build, m)?)?;
+    m.add("VERSION", maglev::VERSION)?;
     Ok(())
 }

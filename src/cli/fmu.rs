@@ -79,6 +79,35 @@ fn parse_platform(s: &str) -> Result<Platform, String> {
     Platform::from_folder(s).ok_or_else(|| format!("unknown platform `{s}` (known: linux64, win64)"))
 }
 
+/// The linux64 FMU library of a `maglev` that has none where it looks
+/// ([`default_binary`]): one installed by `cargo install --path DIR` carries
+/// only itself, so the library is built once from the sources it was built
+/// from (DIR, recorded at compile time, while they are there) into
+/// `DIR/target/release/`, with a note on stderr. None where that cannot be.
+fn from_sources() -> Option<PathBuf> {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR"));
+    if !src.join("fmu/Cargo.toml").is_file() {
+        return None;
+    }
+    let lib = src.join("target/release/libmaglev_fmu.so");
+    if !lib.is_file() {
+        eprintln!(
+            "note: no linux64 FMU library beside this maglev; building it once from {} (cargo build --release -p maglev-fmu, about a minute)",
+            src.display()
+        );
+        let ok = std::process::Command::new("cargo")
+            .args(["build", "--release", "--quiet", "-p", "maglev-fmu", "--manifest-path"])
+            .arg(src.join("Cargo.toml"))
+            .env_remove("CARGO_TARGET_DIR")
+            .status()
+            .is_ok_and(|s| s.success());
+        if !ok {
+            return None;
+        }
+    }
+    lib.is_file().then_some(lib)
+}
+
 impl BinaryArgs {
     /// The chosen platforms' libraries; by default win64 only when it exists.
     pub fn binaries(&self) -> Binaries {
@@ -87,7 +116,14 @@ impl BinaryArgs {
                 Platform::Linux64 => &self.binary,
                 Platform::Win64 => &self.binary_win64,
             };
-            given.as_ref().map(PathBuf::from).unwrap_or_else(|| default_binary(p))
+            given.as_ref().map(PathBuf::from).unwrap_or_else(|| {
+                let found = default_binary(p);
+                let unset = std::env::var_os(p.env_var()).is_none();
+                match p {
+                    Platform::Linux64 if unset && !found.is_file() => from_sources().unwrap_or(found),
+                    _ => found,
+                }
+            })
         };
         let mut b = Binaries::default();
         if self.platforms.is_empty() {
@@ -115,15 +151,10 @@ impl Build {
     pub fn run(&self) -> Result<(), CliError> {
         let selected: Vec<&'static dyn Model> = match (&self.model, self.all) {
             (None, true) => maglev::dynamics::models::ALL.to_vec(),
-            (Some(m), false) if maglev::dynamics::scenario::is_path(m) => maglev::dynamics::runtime::load(Path::new(m))
-                .map_err(|e| CliError::Usage(e.to_string()))?
-                .into_iter()
-                .map(|m| m as &'static dyn Model)
-                .collect(),
-            (Some(m), false) => {
-                let name = maglev::dynamics::scenario::find_model(m, None)?.info().name;
-                maglev::dynamics::models::ALL.iter().copied().filter(|x| x.info().name == name).collect()
+            (Some(m), false) if maglev::dynamics::scenario::is_path(m) => {
+                maglev::dynamics::scenario::variants(m).map_err(|e| CliError::Usage(e.to_string()))?
             }
+            (Some(m), false) => maglev::dynamics::scenario::variants(m)?,
             _ => return Err(CliError::Usage("give a model file or --all".into())),
         };
         // after the models: a bad model file gets its one line, not a note first

@@ -43,6 +43,17 @@ pub fn is_path(name: &str) -> bool {
     name.ends_with(".toml") || name.contains('/') || name.contains(std::path::MAIN_SEPARATOR)
 }
 
+/// Every variant of the model `name`, a built-in name or a model file (see
+/// [`is_path`]): what `maglev fmu build NAME` and `maglev.fmu_build` build.
+pub fn variants(name: &str) -> Result<Vec<&'static dyn Model>, ScenarioError> {
+    if is_path(name) {
+        let all = runtime::load(std::path::Path::new(name)).map_err(|e| ScenarioError::Load(e.to_string()))?;
+        return Ok(all.into_iter().map(|m| m as &'static dyn Model).collect());
+    }
+    let base = find_model(name, None)?.info().name;
+    Ok(models::ALL.iter().copied().filter(|x| x.info().name == base).collect())
+}
+
 /// Finds a built-in model by name, or loads the model file at a path (see
 /// [`is_path`]), and picks the variant (default: the first).
 pub fn find_model(name: &str, variant: Option<&str>) -> Result<&'static dyn Model, ScenarioError> {

@@ -247,7 +247,7 @@ pub fn model_description(model: &dyn Model) -> Result<String, DescriptionError> 
         version: Some(env!("CARGO_PKG_VERSION").into()),
         copyright: None,
         license: Some("MIT OR Apache-2.0".into()),
-        generation_tool: Some(format!("maglev {} (maglev-gen)", env!("CARGO_PKG_VERSION"))),
+        generation_tool: Some(format!("maglev {}", crate::VERSION)),
         generation_date_and_time: None,
         variable_naming_convention: Some("flat".into()),
         number_of_event_indicators: None,

@@ -49,7 +49,7 @@ xmlns:ssd=\"http://ssp-standard.org/SSP1/SystemStructureDescription\" \
 xmlns:ssv=\"http://ssp-standard.org/SSP1/SystemStructureParameterValues\" version=\"1.0\" name=\"{}\" \
 generationTool=\"maglev {}\">",
         esc(&sys.name),
-        env!("CARGO_PKG_VERSION")
+        crate::VERSION
     );
     let _ = writeln!(x, "  <ssd:System name=\"vehicle\" description=\"{}\">", esc(&sys.name));
     x.push_str("    <ssd:Elements>\n");
