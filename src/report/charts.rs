@@ -66,7 +66,12 @@ fn axes(
 
 /// The corner of the plot with the fewest of `pts` near it, for the legend:
 /// legends off the data.
-fn emptiest_corner(pts: &[(f64, f64)], (x0, x1): (f64, f64), (y0, y1): (f64, f64)) -> SeriesLabelPosition {
+fn emptiest_corner(pts: &[(f64, f64)], x: (f64, f64), y: (f64, f64)) -> SeriesLabelPosition {
+    emptiest(pts, x, y).0
+}
+
+/// [`emptiest_corner`] with how many of `pts` lie near it.
+fn emptiest(pts: &[(f64, f64)], (x0, x1): (f64, f64), (y0, y1): (f64, f64)) -> (SeriesLabelPosition, usize) {
     let (wx, wy) = ((x1 - x0).max(1e-300), (y1 - y0).max(1e-300));
     let count = |right: bool, upper: bool| {
         pts.iter()
@@ -84,7 +89,7 @@ fn emptiest_corner(pts: &[(f64, f64)], (x0, x1): (f64, f64), (y0, y1): (f64, f64
     ]
     .into_iter()
     .min_by_key(|c| c.1)
-    .map_or(SeriesLabelPosition::UpperRight, |c| c.0)
+    .unwrap_or((SeriesLabelPosition::UpperRight, 0))
 }
 
 /// Writes a chart's text to `path` ([`output::write`](crate::report::output::write):
@@ -325,21 +330,9 @@ fn lines_svg(
     let x1 = if x1 > x0 { x1 } else { x0 + 1.0 };
     // where every corner holds data, headroom above it for the legend (its
     // rows at 16 px of the plot's 400): the legend goes over no line
-    let mut corner = emptiest_corner(&pts, (x0, x1), (y0 - pad, y1 + pad));
-    let crowded = |c: &SeriesLabelPosition| {
-        let (wx, wy) = (x1 - x0, y1 - y0 + 2.0 * pad);
-        pts.iter()
-            .filter(|(x, y)| {
-                let (u, v) = ((x - x0) / wx, (y - y0 + pad) / wy);
-                let right = matches!(c, SeriesLabelPosition::UpperRight | SeriesLabelPosition::LowerRight);
-                let upper = matches!(c, SeriesLabelPosition::UpperRight | SeriesLabelPosition::UpperLeft);
-                (if right { u > 0.55 } else { u < 0.45 }) && (if upper { v > 0.6 } else { v < 0.4 })
-            })
-            .count()
-            > 0
-    };
+    let (mut corner, under) = emptiest(&pts, (x0, x1), (y0 - pad, y1 + pad));
     let mut top = y1 + pad;
-    if crowded(&corner) {
+    if under > 0 {
         let f = ((16 * series.len() + 24) as f64 / 400.0).min(0.5);
         top = y1 + pad + (y1 - y0 + 2.0 * pad) * f / (1.0 - f);
         corner = SeriesLabelPosition::UpperRight;
