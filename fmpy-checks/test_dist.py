@@ -234,10 +234,12 @@ def test_cargo_install_builds_working_fmus_from_another_folder(tmp_path):
     """`cargo install --path . --root T` in a fresh clone: `T/bin/maglev fmu
     build` of a model file in another folder builds its FMU library from the
     clone once (no option, no environment variable) and gives an FMU that
-    fmpy simulates."""
+    fmpy simulates; with cargo-zigbuild on the PATH (the venv's), that
+    library needs at most glibc 2.17."""
     clone = tmp_path / "clone"
     subprocess.run(["git", "clone", "-q", str(ROOT), str(clone)], check=True)
     env = {k: v for k, v in os.environ.items() if not k.startswith(("CARGO_TARGET", "MAGLEV_"))}
+    env["PATH"] = f"{ROOT / '.venv' / 'bin'}:{env.get('PATH', '')}"
     subprocess.run(["cargo", "install", "--quiet", "--offline", "--locked", "--path", str(clone), "--root",
                     str(tmp_path / "T")], check=True, env=env)
     other = tmp_path / "elsewhere"
@@ -249,8 +251,13 @@ def test_cargo_install_builds_working_fmus_from_another_folder(tmp_path):
     r = subprocess.run([str(exe), "fmu", "build", "mine.toml", "--out", "x", "--platforms", "linux64"], cwd=other,
                        capture_output=True, text=True, env=env)
     assert r.returncode == 0, r.stderr
-    assert "building it once" in r.stderr, r.stderr
+    assert "building it once" in r.stderr and "cargo zigbuild, for glibc 2.17" in r.stderr, r.stderr
     from fmpy import simulate_fmu
 
-    res = simulate_fmu(str(other / "x" / "beam_mode.fmu"), stop_time=0.1)
+    fmu = other / "x" / "beam_mode.fmu"
+    res = simulate_fmu(str(fmu), stop_time=0.1)
     assert abs(res["time"][-1] - 0.1) < 1e-9
+    with zipfile.ZipFile(fmu) as z:
+        (lib,) = [n for n in z.namelist() if n.startswith("binaries/linux64/")]
+        z.extract(lib, tmp_path / "unzipped")
+    assert glibc_needed(tmp_path / "unzipped" / lib) <= (2, 17)

@@ -407,22 +407,27 @@ def hopf_curve(model, params, range=None, set=None, variant=None):
 def _fmu_libraries():
     """The FMU libraries this installation has, ``[(platform, path)]``: the
     wheel's own (``maglev/bin/``, beside its CLI), else, for a package used
-    in place in a checkout, what ``cargo build --release --workspace`` and
-    ``scripts/build-win64`` built; ``MAGLEV_FMU_LIBRARY`` and
-    ``MAGLEV_FMU_LIBRARY_WIN64`` win over both, as for the CLI."""
+    in place in a checkout, the newest of what ``cargo build --release
+    --workspace``, ``cargo zigbuild`` (for glibc 2.17, as ``scripts/test-all``
+    runs it) and ``scripts/build-win64`` built, as the CLI chooses;
+    ``MAGLEV_FMU_LIBRARY`` and ``MAGLEV_FMU_LIBRARY_WIN64`` win over both."""
     here = _os.path.dirname(_os.path.abspath(__file__))
-    repo = _os.path.dirname(_os.path.dirname(here))
+    target = _os.path.join(_os.path.dirname(_os.path.dirname(here)), "target")
     places = {
-        "linux64": ("MAGLEV_FMU_LIBRARY", [_os.path.join(here, "bin", "libmaglev_fmu.so"),
-                                           _os.path.join(repo, "target", "release", "libmaglev_fmu.so")]),
-        "win64": ("MAGLEV_FMU_LIBRARY_WIN64", [_os.path.join(here, "bin", "maglev_fmu.dll"),
-                                               _os.path.join(repo, "target", "win64", "x86_64-pc-windows-gnu",
-                                                             "release", "maglev_fmu.dll")]),
+        "linux64": ("MAGLEV_FMU_LIBRARY", _os.path.join(here, "bin", "libmaglev_fmu.so"),
+                    [_os.path.join(target, "release", "libmaglev_fmu.so"),
+                     _os.path.join(target, "x86_64-unknown-linux-gnu", "release", "libmaglev_fmu.so")]),
+        "win64": ("MAGLEV_FMU_LIBRARY_WIN64", _os.path.join(here, "bin", "maglev_fmu.dll"),
+                  [_os.path.join(target, "win64", "x86_64-pc-windows-gnu", "release", "maglev_fmu.dll")]),
     }
     found = []
-    for platform, (var, paths) in places.items():
-        given = _os.environ.get(var)
-        path = given if given else next((p for p in paths if _os.path.isfile(p)), None)
+    for platform, (var, own, built) in places.items():
+        path = _os.environ.get(var)
+        if not path and _os.path.isfile(own):
+            path = own
+        if not path:
+            built = [p for p in built if _os.path.isfile(p)]
+            path = max(built, key=_os.path.getmtime) if built else None
         if path:
             found.append((platform, path))
     return found

@@ -3,7 +3,8 @@
 use std::path::{Path, PathBuf};
 
 use maglev::dynamics::model::Model;
-use maglev::fmi::package::{build_fmu, default_binary, Binaries, Platform};
+use maglev::fmi::glibc;
+use maglev::fmi::package::{build_fmu, default_binary, Binaries, Platform, ZIG_TRIPLE};
 
 use super::{sayln, CliError};
 
@@ -82,30 +83,56 @@ fn parse_platform(s: &str) -> Result<Platform, String> {
 /// The linux64 FMU library of a `maglev` that has none where it looks
 /// ([`default_binary`]): one installed by `cargo install --path DIR` carries
 /// only itself, so the library is built once from the sources it was built
-/// from (DIR, recorded at compile time, while they are there) into
-/// `DIR/target/release/`, with a note on stderr. None where that cannot be.
+/// from (DIR, recorded at compile time, while they are there), with a note on
+/// stderr: by `cargo zigbuild` for glibc 2.17 where cargo-zigbuild is on the
+/// PATH (an FMU that loads on old Linux), else by `cargo build` for this
+/// machine's glibc. None where that cannot be.
 fn from_sources() -> Option<PathBuf> {
     let src = Path::new(env!("CARGO_MANIFEST_DIR"));
     if !src.join("fmu/Cargo.toml").is_file() {
         return None;
     }
-    let lib = src.join("target/release/libmaglev_fmu.so");
-    if !lib.is_file() {
-        eprintln!(
-            "note: no linux64 FMU library beside this maglev; building it once from {} (cargo build --release -p maglev-fmu, about a minute)",
-            src.display()
-        );
-        let ok = std::process::Command::new("cargo")
-            .args(["build", "--release", "--quiet", "-p", "maglev-fmu", "--manifest-path"])
-            .arg(src.join("Cargo.toml"))
-            .env_remove("CARGO_TARGET_DIR")
-            .status()
-            .is_ok_and(|s| s.success());
-        if !ok {
-            return None;
+    let zig_lib = src.join("target").join(ZIG_TRIPLE).join("release/libmaglev_fmu.so");
+    let plain_lib = src.join("target/release/libmaglev_fmu.so");
+    if let Some(lib) = [&zig_lib, &plain_lib].into_iter().find(|l| l.is_file()) {
+        return Some(lib.clone());
+    }
+    let zig = std::process::Command::new("cargo-zigbuild").arg("--version").output().is_ok_and(|o| o.status.success());
+    let (how, lib) = if zig { ("cargo zigbuild, for glibc 2.17", zig_lib) } else { ("cargo build", plain_lib) };
+    eprintln!(
+        "note: no linux64 FMU library beside this maglev; building it once from {} ({how}, about a minute)",
+        src.display()
+    );
+    let mut cargo = std::process::Command::new("cargo");
+    if zig {
+        cargo.args(["zigbuild", "--target", &format!("{ZIG_TRIPLE}.2.17")]);
+    } else {
+        cargo.arg("build");
+    }
+    let ok = cargo
+        .args(["--release", "--quiet", "-p", "maglev-fmu", "--manifest-path"])
+        .arg(src.join("Cargo.toml"))
+        .env_remove("CARGO_TARGET_DIR")
+        .status()
+        .is_ok_and(|s| s.success());
+    (ok && lib.is_file()).then_some(lib)
+}
+
+/// A note where the linux64 library needs a newer glibc than
+/// [`glibc::PORTABLE`]: its FMUs do not load in FMI tools on older Linux.
+fn note_glibc(lib: &Path) {
+    if let Ok(Some(v)) = glibc::newest_needed(lib) {
+        if v > glibc::PORTABLE {
+            let (a, b) = glibc::PORTABLE;
+            eprintln!(
+                "note: {} needs GLIBC_{}.{} (this machine's): its FMUs do not load on older Linux (RHEL 8 has 2.28). \
+                 `cargo zigbuild --release --target {ZIG_TRIPLE}.{a}.{b} -p maglev-fmu` (pip install ziglang cargo-zigbuild) builds one for glibc {a}.{b}.",
+                lib.display(),
+                v.0,
+                v.1
+            );
         }
     }
-    lib.is_file().then_some(lib)
 }
 
 impl BinaryArgs {
@@ -142,6 +169,9 @@ impl BinaryArgs {
         }
         for &p in &self.platforms {
             b = b.with(p, path(p));
+        }
+        if let Some((_, lib)) = b.iter().find(|(p, _)| *p == Platform::Linux64) {
+            note_glibc(lib);
         }
         b
     }

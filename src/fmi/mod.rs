@@ -8,6 +8,8 @@ pub mod crosscheck;
 #[cfg(feature = "tools")]
 pub mod description;
 #[cfg(feature = "tools")]
+pub mod glibc;
+#[cfg(feature = "tools")]
 pub mod package;
 pub mod units;
 

@@ -121,8 +121,9 @@ impl Binaries {
 /// The `maglev-fmu` library of `platform`: the path in its environment
 /// variable if set (for an installed `maglev`), else the newest one where
 /// cargo puts it relative to the running executable: `target/<profile>/` (or
-/// its `deps/`) for Linux, `target/win64/x86_64-pc-windows-gnu/<profile>/`
-/// for Windows (`scripts/build-win64`).
+/// its `deps/`) or cargo-zigbuild's `target/x86_64-unknown-linux-gnu/<profile>/`
+/// for Linux, `target/win64/x86_64-pc-windows-gnu/<profile>/` for Windows
+/// (`scripts/build-win64`).
 pub fn default_binary(platform: Platform) -> PathBuf {
     if let Some(p) = std::env::var_os(platform.env_var()) {
         return PathBuf::from(p);
@@ -130,7 +131,21 @@ pub fn default_binary(platform: Platform) -> PathBuf {
     let exe = std::env::current_exe().unwrap_or_default();
     let dir = exe.parent().map(Path::to_path_buf).unwrap_or_default();
     let candidates: Vec<PathBuf> = match platform {
-        Platform::Linux64 => ["", "deps", ".."].iter().map(|d| dir.join(d).join("libmaglev_fmu.so")).collect(),
+        Platform::Linux64 => {
+            let mut c: Vec<PathBuf> = ["", "deps", ".."].iter().map(|d| dir.join(d).join("libmaglev_fmu.so")).collect();
+            // `cargo zigbuild --target x86_64-unknown-linux-gnu.2.17` (for old glibc)
+            // writes to target/x86_64-unknown-linux-gnu/<profile>/
+            let zig = |up: &str, profile: &Path| dir.join(up).join(ZIG_TRIPLE).join(profile).join("libmaglev_fmu.so");
+            match dir.file_name().filter(|n| *n != "deps") {
+                Some(p) => c.push(zig("..", Path::new(p))),
+                None => {
+                    if let Some(p) = dir.parent().and_then(Path::file_name) {
+                        c.push(zig("../..", Path::new(p)));
+                    }
+                }
+            }
+            c
+        }
         Platform::Win64 => {
             let profile = dir.file_name().filter(|n| *n != "deps").map(PathBuf::from);
             let cargo = |up: &str, profile: &Path| {
@@ -155,6 +170,9 @@ pub fn default_binary(platform: Platform) -> PathBuf {
         .max_by_key(|(t, _)| *t);
     newest.map(|(_, p)| p).unwrap_or_else(|| candidates[0].clone())
 }
+
+/// The target under which cargo-zigbuild puts a Linux build for an old glibc.
+pub const ZIG_TRIPLE: &str = "x86_64-unknown-linux-gnu";
 
 /// Text for XML or HTML, in elements or double-quoted attributes.
 pub(crate) fn esc(s: &str) -> String {

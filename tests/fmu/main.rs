@@ -8,5 +8,6 @@ mod support;
 mod fmi_crate;
 mod fmu_abi;
 mod fmu_physics;
+mod glibc;
 mod ssp;
 mod windows;
