@@ -12,5 +12,6 @@ pub mod model;
 pub mod models;
 pub mod number;
 pub mod params;
+pub mod profile;
 pub mod runtime;
 pub mod scenario;
