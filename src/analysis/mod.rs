@@ -14,5 +14,6 @@ pub mod hopf_curve;
 pub mod hurwitz;
 pub mod orbit;
 pub mod region;
+pub mod ride;
 pub mod spectrum;
 pub mod winding;
