@@ -44,6 +44,7 @@ __all__ = [
     "sweep",
     "fmu_sweep",
     "plot",
+    "ride",
 ]
 
 
@@ -467,3 +468,4 @@ __version__ = _native.VERSION.split(" ")[0]
 
 from ._sweep import fmu_sweep, sweep  # noqa: E402
 from . import plot  # noqa: E402,F401
+from . import ride  # noqa: E402,F401

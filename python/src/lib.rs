@@ -398,6 +398,31 @@ fn fmu_build(py: Python<'_>, model: &str, out: &str, libraries: Vec<(String, Str
     .map_err(fail)
 }
 
+/// ISO 2631-1's `|W_k(f)|` at `f` Hz (`maglev.ride.wk`).
+#[pyfunction]
+fn ride_wk(f: f64) -> f64 {
+    maglev::analysis::ride::wk(f)
+}
+
+/// Sperling's vertical ride index of the acceleration `a` (m/s^2) at the times `t` (s).
+#[pyfunction]
+fn ride_sperling(t: Vec<f64>, a: Vec<f64>) -> PyResult<f64> {
+    maglev::analysis::ride::sperling(&t, &a).map_err(fail)
+}
+
+/// The W_k-weighted RMS acceleration (m/s^2) of `a` (m/s^2) at the times `t` (s).
+#[pyfunction]
+fn ride_weighted_rms(t: Vec<f64>, a: Vec<f64>) -> PyResult<f64> {
+    maglev::analysis::ride::weighted_rms(&t, &a).map_err(fail)
+}
+
+/// `(mean, rms, min, t_min)` of a gap `z` (m) at the times `t` (s).
+#[pyfunction]
+fn ride_gap_stats(t: Vec<f64>, z: Vec<f64>) -> PyResult<(f64, f64, f64, f64)> {
+    let s = maglev::analysis::ride::gap_stats(&t, &z).map_err(fail)?;
+    Ok((s.mean_m, s.rms_m, s.min_m, s.t_min_s))
+}
+
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("MaglevError", m.py().get_type::<MaglevError>())?;
@@ -420,6 +445,10 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(stability_points, m)?)?;
     m.add_function(wrap_pyfunction!(stability_region, m)?)?;
     m.add_function(wrap_pyfunction!(fmu_build, m)?)?;
+    m.add_function(wrap_pyfunction!(ride_wk, m)?)?;
+    m.add_function(wrap_pyfunction!(ride_sperling, m)?)?;
+    m.add_function(wrap_pyfunction!(ride_weighted_rms, m)?)?;
+    m.add_function(wrap_pyfunction!(ride_gap_stats, m)?)?;
     m.add("VERSION", maglev::VERSION)?;
     Ok(())
 }
