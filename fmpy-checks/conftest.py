@@ -9,7 +9,7 @@ import tempfile
 import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
-IDS = ["aero_lift_paper", "aero_lift_full", "beam_mode", "car_body", "cascade_pid", "delayed_pd_paper", "delayed_pd_physical", "rail_step"]
+IDS = ["aero_lift_paper", "aero_lift_full", "beam_mode", "car_body", "cascade_pid", "delayed_pd_paper", "delayed_pd_physical", "irregularity", "rail_step"]
 
 
 def maglev_exe():

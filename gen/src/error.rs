@@ -61,6 +61,9 @@ pub enum ErrorKind {
     UnknownParameter(String),
     #[error("{0}")]
     Range(String),
+    /// A random profile used where it cannot be, or declared wrongly.
+    #[error("{0}")]
+    Profile(String),
     /// A string that XML or a terminal cannot carry, or a unit out of bounds.
     #[error("{0}")]
     BadText(String),

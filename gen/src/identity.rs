@@ -31,14 +31,19 @@ pub fn canonical(r: &Resolved, d: &Derivs) -> String {
     let mut s = model_info_text(r, d, &type_name(r));
     let mut dag = Dag { graph: &r.graph, number: HashMap::new(), text: String::new() };
     let constraints: Vec<Id> = r.constraints.iter().map(|c| c.2).collect();
-    let sections: [(&str, &[Id]); 5] = [
+    let profile_args: Vec<Id> = r.profiles.iter().flat_map(|p| p.args.clone()).collect();
+    let sections: [(&str, &[Id]); 6] = [
         ("rhs", &r.rhs),
         ("derived", &r.graph.derived),
         ("outputs", &r.output_exprs),
         ("constraints", &constraints),
         ("equilibrium", &r.equilibrium),
+        ("profile arguments", &profile_args),
     ];
     for (name, roots) in sections {
+        if roots.is_empty() && name == "profile arguments" {
+            continue; // as for the description: no profiles, the identity of before
+        }
         let ids: Vec<String> = roots.iter().map(|&id| dag.number_of(id).to_string()).collect();
         let _ = writeln!(s, "{name}: [{}]", ids.join(", "));
     }
@@ -112,6 +117,7 @@ impl Dag<'_> {
                 Node::PowF(a, bits) => format!("powf {} {bits:016x}", n(a)),
                 Node::Pow(a, b) => format!("pow {} {}", n(a), n(b)),
                 Node::Fun(f, a) => format!("{f:?} {}", n(a)),
+                Node::Profile(k, order, a) => format!("profile{k} d{order} {}", n(a)),
             };
             let _ = writeln!(self.text, "{k}: {line}");
             self.number.insert(id, k);

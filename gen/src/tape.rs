@@ -10,7 +10,7 @@ use crate::derivs::{derivatives, Derivs};
 use crate::emit::type_name;
 use crate::error::GenError;
 use crate::identity::guid;
-use crate::spec::{resolve_str, Input, Param, Quantity, Resolved};
+use crate::spec::{resolve_str, Input, Param, Profile, Quantity, Resolved};
 use crate::sym::{Fun, Graph, Id, Node, Var};
 
 /// Where a leaf's value comes from.
@@ -40,6 +40,9 @@ pub enum Op {
     PowF(u32, f64),
     Pow(u32, u32),
     Fun(Fun, u32),
+    /// `Profile(from, to, order, x)`: the `order`-th derivative at `x` of the
+    /// profile whose table is `pd[from..to]`.
+    Profile(u32, u32, u32, u32),
 }
 
 /// A straight-line program computing `outputs` (register indices).
@@ -50,8 +53,9 @@ pub struct Program {
 }
 
 impl Program {
-    /// The program of `roots`; `Var::Derived(j)` reads `Param(n_params + j)`.
-    fn of(g: &Graph, roots: &[Id], n_params: usize, n_states: usize) -> Program {
+    /// The program of `roots`; `Var::Derived(j)` reads `Param(n_params + j)`,
+    /// profile `k`'s table `pd[tables[k].0..tables[k].1]`.
+    fn of(g: &Graph, roots: &[Id], n_params: usize, n_states: usize, tables: &[(usize, usize)]) -> Program {
         let mut reg: HashMap<Id, u32> = HashMap::new();
         let mut ops = Vec::new();
         for &root in roots {
@@ -89,6 +93,10 @@ impl Program {
                     Node::PowF(a, e) => Op::PowF(r(a), f64::from_bits(e)),
                     Node::Pow(a, b) => Op::Pow(r(a), r(b)),
                     Node::Fun(f, a) => Op::Fun(f, r(a)),
+                    Node::Profile(k, order, a) => {
+                        let (from, to) = tables[k as usize];
+                        Op::Profile(from as u32, to as u32, order, r(a))
+                    }
                 };
                 reg.insert(id, ops.len() as u32);
                 ops.push(op);
@@ -127,8 +135,14 @@ pub struct TapeModel {
     pub jac_yu_pattern: Vec<(usize, usize)>,
     pub hess_v_pattern: Vec<(usize, usize, usize)>,
     pub third_v_pattern: Vec<(usize, usize, usize, usize)>,
-    /// `pd` from `p` (reads `Param` from `p`).
+    /// Random profiles, their tables in `pd` after the derived constants.
+    pub profiles: Vec<Profile>,
+    /// `pd` from `p` (reads `Param` from `p`): the parameters and the
+    /// derived constants (the profiles' tables are built after it).
     pub derive: Program,
+    /// The arguments of every profile's table from `p`, six per profile
+    /// (`crate::spec::Profile::args`).
+    pub profile_args: Program,
     pub rhs: Program,
     pub output_fn: Program,
     pub equilibrium: Program,
@@ -170,14 +184,26 @@ fn tape_of(mut r: Resolved, recorded_file: &str) -> TapeModel {
     let expanded = expanded_derived(&mut g);
     // `derive`: the parameters, then the expanded derived constants
     let mut derive_roots: Vec<Id> = (0..np).map(|i| g.var(Var::Param(i))).collect();
-    derive_roots.extend(expanded);
-    let derive = Program::of(&g, &derive_roots, np, n);
+    derive_roots.extend(expanded.iter().copied());
+    let tables: Vec<(usize, usize)> = (0..r.profiles.len()).map(|k| r.profile_range(k)).collect();
+    let derive = Program::of(&g, &derive_roots, np, n, &tables);
+    // the profiles' arguments, derived constants expanded into parameters
+    let mut memo = HashMap::new();
+    let map = |v: Var| match v {
+        Var::Derived(j) => Some(expanded[j]),
+        _ => None,
+    };
+    let arg_roots: Vec<Id> =
+        r.profiles.iter().flat_map(|p| p.args.clone()).map(|a| g.substitute(a, &map, &mut memo)).collect();
+    let profile_args = Program::of(&g, &arg_roots, np, n, &tables);
     let g = &r.graph;
-    let prog = |roots: &[Id]| Program::of(g, roots, np, n);
+    let prog = |roots: &[Id]| Program::of(g, roots, np, n, &tables);
     let ids2 = |v: &[((usize, usize), Id)]| v.iter().map(|x| x.1).collect::<Vec<_>>();
     let pat2 = |v: &[((usize, usize), Id)]| v.iter().map(|x| x.0).collect::<Vec<_>>();
     TapeModel {
+        profiles: r.profiles.clone(),
         derive,
+        profile_args,
         rhs: prog(&r.rhs),
         output_fn: prog(&r.output_exprs),
         equilibrium: prog(&r.equilibrium),

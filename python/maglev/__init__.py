@@ -417,6 +417,7 @@ def _fmu_libraries():
     places = {
         "linux64": ("MAGLEV_FMU_LIBRARY", _os.path.join(here, "bin", "libmaglev_fmu.so"),
                     [_os.path.join(target, "release", "libmaglev_fmu.so"),
+                     _os.path.join(target, "release", "deps", "libmaglev_fmu.so"),
                      _os.path.join(target, "x86_64-unknown-linux-gnu", "release", "libmaglev_fmu.so")]),
         "win64": ("MAGLEV_FMU_LIBRARY_WIN64", _os.path.join(here, "bin", "maglev_fmu.dll"),
                   [_os.path.join(target, "win64", "x86_64-pc-windows-gnu", "release", "maglev_fmu.dll")]),

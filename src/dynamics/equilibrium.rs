@@ -23,6 +23,8 @@ pub enum EquilibriumError {
     NonFinite { model: String },
     #[error("{model}: the derived constant `{name}` is {value} at these parameters (its expression divides by zero, overflows or leaves its domain there)")]
     DerivedNotFinite { model: String, name: String, value: f64 },
+    #[error("{model}: {why}")]
+    Profile { model: String, why: String },
     #[error(
         "{model}: the [equilibrium] given in closed form is not an equilibrium: the equation of `{state}` has residual {residual:.3e} relative to its terms (at most {CLOSED_FORM_TOLERANCE:e}); correct it, or set `newton = true` to take it as a guess"
     )]
@@ -56,8 +58,12 @@ pub fn equilibrium_pd(model: &dyn Model, pd: &[f64], u: &[f64]) -> Result<Vec<f6
     let info = model.info();
     let derived = pd.iter().enumerate().skip(info.params.len()).find(|(_, v)| !v.is_finite());
     if let Some((j, &value)) = derived {
-        let name = info.derived.get(j - info.params.len()).map_or("?", |d| d.name).to_string();
-        return Err(EquilibriumError::DerivedNotFinite { model: info.full_name(), name, value });
+        let Some(d) = info.derived.get(j - info.params.len()) else {
+            // past the derived constants: a random profile's table
+            let why = info.non_finite(pd).unwrap_or_else(|| "a random profile cannot be built".into());
+            return Err(EquilibriumError::Profile { model: info.full_name(), why });
+        };
+        return Err(EquilibriumError::DerivedNotFinite { model: info.full_name(), name: d.name.to_string(), value });
     }
     let mut x = vec![0.0; info.n_states()];
     model.equilibrium(pd, u, &mut x);

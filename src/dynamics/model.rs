@@ -221,6 +221,18 @@ pub struct ConstraintInfo {
     pub message: &'static str,
 }
 
+/// A random profile of a model (`[[profile]]`): its table of harmonics lies
+/// in `pd` after the derived constants ([`crate::dynamics::profile`]).
+#[derive(Clone, Copy, Debug)]
+pub struct ProfileInfo {
+    pub name: &'static str,
+    pub unit: &'static str,
+    pub description: &'static str,
+    /// The spectrum's family (`german`).
+    pub spectrum: &'static str,
+    pub harmonics: usize,
+}
+
 /// Static description of a generated model.
 #[derive(Clone, Copy, Debug)]
 pub struct ModelInfo {
@@ -239,6 +251,7 @@ pub struct ModelInfo {
     pub file: &'static str,
     pub params: &'static [ParamInfo],
     pub derived: &'static [QuantityInfo],
+    pub profiles: &'static [ProfileInfo],
     pub states: &'static [QuantityInfo],
     pub inputs: &'static [InputInfo],
     pub outputs: &'static [QuantityInfo],
@@ -269,10 +282,39 @@ impl ModelInfo {
     pub fn n_stacked(&self) -> usize {
         self.states.len() * (1 + self.delays.len())
     }
-    /// Length of the `pd` slice (parameters and derived constants).
+    /// Length of the `pd` slice: parameters, derived constants and the
+    /// profiles' tables.
     pub fn n_pd(&self) -> usize {
-        self.params.len() + self.derived.len()
+        self.params.len()
+            + self.derived.len()
+            + self.profiles.iter().map(|p| crate::dynamics::profile::PER_HARMONIC * p.harmonics).sum::<usize>()
     }
+    /// What in `pd` is not finite, named: a derived constant, or a random
+    /// profile whose table could not be built from the parameters. None
+    /// where every entry is finite.
+    pub fn non_finite(&self, pd: &[f64]) -> Option<String> {
+        let np = self.params.len();
+        if let Some(k) = pd.iter().take(np).position(|v| !v.is_finite()) {
+            return Some(format!("parameter {} = {}", self.params[k].name, pd[k]));
+        }
+        let nd = self.derived.len();
+        if let Some(j) = pd.iter().skip(np).take(nd).position(|v| !v.is_finite()) {
+            return Some(format!("the derived constant {} = {} is not finite", self.derived[j].name, pd[np + j]));
+        }
+        let mut from = np + nd;
+        for p in self.profiles {
+            let to = from + crate::dynamics::profile::PER_HARMONIC * p.harmonics;
+            if pd.get(from..to).is_none_or(|t| t.iter().any(|v| !v.is_finite())) {
+                return Some(format!(
+                    "the random profile `{}` cannot be built from these parameters: its spectrum's constants must be positive, its band's shortest wavelength shorter than its longest, its seed a whole number",
+                    p.name
+                ));
+            }
+            from = to;
+        }
+        None
+    }
+
     /// `name` or `name/variant`.
     pub fn full_name(&self) -> String {
         if self.variant.is_empty() {

@@ -27,6 +27,8 @@
 
 use std::f64::consts::PI;
 
+use crate::dynamics::model::Scalar;
+
 /// A one-sided spectral density `S(Omega)` of a profile, m^2/(rad/m)
 /// (the profile's variance is its integral over `0..inf`).
 #[derive(Clone, Debug, PartialEq)]
@@ -233,7 +235,7 @@ pub fn evaluate(table: &[f64], order: u32, x: f64) -> f64 {
     for h in table.chunks_exact(PER_HARMONIC) {
         let (omega, a, phase) = (h[0], h[1], h[2]);
         let arg = omega * x + phase;
-        let (c, s) = (libm::cos(arg), libm::sin(arg));
+        let (s, c) = libm::sincos(arg);
         // cos(arg + order pi/2) by the order's quarter turn, exactly
         let turned = match order % 4 {
             0 => c,
@@ -248,6 +250,60 @@ pub fn evaluate(table: &[f64], order: u32, x: f64) -> f64 {
         sum += scale * turned;
     }
     sum
+}
+
+/// What a generated or run-time model's `derive` calls for each profile it
+/// declares: the table of the spectrum family `spectrum` (`german`) from its
+/// arguments `[A, Omega_c, Omega_r, Omega_min, Omega_max, seed]` (values of
+/// `T`, of which only the real parts count: a table has no derivative by the
+/// parameters). Arguments the profile cannot be built from give a table of
+/// NaN, which the model's users refuse by name
+/// ([`ModelInfo::non_finite`](crate::dynamics::model::ModelInfo::non_finite)).
+pub fn build_t<T: Scalar>(spectrum: &str, args: &[T], table: &mut [T]) {
+    let mut values = vec![0.0; table.len()];
+    let a: Vec<f64> = args.iter().map(|v| v.re()).collect();
+    let built = match (spectrum, a.as_slice()) {
+        ("german", &[a, omega_c, omega_r, omega_min, omega_max, seed]) => {
+            build(&Spectrum::German { a, omega_c, omega_r }, omega_min, omega_max, seed, &mut values)
+        }
+        _ => Err(ProfileError::Table(format!("unknown spectrum family `{spectrum}` or arguments {a:?}"))),
+    };
+    match built {
+        Ok(()) => table.iter_mut().zip(&values).for_each(|(t, v)| *t = T::cst(*v)),
+        Err(_) => table.iter_mut().for_each(|t| *t = T::cst(f64::NAN)),
+    }
+}
+
+/// [`evaluate`] over any [`Scalar`]: the value and derivatives at the real
+/// part of `x` by `libm` (the same bits on every platform, and for `f64`
+/// exactly [`evaluate`]), carried to a dual number's parts by the Taylor
+/// polynomial of degree 3 (exact for derivatives up to the third, the
+/// highest any user of a model takes).
+pub fn evaluate_t<T: Scalar>(table: &[T], order: u32, x: T) -> T {
+    let x0 = x.re();
+    let mut d = [0.0; 4];
+    for h in table.chunks_exact(PER_HARMONIC) {
+        let (omega, a, phase) = (h[0].re(), h[1].re(), h[2].re());
+        let arg = omega * x0 + phase;
+        let (s, c) = libm::sincos(arg);
+        let mut scale = a;
+        for _ in 0..order {
+            scale *= omega;
+        }
+        // d^(order + j) of a cos: a quarter turn per order
+        for (j, dj) in d.iter_mut().enumerate() {
+            let turned = match (order as usize + j) % 4 {
+                0 => c,
+                1 => -s,
+                2 => -c,
+                _ => s,
+            };
+            *dj += scale * turned;
+            scale *= omega;
+        }
+    }
+    let h = x - T::cst(x0);
+    T::cst(d[0]) + h * (T::cst(d[1]) + h * (T::cst(d[2] / 2.0) + h * T::cst(d[3] / 6.0)))
 }
 
 #[cfg(test)]
@@ -267,13 +323,28 @@ mod tests {
         a * oc * oc / (oc * oc - or * or) * ((w / or).atan() / or - (w / oc).atan() / oc)
     }
 
+    /// `sum a_k^2 / 2 = sum S(Omega_k) dOmega` with `Omega_k` uniform in its
+    /// band is an unbiased estimate of the integral of S (Monte Carlo per
+    /// band), whose standard deviation is about
+    /// `sqrt(sum (S'(centre) dOmega^2)^2 / 12)`: within four of those.
     #[test]
     fn the_variance_is_the_spectrums_integral_over_the_band() {
         let exact = german_integral(BAND.1) - german_integral(BAND.0);
-        for seed in [0.0, 1.0, 99.0] {
-            let v = german(seed, 4096).variance();
-            // the random midpoint rule on 4096 bands of a smooth density
-            assert!((v / exact - 1.0).abs() < 2e-3, "seed {seed}: {v} vs {exact}");
+        let n = 2048;
+        let d = (BAND.1 - BAND.0) / n as f64;
+        let s = |w: f64| Spectrum::GERMAN_LOW_INTERFERENCE.density(w);
+        let sigma = (0..n)
+            .map(|k| {
+                let c = BAND.0 + (k as f64 + 0.5) * d;
+                let slope = (s(c + 1e-6) - s(c - 1e-6)) / 2e-6;
+                (slope * d * d).powi(2) / 12.0
+            })
+            .sum::<f64>()
+            .sqrt();
+        for seed in [0.0, 1.0, 99.0, 1234.0] {
+            let v = german(seed, n).variance();
+            eprintln!("seed {seed}: error {:.2e} of {exact:.3e}, sigma {sigma:.2e}", v - exact);
+            assert!((v - exact).abs() < 4.0 * sigma, "seed {seed}: {v} vs {exact} (sigma {sigma:e})");
         }
     }
 
@@ -313,7 +384,7 @@ mod tests {
     /// `1/sqrt(m s)`; half-overlapping Hann segments count as 0.9 each).
     #[test]
     fn welchs_estimate_over_4_km_is_the_spectrum_in_octave_bands() {
-        let p = german(2026.0, 4096);
+        let p = german(2026.0, 2048);
         let (dx, length, seg) = (0.25, 4000.0, 1000.0);
         let n = (length / dx) as usize;
         let z: Vec<f64> = (0..n).map(|i| p.value(i as f64 * dx)).collect();

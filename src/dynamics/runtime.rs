@@ -47,7 +47,7 @@ use std::sync::Mutex;
 use maglev_gen::tape::{Leaf, Op, Program, TapeModel};
 
 use crate::dynamics::model::{
-    At, ConstraintInfo, Field, InputInfo, Model, ModelInfo, ParamInfo, QuantityInfo, Scalar, C64,
+    At, ConstraintInfo, Field, InputInfo, Model, ModelInfo, ParamInfo, ProfileInfo, QuantityInfo, Scalar, C64,
 };
 
 /// Why a model file could not be loaded.
@@ -81,6 +81,8 @@ enum Ins {
     PowF(u32, f64),
     Pow(u32, u32),
     Fun(maglev_gen::sym::Fun, u32),
+    /// A profile's derivative of an order at a register, its table `pd[from..to]`.
+    Profile(u32, u32, u32, u32),
 }
 
 /// A [`Program`] for f64 with its leaves and constants in fixed registers:
@@ -161,6 +163,7 @@ impl Frame {
                         Op::PowF(a, e) => Ins::PowF(r(a), e),
                         Op::Pow(a, b) => Ins::Pow(r(a), r(b)),
                         Op::Fun(f, a) => Ins::Fun(f, r(a)),
+                        Op::Profile(from, to, order, a) => Ins::Profile(from, to, order, r(a)),
                         Op::Const(_) | Op::Leaf(_) => unreachable!("handled above"),
                     });
                     first_result + ins.len() - 1
@@ -179,7 +182,10 @@ impl Frame {
         r[l.x..l.x + a.x.len()].copy_from_slice(a.x);
         r[l.xd..l.xd + a.xd.len()].copy_from_slice(a.xd);
         r[l.u..l.u + a.u.len()].copy_from_slice(a.u);
-        r[l.p..l.p + a.pd.len()].copy_from_slice(a.pd);
+        // the parameters and derived constants (the profiles' tables after them are read in place)
+        // (`derive` reads the parameters alone)
+        let n = (l.consts - l.p).min(a.pd.len());
+        r[l.p..l.p + n].copy_from_slice(&a.pd[..n]);
         r.extend_from_slice(&self.consts);
         for ins in &self.ins {
             let v = match *ins {
@@ -193,6 +199,9 @@ impl Frame {
                 // f64's own sign (as the generated code's `signum`), the rest as the generator evaluates
                 Ins::Fun(maglev_gen::sym::Fun::Sign, x) => r[x as usize].signum(),
                 Ins::Fun(f, x) => f.apply(r[x as usize]),
+                Ins::Profile(from, to, order, x) => {
+                    crate::dynamics::profile::evaluate(&a.pd[from as usize..to as usize], order, r[x as usize])
+                }
             };
             r.push(v);
         }
@@ -272,6 +281,18 @@ fn info_of(t: &TapeModel) -> &'static ModelInfo {
                 .collect(),
         ),
         derived: q(&t.derived),
+        profiles: leak(
+            t.profiles
+                .iter()
+                .map(|p| ProfileInfo {
+                    name: leak_str(&p.name),
+                    unit: leak_str(&p.unit),
+                    description: leak_str(&p.description),
+                    spectrum: leak_str(&p.spectrum),
+                    harmonics: p.harmonics,
+                })
+                .collect(),
+        ),
         states: q(&t.states),
         inputs: leak(
             t.inputs
@@ -358,6 +379,9 @@ fn exec<T: Scalar>(prog: &Program, a: &At<T>, r: &mut Vec<T>, out: &mut [T]) {
                     Fun::Sign => x.signum(),
                 }
             }
+            Op::Profile(from, to, order, x) => {
+                crate::dynamics::profile::evaluate_t(&a.pd[from as usize..to as usize], order, r[x as usize])
+            }
         };
         r.push(v);
     }
@@ -374,7 +398,25 @@ impl RuntimeModel {
 
     /// `pd` from `p` over any [`Scalar`].
     pub fn derive_generic<T: Scalar>(&self, p: &[T], pd: &mut [T]) {
-        run(&self.tape.derive, &At { t: 0.0, x: &[], xd: &[], u: &[], pd: p }, pd);
+        let at = At { t: 0.0, x: &[], xd: &[], u: &[], pd: p };
+        let n = self.info.params.len() + self.info.derived.len();
+        run(&self.tape.derive, &at, &mut pd[..n]);
+        self.build_tables(&at, pd);
+    }
+
+    /// The profiles' tables in `pd` after the derived constants.
+    fn build_tables<T: Scalar>(&self, at: &At<T>, pd: &mut [T]) {
+        if self.tape.profiles.is_empty() {
+            return;
+        }
+        let mut args = vec![T::zero(); self.tape.profile_args.outputs.len()];
+        run(&self.tape.profile_args, at, &mut args);
+        let mut from = self.info.params.len() + self.info.derived.len();
+        for (k, p) in self.tape.profiles.iter().enumerate() {
+            let to = from + crate::dynamics::profile::PER_HARMONIC * p.harmonics;
+            crate::dynamics::profile::build_t(&p.spectrum, &args[6 * k..6 * k + 6], &mut pd[from..to]);
+            from = to;
+        }
     }
 
     fn multilinear<F: Field>(&self, coef: &[f64], args: &[&[F]], out: &mut [F]) {
@@ -416,7 +458,10 @@ impl Model for RuntimeModel {
         Some(&self.text)
     }
     fn derive(&self, p: &[f64], pd: &mut [f64]) {
-        run_f64(&self.fast.derive, self.fast.layout, &At { t: 0.0, x: &[], xd: &[], u: &[], pd: p }, pd)
+        let at = At { t: 0.0, x: &[], xd: &[], u: &[], pd: p };
+        let n = self.info.params.len() + self.info.derived.len();
+        run_f64(&self.fast.derive, self.fast.layout, &at, &mut pd[..n]);
+        self.build_tables(&at, pd);
     }
     fn rhs(&self, at: At, dx: &mut [f64]) {
         run_f64(&self.fast.rhs, self.fast.layout, &at, dx)

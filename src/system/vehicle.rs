@@ -319,6 +319,16 @@ pub fn vehicle(o: &Options) -> Result<System, VehicleError> {
                 tv.push((name, (xs[0] - xs[j - 1]) / o.speed));
             }
         }
+        // a track of the distance along the guideway (`irregularity`): the car's
+        // speed, and its front point's distance behind the first car's
+        if ti.param_index("v").is_some() && !track_v.iter().any(|(n, _)| n == "v") {
+            tv.push(("v".into(), o.speed));
+        }
+        if let Some(k) = ti.param_index("x_lag") {
+            let base = track_v.iter().find(|(n, _)| n == "x_lag").map_or(ti.params[k].value, |(_, v)| *v);
+            tv.retain(|(n, _)| n != "x_lag");
+            tv.push(("x_lag".into(), base + (car - 1) as f64 * o.car_length));
+        }
         if let Some(k) = ti.param_index("t_step") {
             let base = track_v.iter().find(|(n, _)| n == "t_step").map_or(ti.params[k].value, |(_, v)| *v);
             tv.retain(|(n, _)| n != "t_step");

@@ -29,6 +29,7 @@ static INFO: ModelInfo = ModelInfo {
         max: None,
     }],
     derived: &[],
+    profiles: &[],
     states: &[QuantityInfo { name: "x", symbol: "x", unit: "1", description: "" }],
     inputs: &[],
     outputs: &[],

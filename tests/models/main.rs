@@ -11,5 +11,6 @@ mod derivatives;
 mod hostile;
 mod identity;
 mod linear;
+mod profile;
 mod runtime;
 mod snapshots;

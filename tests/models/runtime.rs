@@ -30,7 +30,7 @@ fn close(a: &[f64], b: &[f64], what: &str) {
 fn runtime_models() -> Vec<&'static runtime::RuntimeModel> {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models");
     let mut out = Vec::new();
-    for name in ["delayed_pd", "beam_mode", "aero_lift", "cascade_pid", "car_body", "rail_step"] {
+    for name in ["delayed_pd", "beam_mode", "aero_lift", "cascade_pid", "car_body", "rail_step", "irregularity"] {
         out.extend(runtime::load(&dir.join(format!("{name}.toml"))).unwrap());
     }
     out
@@ -56,8 +56,12 @@ fn every_function_equals_the_compiled_code() {
         let (n, nv) = (info.n_states(), info.n_stacked());
         for _ in 0..100 {
             // parameters within 10 % of their defaults, states near the equilibrium
-            let p: Vec<f64> =
+            let mut p: Vec<f64> =
                 ci.default_params().iter().map(|v| v * (1.0 + 0.1 * rng.random_range(-1.0..1.0))).collect();
+            // a random profile's seed is a whole number
+            if let Some(k) = ci.param_index("seed") {
+                p[k] = p[k].round();
+            }
             let (pd_c, pd_r) = (c.pd(&p), rt.pd(&p));
             close(&pd_c, &pd_r, &format!("{name}: derive"));
             // the closed forms (checked: they solve the equations at every such point)
@@ -174,7 +178,12 @@ fn every_closed_form_equilibrium_holds_at_every_parameter() {
                 .map(|q| {
                     let v = q.value * (1.0 + 0.1 * rng.random_range(-1.0..1.0));
                     let (lo, hi) = q.bounds();
-                    v.clamp(lo, hi)
+                    // a random profile's seed is a whole number
+                    if q.name == "seed" {
+                        v.round()
+                    } else {
+                        v.clamp(lo, hi)
+                    }
                 })
                 .collect();
             let pd = m.pd(&p);

@@ -20,7 +20,7 @@ fn model_files() -> Vec<String> {
 fn generated_code_matches_snapshots() {
     let update = std::env::var_os("UPDATE_SNAPSHOTS").is_some();
     let files = model_files();
-    assert_eq!(files.len(), 6, "{files:?}");
+    assert_eq!(files.len(), 7, "{files:?}");
     for f in files {
         let g = maglev_gen::generate_file(&f).unwrap_or_else(|e| panic!("{e}"));
         let snap = Path::new("tests/snapshots").join(format!("{}.rs", g.module));

@@ -309,6 +309,7 @@ pub mod aero_lift {
                     description: "eq. (8)",
                 },
             ],
+            profiles: &[],
             states: &[
                 QuantityInfo {
                     name: "s",
@@ -1226,6 +1227,7 @@ pub mod aero_lift {
                     description: "eq. (8)",
                 },
             ],
+            profiles: &[],
             states: &[
                 QuantityInfo {
                     name: "s",

@@ -212,6 +212,7 @@ pub mod beam_mode {
                     description: "equilibrium voltage",
                 },
             ],
+            profiles: &[],
             states: &[
                 QuantityInfo {
                     name: "z",

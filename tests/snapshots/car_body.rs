@@ -194,6 +194,7 @@ pub mod car_body {
                     description: "static force of each suspension: a quarter of the body's weight",
                 },
             ],
+            profiles: &[],
             states: &[
                 QuantityInfo {
                     name: "z_c",

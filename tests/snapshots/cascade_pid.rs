@@ -171,6 +171,7 @@ pub mod cascade_pid {
                     description: "equilibrium current (with the static load F_ext0 at F_ext)",
                 },
             ],
+            profiles: &[],
             states: &[
                 QuantityInfo {
                     name: "z",

@@ -196,6 +196,7 @@ pub mod delayed_pd {
                     description: "equilibrium voltage",
                 },
             ],
+            profiles: &[],
             states: &[
                 QuantityInfo {
                     name: "za",
@@ -922,6 +923,7 @@ pub mod delayed_pd {
                     description: "equilibrium voltage",
                 },
             ],
+            profiles: &[],
             states: &[
                 QuantityInfo {
                     name: "za",

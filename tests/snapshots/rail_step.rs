@@ -95,6 +95,7 @@ pub mod rail_step {
                 },
             ],
             derived: &[],
+            profiles: &[],
             states: &[
                 QuantityInfo {
                     name: "r",

@@ -326,10 +326,8 @@ impl Instance {
         }
         if params_changed {
             let pd = self.model.pd(&new_p);
-            if pd.iter().any(|v| !v.is_finite()) {
-                return Err(error(
-                    "fmi2SetReal: these parameter values make a derived constant non-finite".to_string(),
-                ));
+            if let Some(what) = self.model.info().non_finite(&pd) {
+                return Err(error(format!("fmi2SetReal: these parameter values are refused: {what}")));
             }
         }
         for (&vr, &v) in vrs.iter().zip(vals) {

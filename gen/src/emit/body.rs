@@ -286,6 +286,12 @@ impl<'a> Body<'a> {
                 let m = if f == Fun::Sign { "signum" } else { f.method() };
                 (format!("{e}.{m}()"), Prec::Atom)
             }
+            Node::Profile(k, order, x) => {
+                let (from, to) = self.leaves.r.profile_range(k as usize);
+                let e = self.expr(x).0;
+                let pd = self.leaves.params;
+                (format!("crate::dynamics::profile::evaluate_t(&{pd}[{from}..{to}], {order}, {e})"), Prec::Atom)
+            }
         }
     }
 

@@ -166,6 +166,26 @@ fn model_info(r: &Resolved, d: &Derivs, ty: &str) -> Vec<(&'static str, Value)> 
         ("file", Value::str(&r.file)),
         ("params", Value::SliceTrailing(params)),
         ("derived", Value::SliceTrailing(r.derived.iter().map(quantity).collect())),
+        (
+            "profiles",
+            Value::SliceTrailing(
+                r.profiles
+                    .iter()
+                    .map(|p| {
+                        Value::Struct(
+                            "ProfileInfo",
+                            vec![
+                                ("name", Value::str(&p.name)),
+                                ("unit", Value::str(&p.unit)),
+                                ("description", Value::str(&p.description)),
+                                ("spectrum", Value::str(&p.spectrum)),
+                                ("harmonics", Value::Usize(p.harmonics)),
+                            ],
+                        )
+                    })
+                    .collect(),
+            ),
+        ),
         ("states", Value::SliceTrailing(r.states.iter().map(quantity).collect())),
         ("inputs", Value::SliceTrailing(inputs)),
         ("outputs", Value::SliceTrailing(r.outputs.iter().map(quantity).collect())),
@@ -247,8 +267,32 @@ fn derive_fn(r: &Resolved) -> Function {
         expanded.push(e);
         roots.push(e);
     }
+    // the profiles' arguments, derived constants expanded into parameters
+    let map = |v: Var| match v {
+        Var::Derived(j) => Some(expanded[j]),
+        _ => None,
+    };
+    let arg_roots: Vec<Id> =
+        r.profiles.iter().flat_map(|p| p.args.clone()).map(|a| gg.substitute(a, &map, &mut memo)).collect();
     let mut f = assign_fn(r, &gg, "p_", Mode::Generic, "derive_t", &["p_: &[T]", "pd_: &mut [T]"], "pd_", &roots, np);
     f.body.insert(0, format!("pd_[..{np}].copy_from_slice(&p_[..{np}]);"));
+    if !r.profiles.is_empty() {
+        let args = assign_fn(r, &gg, "p_", Mode::Generic, "args", &[], "args_", &arg_roots, 0);
+        f.body.push(format!("let mut args_ = [T::zero(); {}];", arg_roots.len()));
+        f.body.push("{".into());
+        f.body.extend(args.body);
+        f.body.push("}".into());
+        f.body.push("// the profiles' tables of harmonics, from their arguments (dynamics::profile)".into());
+        for (k, p) in r.profiles.iter().enumerate() {
+            let (from, to) = r.profile_range(k);
+            let a = 6 * k;
+            f.body.push(format!(
+                "crate::dynamics::profile::build_t({:?}, &args_[{a}..{}], &mut pd_[{from}..{to}]);",
+                p.spectrum,
+                a + 6
+            ));
+        }
+    }
     f.doc = vec!["Fills `pd_` with the parameters followed by the derived constants:".to_string()];
     f.doc.extend(r.derived.iter().map(|q| format!("- `{}` [{}] {}", q.name, q.unit, q.description)));
     f.public = true;
@@ -305,8 +349,11 @@ fn multilinear_fn(r: &Resolved, entries: &[(Vec<usize>, Id)], trilinear: bool, n
 
 /// The model's description as rendered in `INFO` (without its GUID): part
 /// of the model's canonical form ([`crate::identity`]).
+/// The description the GUID hashes; a model without profiles leaves out the
+/// empty `profiles` (its identity is the one it had before profiles existed).
 pub(crate) fn model_info_text(r: &Resolved, d: &Derivs, ty: &str) -> String {
-    Value::Struct("ModelInfo", model_info(r, d, ty)).render()
+    let fields = model_info(r, d, ty).into_iter().filter(|(k, _)| *k != "profiles" || !r.profiles.is_empty()).collect();
+    Value::Struct("ModelInfo", fields).render()
 }
 
 /// `impl Type`: INFO with its GUID, the sizes, and the generic functions.

@@ -16,6 +16,8 @@ pub(super) enum Sym {
     Derived,
     State(usize),
     Input(usize),
+    /// A random profile, called as `name(x)` or `name(x, order)`.
+    Profile(usize),
 }
 
 pub(super) struct Scope {
@@ -30,6 +32,16 @@ pub(super) enum Ctx {
     Derived,
     Equilibrium,
     Dynamic,
+    /// An output: dynamic, and the one place a random profile may appear
+    /// (outputs are differentiated by states and inputs only, never by the
+    /// parameters its harmonics depend on).
+    Output,
+}
+
+impl Ctx {
+    fn dynamic(self) -> bool {
+        matches!(self, Ctx::Dynamic | Ctx::Output)
+    }
 }
 
 pub(super) struct Lowerer<'a> {
@@ -55,7 +67,7 @@ impl Lowerer<'_> {
                     return Ok(self.graph.cst(std::f64::consts::PI));
                 }
                 if name == "t" {
-                    if self.ctx != Ctx::Dynamic {
+                    if !self.ctx.dynamic() {
                         return Err(self.err(a.span.start, self.leaf_error("t")));
                     }
                     return Ok(self.graph.var(Var::Time));
@@ -67,7 +79,7 @@ impl Lowerer<'_> {
                         Ok(self.graph.var(Var::Derived(j)))
                     }
                     Some(Sym::State(i)) => {
-                        if self.ctx != Ctx::Dynamic {
+                        if !self.ctx.dynamic() {
                             return Err(self.err(a.span.start, self.leaf_error(name)));
                         }
                         Ok(self.graph.var(Var::State(*i)))
@@ -78,6 +90,12 @@ impl Lowerer<'_> {
                         }
                         Ok(self.graph.var(Var::Input(*i)))
                     }
+                    Some(Sym::Profile(_)) => Err(self.err(
+                        a.span.start,
+                        ErrorKind::Profile(format!(
+                            "`{name}` is a random profile: write it as a function of the distance, `{name}(x)` (m), or its slope `{name}(x, 1)`"
+                        )),
+                    )),
                     None => {
                         let hint = if self.scope.delays.contains_key(name) {
                             String::new()
@@ -120,6 +138,9 @@ impl Lowerer<'_> {
             AstKind::Call(name, name_span, args) => {
                 if let Some(Sym::State(i)) = self.scope.names.get(name) {
                     return self.delayed(*i, name, *name_span, args, a);
+                }
+                if let Some(Sym::Profile(k)) = self.scope.names.get(name) {
+                    return self.profile(*k, name, *name_span, args);
                 }
                 if self.scope.names.contains_key(name) {
                     return Err(self.err(name_span.start, ErrorKind::DelayOfNonState(name.clone())));
@@ -193,7 +214,7 @@ impl Lowerer<'_> {
         args: &[Ast],
         a: &Ast,
     ) -> Result<Id, GenError> {
-        if self.ctx != Ctx::Dynamic {
+        if !self.ctx.dynamic() {
             return Err(self.err(a.span.start, self.leaf_error(name)));
         }
         if args.len() != 1 {
@@ -213,6 +234,49 @@ impl Lowerer<'_> {
             Some(&k) => Ok(self.graph.var(Var::Delayed { delay: k, state })),
             None => Err(self.err(r.span.start, ErrorKind::NotADelay(dname.clone()))),
         }
+    }
+}
+
+impl Lowerer<'_> {
+    /// `name(x)` or `name(x, order)` of the `k`-th profile: in outputs only,
+    /// with an argument of time and parameters (not of states or inputs, so
+    /// that no Jacobian meets it) and an order that is a whole number 0..=3.
+    fn profile(&mut self, k: usize, name: &str, name_span: crate::parse::Span, args: &[Ast]) -> Result<Id, GenError> {
+        let bad = |why: String| ErrorKind::Profile(format!("profile `{name}`: {why}"));
+        if self.ctx != Ctx::Output {
+            return Err(self.err(
+                name_span.start,
+                bad("a random profile may appear in [[output]] expressions only (a track's outputs), not in equations, constraints, derived constants or the equilibrium".into()),
+            ));
+        }
+        if args.is_empty() || args.len() > 2 {
+            return Err(
+                self.err(name_span.start, ErrorKind::Arity { name: name.to_string(), expected: 1, got: args.len() })
+            );
+        }
+        let x = self.lower(&args[0])?;
+        if self.graph.depends(x, &|v| matches!(v, Var::State(_) | Var::Delayed { .. } | Var::Input(_))) {
+            return Err(self.err(
+                args[0].span.start,
+                bad("its argument may use `t` and the parameters only (a state or an input there would enter the Jacobians, which a profile's table does not)".into()),
+            ));
+        }
+        let order = match args.get(1) {
+            None => 0,
+            Some(o) => {
+                let id = self.lower(o)?;
+                match self.graph.as_const(id) {
+                    Some(v) if v == v.trunc() && (0.0..=3.0).contains(&v) => v as u32,
+                    _ => {
+                        return Err(self.err(
+                            o.span.start,
+                            bad("the order of the derivative is a whole number from 0 to 3".into()),
+                        ))
+                    }
+                }
+            }
+        };
+        Ok(self.graph.profile(k as u32, order, x))
     }
 }
 

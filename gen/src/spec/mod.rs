@@ -57,6 +57,40 @@ pub struct Input {
     pub default_param: Option<usize>,
 }
 
+/// A random profile of the model (`[[profile]]`): the harmonic
+/// superposition of a spectrum that the maglev crate's
+/// `dynamics::profile::build` tabulates from the parameters (in `pd`, after
+/// the derived constants, three numbers per harmonic).
+#[derive(Clone, Debug)]
+pub struct Profile {
+    pub name: String,
+    pub unit: String,
+    pub description: String,
+    /// The spectrum's family: `german`.
+    pub spectrum: String,
+    /// The spectrum's arguments (`A`, `Omega_c`, `Omega_r` for `german`),
+    /// then `Omega_min`, `Omega_max` and `seed`: expressions of the parameters.
+    pub args: Vec<Id>,
+    pub harmonics: usize,
+}
+
+/// The numbers a profile's table holds per harmonic (`Omega_k`, `a_k`, `phi_k`).
+pub const PER_HARMONIC: usize = 3;
+
+impl Resolved {
+    /// Where profile `k`'s table lies in `pd`: after the parameters, the
+    /// derived constants and the tables before it.
+    pub fn profile_range(&self, k: usize) -> (usize, usize) {
+        let from = self.params.len()
+            + self.derived.len()
+            + self.profiles[..k].iter().map(|p| PER_HARMONIC * p.harmonics).sum::<usize>();
+        (from, from + PER_HARMONIC * self.profiles[k].harmonics)
+    }
+}
+
+/// The spectrum families a `[[profile]]` may name.
+pub const SPECTRA: &[&str] = &["german"];
+
 /// A model with one variant applied, all names resolved and all expressions
 /// in `graph`.
 pub struct Resolved {
@@ -75,6 +109,8 @@ pub struct Resolved {
     pub inputs: Vec<Input>,
     pub outputs: Vec<Quantity>,
     pub output_exprs: Vec<Id>,
+    /// Random profiles, in declaration order (`Node::Profile(k, ..)`).
+    pub profiles: Vec<Profile>,
     /// Constraints `expr > 0`: (name, message, expression).
     pub constraints: Vec<(String, String, Id)>,
     /// Parameter index of each delay.
@@ -340,6 +376,9 @@ fn resolve_variant(loc: &Locator, spec: &FileSpec, variant: Option<&VariantSpec>
     for i in &spec.input {
         declare(&i.name)?;
     }
+    for p in &spec.profile {
+        declare(&p.name)?;
+    }
     let mut out_names = HashMap::new();
     for o in &spec.output {
         check_name(loc, &o.name)?;
@@ -406,6 +445,9 @@ fn resolve_variant(loc: &Locator, spec: &FileSpec, variant: Option<&VariantSpec>
     for (i, s) in spec.input.iter().enumerate() {
         scope.names.insert(s.name.get_ref().clone(), Sym::Input(i));
     }
+    for (k, p) in spec.profile.iter().enumerate() {
+        scope.names.insert(p.name.get_ref().clone(), Sym::Profile(k));
+    }
     let delays: Vec<usize> = (0..spec.delay.len()).map(|k| spec.parameter.len() + k).collect();
 
     // ---- derived constants: parse, order by dependency, lower
@@ -446,6 +488,47 @@ fn resolve_variant(loc: &Locator, spec: &FileSpec, variant: Option<&VariantSpec>
             symbol: derived_names[j].clone(),
         })
         .collect();
+
+    // ---- random profiles: their arguments are expressions of the parameters
+    let mut profiles = Vec::new();
+    for p in &spec.profile {
+        let family = p.spectrum.get_ref();
+        if !SPECTRA.contains(&family.as_str()) {
+            return Err(loc.err(
+                p.spectrum.span().start,
+                ErrorKind::Profile(format!("unknown spectrum `{family}` (known: {})", SPECTRA.join(", "))),
+            ));
+        }
+        let n = *p.harmonics.get_ref();
+        if !(1..=100_000).contains(&n) {
+            return Err(loc.err(
+                p.harmonics.span().start,
+                ErrorKind::Profile(format!("profile {}: harmonics = {n} must lie in [1, 100000]", p.name.get_ref())),
+            ));
+        }
+        let mut args = Vec::new();
+        for e in [&p.a, &p.omega_c, &p.omega_r, &p.omega_min, &p.omega_max, &p.seed] {
+            let base = content_offset(text, e.span().start);
+            let ast = parse_expr(e.get_ref()).map_err(|er| loc.err(base + er.offset, ErrorKind::Syntax(er.message)))?;
+            let mut lw = Lowerer {
+                loc,
+                scope: &scope,
+                graph: &mut graph,
+                derived_index: &derived_index,
+                base,
+                ctx: Ctx::Derived,
+            };
+            args.push(lw.lower(&ast)?);
+        }
+        profiles.push(Profile {
+            name: p.name.get_ref().clone(),
+            unit: p.unit.clone(),
+            description: prose(&p.description),
+            spectrum: family.clone(),
+            args,
+            harmonics: n as usize,
+        });
+    }
 
     // ---- equations (variant replaces by state)
     let mut eq_by_state: HashMap<String, (String, usize, Id)> = HashMap::new();
@@ -501,7 +584,7 @@ fn resolve_variant(loc: &Locator, spec: &FileSpec, variant: Option<&VariantSpec>
         let base = content_offset(text, o.expr.span().start);
         let ast = parse_expr(o.expr.get_ref()).map_err(|e| loc.err(base + e.offset, ErrorKind::Syntax(e.message)))?;
         let mut lw =
-            Lowerer { loc, scope: &scope, graph: &mut graph, derived_index: &derived_index, base, ctx: Ctx::Dynamic };
+            Lowerer { loc, scope: &scope, graph: &mut graph, derived_index: &derived_index, base, ctx: Ctx::Output };
         output_exprs.push(lw.lower(&ast)?);
     }
 
@@ -634,6 +717,7 @@ fn resolve_variant(loc: &Locator, spec: &FileSpec, variant: Option<&VariantSpec>
             })
             .collect(),
         output_exprs,
+        profiles,
         constraints,
         delays,
         equation_src,

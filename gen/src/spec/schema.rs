@@ -26,6 +26,8 @@ pub(super) struct FileSpec {
     pub(super) output: Vec<OutputSpec>,
     #[serde(default)]
     pub(super) constraint: Vec<ConstraintSpec>,
+    #[serde(default)]
+    pub(super) profile: Vec<ProfileSpec>,
     pub(super) dynamics: Option<Dynamics>,
     pub(super) equilibrium: Option<EquilibriumSpec>,
     #[serde(default)]
@@ -148,4 +150,29 @@ pub(super) struct VariantSpec {
     #[serde(default)]
     pub(super) equations: Vec<S<String>>,
     pub(super) equilibrium: Option<EquilibriumSpec>,
+}
+
+/// A random profile `name(x)` (m) along a coordinate `x` (m): harmonic
+/// superposition of a spectrum, its arguments expressions of the parameters.
+#[derive(Deserialize, Clone)]
+#[serde(deny_unknown_fields)]
+pub(super) struct ProfileSpec {
+    pub(super) name: S<String>,
+    pub(super) unit: String,
+    #[serde(default)]
+    pub(super) description: String,
+    /// The spectrum's family: `german` (the German high-speed spectrum).
+    pub(super) spectrum: S<String>,
+    #[serde(rename = "A")]
+    pub(super) a: S<String>,
+    #[serde(rename = "Omega_c")]
+    pub(super) omega_c: S<String>,
+    #[serde(rename = "Omega_r")]
+    pub(super) omega_r: S<String>,
+    #[serde(rename = "Omega_min")]
+    pub(super) omega_min: S<String>,
+    #[serde(rename = "Omega_max")]
+    pub(super) omega_max: S<String>,
+    pub(super) seed: S<String>,
+    pub(super) harmonics: S<i64>,
 }

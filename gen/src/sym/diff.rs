@@ -112,6 +112,17 @@ impl Graph {
                 };
                 self.mul(outer, da)
             }
+            Node::Profile(k, order, a) => {
+                // along its argument, the next derivative of the profile (its
+                // harmonics depend on parameters, but a profile is refused
+                // wherever the parameter derivative is taken: see `lower`)
+                let da = self.diff(a, v);
+                if self.is(da, 0.0) {
+                    return self.memo(e, v, da);
+                }
+                let next = self.profile(k, order + 1, a);
+                self.mul(next, da)
+            }
         };
         self.memo(e, v, d)
     }

@@ -130,6 +130,9 @@ pub enum Node {
     /// General power `a^b`.
     Pow(Id, Id),
     Fun(Fun, Id),
+    /// `d^order z_k / dx^order` at the argument: the `k`-th random profile
+    /// of the model (`[[profile]]`), evaluated from its table of harmonics.
+    Profile(u32, u32, Id),
 }
 
 /// The expression DAG.
@@ -351,6 +354,12 @@ impl Graph {
         }
         self.intern(Node::Fun(f, a))
     }
+    /// The `order`-th derivative of profile `k` at `arg` (no folding: the
+    /// profile's harmonics are known only once the parameters are).
+    pub fn profile(&mut self, k: u32, order: u32, arg: Id) -> Id {
+        self.intern(Node::Profile(k, order, arg))
+    }
+
     /// Replaces leaves by other expressions (used to substitute derived
     /// constants or to shift variables).
     pub fn substitute(&mut self, e: Id, map: &dyn Fn(Var) -> Option<Id>, memo: &mut HashMap<Id, Id>) -> Id {
@@ -392,6 +401,10 @@ impl Graph {
                 let a = self.substitute(a, map, memo);
                 self.fun(f, a)
             }
+            Node::Profile(k, order, a) => {
+                let a = self.substitute(a, map, memo);
+                self.profile(k, order, a)
+            }
         };
         memo.insert(e, r);
         r
@@ -418,6 +431,9 @@ impl Graph {
             Node::PowF(a, b) => self.eval_memo(a, env, memo).powf(f64::from_bits(b)),
             Node::Pow(a, b) => self.eval_memo(a, env, memo).powf(self.eval_memo(b, env, memo)),
             Node::Fun(f, a) => f.apply(self.eval_memo(a, env, memo)),
+            // a profile's harmonics come from the parameters at run time; the
+            // expressions evaluated here (of parameters only) cannot hold one
+            Node::Profile(..) => f64::NAN,
         };
         memo.insert(e, v);
         v
@@ -428,7 +444,12 @@ impl Graph {
         match self.node(e) {
             Node::Const(_) | Node::Var(_) => vec![],
             Node::Add(a, b) | Node::Mul(a, b) | Node::Pow(a, b) => vec![a, b],
-            Node::Neg(a) | Node::Recip(a) | Node::PowI(a, _) | Node::PowF(a, _) | Node::Fun(_, a) => vec![a],
+            Node::Neg(a)
+            | Node::Recip(a)
+            | Node::PowI(a, _)
+            | Node::PowF(a, _)
+            | Node::Fun(_, a)
+            | Node::Profile(_, _, a) => vec![a],
         }
     }
 

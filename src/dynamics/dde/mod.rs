@@ -525,8 +525,8 @@ fn check_params(model: &dyn Model, p: &[f64], pd: &[f64]) -> Result<(), SimError
             within(&format!("delay {}", pi.name), v, limits::DELAY, " s")?;
         }
     }
-    if pd.iter().any(|v| !v.is_finite()) {
-        return Err(SimError::Invalid("a derived constant is not finite for these parameters".into()));
+    if let Some(what) = model.info().non_finite(pd) {
+        return Err(SimError::Invalid(format!("{what} (for these parameters)")));
     }
     Ok(())
 }
