@@ -39,14 +39,21 @@ fn the_outputs_are_the_librarys_profile_at_each_point() {
     let spectrum = Spectrum::German { a: 4.032e-7 * 2.25, omega_c: 0.8246, omega_r: 0.0206 };
     let profile = Profile::new(&spectrum, 2.0 * pi / 300.0, 2.0 * pi / 1.0, 2048, 7.0).unwrap();
     let tau = [0.0, 0.08, 0.16, 0.24];
-    for t in [0.0, 0.37, 5.0, 40.0] {
+    for t in [0.0, 0.37, 0.9, 5.0, 40.0] {
         let y = outputs(m, &p, t);
         for j in 0..4 {
             let x = 83.0 * (t - tau[j]) - 25.0;
-            let z = profile.value(x);
-            assert!((y[2 * j] - z).abs() <= 1e-15 * z.abs().max(1e-6), "z_h{} at {t} s: {} vs {z}", j + 1, y[2 * j]);
-            let dz = 83.0 * profile.derivative(1, x);
-            assert!((y[2 * j + 1] - dz).abs() <= 1e-13 * dz.abs().max(1e-6), "dz_h{} at {t} s", j + 1);
+            // faded in along the run-in length x_in = 100 m: a tanh step at 50 m, 10 m wide
+            let th = ((x - 50.0) / 10.0).tanh();
+            let (w, dw) = ((1.0 + th) / 2.0, (1.0 - th * th) / 20.0);
+            let z = w * profile.value(x);
+            assert!((y[2 * j] - z).abs() <= 1e-14 * z.abs().max(1e-9), "z_h{} at {t} s: {} vs {z}", j + 1, y[2 * j]);
+            let dz = 83.0 * (w * profile.derivative(1, x) + dw * profile.value(x));
+            assert!((y[2 * j + 1] - dz).abs() <= 1e-13 * dz.abs().max(1e-9), "dz_h{} at {t} s", j + 1);
+        }
+        if t >= 5.0 {
+            // past the run-in, the profile itself
+            assert!((y[0] - profile.value(83.0 * t - 25.0)).abs() < 1e-15);
         }
     }
 }
@@ -127,9 +134,9 @@ fn misused_profiles_are_refused_at_their_line() {
             "equations = [\"der(level) = zeta(t)\"]",
             "in [[output]] expressions only",
         ),
-        ("expr = \"level + zeta(v*t - x_lag)\"", "expr = \"level + zeta(level)\"", "`t` and the parameters only"),
-        ("expr = \"level + zeta(v*t - x_lag)\"", "expr = \"level + zeta(v*t, 0.5)\"", "whole number from 0 to 3"),
-        ("expr = \"level + zeta(v*t - x_lag)\"", "expr = \"level + zeta\"", "is a random profile"),
+        ("zeta(v*t - x_lag, 1)", "zeta(level, 1)", "`t` and the parameters only"),
+        ("zeta(v*t - x_lag, 1)", "zeta(v*t, 0.5)", "whole number from 0 to 3"),
+        ("zeta(v*t - x_lag, 1)", "zeta + 0", "is a random profile"),
         ("spectrum = \"german\"", "spectrum = \"french\"", "unknown spectrum `french`"),
         ("harmonics = 2048", "harmonics = 0", "harmonics = 0 must lie in"),
     ];

@@ -18,7 +18,7 @@ pub mod irregularity {
     impl Irregularity {
         /// Names, units, defaults and sparsity patterns.
         pub const INFO: ModelInfo = ModelInfo {
-            guid: "{bbc2ee95-5fdf-9e2c-609d-0e0a956c922d}",
+            guid: "{17830202-6d6b-6e4d-e0fd-81f80db9ba9e}",
             name: "irregularity",
             variant: "",
             type_name: "Irregularity",
@@ -47,6 +47,17 @@ pub mod irregularity {
                     tunable: false,
                     is_delay: false,
                     min: None,
+                    max: None,
+                },
+                ParamInfo {
+                    name: "x_in",
+                    symbol: "x_in",
+                    unit: "m",
+                    description: "run-in length: the profile fades in along the first x_in of the guideway (a smooth step centred at x_in/2, 10 % of x_in wide), so that a car starting at rest on it is not struck at t = 0",
+                    value: 100.0,
+                    tunable: false,
+                    is_delay: false,
+                    min: Some(1.0),
                     max: None,
                 },
                 ParamInfo {
@@ -243,21 +254,21 @@ pub mod irregularity {
         /// Number of states.
         pub const N_STATES: usize = 1;
         /// Number of parameters (delays included).
-        pub const N_PARAMS: usize = 12;
+        pub const N_PARAMS: usize = 13;
         /// Number of derived constants.
         pub const N_DERIVED: usize = 0;
         /// Fills `pd_` with the parameters followed by the derived constants:
         pub fn derive_t<T: Scalar>(p_: &[T], pd_: &mut [T]) {
-            pd_[..12].copy_from_slice(&p_[..12]);
+            pd_[..13].copy_from_slice(&p_[..13]);
             let mut args_ = [T::zero(); 6];
             {
-                let A = p_[2];
-                let Omega_c = p_[3];
-                let Omega_r = p_[4];
-                let lambda_min = p_[5];
-                let lambda_max = p_[6];
-                let amplitude_scale = p_[7];
-                let seed = p_[8];
+                let A = p_[3];
+                let Omega_c = p_[4];
+                let Omega_r = p_[5];
+                let lambda_min = p_[6];
+                let lambda_max = p_[7];
+                let amplitude_scale = p_[8];
+                let seed = p_[9];
                 args_[0] = A * amplitude_scale.powi(2);
                 args_[1] = Omega_c;
                 args_[2] = Omega_r;
@@ -268,7 +279,7 @@ pub mod irregularity {
             crate::dynamics::profile::build_t(
                 "german",
                 &args_[0..6],
-                &mut pd_[12..6156],
+                &mut pd_[13..6157],
             );
         }
         /// Right-hand side `dx_ = f(t_, x_, xd_, u_, pd_)`:
@@ -308,22 +319,46 @@ pub mod irregularity {
             let level = x_[0];
             let v = pd_[0];
             let x_lag = pd_[1];
-            let tau2 = pd_[9];
-            let tau3 = pd_[10];
-            let tau4 = pd_[11];
+            let x_in = pd_[2];
+            let tau2 = pd_[10];
+            let tau3 = pd_[11];
+            let tau4 = pd_[12];
             let _0 = -x_lag;
             let _1 = v * t + _0;
-            let _2 = _0 + v * (t - tau2);
-            let _3 = _0 + v * (t - tau3);
-            let _4 = _0 + v * (t - tau4);
-            y_[0] = level + crate::dynamics::profile::evaluate_t(&pd_[12..6156], 0, _1);
-            y_[1] = v * crate::dynamics::profile::evaluate_t(&pd_[12..6156], 1, _1);
-            y_[2] = level + crate::dynamics::profile::evaluate_t(&pd_[12..6156], 0, _2);
-            y_[3] = v * crate::dynamics::profile::evaluate_t(&pd_[12..6156], 1, _2);
-            y_[4] = level + crate::dynamics::profile::evaluate_t(&pd_[12..6156], 0, _3);
-            y_[5] = v * crate::dynamics::profile::evaluate_t(&pd_[12..6156], 1, _3);
-            y_[6] = level + crate::dynamics::profile::evaluate_t(&pd_[12..6156], 0, _4);
-            y_[7] = v * crate::dynamics::profile::evaluate_t(&pd_[12..6156], 1, _4);
+            let _2 = crate::dynamics::profile::evaluate_t(&pd_[13..6157], 0, _1);
+            let _3 = T::cst(1.0) / (T::cst(0.1) * x_in);
+            let _4 = -T::cst(0.5) * x_in;
+            let _5 = ((_1 + _4) * _3).tanh();
+            let _6 = T::cst(0.5) * (T::cst(1.0) + _5);
+            let _7 = T::cst(1.0) / (T::cst(0.2) * x_in);
+            let _8 = _0 + v * (t - tau2);
+            let _9 = crate::dynamics::profile::evaluate_t(&pd_[13..6157], 0, _8);
+            let _10 = (_3 * (_4 + _8)).tanh();
+            let _11 = T::cst(0.5) * (T::cst(1.0) + _10);
+            let _12 = _0 + v * (t - tau3);
+            let _13 = crate::dynamics::profile::evaluate_t(&pd_[13..6157], 0, _12);
+            let _14 = (_3 * (_4 + _12)).tanh();
+            let _15 = T::cst(0.5) * (T::cst(1.0) + _14);
+            let _16 = _0 + v * (t - tau4);
+            let _17 = crate::dynamics::profile::evaluate_t(&pd_[13..6157], 0, _16);
+            let _18 = (_3 * (_4 + _16)).tanh();
+            let _19 = T::cst(0.5) * (T::cst(1.0) + _18);
+            y_[0] = level + _6 * _2;
+            y_[1] = v
+                * (_6 * crate::dynamics::profile::evaluate_t(&pd_[13..6157], 1, _1)
+                    + _2 * (T::cst(1.0) - _5.powi(2)) * _7);
+            y_[2] = level + _11 * _9;
+            y_[3] = v
+                * (_11 * crate::dynamics::profile::evaluate_t(&pd_[13..6157], 1, _8)
+                    + _9 * _7 * (T::cst(1.0) - _10.powi(2)));
+            y_[4] = level + _15 * _13;
+            y_[5] = v
+                * (_15 * crate::dynamics::profile::evaluate_t(&pd_[13..6157], 1, _12)
+                    + _13 * _7 * (T::cst(1.0) - _14.powi(2)));
+            y_[6] = level + _19 * _17;
+            y_[7] = v
+                * (_19 * crate::dynamics::profile::evaluate_t(&pd_[13..6157], 1, _16)
+                    + _17 * _7 * (T::cst(1.0) - _18.powi(2)));
         }
         /// The equilibrium in closed form.
         #[allow(unused_variables)]
