@@ -19,9 +19,9 @@ G = 9.81
 M_POINT, M_BODY = 750.0, 2000.0
 
 
-def build(tmp, name, *sets, cars=1):
+def build(tmp, name, *sets, cars=1, extra=()):
     out = os.path.join(tmp, name)
-    args = [str(maglev_exe()), "ssp", "build", "--out", out, "--cars", str(cars), "--platforms", "linux64"]
+    args = [str(maglev_exe()), "ssp", "build", "--out", out, "--cars", str(cars), "--platforms", "linux64", *extra]
     for s in sets:
         args += ["--set", s]
     r = subprocess.run(args, capture_output=True, text=True)
@@ -135,3 +135,31 @@ def test_a_train_of_cars_runs_in_libcosim(tmp_path):
     # car 2's front point reaches the step 25 m / 100 m/s = 0.25 s after car 1's
     first = lambda g: t[np.nanargmax(np.abs(g - 0.008) > 1e-5)]
     assert abs(first(r[rec[1]]) - first(r[rec[0]]) - 0.25) < 2e-3
+
+
+def test_a_car_rides_1_km_of_random_guideway_in_libcosim(tmp_path):
+    """`--track irregularity` at 100 m/s for 10 s (1 km) in libcosim with 1 ms
+    steps: no step fails, the gaps stay open, and in the recorded run point 2
+    sees exactly what point 1 saw tau_2 = (x_1 - x_2)/v = 2 m / (100 m/s) =
+    20 steps earlier (the profile is evaluated, not delayed). The ride
+    measures of the run (maglev.ride) are those numpy computes from the
+    same samples."""
+    import maglev
+
+    ssp = build(str(tmp_path), "guideway.ssp", extra=("--track", "irregularity", "--stop", "10"))
+    track = [("car1_track", f"z_h{j}") for j in (1, 2)]
+    r, failed = ssp_run.libcosim(ssp, 10.0, 1e-3, GAPS + track + [("car1_body", "a_c")])
+    assert failed is None
+    # from the first communication point on (ssp_run leaves the start unrecorded)
+    r = {k: v[1:] for k, v in r.items()}
+    assert all(np.all(np.isfinite(v)) for v in r.values())
+    t, z1, z2 = r["time"], r[track[0]], r[track[1]]
+    assert np.max(np.abs(z2[20:] - z1[:-20])) < 1e-12
+    assert np.std(z1[-5000:]) > 1e-3, "the profile is there: millimetres"
+    for g in GAPS:
+        assert np.min(r[g]) > 0.0, g
+        s = maglev.ride.gap_stats(t, r[g])
+        assert s["mean_m"] == pytest.approx(np.mean(r[g]), rel=1e-12)
+        assert s["min_m"] == np.min(r[g])
+    a = r[("car1_body", "a_c")]
+    assert np.isfinite(maglev.ride.sperling(t, a)) and maglev.ride.weighted_rms(t, a) > 0.0

@@ -288,3 +288,24 @@ fn equilibria_are_exact() {
         }
     }
 }
+
+/// car_body's output `a_c` is its heave equation's right-hand side,
+/// der(dz_c), at any state and input (the acceleration ride comfort is
+/// judged by, as an FMU output).
+#[test]
+fn car_body_acceleration_output_is_its_heave_equation() {
+    let m = maglev::dynamics::models::find("car_body", None).unwrap();
+    let info = m.info();
+    let pd = m.pd(&info.default_params());
+    let k = info.outputs.iter().position(|o| o.name == "a_c").expect("a_c");
+    let mut rng = rand::rngs::StdRng::seed_from_u64(5);
+    for _ in 0..100 {
+        let x: Vec<f64> = (0..info.n_states()).map(|_| rng.random_range(-0.01..0.01)).collect();
+        let u: Vec<f64> = (0..info.inputs.len()).map(|_| rng.random_range(-0.01..0.01)).collect();
+        let at = maglev::dynamics::model::At { t: 0.0, x: &x, xd: &[], u: &u, pd: &pd };
+        let (mut dx, mut y) = (vec![0.0; x.len()], vec![0.0; info.outputs.len()]);
+        m.rhs(at, &mut dx);
+        m.outputs(at, &mut y);
+        assert!((y[k] - dx[1]).abs() <= 1e-12 * dx[1].abs().max(1.0), "{} vs {}", y[k], dx[1]);
+    }
+}

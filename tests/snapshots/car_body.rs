@@ -21,7 +21,7 @@ pub mod car_body {
     impl CarBody {
         /// Names, units, defaults and sparsity patterns.
         pub const INFO: ModelInfo = ModelInfo {
-            guid: "{15cfae40-2c8a-f16c-f53a-abdd71f0934d}",
+            guid: "{59003804-0d1f-0bc8-13af-105817df1a7d}",
             name: "car_body",
             variant: "",
             type_name: "CarBody",
@@ -304,6 +304,12 @@ pub mod car_body {
                     unit: "N",
                     description: "suspension force on magnet 4, downwards",
                 },
+                QuantityInfo {
+                    name: "a_c",
+                    symbol: "a_c",
+                    unit: "m/s2",
+                    description: "vertical acceleration of the body at its centre of mass, downwards: der(dz_c), what ride comfort is judged by",
+                },
             ],
             constraints: &[],
             delays: &[],
@@ -379,6 +385,14 @@ pub mod car_body {
                 (2, 5),
                 (3, 6),
                 (3, 7),
+                (4, 0),
+                (4, 1),
+                (4, 2),
+                (4, 3),
+                (4, 4),
+                (4, 5),
+                (4, 6),
+                (4, 7),
             ],
             hess_v_pattern: &[],
             third_v_pattern: &[],
@@ -479,6 +493,7 @@ pub mod car_body {
         /// - `F2` [N] suspension force on magnet 2, downwards
         /// - `F3` [N] suspension force on magnet 3, downwards
         /// - `F4` [N] suspension force on magnet 4, downwards
+        /// - `a_c` [m/s2] vertical acceleration of the body at its centre of mass, downwards: der(dz_c), what ride comfort is judged by
         #[allow(unused_variables)]
         pub fn outputs_t<T: Scalar>(
             t_: f64,
@@ -500,6 +515,7 @@ pub mod car_body {
             let dz_m3 = u_[5];
             let z_m4 = u_[6];
             let dz_m4 = u_[7];
+            let M = pd_[0];
             let k_s = pd_[2];
             let c_s = pd_[3];
             let x1 = pd_[4];
@@ -510,15 +526,25 @@ pub mod car_body {
             let z_ref2 = pd_[9];
             let z_ref3 = pd_[10];
             let z_ref4 = pd_[11];
+            let g = pd_[12];
             let W4 = pd_[15];
-            y_[0] = W4 + k_s * (-(z_m1 - z_ref1) + z_c + x1 * theta)
-                + c_s * (-dz_m1 + dz_c + x1 * dtheta);
-            y_[1] = W4 + k_s * (-(z_m2 - z_ref2) + z_c + x2 * theta)
-                + c_s * (-dz_m2 + dz_c + x2 * dtheta);
-            y_[2] = W4 + k_s * (-(z_m3 - z_ref3) + z_c + x3 * theta)
-                + c_s * (-dz_m3 + dz_c + x3 * dtheta);
-            y_[3] = W4 + k_s * (-(z_m4 - z_ref4) + z_c + x4 * theta)
-                + c_s * (-dz_m4 + dz_c + x4 * dtheta);
+            let _0 = -dz_m1;
+            let _1 = -(z_m1 - z_ref1);
+            let _2 = -dz_m2;
+            let _3 = -(z_m2 - z_ref2);
+            let _4 = -dz_m3;
+            let _5 = -(z_m3 - z_ref3);
+            let _6 = -dz_m4;
+            let _7 = -(z_m4 - z_ref4);
+            let _8 = x1 + x2 + x3 + x4;
+            y_[0] = W4 + k_s * (_1 + z_c + x1 * theta) + c_s * (_0 + dz_c + x1 * dtheta);
+            y_[1] = W4 + k_s * (_3 + z_c + x2 * theta) + c_s * (_2 + dz_c + x2 * dtheta);
+            y_[2] = W4 + k_s * (_5 + z_c + x3 * theta) + c_s * (_4 + dz_c + x3 * dtheta);
+            y_[3] = W4 + k_s * (_7 + z_c + x4 * theta) + c_s * (_6 + dz_c + x4 * dtheta);
+            y_[4] = g
+                - (T::cst(4.0) * W4
+                    + k_s * (T::cst(4.0) * z_c + _8 * theta + _1 + _3 + _5 + _7)
+                    + c_s * (T::cst(4.0) * dz_c + _8 * dtheta + _0 + _2 + _4 + _6)) / M;
         }
         /// The equilibrium in closed form.
         #[allow(unused_variables)]
@@ -762,10 +788,14 @@ pub mod car_body {
         #[allow(unused_variables)]
         fn jac_yu(&self, at_: At<'_>, out_: &mut [f64]) {
             let At { t: t_, x: x_, xd: xd_, u: u_, pd: pd_ } = at_;
+            let M = pd_[0];
             let k_s = pd_[2];
             let c_s = pd_[3];
             let _0 = -k_s;
             let _1 = -c_s;
+            let _2 = 1.0 / M;
+            let _3 = k_s * _2;
+            let _4 = c_s * _2;
             out_[0] = _0;
             out_[1] = _1;
             out_[2] = _0;
@@ -774,6 +804,14 @@ pub mod car_body {
             out_[5] = _1;
             out_[6] = _0;
             out_[7] = _1;
+            out_[8] = _3;
+            out_[9] = _4;
+            out_[10] = _3;
+            out_[11] = _4;
+            out_[12] = _3;
+            out_[13] = _4;
+            out_[14] = _3;
+            out_[15] = _4;
         }
         /// Values that must stay positive, in the order of `INFO.constraints`.
         #[allow(unused_variables)]
