@@ -161,5 +161,41 @@ def test_a_car_rides_1_km_of_random_guideway_in_libcosim(tmp_path):
         s = maglev.ride.gap_stats(t, r[g])
         assert s["mean_m"] == pytest.approx(np.mean(r[g]), rel=1e-12)
         assert s["min_m"] == np.min(r[g])
-    a = r[("car1_body", "a_c")]
-    assert np.isfinite(maglev.ride.sperling(t, a)) and maglev.ride.weighted_rms(t, a) > 0.0
+    # the run as CSV, measured by `maglev ride` and by numpy from the same file
+    cols = GAPS + [("car1_body", "a_c")]
+    csv = tmp_path / "run.csv"
+    np.savetxt(csv, np.column_stack([t] + [r[c] for c in cols]), delimiter=",", comments="", fmt="%.17g",
+               header=",".join(["time"] + [f"{c}.{v}" for c, v in cols]))
+    out = subprocess.run([str(maglev_exe()), "ride", str(csv), "--json"], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    import json
+
+    rep = json.loads(out.stdout)
+    assert rep == maglev.ride.report(csv), "the CLI and Python give one report"
+    data = np.loadtxt(csv, delimiter=",", skiprows=1)
+    tt = data[:, 0]
+    (car,) = rep["cars"]
+    for k, g in enumerate(car["gaps"]):
+        z = data[:, 1 + k]
+        assert g["column"] == f"car1_magnet{k + 1}.gap"
+        assert g["mean_m"] == pytest.approx(z.mean(), rel=1e-12)
+        assert g["rms_m"] == pytest.approx(z.std(), rel=1e-9)
+        assert g["min_m"] == z.min() and g["t_min_s"] == tt[np.argmin(z)]
+    a = data[:, -1]
+    (c,) = car["comfort"]
+    assert c["rms_m_s2"] == pytest.approx(a.std(), rel=1e-9)
+    # Sperling per rfft line and the W_k-weighted RMS (Parseval), from their definitions
+    n = len(a)
+    x = np.fft.rfft(a - a.mean())
+    f = np.fft.rfftfreq(n, tt[1] - tt[0])[1:]
+    b = 2 * np.abs(x[1:]) / n
+    if n % 2 == 0:
+        b[-1] /= 2
+    F = np.where(f < 0.5, 0.0, np.where(f < 5.9, 0.325 * f**2, np.where(f < 20, 400 / f**2, 1.0)))
+    assert c["sperling_wz"] == pytest.approx(0.896 * np.sum((100 * b) ** 3 * F / f) ** 0.1, rel=1e-9)
+    wk = np.array([maglev.ride.wk(v) for v in f])
+    power = np.abs(x[1:]) ** 2 * 2 / n**2
+    if n % 2 == 0:
+        power[-1] /= 2
+    assert c["weighted_rms_m_s2"] == pytest.approx(np.sqrt(np.sum(power * wk**2)), rel=1e-9)
+    print(out.stdout)

@@ -35,6 +35,8 @@ enum Command {
     Analyze(cli::analyze::Command),
     /// Simulate a model from its equilibrium (or a state set with --set) by the method of steps.
     Simulate(cli::simulate::Args),
+    /// Gap statistics and ride comfort (ISO 2631-1 W_k, Sperling's Wz) of a recorded run (CSV).
+    Ride(cli::ride::Args),
 }
 
 fn main() -> ExitCode {
@@ -47,6 +49,7 @@ fn main() -> ExitCode {
         Command::Ssp(c) => c.run(),
         Command::Analyze(c) => c.run(),
         Command::Simulate(a) => a.run(),
+        Command::Ride(a) => a.run(),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

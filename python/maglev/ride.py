@@ -10,6 +10,9 @@ columns).
 2.381
 """
 
+import json as _json
+import os as _os
+
 from . import _native
 
 
@@ -45,3 +48,14 @@ def gap_stats(t, z):
     "t_min_s"}`` (the RMS of the fluctuation about the mean)."""
     mean, rms, low, t_low = _native.ride_gap_stats(_floats("t", t), _floats("z", z))
     return {"mean_m": mean, "rms_m": rms, "min_m": low, "t_min_s": t_low}
+
+
+def report(run, gaps=(), accelerations=()):
+    """The report ``maglev ride RUN --json`` prints, as a dict: per car its
+    gaps' statistics and its body's comfort (RMS, W_k-weighted RMS,
+    Sperling's Wz). `run` is a CSV file (header, time in s first, columns
+    ``car1_magnet1.gap``, ``car1_body.a_c``, ...); `gaps` and
+    `accelerations` name other columns to measure instead."""
+    if isinstance(gaps, str) or isinstance(accelerations, str):
+        raise TypeError("gaps and accelerations are lists of column names")
+    return _json.loads(_native.ride_report(_os.fspath(run), list(gaps), list(accelerations)))

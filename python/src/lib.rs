@@ -423,6 +423,15 @@ fn ride_gap_stats(t: Vec<f64>, z: Vec<f64>) -> PyResult<(f64, f64, f64, f64)> {
     Ok((s.mean_m, s.rms_m, s.min_m, s.t_min_s))
 }
 
+/// The report of a recorded run (CSV) as JSON, as `maglev ride FILE --json` prints it.
+#[pyfunction]
+fn ride_report(file: &str, gaps: Vec<String>, accelerations: Vec<String>) -> PyResult<String> {
+    use maglev::api::ride::{RideRequest, Run};
+    let text = std::fs::read_to_string(file).map_err(|e| fail(format!("cannot read the run {file}: {e}")))?;
+    let run = Run::from_csv(file, &text).map_err(fail)?;
+    json(&RideRequest { gaps, accelerations }.run(&run).map_err(fail)?)
+}
+
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("MaglevError", m.py().get_type::<MaglevError>())?;
@@ -449,6 +458,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(ride_sperling, m)?)?;
     m.add_function(wrap_pyfunction!(ride_weighted_rms, m)?)?;
     m.add_function(wrap_pyfunction!(ride_gap_stats, m)?)?;
+    m.add_function(wrap_pyfunction!(ride_report, m)?)?;
     m.add("VERSION", maglev::VERSION)?;
     Ok(())
 }

@@ -30,6 +30,7 @@ pub mod hopf;
 pub mod hopf_curve;
 pub mod ihb;
 pub mod models;
+pub mod ride;
 pub mod simulate;
 pub mod stability;
 

@@ -12,6 +12,7 @@ pub mod fmu;
 pub mod gen;
 pub mod models;
 pub mod reproduce;
+pub mod ride;
 pub mod simulate;
 pub mod ssp;
 
