@@ -47,6 +47,11 @@ pub fn canonical(r: &Resolved, d: &Derivs) -> String {
         let ids: Vec<String> = roots.iter().map(|&id| dag.number_of(id).to_string()).collect();
         let _ = writeln!(s, "{name}: [{}]", ids.join(", "));
     }
+    for p in r.profiles.iter().filter(|p| !p.points.is_empty()) {
+        let bits: Vec<String> =
+            p.points.iter().map(|(w, v)| format!("{:016x} {:016x}", w.to_bits(), v.to_bits())).collect();
+        let _ = writeln!(s, "profile {} points: {}", p.name, bits.join(", "));
+    }
     let _ = writeln!(s, "equilibrium_exact: {}", r.equilibrium_exact);
     let _ = writeln!(s, "delays: {:?}", r.delays);
     for p in &r.params {

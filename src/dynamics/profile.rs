@@ -253,18 +253,22 @@ pub fn evaluate(table: &[f64], order: u32, x: f64) -> f64 {
 }
 
 /// What a generated or run-time model's `derive` calls for each profile it
-/// declares: the table of the spectrum family `spectrum` (`german`) from its
-/// arguments `[A, Omega_c, Omega_r, Omega_min, Omega_max, seed]` (values of
+/// declares: the table of the spectrum family `spectrum` (`german`, or
+/// `table` with its `points`) from its arguments
+/// `[A, Omega_c, Omega_r, Omega_min, Omega_max, seed]` (a table's first three unused; values of
 /// `T`, of which only the real parts count: a table has no derivative by the
 /// parameters). Arguments the profile cannot be built from give a table of
 /// NaN, which the model's users refuse by name
 /// ([`ModelInfo::non_finite`](crate::dynamics::model::ModelInfo::non_finite)).
-pub fn build_t<T: Scalar>(spectrum: &str, args: &[T], table: &mut [T]) {
+pub fn build_t<T: Scalar>(spectrum: &str, points: &[(f64, f64)], args: &[T], table: &mut [T]) {
     let mut values = vec![0.0; table.len()];
     let a: Vec<f64> = args.iter().map(|v| v.re()).collect();
     let built = match (spectrum, a.as_slice()) {
         ("german", &[a, omega_c, omega_r, omega_min, omega_max, seed]) => {
             build(&Spectrum::German { a, omega_c, omega_r }, omega_min, omega_max, seed, &mut values)
+        }
+        ("table", &[_, _, _, omega_min, omega_max, seed]) => {
+            build(&Spectrum::Table(points.to_vec()), omega_min, omega_max, seed, &mut values)
         }
         _ => Err(ProfileError::Table(format!("unknown spectrum family `{spectrum}` or arguments {a:?}"))),
     };

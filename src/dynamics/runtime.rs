@@ -414,7 +414,7 @@ impl RuntimeModel {
         let mut from = self.info.params.len() + self.info.derived.len();
         for (k, p) in self.tape.profiles.iter().enumerate() {
             let to = from + crate::dynamics::profile::PER_HARMONIC * p.harmonics;
-            crate::dynamics::profile::build_t(&p.spectrum, &args[6 * k..6 * k + 6], &mut pd[from..to]);
+            crate::dynamics::profile::build_t(&p.spectrum, &p.points, &args[6 * k..6 * k + 6], &mut pd[from..to]);
             from = to;
         }
     }

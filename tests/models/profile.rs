@@ -149,3 +149,51 @@ fn misused_profiles_are_refused_at_their_line() {
         assert!(err.starts_with(&format!("mine.toml:{line}:")), "{to}: {err}");
     }
 }
+
+/// The irregularity with a user's own spectrum, `spectrum = "table"`: the
+/// power law S = 1e-6 Omega^-2 tabulated at its ends (log-log interpolation
+/// reproduces it exactly).
+fn with_table(table: &str) -> String {
+    let base = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/models/irregularity.toml")).unwrap();
+    let german = "spectrum = \"german\"\nA = \"A*amplitude_scale^2\"\nOmega_c = \"Omega_c\"\nOmega_r = \"Omega_r\"\n";
+    assert!(base.contains(german));
+    base.replacen(german, &format!("spectrum = \"table\"\n{table}\n"), 1)
+}
+
+#[test]
+fn a_users_table_spectrum_is_the_librarys_table_profile() {
+    let text = with_table("table = [[0.01, 1e-2], [10.0, 1e-8]]");
+    let m = runtime::load_str("mine.toml", "mine.toml", &text).unwrap()[0];
+    let p = with(m, &[("seed", 5.0)]);
+    let pi = std::f64::consts::PI;
+    let spectrum = Spectrum::Table(vec![(0.01, 1e-2), (10.0, 1e-8)]);
+    let profile = Profile::new(&spectrum, 2.0 * pi / 300.0, 2.0 * pi / 1.0, 2048, 5.0).unwrap();
+    for t in [2.0, 7.5, 30.0] {
+        let y = outputs(m, &p, t);
+        let z = profile.value(100.0 * t);
+        // the run-time tape writes 2 pi / lambda as 2 pi * (1 / lambda): the last bit may differ
+        assert!((y[0] - z).abs() <= 1e-12 * z.abs().max(1e-6), "at {t} s: {} vs {z}", y[0]);
+    }
+    // its points are part of its identity
+    let other =
+        runtime::load_str("mine.toml", "mine.toml", &with_table("table = [[0.01, 1e-2], [10.0, 2e-8]]")).unwrap()[0];
+    assert_ne!(m.info().guid, other.info().guid);
+}
+
+#[test]
+fn bad_tables_are_refused_at_their_line() {
+    for (table, says) in [
+        ("table = [[0.01, 1e-2]]", "needs at least two"),
+        ("table = [[0.1, 1e-2], [0.05, 1e-3]]", "Omega must increase"),
+        ("table = [[0.1, -1e-2], [0.5, 1e-3]]", "must be positive"),
+        ("A = \"A\"\ntable = [[0.1, 1e-2], [0.5, 1e-3]]", "takes its points, not `A`"),
+        ("", "needs `table = [[Omega, S], ...]`"),
+    ] {
+        let err = runtime::load_str("mine.toml", "mine.toml", &with_table(table)).err().expect("refused").to_string();
+        assert!(err.contains(says) && err.starts_with("mine.toml:"), "{table}: {err}");
+    }
+    let base = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/models/irregularity.toml")).unwrap();
+    let text = base.replacen("harmonics = 2048", "harmonics = 2048\ntable = [[0.1, 1e-2], [0.5, 1e-3]]", 1);
+    let err = runtime::load_str("mine.toml", "mine.toml", &text).err().expect("refused").to_string();
+    assert!(err.contains("belongs to `spectrum = \"table\"`"), "{err}");
+}

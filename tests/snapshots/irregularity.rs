@@ -278,6 +278,7 @@ pub mod irregularity {
             }
             crate::dynamics::profile::build_t(
                 "german",
+                &[],
                 &args_[0..6],
                 &mut pd_[13..6157],
             );

@@ -286,9 +286,11 @@ fn derive_fn(r: &Resolved) -> Function {
         for (k, p) in r.profiles.iter().enumerate() {
             let (from, to) = r.profile_range(k);
             let a = 6 * k;
+            let points: Vec<String> = p.points.iter().map(|(w, s)| format!("({w:?}, {s:?})")).collect();
             f.body.push(format!(
-                "crate::dynamics::profile::build_t({:?}, &args_[{a}..{}], &mut pd_[{from}..{to}]);",
+                "crate::dynamics::profile::build_t({:?}, &[{}], &args_[{a}..{}], &mut pd_[{from}..{to}]);",
                 p.spectrum,
+                points.join(", "),
                 a + 6
             ));
         }

@@ -68,9 +68,12 @@ pub struct Profile {
     pub description: String,
     /// The spectrum's family: `german`.
     pub spectrum: String,
-    /// The spectrum's arguments (`A`, `Omega_c`, `Omega_r` for `german`),
-    /// then `Omega_min`, `Omega_max` and `seed`: expressions of the parameters.
+    /// The spectrum's constants (`A`, `Omega_c`, `Omega_r` for `german`; 0
+    /// for a table), then `Omega_min`, `Omega_max` and `seed`: expressions of
+    /// the parameters, six per profile.
     pub args: Vec<Id>,
+    /// The points `(Omega, S)` of a `table` spectrum (empty for `german`).
+    pub points: Vec<(f64, f64)>,
     pub harmonics: usize,
 }
 
@@ -89,7 +92,7 @@ impl Resolved {
 }
 
 /// The spectrum families a `[[profile]]` may name.
-pub const SPECTRA: &[&str] = &["german"];
+pub const SPECTRA: &[&str] = &["german", "table"];
 
 /// A model with one variant applied, all names resolved and all expressions
 /// in `graph`.
@@ -506,8 +509,67 @@ fn resolve_variant(loc: &Locator, spec: &FileSpec, variant: Option<&VariantSpec>
                 ErrorKind::Profile(format!("profile {}: harmonics = {n} must lie in [1, 100000]", p.name.get_ref())),
             ));
         }
+        let perr =
+            |at: usize, why: String| loc.err(at, ErrorKind::Profile(format!("profile {}: {why}", p.name.get_ref())));
+        let constants = [("A", &p.a), ("Omega_c", &p.omega_c), ("Omega_r", &p.omega_r)];
+        let table = family == "table";
+        for (key, v) in constants {
+            match (v, table) {
+                (None, false) => {
+                    return Err(perr(p.spectrum.span().start, format!("the `german` spectrum needs `{key}`")))
+                }
+                (Some(v), true) => {
+                    return Err(perr(v.span().start, format!("a `table` spectrum takes its points, not `{key}`")))
+                }
+                _ => {}
+            }
+        }
+        let points: Vec<(f64, f64)> = match (&p.table, table) {
+            (None, true) => {
+                return Err(perr(
+                    p.spectrum.span().start,
+                    "a `table` spectrum needs `table = [[Omega, S], ...]`".into(),
+                ))
+            }
+            (Some(t), false) => return Err(perr(t.span().start, "`table` belongs to `spectrum = \"table\"`".into())),
+            (None, false) => vec![],
+            (Some(t), true) => {
+                let pts: Vec<(f64, f64)> = t.get_ref().iter().map(|&[w, s]| (w, s)).collect();
+                if pts.len() < 2 {
+                    return Err(perr(
+                        t.span().start,
+                        format!("the table has {} point(s); it needs at least two", pts.len()),
+                    ));
+                }
+                for (k, &(w, s)) in pts.iter().enumerate() {
+                    if !(w > 0.0 && w.is_finite() && s > 0.0 && s.is_finite()) {
+                        return Err(perr(
+                            t.span().start,
+                            format!("point {} = [{w}, {s}]: Omega and S must be positive and finite", k + 1),
+                        ));
+                    }
+                    if k > 0 && !(w > pts[k - 1].0) {
+                        return Err(perr(
+                            t.span().start,
+                            format!("point {} has Omega = {w} after {}: Omega must increase", k + 1, pts[k - 1].0),
+                        ));
+                    }
+                }
+                pts
+            }
+        };
+        let given: Vec<Option<&S<String>>> = constants
+            .iter()
+            .map(|(_, v)| v.as_ref())
+            .chain([Some(&p.omega_min), Some(&p.omega_max), Some(&p.seed)])
+            .collect();
         let mut args = Vec::new();
-        for e in [&p.a, &p.omega_c, &p.omega_r, &p.omega_min, &p.omega_max, &p.seed] {
+        for e in given {
+            let Some(e) = e else {
+                // a table's unused constants
+                args.push(graph.cst(0.0));
+                continue;
+            };
             let base = content_offset(text, e.span().start);
             let ast = parse_expr(e.get_ref()).map_err(|er| loc.err(base + er.offset, ErrorKind::Syntax(er.message)))?;
             let mut lw = Lowerer {
@@ -526,6 +588,7 @@ fn resolve_variant(loc: &Locator, spec: &FileSpec, variant: Option<&VariantSpec>
             description: prose(&p.description),
             spectrum: family.clone(),
             args,
+            points,
             harmonics: n as usize,
         });
     }

@@ -161,14 +161,17 @@ pub(super) struct ProfileSpec {
     pub(super) unit: String,
     #[serde(default)]
     pub(super) description: String,
-    /// The spectrum's family: `german` (the German high-speed spectrum).
+    /// The spectrum's family: `german` (the German high-speed spectrum, its
+    /// constants `A`, `Omega_c`, `Omega_r`) or `table` (the points `table`).
     pub(super) spectrum: S<String>,
     #[serde(rename = "A")]
-    pub(super) a: S<String>,
+    pub(super) a: Option<S<String>>,
     #[serde(rename = "Omega_c")]
-    pub(super) omega_c: S<String>,
+    pub(super) omega_c: Option<S<String>>,
     #[serde(rename = "Omega_r")]
-    pub(super) omega_r: S<String>,
+    pub(super) omega_r: Option<S<String>>,
+    /// `[[Omega, S], ...]` (rad/m, m^2/(rad/m)) of a measured spectrum.
+    pub(super) table: Option<S<Vec<[f64; 2]>>>,
     #[serde(rename = "Omega_min")]
     pub(super) omega_min: S<String>,
     #[serde(rename = "Omega_max")]
