@@ -12,6 +12,7 @@ pub mod hassard;
 pub mod hopf;
 pub mod hopf_curve;
 pub mod hurwitz;
+pub mod lu;
 pub mod orbit;
 pub mod region;
 pub mod ride;

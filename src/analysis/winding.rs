@@ -56,25 +56,60 @@ pub struct Count {
 /// positive; the bound holds for any positive `v`, the iteration makes it
 /// close to the spectral radius of `S`.
 pub fn root_bound(lin: &Linearization, c: f64) -> f64 {
+    disc_bound(lin, c, 0.0, &[])
+}
+
+/// The bound `|lambda - s| <= B_s` for the roots with `Re lambda >= c`
+/// about a real centre `s`: for such a root and its eigenvector `x`,
+/// `(lambda - s) x = (A_0 - s I) x + sum_k A_k exp(-lambda tau_k) x`, so
+/// `|lambda - s| |x| <= S_s |x|` elementwise with
+/// `S_s = |A_0 - s I| + sum_k |A_k| exp(-c tau_k)`, and `|lambda - s|` is at
+/// most `max_i (S_s v)_i / v_i` for every positive `v` (Collatz-Wielandt).
+/// `B_s` is the least of that over `v` from a power iteration on `S_s` and
+/// over `hints` (made positive): a power iteration on an imprimitive `S_s`
+/// (a chain of lags closed by one loop is cyclic) does not converge, where
+/// the moduli of an eigenvector of a root near the line are close to the
+/// Perron vector. Every candidate gives a valid bound; the hints only make
+/// it tighter. [`root_bound`] is `s = 0` without hints.
+pub fn disc_bound(lin: &Linearization, c: f64, s: f64, hints: &[nalgebra::DVector<f64>]) -> f64 {
     let n = lin.n();
-    let mut s = lin.a[0].abs();
-    for (ak, &tau) in lin.a[1..].iter().zip(&lin.delays) {
-        s += ak.abs() * (-c * tau).exp();
+    let mut m = lin.a[0].abs();
+    for i in 0..n {
+        m[(i, i)] = (lin.a[0][(i, i)] - s).abs();
     }
-    let floor = 1e-12 * s.max().max(f64::MIN_POSITIVE);
-    s.add_scalar_mut(floor);
+    for (ak, &tau) in lin.a[1..].iter().zip(&lin.delays) {
+        m += ak.abs() * (-c * tau).exp();
+    }
+    let floor = 1e-12 * m.max().max(f64::MIN_POSITIVE);
+    m.add_scalar_mut(floor);
     let mut v = nalgebra::DVector::<f64>::from_element(n, 1.0);
     for _ in 0..64 {
-        let w = &s * &v;
+        let w = &m * &v;
         let top = w.max();
         if !(top > 0.0) || !top.is_finite() {
             break;
         }
         v = w / top;
     }
-    s.add_scalar_mut(-floor);
-    let w = &s * &v;
-    (0..n).map(|i| w[i] / v[i]).fold(0.0, f64::max)
+    m.add_scalar_mut(-floor);
+    let cw = |v: &nalgebra::DVector<f64>| {
+        let w = &m * v;
+        (0..n).map(|i| w[i] / v[i]).fold(0.0, f64::max)
+    };
+    let mut best = cw(&v);
+    for h in hints.iter().filter(|h| h.len() == n && h.iter().all(|x| x.is_finite())) {
+        // positive: a relative floor on the zero components
+        let top = h.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+        if !(top > 0.0 && top.is_finite()) {
+            continue;
+        }
+        let h = h.map(|x| x.abs() / top + 1e-12);
+        let b = cw(&h);
+        if b < best && b.is_finite() {
+            best = b;
+        }
+    }
+    best
 }
 
 /// The number of roots of `det Delta(lambda)` with `Re lambda > c`, from at

@@ -69,7 +69,7 @@ fn log_det_equals_nalgebra_determinant_and_trace() {
 
 /// A lag chain `x_0' = -k x_{n-1}(t - tau) - x_0`, `x_i' = x_{i-1} - x_i`: its
 /// characteristic equation is `(lambda + 1)^n + k exp(-lambda tau) = 0`.
-fn chain(n: usize, k: f64, tau: f64) -> Linearization {
+pub(crate) fn chain(n: usize, k: f64, tau: f64) -> Linearization {
     let mut a0 = nalgebra::DMatrix::<f64>::zeros(n, n);
     for i in 0..n {
         a0[(i, i)] = -1.0;

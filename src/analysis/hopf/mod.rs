@@ -131,9 +131,37 @@ impl HopfPoint {
     }
 }
 
+/// States from which [`null_vector`] takes inverse iteration instead of the
+/// SVD (a 500 x 500 complex SVD takes seconds, an LU 0.05 s).
+const INVERSE_ITERATION_FROM: usize = 64;
+
 /// Right null vector of a (numerically) singular complex matrix: the right
-/// singular vector of the smallest singular value.
+/// singular vector of the smallest singular value; for a large matrix the
+/// limit of inverse iteration `x <- M^{-1} x / |M^{-1} x|` from a fixed
+/// start, which converges to it at the rate `sigma_min / sigma_2` per step
+/// (Golub and Van Loan, *Matrix Computations*, 4th ed., sec. 7.6.1): at a
+/// root of `det Delta` that is 1e-13 or less, so three steps are plenty.
 fn null_vector(m: &DMatrix<C64>) -> DVector<C64> {
+    let n = m.nrows();
+    if n >= INVERSE_ITERATION_FROM {
+        if let Some(lu) = crate::analysis::lu::Lu::new(m) {
+            let mut x = DVector::<C64>::from_fn(n, |i, _| C64::new(1.0 + (i as f64 * 0.618_034).fract(), 0.0));
+            x /= C64::new(x.norm(), 0.0);
+            let mut ok = true;
+            for _ in 0..3 {
+                let y = lu.solve(&x);
+                let size = y.norm();
+                if !(size.is_finite() && size > 0.0) {
+                    ok = false;
+                    break;
+                }
+                x = y / C64::new(size, 0.0);
+            }
+            if ok {
+                return x;
+            }
+        }
+    }
     let svd = m.clone().svd(false, true);
     let vt = svd.v_t.expect("requested V^T");
     let (k, _) =

@@ -46,8 +46,9 @@ pub fn cubic_coefficient(
     let at = At { t: 0.0, x: &x, xd: &xd, u: &u, pd: &pd };
     model.bilinear(at, &qq, &qq, &mut b_qq);
     model.bilinear(at, &qq, &qb, &mut b_qqb);
-    let solve =
-        |m: DMatrix<C64>, rhs: &[C64]| -> Option<DVector<C64>> { m.lu().solve(&DVector::from_column_slice(rhs)) };
+    let solve = |m: DMatrix<C64>, rhs: &[C64]| -> Option<DVector<C64>> {
+        crate::analysis::lu::Lu::new(&m).map(|lu| lu.solve(&DVector::from_column_slice(rhs)))
+    };
     let name = info.full_name();
     let h20 = solve(lin.char_matrix(iw * 2.0), &b_qq).ok_or_else(|| HopfError::Refinement(name.clone(), omega))?;
     let h11 =

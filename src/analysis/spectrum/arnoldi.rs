@@ -28,6 +28,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::{chebyshev, lagrange_at, Linearization};
+use crate::analysis::lu::Lu;
 use crate::dynamics::model::C64;
 
 /// The operator's size from which [`Linearization::collocation_eigenvalues`]
@@ -39,6 +40,10 @@ pub const DENSE_LIMIT: usize = 600;
 /// takes on: one complex LU of 1000 x 1000 is 2.7e9 operations (about a
 /// second here), 16 MB.
 pub const MAX_STATES: usize = 1000;
+
+/// Eigenvector moduli kept to tighten the root disc (those of the rightmost
+/// eigenvalues found).
+const HINTS: usize = 8;
 
 /// Krylov vectors per shift.
 const KRYLOV: usize = 40;
@@ -68,7 +73,7 @@ struct Operator<'a> {
 struct Shifted {
     m1: Option<nalgebra::LU<C64, nalgebra::Dyn, nalgebra::Dyn>>,
     g: Vec<C64>,
-    s: nalgebra::LU<C64, nalgebra::Dyn, nalgebra::Dyn>,
+    s: Lu,
 }
 
 impl<'a> Operator<'a> {
@@ -91,8 +96,7 @@ impl<'a> Operator<'a> {
         let c = |v: f64| C64::new(v, 0.0);
         if let Some(j) = &self.jac {
             let s = j.map(c) - DMatrix::<C64>::identity(n, n) * sigma;
-            let s = s.lu();
-            return s.is_invertible().then_some(Shifted { m1: None, g: Vec::new(), s });
+            return Lu::new(&s).map(|s| Shifted { m1: None, g: Vec::new(), s });
         }
         let nn = self.nodes;
         let m1 =
@@ -108,16 +112,16 @@ impl<'a> Operator<'a> {
             let e: C64 = lk[0] + lk[1..].iter().zip(&g).map(|(&l, &g)| g * l).sum::<C64>();
             s += ak.map(|v| c(v) * e);
         }
-        let s = s.lu();
-        s.is_invertible().then_some(Shifted { m1: Some(m1), g, s })
+        Lu::new(&s).map(|s| Shifted { m1: Some(m1), g, s })
     }
 
     /// `u = (A_N - sigma I)^{-1} v`.
     fn solve(&self, sh: &Shifted, v: &[C64]) -> Option<Vec<C64>> {
         let n = self.lin.n();
         let Some(m1) = &sh.m1 else {
-            let u = sh.s.solve(&DVector::from_column_slice(v))?;
-            return Some(u.iter().copied().collect());
+            let mut u = v.to_vec();
+            sh.s.solve_in_place(&mut u);
+            return Some(u);
         };
         let nn = self.nodes;
         // h = M_1^{-1} V_{1:} (N x n, row i: node i + 1)
@@ -144,7 +148,7 @@ impl<'a> Operator<'a> {
                 rhs[r] -= acc;
             }
         }
-        let u0 = sh.s.solve(&rhs)?;
+        let u0 = sh.s.solve(&rhs);
         let mut u = vec![C64::new(0.0, 0.0); n * (nn + 1)];
         u[..n].copy_from_slice(u0.as_slice());
         for j in 1..=nn {
@@ -163,6 +167,9 @@ struct Near {
     found: Vec<C64>,
     /// The disc about `sigma` whose eigenvalues are all in `found`.
     radius: f64,
+    /// `|x|` of each found eigenvalue's eigenvector `x` (the Ritz vector's
+    /// block at `theta = 0`, the state's part).
+    moduli: Vec<DVector<f64>>,
 }
 
 /// A reproducible start vector (the same on every platform).
@@ -222,6 +229,8 @@ fn near(op: &Operator, sigma: C64, seed: u64) -> Option<Near> {
     let beta = if steps < m { 0.0 } else { h[(m, m - 1)].norm() };
     let (qs, t) = nalgebra::linalg::Schur::try_new(hm, f64::EPSILON, 100 * steps.max(10))?.unpack();
     let mut found = Vec::new();
+    let mut moduli = Vec::new();
+    let n = op.lin.n();
     let mut radius = f64::INFINITY;
     let mut farthest: f64 = 0.0;
     for i in 0..steps {
@@ -243,6 +252,7 @@ fn near(op: &Operator, sigma: C64, seed: u64) -> Option<Near> {
         let dist = (lambda - sigma).norm();
         if theta.norm() > 0.0 && lambda.is_finite() && beta * last <= CONVERGED * theta.norm() {
             found.push(lambda);
+            moduli.push((v.view((0, 0), (n, steps)) * &y).map(|x| x.norm()));
             farthest = farthest.max(dist);
         } else {
             radius = radius.min(0.9 * dist);
@@ -251,7 +261,7 @@ fn near(op: &Operator, sigma: C64, seed: u64) -> Option<Near> {
     if !radius.is_finite() {
         radius = farthest;
     }
-    Some(Near { sigma, found, radius })
+    Some(Near { sigma, found, radius, moduli })
 }
 
 /// The rightmost eigenvalues of the collocation operator on `nodes + 1`
@@ -273,59 +283,74 @@ pub fn rightmost(lin: &Linearization, nodes: usize, count: usize) -> Option<(Vec
     };
     let mut sigma = C64::new(0.0, 0.0);
     let mut covered = false;
-    for k in 0..MAX_SHIFTS {
+    // the eigenvector moduli of the rightmost found (they tighten the root disc)
+    let mut hints: Vec<(C64, DVector<f64>)> = Vec::new();
+    // the last line and its root disc (made again only for another line)
+    let mut disc: Option<(f64, (f64, f64))> = None;
+    'shifts: for k in 0..MAX_SHIFTS {
         // a shift on an eigenvalue of a block: nudged
         let near = near(&op, sigma, k as u64)
             .or_else(|| near(&op, sigma + C64::new(1e-7, 1e-7) * sigma.norm().max(1.0), k as u64))?;
         for &z in &near.found {
             add(&mut all, z);
         }
+        hints.extend(near.found.iter().copied().zip(near.moduli.iter().cloned()));
+        hints.sort_by(|a, b| b.0.re.total_cmp(&a.0.re));
+        hints.truncate(HINTS);
         discs.push(near);
         all.sort_by(|a, b| b.re.total_cmp(&a.re).then(b.im.total_cmp(&a.im)));
         let upper: Vec<&C64> = all.iter().filter(|z| z.im >= 0.0).collect();
         // the line right of which the count rightmost lie, and the bound on
-        // roots right of it
-        let c = if upper.len() >= count {
-            upper[count - 1].re
-        } else {
-            let low = all.iter().map(|z| z.re).fold(0.0, f64::min);
-            low - low.abs().max(1.0)
-        };
-        let (centre, b) = root_disc(lin, c);
-        if !b.is_finite() {
-            break;
-        }
-        match uncovered(&discs, c, centre, b) {
-            None => {
-                covered = true;
-                break;
+        // roots right of it; with fewer found, lines further left in turn,
+        // each as far again below the lowest found as the last (beginning with
+        // the spread of those found), the last at the lowest less its size or 1
+        let low = all.iter().map(|z| z.re).fold(0.0, f64::min);
+        let last = low - low.abs().max(1.0);
+        let high = all.iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max);
+        let mut reach = (high - low).max(1e-3 * low.abs().max(1.0));
+        loop {
+            let c = if upper.len() >= count { upper[count - 1].re } else { (low - reach).max(last) };
+            let (centre, b) = match disc {
+                Some((dc, r)) if dc == c => r,
+                _ => {
+                    let v: Vec<DVector<f64>> = hints.iter().map(|h| h.1.clone()).collect();
+                    let r = root_disc(lin, c, &v);
+                    disc = Some((c, r));
+                    r
+                }
+            };
+            if !b.is_finite() {
+                break 'shifts;
             }
-            Some(p) => sigma = p,
+            match uncovered(&discs, c, centre, b) {
+                Some(p) => {
+                    sigma = p;
+                    break;
+                }
+                None if upper.len() >= count || c <= last => {
+                    covered = true;
+                    break 'shifts;
+                }
+                None => reach *= 4.0,
+            }
         }
     }
     Some((all, covered))
 }
 
 /// A disc `|lambda - s| <= b` about a real centre `s` that holds every root
-/// with `Re lambda >= c`: for such a root and its eigenvector `v`,
-/// `(lambda - s) v = (A_0 - s I) v + sum_k A_k exp(-lambda tau_k) v`, so
-/// `|lambda - s| |v| <= S_s |v|` elementwise with
-/// `S_s = |A_0 - s I| + sum_k |A_k| exp(-c tau_k)`, and `|lambda - s|` is at
-/// most the Collatz-Wielandt bound of `S_s` (Perron-Frobenius). `s = 0` is
+/// with `Re lambda >= c` ([`crate::analysis::winding::disc_bound`], with the
+/// eigenvector moduli `hints`): `s = 0` is
 /// [`crate::analysis::winding::root_bound`]; the mean of the diagonal of
 /// `A_0` gives the smaller disc where the states share a time constant (a
 /// chain of lags: radius 1 about -1 instead of 2 about 0). The smaller of
 /// the two.
-fn root_disc(lin: &Linearization, c: f64) -> (f64, f64) {
+fn root_disc(lin: &Linearization, c: f64, hints: &[DVector<f64>]) -> (f64, f64) {
     let n = lin.n();
     let mean = (0..n).map(|i| lin.a[0][(i, i)]).sum::<f64>() / n.max(1) as f64;
     let mut best = (0.0, f64::INFINITY);
     for s in [0.0, mean] {
-        let mut shifted = lin.clone();
-        for i in 0..n {
-            shifted.a[0][(i, i)] -= s;
-        }
-        let b = crate::analysis::winding::root_bound(&shifted, c);
+        let b = crate::analysis::winding::disc_bound(lin, c, s, hints);
         if b < best.1 {
             best = (s, b);
         }

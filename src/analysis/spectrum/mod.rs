@@ -261,9 +261,10 @@ impl Linearization {
         let c = DVector::<C64>::from_fn(n, |_, _| next());
         newton(guess, |l| {
             crate::dynamics::interrupt::check();
-            let lu = self.char_matrix(l).lu();
-            let Some(x) = lu.solve(&b) else { return Some(None) };
-            let Some(z) = lu.solve(&(self.char_matrix_deriv(l) * &x)) else { return Some(None) };
+            // None: Delta(l) is singular to working precision, l is a root
+            let Some(lu) = crate::analysis::lu::Lu::new(&self.char_matrix(l)) else { return Some(None) };
+            let x = lu.solve(&b);
+            let z = lu.solve(&(self.char_matrix_deriv(l) * &x));
             let den = c.dotc(&z);
             if den.norm() == 0.0 || !den.is_finite() {
                 return None;
