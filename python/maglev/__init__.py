@@ -362,14 +362,15 @@ def hopf(model, param, range=None, set=None, samples=None, variant=None):
 
 
 def floquet(model, forcing=None, param=None, set=None, ignore_constraints=None, nodes=None, check=None, count=None,
-            variant=None):
+            variant=None, range=None):
     """Floquet multipliers of the periodic response of a forced model, or of
     the orbit of an autonomous one born at its Hopf point in ``param``
     (``maglev analyze floquet``); ``check=N`` adds the finite-difference
-    cross-check with N stages."""
+    cross-check with N stages; ``range`` (LO, HI) is where the Hopf point
+    in ``param`` is sought (default half to one and a half times the value)."""
     m = _model(model, variant)
-    req = _request(forcing=forcing, param=param, ignore_constraints=ignore_constraints, nodes=nodes, check=check,
-                   count=count)
+    req = _request(forcing=forcing, param=param, range=range, ignore_constraints=ignore_constraints, nodes=nodes,
+                   check=check, count=count)
     return _objects(_native.floquet(m._native, _pairs(set), req))
 
 

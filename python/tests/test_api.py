@@ -15,6 +15,7 @@ import maglev
 from cli import CLI, ROOT, cli
 
 USER_MODEL = ROOT / "tests" / "data" / "delayed_oscillator.toml"
+BAUTIN = ROOT / "tests" / "data" / "bautin_normal_form.toml"
 
 
 def test_models_equal_the_cli():
@@ -41,6 +42,8 @@ CASES = [
      ["analyze", "floquet", "aero_lift", "--set", "H=25000", "--set", "t_p=0.009"]),
     (lambda: maglev.floquet("delayed_pd", param="tau", set={"tau": 0.04731}),
      ["analyze", "floquet", "delayed_pd", "--param", "tau", "--set", "tau=0.04731"]),
+    (lambda: maglev.floquet(str(BAUTIN), param="mu", range=(-0.5, 0.5)),
+     ["analyze", "floquet", BAUTIN, "--param", "mu", "--range", "-0.5", "0.5"]),
     (lambda: maglev.critical_delay("aero_lift", "t_p", set={"H": 25000}),
      ["analyze", "critical-delay", "aero_lift", "--delay", "t_p", "--set", "H=25000"]),
     (lambda: maglev.branch("beam_mode", "kp", range=(1000, 1850), set={"kd": 100}),

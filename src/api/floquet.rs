@@ -6,7 +6,9 @@ use std::f64::consts::PI;
 
 use serde::{Deserialize, Serialize};
 
-use super::{around, floquet_sizes, nearest_hopf, pairs, AnalysisError, Hint, Solution, StateValues};
+use super::{
+    admitted, around, floquet_sizes, nearest_hopf, ordered, pairs, AnalysisError, Hint, Solution, StateValues,
+};
 use crate::analysis::branch::{self, End, OrbitPoint};
 use crate::analysis::critical;
 use crate::analysis::floquet::{Discretisation, Multipliers, PeriodicSystem};
@@ -26,6 +28,10 @@ pub struct FloquetRequest {
     /// For an autonomous model: the parameter of the Hopf point the orbit
     /// is born at; the orbit is reached along its branch.
     pub param: Option<String>,
+    /// With `param`: the range of the parameter in which the Hopf point is
+    /// sought and the branch runs to the parameter's value (which it must
+    /// hold); default half to one and a half times the value.
+    pub range: Option<(f64, f64)>,
     /// Continue the branch past orbits that violate a constraint of the
     /// model (the mathematical branch outside the physical domain).
     pub ignore_constraints: bool,
@@ -41,7 +47,15 @@ pub struct FloquetRequest {
 
 impl Default for FloquetRequest {
     fn default() -> Self {
-        FloquetRequest { forcing: "f".into(), param: None, ignore_constraints: false, nodes: 16, check: None, count: 6 }
+        FloquetRequest {
+            forcing: "f".into(),
+            param: None,
+            range: None,
+            ignore_constraints: false,
+            nodes: 16,
+            check: None,
+            count: 6,
+        }
     }
 }
 
@@ -91,6 +105,15 @@ pub struct FloquetSummary {
 impl FloquetRequest {
     /// The request's own bounds for this model.
     pub fn validate(&self, model: &dyn Model) -> Result<(), AnalysisError> {
+        if let Some(r) = self.range {
+            if self.param.is_none() {
+                return Err(AnalysisError::invalid(
+                    "range",
+                    "is the range of `param` (an orbit's branch); a forced response has none".to_string(),
+                ));
+            }
+            ordered("range", r)?;
+        }
         floquet_sizes(model.info(), self.nodes, self.check)
     }
 
@@ -111,7 +134,7 @@ impl FloquetRequest {
                 (harmonic::converged(model, p, 2.0 * PI * f, 1e-9, 24)?, false)
             }
             (_, Some(name)) => {
-                (orbit_on_branch(model, p, name, self.ignore_constraints, nodes.max(16))?.response, true)
+                (orbit_on_branch(model, p, name, self.range, self.ignore_constraints, nodes.max(16))?.response, true)
             }
             (None, None) => {
                 return Err(AnalysisError::Unanswered {
@@ -175,12 +198,21 @@ pub fn orbit_on_branch(
     model: &dyn Model,
     p: &[f64],
     name: &str,
+    range: Option<(f64, f64)>,
     ignore_constraints: bool,
     nodes: usize,
 ) -> Result<OrbitPoint, AnalysisError> {
-    let index = model.info().param(name)?;
+    let info = model.info();
+    let index = info.param(name)?;
     let v = p[index];
-    let (lo, hi) = around(v);
+    let (lo, hi) = ordered("range", range.unwrap_or_else(|| around(v)))?;
+    admitted(info, index, "range", (lo, hi))?;
+    if !(lo..=hi).contains(&v) {
+        return Err(AnalysisError::invalid(
+            "range",
+            format!("[{lo}, {hi}] must hold {name} = {v}, where the multipliers are wanted"),
+        ));
+    }
     let h = nearest_hopf(model, p, name, lo, hi)?;
     if h.direction == Direction::Degenerate {
         return Err(AnalysisError::unanswered(format!(

@@ -173,6 +173,35 @@ fn floquet_json_for_a_forced_response_and_an_orbit() {
     assert!(!ok && err.contains("--param"), "{err}");
 }
 
+/// `analyze floquet --param P --range LO HI`: the Hopf point is sought in
+/// the range given, not only within half and one and a half times P. The
+/// Bautin normal form (tests/data/bautin_normal_form.toml) at mu = 0.1 has
+/// its Hopf point at mu = 0, outside [0.05, 0.15]; over [-0.5, 0.5] the
+/// branch runs from it through the fold of cycles at mu = -1/4 to the large
+/// cycle at 0.1, r^2 = (1 + sqrt(1 + 4 mu)) / 2: period 2 pi and nontrivial
+/// multiplier exp(2 pi (mu + 3 r^2 - 5 r^4)) in closed form. A range that
+/// does not hold the value, or one for a forced response, is refused by name.
+#[test]
+fn floquet_range_reaches_a_hopf_point_far_from_the_value() {
+    let file = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/bautin_normal_form.toml");
+    let (ok, _, err) = maglev(&["analyze", "floquet", file, "--param", "mu"]);
+    assert!(!ok && err.contains("no Hopf crossing of mu in [0.05"), "{err}");
+    let (ok, out, err) = maglev(&["analyze", "floquet", file, "--param", "mu", "--range", "-0.5", "0.5", "--json"]);
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let mu = 0.1f64;
+    let r2 = (1.0 + (1.0 + 4.0 * mu).sqrt()) / 2.0;
+    let want = (2.0 * std::f64::consts::PI * (mu + 3.0 * r2 - 5.0 * r2 * r2)).exp();
+    let period = v["period"].as_f64().unwrap();
+    assert!((period - 2.0 * std::f64::consts::PI).abs() < 1e-9, "period {period}");
+    let got = v["largest"].as_f64().unwrap();
+    assert!((got - want).abs() < 1e-6 * want, "multiplier {got} vs the closed form {want}");
+    let (ok, _, err) = maglev(&["analyze", "floquet", file, "--param", "mu", "--range", "-0.5", "0.05"]);
+    assert!(!ok && err.contains("--range") && err.contains("must hold mu = 0.1"), "{err}");
+    let (ok, _, err) = maglev(&["analyze", "floquet", "aero_lift", "--range", "0.01", "0.2"]);
+    assert!(!ok && err.contains("--range is the range of `param`"), "{err}");
+}
+
 #[test]
 fn critical_delay_json_and_errors() {
     let (ok, out, err) = maglev(&[

@@ -3,7 +3,7 @@
 use maglev::api::floquet::FloquetRequest;
 use maglev::api::Solution;
 
-use crate::cli::{print_json, sayln, CliError, ModelArgs};
+use crate::cli::{print_json, range, sayln, CliError, ModelArgs};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -16,6 +16,10 @@ pub struct Args {
     /// is reached along its branch (see `maglev analyze branch`).
     #[arg(long)]
     pub param: Option<String>,
+    /// With --param: the range in which the Hopf point is sought and the branch runs to the
+    /// parameter's value (default: half to one and a half times the value).
+    #[arg(long, num_args = 2, value_names = ["LO", "HI"], allow_negative_numbers = true)]
+    pub range: Option<Vec<f64>>,
     /// Continue the branch past orbits that violate a constraint of the model (the mathematical
     /// branch outside the physical domain).
     #[arg(long)]
@@ -41,6 +45,7 @@ impl Args {
         let req = FloquetRequest {
             forcing: self.forcing.clone(),
             param: self.param.clone(),
+            range: range(&self.range),
             ignore_constraints: self.ignore_constraints,
             nodes: self.nodes,
             check: self.check,
