@@ -36,6 +36,10 @@ pub enum EquilibriumError {
 /// below any error of a formula (Newton polishes what lies above 1e-12).
 pub const CLOSED_FORM_TOLERANCE: f64 = 1e-9;
 
+/// The error, relative to `max(|x|, 1)` in SI units, that a closed-form
+/// equilibrium may have in each state by rounding ([`worst_equation`]).
+pub const CLOSED_FORM_ROUNDING: f64 = 1e-12;
+
 /// The equilibrium for parameters `p` and inputs `u`: at the inputs'
 /// defaults, the model's closed form when its residual is at most
 /// [`CLOSED_FORM_TOLERANCE`] (polished by Newton above 1e-12), else refused;
@@ -98,7 +102,15 @@ pub fn linearization_at(model: &dyn Model, p: &[f64]) -> Result<Vec<DMatrix<f64>
     Ok(model.linearization(&x, &pd))
 }
 
-/// The equation with the largest residual relative to its terms, and that residual (NaN wins).
+/// The equation whose residual most exceeds what a closed form may leave, and
+/// that residual relative to its terms (NaN wins). Equation `i` may leave
+/// [`CLOSED_FORM_TOLERANCE`] of the sum of its terms' moduli, plus what an
+/// error of [`CLOSED_FORM_ROUNDING`] times `max(|x_j|, 1)` in each state
+/// (SI units) makes of it through the Jacobian, `sum_j |J_ij| ...`: a
+/// closed form near a zero of its states computes them with cancellation
+/// (`(-b - sqrt(b^2 - 4 c)) / 2` at small `c`), exact to rounding of its
+/// intermediate terms but not to rounding of the tiny states themselves,
+/// and the equation's terms are as tiny as the states.
 fn worst_equation(model: &dyn Model, pd: &[f64], u: &[f64], x: &[f64]) -> (usize, f64) {
     let n = x.len();
     let (mut f, mut scale) = (vec![0.0; n], vec![0.0; n]);
@@ -106,11 +118,18 @@ fn worst_equation(model: &dyn Model, pd: &[f64], u: &[f64], x: &[f64]) -> (usize
     let at = At { t: 0.0, x, xd: &xd, u, pd };
     model.rhs(at, &mut f);
     model.rhs_scale(at, &mut scale);
+    let j = model.jacobian_v(at);
     let mut worst = (0, 0.0f64);
     for (k, (a, s)) in f.iter().zip(&scale).enumerate() {
+        // |J_kj| over the current and every delayed copy of state j
+        let rounding: f64 =
+            (0..j.ncols()).map(|c| j[(k, c)].abs() * x[c % n].abs().max(1.0)).sum::<f64>() * CLOSED_FORM_ROUNDING;
         let r = if *s > 0.0 { a.abs() / s } else { a.abs() };
-        if r.is_nan() {
+        if r.is_nan() || rounding.is_nan() {
             return (k, f64::NAN);
+        }
+        if a.abs() <= rounding {
+            continue;
         }
         if r > worst.1 {
             worst = (k, r);

@@ -4,6 +4,7 @@ use maglev::analysis::hopf::{Direction, Tracker};
 use maglev::analysis::spectrum::third_order_crossings;
 use maglev::analysis::{hassard, hurwitz, spectrum};
 use maglev::dynamics::dde::{Options, Simulator};
+use maglev::dynamics::model::Model;
 use maglev::dynamics::model::C64;
 use maglev::dynamics::models;
 
@@ -352,4 +353,38 @@ fn tracked_scan_equals_collocation_at_every_sample() {
         }
     }
     assert!(compared > 100, "only {compared} crossings compared");
+}
+
+/// A closed-form equilibrium that computes a state near zero with
+/// cancellation is accepted and the Hopf point where that state is zero
+/// found (tests/data/bogdanov_takens.toml): at b1 = +-10^-k, k = 2..17, the
+/// equilibrium equals the cancellation-free form `2 b1 / (-b2 + sqrt(b2^2 -
+/// 4 b1))` to 1e-11 relative (Newton polishes residuals above 1e-12 of the terms, here about 2 |x|), and the
+/// Hopf scan over [-0.5, 0.1] finds the crossing at b1 = 0 with omega = 1 and
+/// l1 = -1/4 (closed forms). It used to refuse the closed form as "not an
+/// equilibrium" (residual 4e-8 relative to the tiny terms) at the crossing
+/// Newton's samples, and report no Hopf point at all.
+#[test]
+fn a_closed_form_with_cancellation_near_a_zero_state_is_an_equilibrium() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/bogdanov_takens.toml");
+    let m = maglev::dynamics::runtime::load(std::path::Path::new(path)).unwrap().remove(0);
+    let mut p = m.info().default_params();
+    let b2 = p[1];
+    for k in 2..=17 {
+        for sign in [1.0, -1.0] {
+            let b1 = sign * 10f64.powi(-k);
+            p[0] = b1;
+            let x = maglev::dynamics::equilibrium::at_rest(m, &p).unwrap_or_else(|e| panic!("b1 = {b1:e}: {e}"));
+            let want = 2.0 * b1 / (-b2 + (b2 * b2 - 4.0 * b1).sqrt());
+            assert!((x[0] - want).abs() <= 1e-11 * want.abs(), "b1 = {b1:e}: x = {:e} vs {want:e}", x[0]);
+            assert_eq!(x[1], 0.0);
+        }
+    }
+    let p = m.info().default_params();
+    let hs = Tracker::new(m, &p, "b1").unwrap().crossings(-0.5, 0.1, 40).unwrap();
+    assert_eq!(hs.len(), 1, "{:?}", hs.iter().map(|h| h.critical).collect::<Vec<_>>());
+    let h = &hs[0];
+    assert!(h.critical.abs() < 1e-12, "critical {}", h.critical);
+    assert!((h.omega - 1.0).abs() < 1e-12, "omega {}", h.omega);
+    assert!((h.l1 + 0.25).abs() < 1e-9, "l1 {}", h.l1);
 }
