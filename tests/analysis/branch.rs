@@ -313,3 +313,53 @@ fn torus_and_period_doubling_points_of_a_normal_form() {
         }
     }
 }
+
+/// The Bogdanov-Takens normal form's cycles (tests/data/bogdanov_takens.toml,
+/// b2 = -1) are born stable at the Hopf point b1 = 0 and grow, as b1
+/// falls, into a homoclinic loop of the saddle. The branch stops there with
+/// the reason "homoclinic", quickly and without the dozen spurious folds and
+/// huge multipliers of an orbit of unbounded period it reported before
+/// (then 157 orbits in 17 s and an end by harmonics). Where it stops is
+/// checked by simulation with a classical Runge-Kutta integrator written
+/// here: 2e-4 above the end a start near the equilibrium settles on a
+/// bounded cycle, 2e-4 below it escapes (the loop has broken).
+#[test]
+fn a_branch_towards_a_homoclinic_orbit_ends_there() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/bogdanov_takens.toml");
+    let m = maglev::dynamics::runtime::load(std::path::Path::new(path)).unwrap().remove(0);
+    let p = m.info().default_params();
+    let h = hopf(m, &p, "b1", -0.5, 0.1);
+    let t = std::time::Instant::now();
+    let b = from_hopf(m, &h, &Options::new((-0.5, 0.1)), |_| {}).unwrap();
+    let End::Homoclinic(end, period) = b.end else { panic!("{:?}", b.end) };
+    assert!(t.elapsed().as_secs_f64() < 10.0, "{:?}", t.elapsed());
+    assert!(b.points.len() < 150, "{} orbits", b.points.len());
+    assert!(period > 3.0 * h.period, "period {period}");
+    assert!(!b.special.iter().any(|s| s.kind == SpecialKind::Fold), "{:?}", b.special);
+    // |x| after 600 s from near the equilibrium, or infinity once past 10
+    let b2 = p[1];
+    let settle = |b1: f64| -> f64 {
+        let f = |x: f64, y: f64| (y, b1 + b2 * x + x * x - x * y);
+        let x0 = (-b2 - (b2 * b2 - 4.0 * b1).sqrt()) / 2.0;
+        let (mut x, mut y, dt) = (x0 + 0.01, 0.0, 1e-3);
+        let mut top: f64 = 0.0;
+        for k in 0..600_000 {
+            let (k1x, k1y) = f(x, y);
+            let (k2x, k2y) = f(x + 0.5 * dt * k1x, y + 0.5 * dt * k1y);
+            let (k3x, k3y) = f(x + 0.5 * dt * k2x, y + 0.5 * dt * k2y);
+            let (k4x, k4y) = f(x + dt * k3x, y + dt * k3y);
+            x += dt / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x);
+            y += dt / 6.0 * (k1y + 2.0 * k2y + 2.0 * k3y + k4y);
+            if x.abs() > 10.0 || !x.is_finite() {
+                return f64::INFINITY;
+            }
+            if k > 300_000 {
+                top = top.max(x.abs());
+            }
+        }
+        top
+    };
+    let inside = settle(end + 2e-4);
+    assert!(inside.is_finite() && inside > 0.1, "b1 = {}: {inside}", end + 2e-4);
+    assert!(settle(end - 2e-4).is_infinite(), "b1 = {}: no escape", end - 2e-4);
+}

@@ -161,10 +161,19 @@ pub(super) fn follow(
         };
         // the response and margin of every new point, made once for the checks and kept
         let mut seen: Vec<(Response, Option<(f64, usize)>)> = Vec::new();
+        // (parameter, period) of the last orbits, for the homoclinic test
+        let mut recent: Vec<(f64, f64)> = raws
+            .iter()
+            .rev()
+            .take(super::HOMOCLINIC_WINDOW)
+            .rev()
+            .map(|r| (r.mu, 2.0 * std::f64::consts::PI / r.omega))
+            .collect();
         let (points, failed) = continuation::follow_partial(&curve, start, &towards, copts, |y| {
             let (a, omega, mu) = curve.unpack(y);
             let r = harmonic::finish(model, omega, n, a);
             let g = margin(model, &with(p, index, mu), &r);
+            recent.push((mu, r.period()));
             let flow = if tail(&r) > opts.tail {
                 more_harmonics = true;
                 Flow::Stop
@@ -173,6 +182,9 @@ pub(super) fn follow(
                 Flow::Stop
             } else if r.period() > opts.max_period_ratio * hopf.period {
                 stop = Some(End::Period(r.period()));
+                Flow::Stop
+            } else if super::unbounded_period(&recent, width, hopf.period) {
+                stop = Some(End::Homoclinic(mu, r.period()));
                 Flow::Stop
             } else if r.amplitude[state] < 0.1 * amp0 {
                 stop = Some(End::Hopf);

@@ -23,7 +23,8 @@
 //! that leaves the model's physical domain (a constraint of the model file is
 //! not positive somewhere on it; with `ignore_constraints` this is recorded
 //! and the mathematical branch continued), a period grown past
-//! `max_period_ratio` times the Hopf period, harmonics beyond
+//! `max_period_ratio` times the Hopf period or growing without bound at a
+//! nearly fixed parameter (towards a homoclinic orbit), harmonics beyond
 //! `max_harmonics`, a return to the equilibrium (another Hopf point), or a
 //! continuation that cannot go on. Never NaN: a non-finite orbit ends it.
 
@@ -146,6 +147,9 @@ pub enum End {
     Constraint(String),
     /// The period grew past the limit (as towards a homoclinic orbit).
     Period(f64),
+    /// The period grows without bound at a nearly fixed parameter, as it
+    /// does towards a homoclinic orbit (the parameter, the last period).
+    Homoclinic(f64, f64),
     /// The orbit needs more harmonics than allowed.
     Harmonics(usize),
     /// The amplitude returned to zero: another Hopf point.
@@ -159,12 +163,14 @@ pub enum End {
 }
 
 impl End {
-    /// A short key (`range`, `constraint`, `period`, `harmonics`, `hopf`, `continuation`, `max-points`).
+    /// A short key (`range`, `constraint`, `period`, `homoclinic`, `harmonics`, `hopf`, `continuation`,
+    /// `singular`, `max-points`).
     pub fn key(&self) -> &'static str {
         match self {
             End::Range => "range",
             End::Constraint(_) => "constraint",
             End::Period(_) => "period",
+            End::Homoclinic(..) => "homoclinic",
             End::Harmonics(_) => "harmonics",
             End::Hopf => "hopf",
             End::Continuation(_) => "continuation",
@@ -179,6 +185,10 @@ impl End {
             End::Range => "the end of the range".into(),
             End::Constraint(m) => format!("the orbit leaves the model's domain: {m}"),
             End::Period(t) => format!("the period grew to {t:.6e} s (towards a homoclinic orbit?)"),
+            End::Homoclinic(_, t) => format!(
+                "the period grows without bound (to {t:.6} s, rising at each of the last {} orbits while the parameter moved by less than {:.0e} of the range): towards a homoclinic orbit",
+                HOMOCLINIC_WINDOW, HOMOCLINIC_SPAN
+            ),
             End::Harmonics(n) => format!("the orbit needs more than {n} harmonics"),
             End::Hopf => "the amplitude returned to zero (another Hopf point)".into(),
             End::Continuation(m) => format!("the continuation cannot go on: {m}"),
@@ -186,6 +196,43 @@ impl End {
             End::MaxPoints => "the largest number of orbits was reached".into(),
         }
     }
+}
+
+/// Orbits in the window of [`End::Homoclinic`]'s test.
+pub const HOMOCLINIC_WINDOW: usize = 5;
+
+/// The growth of the period over the window at which the branch ends there.
+pub const HOMOCLINIC_GROWTH: f64 = 1.05;
+
+/// The most the parameter may move over the window, relative to the range.
+pub const HOMOCLINIC_SPAN: f64 = 1e-4;
+
+/// The least period, in Hopf periods, at which the test applies.
+pub const HOMOCLINIC_PERIODS: f64 = 2.0;
+
+/// Whether the orbits `(param, period)` (oldest first) end in a period
+/// growing without bound at a nearly fixed parameter: over the last
+/// [`HOMOCLINIC_WINDOW`] the period rises at every orbit and by at least
+/// [`HOMOCLINIC_GROWTH`] in all, to [`HOMOCLINIC_PERIODS`] Hopf periods or
+/// more, while the parameter stays within [`HOMOCLINIC_SPAN`] of the range
+/// `width`. Near a homoclinic orbit to a saddle with unstable eigenvalue
+/// `lambda_u` the period grows as `-ln|mu - mu_h| / lambda_u` (Kuznetsov,
+/// *Elements of Applied Bifurcation Theory*, sec. 6.2): each further period
+/// costs an exponentially smaller step in the parameter. At a fold of
+/// cycles the parameter turns quadratically in the arc length, so over a
+/// window of ordinary steps it moves by far more than the span.
+pub fn unbounded_period(recent: &[(f64, f64)], width: f64, hopf_period: f64) -> bool {
+    if recent.len() < HOMOCLINIC_WINDOW {
+        return false;
+    }
+    let w = &recent[recent.len() - HOMOCLINIC_WINDOW..];
+    let rising = w.windows(2).all(|p| p[1].1 > p[0].1);
+    let (lo, hi) = w.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.0), b.max(p.0)));
+    let last = w[w.len() - 1].1;
+    rising
+        && last >= HOMOCLINIC_GROWTH * w[0].1
+        && last >= HOMOCLINIC_PERIODS * hopf_period
+        && hi - lo <= HOMOCLINIC_SPAN * width
 }
 
 /// A branch of periodic orbits from a Hopf point.
