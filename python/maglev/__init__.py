@@ -391,11 +391,12 @@ def critical_delay(model, delay, range=None, set=None, forcing=None, samples=Non
     return _objects(_native.critical_delay(m._native, _pairs(set), req))
 
 
-def branch(model, param, range=None, set=None, ignore_constraints=None, nodes=None, variant=None):
+def branch(model, param, range=None, set=None, ignore_constraints=None, nodes=None, variant=None, hopf=None):
     """The branch of periodic orbits from a Hopf point in ``param``
-    (``maglev analyze branch``)."""
+    (``maglev analyze branch``): the one nearest the value, or with
+    ``hopf=N`` the N-th of the range (1: the lowest)."""
     m = _model(model, variant)
-    req = _request(param=param, range=range, ignore_constraints=ignore_constraints, nodes=nodes)
+    req = _request(param=param, range=range, hopf=hopf, ignore_constraints=ignore_constraints, nodes=nodes)
     return _objects(_native.branch(m._native, _pairs(set), req))
 
 

@@ -48,6 +48,8 @@ CASES = [
      ["analyze", "critical-delay", "aero_lift", "--delay", "t_p", "--set", "H=25000"]),
     (lambda: maglev.branch("beam_mode", "kp", range=(1000, 1850), set={"kd": 100}),
      ["analyze", "branch", "beam_mode", "--param", "kp", "--range", "1000", "1850", "--set", "kd=100"]),
+    (lambda: maglev.branch("delayed_pd", "tau", range=(0.01, 1), hopf=2),
+     ["analyze", "branch", "delayed_pd", "--param", "tau", "--range", "0.01", "1", "--hopf", "2"]),
     (lambda: maglev.hopf_curve("beam_mode", ("kp", "kd"), range=(1300, 2500), set={"kd": 100}),
      ["analyze", "hopf-curve", "beam_mode", "--params", "kp", "kd", "--range", "1300", "2500", "--set", "kd=100"]),
 ]

@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::{
-    around, floquet_bounded, floquet_limits, nearest_hopf, ordered, pair, pairs, required, AnalysisError, StateValues,
+    around, chosen_hopf, floquet_bounded, floquet_limits, ordered, pair, pairs, required, AnalysisError, StateValues,
 };
 use crate::analysis::branch::{self, Branch, End, SpecialKind};
 use crate::analysis::hopf::Direction;
@@ -20,6 +20,9 @@ pub struct BranchRequest {
     /// The parameter's range: the Hopf point is sought in it and the branch
     /// ends at its ends (default: half to one and a half times the value).
     pub range: Option<(f64, f64)>,
+    /// Start from the `hopf`-th Hopf point of the range (1: the lowest)
+    /// instead of the one nearest the parameter's value.
+    pub hopf: Option<usize>,
     /// Continue past orbits that violate a constraint of the model; the
     /// first violation is still reported.
     pub ignore_constraints: bool,
@@ -30,7 +33,7 @@ pub struct BranchRequest {
 
 impl Default for BranchRequest {
     fn default() -> Self {
-        BranchRequest { param: String::new(), range: None, ignore_constraints: false, nodes: 24 }
+        BranchRequest { param: String::new(), range: None, hopf: None, ignore_constraints: false, nodes: 24 }
     }
 }
 
@@ -163,7 +166,7 @@ impl BranchRequest {
         let (lo, hi) = self.range.unwrap_or_else(|| around(p[index]));
         ordered("range", (lo, hi))?;
         super::admitted(info, index, "range", (lo, hi))?;
-        let h = nearest_hopf(model, p, name, lo, hi)?;
+        let h = chosen_hopf(model, p, name, lo, hi, self.hopf)?;
         let mut opts = branch::Options::new((lo, hi));
         opts.ignore_constraints = self.ignore_constraints;
         opts.nodes = self.nodes;

@@ -270,12 +270,42 @@ fn pairs(mu: &[C64], count: usize) -> Vec<[f64; 2]> {
 
 /// The Hopf point in `name` within `[lo, hi]` nearest to the parameter's current value.
 fn nearest_hopf(model: &dyn Model, p: &[f64], name: &str, lo: f64, hi: f64) -> Result<HopfPoint, AnalysisError> {
+    chosen_hopf(model, p, name, lo, hi, None)
+}
+
+/// The `nth` Hopf point in `name` within `[lo, hi]` (1: the lowest), or
+/// without `nth` the one nearest the parameter's value.
+fn chosen_hopf(
+    model: &dyn Model,
+    p: &[f64],
+    name: &str,
+    lo: f64,
+    hi: f64,
+    nth: Option<usize>,
+) -> Result<HopfPoint, AnalysisError> {
     let t = Tracker::new(model, p, name)?;
     let v = p[t.index];
-    let hs = t.crossings(lo, hi, 40)?;
-    hs.into_iter()
-        .min_by(|a, b| (a.critical - v).abs().total_cmp(&(b.critical - v).abs()))
-        .ok_or_else(|| AnalysisError::unanswered(format!("no Hopf point in {name} within [{lo}, {hi}]")))
+    let mut hs = t.crossings(lo, hi, 40)?;
+    match nth {
+        Some(k) => {
+            let count = hs.len();
+            if k == 0 || k > count {
+                let list: Vec<String> = hs.iter().map(|h| format!("{:.9}", h.critical)).collect();
+                return Err(AnalysisError::invalid(
+                    "hopf",
+                    format!(
+                        "= {k}: the range [{lo}, {hi}] has {count} Hopf point(s) in {name} ({}), counted from 1",
+                        list.join(", ")
+                    ),
+                ));
+            }
+            Ok(hs.swap_remove(k - 1))
+        }
+        None => hs
+            .into_iter()
+            .min_by(|a, b| (a.critical - v).abs().total_cmp(&(b.critical - v).abs()))
+            .ok_or_else(|| AnalysisError::unanswered(format!("no Hopf point in {name} within [{lo}, {hi}]"))),
+    }
 }
 
 /// The default search range around a parameter's value: half to one and a half times it.

@@ -202,6 +202,31 @@ fn floquet_range_reaches_a_hopf_point_far_from_the_value() {
     assert!(!ok && err.contains("--range is the range of `param`"), "{err}");
 }
 
+/// `analyze branch --hopf N` starts from the N-th Hopf point of the range.
+/// A delay's Hopf points recur where `exp(-i omega tau)` repeats: delayed_pd's
+/// crossings in tau over [0.01, 1] are tau_1 + (k - 1) 2 pi / omega with the
+/// same omega, so the branch from the second starts one Hopf period above
+/// the first (to 1e-9). N = 0 or beyond the count is refused with the list.
+#[test]
+fn branch_from_the_nth_hopf_point_of_the_range() {
+    let json = |args: &[&str]| -> serde_json::Value {
+        let (ok, out, err) = maglev(args);
+        assert!(ok, "{args:?}: {err}");
+        serde_json::from_str(&out).unwrap()
+    };
+    let base = ["analyze", "branch", "delayed_pd", "--param", "tau", "--range", "0.01", "1", "--json"];
+    let first = json(&base);
+    let second = json(&[&base[..], &["--hopf", "2"]].concat());
+    let (t1, t2) = (first["hopf"]["critical"].as_f64().unwrap(), second["hopf"]["critical"].as_f64().unwrap());
+    let period = first["hopf"]["period"].as_f64().unwrap();
+    assert!((t2 - t1 - period).abs() < 1e-9, "second Hopf point {t2}, first {t1} + period {period}");
+    for bad in ["0", "9"] {
+        let (ok, _, err) =
+            maglev(&["analyze", "branch", "delayed_pd", "--param", "tau", "--range", "0.01", "1", "--hopf", bad]);
+        assert!(!ok && err.contains("has 4 Hopf point(s) in tau (0.047290615, 0.356608347"), "{bad}: {err}");
+    }
+}
+
 #[test]
 fn critical_delay_json_and_errors() {
     let (ok, out, err) = maglev(&[

@@ -22,6 +22,10 @@ pub struct Args {
     /// (default: half to one and a half times the parameter's value).
     #[arg(long, num_args = 2, value_names = ["LO", "HI"], allow_negative_numbers = true)]
     pub range: Option<Vec<f64>>,
+    /// Start from the N-th Hopf point of the range (1: the lowest) instead of the one nearest the
+    /// parameter's value.
+    #[arg(long, value_name = "N")]
+    pub hopf: Option<usize>,
     /// Continue past orbits that violate a constraint of the model (the mathematical branch
     /// outside the physical domain); the first violation is still reported.
     #[arg(long)]
@@ -50,6 +54,7 @@ impl Args {
         let req = BranchRequest {
             param: self.param.clone(),
             range: range(&self.range),
+            hopf: self.hopf,
             ignore_constraints: self.ignore_constraints,
             nodes: self.nodes,
         };
