@@ -236,10 +236,17 @@ pub fn from_hopf(model: &dyn Model, hopf: &HopfPoint, p2: usize, opts: &Options)
         .iter()
         .map(|y| {
             let p = char_eq.params(y);
-            let l1 = Tracker { model, base: p.clone(), index: i1, opts: SpectrumOptions::default(), tracking: true }
-                .normal_form(y[1], y[0])
-                .ok()
-                .map(|h| h.l1);
+            let l1 = Tracker {
+                model,
+                base: p.clone(),
+                index: i1,
+                opts: SpectrumOptions::default(),
+                tracking: true,
+                raised: Default::default(),
+            }
+            .normal_form(y[1], y[0])
+            .ok()
+            .map(|h| h.l1);
             CurvePoint { p1: y[1], p2: y[2], omega: y[0], l1, others_unstable: 0 }
         })
         .collect();

@@ -388,3 +388,39 @@ fn a_closed_form_with_cancellation_near_a_zero_state_is_an_equilibrium() {
     assert!((h.omega - 1.0).abs() < 1e-12, "omega {}", h.omega);
     assert!((h.l1 + 0.25).abs() < 1e-9, "l1 {}", h.l1);
 }
+
+/// Every crossing of delayed_pd's tau over [0.01, 20] s (more than three
+/// decades, 79 crossings of two frequencies, one family destabilising and
+/// one stabilising), each where eqs. (12) and (14) of Wang et al. 2007 put
+/// it, `tau_0 + 2 n pi / beta` for every positive root beta of eq. (12), to
+/// 1e-9. The scan used to stop at tau = 2.99 ("all 8 computed roots are
+/// unstable"): Newton on det Delta returned its 50th iterate as a root where
+/// it had not converged (a "root" at 4.6 + 161i, beyond the root bound), the
+/// argument principle then disagreed with the list, and the weaker
+/// collocation fallback could not resolve roots of |Im| ~ 20 at long delays.
+#[test]
+fn every_crossing_of_delayed_pd_over_three_decades_of_delay() {
+    let m = models::find("delayed_pd", Some("paper")).unwrap();
+    let p = m.info().default_params();
+    let q = spectrum::quasi_polynomial(&maglev::dynamics::equilibrium::linearization_at(m, &p).unwrap());
+    let c = |e: u32, i: usize| q.iter().find(|t| t.exponents == vec![e]).unwrap().coeffs[i];
+    let mut want: Vec<f64> = Vec::new();
+    for (beta, tau0) in third_order_crossings(c(0, 2), c(0, 0), c(1, 1)) {
+        let mut k = 0.0;
+        while tau0 + 2.0 * k * std::f64::consts::PI / beta <= 20.0 {
+            let tau = tau0 + 2.0 * k * std::f64::consts::PI / beta;
+            if tau >= 0.01 {
+                want.push(tau);
+            }
+            k += 1.0;
+        }
+    }
+    want.sort_by(f64::total_cmp);
+    assert!(want.len() > 70, "{} crossings in closed form", want.len());
+    let hs = Tracker::new(m, &p, "tau").unwrap().crossings(0.01, 20.0, 40).unwrap();
+    let got: Vec<f64> = hs.iter().map(|h| h.critical).collect();
+    assert_eq!(got.len(), want.len(), "found {got:?}\nclosed form {want:?}");
+    for (g, w) in got.iter().zip(&want) {
+        assert!(rel(*g, *w) < 1e-9, "crossing {g} vs the closed form {w}");
+    }
+}

@@ -182,12 +182,68 @@ pub struct Tracker<'m> {
     /// each sample's set confirmed by the argument principle (the default),
     /// or collocate at every sample.
     pub tracking: bool,
+    /// The resolution in use where it had to be raised above `opts` (more
+    /// unstable roots than followed, or a leading root's collocation error
+    /// too large), kept for the rest of the scan.
+    pub(crate) raised: std::cell::Cell<Option<SpectrumOptions>>,
 }
+
+/// The most a root near the imaginary axis may turn, `omega` times the step
+/// in a delay, between two samples of a scan in that delay (rad).
+const MAX_TURN: f64 = 1.0;
+
+/// The largest `|Im lambda|` of the roots within `1 / tau` of the
+/// rightmost's real part or of the axis (whichever is further right): the
+/// roots whose `exp(-lambda tau)` is within a factor e of the axis's.
+fn fastest_near_axis(roots: &[Root], tau: f64) -> Option<f64> {
+    let top = roots.iter().map(|r| r.lambda.re).fold(f64::NEG_INFINITY, f64::max).min(0.0);
+    let floor = top - 1.0 / tau.max(1e-300);
+    roots.iter().filter(|r| r.lambda.re >= floor).map(|r| r.lambda.im.abs()).filter(|w| *w > 0.0).reduce(f64::max)
+}
+
+/// The most samples a scan takes (the turn-limited steps in a delay
+/// included): a range of delays long enough for more crossings than this
+/// stops with the crossings found below.
+const MAX_STEPS: usize = 1000;
+
+/// The most roots and nodes a scan raises its resolution to.
+const MAX_COUNT: usize = 512;
+const MAX_NODES: usize = 512;
 
 impl<'m> Tracker<'m> {
     pub fn new(model: &'m dyn Model, base: &[f64], param: &str) -> Result<Self, HopfError> {
         let index = model.info().param(param)?;
-        Ok(Tracker { model, base: base.to_vec(), index, opts: SpectrumOptions::default(), tracking: true })
+        Ok(Tracker {
+            model,
+            base: base.to_vec(),
+            index,
+            opts: SpectrumOptions::default(),
+            tracking: true,
+            raised: Default::default(),
+        })
+    }
+
+    /// The resolution in use: `opts`, or what a scan raised it to.
+    fn resolution(&self) -> SpectrumOptions {
+        self.raised.get().unwrap_or(self.opts)
+    }
+
+    /// Raises the resolution for roots that could not be trusted: twice the
+    /// roots (and at least twice the unstable ones and 8 more) and twice the
+    /// nodes, within [`MAX_COUNT`], [`MAX_NODES`] and the spectrum's size
+    /// limit; false where nothing can be raised.
+    fn raise(&self, roots: &[Root]) -> bool {
+        let r = self.resolution();
+        let unstable = roots.iter().filter(|x| x.lambda.re > 0.0).count();
+        let count = (2 * r.count).max(2 * unstable + 8).min(MAX_COUNT);
+        let n = self.model.info().n_states().max(1);
+        let fits = |nodes: usize| n * (nodes + 1) <= 2000.max(n * (r.nodes + 1));
+        let nodes = if fits(2 * r.nodes) { (2 * r.nodes).min(MAX_NODES) } else { r.nodes };
+        if count == r.count && nodes == r.nodes {
+            return false;
+        }
+        self.raised.set(Some(SpectrumOptions { nodes, count }));
+        true
     }
 
     pub fn lin(&self, mu: f64) -> Result<Linearization, HopfError> {
@@ -248,28 +304,70 @@ impl<'m> Tracker<'m> {
             })
             .collect();
         let mut found: Vec<HopfPoint> = Vec::new();
-        let (first, confirmed) = self.roots_at(mus[0], mus[0], &[])?;
+        self.raised.set(None);
+        // the roots at a sample, the resolution raised until they can be
+        // trusted or can be raised no more; with why not, if not
+        let trusted = |mu: f64, prev_mu: f64, prev: &[Root]| -> Result<(Vec<Root>, Option<String>), HopfError> {
+            loop {
+                let (roots, confirmed) = self.roots_at(mu, prev_mu, prev)?;
+                let why = if confirmed { None } else { self.unresolved(&roots) };
+                if why.is_none() || !self.raise(&roots) {
+                    return Ok((roots, why));
+                }
+            }
+        };
+        let (first, why) = trusted(mus[0], mus[0], &[])?;
         let mut prev = first.clone();
         // (the sample where the roots stop being trustworthy, and why)
-        let mut stop = if confirmed { None } else { self.unresolved(&first).map(|why| (mus[0], why)) };
-        for w in mus.windows(2) {
-            let (next, confirmed) = self.roots_at(w[1], w[0], &prev)?;
-            stop = if confirmed { None } else { self.unresolved(&next).map(|why| (w[1], why)) };
-            if stop.is_some() {
-                break;
+        let mut stop = why.map(|why| (mus[0], why));
+        let is_delay = info.params[self.index].is_delay;
+        let mut steps = 0usize;
+        'samples: for w in mus.windows(2) {
+            // in a delay, steps of at most MAX_TURN radians of the fastest root
+            // near the axis: its factor exp(-lambda tau) turns by omega per
+            // unit of tau, and two crossings of opposite sense inside one step
+            // would cancel in the unstable count
+            let mut a = w[0];
+            while a < w[1] && stop.is_none() {
+                let fastest = fastest_near_axis(&prev, a);
+                let b = match fastest {
+                    Some(omega) if is_delay && (w[1] - a) * omega > MAX_TURN => a + MAX_TURN / omega,
+                    _ => w[1],
+                };
+                steps += 1;
+                if steps > MAX_STEPS {
+                    let omega = fastest.unwrap_or(0.0);
+                    stop = Some((
+                        a,
+                        format!(
+                            "following every crossing (one each {:.4} of {name}: the fastest root near the axis turns at {omega:.4} rad/s) takes more than {MAX_STEPS} samples",
+                            2.0 * std::f64::consts::PI / omega
+                        ),
+                    ));
+                    break 'samples;
+                }
+                let (next, why) = trusted(b, a, &prev)?;
+                stop = why.map(|why| (b, why));
+                if stop.is_some() {
+                    break 'samples;
+                }
+                self.scan(a, b, &prev, &next, 0, &mut found)?;
+                prev = next;
+                a = b;
             }
-            self.scan(w[0], w[1], &prev, &next, 0, &mut found)?;
-            prev = next;
         }
         if let Some((at, why)) = stop {
             // beyond here the count of unstable roots cannot be trusted: say so
             found.sort_by(|a, b| a.critical.total_cmp(&b.critical));
-            let list: Vec<String> = found.iter().map(|h| format!("{:.9}", h.critical)).collect();
+            let mut list: Vec<String> = found.iter().take(12).map(|h| format!("{:.9}", h.critical)).collect();
+            if found.len() > 12 {
+                list.push(format!("... ({} in all, the highest {:.9})", found.len(), found[found.len() - 1].critical));
+            }
             return Err(HopfError::Unresolved {
                 param: name,
                 at,
-                nodes: self.opts.nodes,
-                count: self.opts.count,
+                nodes: self.resolution().nodes,
+                count: self.resolution().count,
                 why,
                 found: if list.is_empty() { "none".into() } else { list.join(", ") },
             });
@@ -303,22 +401,22 @@ impl<'m> Tracker<'m> {
     /// (or without a positive delay, or with tracking off), the collocation
     /// eigenvalues at the full resolution. With whether they were confirmed.
     fn roots_at(&self, mu: f64, prev_mu: f64, prev: &[Root]) -> Result<(Vec<Root>, bool), HopfError> {
+        let opts = self.resolution();
         let lin = self.lin(mu)?;
         if !(self.tracking && lin.delays.iter().any(|&t| t > 0.0)) {
-            return Ok((lin.roots(self.opts), false));
+            return Ok((lin.roots(opts), false));
         }
         if !roots::countable(&lin) {
             // too large to count: the coarse collocation where Newton moves its
             // roots by less than 1e-9 of their size, else the full one
-            if self.opts.nodes > COARSE_NODES {
-                let roots = lin.roots(SpectrumOptions { nodes: COARSE_NODES, count: self.opts.count });
-                if roots.len() == self.opts.count
-                    && roots.iter().take(2).all(|r| r.error <= 1e-9 * r.lambda.norm().max(1.0))
+            if opts.nodes > COARSE_NODES {
+                let roots = lin.roots(SpectrumOptions { nodes: COARSE_NODES, count: opts.count });
+                if roots.len() == opts.count && roots.iter().take(2).all(|r| r.error <= 1e-9 * r.lambda.norm().max(1.0))
                 {
                     return Ok((roots, false));
                 }
             }
-            return Ok((lin.roots(self.opts), false));
+            return Ok((lin.roots(opts), false));
         }
         if !prev.is_empty() {
             for pieces in [1usize, 4, 16] {
@@ -341,14 +439,14 @@ impl<'m> Tracker<'m> {
                 }
             }
         }
-        if self.opts.nodes > COARSE_NODES {
-            let mut roots = lin.roots(SpectrumOptions { nodes: COARSE_NODES, count: self.opts.count });
+        if opts.nodes > COARSE_NODES {
+            let mut roots = lin.roots(SpectrumOptions { nodes: COARSE_NODES, count: opts.count });
             roots.retain(|r| r.error.is_finite());
             if complete(&lin, &mut roots) {
                 return Ok((roots, true));
             }
         }
-        Ok((lin.roots(self.opts), false))
+        Ok((lin.roots(opts), false))
     }
 
     /// Why the computed roots at a sample cannot be trusted for counting, if
@@ -356,6 +454,7 @@ impl<'m> Tracker<'m> {
     /// (the delay is too long for the nodes), or every computed root unstable
     /// (more may be).
     fn unresolved(&self, roots: &[crate::analysis::spectrum::Root]) -> Option<String> {
+        let opts = self.resolution();
         for r in roots.iter().take(2) {
             let rel = r.error / r.lambda.norm().max(1.0);
             if rel.is_finite() && rel > 1e-6 {
@@ -365,7 +464,7 @@ impl<'m> Tracker<'m> {
                 ));
             }
         }
-        if roots.len() == self.opts.count && roots.iter().all(|r| r.lambda.re > 0.0) {
+        if roots.len() == opts.count && roots.iter().all(|r| r.lambda.re > 0.0) {
             return Some(format!("all {} computed roots are unstable", roots.len()));
         }
         None

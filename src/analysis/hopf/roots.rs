@@ -55,6 +55,17 @@ pub(super) const COARSE_NODES: usize = 12;
 /// of large `exp(-c tau)`) is left to collocation.
 const COUNT_BUDGET: usize = 4000;
 
+/// The evaluations a count may take for `n` states: [`COUNT_BUDGET`], or as
+/// many as cost the same as 4000 evaluations of 20 states where the
+/// matrices are smaller (an evaluation is an `n x n` LU, `n^3 / 3`
+/// operations; 3 states: 1.2 million evaluations, about 0.3 s). A long
+/// delay needs many: the contour reaches `8 n` times the root bound and
+/// `det Delta(c + i omega)` turns at a rate of the delay.
+fn count_budget(n: usize) -> usize {
+    let n = n.max(1) as f64;
+    (COUNT_BUDGET as f64 * (20.0 / n).powi(3)).max(COUNT_BUDGET as f64) as usize
+}
+
 /// States beyond which a count is not tried: each of its evaluations is an
 /// `n x n` complex LU, and the walk's length grows with `n` (a 500-state
 /// model: 0.05 s an evaluation, thousands of them), where the shifts of
@@ -79,7 +90,7 @@ pub(super) fn complete(lin: &Linearization, roots: &mut Vec<Root>) -> bool {
         return false;
     }
     let Some(c) = count_line(lin, roots) else { return false };
-    let Ok(count) = crate::analysis::winding::roots_right_of(lin, c, COUNT_BUDGET) else { return false };
+    let Ok(count) = crate::analysis::winding::roots_right_of(lin, c, count_budget(lin.n())) else { return false };
     let right = |roots: &[Root]| -> usize {
         roots.iter().filter(|r| r.lambda.re > c).map(|r| if r.lambda.im > 0.0 { 2 } else { 1 }).sum()
     };

@@ -57,7 +57,8 @@ const BORDERED_FROM: usize = 16;
 /// Newton from `guess` by `step(l)` (None: fail; `Some(None)`: `l` is a
 /// root to working precision), until the step is below 1e-15 of the root,
 /// or stops shrinking once below 1e-10 of it (the rounding floor is reached);
-/// at most 50 steps.
+/// at most 50 steps, after which an iterate whose last step is above 1e-8 of
+/// it is no root (None).
 fn newton(guess: C64, mut step: impl FnMut(C64) -> Option<Option<C64>>) -> Option<C64> {
     let mut l = guess;
     let mut last = f64::INFINITY;
@@ -70,7 +71,9 @@ fn newton(guess: C64, mut step: impl FnMut(C64) -> Option<Option<C64>>) -> Optio
         }
         last = size;
     }
-    Some(l)
+    // 50 steps without reaching the floor: not converged (a wandering
+    // iterate is no root)
+    (last <= 1e-8 * l.norm().max(1.0)).then_some(l)
 }
 
 /// Resolution of the spectral method.
