@@ -118,18 +118,26 @@ fn worst_equation(model: &dyn Model, pd: &[f64], u: &[f64], x: &[f64]) -> (usize
     let at = At { t: 0.0, x, xd: &xd, u, pd };
     model.rhs(at, &mut f);
     model.rhs_scale(at, &mut scale);
-    let j = model.jacobian_v(at);
+    // the Jacobian only for an equation beyond the tolerance (an equilibrium is
+    // made for every linearisation: a closed form that holds needs none)
+    let mut j: Option<nalgebra::DMatrix<f64>> = None;
     let mut worst = (0, 0.0f64);
     for (k, (a, s)) in f.iter().zip(&scale).enumerate() {
-        // |J_kj| over the current and every delayed copy of state j
-        let rounding: f64 =
-            (0..j.ncols()).map(|c| j[(k, c)].abs() * x[c % n].abs().max(1.0)).sum::<f64>() * CLOSED_FORM_ROUNDING;
         let r = if *s > 0.0 { a.abs() / s } else { a.abs() };
-        if r.is_nan() || rounding.is_nan() {
+        if r.is_nan() {
             return (k, f64::NAN);
         }
-        if a.abs() <= rounding {
-            continue;
+        if r > CLOSED_FORM_TOLERANCE {
+            let j = j.get_or_insert_with(|| model.jacobian_v(at));
+            // |J_kj| over the current and every delayed copy of state j
+            let rounding: f64 =
+                (0..j.ncols()).map(|c| j[(k, c)].abs() * x[c % n].abs().max(1.0)).sum::<f64>() * CLOSED_FORM_ROUNDING;
+            if rounding.is_nan() {
+                return (k, f64::NAN);
+            }
+            if a.abs() <= rounding {
+                continue;
+            }
         }
         if r > worst.1 {
             worst = (k, r);

@@ -131,37 +131,45 @@ impl HopfPoint {
     }
 }
 
-/// States from which [`null_vector`] takes inverse iteration instead of the
+/// States from which [`null_vectors`] takes inverse iteration instead of the
 /// SVD (a 500 x 500 complex SVD takes seconds, an LU 0.05 s).
 const INVERSE_ITERATION_FROM: usize = 64;
 
-/// Right null vector of a (numerically) singular complex matrix: the right
-/// singular vector of the smallest singular value; for a large matrix the
-/// limit of inverse iteration `x <- M^{-1} x / |M^{-1} x|` from a fixed
-/// start, which converges to it at the rate `sigma_min / sigma_2` per step
-/// (Golub and Van Loan, *Matrix Computations*, 4th ed., sec. 7.6.1): at a
-/// root of `det Delta` that is 1e-13 or less, so three steps are plenty.
-fn null_vector(m: &DMatrix<C64>) -> DVector<C64> {
+/// Right and left null vectors `q`, `p` (`M q = 0`, `M^H p = 0`) of a
+/// (numerically) singular complex matrix: the singular vectors of the
+/// smallest singular value; for a large matrix the limits of inverse
+/// iteration `x <- M^{-1} x / |M^{-1} x|` and `y <- M^{-H} y / |M^{-H} y|`
+/// from a fixed start on one LU, which converge to them at the rate
+/// `sigma_min / sigma_2` per step (Golub and Van Loan, *Matrix
+/// Computations*, 4th ed., sec. 7.6.1): at a root of `det Delta` that is
+/// 1e-13 or less, so three steps are plenty.
+fn null_vectors(m: &DMatrix<C64>) -> (DVector<C64>, DVector<C64>) {
     let n = m.nrows();
     if n >= INVERSE_ITERATION_FROM {
         if let Some(lu) = crate::analysis::lu::Lu::new(m) {
-            let mut x = DVector::<C64>::from_fn(n, |i, _| C64::new(1.0 + (i as f64 * 0.618_034).fract(), 0.0));
-            x /= C64::new(x.norm(), 0.0);
-            let mut ok = true;
-            for _ in 0..3 {
-                let y = lu.solve(&x);
-                let size = y.norm();
-                if !(size.is_finite() && size > 0.0) {
-                    ok = false;
-                    break;
+            let start = DVector::<C64>::from_fn(n, |i, _| C64::new(1.0 + (i as f64 * 0.618_034).fract(), 0.0));
+            let iterate = |solve: &dyn Fn(&DVector<C64>) -> DVector<C64>| -> Option<DVector<C64>> {
+                let mut x = &start / C64::new(start.norm(), 0.0);
+                for _ in 0..3 {
+                    let y = solve(&x);
+                    let size = y.norm();
+                    if !(size.is_finite() && size > 0.0) {
+                        return None;
+                    }
+                    x = y / C64::new(size, 0.0);
                 }
-                x = y / C64::new(size, 0.0);
-            }
-            if ok {
-                return x;
+                Some(x)
+            };
+            if let (Some(q), Some(p)) = (iterate(&|x| lu.solve(x)), iterate(&|x| lu.solve_adjoint(x))) {
+                return (q, p);
             }
         }
     }
+    (smallest_singular_vector(m), smallest_singular_vector(&m.adjoint()))
+}
+
+/// The right singular vector of the smallest singular value.
+fn smallest_singular_vector(m: &DMatrix<C64>) -> DVector<C64> {
     let svd = m.clone().svd(false, true);
     let vt = svd.v_t.expect("requested V^T");
     let (k, _) =
@@ -262,8 +270,7 @@ impl<'m> Tracker<'m> {
     /// Eigenvectors and `d lambda / d mu` for a simple root `lambda` at `mu`.
     fn eigen(&self, lin: &Linearization, mu: f64, lambda: C64) -> Result<(DVector<C64>, DVector<C64>, C64), HopfError> {
         let d = lin.char_matrix(lambda);
-        let mut q = null_vector(&d);
-        let mut p = null_vector(&d.adjoint());
+        let (mut q, mut p) = null_vectors(&d);
         // q: unit length, largest component real positive
         let (imax, _) = q
             .iter()
