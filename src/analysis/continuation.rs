@@ -143,6 +143,42 @@ pub fn follow_partial(
     (out, stopped)
 }
 
+/// Newton's corrector: the point `z` of the curve with `w . (z - pred) = 0`
+/// (a hyperplane through `pred` across the curve), from `pred`, within
+/// `iterations` steps (the unknowns scaled by `sc` for the step test). With
+/// the Jacobian at `z` where the last evaluation was there, and the number of
+/// iterations taken; None if Newton does not converge.
+pub fn correct(
+    curve: &impl Curve,
+    pred: &DVector<f64>,
+    w: &DVector<f64>,
+    sc: &DVector<f64>,
+    iterations: usize,
+) -> Option<(DVector<f64>, Option<DMatrix<f64>>, usize)> {
+    let dim = pred.len();
+    let mut z = pred.clone();
+    for it in 0..iterations {
+        crate::dynamics::interrupt::check();
+        let e = curve.evaluate(&z)?;
+        let arc = w.dot(&(&z - pred));
+        if e.residual.amax() <= e.tolerance && arc.abs() < 1e-12 {
+            return Some((z, Some(e.jacobian), it + 1));
+        }
+        let mut m = DMatrix::<f64>::zeros(dim, dim);
+        m.rows_mut(0, dim - 1).copy_from(&e.jacobian);
+        m.row_mut(dim - 1).copy_from(&w.transpose());
+        let mut rhs = DVector::<f64>::zeros(dim);
+        rhs.rows_mut(0, dim - 1).copy_from(&(-&e.residual));
+        rhs[dim - 1] = -arc;
+        let dz = m.lu().solve(&rhs)?;
+        z += &dz;
+        if dz.component_div(sc).amax() < 1e-12 {
+            return Some((z, None, it + 1));
+        }
+    }
+    None
+}
+
 fn run(
     curve: &impl Curve,
     start: DVector<f64>,
@@ -151,7 +187,6 @@ fn run(
     mut accept: impl FnMut(&DVector<f64>) -> Flow,
     out: &mut Vec<DVector<f64>>,
 ) -> Result<(), ContinuationError> {
-    let dim = start.len();
     let mut sc = curve.scales(&start);
     let j0 = curve.evaluate(&start).ok_or(ContinuationError::Start)?.jacobian;
     let mut t = tangent(&j0, orientation, &sc)?;
@@ -161,41 +196,13 @@ fn run(
     while out.len() < opts.max_points {
         let pred = &y + &t * ds;
         let w = t.component_div(&sc).component_div(&sc);
-        let mut z = pred.clone();
-        let mut ok = false;
-        let mut iters = 0;
-        // the Jacobian at the converged point, when the corrector ends on it
-        let mut at_z: Option<DMatrix<f64>> = None;
-        for it in 0..opts.iterations {
-            crate::dynamics::interrupt::check();
-            iters = it + 1;
-            let Some(e) = curve.evaluate(&z) else { break };
-            let arc = w.dot(&(&z - &pred));
-            if e.residual.amax() <= e.tolerance && arc.abs() < 1e-12 {
-                ok = true;
-                at_z = Some(e.jacobian);
-                break;
-            }
-            let mut m = DMatrix::<f64>::zeros(dim, dim);
-            m.rows_mut(0, dim - 1).copy_from(&e.jacobian);
-            m.row_mut(dim - 1).copy_from(&w.transpose());
-            let mut rhs = DVector::<f64>::zeros(dim);
-            rhs.rows_mut(0, dim - 1).copy_from(&(-&e.residual));
-            rhs[dim - 1] = -arc;
-            let Some(dz) = m.lu().solve(&rhs) else { break };
-            z += &dz;
-            if dz.component_div(&sc).amax() < 1e-12 {
-                ok = true;
-                break;
-            }
-        }
-        if !ok {
+        let Some((z, at_z, iters)) = correct(curve, &pred, &w, &sc, opts.iterations) else {
             ds /= 2.0;
             if ds < opts.min_step {
                 return Err(ContinuationError::StepTooSmall(opts.min_step));
             }
             continue;
-        }
+        };
         let j = match at_z {
             Some(j) => j,
             None => curve.evaluate(&z).ok_or(ContinuationError::Singular)?.jacobian,

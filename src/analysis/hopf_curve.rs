@@ -14,7 +14,8 @@
 //!
 //! Along the curve: the first Lyapunov coefficient `l1` of the normal form
 //! ([`crate::analysis::hopf::Tracker::normal_form`]) and the generalised-Hopf
-//! (Bautin) points where it changes sign, and how many other roots are
+//! (Bautin) points where it changes sign (refined along the curve onto
+//! `l1 = 0`), and how many other roots are
 //! unstable (where none is, the curve is a boundary of the stable region;
 //! counted by the argument principle at every 8th point, and at every point
 //! between two counts that differ: a change and its undoing within 8 points
@@ -171,6 +172,67 @@ fn others_unstable(model: &dyn Model, p: &[f64], omega: f64) -> usize {
         .count()
 }
 
+/// `l1` at the point `y = (omega, P1, P2)` of the curve (None where the
+/// normal form fails).
+fn l1_on_curve(model: &dyn Model, char_eq: &Characteristic, y: &DVector<f64>) -> Option<f64> {
+    let tracker = Tracker {
+        model,
+        base: char_eq.params(y),
+        index: char_eq.i1,
+        opts: SpectrumOptions::default(),
+        tracking: true,
+        raised: Default::default(),
+    };
+    tracker.normal_form(y[1], y[0]).ok().map(|h| h.l1)
+}
+
+/// The Bautin point between the curve's points `ab` where `l1` has the
+/// opposite signs `l1s`: Illinois regula falsi on `l1` along the curve, each
+/// iterate the curve's point on the hyperplane across the chord at the
+/// fraction `s` of it (Newton, [`continuation::correct`]), to `s` within
+/// 1e-14; None where a point cannot be corrected or `l1` fails.
+fn refine_bautin(
+    char_eq: &Characteristic,
+    l1_at: &impl Fn(&DVector<f64>) -> Option<f64>,
+    ab: [&DVector<f64>; 2],
+    l1s: [f64; 2],
+) -> Option<DVector<f64>> {
+    let [a, b] = ab;
+    let chord = b - a;
+    let sc = char_eq.scales(a);
+    let w = chord.component_div(&sc).component_div(&sc);
+    let on_curve = |s: f64| continuation::correct(char_eq, &(a + &chord * s), &w, &sc, 12).map(|c| c.0);
+    let (mut lo, mut hi) = ((0.0, l1s[0]), (1.0, l1s[1]));
+    let mut best = None;
+    let mut side = 0i8;
+    for _ in 0..60 {
+        let s = lo.0 - lo.1 * (hi.0 - lo.0) / (hi.1 - lo.1);
+        let y = on_curve(s)?;
+        let l = l1_at(&y)?;
+        best = Some(y);
+        if l == 0.0 || (hi.0 - lo.0) <= 1e-14 {
+            break;
+        }
+        if (l < 0.0) == (lo.1 < 0.0) {
+            lo = (s, l);
+            if side == 1 {
+                hi.1 /= 2.0;
+            }
+            side = 1;
+        } else {
+            hi = (s, l);
+            if side == -1 {
+                lo.1 /= 2.0;
+            }
+            side = -1;
+        }
+        if (hi.0 - lo.0).abs() <= 1e-14 {
+            break;
+        }
+    }
+    best
+}
+
 /// The Hopf curve in `(P1, P2)` through the Hopf point `hopf` in P1
 /// (`hopf.param_index`), the other parameters `hopf.params`; `p2` is the
 /// index of the second parameter.
@@ -232,24 +294,9 @@ pub fn from_hopf(model: &dyn Model, hopf: &HopfPoint, p2: usize, opts: &Options)
     let (back, back_why) = halves.remove(0);
     let (fwd, fwd_why) = halves.remove(0);
     let ys: Vec<DVector<f64>> = back.into_iter().skip(1).rev().chain(fwd).collect();
-    let points: Vec<CurvePoint> = ys
-        .iter()
-        .map(|y| {
-            let p = char_eq.params(y);
-            let l1 = Tracker {
-                model,
-                base: p.clone(),
-                index: i1,
-                opts: SpectrumOptions::default(),
-                tracking: true,
-                raised: Default::default(),
-            }
-            .normal_form(y[1], y[0])
-            .ok()
-            .map(|h| h.l1);
-            CurvePoint { p1: y[1], p2: y[2], omega: y[0], l1, others_unstable: 0 }
-        })
-        .collect();
+    let l1_at = |y: &DVector<f64>| l1_on_curve(model, &char_eq, y);
+    let points: Vec<CurvePoint> =
+        ys.iter().map(|y| CurvePoint { p1: y[1], p2: y[2], omega: y[0], l1: l1_at(y), others_unstable: 0 }).collect();
     // the other roots by the argument principle: at every STRIDE-th
     // point and the last, and at every point between two that differ
     const STRIDE: usize = 8;
@@ -277,17 +324,16 @@ pub fn from_hopf(model: &dyn Model, hopf: &HopfPoint, p2: usize, opts: &Options)
     for (q, c) in points.iter_mut().zip(counts) {
         q.others_unstable = c.unwrap_or(0);
     }
-    let bautin = points
-        .windows(2)
-        .filter_map(|w| {
-            let (a, b) = (w[0].l1?, w[1].l1?);
-            (a * b < 0.0).then(|| {
-                let s = a / (a - b);
-                Bautin {
-                    p1: w[0].p1 + s * (w[1].p1 - w[0].p1),
-                    p2: w[0].p2 + s * (w[1].p2 - w[0].p2),
-                    omega: w[0].omega + s * (w[1].omega - w[0].omega),
-                }
+    let bautin = (0..points.len().saturating_sub(1))
+        .filter_map(|k| {
+            let (la, lb) = (points[k].l1?, points[k + 1].l1?);
+            (la * lb < 0.0).then(|| {
+                let y = refine_bautin(&char_eq, &l1_at, [&ys[k], &ys[k + 1]], [la, lb]).unwrap_or_else(|| {
+                    // not refined: the chord's zero of l1
+                    let s = la / (la - lb);
+                    &ys[k] + (&ys[k + 1] - &ys[k]) * s
+                });
+                Bautin { p1: y[1], p2: y[2], omega: y[0] }
             })
         })
         .collect();

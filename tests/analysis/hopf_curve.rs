@@ -8,6 +8,7 @@ use maglev::analysis::hopf_curve::{from_hopf, Options};
 use maglev::analysis::hurwitz;
 use maglev::analysis::region::{linspace, stability_region};
 use maglev::analysis::spectrum::{char_poly, Linearization};
+use maglev::dynamics::model::Model;
 use maglev::dynamics::models;
 use maglev::dynamics::params::with;
 
@@ -129,4 +130,60 @@ fn other_unstable_roots_are_counted_at_every_point() {
             .count();
         assert_eq!(n, q.others_unstable, "tau = {}, kp = {}", q.p1, q.p2);
     }
+}
+
+/// A Bautin point in closed form (tests/data/bautin_two_parameters.toml): on
+/// the Hopf curve b1 = sin(b2), omega = 1 + b2^2/4, l1 = 2 (exp(b2) - 2) / omega
+/// (the factor 2 from |q| = 1: x + i y = sqrt(2) z) changes sign at b2 = ln 2. l1 is not linear along the curve, so the zero of
+/// the chord between two curve points is off (by 3e-7 in b1 at the default
+/// steps); refined along the curve the point is exact to 1e-12.
+#[test]
+fn bautin_point_is_refined_onto_l1_equal_zero() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/bautin_two_parameters.toml");
+    let m = maglev::dynamics::runtime::load(std::path::Path::new(path)).unwrap().remove(0);
+    let info = m.info();
+    let base = info.default_params();
+    let b2 = info.param("b2").unwrap();
+    let h = Tracker::new(m, &base, "b1").unwrap().crossings(-1.0, 1.0, 40).unwrap().remove(0);
+    // the start: b1 = sin(0.3)
+    assert!((h.critical - 0.3f64.sin()).abs() < 1e-12, "{}", h.critical);
+    let c = from_hopf(m, &h, b2, &Options::new((-1.0, 1.0))).unwrap();
+    assert_eq!(c.bautin.len(), 1, "{:?}", c.bautin);
+    let b = &c.bautin[0];
+    let ln2 = std::f64::consts::LN_2;
+    eprintln!("Bautin at b1 = {:.16}, b2 = {:.16}, omega = {:.16}", b.p1, b.p2, b.omega);
+    assert!((b.p2 - ln2).abs() < 1e-12, "b2 = {}", b.p2);
+    assert!((b.p1 - ln2.sin()).abs() < 1e-12, "b1 = {}", b.p1);
+    assert!((b.omega - (1.0 + ln2 * ln2 / 4.0)).abs() < 1e-12, "omega = {}", b.omega);
+    // every point's l1 is the closed form
+    for q in &c.points {
+        let l1 = 2.0 * (q.p2.exp() - 2.0) / (1.0 + q.p2 * q.p2 / 4.0);
+        assert!((q.l1.unwrap() - l1).abs() < 1e-9, "b2 = {}: l1 {:?} against {l1}", q.p2, q.l1);
+    }
+}
+
+/// delayed_pd (physical variant) in (tau, k_d): the Bautin point refined
+/// along the curve is where the Hopf point in tau changes direction: at k_d
+/// 1e-7 (relative) either side of it, the one-parameter scan in tau finds
+/// l1 of opposite signs and equal sizes to 1 %, i.e. the zero of l1 (linear
+/// over so short an interval) is within 1e-9 of the refined k_d.
+#[test]
+fn bautin_point_of_delayed_pd_separates_the_two_directions() {
+    let m = models::find("delayed_pd", Some("physical")).unwrap();
+    let info = m.info();
+    let base = info.default_params();
+    let kd = info.param("kd").unwrap();
+    let h = Tracker::new(m, &base, "tau").unwrap().crossings(0.001, 0.2, 40).unwrap().remove(0);
+    let c = from_hopf(m, &h, kd, &Options::new((0.001, 0.2))).unwrap();
+    assert!(!c.bautin.is_empty());
+    let b = &c.bautin[0];
+    let l1_at = |kdv: f64| {
+        let t = Tracker::new(m, &with(&base, kd, kdv), "tau").unwrap();
+        let pts = t.crossings(b.p1 * 0.99, b.p1 * 1.01, 4).unwrap();
+        pts.into_iter().min_by(|x, y| (x.critical - b.p1).abs().total_cmp(&(y.critical - b.p1).abs())).unwrap().l1
+    };
+    let (below, above) = (l1_at(b.p2 * (1.0 - 1e-7)), l1_at(b.p2 * (1.0 + 1e-7)));
+    eprintln!("Bautin at tau = {}, kd = {}: l1 {below:e} / {above:e}, start {:e}", b.p1, b.p2, h.l1);
+    assert!(below * above < 0.0, "l1 {below} and {above}");
+    assert!((below + above).abs() < 1e-2 * (below - above).abs(), "l1 {below} and {above}");
 }
