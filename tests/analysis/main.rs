@@ -7,6 +7,7 @@ mod support;
 
 mod branch;
 mod critical;
+mod equilibria;
 mod floquet;
 mod hopf;
 mod hopf_curve;

@@ -85,7 +85,7 @@ pub(super) fn margin(model: &dyn Model, p: &[f64], r: &Response) -> Option<(f64,
 }
 
 /// The smallest constraint value at a constant state `x` (an equilibrium).
-pub(super) fn margin_at(model: &dyn Model, p: &[f64], x: &[f64]) -> Option<(f64, usize)> {
+pub(crate) fn margin_at(model: &dyn Model, p: &[f64], x: &[f64]) -> Option<(f64, usize)> {
     let info = model.info();
     if info.constraints.is_empty() {
         return None;

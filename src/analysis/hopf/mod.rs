@@ -29,6 +29,7 @@
 
 pub mod normal_form;
 mod roots;
+pub(crate) use roots::count_budget;
 
 pub use normal_form::{cubic_coefficient, stacked};
 
@@ -180,6 +181,27 @@ fn smallest_singular_vector(m: &DMatrix<C64>) -> DVector<C64> {
     vt.row(k).adjoint().into_owned()
 }
 
+/// The right and left eigenvectors of a simple root `lambda`,
+/// `Delta(lambda) q = 0` and `p^H Delta(lambda) = 0`, normalised as
+/// [`HopfPoint::normalization`] says: `|q| = 1` with its largest component
+/// real and positive, `p^H Delta'(lambda) q = 1`. None where that product
+/// vanishes (a root that is not simple).
+pub fn eigenvectors(lin: &Linearization, lambda: C64) -> Option<(DVector<C64>, DVector<C64>)> {
+    let d = lin.char_matrix(lambda);
+    let (mut q, mut p) = null_vectors(&d);
+    let (imax, _) =
+        q.iter().enumerate().fold((0, 0.0), |(bi, bv), (i, z)| if z.norm() > bv { (i, z.norm()) } else { (bi, bv) });
+    let phase = q[imax] / C64::new(q[imax].norm(), 0.0);
+    q /= phase;
+    q /= C64::new(q.norm(), 0.0);
+    let s = (p.adjoint() * lin.char_matrix_deriv(lambda) * &q)[(0, 0)];
+    if !(s.norm() >= 1e-300) {
+        return None;
+    }
+    p /= s.conj();
+    Some((q, p))
+}
+
 /// The linearisation, characteristic roots and tracking in one parameter.
 pub struct Tracker<'m> {
     pub model: &'m dyn Model,
@@ -269,21 +291,8 @@ impl<'m> Tracker<'m> {
 
     /// Eigenvectors and `d lambda / d mu` for a simple root `lambda` at `mu`.
     fn eigen(&self, lin: &Linearization, mu: f64, lambda: C64) -> Result<(DVector<C64>, DVector<C64>, C64), HopfError> {
-        let d = lin.char_matrix(lambda);
-        let (mut q, mut p) = null_vectors(&d);
-        // q: unit length, largest component real positive
-        let (imax, _) = q
-            .iter()
-            .enumerate()
-            .fold((0, 0.0), |(bi, bv), (i, z)| if z.norm() > bv { (i, z.norm()) } else { (bi, bv) });
-        let phase = q[imax] / C64::new(q[imax].norm(), 0.0);
-        q /= phase;
-        q /= C64::new(q.norm(), 0.0);
-        let s = (p.adjoint() * lin.char_matrix_deriv(lambda) * &q)[(0, 0)];
-        if s.norm() < 1e-300 {
-            return Err(HopfError::Refinement(self.model.info().params[self.index].name.into(), mu));
-        }
-        p /= s.conj();
+        let (q, p) = eigenvectors(lin, lambda)
+            .ok_or_else(|| HopfError::Refinement(self.model.info().params[self.index].name.into(), mu))?;
         let dl = -(p.adjoint() * self.d_delta(mu, lambda)? * &q)[(0, 0)];
         Ok((q, p, dl))
     }
@@ -616,7 +625,8 @@ impl<'m> Tracker<'m> {
         let lin = self.lin(mu)?;
         let lambda = C64::new(0.0, omega);
         let (q, pv, dl) = self.eigen(&lin, mu, lambda)?;
-        let c1 = cubic_coefficient(model, &p, &lin, omega, &q, &pv)?;
+        let x = at_rest(model, &p)?;
+        let c1 = cubic_coefficient(model, &p, &x, &lin, omega, &q, &pv)?;
         let n = info.n_states();
         let degenerate = !(c1.re.abs() > 1e-10 * c1.norm());
         let amp_scale = if degenerate { f64::NAN } else { (dl.re / c1.re).abs().sqrt() };
@@ -624,7 +634,6 @@ impl<'m> Tracker<'m> {
         let above = -c1.re / dl.re > 0.0;
         let omega1 = if degenerate { f64::NAN } else { dl.im - c1.im * dl.re / c1.re };
         let two_pi = 2.0 * std::f64::consts::PI;
-        let x = at_rest(model, &p)?;
         Ok(HopfPoint {
             param: info.params[self.index].name.to_string(),
             param_index: self.index,

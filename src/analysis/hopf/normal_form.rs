@@ -8,7 +8,6 @@ use nalgebra::{DMatrix, DVector};
 
 use super::HopfError;
 use crate::analysis::spectrum::Linearization;
-use crate::dynamics::equilibrium::at_rest;
 use crate::dynamics::model::{At, Model, C64};
 
 /// `Q = [v, v e^{-lambda tau_1}, ...]`: a vector on the stacked argument for
@@ -23,10 +22,12 @@ pub fn stacked(v: &DVector<C64>, lambda: C64, delays: &[f64]) -> Vec<C64> {
 }
 
 /// `c1` of the Poincare normal form for eigenvectors `q`, `p` (normalised by
-/// `p^H Delta'(i omega) q = 1`) at the equilibrium of `p_params`.
+/// `p^H Delta'(i omega) q = 1`) at the equilibrium `x` of the parameters
+/// `params` (any equilibrium: one on a branch past a fold, too).
 pub fn cubic_coefficient(
     model: &dyn Model,
     params: &[f64],
+    x: &[f64],
     lin: &Linearization,
     omega: f64,
     q: &DVector<C64>,
@@ -35,15 +36,14 @@ pub fn cubic_coefficient(
     let info = model.info();
     let n = info.n_states();
     let pd = model.pd(params);
-    let x = at_rest(model, params)?;
-    let xd = model.constant_history(&x);
+    let xd = model.constant_history(x);
     let u = info.default_inputs(params);
     let iw = C64::new(0.0, omega);
     let qq = stacked(q, iw, &lin.delays);
     let qb: Vec<C64> = qq.iter().map(|z| z.conj()).collect();
     let mut b_qq = vec![C64::new(0.0, 0.0); n];
     let mut b_qqb = vec![C64::new(0.0, 0.0); n];
-    let at = At { t: 0.0, x: &x, xd: &xd, u: &u, pd: &pd };
+    let at = At { t: 0.0, x, xd: &xd, u: &u, pd: &pd };
     model.bilinear(at, &qq, &qq, &mut b_qq);
     model.bilinear(at, &qq, &qb, &mut b_qqb);
     let solve = |m: DMatrix<C64>, rhs: &[C64]| -> Option<DVector<C64>> {

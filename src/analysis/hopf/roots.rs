@@ -61,7 +61,7 @@ const COUNT_BUDGET: usize = 4000;
 /// operations; 3 states: 1.2 million evaluations, about 0.3 s). A long
 /// delay needs many: the contour reaches `8 n` times the root bound and
 /// `det Delta(c + i omega)` turns at a rate of the delay.
-fn count_budget(n: usize) -> usize {
+pub(crate) fn count_budget(n: usize) -> usize {
     let n = n.max(1) as f64;
     (COUNT_BUDGET as f64 * (20.0 / n).powi(3)).max(COUNT_BUDGET as f64) as usize
 }

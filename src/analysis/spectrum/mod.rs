@@ -138,10 +138,21 @@ impl Linearization {
         p: &[f64],
     ) -> Result<Self, crate::dynamics::equilibrium::EquilibriumError> {
         crate::dynamics::interrupt::check();
-        let info = model.info();
         let x = crate::dynamics::equilibrium::at_rest(model, p)?;
+        Self::at(model, p, &x)
+    }
+
+    /// At a given equilibrium `x` of `model` for parameters `p` (default
+    /// inputs): one the model's own closed form or guess does not give, e.g.
+    /// past a fold of a branch of equilibria.
+    pub fn at(
+        model: &dyn crate::dynamics::model::Model,
+        p: &[f64],
+        x: &[f64],
+    ) -> Result<Self, crate::dynamics::equilibrium::EquilibriumError> {
+        let info = model.info();
         let pd = model.pd(p);
-        let a = model.linearization(&x, &pd);
+        let a = model.linearization(x, &pd);
         if a.iter().any(|m| m.iter().any(|v| !v.is_finite())) {
             return Err(crate::dynamics::equilibrium::EquilibriumError::NonFinite { model: info.full_name() });
         }
