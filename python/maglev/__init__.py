@@ -41,6 +41,7 @@ __all__ = [
     "critical_delay",
     "branch",
     "hopf_curve",
+    "equilibria",
     "sweep",
     "fmu_sweep",
     "plot",
@@ -277,7 +278,7 @@ def defaults(analysis):
     """The options an analysis takes where a keyword is left at ``None``:
     ``maglev.defaults("floquet").nodes`` is 16. ``analysis`` is one of
     "hopf", "floquet", "ihb", "critical_delay", "branch", "hopf_curve",
-    "simulate"."""
+    "equilibria", "simulate"."""
     return _objects(_native.defaults(analysis))
 
 
@@ -405,6 +406,15 @@ def hopf_curve(model, params, range=None, set=None, variant=None):
     Lyapunov coefficient along it (``maglev analyze hopf-curve``)."""
     m = _model(model, variant)
     return _objects(_native.hopf_curve(m._native, _pairs(set), _request(params=params, range=range)))
+
+
+def equilibria(model, param, range=None, set=None, variant=None):
+    """The branch of equilibria in ``param`` through the equilibrium at its
+    value, through folds, with every point's unstable roots and rightmost
+    root, and its folds, Hopf points (``omega``, ``l1``) and branch points
+    (``maglev analyze equilibria``). ``range`` must hold the value."""
+    m = _model(model, variant)
+    return _objects(_native.equilibria(m._native, _pairs(set), _request(param=param, range=range)))
 
 
 def _fmu_libraries():

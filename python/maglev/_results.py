@@ -4,17 +4,20 @@ the result names (its parameters' and states' units), never typed by hand.
 
 A result's kind follows from its fields (the JSON the command line prints):
 a branch has ``hopf`` and ``points``, a Hopf curve ``params`` and
-``points``, a frequency response ``continuation``; every other result is one
-row of scalars.
+``points``, a branch of equilibria ``param``, ``points`` and ``ends``, a
+frequency response ``continuation``; every other result is one row of
+scalars.
 """
 
 import html as _html
 
 
 def kind(r):
-    """"branch", "hopf_curve", "frequency_response", "run" or "point"."""
+    """"branch", "hopf_curve", "equilibria", "frequency_response", "run" or "point"."""
     if "points" in r and "hopf" in r:
         return "branch"
+    if "points" in r and "param" in r and "ends" in r:
+        return "equilibria"
     if "points" in r and "params" in r:
         return "hopf_curve"
     if "points" in r and "continuation" in r:
@@ -61,6 +64,8 @@ def units(r):
     for s in states:
         out[f"amplitude.{s}"] = _unit_of(m, s)
         out[f"mean.{s}"] = _unit_of(m, s)
+        out[f"state.{s}"] = _unit_of(m, s)
+    out["unstable"] = "1"
     k = kind(r)
     if k == "branch" or "param" in r:
         p = r.get("param", "")
@@ -120,7 +125,7 @@ def frame(r):
         rows = []
         for p in r["points"]:
             row = flatten({key: v for key, v in p.items() if key != "multipliers"})
-            if k == "branch":
+            if k in ("branch", "equilibria"):
                 row = {r["param"]: row.pop("param"), **row}
             rows.append(row)
         df = pd.DataFrame(rows)
@@ -138,7 +143,8 @@ def plot(r, ax=None, state=None):
     """A matplotlib figure of the result on `ax` (a new one by default): a
     branch as the amplitude of `state` (default: the first) against the
     parameter, stable solid and unstable dashed, special points marked and
-    labelled; a Hopf curve, solid where it bounds the stable region; a
+    labelled; a branch of equilibria as `state` against the parameter
+    likewise; a Hopf curve, solid where it bounds the stable region; a
     frequency response likewise. Returns the axes."""
     import matplotlib.pyplot as plt
 
@@ -163,6 +169,21 @@ def plot(r, ax=None, state=None):
             ax.annotate(sp["kind"], (sp["param"], y), textcoords="offset points", xytext=(5, 5), fontsize=9)
         ax.set_xlabel(_label(xname, u.get(xname, "")))
         ax.set_ylabel(_label(f"amplitude of {state}", u.get(f"amplitude.{state}", "")))
+    elif k == "equilibria":
+        m = _description(r)
+        names = list(r["points"][0]["state"]) if r["points"] else []
+        if state is None:
+            state = list(m.states)[0] if m is not None else names[0]
+        xs = [p["param"] for p in r["points"]]
+        ys = [p["state"][state] for p in r["points"]]
+        st = [bool(p["stable"]) for p in r["points"]]
+        _runs(ax, xs, ys, st, f"equilibria, {state}")
+        for sp in r.get("special", []):
+            ax.plot([sp["param"]], [sp["state"][state]], "o", color="black", ms=5)
+            ax.annotate(sp["kind"], (sp["param"], sp["state"][state]), textcoords="offset points", xytext=(5, 5),
+                        fontsize=9)
+        ax.set_xlabel(_label(r["param"], u.get(r["param"], "")))
+        ax.set_ylabel(_label(state, u.get(f"state.{state}", "")))
     elif k == "hopf_curve":
         p1, p2 = r["params"]
         xs = [p[p1] for p in r["points"]]
@@ -232,7 +253,7 @@ def html(r):
     for key, v in r.items():
         if isinstance(v, list) and v and isinstance(v[0], dict):
             if key == "points":
-                x = r.get("param") if kind(r) == "branch" else ("frequency" if kind(r) == "frequency_response" else None)
+                x = r.get("param") if kind(r) in ("branch", "equilibria") else ("frequency" if kind(r) == "frequency_response" else None)
                 xs = [p.get("param", p.get("frequency")) for p in v] if x else []
                 span = f": {x} from {min(xs):.6g} to {max(xs):.6g} {u.get(x, '')}" if xs else ""
                 text = f"{len(v)} points{span} (.to_frame() for all)"

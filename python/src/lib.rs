@@ -17,8 +17,8 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use maglev::api::{
-    self, branch::BranchRequest, critical::CriticalRequest, floquet::FloquetRequest, hopf::HopfRequest,
-    hopf_curve::HopfCurveRequest, ihb::FrequencyRequest, models::ModelSummary, simulate::Fault,
+    self, branch::BranchRequest, critical::CriticalRequest, equilibria::EquilibriaRequest, floquet::FloquetRequest,
+    hopf::HopfRequest, hopf_curve::HopfCurveRequest, ihb::FrequencyRequest, models::ModelSummary, simulate::Fault,
     simulate::SimulateRequest,
 };
 use maglev::dynamics::dde::SimError;
@@ -291,8 +291,14 @@ fn hopf_curve(py: Python<'_>, m: &Model, set: Vec<(String, f64)>, request: &str)
     analyse(py, m, &set, request, |r: &HopfCurveRequest, model, p| r.run(model, p))
 }
 
+/// `maglev analyze equilibria --json`.
+#[pyfunction]
+fn equilibria(py: Python<'_>, m: &Model, set: Vec<(String, f64)>, request: &str) -> PyResult<String> {
+    analyse(py, m, &set, request, |r: &EquilibriaRequest, model, p| r.run(model, p))
+}
+
 /// The default request of the analysis `name` ("hopf", "floquet", "ihb",
-/// "critical_delay", "branch", "hopf_curve", "simulate"), as JSON: the
+/// "critical_delay", "branch", "hopf_curve", "equilibria", "simulate"), as JSON: the
 /// values the Python functions' `None` options take.
 #[pyfunction]
 fn defaults(name: &str) -> PyResult<String> {
@@ -303,6 +309,7 @@ fn defaults(name: &str) -> PyResult<String> {
         "critical_delay" => json(&CriticalRequest::default()),
         "branch" => json(&BranchRequest::default()),
         "hopf_curve" => json(&HopfCurveRequest::default()),
+        "equilibria" => json(&EquilibriaRequest::default()),
         "simulate" => json(&SimulateRequest::default()),
         _ => Err(fail(format!("no analysis `{name}`"))),
     }
@@ -449,6 +456,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(critical_delay, m)?)?;
     m.add_function(wrap_pyfunction!(branch, m)?)?;
     m.add_function(wrap_pyfunction!(hopf_curve, m)?)?;
+    m.add_function(wrap_pyfunction!(equilibria, m)?)?;
     m.add_function(wrap_pyfunction!(stability, m)?)?;
     m.add_function(wrap_pyfunction!(defaults, m)?)?;
     m.add_function(wrap_pyfunction!(stability_points, m)?)?;

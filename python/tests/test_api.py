@@ -16,6 +16,7 @@ from cli import CLI, ROOT, cli
 
 USER_MODEL = ROOT / "tests" / "data" / "delayed_oscillator.toml"
 BAUTIN = ROOT / "tests" / "data" / "bautin_normal_form.toml"
+BT = ROOT / "tests" / "data" / "bogdanov_takens.toml"
 
 
 def test_models_equal_the_cli():
@@ -52,6 +53,10 @@ CASES = [
      ["analyze", "branch", "delayed_pd", "--param", "tau", "--range", "0.01", "1", "--hopf", "2"]),
     (lambda: maglev.hopf_curve("beam_mode", ("kp", "kd"), range=(1300, 2500), set={"kd": 100}),
      ["analyze", "hopf-curve", "beam_mode", "--params", "kp", "kd", "--range", "1300", "2500", "--set", "kd=100"]),
+    (lambda: maglev.equilibria(str(BT), "b1", range=(-0.5, 0.5)),
+     ["analyze", "equilibria", BT, "--param", "b1", "--range", "-0.5", "0.5"]),
+    (lambda: maglev.equilibria("delayed_pd", "kd", range=(10, 1000)),
+     ["analyze", "equilibria", "delayed_pd", "--param", "kd", "--range", "10", "1000"]),
 ]
 
 

@@ -49,6 +49,13 @@ def test_a_branch_plot_has_units_styles_and_special_points(branch):
     ax = curve.plot()
     assert (ax.get_xlabel(), ax.get_ylabel()) == ("kp [V/m]", "kd [V s/m]")
     assert "bautin" in {t.get_text() for t in ax.texts}
+    eq = maglev.equilibria("beam_mode", "kp")
+    ax = eq.plot()
+    assert (ax.get_xlabel(), ax.get_ylabel()) == ("kp [V/m]", "z [m]")
+    assert {"hopf", "branch-point"} <= {t.get_text() for t in ax.texts}
+    df = eq.to_frame()
+    assert df.columns[0] == "kp" and "state.z" in df.columns and df.attrs["units"]["state.z"] == "m"
+    assert len(df) == len(eq.points) and df.unstable.iloc[0] == 1 and df.rightmost_re.iloc[0] > 0
     with pytest.raises(ValueError, match="nothing to plot"):
         maglev.stability("beam_mode").plot()
 

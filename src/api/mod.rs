@@ -25,6 +25,7 @@
 
 pub mod branch;
 pub mod critical;
+pub mod equilibria;
 pub mod floquet;
 pub mod hopf;
 pub mod hopf_curve;
@@ -41,6 +42,7 @@ use serde::Serialize;
 
 use crate::analysis::branch::BranchError;
 use crate::analysis::critical::CriticalError;
+use crate::analysis::equilibria::EquilibriaError;
 use crate::analysis::floquet::FloquetError;
 use crate::analysis::harmonic::IhbError;
 use crate::analysis::hopf::{HopfError, HopfPoint, Tracker};
@@ -81,6 +83,8 @@ pub enum AnalysisError {
     Branch(#[from] BranchError),
     #[error(transparent)]
     HopfCurve(#[from] HopfCurveError),
+    #[error(transparent)]
+    Equilibria(#[from] EquilibriaError),
 }
 
 impl AnalysisError {

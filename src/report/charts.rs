@@ -307,6 +307,21 @@ pub fn branches_svg_marked(
     lines_svg(path, title, xlabel, ylabel, series, Some("thick: stable, thin: unstable (Floquet)"), marks)
 }
 
+/// A branch of equilibria (a state against the parameter) with its special
+/// points marked: thick where the equilibrium is stable by its
+/// characteristic roots.
+pub fn equilibria_svg(
+    path: &Path,
+    title: &str,
+    xlabel: &str,
+    ylabel: &str,
+    series: &[(String, Branch)],
+    marks: &[Mark],
+) -> Result<(), ChartError> {
+    let key = "thick: stable, thin: unstable (characteristic roots)";
+    lines_svg(path, title, xlabel, ylabel, series, Some(key), marks)
+}
+
 fn lines_svg(
     path: &Path,
     title: &str,

@@ -629,3 +629,65 @@ fn stability_of_a_model_too_large_says_its_size() {
         assert!(err.contains("chain has 1001 states") && err.contains("beyond the 1000 states"), "{args:?}: {err}");
     }
 }
+
+/// `maglev analyze equilibria`: the documented keys, the states by name,
+/// the special points of the Bogdanov-Takens normal form as the library
+/// finds them (tests/analysis/equilibria.rs checks the values), the CSV's
+/// rows, and errors for bad input.
+#[test]
+fn equilibria_json_csv_and_errors() {
+    let file = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/bogdanov_takens.toml");
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("eq.csv");
+    let (ok, out, err) = maglev(&[
+        "analyze",
+        "equilibria",
+        file,
+        "--param",
+        "b1",
+        "--range",
+        "-0.5",
+        "0.5",
+        "--json",
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    for k in ["model", "variant", "param", "range", "points", "special", "ends"] {
+        assert!(v.get(k).is_some(), "missing {k}");
+    }
+    let pts = v["points"].as_array().unwrap();
+    for k in ["param", "state", "unstable", "stable", "rightmost"] {
+        assert!(pts[0].get(k).is_some(), "points[0] misses {k}");
+    }
+    assert!(pts[0]["state"].get("x").is_some() && pts[0]["state"].get("y").is_some());
+    let kinds: Vec<&str> = v["special"].as_array().unwrap().iter().map(|s| s["kind"].as_str().unwrap()).collect();
+    assert_eq!(kinds, ["hopf", "fold"]);
+    let hopf = &v["special"][0];
+    assert!((hopf["omega"].as_f64().unwrap() - 1.0).abs() < 1e-9 && hopf["l1"].as_f64().unwrap() < 0.0);
+    assert!(v["special"][1]["omega"].is_null());
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let rows: Vec<&str> = text.lines().collect();
+    assert_eq!(rows[0], "b1,x,y,unstable,stable,rightmost_re,rightmost_im");
+    assert_eq!(rows.len(), pts.len() + 1);
+    // the table names each special point with its state
+    let (ok, out, err) = maglev(&["analyze", "equilibria", file, "--param", "b1", "--range", "-0.5", "0.5"]);
+    assert!(ok, "{err}");
+    assert!(out.contains("fold at b1 = 0.25 (x = 0.5, y = 0)"), "{out}");
+    for (args, says) in [
+        (vec!["analyze", "equilibria", file, "--param", "b3"], "b3"),
+        (
+            vec!["analyze", "equilibria", file, "--param", "b1", "--range", "0.1", "0.5"],
+            "must hold the value b1 = -0.05",
+        ),
+        (vec!["analyze", "equilibria", file, "--param", "b1", "--range", "0.5", "-0.5"], "LO < HI"),
+        (
+            vec!["analyze", "equilibria", file, "--param", "b1", "--state", "z", "--svg", "-"],
+            "--state = z is not a state",
+        ),
+    ] {
+        let (ok, _, err) = maglev(&args);
+        assert!(!ok && err.contains(says), "{args:?}: {err}");
+    }
+}

@@ -2,6 +2,7 @@
 
 pub mod branch;
 pub mod critical;
+pub mod equilibria;
 pub mod floquet;
 pub mod hopf;
 pub mod hopf_curve;
@@ -25,6 +26,9 @@ pub enum Command {
     CriticalDelay(critical::Args),
     /// Hopf points of the equilibrium in one parameter, with the normal form of the cycle.
     Hopf(hopf::Args),
+    /// The branch of equilibria in one parameter through folds: each equilibrium's unstable
+    /// roots and rightmost root, its folds, Hopf points (frequency, l1) and branch points.
+    Equilibria(equilibria::Args),
     /// The branch of periodic orbits from a Hopf point, continued in its parameter: period,
     /// amplitudes, Floquet multipliers, stability, folds, period doublings, tori, where the
     /// orbit leaves the model's domain and why the branch ends.
@@ -42,6 +46,7 @@ impl Command {
             Command::Floquet(a) => a.run(),
             Command::CriticalDelay(a) => a.run(),
             Command::Hopf(a) => a.run(),
+            Command::Equilibria(a) => a.run(),
             Command::Branch(a) => a.run(),
             Command::HopfCurve(a) => a.run(),
         }
