@@ -27,7 +27,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::analysis::continuation::{self, Curve, Evaluation, Flow, Options as StepOptions};
-use crate::analysis::hopf::{HopfPoint, Tracker};
+use crate::analysis::hopf::{quintic_coefficient, HopfPoint, Tracker};
 use crate::analysis::spectrum::{Linearization, SpectrumOptions};
 use crate::dynamics::model::{Model, C64};
 use crate::dynamics::params::with;
@@ -80,6 +80,13 @@ pub struct Bautin {
     pub p1: f64,
     pub p2: f64,
     pub omega: f64,
+    /// Second Lyapunov coefficient `Re c2 / omega` (normalisation `|q| = 1`),
+    /// None where it cannot be computed. The cycles fold (two of them, the
+    /// bistable region between the fold-of-cycles curve and the Hopf curve)
+    /// on the side where `l1 l2 < 0`: for `l2 < 0` the subcritical side (a
+    /// stable large cycle around the unstable small one), for `l2 > 0` the
+    /// supercritical side (an unstable cycle around the small stable one).
+    pub l2: Option<f64>,
 }
 
 /// A Hopf curve, ordered along P1's direction at the start.
@@ -175,15 +182,28 @@ fn others_unstable(model: &dyn Model, p: &[f64], omega: f64) -> usize {
 /// `l1` at the point `y = (omega, P1, P2)` of the curve (None where the
 /// normal form fails).
 fn l1_on_curve(model: &dyn Model, char_eq: &Characteristic, y: &DVector<f64>) -> Option<f64> {
-    let tracker = Tracker {
+    tracker_at(model, char_eq, y).normal_form(y[1], y[0]).ok().map(|h| h.l1)
+}
+
+/// The one-parameter view (in P1) at the point `y` of the curve.
+fn tracker_at<'m>(model: &'m dyn Model, char_eq: &Characteristic, y: &DVector<f64>) -> Tracker<'m> {
+    Tracker {
         model,
         base: char_eq.params(y),
         index: char_eq.i1,
         opts: SpectrumOptions::default(),
         tracking: true,
         raised: Default::default(),
-    };
-    tracker.normal_form(y[1], y[0]).ok().map(|h| h.l1)
+    }
+}
+
+/// `l2` at the point `y = (omega, P1, P2)` of the curve ([`quintic_coefficient`]).
+fn l2_on_curve(model: &dyn Model, char_eq: &Characteristic, y: &DVector<f64>) -> Option<f64> {
+    let h = tracker_at(model, char_eq, y).normal_form(y[1], y[0]).ok()?;
+    let lin = Linearization::at(model, &h.params, &h.equilibrium).ok()?;
+    let (q, p) = (DVector::from_vec(h.q.clone()), DVector::from_vec(h.p.clone()));
+    let (_, c2) = quintic_coefficient(model, &h.params, &h.equilibrium, &lin, h.omega, &q, &p)?;
+    Some(c2.re / h.omega).filter(|v| v.is_finite())
 }
 
 /// The Bautin point between the curve's points `ab` where `l1` has the
@@ -262,8 +282,27 @@ pub fn from_hopf(model: &dyn Model, hopf: &HopfPoint, p2: usize, opts: &Options)
     let copts =
         StepOptions { step: opts.step, max_step: opts.max_step, max_points: opts.max_points, ..Default::default() };
     let mut halves: Vec<(Vec<DVector<f64>>, String)> = Vec::new();
+    // the curve's direction at the start: the null vector of the 2 x 3
+    // Jacobian (the cross product of its rows), oriented along P1, or along P2
+    // where the curve does not move in P1 (P1 fixed along it: a Hopf point
+    // that P2 does not move)
+    let along = char_eq
+        .evaluate(&start)
+        .map(|e| {
+            let (a, b) = (e.jacobian.row(0).transpose(), e.jacobian.row(1).transpose());
+            let t = a.cross(&b);
+            let ts = t.component_div(&DVector::from_row_slice(&char_eq.scales));
+            let k = if ts[1].abs() >= 1e-3 * ts.norm() { 1 } else { 2 };
+            if ts[k] < 0.0 {
+                -t
+            } else {
+                t
+            }
+        })
+        .filter(|t| t.iter().all(|v| v.is_finite()) && t.norm() > 0.0)
+        .unwrap_or_else(|| DVector::from_vec(vec![0.0, 1.0, 0.0]));
     for dir in [-1.0, 1.0] {
-        let towards = DVector::from_vec(vec![0.0, dir, 0.0]);
+        let towards = &along * dir;
         let mut why = String::new();
         let (pts, failed) = continuation::follow_partial(&char_eq, start.clone(), &towards, copts, |y| {
             if y[1] < lo || y[1] > hi {
@@ -333,7 +372,7 @@ pub fn from_hopf(model: &dyn Model, hopf: &HopfPoint, p2: usize, opts: &Options)
                     let s = la / (la - lb);
                     &ys[k] + (&ys[k + 1] - &ys[k]) * s
                 });
-                Bautin { p1: y[1], p2: y[2], omega: y[0] }
+                Bautin { p1: y[1], p2: y[2], omega: y[0], l2: l2_on_curve(model, &char_eq, &y) }
             })
         })
         .collect();

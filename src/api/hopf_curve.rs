@@ -50,6 +50,8 @@ pub struct HopfCurveSpecial {
     #[serde(flatten)]
     pub params: BTreeMap<String, f64>,
     pub omega: f64,
+    /// Second Lyapunov coefficient at a Bautin point (null where it cannot be computed).
+    pub l2: Option<f64>,
 }
 
 /// A Hopf curve in two parameters.
@@ -107,7 +109,12 @@ impl HopfCurveRequest {
             special: c
                 .bautin
                 .iter()
-                .map(|b| HopfCurveSpecial { kind: CurveSpecialKind::Bautin, params: named(b.p1, b.p2), omega: b.omega })
+                .map(|b| HopfCurveSpecial {
+                    kind: CurveSpecialKind::Bautin,
+                    params: named(b.p1, b.p2),
+                    omega: b.omega,
+                    l2: b.l2,
+                })
                 .collect(),
             ends: c.ends,
         })

@@ -187,3 +187,66 @@ fn bautin_point_of_delayed_pd_separates_the_two_directions() {
     assert!(below * above < 0.0, "l1 {below} and {above}");
     assert!((below + above).abs() < 1e-2 * (below - above).abs(), "l1 {below} and {above}");
 }
+
+/// `l2` at a Bautin point against closed forms, for the three ways a normal
+/// form can be reached:
+/// - tests/data/bautin_two_parameters.toml, already in normal form:
+///   l2 = Re c2 / omega = -4 / omega (|q| = 1);
+/// - tests/data/bautin_transformed.toml, the same after the change
+///   x = u + 0.7 u v, y = v - 0.4 u^2, where every derivative of orders 2 to 5
+///   enters (a wrong term of the generated sum would be off by O(1));
+/// - tests/data/rotating_waves.toml, a delay equation whose orbits are
+///   rotating waves z = r e^{i Omega t}: mu(r^2) and Omega(r^2) come from
+///   i Omega = mu + i + kappa e^{-i Omega tau} + alpha r^2 + beta r^4, and
+///   Re lambda'(mu - mu_c) = -(Re c1 r^2 / 2 + Re c2 r^4 / 4) along the branch
+///   gives the Bautin point a_B and l2 by expanding to r^4 (the delay's
+///   Delta' and Delta'' terms and Im c1 != 0 all enter).
+///
+/// D^4 and D^5 are differences of the generated D^3: to 1e-9 relative here.
+#[test]
+fn second_lyapunov_coefficient_at_bautin_points_equals_closed_forms() {
+    let load = |f: &str| {
+        let path = format!("{}/tests/data/{f}", env!("CARGO_MANIFEST_DIR"));
+        maglev::dynamics::runtime::load(std::path::Path::new(&path)).unwrap().remove(0)
+    };
+    let ln2 = std::f64::consts::LN_2;
+    for file in ["bautin_two_parameters.toml", "bautin_transformed.toml"] {
+        let m = load(file);
+        let info = m.info();
+        let h = Tracker::new(m, &info.default_params(), "b1").unwrap().crossings(-1.0, 1.0, 40).unwrap().remove(0);
+        let c = from_hopf(m, &h, info.param("b2").unwrap(), &Options::new((-1.0, 1.0))).unwrap();
+        let b = &c.bautin[0];
+        let omega = 1.0 + ln2 * ln2 / 4.0;
+        let l2 = b.l2.unwrap();
+        eprintln!("{file}: b2 = {:.16}, l2 = {l2:.15} (closed form {:.15})", b.p2, -4.0 / omega);
+        assert!((b.p2 - ln2).abs() < 1e-12);
+        assert!((l2 + 4.0 / omega).abs() < 1e-9 * 4.0 / omega, "{file}: l2 = {l2}");
+    }
+    // the rotating waves, in closed form
+    let (kappa, tau, ai, br, bi) = (-0.5f64, 1.0f64, 0.5, -1.0, 0.3);
+    let mut w0 = 1.0f64;
+    for _ in 0..200 {
+        w0 = 1.0 - kappa * (w0 * tau).sin();
+    }
+    let (s, co) = ((w0 * tau).sin(), (w0 * tau).cos());
+    let lambda1 = maglev::dynamics::model::C64::new(1.0, 0.0)
+        / (maglev::dynamics::model::C64::new(1.0, 0.0)
+            + maglev::dynamics::model::C64::new(0.0, -w0 * tau).exp() * (kappa * tau));
+    let d = 1.0 + kappa * tau * co;
+    let w1 = ai / d;
+    let w2 = (bi + kappa * tau * tau / 2.0 * s * w1 * w1) / d;
+    let a_b = kappa * tau * s * w1;
+    let m2 = kappa * tau * s * w2 + kappa * tau * tau / 2.0 * co * w1 * w1 - br;
+    let l2_closed = -4.0 * lambda1.re * m2 / w0;
+    let m = load("rotating_waves.toml");
+    let info = m.info();
+    let h = Tracker::new(m, &info.default_params(), "mu").unwrap().crossings(-1.0, 1.0, 40).unwrap().remove(0);
+    assert!((h.critical + kappa * co).abs() < 1e-12 && (h.omega - w0).abs() < 1e-12);
+    let c = from_hopf(m, &h, info.param("a").unwrap(), &Options::new((-1.0, 1.0))).unwrap();
+    assert_eq!(c.bautin.len(), 1, "{:?}", c.bautin);
+    let b = &c.bautin[0];
+    let l2 = b.l2.unwrap();
+    eprintln!("rotating waves: a = {:.16} ({a_b:.16}), l2 = {l2:.15} ({l2_closed:.15})", b.p2);
+    assert!((b.p2 - a_b).abs() < 1e-12, "a_B = {}", b.p2);
+    assert!((l2 - l2_closed).abs() < 1e-9 * l2_closed.abs(), "l2 = {l2}");
+}

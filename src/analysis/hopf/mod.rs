@@ -28,10 +28,12 @@
 //! the scan; [`normal_form`]: `c1` of the Poincare normal form.
 
 pub mod normal_form;
+pub mod quintic;
 mod roots;
 pub(crate) use roots::count_budget;
 
 pub use normal_form::{cubic_coefficient, stacked};
+pub use quintic::quintic_coefficient;
 
 use roots::{complete, partner, track, COARSE_NODES};
 

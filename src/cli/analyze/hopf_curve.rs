@@ -91,8 +91,9 @@ fn table(s: &HopfCurveSummary, unit: &dyn Fn(&str) -> &'static str) {
     }
     sayln!("  others: characteristic roots with positive real part besides +-i omega (0: a stability boundary)");
     for b in &s.special {
+        let l2 = b.l2.map_or(String::new(), |v| format!(", l2 {v:.6e}"));
         sayln!(
-            "  {} point at {p1} = {}, {p2} = {} (omega {:.6} rad/s)",
+            "  {} point at {p1} = {}, {p2} = {} (omega {:.6} rad/s{l2})",
             b.kind,
             shown(b.params[p1]),
             shown(b.params[p2]),
