@@ -339,9 +339,32 @@ pub fn follow(model: &dyn Model, p: &[f64], index: usize, opts: &Options) -> Res
     }
     let copts = StepOptions { step: opts.step.min(max_step), max_step, max_points, ..Default::default() };
     let mut halves: Vec<(Vec<DVector<f64>>, String)> = Vec::new();
+    // the branch's direction at the start: the tangent closed by the
+    // parameter's direction, or, where the start is a fold or a branch point
+    // (that system singular), by a fixed generic vector, oriented towards
+    // increasing P (or the first state that moves)
+    let along = {
+        let e = curve.evaluate(&start).ok_or_else(|| EquilibriaError::Start("the Jacobian is not finite".into()))?;
+        let mut e_p = DVector::<f64>::zeros(n + 1);
+        e_p[n] = 1.0;
+        let generic = DVector::from_fn(n + 1, |i, _| 1.0 + (i as f64 * 0.618_034).fract());
+        let t = continuation::tangent(&e.jacobian, &e_p, &curve.scales)
+            .or_else(|_| continuation::tangent(&e.jacobian, &generic.component_mul(&curve.scales), &curve.scales))
+            .map_err(|_| {
+                EquilibriaError::Start(format!(
+                    "df/d(x, {name}) has rank less than the states' number there: a branch point (two \
+                     branches of equilibria cross at it, or a whole set of them); start beside it"
+                ))
+            })?;
+        let k = if t[n].abs() >= 1e-9 * t.amax() { n } else { t.iamax() };
+        if t[k] < 0.0 {
+            -t
+        } else {
+            t
+        }
+    };
     for dir in [-1.0, 1.0] {
-        let mut towards = DVector::<f64>::zeros(n + 1);
-        towards[n] = dir;
+        let towards = &along * dir;
         let mut why = String::new();
         let (pts, failed) = continuation::follow_partial(&curve, start.clone(), &towards, copts, |y| {
             if y[n] < lo || y[n] > hi {

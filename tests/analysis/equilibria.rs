@@ -62,6 +62,13 @@ fn fold_and_hopf_of_the_bogdanov_takens_normal_form() {
     assert!((hopf[0].omega.unwrap() - 1.0).abs() < 1e-12);
     assert!((hopf[0].l1.unwrap() + 0.25).abs() < 1e-9, "l1 = {:?}", hopf[0].l1);
     assert!(!b.special.iter().any(|s| s.kind == Kind::BranchPoint), "{:?}", b.special);
+    // started at the fold itself, the branch goes both ways from it and
+    // reaches both ends (x = (1 -+ sqrt 3) / 2 at b1 = -1/2)
+    let at = maglev::dynamics::params::with(&p, 0, 0.25);
+    let b = follow(m, &at, 0, &Options::new((-0.5, 0.5))).unwrap();
+    let (first, last) = (b.points.first().unwrap(), b.points.last().unwrap());
+    assert!(first.param < -0.49 && last.param < -0.49, "{} {}", first.param, last.param);
+    assert!((first.x[0] - last.x[0]).abs() > 1.5, "{} {}", first.x[0], last.x[0]);
 }
 
 /// x' = mu x - x^2, y' = -y (tests/data/transcritical.toml): the branch
@@ -78,6 +85,10 @@ fn branch_point_of_a_transcritical_crossing() {
     assert_eq!(b.special.len(), 1, "{:?}", b.special);
     assert_eq!(b.special[0].kind, Kind::BranchPoint);
     assert!(b.special[0].param.abs() < 1e-9, "{}", b.special[0].param);
+    // started at the branch point itself: refused, with what it is
+    let at = maglev::dynamics::params::with(&p, 0, 0.0);
+    let e = follow(m, &at, 0, &Options::new((-1.0, 1.0))).unwrap_err().to_string();
+    assert!(e.contains("a branch point"), "{e}");
     for q in &b.points {
         assert!(q.x[0].abs() < 1e-12, "mu = {}: x = {}", q.param, q.x[0]);
         if q.param.abs() > 1e-9 {

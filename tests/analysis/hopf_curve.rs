@@ -242,6 +242,10 @@ fn second_lyapunov_coefficient_at_bautin_points_equals_closed_forms() {
     let info = m.info();
     let h = Tracker::new(m, &info.default_params(), "mu").unwrap().crossings(-1.0, 1.0, 40).unwrap().remove(0);
     assert!((h.critical + kappa * co).abs() < 1e-12 && (h.omega - w0).abs() < 1e-12);
+    // at a = 0.2 the r^2 coefficient of mu(r^2) gives l1 = -2 Re lambda' m1 / omega
+    let m1 = kappa * tau * s * w1 - 0.2;
+    let l1_closed = -2.0 * lambda1.re * m1 / w0;
+    assert!((h.l1 - l1_closed).abs() < 1e-12 * l1_closed.abs(), "l1 = {} against {l1_closed}", h.l1);
     let c = from_hopf(m, &h, info.param("a").unwrap(), &Options::new((-1.0, 1.0))).unwrap();
     assert_eq!(c.bautin.len(), 1, "{:?}", c.bautin);
     let b = &c.bautin[0];
