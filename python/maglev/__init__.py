@@ -392,12 +392,16 @@ def critical_delay(model, delay, range=None, set=None, forcing=None, samples=Non
     return _objects(_native.critical_delay(m._native, _pairs(set), req))
 
 
-def branch(model, param, range=None, set=None, ignore_constraints=None, nodes=None, variant=None, hopf=None):
+def branch(model, param, range=None, set=None, ignore_constraints=None, nodes=None, variant=None, hopf=None,
+           from_=None):
     """The branch of periodic orbits from a Hopf point in ``param``
     (``maglev analyze branch``): the one nearest the value, or with
-    ``hopf=N`` the N-th of the range (1: the lowest)."""
+    ``hopf=N`` the N-th of the range (1: the lowest); with
+    ``from_="period-doubling"`` the branch of twice the period switched onto
+    at the first period doubling of that branch (``--from``)."""
     m = _model(model, variant)
-    req = _request(param=param, range=range, hopf=hopf, ignore_constraints=ignore_constraints, nodes=nodes)
+    req = _request(param=param, range=range, hopf=hopf, ignore_constraints=ignore_constraints, nodes=nodes,
+                   **{"from": from_})
     return _objects(_native.branch(m._native, _pairs(set), req))
 
 

@@ -17,6 +17,7 @@ from cli import CLI, ROOT, cli
 USER_MODEL = ROOT / "tests" / "data" / "delayed_oscillator.toml"
 BAUTIN = ROOT / "tests" / "data" / "bautin_normal_form.toml"
 BT = ROOT / "tests" / "data" / "bogdanov_takens.toml"
+ROSSLER = ROOT / "tests" / "data" / "rossler.toml"
 
 
 def test_models_equal_the_cli():
@@ -53,6 +54,9 @@ CASES = [
      ["analyze", "branch", "delayed_pd", "--param", "tau", "--range", "0.01", "1", "--hopf", "2"]),
     (lambda: maglev.hopf_curve("beam_mode", ("kp", "kd"), range=(1300, 2500), set={"kd": 100}),
      ["analyze", "hopf-curve", "beam_mode", "--params", "kp", "kd", "--range", "1300", "2500", "--set", "kd=100"]),
+    (lambda: maglev.branch(str(ROSSLER), "a", range=(-0.05, 0.135), set={"c": 5.7, "a": 0.1}, from_="period-doubling"),
+     ["analyze", "branch", ROSSLER, "--param", "a", "--range", "-0.05", "0.135", "--set", "c=5.7", "--set", "a=0.1",
+      "--from", "period-doubling"]),
     (lambda: maglev.equilibria(str(BT), "b1", range=(-0.5, 0.5)),
      ["analyze", "equilibria", BT, "--param", "b1", "--range", "-0.5", "0.5"]),
     (lambda: maglev.equilibria("delayed_pd", "kd", range=(10, 1000)),

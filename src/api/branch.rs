@@ -29,11 +29,31 @@ pub struct BranchRequest {
     /// Chebyshev nodes of the Floquet collocation (delay models), from 2 to
     /// `2000 / states - 1`.
     pub nodes: usize,
+    /// Where the branch is born: at the Hopf point (the default), or at the
+    /// first period doubling of the branch from it (`period-doubling`).
+    #[serde(rename = "from")]
+    pub origin: Origin,
+}
+
+/// Where a branch is born.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Origin {
+    #[default]
+    Hopf,
+    PeriodDoubling,
 }
 
 impl Default for BranchRequest {
     fn default() -> Self {
-        BranchRequest { param: String::new(), range: None, hopf: None, ignore_constraints: false, nodes: 24 }
+        BranchRequest {
+            param: String::new(),
+            range: None,
+            hopf: None,
+            ignore_constraints: false,
+            nodes: 24,
+            origin: Origin::Hopf,
+        }
     }
 }
 
@@ -135,6 +155,9 @@ pub struct BranchSummary {
     pub param: String,
     pub range: [f64; 2],
     pub hopf: BranchStart,
+    /// For a branch switched onto at a period doubling: that point.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub switched: Option<BranchSpecial>,
     pub points: Vec<BranchOrbit>,
     pub special: Vec<BranchSpecial>,
     pub end: BranchEnd,
@@ -170,7 +193,20 @@ impl BranchRequest {
         let mut opts = branch::Options::new((lo, hi));
         opts.ignore_constraints = self.ignore_constraints;
         opts.nodes = self.nodes;
-        let b = branch::from_hopf(model, &h, &opts, progress)?;
+        let b = match self.origin {
+            Origin::Hopf => branch::from_hopf(model, &h, &opts, progress)?,
+            Origin::PeriodDoubling => {
+                let primary = branch::from_hopf(model, &h, &opts, |_| {})?;
+                branch::period_doubled(model, &primary, &opts, progress)?
+            }
+        };
+        let special_of = |s: &branch::SpecialPoint| BranchSpecial {
+            kind: s.kind,
+            param: s.param,
+            period: s.period,
+            multiplier: s.multiplier.map(pair),
+            detail: s.detail.clone(),
+        };
         let points = b
             .points
             .iter()
@@ -189,17 +225,7 @@ impl BranchRequest {
                 margin: o.margin.map(|m| m.0),
             })
             .collect();
-        let special = b
-            .special
-            .iter()
-            .map(|s| BranchSpecial {
-                kind: s.kind,
-                param: s.param,
-                period: s.period,
-                multiplier: s.multiplier.map(pair),
-                detail: s.detail.clone(),
-            })
-            .collect();
+        let special = b.special.iter().map(special_of).collect();
         let summary = BranchSummary {
             model: info.name.to_string(),
             variant: info.variant.to_string(),
@@ -212,6 +238,7 @@ impl BranchRequest {
                 l1: h.l1,
                 direction: h.direction,
             },
+            switched: b.switched.as_ref().map(special_of),
             points,
             special,
             end: BranchEnd {

@@ -363,3 +363,83 @@ fn a_branch_towards_a_homoclinic_orbit_ends_there() {
     assert!(inside.is_finite() && inside > 0.1, "b1 = {}: {inside}", end + 2e-4);
     assert!(settle(end - 2e-4).is_infinite(), "b1 = {}: no escape", end - 2e-4);
 }
+
+/// Times at which `y` (state 1) crosses zero upwards, linearly interpolated
+/// between samples `dt` apart, over `span` seconds after `settle`.
+fn upward_crossings(mut sim: Simulator, settle: f64, span: f64, dt: f64) -> Vec<f64> {
+    sim.advance(settle).unwrap();
+    let t0 = sim.time();
+    let mut prev = sim.state()[1];
+    let mut out = Vec::new();
+    let steps = (span / dt) as usize;
+    for k in 1..=steps {
+        let t = t0 + k as f64 * dt;
+        sim.advance(t).unwrap();
+        let y = sim.state()[1];
+        if prev < 0.0 && y >= 0.0 {
+            out.push(t - dt * y / (y - prev));
+        }
+        prev = y;
+    }
+    out
+}
+
+/// Roessler's system (tests/data/rossler.toml, b = 0.2, c = 5.7) in a: the
+/// cycle born at the Hopf point period-doubles at a = 0.1096; switched there,
+/// the new branch starts at that point with twice its period (and itself
+/// period-doubles near a = 0.143), and at a = 0.13 its orbit is stable while
+/// the primary one is not (a multiplier beyond -1): a simulation from the
+/// unstable primary orbit settles on the
+/// switched branch's orbit, whose period (the time between every second
+/// upward crossing of y = 0) equals the branch's to 1e-7.
+#[test]
+fn period_doubled_branch_equals_a_settled_simulation() {
+    use maglev::analysis::branch::period_doubled;
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/rossler.toml");
+    let m = maglev::dynamics::runtime::load(std::path::Path::new(path)).unwrap().remove(0);
+    let p = params(m, &[("c", 5.7), ("a", 0.1)]);
+    let h = hopf(m, &p, "a", -0.05, 0.25);
+    let opts = Options::new((-0.05, 0.135));
+    let b = from_hopf(m, &h, &opts, |_| {}).unwrap();
+    let pd = b.special.iter().find(|s| s.kind == SpecialKind::PeriodDoubling).expect("a period doubling").clone();
+    let t = std::time::Instant::now();
+    let d = period_doubled(m, &b, &opts, |_| {}).unwrap();
+    eprintln!(
+        "period doubling at a = {:.12} (T = {:.9}); switched branch: {} orbits in {:?}, {:?}, special {:?}",
+        pd.param,
+        pd.period,
+        d.points.len(),
+        t.elapsed(),
+        d.end,
+        d.special.iter().map(|s| (s.kind, s.param)).collect::<Vec<_>>()
+    );
+    assert_eq!(d.switched.as_ref().map(|s| s.param), Some(pd.param));
+    let first = &d.points[0];
+    assert!((first.param - pd.param).abs() < 1e-4, "starts at {}", first.param);
+    assert!((first.response.period() - 2.0 * pd.period).abs() < 1e-3 * pd.period, "{}", first.response.period());
+    // at a = 0.13: the doubled orbit stable, the primary one not
+    let o2 = d.at(m, 0.13, 24).expect("the switched branch passes a = 0.13");
+    let o1 = b.at(m, 0.13, 24).expect("the primary branch passes a = 0.13");
+    eprintln!(
+        "a = 0.13: primary T = {:.9}, |mu| {:.4}; doubled T = {:.9}, |mu| {:.4}",
+        o1.response.period(),
+        o1.largest,
+        o2.response.period(),
+        o2.largest
+    );
+    assert!(o2.stable && !o1.stable && o1.multipliers[0].re < -1.0);
+    assert!((o2.response.period() / o1.response.period() - 2.0).abs() < 0.05);
+    // a simulation from the primary orbit, disturbed, settles on the doubled one
+    let q = with(&p, m.info().param("a").unwrap(), 0.13);
+    let mut x0 = o1.response.at(0.0);
+    x0[0] += 1e-3;
+    let sim = Simulator::new(m, &q, &x0, 0.0, tight()).unwrap();
+    let ups = upward_crossings(sim, 3000.0, 40.0 * o2.response.period(), o2.response.period() / 4000.0);
+    let k = ups.len() - 1 - (ups.len() - 1) % 2;
+    let period = (ups[k] - ups[0]) / (k / 2) as f64;
+    // a period-2 orbit: its two loops take different times
+    let (loop1, loop2) = (ups[k] - ups[k - 1], ups[k - 1] - ups[k - 2]);
+    eprintln!("simulated period {period:.9} ({} crossings; loops {loop1:.9} + {loop2:.9})", ups.len());
+    assert!((loop1 - loop2).abs() > 1e-3 * period, "{loop1} {loop2}");
+    assert!((period - o2.response.period()).abs() < 1e-7 * period, "{period} against {}", o2.response.period());
+}

@@ -691,3 +691,45 @@ fn equilibria_json_csv_and_errors() {
         assert!(!ok && err.contains(says), "{args:?}: {err}");
     }
 }
+
+/// `maglev analyze branch --from period-doubling`: the switched point in the
+/// JSON and the table, and refusals for a branch without one and a bad value.
+#[test]
+fn branch_switched_at_a_period_doubling() {
+    let file = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/rossler.toml");
+    let args = ["analyze", "branch", file, "--param", "a", "--range", "-0.05", "0.135", "--set", "c=5.7"];
+    let mut json = args.to_vec();
+    json.extend(["--from", "period-doubling", "--json"]);
+    let (ok, out, err) = maglev(&json);
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let sw = v["switched"]["param"].as_f64().expect("switched.param");
+    let first = &v["points"][0];
+    assert!((first["param"].as_f64().unwrap() - sw).abs() < 1e-4);
+    assert!((first["period"].as_f64().unwrap() / v["switched"]["period"].as_f64().unwrap() - 2.0).abs() < 1e-3);
+    // the branch from the Hopf point carries no `switched`
+    let (ok, out, err) = maglev(&[&args[..], &["--json"]].concat());
+    assert!(ok, "{err}");
+    assert!(serde_json::from_str::<serde_json::Value>(&out).unwrap().get("switched").is_none());
+    for (args, says) in [
+        (
+            vec![
+                "analyze",
+                "branch",
+                "beam_mode",
+                "--param",
+                "kp",
+                "--range",
+                "1000",
+                "1850",
+                "--from",
+                "period-doubling",
+            ],
+            "no period doubling to switch at",
+        ),
+        (vec!["analyze", "branch", "beam_mode", "--param", "kp", "--from", "torus"], "hopf or period-doubling"),
+    ] {
+        let (ok, _, err) = maglev(&args);
+        assert!(!ok && err.contains(says), "{args:?}: {err}");
+    }
+}

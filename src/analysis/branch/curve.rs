@@ -118,11 +118,13 @@ pub(super) fn pad_to(a: &[DVector<f64>], from: usize, to: usize) -> Vec<DVector<
 }
 
 /// The orbits from `start` to where the branch ends within `(lo, hi)`, and
-/// why it ends; the orbit past an end of the range is moved onto it.
+/// why it ends, the phase fixed by the first harmonic of `state`; the orbit
+/// past an end of the range is moved onto it.
 /// `progress` sees the number of orbits found.
 pub(super) fn follow(
     model: &dyn Model,
     hopf: &HopfPoint,
+    state: usize,
     opts: &Options,
     (lo, hi): (f64, f64),
     start: Start,
@@ -130,7 +132,6 @@ pub(super) fn follow(
 ) -> (Vec<Raw>, Option<End>) {
     let Start { first, mut n, amp0 } = start;
     let (p, index) = (&hopf.params, hopf.param_index);
-    let state = super::start::phase_state(hopf);
     let width = hi - lo;
     let mut raws: Vec<Raw> = vec![first];
     let mut end: Option<End> = None;

@@ -36,6 +36,9 @@
 mod curve;
 pub mod events;
 mod start;
+mod switch;
+
+pub use switch::period_doubled;
 
 pub use events::{SpecialKind, SpecialPoint};
 
@@ -110,6 +113,10 @@ pub enum BranchError {
     Start(IhbError),
     #[error("Floquet multipliers: {0}")]
     Floquet(#[from] FloquetError),
+    #[error("the branch from the Hopf point has no period doubling to switch at (it ends at {param} = {end}: {why})")]
+    NoPeriodDoubling { param: String, end: f64, why: String },
+    #[error("no switch to the period-doubled branch: {0}")]
+    Switch(String),
 }
 
 /// One orbit of the branch.
@@ -244,6 +251,8 @@ pub struct Branch {
     pub points: Vec<OrbitPoint>,
     pub special: Vec<SpecialPoint>,
     pub end: End,
+    /// For a branch switched onto at a period doubling of another, that point.
+    pub switched: Option<SpecialPoint>,
 }
 
 /// The family of orbits being continued: the model, its parameters, the
@@ -287,14 +296,15 @@ pub fn from_hopf(
         return Err(BranchError::Outside { param: hopf.param.clone(), value: hopf.critical, lo, hi });
     }
     let start = start::first_orbit(model, hopf, opts, hi - lo)?;
-    let (raws, end) = curve::follow(model, hopf, opts, (lo, hi), start, &mut progress);
-    let (p, state) = (&hopf.params, start::phase_state(hopf));
+    let state = start::phase_state(hopf);
+    let (raws, end) = curve::follow(model, hopf, state, opts, (lo, hi), start, &mut progress);
+    let p = &hopf.params;
     let (mut points, end) = analysed(model, hopf, &raws, opts.nodes, end)?;
     let mut end = end.unwrap_or(End::MaxPoints);
     let mut special = events::special_points(model, &mut points, opts.ignore_constraints, &mut end);
     let fam = Family { model, p, index, state };
     events::locate(&fam, &raws, &mut special, opts.nodes, &mut end);
-    Ok(Branch { hopf: hopf.clone(), phase_state: state, points, special, end })
+    Ok(Branch { hopf: hopf.clone(), phase_state: state, points, special, end, switched: None })
 }
 
 /// The multipliers and constraint margins of every orbit (on every core);

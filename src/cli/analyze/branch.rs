@@ -4,7 +4,7 @@ use std::fmt::Write as _;
 use std::io::IsTerminal as _;
 use std::path::Path;
 
-use maglev::api::branch::{BranchRequest, BranchSummary};
+use maglev::api::branch::{BranchRequest, BranchSummary, Origin};
 use maglev::api::AnalysisError;
 use maglev::dynamics::number::shown;
 use maglev::report::charts::{self, Mark};
@@ -33,6 +33,10 @@ pub struct Args {
     /// Chebyshev nodes of the Floquet collocation (delay models).
     #[arg(long, default_value_t = BranchRequest::default().nodes)]
     pub nodes: usize,
+    /// Where the branch is born: `hopf`, or `period-doubling` (the branch of doubled period
+    /// switched onto at the first period doubling of the branch from the Hopf point).
+    #[arg(long = "from", value_name = "hopf|period-doubling", default_value = "hopf", value_parser = origin)]
+    pub origin: Origin,
     /// Print JSON instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -57,6 +61,7 @@ impl Args {
             hopf: self.hopf,
             ignore_constraints: self.ignore_constraints,
             nodes: self.nodes,
+            origin: self.origin,
         };
         let (s, _) = req.run(sc.model, &sc.params, |n| {
             if tty && n % 10 == 0 {
@@ -105,6 +110,12 @@ impl Args {
     }
 }
 
+/// `--from`'s value by its serialised name.
+fn origin(text: &str) -> Result<Origin, String> {
+    serde_json::from_value(serde_json::Value::String(text.into()))
+        .map_err(|_| format!("`{text}` is not a place a branch is born: hopf or period-doubling"))
+}
+
 fn write_csv(path: &str, s: &BranchSummary) -> Result<(), CliError> {
     let states: Vec<&String> = s.points.first().map(|o| o.amplitude.keys().collect()).unwrap_or_default();
     let mut text = format!("{},period,harmonics,accuracy", s.param);
@@ -132,6 +143,14 @@ fn table(s: &BranchSummary, info: &maglev::dynamics::model::ModelInfo, unit: &st
         s.hopf.direction,
         s.hopf.period
     );
+    if let Some(sw) = &s.switched {
+        sayln!(
+            "  switched at the period doubling at {} = {} {unit} (period {:.6} s): orbits of twice its period",
+            s.param,
+            shown(sw.param),
+            sw.period
+        );
+    }
     let mut head = format!("  {:>16} {:>14} {:>3}", format!("{} [{unit}]", s.param), "period [s]", "N");
     for q in info.states {
         let _ = write!(head, " {:>13}", format!("{} [{}]", q.name, q.unit));
