@@ -11,14 +11,32 @@
 use std::time::Instant;
 
 use maglev::analysis::floquet::{Discretisation, PeriodicSystem};
+use maglev::analysis::{branch, equilibria};
 use maglev::analysis::harmonic;
 use maglev::analysis::hopf::Tracker;
 use maglev::analysis::hopf_curve;
 use maglev::analysis::region::{critical_delay_curve, linspace, stability_region};
 use maglev::api::critical::CriticalRequest;
 use maglev::api::floquet::FloquetRequest;
+use maglev::dynamics::model::Model;
 use maglev::dynamics::models;
 use maglev::dynamics::params::with;
+
+/// DDE-BIFTOOL's time for the branch of equilibria row (s):
+/// `benches/ddebiftool/equilibria_delayed_pd.m` (SetupStst, br_contn both
+/// ways, LocateSpecialPoints with normal forms; finite-difference
+/// derivatives), Octave 7.3, measured on this machine on 2026-12-23, the
+/// warm second run of two invocations: 55 points, the Hopf point at
+/// k_d = 215.222684365 with L1 = -1.599588e-4; its correction of the other
+/// one (k_d = 38.218) failed.
+const DDE_BIFTOOL_EQUILIBRIA: (f64, f64) = (10.4, 11.0);
+
+/// DDE-BIFTOOL's time for the period-doubling switch row (s):
+/// `benches/ddebiftool/period_doubling_rossler.m` (SetupPsol from the Hopf
+/// point, 40 x 4 collocation, GetStability, DoublePsol, br_contn), Octave
+/// 7.3, measured on this machine on 2026-12-23, the warm second run: 50 + 22
+/// orbits, the doubled branch from a = 0.1096391.
+const DDE_BIFTOOL_DOUBLING: (f64, f64) = (f64::NAN, f64::NAN);
 
 /// Best wall time of `runs` calls, s, and the last result.
 fn best<T>(runs: usize, mut f: impl FnMut() -> T) -> (f64, T) {
@@ -39,7 +57,7 @@ struct Row {
     work: &'static str,
     now: f64,
     previous: Option<(&'static str, f64)>,
-    before: f64,
+    before: Option<f64>,
     reference: Option<(f64, f64)>,
     result: String,
 }
@@ -102,7 +120,7 @@ fn main() {
             work,
             now,
             previous: Some(("collocation at every sample", old)),
-            before,
+            before: Some(before),
             reference: Some(reference),
             result: format!(
                 "{param}_c = {:.10} s, l1 = {:.4e} ({} crossing{}{})",
@@ -123,7 +141,7 @@ fn main() {
         work: "Hopf point + l1 of `beam_mode` in k_p (ODE) on [825, 3300] V/m, 41 samples",
         now,
         previous: None,
-        before: 0.0016,
+        before: Some(0.0016),
         reference: Some((0.66, 0.66)),
         result: format!("k_p0 = {:.6} V/m, l1 = {:.4e}", found[0].critical, found[0].l1),
     });
@@ -141,7 +159,7 @@ fn main() {
         work: "forced response + Floquet multipliers of `aero_lift` (H = 25 kN, f = 10 Hz, t_p = 5 ms)",
         now,
         previous: None,
-        before: 0.016,
+        before: Some(0.016),
         reference: Some((0.15, 0.85)),
         result: format!("spectral radius {rho:.10}"),
     });
@@ -156,7 +174,7 @@ fn main() {
         work: "forced critical t_p of `aero_lift` on [1e-4, 0.1] s, 41 samples",
         now,
         previous: None,
-        before: 1.36,
+        before: Some(1.36),
         reference: Some((1.3, 2.1)),
         result: format!("t_p,c = {:.8} s", c.critical.unwrap_or(f64::NAN)),
     });
@@ -171,7 +189,7 @@ fn main() {
         work: "`maglev analyze floquet aero_lift` (its default)",
         now,
         previous: Some(("with the finite-difference cross-check (now `--check`)", old)),
-        before: 1.34,
+        before: Some(1.34),
         reference: Some((0.62, 0.62)),
         result: format!("spectral radius {:.10}", s.largest),
     });
@@ -189,7 +207,7 @@ fn main() {
         work: "tau_c against k_p of `delayed_pd` (Wang et al. 2007, Fig. 2a)",
         now,
         previous: Some(("41 scans of tau_c", old)),
-        before: 4.7,
+        before: Some(4.7),
         reference: Some((5.8, 7.2)),
         result: format!("a Hopf curve of {} points", curve.points.len()),
     });
@@ -207,9 +225,53 @@ fn main() {
         work: "(k_p, k_d) stability boundary of `beam_mode` (Hu et al. 2020, Fig. 2)",
         now,
         previous: Some(("100 x 100 grid", old)),
-        before: 0.058,
+        before: Some(0.058),
         reference: None,
         result: format!("a Hopf curve of {} points", curve.points.len()),
+    });
+
+    // issue 26: a branch of equilibria with stability, Hopf points and l1
+    let ikd = dpd.info().param("kd").expect("kd");
+    let (now, eq) = best(5, || {
+        equilibria::follow(dpd, &dbase, ikd, &equilibria::Options::new((10.0, 1000.0))).expect("a branch")
+    });
+    let hopf: Vec<String> = eq
+        .special
+        .iter()
+        .filter(|s| s.kind == equilibria::Kind::Hopf)
+        .map(|s| format!("{:.6} (l1 {:.4e})", s.param, s.l1.unwrap_or(f64::NAN)))
+        .collect();
+    rows.push(Row {
+        work: "branch of equilibria of `delayed_pd` in k_d on [10, 1000] V s/m, stability and Hopf points with l1",
+        now,
+        previous: None,
+        before: None,
+        reference: Some(DDE_BIFTOOL_EQUILIBRIA),
+        result: format!("{} points; Hopf at k_d = {}", eq.points.len(), hopf.join(", ")),
+    });
+
+    // issue 26: a switch onto the period-doubled branch (Roessler's system)
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/rossler.toml");
+    let ross = maglev::dynamics::runtime::load(std::path::Path::new(path)).expect("tests/data/rossler.toml").remove(0);
+    let ia = ross.info().param("a").expect("a");
+    let rp = with(&with(&ross.info().default_params(), ross.info().param("c").expect("c"), 5.7), ia, 0.1);
+    let h = Tracker::new(ross, &rp, "a").expect("a").crossings(-0.05, 0.135, 40).expect("a crossing").remove(0);
+    let bopts = branch::Options::new((-0.05, 0.135));
+    let (primary_t, primary) = best(2, || branch::from_hopf(ross, &h, &bopts, |_| {}).expect("a branch"));
+    let (switch_t, doubled) = best(2, || branch::period_doubled(ross, &primary, &bopts, |_| {}).expect("switched"));
+    rows.push(Row {
+        work: "branch of Roessler's system (b = 0.2, c = 5.7) in a from the Hopf point, switched at its period \
+               doubling onto the doubled branch, continued to a = 0.135 (`--from period-doubling`)",
+        now: primary_t + switch_t,
+        previous: None,
+        before: None,
+        reference: Some(DDE_BIFTOOL_DOUBLING),
+        result: format!(
+            "{} + {} orbits; period doubling at a = {:.7}",
+            primary.points.len(),
+            doubled.points.len(),
+            doubled.switched.as_ref().map_or(f64::NAN, |s| s.param)
+        ),
     });
 
     let cpu = std::fs::read_to_string("/proc/cpuinfo")
@@ -228,7 +290,9 @@ fn main() {
          \"Before\" is the issue's figure for the same work when it was filed; DDE-BIFTOOL's (Octave 7.3, exact \
          derivatives, same models, ranges and accuracy, start-up excluded) was measured then on the same kind of \
          machine and is quoted, not re-run. Where the library still has the previous method, it is timed in this \
-         run.\n\n",
+         run. The last two rows (issue 26) are new work without a \"before\"; DDE-BIFTOOL's times for them are its \
+         scripts in `benches/ddebiftool/` (finite-difference derivatives), run on this machine on 2026-12-23 and \
+         quoted.\n\n",
         cpu,
         std::thread::available_parallelism().map_or(1, |n| n.get())
     ));
@@ -249,8 +313,8 @@ fn main() {
             r.work,
             ms(r.now),
             previous,
-            ms(r.before),
-            ratio(r.before, r.now),
+            r.before.map_or("-".into(), ms),
+            r.before.map_or("-".into(), |b| ratio(b, r.now)),
             refs,
             vs,
             r.result

@@ -130,7 +130,7 @@ pub(super) fn follow(
     start: Start,
     mut progress: impl FnMut(usize),
 ) -> (Vec<Raw>, Option<End>) {
-    let Start { first, mut n, amp0 } = start;
+    let Start { first, mut n, amp0, odd0 } = start;
     let (p, index) = (&hopf.params, hopf.param_index);
     let width = hi - lo;
     let mut raws: Vec<Raw> = vec![first];
@@ -189,6 +189,9 @@ pub(super) fn follow(
                 Flow::Stop
             } else if r.amplitude[state] < 0.1 * amp0 {
                 stop = Some(End::Hopf);
+                Flow::Stop
+            } else if odd0.is_some_and(|o| super::start::odd_part(&r.coefficients[state], n) < 0.1 * o) {
+                stop = Some(End::Rejoined);
                 Flow::Stop
             } else if !opts.ignore_constraints && g.is_some_and(|(g, _)| g <= 0.0) {
                 // outside the domain: this orbit is kept as evidence, the branch ends

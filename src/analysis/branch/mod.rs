@@ -161,6 +161,9 @@ pub enum End {
     Harmonics(usize),
     /// The amplitude returned to zero: another Hopf point.
     Hopf,
+    /// The odd harmonics of a period-doubled branch vanished: it rejoins the
+    /// branch of half its period (at another period doubling).
+    Rejoined,
     /// The continuation could not go on.
     Continuation(String),
     /// The model is not finite on the orbit (a singularity, e.g. a closed gap).
@@ -170,7 +173,7 @@ pub enum End {
 }
 
 impl End {
-    /// A short key (`range`, `constraint`, `period`, `homoclinic`, `harmonics`, `hopf`, `continuation`,
+    /// A short key (`range`, `constraint`, `period`, `homoclinic`, `harmonics`, `hopf`, `rejoined`, `continuation`,
     /// `singular`, `max-points`).
     pub fn key(&self) -> &'static str {
         match self {
@@ -180,6 +183,7 @@ impl End {
             End::Homoclinic(..) => "homoclinic",
             End::Harmonics(_) => "harmonics",
             End::Hopf => "hopf",
+            End::Rejoined => "rejoined",
             End::Continuation(_) => "continuation",
             End::Singular(_) => "singular",
             End::MaxPoints => "max-points",
@@ -198,6 +202,10 @@ impl End {
             ),
             End::Harmonics(n) => format!("the orbit needs more than {n} harmonics"),
             End::Hopf => "the amplitude returned to zero (another Hopf point)".into(),
+            End::Rejoined => {
+                "the odd harmonics vanished: the branch rejoins the one of half its period (another period doubling)"
+                    .into()
+            }
             End::Continuation(m) => format!("the continuation cannot go on: {m}"),
             End::Singular(m) => m.clone(),
             End::MaxPoints => "the largest number of orbits was reached".into(),

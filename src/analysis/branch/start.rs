@@ -27,6 +27,16 @@ pub(super) struct Start {
     /// The amplitude of the phase state it was started with: an orbit far
     /// below it marks the branch's return to a Hopf point.
     pub amp0: f64,
+    /// For a branch switched onto at a period doubling, the size of the odd
+    /// harmonics of the phase state at the start ([`odd_part`]): an orbit
+    /// far below it has rejoined the branch of half its period.
+    pub odd0: Option<f64>,
+}
+
+/// The size of the odd harmonics of one state's coefficients
+/// `[a0, a1..aN, b1..bN]`: zero on an orbit of half the period.
+pub(super) fn odd_part(c: &[f64], n: usize) -> f64 {
+    (1..=n).step_by(2).map(|k| c[k] * c[k] + c[n + k] * c[n + k]).sum::<f64>().sqrt()
 }
 
 /// The first orbit next to `hopf` within a range of width `width`.
@@ -89,5 +99,5 @@ pub(super) fn first_orbit(
         first = solve_first(n, d)?;
     }
     let amp0 = hopf.amplitude[state] * d.sqrt();
-    Ok(Start { first, n, amp0 })
+    Ok(Start { first, n, amp0, odd0: None })
 }

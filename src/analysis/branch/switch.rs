@@ -118,8 +118,9 @@ pub fn period_doubled(
     let (a1, w1, q1) =
         harmonic::solve_free(&bal, &q, guess, omega, &[state * nb + 1, state * nb + n2 + 1], Some(index))
             .map_err(BranchError::Start)?;
+    let odd0 = super::start::odd_part(a1[state].as_slice(), n2);
     let first = Raw { mu: q1[index], a: a1, omega: w1, n: n2, seen: None };
-    let start = Start { first, n: n2, amp0: 0.0 };
+    let start = Start { first, n: n2, amp0: 0.0, odd0: Some(odd0) };
     let (raws, end) = curve::follow(model, hopf, state, opts, (lo, hi), start, progress);
     let (mut points, end) = analysed(model, hopf, &raws, opts.nodes, end)?;
     let mut end = end.unwrap_or(End::MaxPoints);
