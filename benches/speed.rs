@@ -11,11 +11,11 @@
 use std::time::Instant;
 
 use maglev::analysis::floquet::{Discretisation, PeriodicSystem};
-use maglev::analysis::{branch, equilibria};
 use maglev::analysis::harmonic;
 use maglev::analysis::hopf::Tracker;
 use maglev::analysis::hopf_curve;
 use maglev::analysis::region::{critical_delay_curve, linspace, stability_region};
+use maglev::analysis::{branch, equilibria};
 use maglev::api::critical::CriticalRequest;
 use maglev::api::floquet::FloquetRequest;
 use maglev::dynamics::model::Model;
@@ -232,9 +232,8 @@ fn main() {
 
     // issue 26: a branch of equilibria with stability, Hopf points and l1
     let ikd = dpd.info().param("kd").expect("kd");
-    let (now, eq) = best(5, || {
-        equilibria::follow(dpd, &dbase, ikd, &equilibria::Options::new((10.0, 1000.0))).expect("a branch")
-    });
+    let (now, eq) =
+        best(5, || equilibria::follow(dpd, &dbase, ikd, &equilibria::Options::new((10.0, 1000.0))).expect("a branch"));
     let hopf: Vec<String> = eq
         .special
         .iter()

@@ -218,8 +218,11 @@ impl Curve for Steady<'_> {
         Some(Evaluation { residual: r, jacobian: j, tolerance: 1e-12 })
     }
 
-    fn scales(&self, _: &DVector<f64>) -> DVector<f64> {
-        self.scales.clone()
+    /// The start's scales, or a state's size at `y` where it has grown past
+    /// its scale (a state that starts at a zero of it).
+    fn scales(&self, y: &DVector<f64>) -> DVector<f64> {
+        let n = self.n();
+        DVector::from_fn(n + 1, |i, _| if i < n { self.scales[i].max(y[i].abs()) } else { self.scales[i] })
     }
 }
 
@@ -282,17 +285,32 @@ pub fn follow(model: &dyn Model, p: &[f64], index: usize, opts: &Options) -> Res
     // starts at zero and grows along the branch), at least 1e-3 of the largest
     let slope = {
         let h = 1e-7 * p[index].abs().max(hi - lo);
-        let f = |v: f64| -> Option<DVector<f64>> {
+        // f and the size of its terms at the start's states, at P = v
+        let f = |v: f64| -> Option<(DVector<f64>, Vec<f64>)> {
             let q = with(p, index, v);
             let pd = model.pd(&q);
             let xd = model.constant_history(&x0);
-            let mut out = vec![0.0; n];
-            model.rhs(At { t: 0.0, x: &x0, xd: &xd, u: &info.default_inputs(&q), pd: &pd }, &mut out);
-            out.iter().all(|v| v.is_finite()).then(|| DVector::from_vec(out))
+            let (mut out, mut terms) = (vec![0.0; n], vec![0.0; n]);
+            let at = At { t: 0.0, x: &x0, xd: &xd, u: &info.default_inputs(&q), pd: &pd };
+            model.rhs(at, &mut out);
+            model.rhs_scale(at, &mut terms);
+            out.iter().all(|v| v.is_finite()).then(|| (DVector::from_vec(out), terms))
         };
         f(p[index] + h)
             .zip(f(p[index] - h))
-            .and_then(|(u, d)| a0.clone().lu().solve(&((u - d) / (2.0 * h))))
+            .and_then(|((u, tu), (d, td))| {
+                // a difference within rounding of the terms is no change (an
+                // equilibrium that P does not move, computed with cancellation)
+                let diff = DVector::from_fn(n, |i, _| {
+                    let change = u[i] - d[i];
+                    if change.abs() <= 1e-12 * tu[i].max(td[i]) {
+                        0.0
+                    } else {
+                        change / (2.0 * h)
+                    }
+                });
+                a0.clone().lu().solve(&diff)
+            })
             .filter(|v| v.iter().all(|c| c.is_finite()))
             .unwrap_or_else(|| DVector::zeros(n))
     };
@@ -326,7 +344,9 @@ pub fn follow(model: &dyn Model, p: &[f64], index: usize, opts: &Options) -> Res
     if info.params[index].is_delay {
         let lin = Linearization::at(model, p, &x0).map_err(EquilibriaError::Equilibrium)?;
         if let Some(Stability { rightmost: top, roots, .. }) = spectrum(&lin) {
-            let near = top.re.min(0.0) - 1.0 / p[index].max(1e-300);
+            // the roots within 1 / tau of the axis (tau at least a tenth of the
+            // range's end: from tau = 0 every root would count)
+            let near = top.re.min(0.0) - 1.0 / p[index].max(0.1 * hi).max(1e-300);
             let fastest = roots.iter().filter(|z| z.re >= near).map(|z| z.im.abs()).fold(0.0, f64::max);
             if fastest > 0.0 {
                 let step = MAX_TURN / (fastest * (hi - lo));
@@ -352,8 +372,9 @@ pub fn follow(model: &dyn Model, p: &[f64], index: usize, opts: &Options) -> Res
             .or_else(|_| continuation::tangent(&e.jacobian, &generic.component_mul(&curve.scales), &curve.scales))
             .map_err(|_| {
                 EquilibriaError::Start(format!(
-                    "df/d(x, {name}) has rank less than the states' number there: a branch point (two \
-                     branches of equilibria cross at it, or a whole set of them); start beside it"
+                    "df/d(x, {name}) has rank less than the states' number there, so the equilibrium is not \
+                     isolated: a branch point (two branches of equilibria cross at it; start beside it) or a \
+                     whole set of equilibria (a state that nothing restores, e.g. der(x) = 0)"
                 ))
             })?;
         let k = if t[n].abs() >= 1e-9 * t.amax() { n } else { t.iamax() };
@@ -527,7 +548,12 @@ fn special_points(
     let mut tangents: Vec<Option<DVector<f64>>> = Vec::with_capacity(ys.len());
     for k in 0..ys.len() {
         let along = match (k, tangents.last().cloned().flatten()) {
-            (0, _) | (_, None) => ys.get(k + 1).map_or_else(|| &ys[k] - &ys[k - 1], |next| next - &ys[k]),
+            (0, _) | (_, None) => match (ys.get(k + 1), k.checked_sub(1).map(|j| &ys[j])) {
+                (Some(next), _) => next - &ys[k],
+                (None, Some(before)) => &ys[k] - before,
+                // a branch of one point: along the parameter
+                (None, None) => DVector::from_fn(n + 1, |i, _| if i == n { 1.0 } else { 0.0 }),
+            },
             (_, Some(t)) => t,
         };
         tangents.push(tangent_at(curve, &ys[k], &along));

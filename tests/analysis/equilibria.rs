@@ -156,3 +156,57 @@ fn unstable_counts_along_a_delay_follow_the_crossings() {
     }
     assert!(checked >= 70, "{checked}");
 }
+
+/// Every built-in model and variant in each of its parameters over the
+/// default range (half to one and a half times the value, as the command
+/// takes it): a branch or an error that names its cause, never a panic, and
+/// on every branch point the equations hold, f(x*, ..., x*; P) = 0 to 1e-9
+/// of their terms (checked here from the model's right-hand side), within
+/// the point budget.
+#[test]
+fn every_model_and_parameter_gives_a_branch_or_a_reason() {
+    use maglev::dynamics::model::At;
+    use maglev::dynamics::params::with;
+    let mut branches = 0;
+    for m in maglev::dynamics::models::ALL.iter().copied() {
+        let info = m.info();
+        let p = info.default_params();
+        for (i, q) in info.params.iter().enumerate() {
+            let v = p[i];
+            let (lo, hi) = if v > 0.0 { (0.5 * v, 1.5 * v) } else { (-1.0, 1.0) };
+            let (lo, hi) = (lo.max(q.bounds().0), hi.min(q.bounds().1));
+            if !(lo < hi && lo <= v && v <= hi) {
+                continue;
+            }
+            let name = format!("{} in {}", info.full_name(), q.name);
+            eprintln!("{name}");
+            let b = match follow(m, &p, i, &Options::new((lo, hi))) {
+                Err(e) => {
+                    assert!(!e.to_string().is_empty(), "{name}");
+                    continue;
+                }
+                Ok(b) => b,
+            };
+            branches += 1;
+            assert!(b.points.len() <= 2 * 2000, "{name}: {} points", b.points.len());
+            for pt in &b.points {
+                let pv = with(&p, i, pt.param);
+                let pd = m.pd(&pv);
+                let xd = m.constant_history(&pt.x);
+                let u = info.default_inputs(&pv);
+                let (mut f, mut terms) = (vec![0.0; pt.x.len()], vec![0.0; pt.x.len()]);
+                let at = At { t: 0.0, x: &pt.x, xd: &xd, u: &u, pd: &pd };
+                m.rhs(at, &mut f);
+                m.rhs_scale(at, &mut terms);
+                for (k, (a, s)) in f.iter().zip(&terms).enumerate() {
+                    assert!(
+                        a.abs() <= 1e-9 * s.max(1e-300) || a.abs() < 1e-300,
+                        "{name} at {}: equation {k}: {a:e} of {s:e}",
+                        pt.param
+                    );
+                }
+            }
+        }
+    }
+    assert!(branches >= 40, "{branches} branches");
+}
