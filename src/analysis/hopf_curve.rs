@@ -74,9 +74,23 @@ pub struct CurvePoint {
     pub others_unstable: usize,
 }
 
-/// A generalised-Hopf (Bautin) point: `l1` changes sign.
+/// What a point where `l1` changes sign is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CodimTwo {
+    /// Generalised Hopf: `l1` passes zero.
+    Bautin,
+    /// Zero-Hopf (fold-Hopf): a real root passes 0 as well; `l1` passes a pole.
+    ZeroHopf,
+    /// Another root reaches `2 i omega` (a 1:2 resonance): `l1` passes a pole.
+    HopfHopf,
+}
+
+/// A point of the curve where `l1` changes sign: a generalised-Hopf
+/// (Bautin) point, or a zero-Hopf or resonant Hopf-Hopf point where it
+/// passes a pole.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Bautin {
+    pub kind: CodimTwo,
     pub p1: f64,
     pub p2: f64,
     pub omega: f64,
@@ -195,6 +209,15 @@ fn tracker_at<'m>(model: &'m dyn Model, char_eq: &Characteristic, y: &DVector<f6
         tracking: true,
         raised: Default::default(),
     }
+}
+
+/// Whether `Delta(lambda)` at the point `y` of the curve has a singular value
+/// below 1e-6 of its largest (a root at `lambda` besides `+-i omega`).
+fn nearly_singular(char_eq: &Characteristic, y: &DVector<f64>, lambda: f64) -> bool {
+    let Ok(lin) = Linearization::of(char_eq.model, &char_eq.params(y)) else { return false };
+    let sv = lin.char_matrix(C64::new(lambda, 0.0)).singular_values();
+    let (lo, hi) = sv.iter().fold((f64::INFINITY, 0.0f64), |(a, b), &v| (a.min(v), b.max(v)));
+    lo <= 1e-6 * hi
 }
 
 /// `l2` at the point `y = (omega, P1, P2)` of the curve ([`quintic_coefficient`]).
@@ -372,7 +395,20 @@ pub fn from_hopf(model: &dyn Model, hopf: &HopfPoint, p2: usize, opts: &Options)
                     let s = la / (la - lb);
                     &ys[k] + (&ys[k + 1] - &ys[k]) * s
                 });
-                Bautin { p1: y[1], p2: y[2], omega: y[0], l2: l2_on_curve(model, &char_eq, &y) }
+                // l1 changes sign through zero (a Bautin point) or through a
+                // pole, where h11 or h20 does not exist: a real root at 0
+                // (zero-Hopf) or a root at 2 i omega (a 1:2 Hopf-Hopf resonance)
+                let ly = l1_at(&y);
+                let zero = ly.is_some_and(|v| v.abs() <= 1e-6 * la.abs().max(lb.abs()));
+                let kind = if zero {
+                    CodimTwo::Bautin
+                } else if nearly_singular(&char_eq, &y, 0.0) {
+                    CodimTwo::ZeroHopf
+                } else {
+                    CodimTwo::HopfHopf
+                };
+                let l2 = if zero { l2_on_curve(model, &char_eq, &y) } else { None };
+                Bautin { kind, p1: y[1], p2: y[2], omega: y[0], l2 }
             })
         })
         .collect();

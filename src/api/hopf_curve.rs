@@ -7,7 +7,7 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Serialize};
 
 use super::{around, nearest_hopf, ordered, required, AnalysisError};
-use crate::analysis::hopf_curve;
+use crate::analysis::hopf_curve::{self, CodimTwo};
 use crate::dynamics::model::Model;
 
 /// The Hopf curve in `params = (P1, P2)` through the Hopf point in P1
@@ -37,10 +37,14 @@ pub struct HopfCurvePoint {
 
 /// What a special point of a Hopf curve is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "lowercase")]
+#[serde(rename_all = "kebab-case")]
 pub enum CurveSpecialKind {
-    /// Generalised Hopf: l1 changes sign.
+    /// Generalised Hopf: l1 passes zero.
     Bautin,
+    /// Zero-Hopf: a real root passes 0 too (l1 passes a pole).
+    ZeroHopf,
+    /// A 1:2 resonance: another root reaches 2 i omega (l1 passes a pole).
+    HopfHopf,
 }
 
 /// A special point of a Hopf curve (`special`).
@@ -110,7 +114,11 @@ impl HopfCurveRequest {
                 .bautin
                 .iter()
                 .map(|b| HopfCurveSpecial {
-                    kind: CurveSpecialKind::Bautin,
+                    kind: match b.kind {
+                        CodimTwo::Bautin => CurveSpecialKind::Bautin,
+                        CodimTwo::ZeroHopf => CurveSpecialKind::ZeroHopf,
+                        CodimTwo::HopfHopf => CurveSpecialKind::HopfHopf,
+                    },
                     params: named(b.p1, b.p2),
                     omega: b.omega,
                     l2: b.l2,

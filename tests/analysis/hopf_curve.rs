@@ -254,3 +254,31 @@ fn second_lyapunov_coefficient_at_bautin_points_equals_closed_forms() {
     assert!((b.p2 - a_b).abs() < 1e-12, "a_B = {}", b.p2);
     assert!((l2 - l2_closed).abs() < 1e-9 * l2_closed.abs(), "l2 = {l2}");
 }
+
+/// A change of sign of l1 through a pole is not a Bautin point: on
+/// delayed_pd's Hopf curve in (tau, k_p) l1 grows without bound towards
+/// k_p = A2 sqrt(g) / A3, where the stiffness of eq. (5)'s linearisation
+/// (d f3 / d z_a = A2 g - A3 sqrt(g) k_p) vanishes and a real root reaches
+/// 0 (h11 = Delta(0)^{-1} ... does not exist): a zero-Hopf point, named so,
+/// without l2, at that k_p to 1e-9; the other sign change is a Bautin point
+/// with l1 = 0 there.
+#[test]
+fn a_pole_of_l1_is_a_zero_hopf_point() {
+    use maglev::analysis::hopf_curve::CodimTwo;
+    let m = models::find("delayed_pd", Some("paper")).unwrap();
+    let info = m.info();
+    let p = info.default_params();
+    let v = |n: &str| p[info.param(n).unwrap()];
+    let a1 = v("N").powi(2) * v("mu0") * v("S");
+    let (a2, a3) = (4.0 * v("r") / a1, 2.0 / (v("M") * a1).sqrt());
+    let kp0 = a2 * v("g").sqrt() / a3;
+    let h = Tracker::new(m, &p, "tau").unwrap().crossings(0.001, 0.2, 40).unwrap().remove(0);
+    let c = from_hopf(m, &h, info.param("kp").unwrap(), &Options::new((0.001, 0.2))).unwrap();
+    let kinds: Vec<CodimTwo> = c.bautin.iter().map(|b| b.kind).collect();
+    eprintln!("{:?}; closed-form zero-Hopf k_p = {kp0}", c.bautin);
+    let zh: Vec<_> = c.bautin.iter().filter(|b| b.kind == CodimTwo::ZeroHopf).collect();
+    assert_eq!(zh.len(), 1, "{kinds:?}");
+    assert!((zh[0].p2 - kp0).abs() < 1e-9 * kp0, "zero-Hopf at {} against {kp0}", zh[0].p2);
+    assert!(zh[0].l2.is_none());
+    assert!(kinds.contains(&CodimTwo::Bautin), "{kinds:?}");
+}
