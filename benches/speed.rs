@@ -26,17 +26,19 @@ use maglev::dynamics::params::with;
 /// `benches/ddebiftool/equilibria_delayed_pd.m` (SetupStst, br_contn both
 /// ways, LocateSpecialPoints with normal forms; finite-difference
 /// derivatives), Octave 7.3, measured on this machine on 2026-12-23, the
-/// warm second run of two invocations: 55 points, the Hopf point at
-/// k_d = 215.222684365 with L1 = -1.599588e-4; its correction of the other
-/// one (k_d = 38.218) failed.
-const DDE_BIFTOOL_EQUILIBRIA: (f64, f64) = (10.4, 11.0);
+/// warm second run, the machine otherwise idle (10.4-11.0 s while it built):
+/// 55 points, the Hopf point at k_d = 215.222684365 with L1 = -1.599588e-4;
+/// its correction of the other one (k_d = 38.218) failed.
+const DDE_BIFTOOL_EQUILIBRIA: (f64, f64) = (6.6, 6.6);
 
 /// DDE-BIFTOOL's time for the period-doubling switch row (s):
 /// `benches/ddebiftool/period_doubling_rossler.m` (SetupPsol from the Hopf
 /// point, 40 x 4 collocation, GetStability, DoublePsol, br_contn), Octave
-/// 7.3, measured on this machine on 2026-12-23, the warm second run: 50 + 22
-/// orbits, the doubled branch from a = 0.1096391.
-const DDE_BIFTOOL_DOUBLING: (f64, f64) = (f64::NAN, f64::NAN);
+/// 7.3, measured on this machine on 2026-12-23, the warm second run, the
+/// machine otherwise idle (86 s while it built): 50 + 22 orbits, the period
+/// doubling bracketed in [0.1078471, 0.1128799], the doubled branch from
+/// a = 0.1096391.
+const DDE_BIFTOOL_DOUBLING: (f64, f64) = (67.4, 67.4);
 
 /// Best wall time of `runs` calls, s, and the last result.
 fn best<T>(runs: usize, mut f: impl FnMut() -> T) -> (f64, T) {
