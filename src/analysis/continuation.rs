@@ -179,6 +179,56 @@ pub fn correct(
     None
 }
 
+/// A zero of `g` on the curve between its points `a` and `b`, where `g` has
+/// the opposite signs `ga`, `gb`: Illinois regula falsi in the fraction `s`
+/// of the chord, each iterate the curve's point on the hyperplane across the
+/// chord at `s` ([`correct`], the unknowns scaled by `sc`), `g` seeing that
+/// point and its `s`; to `s` within 1e-14 or `iterations` steps. The point
+/// and its `s`; None where a point cannot be corrected or `g` fails. This is
+/// how special points between two points of a curve are located on it (a
+/// Bautin point by l1, a fold by the tangent, a Hopf point by a root).
+pub fn zero_along(
+    curve: &impl Curve,
+    sc: &DVector<f64>,
+    [a, b]: [&DVector<f64>; 2],
+    (ga, gb): (f64, f64),
+    iterations: usize,
+    g: impl Fn(&DVector<f64>, f64) -> Option<f64>,
+) -> Option<(DVector<f64>, f64)> {
+    let chord = b - a;
+    let w = chord.component_div(sc).component_div(sc);
+    let (mut lo, mut hi) = ((0.0, ga), (1.0, gb));
+    let mut best = None;
+    // Illinois: the end kept twice in a row has its value halved
+    let mut side = 0i8;
+    for _ in 0..iterations {
+        let s = lo.0 - lo.1 * (hi.0 - lo.0) / (hi.1 - lo.1);
+        let y = correct(curve, &(a + &chord * s), &w, sc, 12)?.0;
+        let v = g(&y, s)?;
+        best = Some((y, s));
+        if v == 0.0 {
+            break;
+        }
+        if (v < 0.0) == (lo.1 < 0.0) {
+            lo = (s, v);
+            if side == 1 {
+                hi.1 /= 2.0;
+            }
+            side = 1;
+        } else {
+            hi = (s, v);
+            if side == -1 {
+                lo.1 /= 2.0;
+            }
+            side = -1;
+        }
+        if hi.0 - lo.0 <= 1e-14 {
+            break;
+        }
+    }
+    best
+}
+
 fn run(
     curve: &impl Curve,
     start: DVector<f64>,

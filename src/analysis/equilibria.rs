@@ -192,14 +192,13 @@ impl Curve for Steady<'_> {
         let (mut up, mut down) = (y.clone(), y.clone());
         up[n] += h;
         down[n] -= h;
-        let dp = match (self.rhs(&up), self.rhs(&down)) {
+        let dp: Vec<f64> = match (self.rhs(&up), self.rhs(&down)) {
             (Some((fu, _)), Some((fd, _))) => fu.iter().zip(&fd).map(|(u, d)| (u - d) / (2.0 * h)).collect(),
             // at the edge of the domain: one-sided
             (Some((fu, _)), None) => fu.iter().zip(&f).map(|(u, c)| (u - c) / h).collect(),
             (None, Some((fd, _))) => f.iter().zip(&fd).map(|(c, d)| (c - d) / h).collect(),
             (None, None) => return None,
         };
-        let dp: Vec<f64> = dp;
         let mut j = DMatrix::<f64>::zeros(n, n + 1);
         j.view_mut((0, 0), (n, n)).copy_from(&a);
         for i in 0..n {
@@ -487,52 +486,6 @@ fn bp_test(curve: &Steady, y: &DVector<f64>, w: &DVector<f64>) -> Option<f64> {
     Some(scaled.determinant())
 }
 
-/// Illinois regula falsi on `g` along the curve between `a` and `b` (`g` of
-/// opposite signs `ga`, `gb` there): each iterate the curve's point on the
-/// hyperplane across the chord at the fraction `s` of it; to `s` within
-/// 1e-14. The point and its `s`; None where a point cannot be corrected or
-/// `g` fails.
-fn zero_along(
-    curve: &Steady,
-    a: &DVector<f64>,
-    b: &DVector<f64>,
-    (ga, gb): (f64, f64),
-    g: impl Fn(&DVector<f64>, f64) -> Option<f64>,
-) -> Option<(DVector<f64>, f64)> {
-    let chord = b - a;
-    let sc = &curve.scales;
-    let w = chord.component_div(sc).component_div(sc);
-    let (mut lo, mut hi) = ((0.0, ga), (1.0, gb));
-    let mut best = None;
-    let mut side = 0i8;
-    for _ in 0..80 {
-        let s = lo.0 - lo.1 * (hi.0 - lo.0) / (hi.1 - lo.1);
-        let y = continuation::correct(curve, &(a + &chord * s), &w, sc, 12)?.0;
-        let v = g(&y, s)?;
-        best = Some((y, s));
-        if v == 0.0 {
-            break;
-        }
-        if (v < 0.0) == (lo.1 < 0.0) {
-            lo = (s, v);
-            if side == 1 {
-                hi.1 /= 2.0;
-            }
-            side = 1;
-        } else {
-            hi = (s, v);
-            if side == -1 {
-                lo.1 /= 2.0;
-            }
-            side = -1;
-        }
-        if hi.0 - lo.0 <= 1e-14 {
-            break;
-        }
-    }
-    best
-}
-
 /// Folds, branch points and (with `hopf`) Hopf points between consecutive points.
 fn special_points(
     curve: &Steady,
@@ -568,7 +521,7 @@ fn special_points(
                 let g = |y: &DVector<f64>, _: f64| tangent_at(curve, y, &chord).map(|t| t[n]);
                 let y = g(a, 0.0)
                     .zip(g(b, 1.0))
-                    .and_then(|(ga, gb)| zero_along(curve, a, b, (ga, gb), g))
+                    .and_then(|(ga, gb)| continuation::zero_along(curve, &curve.scales, [a, b], (ga, gb), 80, g))
                     .map_or_else(|| a + &chord * 0.5, |z| z.0);
                 out.push(Special { kind: Kind::Fold, param: y[n], x: state(&y), omega: None, l1: None, after: k });
             }
@@ -577,8 +530,9 @@ fn special_points(
         let w = chord.component_div(&curve.scales).component_div(&curve.scales);
         if let (Some(da), Some(db)) = (bp_test(curve, a, &w), bp_test(curve, b, &w)) {
             if da * db < 0.0 {
-                let y = zero_along(curve, a, b, (da, db), |y, _| bp_test(curve, y, &w))
-                    .map_or_else(|| a + &chord * 0.5, |z| z.0);
+                let y =
+                    continuation::zero_along(curve, &curve.scales, [a, b], (da, db), 80, |y, _| bp_test(curve, y, &w))
+                        .map_or_else(|| a + &chord * 0.5, |z| z.0);
                 out.push(Special {
                     kind: Kind::BranchPoint,
                     param: y[n],
@@ -611,7 +565,9 @@ fn special_points(
                 let lin = Linearization::at(model, &curve.params(y), &y.as_slice()[..n]).ok()?;
                 lin.refine(ra + (rb - ra) * s)
             };
-            let Some((y, s)) = zero_along(curve, a, b, (ra.re, rb.re), |y, s| lambda_at(y, s).map(|l| l.re)) else {
+            let Some((y, s)) = continuation::zero_along(curve, &curve.scales, [a, b], (ra.re, rb.re), 80, |y, s| {
+                lambda_at(y, s).map(|l| l.re)
+            }) else {
                 continue;
             };
             // the frequency and the normal form at the located point

@@ -229,53 +229,6 @@ fn l2_on_curve(model: &dyn Model, char_eq: &Characteristic, y: &DVector<f64>) ->
     Some(c2.re / h.omega).filter(|v| v.is_finite())
 }
 
-/// The Bautin point between the curve's points `ab` where `l1` has the
-/// opposite signs `l1s`: Illinois regula falsi on `l1` along the curve, each
-/// iterate the curve's point on the hyperplane across the chord at the
-/// fraction `s` of it (Newton, [`continuation::correct`]), to `s` within
-/// 1e-14; None where a point cannot be corrected or `l1` fails.
-fn refine_bautin(
-    char_eq: &Characteristic,
-    l1_at: &impl Fn(&DVector<f64>) -> Option<f64>,
-    ab: [&DVector<f64>; 2],
-    l1s: [f64; 2],
-) -> Option<DVector<f64>> {
-    let [a, b] = ab;
-    let chord = b - a;
-    let sc = char_eq.scales(a);
-    let w = chord.component_div(&sc).component_div(&sc);
-    let on_curve = |s: f64| continuation::correct(char_eq, &(a + &chord * s), &w, &sc, 12).map(|c| c.0);
-    let (mut lo, mut hi) = ((0.0, l1s[0]), (1.0, l1s[1]));
-    let mut best = None;
-    let mut side = 0i8;
-    for _ in 0..60 {
-        let s = lo.0 - lo.1 * (hi.0 - lo.0) / (hi.1 - lo.1);
-        let y = on_curve(s)?;
-        let l = l1_at(&y)?;
-        best = Some(y);
-        if l == 0.0 || (hi.0 - lo.0) <= 1e-14 {
-            break;
-        }
-        if (l < 0.0) == (lo.1 < 0.0) {
-            lo = (s, l);
-            if side == 1 {
-                hi.1 /= 2.0;
-            }
-            side = 1;
-        } else {
-            hi = (s, l);
-            if side == -1 {
-                lo.1 /= 2.0;
-            }
-            side = -1;
-        }
-        if (hi.0 - lo.0).abs() <= 1e-14 {
-            break;
-        }
-    }
-    best
-}
-
 /// The Hopf curve in `(P1, P2)` through the Hopf point `hopf` in P1
 /// (`hopf.param_index`), the other parameters `hopf.params`; `p2` is the
 /// index of the second parameter.
@@ -390,7 +343,16 @@ pub fn from_hopf(model: &dyn Model, hopf: &HopfPoint, p2: usize, opts: &Options)
         .filter_map(|k| {
             let (la, lb) = (points[k].l1?, points[k + 1].l1?);
             (la * lb < 0.0).then(|| {
-                let y = refine_bautin(&char_eq, &l1_at, [&ys[k], &ys[k + 1]], [la, lb]).unwrap_or_else(|| {
+                let y = continuation::zero_along(
+                    &char_eq,
+                    &char_eq.scales(&ys[k]),
+                    [&ys[k], &ys[k + 1]],
+                    (la, lb),
+                    60,
+                    |y, _| l1_at(y),
+                )
+                .map(|z| z.0)
+                .unwrap_or_else(|| {
                     // not refined: the chord's zero of l1
                     let s = la / (la - lb);
                     &ys[k] + (&ys[k + 1] - &ys[k]) * s
