@@ -6,6 +6,7 @@
 pub mod branch;
 pub mod continuation;
 pub mod critical;
+pub mod cycle_curve;
 pub mod equilibria;
 pub mod floquet;
 pub mod harmonic;

@@ -7,6 +7,7 @@ mod support;
 
 mod branch;
 mod critical;
+mod cycle_curve;
 mod equilibria;
 mod floquet;
 mod hopf;

@@ -1,0 +1,749 @@
+//! Curves of cycle bifurcations in two parameters: folds of cycles and
+//! period doublings, continued in `(P1, P2)` by pseudo-arc-length
+//! ([`crate::analysis::continuation`]) on a minimally extended system
+//! (Govaerts, *Numerical Methods for Bifurcations of Dynamical Equilibria*,
+//! SIAM 2000, ch. 4; MatCont's LPC and PD curves):
+//!
+//! ```text
+//! F(A, omega; P1, P2) = 0        the harmonic balance of the orbit (with n harmonics)
+//! b_1(state) = 0                 the phase condition
+//! g(A, omega; P1, P2) = 0        the bifurcation's test function
+//! ```
+//!
+//! `g` is the last unknown of the bordered system
+//!
+//! ```text
+//! [ K   b ] [ v ]   [ 0 ]
+//! [ c^T 0 ] [ g ] = [ 1 ],
+//! ```
+//!
+//! zero exactly where the matrix `K` is singular, whatever the borders
+//! `b`, `c` (renewed at every point to the left and right null vectors, so
+//! that the bordered matrix stays well conditioned). For a fold of cycles `K`
+//! is the Jacobian of the balance and the phase condition in `(A, omega)`:
+//! singular where the orbit cannot be continued in P1, the multiplier +1
+//! doubled. For a period doubling `K` is the block of the odd harmonics of
+//! the balance of the same orbit written with `2 n` harmonics at half the
+//! frequency: singular where the variational equation has a solution of
+//! twice the period that changes sign over one, the multiplier -1 (the block
+//! [`crate::analysis::branch::period_doubled`] switches on).
+//!
+//! The derivatives of `g` are `g_z = -w^T (dK/dz) v` (`w` the left solution
+//! of the bordered system), and `(dK/dz) v`, the second derivative of the
+//! balance in the direction `v`, is the central difference of its Jacobian
+//! along `v`: two more Jacobians per evaluation, not one per unknown. `g`
+//! itself is made of the exact Jacobian, so the curve is as accurate as the
+//! orbits; its derivatives only steer Newton.
+//!
+//! Along the curve every orbit's Floquet multipliers are computed a second
+//! way (collocation of the variational equation,
+//! [`crate::analysis::floquet`]) and the critical one reported: it is +1 on
+//! a fold curve and -1 on a period-doubling curve when both methods agree.
+//! Harmonics are raised where an orbit needs them, as on a branch.
+
+use std::cell::RefCell;
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::analysis::branch::{self, Branch, BranchError, SpecialKind, TRIVIAL_TOLERANCE};
+use crate::analysis::continuation::{self, Curve, Evaluation, Flow, Options as StepOptions};
+use crate::analysis::floquet::{Discretisation, PeriodicSystem};
+use crate::analysis::harmonic::{self, Balance, Extra, Response};
+use crate::dynamics::model::{Model, C64};
+use crate::dynamics::params::with;
+
+/// The bifurcation a curve continues.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Kind {
+    /// Fold (saddle-node) of cycles: a multiplier at +1 besides the trivial one.
+    Fold,
+    /// A multiplier at -1.
+    PeriodDoubling,
+}
+
+impl Kind {
+    /// The name (`fold`, `period-doubling`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Kind::Fold => "fold",
+            Kind::PeriodDoubling => "period-doubling",
+        }
+    }
+
+    fn special(self) -> SpecialKind {
+        match self {
+            Kind::Fold => SpecialKind::Fold,
+            Kind::PeriodDoubling => SpecialKind::PeriodDoubling,
+        }
+    }
+
+    /// The critical multiplier.
+    fn critical(self) -> f64 {
+        match self {
+            Kind::Fold => 1.0,
+            Kind::PeriodDoubling => -1.0,
+        }
+    }
+}
+
+/// Settings of a curve of cycle bifurcations.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Options {
+    /// The range of P2; the curve ends where it leaves it.
+    pub range: (f64, f64),
+    /// First and largest continuation step, scaled (P2 by its range).
+    pub step: f64,
+    pub max_step: f64,
+    /// Points at most, each way.
+    pub max_points: usize,
+    /// Chebyshev nodes of the Floquet collocation of every orbit (0: none).
+    pub nodes: usize,
+    /// Largest size of the highest two harmonics relative to the amplitude.
+    pub tail: f64,
+    /// The curve ends when an orbit needs more harmonics.
+    pub max_harmonics: usize,
+    /// The curve ends where the period exceeds this multiple of the first one's.
+    pub max_period_ratio: f64,
+}
+
+impl Options {
+    /// Defaults for a range of P2.
+    pub fn new(range: (f64, f64)) -> Self {
+        Options {
+            range,
+            step: 0.01,
+            max_step: 0.05,
+            max_points: 400,
+            nodes: 24,
+            tail: 1e-11,
+            max_harmonics: 120,
+            max_period_ratio: 20.0,
+        }
+    }
+}
+
+/// Errors that prevent a curve from starting.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CycleCurveError {
+    #[error("the range [{0}, {1}] of the second parameter is empty or not finite")]
+    Range(f64, f64),
+    #[error("the two parameters must differ (both are {0})")]
+    Same(String),
+    #[error("the second parameter's value {value} lies outside its range [{lo}, {hi}]")]
+    Outside { value: f64, lo: f64, hi: f64 },
+    #[error("the branch in {param} has no {kind} to start from (it ends at {param} = {end}: {why})")]
+    NoStart { kind: &'static str, param: String, end: f64, why: String },
+    #[error("the {kind} at {param} = {value} could not be solved on its defining system")]
+    Start { kind: &'static str, param: String, value: f64 },
+    #[error(transparent)]
+    Branch(#[from] BranchError),
+}
+
+/// One point of the curve.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CyclePoint {
+    pub p1: f64,
+    pub p2: f64,
+    /// s.
+    pub period: f64,
+    /// Half peak-to-peak amplitude of every state.
+    pub amplitude: Vec<f64>,
+    pub harmonics: usize,
+    /// Size of the highest two harmonics relative to the amplitude.
+    pub accuracy: f64,
+    /// The critical Floquet multiplier by collocation (the nontrivial one
+    /// nearest +1 on a fold curve, -1 on a period-doubling curve); None when
+    /// not computed or not trusted (the trivial one off by more than
+    /// [`TRIVIAL_TOLERANCE`]).
+    pub multiplier: Option<C64>,
+}
+
+/// A curve of cycle bifurcations, ordered along P2 increasing at its start.
+#[derive(Clone, Debug)]
+pub struct CycleCurve {
+    pub kind: Kind,
+    pub p1_index: usize,
+    pub p2_index: usize,
+    /// The point of the branch in P1 the curve starts from.
+    pub start: branch::SpecialPoint,
+    pub points: Vec<CyclePoint>,
+    /// Why the curve ends at its first and at its last point.
+    pub ends: [String; 2],
+}
+
+/// The defining system in `z = (A, omega, P1, P2)` with `n` harmonics.
+struct Defining<'a, 'm> {
+    kind: Kind,
+    bal: Balance<'m>,
+    /// The balance with `2 n` harmonics (period doubling).
+    doubled: Option<Balance<'m>>,
+    base: &'a [f64],
+    i1: usize,
+    i2: usize,
+    state: usize,
+    /// Scales of P1 and P2.
+    scales: [f64; 2],
+    /// The borders `b`, `c` of the bordered system, renewed between points.
+    borders: RefCell<(DVector<f64>, DVector<f64>)>,
+}
+
+/// Residual (balance and phase) and Jacobian `(m + 1) x (m + 3)` in
+/// `(A, omega, P1, P2)` of a balance, with the scale of its terms.
+struct Full {
+    r: DVector<f64>,
+    j: DMatrix<f64>,
+    scale: f64,
+}
+
+impl<'a, 'm> Defining<'a, 'm> {
+    fn new(model: &'m dyn Model, kind: Kind, n: usize, base: &'a [f64], ix: [usize; 2], state: usize) -> Self {
+        let ns = model.info().n_states();
+        let k = Self::test_size(kind, ns, n);
+        Defining {
+            kind,
+            bal: Balance::new(model, n),
+            doubled: (kind == Kind::PeriodDoubling).then(|| Balance::new(model, 2 * n)),
+            base,
+            i1: ix[0],
+            i2: ix[1],
+            state,
+            scales: [1.0, 1.0],
+            borders: RefCell::new((DVector::zeros(k), DVector::zeros(k))),
+        }
+    }
+
+    /// The order of `K`.
+    fn test_size(kind: Kind, ns: usize, n: usize) -> usize {
+        match kind {
+            Kind::Fold => ns * (2 * n + 1) + 1,
+            Kind::PeriodDoubling => ns * 2 * n,
+        }
+    }
+
+    fn ns(&self) -> usize {
+        self.bal.model.info().n_states()
+    }
+
+    fn m(&self) -> usize {
+        self.ns() * self.bal.nb()
+    }
+
+    fn params(&self, z: &DVector<f64>) -> Vec<f64> {
+        let m = self.m();
+        with(&with(self.base, self.i1, z[m + 1]), self.i2, z[m + 2])
+    }
+
+    fn coefficients(&self, z: &DVector<f64>) -> Vec<DVector<f64>> {
+        let m = self.m();
+        harmonic::unflat(&z.rows(0, m).into_owned(), self.ns(), self.bal.nb())
+    }
+
+    fn pack(&self, a: &[DVector<f64>], omega: f64, p1: f64, p2: f64) -> DVector<f64> {
+        let m = self.m();
+        let mut z = DVector::<f64>::zeros(m + 3);
+        z.rows_mut(0, m).copy_from(&harmonic::flat(a));
+        (z[m], z[m + 1], z[m + 2]) = (omega, p1, p2);
+        z
+    }
+
+    /// Whether the parameters are within their declared domains.
+    fn admitted(&self, q: &[f64]) -> bool {
+        let info = self.bal.model.info();
+        [self.i1, self.i2].iter().all(|&i| {
+            let pi = &info.params[i];
+            q[i].is_finite()
+                && pi.min.is_none_or(|m| q[i] >= m)
+                && pi.max.is_none_or(|m| q[i] <= m)
+                && (!pi.is_delay || q[i] >= 0.0)
+        })
+    }
+
+    /// The balance `bal` at coefficients `a`, frequency `omega`, parameters
+    /// `q`: residual with the phase row (phase index `phase`, None for no
+    /// phase row) and the Jacobian in `(A, omega, P1, P2)`.
+    fn full(&self, bal: &Balance, q: &[f64], omega: f64, a: &[DVector<f64>], phase: Option<usize>) -> Option<Full> {
+        let e = bal.eval(q, omega, a, true);
+        let m = e.r.len();
+        let rows = m + usize::from(phase.is_some());
+        let mut r = DVector::<f64>::zeros(rows);
+        r.rows_mut(0, m).copy_from(&e.r);
+        let mut j = DMatrix::<f64>::zeros(rows, m + 3);
+        j.view_mut((0, 0), (m, m)).copy_from(&e.jac);
+        let hw = 1e-6 * omega.abs().max(1e-300);
+        j.view_mut((0, m), (m, 1)).copy_from(&harmonic::column(bal, q, omega, a, Extra::Omega { forcing: None }, hw));
+        for (c, (&i, s)) in [self.i1, self.i2].iter().zip(self.scales).enumerate() {
+            let h = 1e-6 * q[i].abs().max(1e-6 * s).max(1e-12);
+            j.view_mut((0, m + 1 + c), (m, 1)).copy_from(&harmonic::column(bal, q, omega, a, Extra::Param(i), h));
+        }
+        if let Some(k) = phase {
+            r[m] = a[k / bal.nb()][k % bal.nb()];
+            j[(m, k)] = 1.0;
+        }
+        (r.iter().chain(j.iter()).all(|v| v.is_finite())).then_some(Full { r, j, scale: e.scale })
+    }
+
+    fn phase_index(&self) -> usize {
+        self.state * self.bal.nb() + self.bal.n + 1
+    }
+
+    /// The orbit's coefficients with `2 n` harmonics at half the frequency
+    /// (harmonic `k` becomes harmonic `2 k`).
+    fn embedded(&self, a: &[DVector<f64>]) -> Vec<DVector<f64>> {
+        let n = self.bal.n;
+        let n2 = 2 * n;
+        a.iter()
+            .map(|c| {
+                let mut d = DVector::<f64>::zeros(2 * n2 + 1);
+                d[0] = c[0];
+                for k in 1..=n {
+                    d[2 * k] = c[k];
+                    d[n2 + 2 * k] = c[n + k];
+                }
+                d
+            })
+            .collect()
+    }
+
+    /// Indices of the odd harmonics in the doubled coefficients.
+    fn odd(&self) -> Vec<usize> {
+        let n2 = 2 * self.bal.n;
+        let nb2 = 2 * n2 + 1;
+        (0..self.ns()).flat_map(|s| (1..=n2).step_by(2).flat_map(move |k| [s * nb2 + k, s * nb2 + n2 + k])).collect()
+    }
+
+    /// The index in the doubled coefficients of coefficient `k` of the orbit.
+    fn doubled_index(&self, k: usize) -> usize {
+        let (n, nb) = (self.bal.n, self.bal.nb());
+        let (s, c) = (k / nb, k % nb);
+        let nb2 = 4 * n + 1;
+        s * nb2
+            + if c == 0 {
+                0
+            } else if c <= n {
+                2 * c
+            } else {
+                2 * n + 2 * (c - n)
+            }
+    }
+
+    /// `K` at `z` and, with `dir`, `(dK/dz) v` for the direction `v = dir`
+    /// (in `K`'s space): `k x (m + 3)`.
+    fn test_matrix(
+        &self,
+        z: &DVector<f64>,
+        full: &Full,
+        dir: Option<&DVector<f64>>,
+    ) -> Option<(DMatrix<f64>, Option<DMatrix<f64>>)> {
+        let m = self.m();
+        let (q, omega, a) = (self.params(z), z[m], self.coefficients(z));
+        match self.kind {
+            Kind::Fold => {
+                let k = full.j.columns(0, m + 1).into_owned();
+                let d = match dir {
+                    None => None,
+                    Some(v) => {
+                        // the central difference of the Jacobian along v = (v_A, v_omega)
+                        let size = v.rows(0, m).amax().max(1e-300);
+                        let rel = a.iter().map(|c| c.amax()).fold(0.0, f64::max).max(1e-300);
+                        let h = 1e-5 * rel / size;
+                        let h = h.min(1e-5 * omega.abs() / v[m].abs().max(1e-300));
+                        let at = |s: f64| {
+                            let mut zs = z.clone();
+                            zs.rows_mut(0, m + 1).axpy(s, v, 1.0);
+                            let a = self.coefficients(&zs);
+                            self.full(&self.bal, &q, zs[m], &a, Some(self.phase_index())).map(|f| f.j)
+                        };
+                        Some((at(h)? - at(-h)?) / (2.0 * h))
+                    }
+                };
+                Some((k, d))
+            }
+            Kind::PeriodDoubling => {
+                let bal2 = self.doubled.as_ref()?;
+                let a2 = self.embedded(&a);
+                let odd = self.odd();
+                let e = bal2.eval(&q, omega / 2.0, &a2, true);
+                let k = DMatrix::from_fn(odd.len(), odd.len(), |i, j| e.jac[(odd[i], odd[j])]);
+                if k.iter().any(|v| !v.is_finite()) {
+                    return None;
+                }
+                let d = match dir {
+                    None => None,
+                    Some(v) => {
+                        let size = v.amax().max(1e-300);
+                        let rel = a.iter().map(|c| c.amax()).fold(0.0, f64::max).max(1e-300);
+                        let h = 1e-5 * rel / size;
+                        let at = |s: f64| {
+                            let mut b = a2.clone();
+                            let nb2 = bal2.nb();
+                            for (i, &o) in odd.iter().enumerate() {
+                                b[o / nb2][o % nb2] += s * v[i];
+                            }
+                            self.full(bal2, &q, omega / 2.0, &b, None).map(|f| f.j)
+                        };
+                        let dj = (at(h)? - at(-h)?) / (2.0 * h);
+                        // rows: the odd harmonics; columns: the orbit's unknowns through the embedding
+                        let m2 = dj.ncols() - 3;
+                        let mut out = DMatrix::<f64>::zeros(odd.len(), m + 3);
+                        for (i, &o) in odd.iter().enumerate() {
+                            for c in 0..m {
+                                out[(i, c)] = dj[(o, self.doubled_index(c))];
+                            }
+                            out[(i, m)] = 0.5 * dj[(o, m2)];
+                            out[(i, m + 1)] = dj[(o, m2 + 1)];
+                            out[(i, m + 2)] = dj[(o, m2 + 2)];
+                        }
+                        Some(out)
+                    }
+                };
+                Some((k, d))
+            }
+        }
+    }
+
+    /// The bordered system's solutions: `v`, `g` and `w`.
+    fn bordered(&self, k: &DMatrix<f64>) -> Option<(DVector<f64>, f64, DVector<f64>)> {
+        let (b, c) = &*self.borders.borrow();
+        let s = k.nrows();
+        let mut mm = DMatrix::<f64>::zeros(s + 1, s + 1);
+        mm.view_mut((0, 0), (s, s)).copy_from(k);
+        mm.view_mut((0, s), (s, 1)).copy_from(b);
+        mm.view_mut((s, 0), (1, s)).copy_from(&c.transpose());
+        let mut e = DVector::<f64>::zeros(s + 1);
+        e[s] = 1.0;
+        let lu = mm.clone().lu();
+        let x = lu.solve(&e)?;
+        let y = mm.transpose().lu().solve(&e)?;
+        let ok = x.iter().chain(y.iter()).all(|v| v.is_finite());
+        ok.then(|| (x.rows(0, s).into_owned(), x[s], y.rows(0, s).into_owned()))
+    }
+
+    /// The borders from the singular vectors of `K`'s smallest singular value.
+    fn init_borders(&self, z: &DVector<f64>) -> Option<()> {
+        let m = self.m();
+        let (q, a) = (self.params(z), self.coefficients(z));
+        let full = self.full(&self.bal, &q, z[m], &a, Some(self.phase_index()))?;
+        let (k, _) = self.test_matrix(z, &full, None)?;
+        let svd = k.svd(true, true);
+        let (u, vt) = (svd.u?, svd.v_t?);
+        let kmin = svd.singular_values.iter().enumerate().min_by(|x, y| x.1.total_cmp(y.1))?.0;
+        *self.borders.borrow_mut() = (u.column(kmin).into_owned(), vt.row(kmin).transpose());
+        Some(())
+    }
+
+    /// The borders renewed to the null vectors at the point `z`.
+    fn renew_borders(&self, z: &DVector<f64>) {
+        let m = self.m();
+        let (q, a) = (self.params(z), self.coefficients(z));
+        let Some(full) = self.full(&self.bal, &q, z[m], &a, Some(self.phase_index())) else { return };
+        let Some((k, _)) = self.test_matrix(z, &full, None) else { return };
+        if let Some((v, _, w)) = self.bordered(&k) {
+            let (nv, nw) = (v.norm(), w.norm());
+            if nv > 0.0 && nw > 0.0 && nv.is_finite() && nw.is_finite() {
+                *self.borders.borrow_mut() = (w / nw, v / nv);
+            }
+        }
+    }
+}
+
+impl Curve for Defining<'_, '_> {
+    fn evaluate(&self, z: &DVector<f64>) -> Option<Evaluation> {
+        let m = self.m();
+        let omega = z[m];
+        if !(omega > 0.0) || z.iter().any(|v| !v.is_finite()) {
+            return None;
+        }
+        let q = self.params(z);
+        if !self.admitted(&q) {
+            return None;
+        }
+        let a = self.coefficients(z);
+        let full = self.full(&self.bal, &q, omega, &a, Some(self.phase_index()))?;
+        let (k, _) = self.test_matrix(z, &full, None)?;
+        let (v, g, w) = self.bordered(&k)?;
+        let (_, dk) = self.test_matrix(z, &full, Some(&v))?;
+        let gz = -(dk?.transpose() * &w);
+        // g in the units of the balance's residual
+        let unit = full.scale.max(1e-300) / k.amax().max(1e-300);
+        let mut residual = DVector::<f64>::zeros(m + 2);
+        residual.rows_mut(0, m + 1).copy_from(&full.r);
+        residual[m + 1] = g * unit;
+        let mut jacobian = DMatrix::<f64>::zeros(m + 2, m + 3);
+        jacobian.view_mut((0, 0), (m + 1, m + 3)).copy_from(&full.j);
+        jacobian.view_mut((m + 1, 0), (1, m + 3)).copy_from(&(gz * unit).transpose());
+        Some(Evaluation { residual, jacobian, tolerance: 1e-11 * full.scale.max(1e-300) })
+    }
+
+    fn scales(&self, z: &DVector<f64>) -> DVector<f64> {
+        let m = self.m();
+        let mut sc = DVector::<f64>::zeros(m + 3);
+        harmonic::coefficient_scales(&self.coefficients(z), &mut sc);
+        sc[m] = z[m].abs().max(1e-300);
+        sc[m + 1] = self.scales[0];
+        sc[m + 2] = self.scales[1];
+        sc
+    }
+}
+
+/// Coefficients of `a` (with `from` harmonics) padded to `to` harmonics.
+fn pad_to(a: &[DVector<f64>], from: usize, to: usize) -> Vec<DVector<f64>> {
+    a.iter()
+        .map(|c| {
+            let mut g = DVector::<f64>::zeros(2 * to + 1);
+            let k = from.min(to);
+            g.rows_mut(0, k + 1).copy_from(&c.rows(0, k + 1));
+            g.rows_mut(to + 1, k).copy_from(&c.rows(from + 1, k));
+            g
+        })
+        .collect()
+}
+
+/// Relative size of the highest two harmonics of a response.
+fn tail(r: &Response) -> f64 {
+    let n = r.harmonics;
+    let mut worst: f64 = 0.0;
+    for (c, amp) in r.coefficients.iter().zip(&r.amplitude) {
+        let top = (n.saturating_sub(1).max(1)..=n).map(|k| c[k].hypot(c[n + k])).fold(0.0, f64::max);
+        worst = worst.max(top / amp.max(1e-300));
+    }
+    worst
+}
+
+/// The curve of the first point of `kind` on `branch` (a branch in P1)
+/// continued in `(P1, P2)`, `p2` the index of the second parameter, P2
+/// within `opts.range`; `progress` sees the number of points found.
+pub fn from_branch(
+    model: &dyn Model,
+    branch: &Branch,
+    kind: Kind,
+    p2: usize,
+    opts: &Options,
+    mut progress: impl FnMut(usize),
+) -> Result<CycleCurve, CycleCurveError> {
+    let (lo, hi) = (opts.range.0.min(opts.range.1), opts.range.0.max(opts.range.1));
+    if !(lo.is_finite() && hi.is_finite() && hi > lo) {
+        return Err(CycleCurveError::Range(opts.range.0, opts.range.1));
+    }
+    let info = model.info();
+    let i1 = branch.hopf.param_index;
+    let p1_name = info.params[i1].name.to_string();
+    if p2 == i1 {
+        return Err(CycleCurveError::Same(p1_name));
+    }
+    // the range within P2's declared domain
+    let pi2 = &info.params[p2];
+    let lo = pi2.min.map_or(lo, |m| lo.max(m)).max(if pi2.is_delay { 0.0 } else { f64::NEG_INFINITY });
+    let hi = pi2.max.map_or(hi, |m| hi.min(m));
+    if !(hi > lo) {
+        return Err(CycleCurveError::Range(opts.range.0, opts.range.1));
+    }
+    let base = branch.hopf.params.clone();
+    let v2 = base[p2];
+    if v2 < lo || v2 > hi {
+        return Err(CycleCurveError::Outside { value: v2, lo, hi });
+    }
+    let sp =
+        branch.special.iter().find(|s| s.kind == kind.special()).cloned().ok_or_else(|| CycleCurveError::NoStart {
+            kind: kind.name(),
+            param: p1_name.clone(),
+            end: branch.points.last().map_or(branch.hopf.critical, |o| o.param),
+            why: branch.end.reason(),
+        })?;
+    let not_solved = || CycleCurveError::Start { kind: kind.name(), param: p1_name.clone(), value: sp.param };
+    // the branch's orbit nearest the located point
+    let near = branch
+        .points
+        .iter()
+        .min_by(|a, b| (a.param - sp.param).abs().total_cmp(&(b.param - sp.param).abs()))
+        .ok_or_else(not_solved)?;
+    let r0 = &near.response;
+    let n = r0.harmonics;
+    let state = branch.phase_state;
+    let width1 = branch.points.iter().map(|o| o.param).fold(f64::NEG_INFINITY, f64::max)
+        - branch.points.iter().map(|o| o.param).fold(f64::INFINITY, f64::min);
+    let scales = [width1.abs().max(1e-6 * sp.param.abs()).max(1e-12), hi - lo];
+    let first_period = sp.period;
+    let make = |n: usize| {
+        let mut d = Defining::new(model, kind, n, &base, [i1, p2], state);
+        d.scales = scales;
+        d
+    };
+    let sys = make(n);
+    let a0: Vec<DVector<f64>> = r0.coefficients.iter().map(|c| DVector::from_column_slice(c)).collect();
+    let guess = sys.pack(&a0, r0.omega, sp.param, v2);
+    // Newton on the square system with P2 fixed: the hyperplane P2 = v2
+    let m = sys.m();
+    let mut e2 = DVector::<f64>::zeros(m + 3);
+    e2[m + 2] = 1.0;
+    sys.init_borders(&guess).ok_or_else(not_solved)?;
+    let solve_at = |sys: &Defining, guess: &DVector<f64>, w: &DVector<f64>| -> Option<DVector<f64>> {
+        // renew the borders once on the way: from a guess off the curve they are only approximate
+        let mut z = guess.clone();
+        for _ in 0..3 {
+            let (y, _, _) = continuation::correct(sys, &z, w, &sys.scales(&z), 30)?;
+            sys.renew_borders(&y);
+            if (&y - &z).component_div(&sys.scales(&y)).amax() < 1e-10 {
+                return Some(y);
+            }
+            z = y;
+        }
+        Some(z)
+    };
+    let start = solve_at(&sys, &guess, &e2).ok_or_else(not_solved)?;
+    let point = |sys: &Defining, z: &DVector<f64>| -> CyclePoint {
+        let m = sys.m();
+        let q = sys.params(z);
+        let r = harmonic::finish(model, z[m], sys.bal.n, sys.coefficients(z));
+        let multiplier = (opts.nodes > 0)
+            .then(|| {
+                PeriodicSystem::of(model, &q, &r).multipliers(Discretisation::Chebyshev { nodes: opts.nodes }).ok()
+            })
+            .flatten()
+            .map(|mu| mu.nontrivial())
+            .filter(|(t, _)| (t - 1.0).norm() <= TRIVIAL_TOLERANCE)
+            .and_then(|(_, rest)| {
+                rest.into_iter().min_by(|x, y| (x - kind.critical()).norm().total_cmp(&(y - kind.critical()).norm()))
+            });
+        CyclePoint {
+            p1: z[m + 1],
+            p2: z[m + 2],
+            period: r.period(),
+            accuracy: tail(&r),
+            harmonics: sys.bal.n,
+            amplitude: r.amplitude,
+            multiplier,
+        }
+    };
+    let amp_start = harmonic::finish(model, start[m], n, sys.coefficients(&start)).amplitude[state];
+    let mut halves: Vec<(Vec<CyclePoint>, String)> = Vec::new();
+    let mut found = 0usize;
+    for dir in [-1.0, 1.0] {
+        let mut n_here = n;
+        let mut sys = make(n_here);
+        if sys.init_borders(&start).is_none() {
+            return Err(not_solved());
+        }
+        sys.renew_borders(&start);
+        let mut z = start.clone();
+        let mut towards = &e2 * dir;
+        let mut pts: Vec<CyclePoint> = Vec::new();
+        let why: String;
+        loop {
+            let mut stop: Option<String> = None;
+            let mut more_harmonics = false;
+            let copts = StepOptions {
+                step: opts.step,
+                max_step: opts.max_step,
+                max_points: opts.max_points.saturating_sub(pts.len()) + 1,
+                ..StepOptions::default()
+            };
+            let (ys, failed) = continuation::follow_partial(&sys, z.clone(), &towards, copts, |y| {
+                sys.renew_borders(y);
+                let mm = sys.m();
+                let r = harmonic::finish(model, y[mm], sys.bal.n, sys.coefficients(y));
+                if tail(&r) > opts.tail {
+                    more_harmonics = true;
+                } else if y[mm + 2] < lo || y[mm + 2] > hi {
+                    stop = Some(format!("{} leaves its range", info.params[p2].name));
+                } else if r.period() > opts.max_period_ratio * first_period {
+                    stop = Some(format!(
+                        "the period grew to {:.6e} s, {} times the first (towards a homoclinic orbit?)",
+                        r.period(),
+                        opts.max_period_ratio
+                    ));
+                } else if r.amplitude[state] < 1e-3 * amp_start {
+                    stop = Some(match kind {
+                        Kind::Fold => "the cycles shrink to the equilibrium: the curve ends at a generalised-Hopf (Bautin) point of the Hopf curve".into(),
+                        Kind::PeriodDoubling => "the cycles shrink to the equilibrium (a Hopf point with a root at half its frequency?)".into(),
+                    });
+                } else {
+                    found += 1;
+                    progress(found);
+                    return Flow::Continue;
+                }
+                Flow::Stop
+            });
+            // every point but the start (kept already) and one that stopped the continuation
+            let keep = ys.len().saturating_sub(usize::from(stop.is_some() || more_harmonics));
+            for y in ys.iter().take(keep).skip(usize::from(!pts.is_empty())) {
+                pts.push(point(&sys, y));
+            }
+            if let Some(s) = &stop {
+                // the point past the range moved onto its end
+                let last = ys.last().expect("a stopped continuation has a point");
+                let mm = sys.m();
+                if last[mm + 2] < lo || last[mm + 2] > hi {
+                    let mut pred = last.clone();
+                    pred[mm + 2] = if last[mm + 2] > hi { hi } else { lo };
+                    if let Some(y) = solve_at(&sys, &pred, &e2) {
+                        pts.push(point(&sys, &y));
+                    }
+                }
+                why = s.clone();
+                break;
+            }
+            if more_harmonics {
+                let back = ys.len().saturating_sub(2);
+                let n_new = (n_here + n_here / 2).max(n_here + 2);
+                if n_new > opts.max_harmonics || ys.len() < 2 {
+                    why = format!("the orbit needs more than {} harmonics", opts.max_harmonics.min(n_here));
+                    break;
+                }
+                let (from, secant) = (&ys[back], &ys[ys.len() - 1] - &ys[back]);
+                let next = make(n_new);
+                let lift = |y: &DVector<f64>| {
+                    let mm = sys.m();
+                    next.pack(&pad_to(&sys.coefficients(y), n_here, n_new), y[mm], y[mm + 1], y[mm + 2])
+                };
+                let z_new = lift(from);
+                let t_new = lift(&(from + &secant)) - &z_new;
+                if next.init_borders(&z_new).is_none() {
+                    why = "the defining system with more harmonics is singular".into();
+                    break;
+                }
+                let Some(zs) = solve_at(&next, &z_new, &e2) else {
+                    why = "the orbit could not be solved with more harmonics".into();
+                    break;
+                };
+                (sys, z, towards, n_here) = (next, zs, t_new, n_new);
+                continue;
+            }
+            // a continuation stopped by a declared bound of a parameter: the
+            // curve's point on that bound
+            if let (Some(e), Some(last)) = (&failed, ys.last()) {
+                let mm = sys.m();
+                let near = |v: f64, b: f64, scale: f64| (v - b).abs() <= 1e-3 * scale;
+                if let Some(b) = [lo, hi].into_iter().find(|&b| near(last[mm + 2], b, hi - lo)) {
+                    let mut pred = last.clone();
+                    pred[mm + 2] = b;
+                    if let Some(y) = solve_at(&sys, &pred, &e2) {
+                        pts.push(point(&sys, &y));
+                    }
+                    why = format!("{} leaves its range", info.params[p2].name);
+                    break;
+                }
+                let pi = &info.params[i1];
+                let edge = [pi.min, pi.max, pi.is_delay.then_some(0.0)]
+                    .into_iter()
+                    .flatten()
+                    .find(|&b| near(last[mm + 1], b, scales[0]));
+                if let Some(b) = edge {
+                    why = format!("{} reaches the end of its domain ({b}; {e})", pi.name);
+                    break;
+                }
+            }
+            why = match failed {
+                Some(e) => format!("the continuation cannot go on ({e})"),
+                None if pts.len() >= opts.max_points => "the largest number of points".into(),
+                None => "no step could be taken".into(),
+            };
+            break;
+        }
+        halves.push((pts, why));
+    }
+    let (back, back_why) = halves.remove(0);
+    let (fwd, fwd_why) = halves.remove(0);
+    let points: Vec<CyclePoint> = back.into_iter().skip(1).rev().chain(fwd).collect();
+    Ok(CycleCurve { kind, p1_index: i1, p2_index: p2, start: sp, points, ends: [back_why, fwd_why] })
+}

@@ -1,0 +1,107 @@
+//! Curves of cycle bifurcations in two parameters against closed forms.
+
+use maglev::analysis::branch::{from_hopf, Options as BranchOptions};
+use maglev::analysis::cycle_curve::{from_branch, Kind, Options};
+use maglev::analysis::hopf::Tracker;
+use maglev::dynamics::model::Model;
+
+fn load(file: &str) -> &'static maglev::dynamics::runtime::RuntimeModel {
+    let path = format!("{}/tests/data/{file}", env!("CARGO_MANIFEST_DIR"));
+    maglev::dynamics::runtime::load(std::path::Path::new(&path)).unwrap().remove(0)
+}
+
+/// The Bautin normal form's fold-of-cycles curve (tests/data/bautin_unfolding.toml):
+/// b1 = -b2^2/4 with the cycle r^2 = b2/2 of period 2 pi and the multiplier +1
+/// (Kuznetsov, sec. 8.3), from the fold on the branch in b1 at b2 = 1.
+#[test]
+fn fold_of_cycles_curve_of_the_bautin_normal_form() {
+    let m = load("bautin_unfolding.toml");
+    let p = m.info().default_params();
+    let h = Tracker::new(m, &p, "b1").unwrap().crossings(-0.5, 0.5, 40).unwrap().remove(0);
+    let b = from_hopf(m, &h, &BranchOptions::new((-0.5, 0.5)), |_| {}).unwrap();
+    let i2 = m.info().param("b2").unwrap();
+    let t = std::time::Instant::now();
+    let c = from_branch(m, &b, Kind::Fold, i2, &Options::new((0.05, 2.0)), |_| {}).unwrap();
+    eprintln!("{} points in {:?}; ends {:?}", c.points.len(), t.elapsed(), c.ends);
+    assert!(c.points.len() > 10);
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for q in &c.points {
+        let b1 = -q.p2 * q.p2 / 4.0;
+        assert!((q.p1 - b1).abs() < 1e-10, "b2 = {}: b1 = {} vs {b1}", q.p2, q.p1);
+        assert!((q.period - 2.0 * std::f64::consts::PI).abs() < 1e-9, "period {}", q.period);
+        let r = (q.p2 / 2.0).sqrt();
+        assert!((q.amplitude[0] - r).abs() < 1e-9, "radius {} vs {r}", q.amplitude[0]);
+        let mu = q.multiplier.unwrap();
+        assert!((mu - 1.0).norm() < 1e-5, "multiplier {mu}");
+        (lo, hi) = (lo.min(q.p2), hi.max(q.p2));
+    }
+    assert_eq!((lo, hi), (0.05, 2.0), "{:?}", c.ends);
+}
+
+/// The same curve through coordinates where nothing is linear
+/// (tests/data/bautin_two_parameters.toml): the folds lie on
+/// b1 = sin(b2) - (exp(b2) - 2)^2/4 for b2 > ln 2, with r^2 = (exp(b2) - 2)/2 and
+/// the period 2 pi / (1 + b2^2/4); towards b2 = ln 2 the cycles shrink onto the
+/// Bautin point of the Hopf curve, where the curve ends.
+#[test]
+fn fold_of_cycles_curve_ends_at_the_bautin_point() {
+    let m = load("bautin_two_parameters.toml");
+    let info = m.info();
+    let mut p = info.default_params();
+    let (i1, i2) = (info.param("b1").unwrap(), info.param("b2").unwrap());
+    p[i2] = 1.0;
+    let b1_fold = |b2: f64| b2.sin() - (b2.exp() - 2.0).powi(2) / 4.0;
+    let h = Tracker::new(m, &p, "b1").unwrap().crossings(0.0, 1.5, 40).unwrap().remove(0);
+    assert!((h.critical - 1f64.sin()).abs() < 1e-9, "{}", h.critical);
+    let b = from_hopf(m, &h, &BranchOptions::new((0.0, 1.5)), |_| {}).unwrap();
+    let c = from_branch(m, &b, Kind::Fold, i2, &Options::new((-0.5, 1.5)), |_| {}).unwrap();
+    eprintln!("{} points; ends {:?}", c.points.len(), c.ends);
+    let mut worst = (0.0f64, 0.0f64);
+    for q in &c.points {
+        worst.0 = worst.0.max((q.p1 - b1_fold(q.p2)).abs());
+        let w = 1.0 + q.p2 * q.p2 / 4.0;
+        worst.1 = worst.1.max((q.period - 2.0 * std::f64::consts::PI / w).abs());
+        // the radius where it is well conditioned: near the Bautin point a
+        // fold of cycles fixes r^2 only to the square root of the residual
+        let r2 = (q.p2.exp() - 2.0) / 2.0;
+        if r2 > 1e-2 {
+            let r = r2.sqrt();
+            assert!((q.amplitude[0] - r).abs() < 1e-9, "b2 = {}: radius {} vs {r}", q.p2, q.amplitude[0]);
+        }
+    }
+    eprintln!("largest errors: b1 {:.1e}, period {:.1e}", worst.0, worst.1);
+    assert!(worst.0 < 1e-10 && worst.1 < 1e-9, "{worst:?}");
+    let first = &c.points[0];
+    assert!(c.ends[0].contains("Bautin"), "{:?}", c.ends);
+    assert!((first.p2 - 2f64.ln()).abs() < 1e-3, "ends at b2 = {}", first.p2);
+    assert_eq!(c.points.last().unwrap().p2, 1.5, "{:?}", c.ends);
+    let _ = i1;
+}
+
+/// A period-doubling curve in closed form (tests/data/flip_normal_form.toml):
+/// mu = (1 + sin(s)/2)^2 - 1 with the period 2 pi / (1 + s^2/4), from the
+/// period doubling at mu = 0 of the branch in mu at s = 0; the critical
+/// multiplier by collocation is -1.
+#[test]
+fn period_doubling_curve_in_closed_form() {
+    let m = load("flip_normal_form.toml");
+    let p = m.info().default_params();
+    let h = Tracker::new(m, &p, "mu").unwrap().crossings(-1.5, 1.0, 40).unwrap().remove(0);
+    assert!((h.critical + 1.0).abs() < 1e-9, "{}", h.critical);
+    let b = from_hopf(m, &h, &BranchOptions::new((-1.5, 1.0)), |_| {}).unwrap();
+    let i2 = m.info().param("s").unwrap();
+    let t = std::time::Instant::now();
+    let c = from_branch(m, &b, Kind::PeriodDoubling, i2, &Options::new((-1.0, 1.5)), |_| {}).unwrap();
+    eprintln!("{} points in {:?}; ends {:?}; start {:?}", c.points.len(), t.elapsed(), c.ends, c.start);
+    assert!(c.start.param.abs() < 1e-8, "{:?}", c.start);
+    let mut worst = (0.0f64, 0.0f64, 0.0f64);
+    for q in &c.points {
+        let mu = (1.0 + q.p2.sin() / 2.0).powi(2) - 1.0;
+        worst.0 = worst.0.max((q.p1 - mu).abs());
+        worst.1 = worst.1.max((q.period - 2.0 * std::f64::consts::PI / (1.0 + q.p2 * q.p2 / 4.0)).abs());
+        worst.2 = worst.2.max((q.multiplier.unwrap() + 1.0).norm());
+    }
+    eprintln!("largest errors: mu {:.1e}, period {:.1e}, multiplier {:.1e}", worst.0, worst.1, worst.2);
+    assert!(worst.0 < 1e-10 && worst.1 < 1e-9 && worst.2 < 1e-6, "{worst:?}");
+    assert_eq!((c.points[0].p2, c.points.last().unwrap().p2), (-1.0, 1.5), "{:?}", c.ends);
+}
