@@ -41,6 +41,7 @@ __all__ = [
     "critical_delay",
     "branch",
     "hopf_curve",
+    "cycle_curve",
     "equilibria",
     "sweep",
     "fmu_sweep",
@@ -278,7 +279,7 @@ def defaults(analysis):
     """The options an analysis takes where a keyword is left at ``None``:
     ``maglev.defaults("floquet").nodes`` is 16. ``analysis`` is one of
     "hopf", "floquet", "ihb", "critical_delay", "branch", "hopf_curve",
-    "equilibria", "simulate"."""
+    "cycle_curve", "equilibria", "simulate"."""
     return _objects(_native.defaults(analysis))
 
 
@@ -410,6 +411,20 @@ def hopf_curve(model, params, range=None, set=None, variant=None):
     Lyapunov coefficient along it (``maglev analyze hopf-curve``)."""
     m = _model(model, variant)
     return _objects(_native.hopf_curve(m._native, _pairs(set), _request(params=params, range=range)))
+
+
+def cycle_curve(model, kind, params, range=None, start_range=None, set=None, hopf=None, ignore_constraints=None,
+                nodes=None, variant=None):
+    """The curve of folds of cycles (``kind="fold"``) or period doublings
+    (``kind="period-doubling"``) in two parameters ``params = (p1, p2)``:
+    the first such point of the branch in ``p1`` (from its Hopf point within
+    ``start_range``) continued with ``p2`` within ``range``, each point with
+    its period and its critical Floquet multiplier by collocation
+    (``maglev analyze cycle-curve``)."""
+    m = _model(model, variant)
+    req = _request(kind=kind, params=params, range=range, start_range=start_range, hopf=hopf,
+                   ignore_constraints=ignore_constraints, nodes=nodes)
+    return _objects(_native.cycle_curve(m._native, _pairs(set), req))
 
 
 def equilibria(model, param, range=None, set=None, variant=None):

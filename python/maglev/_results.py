@@ -13,9 +13,11 @@ import html as _html
 
 
 def kind(r):
-    """"branch", "hopf_curve", "equilibria", "frequency_response", "run" or "point"."""
+    """"branch", "hopf_curve", "cycle_curve", "equilibria", "frequency_response", "run" or "point"."""
     if "points" in r and "hopf" in r:
         return "branch"
+    if "points" in r and "params" in r and "start" in r:
+        return "cycle_curve"
     if "points" in r and "param" in r and "ends" in r:
         return "equilibria"
     if "points" in r and "params" in r:
@@ -79,6 +81,12 @@ def units(r):
         for p in r["params"]:
             out[p] = _unit_of(m, p)
         out["range"] = _unit_of(m, r["params"][0])
+    if k == "cycle_curve":
+        for p in r["params"]:
+            out[p] = _unit_of(m, p)
+        out["range"] = _unit_of(m, r["params"][1])
+        out["start_range"] = _unit_of(m, r["params"][0])
+        out["harmonics"] = "1"
     if "delay" in r:  # a critical delay
         out.update({"critical": "s", "range": "s", "equilibrium_critical": "s"})
     if k == "frequency_response":
@@ -184,6 +192,12 @@ def plot(r, ax=None, state=None):
                         fontsize=9)
         ax.set_xlabel(_label(r["param"], u.get(r["param"], "")))
         ax.set_ylabel(_label(state, u.get(f"state.{state}", "")))
+    elif k == "cycle_curve":
+        p1, p2 = r["params"]
+        ax.plot([p[p1] for p in r["points"]], [p[p2] for p in r["points"]], "-", color="C3",
+                label=f"{r['kind']} of cycles" if r["kind"] == "fold" else r["kind"])
+        ax.set_xlabel(_label(p1, u.get(p1, "")))
+        ax.set_ylabel(_label(p2, u.get(p2, "")))
     elif k == "hopf_curve":
         p1, p2 = r["params"]
         xs = [p[p1] for p in r["points"]]

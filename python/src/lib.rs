@@ -17,9 +17,9 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use maglev::api::{
-    self, branch::BranchRequest, critical::CriticalRequest, equilibria::EquilibriaRequest, floquet::FloquetRequest,
-    hopf::HopfRequest, hopf_curve::HopfCurveRequest, ihb::FrequencyRequest, models::ModelSummary, simulate::Fault,
-    simulate::SimulateRequest,
+    self, branch::BranchRequest, critical::CriticalRequest, cycle_curve::CycleCurveRequest,
+    equilibria::EquilibriaRequest, floquet::FloquetRequest, hopf::HopfRequest, hopf_curve::HopfCurveRequest,
+    ihb::FrequencyRequest, models::ModelSummary, simulate::Fault, simulate::SimulateRequest,
 };
 use maglev::dynamics::dde::SimError;
 use maglev::dynamics::interrupt;
@@ -291,6 +291,12 @@ fn hopf_curve(py: Python<'_>, m: &Model, set: Vec<(String, f64)>, request: &str)
     analyse(py, m, &set, request, |r: &HopfCurveRequest, model, p| r.run(model, p))
 }
 
+/// `maglev analyze cycle-curve --json`.
+#[pyfunction]
+fn cycle_curve(py: Python<'_>, m: &Model, set: Vec<(String, f64)>, request: &str) -> PyResult<String> {
+    analyse(py, m, &set, request, |r: &CycleCurveRequest, model, p| r.run(model, p, |_| {}))
+}
+
 /// `maglev analyze equilibria --json`.
 #[pyfunction]
 fn equilibria(py: Python<'_>, m: &Model, set: Vec<(String, f64)>, request: &str) -> PyResult<String> {
@@ -298,7 +304,7 @@ fn equilibria(py: Python<'_>, m: &Model, set: Vec<(String, f64)>, request: &str)
 }
 
 /// The default request of the analysis `name` ("hopf", "floquet", "ihb",
-/// "critical_delay", "branch", "hopf_curve", "equilibria", "simulate"), as JSON: the
+/// "critical_delay", "branch", "hopf_curve", "cycle_curve", "equilibria", "simulate"), as JSON: the
 /// values the Python functions' `None` options take.
 #[pyfunction]
 fn defaults(name: &str) -> PyResult<String> {
@@ -309,6 +315,7 @@ fn defaults(name: &str) -> PyResult<String> {
         "critical_delay" => json(&CriticalRequest::default()),
         "branch" => json(&BranchRequest::default()),
         "hopf_curve" => json(&HopfCurveRequest::default()),
+        "cycle_curve" => json(&CycleCurveRequest::default()),
         "equilibria" => json(&EquilibriaRequest::default()),
         "simulate" => json(&SimulateRequest::default()),
         _ => Err(fail(format!("no analysis `{name}`"))),
@@ -456,6 +463,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(critical_delay, m)?)?;
     m.add_function(wrap_pyfunction!(branch, m)?)?;
     m.add_function(wrap_pyfunction!(hopf_curve, m)?)?;
+    m.add_function(wrap_pyfunction!(cycle_curve, m)?)?;
     m.add_function(wrap_pyfunction!(equilibria, m)?)?;
     m.add_function(wrap_pyfunction!(stability, m)?)?;
     m.add_function(wrap_pyfunction!(defaults, m)?)?;

@@ -18,6 +18,7 @@ USER_MODEL = ROOT / "tests" / "data" / "delayed_oscillator.toml"
 BAUTIN = ROOT / "tests" / "data" / "bautin_normal_form.toml"
 BT = ROOT / "tests" / "data" / "bogdanov_takens.toml"
 ROSSLER = ROOT / "tests" / "data" / "rossler.toml"
+UNFOLDING = ROOT / "tests" / "data" / "bautin_unfolding.toml"
 
 
 def test_models_equal_the_cli():
@@ -59,6 +60,9 @@ CASES = [
       "--from", "period-doubling"]),
     (lambda: maglev.equilibria(str(BT), "b1", range=(-0.5, 0.5)),
      ["analyze", "equilibria", BT, "--param", "b1", "--range", "-0.5", "0.5"]),
+    (lambda: maglev.cycle_curve(str(UNFOLDING), "fold", ("b1", "b2"), range=(0.05, 2), start_range=(-0.5, 0.5)),
+     ["analyze", "cycle-curve", UNFOLDING, "--kind", "fold", "--params", "b1", "b2", "--range", "0.05", "2",
+      "--start-range", "-0.5", "0.5"]),
     (lambda: maglev.equilibria("delayed_pd", "kd", range=(10, 1000)),
      ["analyze", "equilibria", "delayed_pd", "--param", "kd", "--range", "10", "1000"]),
 ]

@@ -1,6 +1,7 @@
 """A result in a notebook: units from the model, a DataFrame of its points,
 a matplotlib figure, a short HTML table; a simulation likewise."""
 
+import pathlib
 import matplotlib
 
 matplotlib.use("Agg")
@@ -58,6 +59,18 @@ def test_a_branch_plot_has_units_styles_and_special_points(branch):
     assert len(df) == len(eq.points) and df.unstable.iloc[0] == 1 and df.rightmost_re.iloc[0] > 0
     with pytest.raises(ValueError, match="nothing to plot"):
         maglev.stability("beam_mode").plot()
+
+
+def test_a_cycle_curve_as_a_frame_and_a_plot():
+    # the Bautin normal form's fold-of-cycles curve b1 = -b2^2/4 (Kuznetsov, sec. 8.3)
+    path = str(pathlib.Path(__file__).resolve().parents[2] / "tests" / "data" / "bautin_unfolding.toml")
+    c = maglev.cycle_curve(path, "fold", ("b1", "b2"), range=(0.05, 2), start_range=(-0.5, 0.5))
+    df = c.to_frame()
+    assert list(df.columns[:2]) == ["b1", "b2"] and df.attrs["kind"] == "fold"
+    assert abs(df.b1 + df.b2 ** 2 / 4).max() < 1e-9 and abs(df.multiplier_re - 1).max() < 1e-5
+    ax = c.plot()
+    # a model file's result carries no units (the model is not at hand by name)
+    assert (ax.get_xlabel(), ax.get_ylabel()) == ("b1", "b2")
 
 
 def test_the_html_table_is_short_with_units(branch):

@@ -574,8 +574,13 @@ pub fn from_branch(
     let guess = sys.pack(&a0, r0.omega, sp.param, v2);
     // Newton on the square system with P2 fixed: the hyperplane P2 = v2
     let m = sys.m();
-    let mut e2 = DVector::<f64>::zeros(m + 3);
-    e2[m + 2] = 1.0;
+    // the unit vector along P2 in a system's unknowns
+    let along_p2 = |sys: &Defining| {
+        let mut e = DVector::<f64>::zeros(sys.m() + 3);
+        e[sys.m() + 2] = 1.0;
+        e
+    };
+    let e2 = along_p2(&sys);
     sys.init_borders(&guess).ok_or_else(not_solved)?;
     let solve_at = |sys: &Defining, guess: &DVector<f64>, w: &DVector<f64>| -> Option<DVector<f64>> {
         // renew the borders once on the way: from a guess off the curve they are only approximate
@@ -638,11 +643,30 @@ pub fn from_branch(
                 max_points: opts.max_points.saturating_sub(pts.len()) + 1,
                 ..StepOptions::default()
             };
+            // the last point and secant (scaled), for the test of a curve turning back on itself
+            let mut last: Option<(DVector<f64>, Option<DVector<f64>>)> = None;
             let (ys, failed) = continuation::follow_partial(&sys, z.clone(), &towards, copts, |y| {
+                let sc = sys.scales(y);
+                let reversed = match &last {
+                    Some((prev, Some(secant))) => (y - prev).component_div(&sc).dot(secant) < 0.0,
+                    _ => false,
+                };
+                let secant = last.as_ref().map(|(prev, _)| (y - prev).component_div(&sc));
+                last = Some((y.clone(), secant));
                 sys.renew_borders(y);
                 let mm = sys.m();
                 let r = harmonic::finish(model, y[mm], sys.bal.n, sys.coefficients(y));
-                if tail(&r) > opts.tail {
+                if reversed {
+                    // a smooth curve followed in small steps never does: the
+                    // defining system is singular here (a codimension-two point)
+                    stop = Some(format!(
+                        "the curve cannot be followed past {} = {}, {} = {} (the continuation turns back on itself: a singular point of the defining system)",
+                        info.params[i1].name,
+                        crate::dynamics::number::shown(y[mm + 1]),
+                        info.params[p2].name,
+                        crate::dynamics::number::shown(y[mm + 2])
+                    ));
+                } else if tail(&r) > opts.tail {
                     more_harmonics = true;
                 } else if y[mm + 2] < lo || y[mm + 2] > hi {
                     stop = Some(format!("{} leaves its range", info.params[p2].name));
@@ -676,7 +700,7 @@ pub fn from_branch(
                 if last[mm + 2] < lo || last[mm + 2] > hi {
                     let mut pred = last.clone();
                     pred[mm + 2] = if last[mm + 2] > hi { hi } else { lo };
-                    if let Some(y) = solve_at(&sys, &pred, &e2) {
+                    if let Some(y) = solve_at(&sys, &pred, &along_p2(&sys)) {
                         pts.push(point(&sys, &y));
                     }
                 }
@@ -702,7 +726,7 @@ pub fn from_branch(
                     why = "the defining system with more harmonics is singular".into();
                     break;
                 }
-                let Some(zs) = solve_at(&next, &z_new, &e2) else {
+                let Some(zs) = solve_at(&next, &z_new, &along_p2(&next)) else {
                     why = "the orbit could not be solved with more harmonics".into();
                     break;
                 };
@@ -717,7 +741,7 @@ pub fn from_branch(
                 if let Some(b) = [lo, hi].into_iter().find(|&b| near(last[mm + 2], b, hi - lo)) {
                     let mut pred = last.clone();
                     pred[mm + 2] = b;
-                    if let Some(y) = solve_at(&sys, &pred, &e2) {
+                    if let Some(y) = solve_at(&sys, &pred, &along_p2(&sys)) {
                         pts.push(point(&sys, &y));
                     }
                     why = format!("{} leaves its range", info.params[p2].name);

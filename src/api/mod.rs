@@ -25,6 +25,7 @@
 
 pub mod branch;
 pub mod critical;
+pub mod cycle_curve;
 pub mod equilibria;
 pub mod floquet;
 pub mod hopf;
@@ -42,6 +43,7 @@ use serde::Serialize;
 
 use crate::analysis::branch::BranchError;
 use crate::analysis::critical::CriticalError;
+use crate::analysis::cycle_curve::CycleCurveError;
 use crate::analysis::equilibria::EquilibriaError;
 use crate::analysis::floquet::FloquetError;
 use crate::analysis::harmonic::IhbError;
@@ -85,6 +87,8 @@ pub enum AnalysisError {
     HopfCurve(#[from] HopfCurveError),
     #[error(transparent)]
     Equilibria(#[from] EquilibriaError),
+    #[error(transparent)]
+    CycleCurve(#[from] CycleCurveError),
 }
 
 impl AnalysisError {

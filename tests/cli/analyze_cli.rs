@@ -733,3 +733,64 @@ fn branch_switched_at_a_period_doubling() {
         assert!(!ok && err.contains(says), "{args:?}: {err}");
     }
 }
+
+/// `analyze cycle-curve`: JSON fields, CSV rows, the table, and errors
+/// naming their flag, on the Bautin normal form (fold curve b1 = -b2^2/4,
+/// the period-doubling one refused: its branch has none).
+#[test]
+fn cycle_curve_json_csv_and_errors() {
+    let file = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/bautin_unfolding.toml");
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("fold.csv");
+    let base = ["analyze", "cycle-curve", file, "--params", "b1", "b2", "--start-range", "-0.5", "0.5"];
+    let with = |extra: &[&str]| -> Vec<String> { base.iter().chain(extra).map(|s| s.to_string()).collect() };
+    let args = with(&["--kind", "fold", "--range", "0.05", "2", "--json", "--csv", csv.to_str().unwrap()]);
+    let (ok, out, err) = maglev(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    for k in ["model", "variant", "kind", "params", "range", "start_range", "start", "points", "ends"] {
+        assert!(v.get(k).is_some(), "missing {k}");
+    }
+    assert_eq!(v["kind"], "fold");
+    let pts = v["points"].as_array().unwrap();
+    for q in pts {
+        let (b1, b2) = (q["b1"].as_f64().unwrap(), q["b2"].as_f64().unwrap());
+        assert!((b1 + b2 * b2 / 4.0).abs() < 1e-9, "{q}");
+        assert!(q["multiplier"][0].as_f64().is_some() && q["amplitude"]["x"].as_f64().is_some());
+    }
+    assert!((v["start"]["param"].as_f64().unwrap() + 0.25).abs() < 1e-9, "{}", v["start"]);
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let rows: Vec<&str> = text.lines().collect();
+    assert_eq!(rows[0], "b1,b2,period,harmonics,accuracy,amplitude.x,amplitude.y,multiplier.re,multiplier.im");
+    assert_eq!(rows.len(), pts.len() + 1);
+    let args = with(&["--kind", "fold", "--range", "0.05", "2"]);
+    let (ok, out, err) = maglev(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(ok, "{err}");
+    assert!(out.starts_with("fold-of-cycles curve of bautin_unfolding in (b1, b2)"), "{out}");
+    assert!(out.contains("the curve ends: b2 leaves its range; b2 leaves its range"), "{out}");
+    for (extra, says) in [
+        (vec!["--kind", "torus"], "`torus` is not a curve of cycle bifurcations"),
+        (vec!["--kind", "period-doubling", "--range", "0.05", "2"], "has no period-doubling to start from"),
+        (vec!["--kind", "fold", "--range", "2", "3"], "--range LO HI = (2, 3) must contain b2's value 1"),
+        (vec!["--kind", "fold", "--range", "3", "2"], "LO < HI"),
+        (vec!["--kind", "fold", "--nodes", "1"], "--nodes = 1 must lie in"),
+    ] {
+        let args = with(&extra);
+        let (ok, _, err) = maglev(&args.iter().map(String::as_str).collect::<Vec<_>>());
+        assert!(!ok && err.contains(says), "{extra:?}: {err}");
+    }
+    let (ok, _, err) = maglev(&[
+        "analyze",
+        "cycle-curve",
+        file,
+        "--kind",
+        "fold",
+        "--params",
+        "b1",
+        "b1",
+        "--start-range",
+        "-0.5",
+        "0.5",
+    ]);
+    assert!(!ok && err.contains("--params must be two different parameters"), "{err}");
+}

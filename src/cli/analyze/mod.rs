@@ -2,6 +2,7 @@
 
 pub mod branch;
 pub mod critical;
+pub mod cycle_curve;
 pub mod equilibria;
 pub mod floquet;
 pub mod hopf;
@@ -36,6 +37,10 @@ pub enum Command {
     /// A Hopf curve in two parameters by continuation of the characteristic equation, with the
     /// first Lyapunov coefficient along it and its Bautin (generalised Hopf) points.
     HopfCurve(hopf_curve::Args),
+    /// A curve of folds of cycles or period doublings in two parameters: the first such point
+    /// of the branch in P1 continued in (P1, P2), with each point's period and critical
+    /// Floquet multiplier.
+    CycleCurve(cycle_curve::Args),
 }
 
 impl Command {
@@ -49,6 +54,7 @@ impl Command {
             Command::Equilibria(a) => a.run(),
             Command::Branch(a) => a.run(),
             Command::HopfCurve(a) => a.run(),
+            Command::CycleCurve(a) => a.run(),
         }
     }
 }
