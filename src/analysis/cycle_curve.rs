@@ -270,8 +270,7 @@ impl<'a, 'm> Defining<'a, 'm> {
         r.rows_mut(0, m).copy_from(&e.r);
         let mut j = DMatrix::<f64>::zeros(rows, m + 3);
         j.view_mut((0, 0), (m, m)).copy_from(&e.jac);
-        let hw = 1e-6 * omega.abs().max(1e-300);
-        j.view_mut((0, m), (m, 1)).copy_from(&harmonic::column(bal, q, omega, a, Extra::Omega { forcing: None }, hw));
+        j.view_mut((0, m), (m, 1)).copy_from(&bal.omega_column(q, omega, a));
         for (c, (&i, s)) in [self.i1, self.i2].iter().zip(self.scales).enumerate() {
             let h = 1e-6 * q[i].abs().max(1e-6 * s).max(1e-12);
             j.view_mut((0, m + 1 + c), (m, 1)).copy_from(&harmonic::column(bal, q, omega, a, Extra::Param(i), h));
@@ -464,8 +463,15 @@ impl Curve for Defining<'_, '_> {
         let (v, g, w) = self.bordered(&k)?;
         let (_, dk) = self.test_matrix(z, &full, Some(&v))?;
         let gz = -(dk?.transpose() * &w);
-        // g in the units of the balance's residual
-        let unit = full.scale.max(1e-300) / k.amax().max(1e-300);
+        // g in the units of the balance's residual, scaled so that the
+        // corrector's tolerance on it means a Newton step of 1e-11 of the
+        // unknowns' scales (a tolerance on g by K's size alone let a point
+        // 1e-6 off the fold in the amplitude pass)
+        let size = gz.component_mul(&self.scales(z)).amax();
+        if !(size > 0.0 && size.is_finite()) {
+            return None;
+        }
+        let unit = full.scale.max(1e-300) / size;
         let mut residual = DVector::<f64>::zeros(m + 2);
         residual.rows_mut(0, m + 1).copy_from(&full.r);
         residual[m + 1] = g * unit;
@@ -508,6 +514,53 @@ fn tail(r: &Response) -> f64 {
         worst = worst.max(top / amp.max(1e-300));
     }
     worst
+}
+
+/// The point of the curve on the hyperplane `w . (z - guess) = 0` (P2
+/// fixed where `w` is the unit vector along it), Newton from `guess`, the
+/// borders renewed on the way (from a guess off the curve they are only
+/// approximate).
+fn solve_at(sys: &Defining, guess: &DVector<f64>, w: &DVector<f64>) -> Option<DVector<f64>> {
+    let mut z = guess.clone();
+    for _ in 0..3 {
+        let (y, _, _) = continuation::correct(sys, &z, w, &sys.scales(&z), 30)?;
+        sys.renew_borders(&y);
+        if (&y - &z).component_div(&sys.scales(&y)).amax() < 1e-10 {
+            return Some(y);
+        }
+        z = y;
+    }
+    Some(z)
+}
+
+/// A fold or period doubling of a branch in the parameter `i1` (the other
+/// parameters `base`), solved on its defining system from a nearby orbit
+/// (coefficients `a` with `n` harmonics, `omega`, at `p1`; the phase fixed
+/// by `state`), P1's scale `scale`: the parameter, the period and the
+/// orbit's coefficients. The defining system makes the period as exact as
+/// the parameter, where an extremum of the parameter along the branch
+/// (flat there) fixes the amplitude, and so the period, only to the square
+/// root of the orbits' accuracy. None for a model of one parameter (the
+/// system is written in two, the second held) or where Newton fails.
+pub(crate) fn refine(
+    model: &dyn Model,
+    kind: Kind,
+    base: &[f64],
+    (i1, state): (usize, usize),
+    (a, omega, n): (&[DVector<f64>], f64, usize),
+    p1: f64,
+    scale: f64,
+) -> Option<(f64, f64, Vec<DVector<f64>>)> {
+    let i2 = (0..model.info().params.len()).find(|&i| i != i1)?;
+    let mut sys = Defining::new(model, kind, n, base, [i1, i2], state);
+    sys.scales = [scale, base[i2].abs().max(1e-6)];
+    let z = sys.pack(a, omega, p1, base[i2]);
+    sys.init_borders(&z)?;
+    let m = sys.m();
+    let mut w = DVector::<f64>::zeros(m + 3);
+    w[m + 2] = 1.0;
+    let y = solve_at(&sys, &z, &w)?;
+    Some((y[m + 1], 2.0 * std::f64::consts::PI / y[m], sys.coefficients(&y)))
 }
 
 /// The curve of the first point of `kind` on `branch` (a branch in P1)
@@ -582,19 +635,6 @@ pub fn from_branch(
     };
     let e2 = along_p2(&sys);
     sys.init_borders(&guess).ok_or_else(not_solved)?;
-    let solve_at = |sys: &Defining, guess: &DVector<f64>, w: &DVector<f64>| -> Option<DVector<f64>> {
-        // renew the borders once on the way: from a guess off the curve they are only approximate
-        let mut z = guess.clone();
-        for _ in 0..3 {
-            let (y, _, _) = continuation::correct(sys, &z, w, &sys.scales(&z), 30)?;
-            sys.renew_borders(&y);
-            if (&y - &z).component_div(&sys.scales(&y)).amax() < 1e-10 {
-                return Some(y);
-            }
-            z = y;
-        }
-        Some(z)
-    };
     let start = solve_at(&sys, &guess, &e2).ok_or_else(not_solved)?;
     let point = |sys: &Defining, z: &DVector<f64>| -> CyclePoint {
         let m = sys.m();

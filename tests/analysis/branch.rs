@@ -443,3 +443,21 @@ fn period_doubled_branch_equals_a_settled_simulation() {
     assert!((loop1 - loop2).abs() > 1e-3 * period, "{loop1} {loop2}");
     assert!((period - o2.response.period()).abs() < 1e-7 * period, "{period} against {}", o2.response.period());
 }
+
+/// A fold of cycles is not also called a torus: at a fold the critical
+/// multiplier meets the trivial one at +1, and collocation splits the pair
+/// into 1 +- i 1e-5, whose modulus passes 1 one orbit before the branch
+/// turns. delayed_pd (physical variant, k_d = 212 V s/m, beyond the gap's
+/// closing) reported "torus at tau = 0.0435450734816 s, multiplier
+/// 0.999988 - 0.000009i" next to its fold.
+#[test]
+fn a_fold_is_not_also_a_torus() {
+    let m = model("delayed_pd", Some("physical"));
+    let p = params(m, &[("kd", 212.0)]);
+    let h = hopf(m, &p, "tau", 0.02, 0.08);
+    let mut o = Options::new((0.02, 0.08));
+    (o.nodes, o.ignore_constraints) = (12, true);
+    let b = from_hopf(m, &h, &o, |_| {}).unwrap();
+    let kinds: Vec<SpecialKind> = b.special.iter().map(|s| s.kind).filter(|k| *k != SpecialKind::Constraint).collect();
+    assert_eq!(kinds, [SpecialKind::Fold], "{:?}", b.special);
+}

@@ -105,3 +105,53 @@ fn period_doubling_curve_in_closed_form() {
     assert!(worst.0 < 1e-10 && worst.1 < 1e-9 && worst.2 < 1e-6, "{worst:?}");
     assert_eq!((c.points[0].p2, c.points.last().unwrap().p2), (-1.0, 1.5), "{:?}", c.ends);
 }
+
+/// aero_lift (Wu et al. 2021; k_p = 2000 V/m, k_d = 20 V s/m) in (t_p, t_d):
+/// the fold-of-cycles curve from the fold of the branch in t_p at
+/// t_d = 36 ms. Checked against the other way of locating a fold (the
+/// one-parameter branch at t_d = 34 ms, its fold by successive parabolic
+/// interpolation on orbits of pinned amplitude), and its end against the
+/// Bautin point of the Hopf curve (l1 = 0 refined along the characteristic
+/// equation's curve): the fold curve is born there, at zero amplitude.
+#[test]
+fn fold_of_cycles_curve_of_aero_lift_meets_its_bautin_point() {
+    let m = maglev::dynamics::models::find("aero_lift", None).unwrap();
+    let info = m.info();
+    let (tp, td) = (info.param("t_p").unwrap(), info.param("t_d").unwrap());
+    let fold_at = |tdv: f64| {
+        let p = maglev::dynamics::params::with(&info.default_params(), td, tdv);
+        let h = Tracker::new(m, &p, "t_p").unwrap().crossings(0.002, 0.02, 40).unwrap().remove(0);
+        let mut o = BranchOptions::new((0.002, 0.02));
+        o.nodes = 0;
+        let b = from_hopf(m, &h, &o, |_| {}).unwrap();
+        (h, b)
+    };
+    let (_, b36) = fold_at(0.036);
+    let mut opts = Options::new((0.034, 0.0365));
+    opts.nodes = 0;
+    let c = from_branch(m, &b36, Kind::Fold, td, &opts, |_| {}).unwrap();
+    let first = &c.points[0];
+    assert_eq!(first.p2, 0.034, "{:?}", c.ends);
+    let (_, b34) = fold_at(0.034);
+    let f34 = b34.special.iter().find(|s| s.kind == maglev::analysis::branch::SpecialKind::Fold).unwrap();
+    eprintln!("t_d = 34 ms: fold t_p {} / {} (branch), period {} / {}", first.p1, f34.param, first.period, f34.period);
+    assert!((first.p1 - f34.param).abs() < 1e-9 * f34.param, "{} vs {}", first.p1, f34.param);
+    assert!((first.period - f34.period).abs() < 1e-8 * f34.period, "{} vs {}", first.period, f34.period);
+    // down to where the cycles shrink onto the Hopf curve
+    opts.range = (0.025, 0.0365);
+    let c = from_branch(m, &b36, Kind::Fold, td, &opts, |_| {}).unwrap();
+    assert!(c.ends[0].contains("Bautin"), "{:?}", c.ends);
+    let end = &c.points[0];
+    let p = maglev::dynamics::params::with(&info.default_params(), td, 0.032);
+    let h = Tracker::new(m, &p, "t_p").unwrap().crossings(0.002, 0.02, 40).unwrap().remove(0);
+    let hc =
+        maglev::analysis::hopf_curve::from_hopf(m, &h, td, &maglev::analysis::hopf_curve::Options::new((0.002, 0.02)))
+            .unwrap();
+    let bautin = hc.bautin.iter().find(|b| b.kind == maglev::analysis::hopf_curve::CodimTwo::Bautin).unwrap();
+    eprintln!("end ({}, {}) vs Bautin ({}, {}); {} points", end.p1, end.p2, bautin.p1, bautin.p2, c.points.len());
+    // at the end the amplitude is 1e-3 of the start's: the distance to the
+    // Bautin point, quadratic in the amplitude, is about 1e-6 of the range
+    assert!((end.p1 - bautin.p1).abs() < 1e-5 * bautin.p1, "t_p {} vs {}", end.p1, bautin.p1);
+    assert!((end.p2 - bautin.p2).abs() < 1e-5 * bautin.p2, "t_d {} vs {}", end.p2, bautin.p2);
+    let _ = tp;
+}

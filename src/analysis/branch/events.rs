@@ -7,6 +7,7 @@ use super::curve::pad_to;
 
 use super::{analyse_all, End, Family, OrbitPoint, Raw};
 
+use crate::analysis::cycle_curve::{self, Kind};
 use crate::analysis::harmonic::{self, Balance, Response};
 use crate::dynamics::model::{At, Model, C64};
 use crate::dynamics::params::with;
@@ -101,8 +102,8 @@ impl Family<'_> {
     /// extremum of the parameter as a function of the first-harmonic amplitude
     /// of the phase state (monotone through a fold), by successive parabolic
     /// interpolation on orbits solved with that amplitude pinned and the
-    /// parameter free. With the period there.
-    fn fold_point(&self, abc: [&Raw; 3]) -> Option<(f64, f64)> {
+    /// parameter free: the orbit there.
+    fn fold_point(&self, abc: [&Raw; 3]) -> Option<Raw> {
         let (model, p, index, state) = (self.model, self.p, self.index, self.state);
         let n = abc.iter().map(|r| r.n).max()?;
         let bal = Balance::new(model, n);
@@ -157,8 +158,7 @@ impl Family<'_> {
             pts.sort_by(|a, b| a.0.total_cmp(&b.0));
             last = pts.iter().position(|q| q.0 == x)?;
         }
-        let r = &pts[last].1;
-        Some((r.mu, 2.0 * std::f64::consts::PI / r.omega))
+        Some(pts.swap_remove(last).1)
     }
 }
 
@@ -222,15 +222,16 @@ impl Family<'_> {
 
 impl Family<'_> {
     /// Where the largest nontrivial multiplier reaches the unit circle between
-    /// orbits `a` and `b`: the parameter, the period and that multiplier.
-    fn multiplier_crossing(&self, nodes: usize, ab: [&Raw; 2]) -> Option<(f64, f64, C64)> {
+    /// orbits `a` and `b`: the orbit there and that multiplier.
+    fn multiplier_crossing(&self, nodes: usize, ab: [&Raw; 2]) -> Option<(Raw, C64)> {
         let (model, p, index) = (self.model, self.p, self.index);
         let lead = |r: &Raw| -> Option<C64> {
             let o = analyse_all(model, p, index, std::slice::from_ref(r), nodes).pop()?.ok()?;
             o.reliable.then(|| o.multipliers.first().copied()).flatten()
         };
         let r = self.zero_between(ab[0], ab[1], |r| lead(r).map(|z| z.norm() - 1.0))?;
-        Some((r.mu, 2.0 * std::f64::consts::PI / r.omega, lead(&r)?))
+        let z = lead(&r)?;
+        Some((r, z))
     }
 }
 
@@ -306,9 +307,17 @@ pub(super) fn special_points(
                 } else {
                     SpecialKind::Fold
                 };
-                // a fold already found by the turning parameter is not repeated
-                let known = kind == SpecialKind::Fold
-                    && out.iter().any(|s| s.kind == SpecialKind::Fold && s.after.abs_diff(i + 1) <= 1);
+                // a fold already found by the turning parameter is not
+                // repeated; nor is it called a torus where the collocation
+                // splits its double multiplier +1 (the critical one and the
+                // trivial one) into a complex pair next to 1
+                let fold_pair = kind == SpecialKind::Fold || (kind == SpecialKind::Torus && (z - 1.0).norm() < 1e-3);
+                let near_fold = |out: &[SpecialPoint]| {
+                    out.iter().any(|s| s.kind == SpecialKind::Fold && s.after.abs_diff(i + 1) <= 1)
+                        || points.get(i + 2).is_some_and(|c| (b.param - a.param) * (c.param - b.param) < 0.0)
+                        || i.checked_sub(1).is_some_and(|k| (a.param - points[k].param) * (b.param - a.param) < 0.0)
+                };
+                let known = fold_pair && near_fold(&out);
                 if !known {
                     out.push(SpecialPoint {
                         kind,
@@ -374,13 +383,31 @@ pub(super) fn locate(fam: &Family, raws: &[Raw], special: &mut [SpecialPoint], n
             }
         }
     }
+    // the parameter's scale: the extent of the branch
+    let (lo, hi) = raws.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), r| (a.min(r.mu), b.max(r.mu)));
+    let scale = (hi - lo).max(1e-12);
+    // a fold or period doubling solved on its defining system from the
+    // orbit located: the same parameter, the period as exact as it
+    // (cycle_curve::refine); kept only where it stays within 1e-6 of the
+    // branch's extent of the located one
+    let refined = |kind: Kind, r: &Raw| -> (f64, f64) {
+        let located = (r.mu, 2.0 * std::f64::consts::PI / r.omega);
+        let ix = (fam.index, fam.state);
+        let got = cycle_curve::refine(fam.model, kind, fam.p, ix, (&r.a, r.omega, r.n), r.mu, scale);
+        match got {
+            Some((mu, period, _)) if (mu - r.mu).abs() <= 1e-6 * scale && period.is_finite() => (mu, period),
+            _ => located,
+        }
+    };
     // period doubling and tori: where the leading multiplier reaches the unit circle
     if nodes > 0 {
         for sp in special.iter_mut().filter(|s| s.multiplier.is_some()) {
             if let (Some(a), Some(b)) = (raws.get(sp.after), raws.get(sp.after + 1)) {
-                if let Some((mu, period, z)) = fam.multiplier_crossing(nodes, [a, b]) {
-                    sp.param = mu;
-                    sp.period = period;
+                if let Some((r, z)) = fam.multiplier_crossing(nodes, [a, b]) {
+                    (sp.param, sp.period) = match sp.kind {
+                        SpecialKind::PeriodDoubling => refined(Kind::PeriodDoubling, &r),
+                        _ => (r.mu, 2.0 * std::f64::consts::PI / r.omega),
+                    };
                     sp.multiplier = Some(z);
                 }
             }
@@ -391,9 +418,8 @@ pub(super) fn locate(fam: &Family, raws: &[Raw], special: &mut [SpecialPoint], n
         if let (Some(a), Some(b), Some(c)) =
             (sp.after.checked_sub(1).and_then(|k| raws.get(k)), raws.get(sp.after), raws.get(sp.after + 1))
         {
-            if let Some((mu, period)) = fam.fold_point([a, b, c]) {
-                sp.param = mu;
-                sp.period = period;
+            if let Some(r) = fam.fold_point([a, b, c]) {
+                (sp.param, sp.period) = refined(Kind::Fold, &r);
             }
         }
     }

@@ -217,6 +217,73 @@ impl<'m> Balance<'m> {
     }
 }
 
+impl Balance<'_> {
+    /// The residual's derivative in `omega`, exactly:
+    /// `sum_j w C_j^T (C'_j a_i - sum_k df_i/dx(t - tau_k) dx(t - tau_k)/domega)`,
+    /// where the delayed state `x(theta_j - omega tau_k)` moves with omega by
+    /// `-tau_k x'(theta_j - omega tau_k)` (the derivative in theta of the
+    /// delayed series). A central difference of the residual is exact only
+    /// to about 1e-10 of it, which is the noise floor of anything made of
+    /// this column (the fold of cycles' test function).
+    pub(crate) fn omega_column(&self, p: &[f64], omega: f64, a: &[DVector<f64>]) -> DVector<f64> {
+        let info = self.model.info();
+        let (ns, nk, nb, n) = (info.n_states(), info.n_delays(), self.nb(), self.n);
+        let m = self.thetas.len();
+        let pd = self.model.pd(p);
+        let u = info.default_inputs(p);
+        let taus: Vec<f64> = info.delays.iter().map(|&i| p[i]).collect();
+        let w = 2.0 / m as f64;
+        let dot = |c: &[f64], v: &DVector<f64>| c.iter().zip(v.as_slice()).map(|(x, y)| x * y).sum::<f64>();
+        // Gamma(omega tau_k) A_i, as in `eval`
+        let delayed: Vec<Vec<DVector<f64>>> = taus
+            .iter()
+            .map(|&tau| {
+                let phi = omega * tau;
+                a.iter()
+                    .map(|ai| {
+                        let mut g = ai.clone();
+                        for k in 1..=n {
+                            let (sn, cs) = (k as f64 * phi).sin_cos();
+                            (g[k], g[n + k]) = (ai[k] * cs - ai[n + k] * sn, ai[k] * sn + ai[n + k] * cs);
+                        }
+                        g
+                    })
+                    .collect()
+            })
+            .collect();
+        let mut col = DVector::<f64>::zeros(ns * nb);
+        let (mut x, mut xd, mut dxd) = (vec![0.0; ns], vec![0.0; ns * nk], vec![0.0; ns * nk]);
+        for j in 0..m {
+            let t = self.thetas[j] / omega;
+            let (c, d) = (&self.basis[j], &self.dbasis[j]);
+            for i in 0..ns {
+                x[i] = dot(c, &a[i]);
+            }
+            for (k, dk) in delayed.iter().enumerate() {
+                for i in 0..ns {
+                    xd[k * ns + i] = dot(c, &dk[i]);
+                    dxd[k * ns + i] = -taus[k] * dot(d, &dk[i]);
+                }
+            }
+            let jv = if nk > 0 { Some(self.model.jacobian_v(At { t, x: &x, xd: &xd, u: &u, pd: &pd })) } else { None };
+            for i in 0..ns {
+                let mut term = dot(d, &a[i]);
+                if let Some(jv) = &jv {
+                    for k in 0..nk {
+                        for l in 0..ns {
+                            term -= jv[(i, (k + 1) * ns + l)] * dxd[k * ns + l];
+                        }
+                    }
+                }
+                for q in 0..nb {
+                    col[i * nb + q] += c[q] * w * term;
+                }
+            }
+        }
+        col
+    }
+}
+
 pub(crate) fn flat(a: &[DVector<f64>]) -> DVector<f64> {
     DVector::from_iterator(a.iter().map(|v| v.len()).sum(), a.iter().flat_map(|v| v.iter().copied()))
 }
@@ -321,5 +388,32 @@ pub(crate) fn coefficient_scales(a: &[DVector<f64>], sc: &mut DVector<f64>) {
     for (i, ai) in a.iter().enumerate() {
         let s = harmonics(ai).max(1e-6 * biggest);
         sc.rows_mut(i * nb, nb).fill(s);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The exact omega column against Richardson-extrapolated central
+    /// differences of the residual, on a model with two delays.
+    #[test]
+    fn omega_column_equals_the_difference_quotient() {
+        let m = crate::dynamics::models::find("aero_lift", None).unwrap();
+        let p = m.info().default_params();
+        let n = 5;
+        let bal = Balance::new(m, n);
+        let nb = bal.nb();
+        let a: Vec<DVector<f64>> = (0..m.info().n_states())
+            .map(|i| {
+                DVector::from_fn(nb, |k, _| if k == 0 { 1e-2 * (i + 1) as f64 } else { 1e-3 / (k * k + i + 1) as f64 })
+            })
+            .collect();
+        let omega = 11.0;
+        let exact = bal.omega_column(&p, omega, &a);
+        let diff = |h: f64| column(&bal, &p, omega, &a, Extra::Omega { forcing: None }, h);
+        let rich = (diff(1e-2) * 4.0 - diff(2e-2)) / 3.0;
+        let err = (&exact - &rich).amax() / exact.amax();
+        assert!(err < 1e-9, "relative difference {err:e}");
     }
 }
