@@ -387,26 +387,29 @@ pub(super) fn locate(fam: &Family, raws: &[Raw], special: &mut [SpecialPoint], n
     let (lo, hi) = raws.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), r| (a.min(r.mu), b.max(r.mu)));
     let scale = (hi - lo).max(1e-12);
     // a fold or period doubling solved on its defining system from the
-    // orbit located: the same parameter, the period as exact as it
-    // (cycle_curve::refine); kept only where it stays within 1e-6 of the
-    // branch's extent of the located one
-    let refined = |kind: Kind, r: &Raw| -> (f64, f64) {
-        let located = (r.mu, 2.0 * std::f64::consts::PI / r.omega);
+    // orbit located (or, where locating failed, from the nearest orbit of
+    // the branch): the same parameter, the period as exact as it
+    // (cycle_curve::refine); kept only where it lies within `window` of
+    // the orbit it started from (the local step of the branch)
+    let refined = |kind: Kind, r: &Raw, window: f64| -> Option<(f64, f64)> {
         let ix = (fam.index, fam.state);
-        let got = cycle_curve::refine(fam.model, kind, fam.p, ix, (&r.a, r.omega, r.n), r.mu, scale);
-        match got {
-            Some((mu, period, _)) if (mu - r.mu).abs() <= 1e-6 * scale && period.is_finite() => (mu, period),
-            _ => located,
+        match cycle_curve::refine(fam.model, kind, fam.p, ix, (&r.a, r.omega, r.n), r.mu, scale) {
+            Some((mu, period, _)) if (mu - r.mu).abs() <= window && period.is_finite() => Some((mu, period)),
+            _ => None,
         }
     };
+    let located = |r: &Raw| (r.mu, 2.0 * std::f64::consts::PI / r.omega);
     // period doubling and tori: where the leading multiplier reaches the unit circle
     if nodes > 0 {
         for sp in special.iter_mut().filter(|s| s.multiplier.is_some()) {
             if let (Some(a), Some(b)) = (raws.get(sp.after), raws.get(sp.after + 1)) {
                 if let Some((r, z)) = fam.multiplier_crossing(nodes, [a, b]) {
+                    let window = (b.mu - a.mu).abs();
                     (sp.param, sp.period) = match sp.kind {
-                        SpecialKind::PeriodDoubling => refined(Kind::PeriodDoubling, &r),
-                        _ => (r.mu, 2.0 * std::f64::consts::PI / r.omega),
+                        SpecialKind::PeriodDoubling => {
+                            refined(Kind::PeriodDoubling, &r, window).unwrap_or_else(|| located(&r))
+                        }
+                        _ => located(&r),
                     };
                     sp.multiplier = Some(z);
                 }
@@ -418,8 +421,13 @@ pub(super) fn locate(fam: &Family, raws: &[Raw], special: &mut [SpecialPoint], n
         if let (Some(a), Some(b), Some(c)) =
             (sp.after.checked_sub(1).and_then(|k| raws.get(k)), raws.get(sp.after), raws.get(sp.after + 1))
         {
-            if let Some(r) = fam.fold_point([a, b, c]) {
-                (sp.param, sp.period) = refined(Kind::Fold, &r);
+            let window = (b.mu - a.mu).abs() + (c.mu - b.mu).abs();
+            let vertex = fam.fold_point([a, b, c]);
+            let from_vertex = vertex.as_ref().and_then(|r| refined(Kind::Fold, r, window));
+            if let Some(v) = from_vertex.or_else(|| refined(Kind::Fold, b, window)) {
+                (sp.param, sp.period) = v;
+            } else if let Some(r) = &vertex {
+                (sp.param, sp.period) = located(r);
             }
         }
     }
