@@ -10,6 +10,7 @@
 
 use std::time::Instant;
 
+use maglev::analysis::cycle_curve;
 use maglev::analysis::floquet::{Discretisation, PeriodicSystem};
 use maglev::analysis::harmonic;
 use maglev::analysis::hopf::Tracker;
@@ -275,6 +276,46 @@ fn main() {
         ),
     });
 
+    // issue 26: a fold-of-cycles curve in two parameters (aero_lift in (t_p, t_d))
+    let (itp, itd) = (aero.info().param("t_p").expect("t_p"), aero.info().param("t_d").expect("t_d"));
+    let fold_branch = |td: f64| {
+        let p = with(&aero.info().default_params(), itd, td);
+        let h = Tracker::new(aero, &p, "t_p").expect("t_p").crossings(0.002, 0.02, 40).expect("crossings").remove(0);
+        let mut o = branch::Options::new((0.002, 0.02));
+        o.nodes = 0;
+        branch::from_hopf(aero, &h, &o, |_| {}).expect("a branch")
+    };
+    let fold_of = |b: &branch::Branch| {
+        b.special.iter().find(|s| s.kind == branch::SpecialKind::Fold).map_or(f64::NAN, |s| s.param)
+    };
+    let mut copts = cycle_curve::Options::new((0.033, 0.036));
+    copts.nodes = 0;
+    let (curve_t, curve) = best(2, || {
+        let b = fold_branch(0.036);
+        cycle_curve::from_branch(aero, &b, cycle_curve::Kind::Fold, itd, &copts, |_| {}).expect("a fold curve")
+    });
+    // the previous way to the same curve: a branch and its fold at each of the curve's values of t_d
+    let tds: Vec<f64> = curve.points.iter().map(|q| q.p2).collect();
+    let (sweep_t, folds) = best(1, || tds.iter().map(|&td| fold_of(&fold_branch(td))).collect::<Vec<f64>>());
+    let worst = curve.points.iter().zip(&folds).map(|(q, f)| ((q.p1 - f) / f).abs()).fold(0.0, f64::max);
+    let end = &curve.points[0];
+    rows.push(Row {
+        work: "fold-of-cycles curve of `aero_lift` in (t_p, t_d) from the fold of the branch in t_p at t_d = 36 ms \
+               down to t_d = 33 ms (`analyze cycle-curve --kind fold`)",
+        now: curve_t,
+        previous: Some(("a branch and its fold at each of the curve's values of t_d", sweep_t)),
+        before: None,
+        reference: None,
+        result: format!(
+            "{} points; at t_d = {} ms t_p = {:.9} ms; the branches' folds equal the curve's t_p to {:.0e}",
+            curve.points.len(),
+            end.p2 * 1e3,
+            end.p1 * 1e3,
+            worst
+        ),
+    });
+    let _ = itp;
+
     let cpu = std::fs::read_to_string("/proc/cpuinfo")
         .ok()
         .and_then(|s| {
@@ -291,9 +332,12 @@ fn main() {
          \"Before\" is the issue's figure for the same work when it was filed; DDE-BIFTOOL's (Octave 7.3, exact \
          derivatives, same models, ranges and accuracy, start-up excluded) was measured then on the same kind of \
          machine and is quoted, not re-run. Where the library still has the previous method, it is timed in this \
-         run. The last two rows (issue 26) are new work without a \"before\"; DDE-BIFTOOL's times for them are its \
-         scripts in `benches/ddebiftool/` (finite-difference derivatives), run on this machine on 2026-12-23 and \
-         quoted.\n\n",
+         run. The last three rows (issue 26) are new work without a \"before\"; DDE-BIFTOOL's times for the first \
+         two are its scripts in `benches/ddebiftool/` (finite-difference derivatives), run on this machine on \
+         2026-12-23 and quoted. For the fold-of-cycles curve DDE-BIFTOOL has SetupPOfold, but under Octave 7.3 it \
+         stops in its own dde_sys_cond_collect (`cat: dimension mismatch`: it joins a 0x1 and a 1xk array of conditions; \
+         `benches/ddebiftool/fold_curve_aero_lift.m` shows it), so that row is beside the previous method \
+         only.\n\n",
         cpu,
         std::thread::available_parallelism().map_or(1, |n| n.get())
     ));
