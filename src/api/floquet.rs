@@ -35,7 +35,9 @@ pub struct FloquetRequest {
     /// Continue the branch past orbits that violate a constraint of the
     /// model (the mathematical branch outside the physical domain).
     pub ignore_constraints: bool,
-    /// Chebyshev nodes of the collocation, from 2 to `2000 / states - 1`.
+    /// Chebyshev nodes the collocation starts from, from 2 to `2000 / states
+    /// - 1`; raised by half until the reported multipliers agree between two
+    /// counts to 1e-9 ([`PeriodicSystem::multipliers_converged`]).
     pub nodes: usize,
     /// Cross-check by the paper's finite differences (Wu et al. 2021, eqs.
     /// (29)-(32)) with this many stages per delay and twice as many,
@@ -59,11 +61,20 @@ impl Default for FloquetRequest {
     }
 }
 
+/// The most nodes the collocation is raised to on its own (the work grows
+/// as the cube of the nodes: 64 nodes of a two-state delay model take about
+/// a second).
+pub const MAX_AUTO_NODES: usize = 64;
+
 /// The Chebyshev side of a Floquet summary.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ChebyshevVerdict {
+    /// The nodes of the reported multipliers.
     pub nodes: usize,
     pub largest: f64,
+    /// Estimated error of the reported multipliers (their largest change
+    /// from the previous node count).
+    pub error: f64,
 }
 
 /// The finite-difference side (Wu et al. 2021, eqs. (29)-(32)) at N and 2N stages.
@@ -147,7 +158,11 @@ impl FloquetRequest {
             }
         };
         let sys = PeriodicSystem::of(model, p, &response);
-        let cheb = sys.multipliers(Discretisation::Chebyshev { nodes })?;
+        // every reported multiplier (and the trivial one) to 1e-9, with at
+        // most MAX_AUTO_NODES nodes unless more were asked for
+        let limit = super::floquet_limits(info).0.min(MAX_AUTO_NODES).max(nodes);
+        let conv = sys.multipliers_converged(nodes, count + 1, 1e-9, limit)?;
+        let cheb = conv.multipliers;
         let verdict = |mu: &Multipliers| {
             if autonomous {
                 mu.nontrivial().1.first().map_or(0.0, |z| z.norm())
@@ -182,7 +197,7 @@ impl FloquetRequest {
             largest: rc,
             stable: rc < 1.0,
             trivial_error: autonomous.then(|| (cheb.nontrivial().0 - 1.0).norm()),
-            chebyshev: ChebyshevVerdict { nodes, largest: rc },
+            chebyshev: ChebyshevVerdict { nodes: cheb.discretisation.resolution(), largest: rc, error: conv.error },
             finite_difference,
         })
     }

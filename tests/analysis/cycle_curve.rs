@@ -128,8 +128,18 @@ fn fold_of_cycles_curve_of_aero_lift_meets_its_bautin_point() {
     };
     let (_, b36) = fold_at(0.036);
     let mut opts = Options::new((0.034, 0.0365));
-    opts.nodes = 0;
+    opts.nodes = 12;
     let c = from_branch(m, &b36, Kind::Fold, td, &opts, |_| {}).unwrap();
+    // every point's multipliers trusted (the trivial one within 1e-4 of 1)
+    // and the critical one at +1 (the double multiplier of a fold, split by
+    // the discretisation as the square root of its error); before RK4's
+    // steps were extrapolated none of these 64 points had its multipliers
+    // trusted at 12 nodes (the trivial one more than 1e-4 from 1)
+    for q in &c.points {
+        let z = q.multiplier.unwrap_or_else(|| panic!("t_d = {}: no trusted multiplier", q.p2));
+        assert!((z - 1.0).norm() < 1e-4, "t_d = {}: critical multiplier {z}", q.p2);
+    }
+    opts.nodes = 0;
     let first = &c.points[0];
     assert_eq!(first.p2, 0.034, "{:?}", c.ends);
     let (_, b34) = fold_at(0.034);

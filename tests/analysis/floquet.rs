@@ -151,3 +151,54 @@ fn short_delays_by_radau_equal_the_root_and_rk4() {
         }
     }
 }
+
+/// Multipliers in closed form of a delay system with a sharply varying
+/// coefficient: `y'(t) = a(t) y(t) + b y(t - T)`, the delay equal to the
+/// period. A Floquet solution `y(t + T) = mu y(t)` has `y(t - T) = y(t)/mu`,
+/// so `mu = exp(int_0^T a + b T / mu)`, i.e. `mu_k = b T / W_k(b T e^{-cT})`
+/// over the branches `W_k` of Lambert's function, with `int_0^T a = c T`.
+/// Here `a(t) = c + A (e^{kappa cos(2 pi t / T)} - I0(kappa))` (its mean is c
+/// by the series of the Bessel function I0): a pulse that RK4 needs many
+/// steps a period to resolve. Every multiplier down to |mu| ~ 0.02 is right
+/// to 1e-9 once the nodes are raised by the estimate of
+/// [`PeriodicSystem::multipliers_converged`] (at a fixed 16 they are off by 1e-4).
+#[test]
+fn multipliers_of_a_sharp_periodic_delay_system_equal_lambert_w() {
+    let (t, b, c, amp, kappa) = (1.0f64, 0.5f64, -0.3f64, 0.02f64, 4.0f64);
+    // I0(kappa) = sum (kappa/2)^(2m) / (m!)^2
+    let (mut i0, mut term) = (0.0, 1.0);
+    for m in 1..60 {
+        i0 += term;
+        term *= (kappa / 2.0).powi(2) / (m * m) as f64;
+    }
+    let a = move |s: f64| c + amp * ((kappa * (2.0 * std::f64::consts::PI * s / t).cos()).exp() - i0);
+    let sys = PeriodicSystem::new(t, vec![t], 1, move |s: f64| {
+        vec![nalgebra::DMatrix::from_element(1, 1, a(s)), nalgebra::DMatrix::from_element(1, 1, b)]
+    });
+    let x = C64::new(b * t * (-c * t).exp(), 0.0);
+    // W_k(x) by Newton on w e^w = x from the asymptotic branch value
+    let w = |k: i32| {
+        let l = x.ln() + C64::new(0.0, 2.0 * std::f64::consts::PI * k as f64);
+        let mut w = if k == 0 { C64::new(0.5, 0.0) } else { l - l.ln() };
+        for _ in 0..60 {
+            let e = w.exp();
+            w -= (w * e - x) / (e * (w + 1.0));
+        }
+        assert!((w * w.exp() - x).norm() < 1e-14);
+        w
+    };
+    let exact: Vec<C64> = (-3..=3).map(|k| C64::new(b * t, 0.0) / w(k)).collect();
+    // at a fixed 16 nodes the smallest of them are off by 1e-4; raised by an
+    // error estimate every one is right to 1e-9, and the estimate bounds the error
+    let fixed = sys.multipliers(Discretisation::Chebyshev { nodes: 16 }).unwrap();
+    let worst16 = exact.iter().map(|z| nearest(&fixed.values, *z)).fold(0.0, f64::max);
+    let conv = sys.multipliers_converged(16, exact.len(), 1e-9, 64).unwrap();
+    let worst = exact.iter().map(|z| nearest(&conv.multipliers.values, *z)).fold(0.0, f64::max);
+    eprintln!(
+        "16 nodes: off by {worst16:.1e}; converged at {} nodes: off by {worst:.1e}, estimate {:.1e}",
+        conv.multipliers.discretisation.resolution(),
+        conv.error
+    );
+    assert!(worst16 > 1e-6, "the test resolves nothing: {worst16:e} at 16 nodes");
+    assert!(conv.met && worst < 1e-9 && worst <= conv.error.max(1e-13), "{worst:e} (estimate {:e})", conv.error);
+}

@@ -336,7 +336,10 @@ impl<'a> PeriodicSystem<'a> {
             }
             rate = rate.max(crate::analysis::spectrum::eigenvalues(&sum).iter().map(|v| v.norm()).fold(0.0, f64::max));
         }
-        let mut h_smooth = t_end / 256.0;
+        // at least STEPS_PER_HARMONIC steps on the coefficients' highest
+        // harmonic that matters: an orbit with sharp features (many
+        // harmonics) is not resolved by a fixed number of steps a period
+        let mut h_smooth = (t_end / 256.0).min(t_end / (STEPS_PER_HARMONIC * self.bandwidth()? as f64));
         if rate > 0.0 {
             h_smooth = h_smooth.min(0.02 / rate);
         }
@@ -371,24 +374,145 @@ impl<'a> PeriodicSystem<'a> {
             h_max = h_max.min(2.0 / chain.stiffness);
         }
         let steps = (t_end / h_max).ceil() as usize;
-        let h = t_end / steps as f64;
-        let phi = if dim <= DENSE_MAX {
-            // x = Phi^T, x' = x Psi^T as two dense products (see `apply_dense`)
-            let w_t = self.chain_rows(&chain).transpose();
-            let top_t = |t: f64| -> Result<DMatrix<f64>, FloquetError> {
-                Ok(self.first_row(&chain, &self.coefficients_at(t)?, dim).transpose())
-            };
-            rk4(dim, steps, h, top_t, |top_t, x, out| self.apply_dense(&w_t, top_t, x, out))?.transpose()
-        } else {
-            // x = Phi^T, x' = x Psi^T by the block-sparse apply
-            let transposed = |t: f64| -> Result<Vec<DMatrix<f64>>, FloquetError> {
-                Ok(self.coefficients_at(t)?.into_iter().map(|m| m.transpose()).collect())
-            };
-            rk4(dim, steps, h, transposed, |at, x, out| self.apply(&chain, at, x, out))?.transpose()
+        // Phi(T) with `s` steps
+        let fundamental = |s: usize| -> Result<DMatrix<f64>, FloquetError> {
+            let h = t_end / s as f64;
+            Ok(if dim <= DENSE_MAX {
+                // x = Phi^T, x' = x Psi^T as two dense products (see `apply_dense`)
+                let w_t = self.chain_rows(&chain).transpose();
+                let top_t = |t: f64| -> Result<DMatrix<f64>, FloquetError> {
+                    Ok(self.first_row(&chain, &self.coefficients_at(t)?, dim).transpose())
+                };
+                rk4(dim, s, h, top_t, |top_t, x, out| self.apply_dense(&w_t, top_t, x, out))?.transpose()
+            } else {
+                // x = Phi^T, x' = x Psi^T by the block-sparse apply
+                let transposed = |t: f64| -> Result<Vec<DMatrix<f64>>, FloquetError> {
+                    Ok(self.coefficients_at(t)?.into_iter().map(|m| m.transpose()).collect())
+                };
+                rk4(dim, s, h, transposed, |at, x, out| self.apply(&chain, at, x, out))?.transpose()
+            })
         };
+        // Richardson's extrapolation of RK4's global error C h^4 + O(h^5):
+        // (16 Phi(h/2) - Phi(h)) / 15. On aero_lift's orbit next to its fold
+        // of cycles (T = 0.73 s, 28 harmonics) 1248 steps left the trivial
+        // multiplier 4.8e-6 from 1, four times as many 4e-8 (RK4's h^4); the
+        // extrapolation of 1248 and 2496 steps leaves it 1e-10.
+        let phi = (fundamental(2 * steps)? * 16.0 - fundamental(steps)?) / 15.0;
+        let steps = 3 * steps;
         let mut values = crate::analysis::spectrum::eigenvalues(&phi);
         values.sort_by(|a, b| b.norm().total_cmp(&a.norm()));
         Ok(Multipliers { values, discretisation: d, dimension: dim, steps })
+    }
+}
+
+/// Multipliers whose collocation error is estimated, and the estimate.
+#[derive(Clone, Debug)]
+pub struct Converged {
+    /// At the finer of the last two node counts.
+    pub multipliers: Multipliers,
+    /// The largest distance between the `count` largest multipliers at the
+    /// last two node counts (each matched to the nearest): an upper estimate
+    /// of the coarser one's error, so of the finer's (the collocation
+    /// converges geometrically in the nodes).
+    pub error: f64,
+    /// Whether `error` met the tolerance within the largest node count.
+    pub met: bool,
+}
+
+impl PeriodicSystem<'_> {
+    /// Multipliers by Chebyshev collocation with the nodes raised by half,
+    /// from `nodes` up to `max_nodes`, until the `count` largest (by
+    /// modulus) agree between two counts to `tol` (absolute); without
+    /// positive delays the collocation has no nodes and one run is exact to
+    /// the time stepping. On `y' = a(t) y + b y(t - T)` with a pulse in
+    /// `a` (multipliers `b T / W_k`, Lambert's function) the seven largest
+    /// are off by 1e-4 at 16 nodes, 4e-8 at 24, 6e-11 at 32, 4e-14 at 48.
+    pub fn multipliers_converged(
+        &self,
+        nodes: usize,
+        count: usize,
+        tol: f64,
+        max_nodes: usize,
+    ) -> Result<Converged, FloquetError> {
+        let mut coarse = self.multipliers(Discretisation::Chebyshev { nodes })?;
+        if !self.delays.iter().any(|&t| t > 0.0) {
+            return Ok(Converged { multipliers: coarse, error: 0.0, met: true });
+        }
+        let mut n = nodes;
+        loop {
+            let next = (n + n / 2).max(n + 2).min(max_nodes.max(n + 1));
+            let fine = self.multipliers(Discretisation::Chebyshev { nodes: next })?;
+            let error = coarse
+                .values
+                .iter()
+                .take(count.max(1))
+                .map(|z| fine.values.iter().map(|w| (w - z).norm()).fold(f64::INFINITY, f64::min))
+                .fold(0.0, f64::max);
+            if error <= tol || next >= max_nodes {
+                return Ok(Converged { multipliers: fine, error, met: error <= tol });
+            }
+            (coarse, n) = (fine, next);
+        }
+    }
+}
+
+/// Steps of the fundamental matrix's integration per period of the
+/// coefficients' highest harmonic ([`PeriodicSystem::bandwidth`]). RK4's
+/// error on a harmonic of `s` steps a period is about `(2 pi / s)^4 / 120`
+/// a step; measured on aero_lift's orbit next to its fold of cycles
+/// (28 harmonics, T = 0.73 s): 1054 steps gave a trivial multiplier 9e-6
+/// from 1, 4096 steps 4e-8.
+const STEPS_PER_HARMONIC: f64 = 96.0;
+
+impl PeriodicSystem<'_> {
+    /// The highest harmonic of the coefficients `A_k(t)` above 1e-8 of each
+    /// entry's variation (its largest of the first four harmonics) and 1e-13
+    /// of the matrix's largest entry, from their discrete Fourier transform
+    /// on 256 points of the period (1024 where the 256 do not resolve them).
+    pub fn bandwidth(&self) -> Result<usize, FloquetError> {
+        let mut highest = 1;
+        for m in [256usize, 1024] {
+            let samples: Vec<Vec<DMatrix<f64>>> =
+                (0..m).map(|j| self.coefficients_at(self.period * j as f64 / m as f64)).collect::<Result<_, _>>()?;
+            let (cos, sin): (Vec<f64>, Vec<f64>) = (0..m)
+                .map(|j| (2.0 * std::f64::consts::PI * j as f64 / m as f64).sin_cos())
+                .map(|(s, c)| (c, s))
+                .unzip();
+            highest = 1;
+            for k in 0..samples[0].len() {
+                let size = samples.iter().map(|a| a[k].amax()).fold(0.0, f64::max);
+                if size == 0.0 {
+                    continue;
+                }
+                for e in 0..samples[0][k].len() {
+                    let v: Vec<f64> = samples.iter().map(|a| a[k][e]).collect();
+                    let harmonic = |h: usize| {
+                        let (mut re, mut im) = (0.0, 0.0);
+                        for (j, &x) in v.iter().enumerate() {
+                            let i = (h * j) % m;
+                            re += x * cos[i];
+                            im += x * sin[i];
+                        }
+                        (re * re + im * im).sqrt() * 2.0 / m as f64
+                    };
+                    // the entry's own variation sets its threshold, above
+                    // rounding of the matrix's largest entry
+                    let variation = (1..=4).map(harmonic).fold(0.0, f64::max);
+                    let floor = (1e-8 * variation).max(1e-13 * size);
+                    if variation <= floor {
+                        continue;
+                    }
+                    // the highest harmonic of this entry above it
+                    if let Some(h) = (highest + 1..m / 2).rev().find(|&h| harmonic(h) > floor) {
+                        highest = h;
+                    }
+                }
+            }
+            if highest < m / 4 {
+                break;
+            }
+        }
+        Ok(highest)
     }
 }
 

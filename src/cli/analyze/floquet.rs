@@ -24,7 +24,8 @@ pub struct Args {
     /// branch outside the physical domain).
     #[arg(long)]
     pub ignore_constraints: bool,
-    /// Chebyshev nodes of the collocation.
+    /// Chebyshev nodes the collocation starts from (raised by half until the printed multipliers
+    /// agree to 1e-9 between two counts, at most 64 unless more are given).
     #[arg(long, default_value_t = FloquetRequest::default().nodes)]
     pub nodes: usize,
     /// Cross-check by the paper's finite-difference approximation with this many stages per
@@ -81,7 +82,12 @@ impl Args {
             Some(e) => sayln!("  trivial multiplier |mu - 1| = {e:.2e}; largest of the others:"),
             None => sayln!("  largest modulus:"),
         }
-        sayln!("    Chebyshev collocation, {} nodes:          {:.9}", s.chebyshev.nodes, s.chebyshev.largest);
+        sayln!(
+            "    Chebyshev collocation, {} nodes:          {:.9} (multipliers to {:.0e}, estimated)",
+            s.chebyshev.nodes,
+            s.chebyshev.largest,
+            s.chebyshev.error.max(1e-16)
+        );
         match &s.finite_difference {
             Some(fd) => sayln!(
                 "    finite differences (Wu et al. eqs. 29-32), N = {}: {:.9}, N = {}: {:.9}, extrapolated {:.9}",
