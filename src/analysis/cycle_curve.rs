@@ -105,6 +105,9 @@ pub struct Options {
     pub max_harmonics: usize,
     /// The curve ends where the period exceeds this multiple of the first one's.
     pub max_period_ratio: f64,
+    /// Continue past orbits that violate a constraint of the model (the
+    /// curve outside the physical domain); else the curve ends at the first.
+    pub ignore_constraints: bool,
 }
 
 impl Options {
@@ -119,6 +122,7 @@ impl Options {
             tail: 1e-11,
             max_harmonics: 120,
             max_period_ratio: 20.0,
+            ignore_constraints: false,
         }
     }
 }
@@ -615,7 +619,10 @@ pub fn from_branch(
     let state = branch.phase_state;
     let width1 = branch.points.iter().map(|o| o.param).fold(f64::NEG_INFINITY, f64::max)
         - branch.points.iter().map(|o| o.param).fold(f64::INFINITY, f64::min);
-    let scales = [width1.abs().max(1e-6 * sp.param.abs()).max(1e-12), hi - lo];
+    // P1's scale: the branch's extent, at least a hundredth of its value (a
+    // branch that folds soon after its Hopf point spans 5e-7 s of a 44 ms
+    // delay, on which the curve, moving 1e-4 s per unit of P2, crawled)
+    let scales = [width1.abs().max(1e-2 * sp.param.abs()).max(1e-12), hi - lo];
     let first_period = sp.period;
     let make = |n: usize| {
         let mut d = Defining::new(model, kind, n, &base, [i1, p2], state);
@@ -661,6 +668,25 @@ pub fn from_branch(
         }
     };
     let amp_start = harmonic::finish(model, start[m], n, sys.coefficients(&start)).amplitude[state];
+    // where the orbit leaves the model's domain (a constraint not positive on it)
+    let outside = |q: &[f64], r: &Response| -> Option<String> {
+        if opts.ignore_constraints {
+            return None;
+        }
+        let (g, k) = branch::events::margin(model, q, r)?;
+        (g <= 0.0).then(|| {
+            let c = &info.constraints[k];
+            format!(
+                "the orbit leaves the model's domain at {} = {}, {} = {}: {} ({})",
+                info.params[i1].name,
+                crate::dynamics::number::shown(q[i1]),
+                info.params[p2].name,
+                crate::dynamics::number::shown(q[p2]),
+                c.message,
+                c.name
+            )
+        })
+    };
     let mut halves: Vec<(Vec<CyclePoint>, String)> = Vec::new();
     let mut found = 0usize;
     for dir in [-1.0, 1.0] {
@@ -706,6 +732,8 @@ pub fn from_branch(
                         info.params[p2].name,
                         crate::dynamics::number::shown(y[mm + 2])
                     ));
+                } else if let Some(why) = outside(&sys.params(y), &r) {
+                    stop = Some(why);
                 } else if tail(&r) > opts.tail {
                     more_harmonics = true;
                 } else if y[mm + 2] < lo || y[mm + 2] > hi {

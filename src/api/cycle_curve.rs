@@ -33,8 +33,9 @@ pub struct CycleCurveRequest {
     /// Start from the `hopf`-th Hopf point of the start range (1: the lowest)
     /// instead of the one nearest the first parameter's value.
     pub hopf: Option<usize>,
-    /// Continue the start branch past orbits that violate a constraint of
-    /// the model (a point outside the physical domain).
+    /// Continue the start branch and the curve past orbits that violate a
+    /// constraint of the model (outside the physical domain); else the curve
+    /// ends at the first such orbit.
     pub ignore_constraints: bool,
     /// Chebyshev nodes of the Floquet collocation that checks each point's
     /// critical multiplier (delay models), from 2 to `2000 / states - 1`.
@@ -147,6 +148,7 @@ impl CycleCurveRequest {
         let b = branch::from_hopf(model, &h, &bopts, |_| {})?;
         let mut opts = cycle_curve::Options::new((lo, hi));
         opts.nodes = self.nodes;
+        opts.ignore_constraints = self.ignore_constraints;
         let c = cycle_curve::from_branch(model, &b, self.kind, i2, &opts, progress)?;
         let named = |a: f64, b: f64| BTreeMap::from([(p1.to_string(), a), (p2.to_string(), b)]);
         Ok(CycleCurveSummary {

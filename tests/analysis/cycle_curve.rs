@@ -165,3 +165,39 @@ fn fold_of_cycles_curve_of_aero_lift_meets_its_bautin_point() {
     assert!((end.p2 - bautin.p2).abs() < 1e-5 * bautin.p2, "t_d {} vs {}", end.p2, bautin.p2);
     let _ = tp;
 }
+
+/// delayed_pd (physical variant, Wang et al. 2007 with the physical
+/// constants) in (tau, k_d): just above the Bautin point of the Hopf curve
+/// (k_d = 206.836 V s/m) the Hopf point in tau is supercritical and its small
+/// cycles fold before the gap closes. The branch at k_d = 208 V s/m starts
+/// (it failed with "the Jacobian is singular": the normal form's first
+/// amplitude was too large so near a degenerate Hopf point), and the fold
+/// curve from it runs from the Bautin point (its cycles shrinking; the Hopf
+/// curve's own Bautin point to 1e-5) to where the folding orbit reaches the
+/// guideway (the constraint gap_open), at k_d between 210 and 211 V s/m.
+#[test]
+fn fold_of_cycles_curve_of_delayed_pd_between_its_bautin_point_and_the_guideway() {
+    let m = maglev::dynamics::models::find("delayed_pd", Some("physical")).unwrap();
+    let info = m.info();
+    let kd = info.param("kd").unwrap();
+    let p = maglev::dynamics::params::with(&info.default_params(), kd, 208.0);
+    let h = Tracker::new(m, &p, "tau").unwrap().crossings(0.02, 0.08, 40).unwrap().remove(0);
+    let mut o = BranchOptions::new((0.02, 0.08));
+    o.nodes = 0;
+    let b = from_hopf(m, &h, &o, |_| {}).unwrap();
+    let mut opts = Options::new((206.0, 215.0));
+    opts.nodes = 0;
+    let c = from_branch(m, &b, Kind::Fold, kd, &opts, |_| {}).unwrap();
+    eprintln!("{} points, ends {:?}", c.points.len(), c.ends);
+    assert!(c.ends[0].contains("Bautin") && c.ends[1].contains("gap_open"), "{:?}", c.ends);
+    let (first, last) = (&c.points[0], c.points.last().unwrap());
+    assert!(last.p2 > 210.0 && last.p2 < 211.0, "the guideway at k_d = {}", last.p2);
+    let base = info.default_params();
+    let h0 = Tracker::new(m, &base, "tau").unwrap().crossings(0.001, 0.2, 40).unwrap().remove(0);
+    let hc =
+        maglev::analysis::hopf_curve::from_hopf(m, &h0, kd, &maglev::analysis::hopf_curve::Options::new((0.001, 0.2)))
+            .unwrap();
+    let bautin = hc.bautin.iter().find(|x| x.kind == maglev::analysis::hopf_curve::CodimTwo::Bautin).unwrap();
+    eprintln!("end ({}, {}) vs Bautin ({}, {})", first.p1, first.p2, bautin.p1, bautin.p2);
+    assert!((first.p1 - bautin.p1).abs() < 1e-5 * bautin.p1 && (first.p2 - bautin.p2).abs() < 1e-5 * bautin.p2);
+}

@@ -57,7 +57,7 @@ pub struct SpecialPoint {
 }
 
 /// The smallest constraint value on the orbit and its index (None without constraints).
-pub(super) fn margin(model: &dyn Model, p: &[f64], r: &Response) -> Option<(f64, usize)> {
+pub(crate) fn margin(model: &dyn Model, p: &[f64], r: &Response) -> Option<(f64, usize)> {
     let info = model.info();
     let nc = info.constraints.len();
     if nc == 0 {

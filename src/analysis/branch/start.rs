@@ -79,7 +79,20 @@ pub(super) fn first_orbit(
     // close to it)
     let at_rest = margin_at(model, &hopf.params, &hopf.equilibrium);
     let mut d = 1e-4 * width;
-    let mut first = solve_first(n, d)?;
+    // next to a nearly degenerate Hopf point (l1 near 0, a Bautin point
+    // close by) the normal form's amplitude for that offset is large and
+    // the orbit there may not be solvable from it (delayed_pd physical at
+    // k_d = 208 V s/m: a singular Jacobian): smaller offsets, where the
+    // normal form holds, until one is
+    let mut first = solve_first(n, d);
+    for _ in 0..4 {
+        if first.is_ok() {
+            break;
+        }
+        d /= 100.0;
+        first = solve_first(n, d);
+    }
+    let mut first = first?;
     for _ in 0..6 {
         let moved = match (
             at_rest,

@@ -32,7 +32,7 @@ pub struct Args {
     /// Start from the N-th Hopf point of the start range (1: the lowest).
     #[arg(long, value_name = "N")]
     pub hopf: Option<usize>,
-    /// Continue the start branch past orbits that violate a constraint of the model.
+    /// Continue the start branch and the curve past orbits that violate a constraint of the model.
     #[arg(long)]
     pub ignore_constraints: bool,
     /// Chebyshev nodes of the Floquet collocation that checks each point's critical multiplier.
