@@ -769,7 +769,8 @@ fn cycle_curve_json_csv_and_errors() {
     assert!(out.starts_with("fold-of-cycles curve of bautin_unfolding in (b1, b2)"), "{out}");
     assert!(out.contains("the curve ends: b2 leaves its range; b2 leaves its range"), "{out}");
     for (extra, says) in [
-        (vec!["--kind", "torus"], "`torus` is not a curve of cycle bifurcations"),
+        (vec!["--kind", "torus"], "curves of torus (Neimark-Sacker) points are not continued yet"),
+        (vec!["--kind", "flip"], "`flip` is not a curve of cycle bifurcations: fold or period-doubling"),
         (vec!["--kind", "period-doubling", "--range", "0.05", "2"], "has no period-doubling to start from"),
         (vec!["--kind", "fold", "--range", "2", "3"], "--range LO HI = (2, 3) must contain b2's value 1"),
         (vec!["--kind", "fold", "--range", "3", "2"], "LO < HI"),
@@ -793,4 +794,7 @@ fn cycle_curve_json_csv_and_errors() {
         "0.5",
     ]);
     assert!(!ok && err.contains("--params must be two different parameters"), "{err}");
+    // a torus point has no branch of periodic orbits to switch onto, and says so
+    let (ok, _, err) = maglev(&["analyze", "branch", file, "--param", "b1", "--from", "torus"]);
+    assert!(!ok && err.contains("gives birth to an invariant torus"), "{err}");
 }

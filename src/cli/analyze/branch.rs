@@ -112,8 +112,13 @@ impl Args {
 
 /// `--from`'s value by its serialised name.
 fn origin(text: &str) -> Result<Origin, String> {
-    serde_json::from_value(serde_json::Value::String(text.into()))
-        .map_err(|_| format!("`{text}` is not a place a branch is born: hopf or period-doubling"))
+    serde_json::from_value(serde_json::Value::String(text.into())).map_err(|_| match text {
+        "torus" => "`torus`: a torus (Neimark-Sacker) point gives birth to an invariant torus, quasi-periodic \
+                    motion, not to a branch of periodic orbits, so there is none to switch onto (hopf or \
+                    period-doubling)"
+            .to_string(),
+        _ => format!("`{text}` is not a place a branch is born: hopf or period-doubling"),
+    })
 }
 
 fn write_csv(path: &str, s: &BranchSummary) -> Result<(), CliError> {

@@ -51,8 +51,12 @@ pub struct Args {
 
 /// `--kind`'s value by its serialised name.
 fn kind(text: &str) -> Result<Kind, String> {
-    serde_json::from_value(serde_json::Value::String(text.into()))
-        .map_err(|_| format!("`{text}` is not a curve of cycle bifurcations: fold or period-doubling"))
+    serde_json::from_value(serde_json::Value::String(text.into())).map_err(|_| match text {
+        "torus" => "`torus`: curves of torus (Neimark-Sacker) points are not continued yet; \
+                        `analyze branch` locates each such point in one parameter (fold or period-doubling)"
+            .to_string(),
+        _ => format!("`{text}` is not a curve of cycle bifurcations: fold or period-doubling"),
+    })
 }
 
 impl Args {
