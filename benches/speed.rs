@@ -277,7 +277,7 @@ fn main() {
     });
 
     // issue 26: a fold-of-cycles curve in two parameters (aero_lift in (t_p, t_d))
-    let (itp, itd) = (aero.info().param("t_p").expect("t_p"), aero.info().param("t_d").expect("t_d"));
+    let itd = aero.info().param("t_d").expect("t_d");
     let fold_branch = |td: f64| {
         let p = with(&aero.info().default_params(), itd, td);
         let h = Tracker::new(aero, &p, "t_p").expect("t_p").crossings(0.002, 0.02, 40).expect("crossings").remove(0);
@@ -314,7 +314,6 @@ fn main() {
             worst
         ),
     });
-    let _ = itp;
 
     let cpu = std::fs::read_to_string("/proc/cpuinfo")
         .ok()

@@ -461,3 +461,58 @@ fn a_fold_is_not_also_a_torus() {
     let kinds: Vec<SpecialKind> = b.special.iter().map(|s| s.kind).filter(|k| *k != SpecialKind::Constraint).collect();
     assert_eq!(kinds, [SpecialKind::Fold], "{:?}", b.special);
 }
+
+/// A period-doubling bubble in closed form (tests/data/flip_bubble.toml):
+/// the multiplier -exp(2 pi (a + R)) of the cycle passes -1 where
+/// sqrt(mu + 1) = (1 + mu^2)/2, at mu1 = -0.565 and mu2 = 1.462. The branch
+/// switched onto at mu1 carries orbits of period 4 pi whose odd harmonics
+/// have the amplitude sqrt(a + R), and it ends as `rejoined` at mu2, where
+/// they vanish.
+#[test]
+fn a_period_doubled_branch_rejoins_at_the_other_end_of_its_bubble() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/flip_bubble.toml");
+    let m = maglev::dynamics::runtime::load(std::path::Path::new(path)).unwrap().remove(0);
+    let p = m.info().default_params();
+    let rate = |mu: f64| (mu + 1.0).sqrt() - (1.0 + mu * mu) / 2.0;
+    let root = |mut lo: f64, mut hi: f64| {
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if rate(lo) * rate(mid) <= 0.0 {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    };
+    let (mu1, mu2) = (root(-0.9, -0.3), root(1.0, 1.6));
+    let h = hopf(m, &p, "mu", -1.5, -0.95);
+    assert!((h.critical + 1.0).abs() < 1e-9, "{}", h.critical);
+    let o = Options::new((-1.5, 2.0));
+    let primary = from_hopf(m, &h, &o, |_| {}).unwrap();
+    let pds: Vec<f64> =
+        primary.special.iter().filter(|s| s.kind == SpecialKind::PeriodDoubling).map(|s| s.param).collect();
+    eprintln!("period doublings {pds:?} vs {mu1} {mu2}");
+    assert_eq!(pds.len(), 2, "{:?}", primary.special);
+    assert!((pds[0] - mu1).abs() < 1e-8 && (pds[1] - mu2).abs() < 1e-8, "{pds:?}");
+    let doubled = maglev::analysis::branch::period_doubled(m, &primary, &o, |_| {}).unwrap();
+    eprintln!("{} orbits, end {:?} at {}", doubled.points.len(), doubled.end, doubled.points.last().unwrap().param);
+    assert_eq!(doubled.end, End::Rejoined, "{:?}", doubled.end);
+    // the last orbit is the first whose odd harmonics fell below a tenth of
+    // the start's: at the closing of the bubble, or just past it on the cycle
+    let last = doubled.points.last().unwrap().param;
+    assert!((last - mu2).abs() < 1e-3, "ends at mu = {last}, the bubble closes at {mu2}");
+    for q in &doubled.points {
+        let r = &q.response;
+        assert!((r.period() - 4.0 * std::f64::consts::PI).abs() < 1e-8, "period {}", r.period());
+        // the transverse amplitude: half peak-to-peak of u is sqrt(a + R)
+        // inside the bubble, i.e. its square is the rate, compared so: the
+        // balance's tolerance (1e-11 of terms of size 1) over u's amplitude
+        // bounds the rate the orbit is solved at (1.5e-8 at an amplitude of
+        // 7e-4), while the square root is steep at the ends
+        let expect = rate(q.param).max(0.0);
+        let got = r.amplitude[2] * r.amplitude[2];
+        let bound = 3e-11 / r.amplitude[2].max(1e-6);
+        assert!((got - expect).abs() < bound, "mu = {}: amplitude^2 {got} vs a + R = {expect}", q.param);
+    }
+}

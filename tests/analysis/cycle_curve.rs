@@ -48,7 +48,7 @@ fn fold_of_cycles_curve_ends_at_the_bautin_point() {
     let m = load("bautin_two_parameters.toml");
     let info = m.info();
     let mut p = info.default_params();
-    let (i1, i2) = (info.param("b1").unwrap(), info.param("b2").unwrap());
+    let i2 = info.param("b2").unwrap();
     p[i2] = 1.0;
     let b1_fold = |b2: f64| b2.sin() - (b2.exp() - 2.0).powi(2) / 4.0;
     let h = Tracker::new(m, &p, "b1").unwrap().crossings(0.0, 1.5, 40).unwrap().remove(0);
@@ -75,7 +75,6 @@ fn fold_of_cycles_curve_ends_at_the_bautin_point() {
     assert!(c.ends[0].contains("Bautin"), "{:?}", c.ends);
     assert!((first.p2 - 2f64.ln()).abs() < 1e-3, "ends at b2 = {}", first.p2);
     assert_eq!(c.points.last().unwrap().p2, 1.5, "{:?}", c.ends);
-    let _ = i1;
 }
 
 /// A period-doubling curve in closed form (tests/data/flip_normal_form.toml):
@@ -117,7 +116,7 @@ fn period_doubling_curve_in_closed_form() {
 fn fold_of_cycles_curve_of_aero_lift_meets_its_bautin_point() {
     let m = maglev::dynamics::models::find("aero_lift", None).unwrap();
     let info = m.info();
-    let (tp, td) = (info.param("t_p").unwrap(), info.param("t_d").unwrap());
+    let td = info.param("t_d").unwrap();
     let fold_at = |tdv: f64| {
         let p = maglev::dynamics::params::with(&info.default_params(), td, tdv);
         let h = Tracker::new(m, &p, "t_p").unwrap().crossings(0.002, 0.02, 40).unwrap().remove(0);
@@ -163,7 +162,6 @@ fn fold_of_cycles_curve_of_aero_lift_meets_its_bautin_point() {
     // Bautin point, quadratic in the amplitude, is about 1e-6 of the range
     assert!((end.p1 - bautin.p1).abs() < 1e-5 * bautin.p1, "t_p {} vs {}", end.p1, bautin.p1);
     assert!((end.p2 - bautin.p2).abs() < 1e-5 * bautin.p2, "t_d {} vs {}", end.p2, bautin.p2);
-    let _ = tp;
 }
 
 /// delayed_pd (physical variant, Wang et al. 2007 with the physical

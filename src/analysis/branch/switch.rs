@@ -111,8 +111,11 @@ pub fn period_doubled(
     let phi = v[state][n2 + 1].atan2(v[state][1]);
     rotate(&mut a, n2, phi);
     rotate(&mut v, n2, phi);
-    // a first odd harmonic of a thousandth of the state's amplitude
-    let eps = 1e-3 * r.amplitude[state] / v[state][1];
+    // a first odd harmonic of a thousandth of the orbit's largest amplitude
+    // (not of the phase state's own: a direction at rest on the orbit, an
+    // invariant plane across it, has none, and the switch went nowhere)
+    let size = r.amplitude.iter().copied().fold(0.0, f64::max);
+    let eps = 1e-3 * size / v[state][1];
     let guess: Vec<DVector<f64>> = a.iter().zip(&v).map(|(x, y)| x + y * eps).collect();
     let nb = bal.nb();
     let (a1, w1, q1) =
