@@ -1,21 +1,26 @@
-//! `maglev-fmu`: the FMI 2.0 Co-Simulation C ABI over every generated model.
+//! `maglev-fmu`: the FMI 2.0 and FMI 3.0 Co-Simulation C ABIs over every
+//! generated model.
 //!
-//! One shared library serves all models: `fmi2Instantiate` picks the model
-//! by its GUID, so the same binary is packaged as
-//! `binaries/linux64/<modelIdentifier>.so` in every FMU (`maglev fmu build`),
-//! and the same source built for Windows as `binaries/win64/<modelIdentifier>.dll`
-//! (`scripts/build-win64`). Nothing here depends on the platform but the
-//! decoding of resource URIs ([`uri`]); serialised states are little-endian
-//! with fixed-width fields, so a state saved on one platform restores on the other.
+//! One shared library serves all models and both versions (their functions
+//! are named `fmi2*` and `fmi3*` and cannot clash): instantiation picks the
+//! model by its GUID (FMI 3.0: its instantiation token), so the same binary is
+//! packaged as `binaries/linux64/<modelIdentifier>.so` in every FMI 2.0 FMU
+//! and as `binaries/x86_64-linux/<modelIdentifier>.so` in every FMI 3.0 one
+//! (`maglev fmu build --fmi 2|3`), and the same source built for Windows as
+//! the `.dll` (`scripts/build-win64`). Both versions drive one state machine
+//! ([`instance`]); [`fmi2`] and [`fmi3`] only translate the calls. Nothing
+//! here depends on the platform but the decoding of FMI 2.0's resource URIs
+//! ([`uri`]); serialised states are little-endian with fixed-width fields, so
+//! a state saved on one platform (or by one version) restores on the other.
 //! Every exported function checks its pointers, catches panics and reports
-//! errors through the importer's logger; Model Exchange functions return
-//! fmi2Error.
+//! errors through the importer's logger; Model Exchange (and FMI 3.0's
+//! Scheduled Execution) functions return an error.
 
 #![allow(non_snake_case, non_camel_case_types, clippy::missing_safety_doc)]
 
-mod common;
-mod cosim;
-mod fmu_state;
+mod calls;
+pub mod fmi2;
+pub mod fmi3;
 pub mod instance;
 pub mod status;
 pub mod uri;
@@ -53,13 +58,23 @@ pub struct fmi2CallbackFunctions {
 
 const FMI2_COSIMULATION: c_int = 1;
 
+/// FMI 3.0's logger (fmi3LogMessageCallback).
+pub type fmi3LogMessageCallback = Option<unsafe extern "C" fn(*mut c_void, c_int, *const c_char, *const c_char)>;
+
+/// Where an instance's messages go: the importer's logger of either version.
+#[derive(Clone, Copy)]
+enum Logger {
+    Fmi2(fmi2CallbackFunctions),
+    Fmi3 { environment: *mut c_void, log: fmi3LogMessageCallback },
+}
+
 /// The largest serialised FMU state this library writes or reads (1 GiB).
 pub const MAX_STATE_BYTES: usize = 1 << 30;
 
 /// What `fmi2Component` points to.
 struct Component {
     name: CString,
-    callbacks: fmi2CallbackFunctions,
+    logger: Logger,
     logging_on: bool,
     /// Categories enabled by fmi2SetDebugLogging.
     enabled: LogFilter,
@@ -73,7 +88,7 @@ impl Component {
         if !(always || (self.logging_on && self.enabled.is_on(category))) {
             return;
         }
-        log_to(&self.callbacks, &self.name, status, category, text);
+        log_to(&self.logger, &self.name, status, category, text);
     }
 
     fn finish(&mut self, what: &str, r: Outcome) -> fmi2Status {
@@ -96,22 +111,32 @@ impl Component {
 }
 
 /// One message through the importer's logger, if it gave one.
-fn log_to(callbacks: &fmi2CallbackFunctions, instance: &CStr, status: Status, category: LogCategory, text: &str) {
-    let Some(logger) = callbacks.logger else { return };
+fn log_to(logger: &Logger, instance: &CStr, status: Status, category: LogCategory, text: &str) {
     let cat = CString::new(category.name()).unwrap_or_default();
     let msg = CString::new(text.replace('\0', " ")).unwrap_or_default();
-    // SAFETY: the importer's logger (FMI 2.0, sec. 2.1.5), called with a "%s" format and one
-    // NUL-terminated string argument; every pointer lives until the call returns.
-    unsafe {
-        logger(
-            callbacks.componentEnvironment,
-            instance.as_ptr(),
-            status.code(),
-            cat.as_ptr(),
-            c"%s".as_ptr(),
-            msg.as_ptr(),
-        )
-    };
+    match *logger {
+        Logger::Fmi2(callbacks) => {
+            let Some(log) = callbacks.logger else { return };
+            // SAFETY: the importer's logger (FMI 2.0, sec. 2.1.5), called with a "%s" format and
+            // one NUL-terminated string argument; every pointer lives until the call returns.
+            unsafe {
+                log(
+                    callbacks.componentEnvironment,
+                    instance.as_ptr(),
+                    status.code(),
+                    cat.as_ptr(),
+                    c"%s".as_ptr(),
+                    msg.as_ptr(),
+                )
+            };
+        }
+        Logger::Fmi3 { environment, log } => {
+            let Some(log) = log else { return };
+            // SAFETY: the importer's logger (FMI 3.0, sec. 2.3.1): the message is plain text, not
+            // a format; every pointer lives until the call returns.
+            unsafe { log(environment, status.code(), cat.as_ptr(), msg.as_ptr()) };
+        }
+    }
 }
 
 thread_local! {

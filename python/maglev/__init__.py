@@ -466,12 +466,14 @@ def _fmu_libraries():
     return found
 
 
-def fmu_build(model, out, platforms=None):
-    """FMI 2.0 Co-Simulation FMUs of every variant of ``model`` (a built-in
-    name or a model file) in the folder ``out`` (``maglev fmu build MODEL
-    --out OUT``); their paths. ``platforms``: a list of ``"linux64"``,
-    ``"win64"``; by default every platform whose library this installation
-    has (the wheel carries both)."""
+def fmu_build(model, out, platforms=None, fmi=2):
+    """FMI 2.0 (``fmi=2``) or FMI 3.0 (``fmi=3``) Co-Simulation FMUs of every
+    variant of ``model`` (a built-in name or a model file) in the folder
+    ``out`` (``maglev fmu build MODEL --out OUT --fmi N``); their paths.
+    ``platforms``: a list of ``"linux64"``, ``"win64"``; by default every
+    platform whose library this installation has (the wheel carries both)."""
+    if isinstance(fmi, bool) or not isinstance(fmi, int) or fmi not in (2, 3):
+        raise MaglevError(f"fmi = {fmi!r}: the FMI version is 2 (FMI 2.0) or 3 (FMI 3.0)")
     if not isinstance(model, (str, _os.PathLike)):
         raise TypeError(f"model must be a built-in name or a model file's path, not {type(model).__name__}")
     if not isinstance(out, (str, _os.PathLike)):
@@ -490,7 +492,7 @@ def fmu_build(model, out, platforms=None):
                 raise MaglevError(f"this installation has no {p} FMU library (the wheel from scripts/dist carries both)")
     if not chosen:
         raise MaglevError("this installation has no FMU library (the wheel from scripts/dist carries them)")
-    paths = _native.fmu_build(_os.fspath(model), _os.fspath(out), [(p, have[p]) for p in chosen])
+    paths = _native.fmu_build(_os.fspath(model), _os.fspath(out), [(p, have[p]) for p in chosen], fmi)
     import pathlib
 
     return [pathlib.Path(p) for p in paths]

@@ -27,6 +27,7 @@ use maglev::dynamics::model::Model as _;
 use maglev::dynamics::runtime;
 use maglev::dynamics::scenario::{self, Scenario};
 use maglev::fmi::package::{build_fmu, Binaries, Platform};
+use maglev::fmi::Version;
 
 create_exception!(
     maglev,
@@ -395,7 +396,15 @@ fn stability_region(
 /// `[(platform folder, path)]` (the Python side passes the package's own);
 /// their paths.
 #[pyfunction]
-fn fmu_build(py: Python<'_>, model: &str, out: &str, libraries: Vec<(String, String)>) -> PyResult<Vec<String>> {
+fn fmu_build(
+    py: Python<'_>,
+    model: &str,
+    out: &str,
+    libraries: Vec<(String, String)>,
+    fmi: u32,
+) -> PyResult<Vec<String>> {
+    let version = Version::from_major(fmi)
+        .ok_or_else(|| fail(format!("fmi = {fmi}: the FMI version is 2 (FMI 2.0) or 3 (FMI 3.0)")))?;
     let models = scenario::variants(model).map_err(fail)?;
     let mut binaries = Binaries::default();
     for (folder, path) in &libraries {
@@ -406,7 +415,7 @@ fn fmu_build(py: Python<'_>, model: &str, out: &str, libraries: Vec<(String, Str
     interruptible(py, || {
         models
             .iter()
-            .map(|&m| build_fmu(m, &binaries, std::path::Path::new(out)).map(|p| p.display().to_string()))
+            .map(|&m| build_fmu(m, version, &binaries, std::path::Path::new(out)).map(|p| p.display().to_string()))
             .collect::<Result<Vec<_>, _>>()
     })?
     .map_err(fail)

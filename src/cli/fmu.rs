@@ -1,14 +1,14 @@
-//! `maglev fmu build | cross-check`: FMI 2.0 Co-Simulation FMUs.
+//! `maglev fmu build | cross-check`: FMI 2.0 and 3.0 Co-Simulation FMUs.
 
 use std::path::{Path, PathBuf};
 
 use maglev::dynamics::model::Model;
-use maglev::fmi::glibc;
 use maglev::fmi::package::{build_fmu, default_binary, Binaries, Platform, ZIG_TRIPLE};
+use maglev::fmi::{glibc, Version};
 
 use super::{sayln, CliError};
 
-/// Build FMI 2.0 Co-Simulation FMUs.
+/// Build FMI 2.0 and 3.0 Co-Simulation FMUs.
 #[derive(clap::Subcommand, Debug)]
 pub enum Command {
     /// Write a cross-check tree (fmi-cross-check layout) with reference results for every FMU.
@@ -57,8 +57,17 @@ pub struct Build {
     /// Output folder.
     #[arg(long, default_value = "out/fmus")]
     pub out: String,
+    /// The FMI version: 2 (FMI 2.0) or 3 (FMI 3.0), Co-Simulation.
+    #[arg(long, default_value = "2", value_parser = parse_version)]
+    pub fmi: Version,
     #[command(flatten)]
     pub binaries: BinaryArgs,
+}
+
+fn parse_version(s: &str) -> Result<Version, String> {
+    let known = "known: 2 for FMI 2.0, 3 for FMI 3.0";
+    let major = s.strip_suffix(".0").unwrap_or(s);
+    major.parse().ok().and_then(Version::from_major).ok_or_else(|| format!("unknown FMI version `{s}` ({known})"))
 }
 
 /// The libraries an FMU carries.
@@ -190,7 +199,7 @@ impl Build {
         // after the models: a bad model file gets its one line, not a note first
         let binaries = self.binaries.binaries();
         for m in selected {
-            sayln!("{}", build_fmu(m, &binaries, Path::new(&self.out))?.display());
+            sayln!("{}", build_fmu(m, self.fmi, &binaries, Path::new(&self.out))?.display());
         }
         Ok(())
     }

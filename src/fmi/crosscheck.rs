@@ -6,8 +6,8 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use super::model_identifier;
 use super::package::{build_fmu, Binaries, PackageError};
+use super::{model_identifier, Version};
 use crate::dynamics::dde::{Options, Simulator};
 use crate::dynamics::model::Model;
 
@@ -44,7 +44,7 @@ pub fn write_tree(models: &[&dyn Model], binary: &Path, root: &Path) -> Result<V
         let id = model_identifier(info);
         let dir = root.join("fmus/2.0/cs/linux64/maglev").join(env!("CARGO_PKG_VERSION")).join(&id);
         std::fs::create_dir_all(&dir).map_err(|e| io(&dir, e))?;
-        build_fmu(m, &Binaries::linux(binary), &dir)?;
+        build_fmu(m, Version::Fmi2, &Binaries::linux(binary), &dir)?;
         let opt = format!("StepSize,{STEP}\nStartTime,{START}\nStopTime,{STOP}\nRelTol,{REL_TOL}\n");
         std::fs::write(dir.join(format!("{id}_ref.opt")), opt).map_err(|e| io(&dir, e))?;
         let u0 = info.default_inputs(&info.default_params());

@@ -48,13 +48,24 @@ impl LogCategory {
         }
     }
 
-    pub fn description(self) -> &'static str {
-        match self {
-            LogCategory::StatusWarning => "warnings",
-            LogCategory::StatusDiscard => "steps that end in fmi2Discard (a physical limit was reached)",
-            LogCategory::StatusError => "errors: wrong calls and invalid values",
-            LogCategory::StatusFatal => "fatal errors",
-            LogCategory::Calls => "every call of an fmi2 function (off unless fmi2SetDebugLogging names it)",
+    /// What the category logs, in the words of an FMU of `version`.
+    pub fn description_in(self, version: Version) -> &'static str {
+        match (self, version) {
+            (LogCategory::StatusWarning, _) => "warnings",
+            (LogCategory::StatusDiscard, Version::Fmi2) => {
+                "steps that end in fmi2Discard (a physical limit was reached)"
+            }
+            (LogCategory::StatusDiscard, Version::Fmi3) => {
+                "steps that end in fmi3Discard (a physical limit was reached)"
+            }
+            (LogCategory::StatusError, _) => "errors: wrong calls and invalid values",
+            (LogCategory::StatusFatal, _) => "fatal errors",
+            (LogCategory::Calls, Version::Fmi2) => {
+                "every call of an fmi2 function (off unless fmi2SetDebugLogging names it)"
+            }
+            (LogCategory::Calls, Version::Fmi3) => {
+                "every call of an fmi3 function (off unless fmi3SetDebugLogging names it)"
+            }
         }
     }
 
@@ -149,10 +160,45 @@ impl SolverVar {
     }
 }
 
-/// Value reference of the Integer variable selecting the integrator.
-pub const VR_METHOD: u32 = 0;
-/// Name of that variable.
+/// The FMI version of an FMU: 2.0 or 3.0 Co-Simulation, the same variables
+/// by the same names and Float64 value references in both.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Version {
+    Fmi2,
+    Fmi3,
+}
+
+impl Version {
+    pub const ALL: [Version; 2] = [Version::Fmi2, Version::Fmi3];
+
+    /// `fmiVersion` in the model description.
+    pub fn number(self) -> &'static str {
+        match self {
+            Version::Fmi2 => "2.0",
+            Version::Fmi3 => "3.0",
+        }
+    }
+
+    /// The version of a command-line number, `2` or `3`.
+    pub fn from_major(major: u32) -> Option<Version> {
+        match major {
+            2 => Some(Version::Fmi2),
+            3 => Some(Version::Fmi3),
+            _ => None,
+        }
+    }
+}
+
+impl std::fmt::Display for Version {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "FMI {}", self.number())
+    }
+}
+
+/// Name of the Integer variable selecting the integrator.
 pub const METHOD_NAME: &str = "solver.method";
+/// Name of FMI 3.0's independent variable.
+pub const TIME_NAME: &str = "time";
 
 /// The Real variables of an FMU, in value-reference order.
 #[derive(Clone, Debug)]
@@ -207,10 +253,30 @@ impl Layout {
         }
     }
 
+    /// The value reference of `solver.method`: 0 in FMI 2.0, which numbers
+    /// each type apart; in FMI 3.0, whose value references are unique across
+    /// types (sec. 2.4.7), the one after `time`.
+    pub fn method_vr(&self, version: Version) -> u32 {
+        match version {
+            Version::Fmi2 => 0,
+            Version::Fmi3 => self.roles.len() as u32 + 1,
+        }
+    }
+
+    /// The value reference of FMI 3.0's independent variable `time` (s), one
+    /// past the Float64 variables of the layout; FMI 2.0 FMUs declare none.
+    pub fn time_vr(&self, version: Version) -> Option<u32> {
+        match version {
+            Version::Fmi2 => None,
+            Version::Fmi3 => Some(self.roles.len() as u32),
+        }
+    }
+
     /// Names used twice (a model whose output is named like a state, say) cannot become FMUs.
     pub fn duplicate_name(&self) -> Option<Cow<'static, str>> {
         let mut seen = std::collections::HashSet::new();
         seen.insert(Cow::Borrowed(METHOD_NAME));
+        seen.insert(Cow::Borrowed(TIME_NAME));
         self.roles.iter().map(|&r| self.name(r)).find(|n| !seen.insert(n.clone()))
     }
 }

@@ -1,18 +1,21 @@
 //! Packaging: `DIR/<modelIdentifier>.fmu` with the model description, the
-//! shared library of `maglev-fmu` for each platform (`binaries/linux64/`,
-//! `binaries/win64/`), an HTML page under `documentation/` and the equations
-//! under `resources/`. Every platform's binary is the same source built for
-//! it; the model description and the GUIDs do not depend on the platform.
+//! shared library of `maglev-fmu` for each platform (FMI 2.0:
+//! `binaries/linux64/`, `binaries/win64/`; FMI 3.0: `binaries/x86_64-linux/`,
+//! `binaries/x86_64-windows/`), an HTML page under `documentation/` and the
+//! equations under `resources/`. Every platform's binary is the same source
+//! built for it, and one library serves both FMI versions; the model
+//! description and the GUIDs do not depend on the platform.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use super::description::{default_start_states, model_description, DescriptionError};
-use super::{model_identifier, Layout, Role};
+use super::{model_identifier, Layout, Role, Version};
 use crate::dynamics::model::Model;
 
-/// A platform an FMU carries a binary for (FMI 2.0, section 2.2.2: the
-/// folder under `binaries/` and the extension of the shared library).
+/// A platform an FMU carries a binary for (FMI 2.0, sec. 2.2.2, and FMI 3.0,
+/// sec. 2.5.1.1: the folder under `binaries/` and the extension of the
+/// shared library). Named on the command line by its FMI 2.0 folder.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Platform {
     Linux64,
@@ -22,11 +25,19 @@ pub enum Platform {
 impl Platform {
     pub const ALL: [Platform; 2] = [Platform::Linux64, Platform::Win64];
 
-    /// The folder name under `binaries/`.
+    /// The FMI 2.0 folder name under `binaries/`, the platform's name here.
     pub fn folder(self) -> &'static str {
-        match self {
-            Platform::Linux64 => "linux64",
-            Platform::Win64 => "win64",
+        self.folder_in(Version::Fmi2)
+    }
+
+    /// The folder name under `binaries/` in an FMU of `version` (FMI 3.0
+    /// names platforms by architecture and system).
+    pub fn folder_in(self, version: Version) -> &'static str {
+        match (self, version) {
+            (Platform::Linux64, Version::Fmi2) => "linux64",
+            (Platform::Win64, Version::Fmi2) => "win64",
+            (Platform::Linux64, Version::Fmi3) => "x86_64-linux",
+            (Platform::Win64, Version::Fmi3) => "x86_64-windows",
         }
     }
 
@@ -179,8 +190,12 @@ pub(crate) fn esc(s: &str) -> String {
     s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
 }
 
-/// The documentation page of an FMU.
-pub fn documentation(model: &dyn Model) -> Result<String, DescriptionError> {
+/// The documentation page of an FMU of `version`.
+pub fn documentation(model: &dyn Model, version: Version) -> Result<String, DescriptionError> {
+    let v = match version {
+        Version::Fmi2 => "fmi2",
+        Version::Fmi3 => "fmi3",
+    };
     let info = model.info();
     let layout = Layout::new(model);
     let x0 = default_start_states(model)?;
@@ -242,32 +257,54 @@ pub fn documentation(model: &dyn Model) -> Result<String, DescriptionError> {
             esc(&desc)
         ));
     }
-    h.push_str("<tr><td>0 (Integer)</td><td><code>solver.method</code></td><td>parameter</td><td></td><td>0</td><td>0 = Dormand-Prince 5(4), 1 = RK4</td></tr>\n</table>\n");
-    h.push_str(
+    if let Some(t) = layout.time_vr(version) {
+        h.push_str(&format!(
+            "<tr><td>{t}</td><td><code>time</code></td><td>independent</td><td>s</td><td></td><td>simulation time</td></tr>\n"
+        ));
+    }
+    let (mvr, kind) = match version {
+        Version::Fmi2 => (layout.method_vr(version), "Integer"),
+        Version::Fmi3 => (layout.method_vr(version), "Int32"),
+    };
+    h.push_str(&format!("<tr><td>{mvr} ({kind})</td><td><code>solver.method</code></td><td>parameter</td><td></td><td>0</td><td>0 = Dormand-Prince 5(4), 1 = RK4</td></tr>\n</table>\n"));
+    let state_calls = match version {
+        Version::Fmi2 => "fmi2GetFMUstate, fmi2SerializeFMUstate",
+        Version::Fmi3 => "fmi3GetFMUState, fmi3SerializeFMUState",
+    };
+    h.push_str(&format!(
         "<h2>Behaviour</h2>\n<ul>\n\
-<li>States are outputs with <code>initial=\"exact\"</code>. Their start values are the equilibrium at the default parameters; a state that is not set before <code>fmi2ExitInitializationMode</code> starts at the equilibrium of the parameters in force. The parameter <code>start_offset.&lt;state&gt;</code> (default 0) is added to the start: the initial disturbance, settable where only parameters can be set (SSP files).</li>\n\
+<li>States are outputs with <code>initial=\"exact\"</code>. Their start values are the equilibrium at the default parameters; a state that is not set before <code>{v}ExitInitializationMode</code> starts at the equilibrium of the parameters in force. The parameter <code>start_offset.&lt;state&gt;</code> (default 0) is added to the start: the initial disturbance, settable where only parameters can be set (SSP files).</li>\n\
 <li>Inputs are held constant over a communication step. Their start values are the equilibrium inputs.</li>\n\
-<li>Integration: method of steps, steps no longer than the shortest positive delay, adaptive Dormand-Prince 5(4) with dense output (solver.rtol, solver.atol) or fixed-step RK4 (solver.method = 1). The internal step does not depend on the communication step. The whole past needed by the delays is part of the FMU state (fmi2GetFMUstate, fmi2SerializeFMUstate).</li>\n\
+<li>Integration: method of steps, steps no longer than the shortest positive delay, adaptive Dormand-Prince 5(4) with dense output (solver.rtol, solver.atol) or fixed-step RK4 (solver.method = 1). The internal step does not depend on the communication step. The whole past needed by the delays is part of the FMU state ({state_calls}).</li>\n\
 <li>A step in which a constraint is violated",
-    );
+    ));
     if !info.constraints.is_empty() {
         h.push_str(" (");
         h.push_str(&info.constraints.iter().map(|c| esc(c.message)).collect::<Vec<_>>().join("; "));
         h.push(')');
     }
+    h.push_str(match version {
+        Version::Fmi2 => " ends with fmi2Discard and a log message naming the time and the reason; fmi2GetBooleanStatus(fmi2Terminated) is then true and fmi2GetRealStatus(fmi2LastSuccessfulTime) gives the last valid time.</li>\n",
+        Version::Fmi3 => " ends with fmi3Discard, terminateSimulation = true and lastSuccessfulTime the last valid time, and a log message naming the time and the reason.</li>\n",
+    });
     h.push_str(
-        " ends with fmi2Discard and a log message naming the time and the reason; fmi2GetBooleanStatus(fmi2Terminated) is then true and fmi2GetRealStatus(fmi2LastSuccessfulTime) gives the last valid time.</li>\n\
+        "\
 <li>Directional derivatives of the outputs with respect to the inputs come from the generated analytic Jacobians.</li>\n</ul>\n</body></html>\n",
     );
     Ok(h)
 }
 
-/// Builds `out_dir/<modelIdentifier>.fmu` and returns its path.
-pub fn build_fmu(model: &dyn Model, binaries: &Binaries, out_dir: &Path) -> Result<PathBuf, PackageError> {
+/// Builds the FMU of `version`, `out_dir/<modelIdentifier>.fmu`, and returns its path.
+pub fn build_fmu(
+    model: &dyn Model,
+    version: Version,
+    binaries: &Binaries,
+    out_dir: &Path,
+) -> Result<PathBuf, PackageError> {
     binaries.check()?;
     let info = model.info();
     let id = model_identifier(info);
-    let xml = model_description(model)?;
+    let xml = model_description(model, version)?;
     let libraries = binaries
         .iter()
         .map(|(p, b)| Ok((p, std::fs::read(b).map_err(|e| PackageError::Io(b.to_path_buf(), e))?)))
@@ -285,14 +322,14 @@ pub fn build_fmu(model: &dyn Model, binaries: &Binaries, out_dir: &Path) -> Resu
         equations.push('\n');
     }
     let so_opts = opts.unix_permissions(0o755);
-    let doc = documentation(model)?;
+    let doc = documentation(model, version)?;
     let mut entries: Vec<(String, &[u8], zip::write::SimpleFileOptions)> = vec![
         ("modelDescription.xml".into(), xml.as_bytes(), opts),
         ("documentation/index.html".into(), doc.as_bytes(), opts),
         ("resources/equations.txt".into(), equations.as_bytes(), opts),
     ];
     for (p, bytes) in &libraries {
-        entries.push((format!("binaries/{}/{id}.{}", p.folder(), p.extension()), bytes.as_slice(), so_opts));
+        entries.push((format!("binaries/{}/{id}.{}", p.folder_in(version), p.extension()), bytes.as_slice(), so_opts));
     }
     // a model loaded from a file at run time travels with the FMU: the one
     // generic library loads it from resources/ by its GUID (see maglev-fmu)

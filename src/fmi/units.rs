@@ -86,6 +86,40 @@ pub fn parse(unit: &str) -> Option<Dim> {
     }
 }
 
+/// The physical quantity of a unit (the `quantity` attribute of its type),
+/// by its dimension in SI base units, so that `N m/s` reads as a power as
+/// `W` does and `V s` as a magnetic flux; `None` for dimensions no single quantity owns (gains,
+/// pure numbers, `1/s`, which is a rate as often as a frequency; Hz is
+/// written as a frequency).
+pub fn quantity(unit: &str) -> Option<&'static str> {
+    let d = parse(unit)?.0;
+    if unit.trim() == "Hz" {
+        return Some("Frequency");
+    }
+    // kg m s A K mol cd rad
+    Some(match d {
+        [0, 1, 0, 0, 0, 0, 0, 0] => "Length",
+        [0, 0, 1, 0, 0, 0, 0, 0] => "Time",
+        [1, 0, 0, 0, 0, 0, 0, 0] => "Mass",
+        [0, 0, 0, 1, 0, 0, 0, 0] => "ElectricCurrent",
+        [0, 0, 0, 0, 1, 0, 0, 0] => "ThermodynamicTemperature",
+        [0, 0, 0, 0, 0, 0, 0, 1] => "Angle",
+        [0, 1, -1, 0, 0, 0, 0, 0] => "Velocity",
+        [0, 1, -2, 0, 0, 0, 0, 0] => "Acceleration",
+        [0, 0, -1, 0, 0, 0, 0, 1] => "AngularVelocity",
+        [1, 1, -2, 0, 0, 0, 0, 0] => "Force",
+        [1, 2, -3, -1, 0, 0, 0, 0] => "ElectricPotential",
+        [1, 2, -3, -2, 0, 0, 0, 0] => "Resistance",
+        [1, 2, -2, -2, 0, 0, 0, 0] => "Inductance",
+        [1, 2, -2, -1, 0, 0, 0, 0] => "MagneticFlux",
+        [1, 0, -2, -1, 0, 0, 0, 0] => "MagneticFluxDensity",
+        [1, 2, -3, 0, 0, 0, 0, 0] => "Power",
+        [1, 2, -2, 0, 0, 0, 0, 0] => "Energy",
+        [1, -1, -2, 0, 0, 0, 0, 0] => "Pressure",
+        _ => return None,
+    })
+}
+
 /// A display unit (name, factor) for a unit, e.g. millimetres for lengths.
 pub fn display_unit(unit: &str) -> Option<(&'static str, f64)> {
     match unit {
@@ -101,6 +135,35 @@ pub fn display_unit(unit: &str) -> Option<(&'static str, f64)> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Each quantity by a unit written two ways (the second in base units), and
+    /// the dimensions no quantity owns.
+    #[test]
+    fn quantities_by_dimension() {
+        for (a, b, q) in [
+            ("m", "m", "Length"),
+            ("m/s", "m s^-1", "Velocity"),
+            ("m/s2", "m/(s s)", "Acceleration"),
+            ("N", "kg m/s2", "Force"),
+            ("V", "W/A", "ElectricPotential"),
+            ("Ohm", "V/A", "Resistance"),
+            ("H", "Ohm s", "Inductance"),
+            ("V s", "kg m2/(s2 A)", "MagneticFlux"),
+            ("W", "N m/s", "Power"),
+            ("J", "N m", "Energy"),
+            ("rad/s", "rad s^-1", "AngularVelocity"),
+            ("A", "A", "ElectricCurrent"),
+            ("s", "s", "Time"),
+            ("kg", "kg", "Mass"),
+        ] {
+            assert_eq!(quantity(a), Some(q), "{a}");
+            assert_eq!(quantity(b), Some(q), "{b}");
+        }
+        assert_eq!(quantity("Hz"), Some("Frequency"));
+        for none in ["1", "1/s", "V/m", "V s/m", "furlong", "N/A2"] {
+            assert_eq!(quantity(none), None, "{none}");
+        }
+    }
 
     #[test]
     fn units_of_the_models() {

@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 
 use crate::fmi::package::{build_fmu, esc, Binaries, PackageError};
 use crate::fmi::units;
-use crate::fmi::{model_identifier, Layout, Role};
+use crate::fmi::{model_identifier, Layout, Role, Version};
 use crate::system::vehicle::System;
 
 /// The SSD's path of a component's FMU.
@@ -127,7 +127,7 @@ pub fn write_ssp(sys: &System, binaries: &Binaries, path: &Path) -> Result<PathB
     let mut fmus = BTreeMap::new();
     for c in &sys.components {
         if let std::collections::btree_map::Entry::Vacant(e) = fmus.entry(source(c)) {
-            e.insert(build_fmu(c.model, binaries, &tmp)?);
+            e.insert(build_fmu(c.model, Version::Fmi2, binaries, &tmp)?);
         }
     }
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {

@@ -254,7 +254,7 @@ fn stages(text: &str) -> Result<(), String> {
     for m in models {
         let info = m.info();
         let p = info.default_params();
-        let xml = maglev::fmi::description::model_description(m);
+        let xml = maglev::fmi::description::model_description(m, maglev::fmi::Version::Fmi2);
         if let Ok(xml) = &xml {
             let md: Result<fmi_schema::fmi2::Fmi2ModelDescription, _> = fmi_schema::deserialize(xml);
             assert!(md.is_ok(), "modelDescription.xml does not read back: {:?}\n{xml}", md.err());

@@ -1,10 +1,10 @@
-//! `fmi2GetDirectionalDerivative`: outputs and states by inputs from the
+//! `fmi2GetDirectionalDerivative` / `fmi3GetDirectionalDerivative`: outputs and states by inputs from the
 //! model's exact Jacobians.
 
 use maglev::dynamics::model::At;
 use maglev::fmi::Role;
 
-use super::{error, Instance, Outcome, Phase};
+use super::{error, Call, Instance, Outcome, Phase};
 use crate::status::Status;
 
 impl Instance {
@@ -16,27 +16,25 @@ impl Instance {
         dv_known: &[f64],
         dv_unknown: &mut [f64],
     ) -> Outcome {
-        self.require(
-            &[Phase::Initialization, Phase::StepComplete, Phase::StepFailed, Phase::Terminated],
-            "fmi2GetDirectionalDerivative",
-        )?;
+        let dd = self.name(Call::DirectionalDerivative);
+        self.require(&[Phase::Initialization, Phase::StepComplete, Phase::StepFailed, Phase::Terminated], dd)?;
         let mut kin = Vec::new();
         for &k in knowns {
             match self.role(k)? {
                 Role::Input(j) => kin.push(j),
-                r => return Err(error(format!("fmi2GetDirectionalDerivative: known {} (vr {k}) is not an input; derivatives are provided with respect to inputs", self.layout.name(r)))),
+                r => {
+                    return Err(error(format!(
+                        "{dd}: known {} (vr {k}) is not an input; derivatives are provided with respect to inputs",
+                        self.layout.name(r)
+                    )))
+                }
             }
         }
         let mut uin = Vec::new();
         for &k in unknowns {
             match self.role(k)? {
                 r @ (Role::Output(_) | Role::State(_)) => uin.push(r),
-                r => {
-                    return Err(error(format!(
-                        "fmi2GetDirectionalDerivative: unknown {} (vr {k}) is not an output",
-                        self.layout.name(r)
-                    )))
-                }
+                r => return Err(error(format!("{dd}: unknown {} (vr {k}) is not an output", self.layout.name(r)))),
             }
         }
         let info = self.model.info();
@@ -51,7 +49,7 @@ impl Instance {
                 (x, xd, sim.time_origin() + sim.time())
             }
             _ => {
-                let x = self.initial_state().map_err(|e| error(format!("fmi2GetDirectionalDerivative: {e}")))?;
+                let x = self.initial_state().map_err(|e| error(format!("{dd}: {e}")))?;
                 let xd = self.model.constant_history(&x);
                 (x, xd, self.t_start)
             }

@@ -9,7 +9,7 @@ use maglev::dynamics::dde::{Method, Options, SimError, Simulator};
 use maglev::dynamics::equilibrium::{equilibrium_pd, EquilibriumError};
 use maglev::dynamics::model::{At, Model};
 use maglev::dynamics::number::shown;
-use maglev::fmi::{Layout, LogCategory, Role, SolverVar, METHOD_NAME, VR_METHOD};
+use maglev::fmi::{Layout, LogCategory, Role, SolverVar, Version, METHOD_NAME};
 
 use crate::status::Status;
 
@@ -51,6 +51,45 @@ impl Phase {
     }
 }
 
+/// The FMI calls the instance names in its messages, by the standard's
+/// version: FMI 3.0 has no fmi3SetupExperiment (its experiment is set by
+/// fmi3EnterInitializationMode) and names its getters by type.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Call {
+    SetupExperiment,
+    EnterInitialization,
+    ExitInitialization,
+    Terminate,
+    GetReal,
+    SetReal,
+    GetInteger,
+    SetInteger,
+    DoStep,
+    DirectionalDerivative,
+}
+
+impl Call {
+    /// The function's name in `version`.
+    pub fn name(self, version: Version) -> &'static str {
+        let (two, three) = match self {
+            Call::SetupExperiment => ("fmi2SetupExperiment", "fmi3EnterInitializationMode"),
+            Call::EnterInitialization => ("fmi2EnterInitializationMode", "fmi3EnterInitializationMode"),
+            Call::ExitInitialization => ("fmi2ExitInitializationMode", "fmi3ExitInitializationMode"),
+            Call::Terminate => ("fmi2Terminate", "fmi3Terminate"),
+            Call::GetReal => ("fmi2GetReal", "fmi3GetFloat64"),
+            Call::SetReal => ("fmi2SetReal", "fmi3SetFloat64"),
+            Call::GetInteger => ("fmi2GetInteger", "fmi3GetInt32"),
+            Call::SetInteger => ("fmi2SetInteger", "fmi3SetInt32"),
+            Call::DoStep => ("fmi2DoStep", "fmi3DoStep"),
+            Call::DirectionalDerivative => ("fmi2GetDirectionalDerivative", "fmi3GetDirectionalDerivative"),
+        };
+        match version {
+            Version::Fmi2 => two,
+            Version::Fmi3 => three,
+        }
+    }
+}
+
 /// A message for the importer's logger.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Message {
@@ -69,6 +108,9 @@ pub fn error(text: impl Into<String>) -> Message {
 /// The state of one instance.
 pub struct Instance {
     pub model: &'static dyn Model,
+    /// The FMI version the instance was made by (the names in its messages,
+    /// the value references beyond the Float64 layout).
+    pub version: Version,
     pub layout: Layout,
     pub phase: Phase,
     p: Vec<f64>,
@@ -99,7 +141,7 @@ fn options_of(solver: &[f64], method: i32) -> Options {
 }
 
 impl Instance {
-    pub fn new(model: &'static dyn Model) -> Self {
+    pub fn new(model: &'static dyn Model, version: Version) -> Self {
         let info = model.info();
         let p = info.default_params();
         // the start values before initialisation: the equilibrium (which `maglev fmu build` checked
@@ -112,6 +154,7 @@ impl Instance {
         });
         Instance {
             model,
+            version,
             layout: Layout::new(model),
             phase: Phase::Instantiated,
             x_set: vec![false; x_start.len()],
@@ -129,6 +172,11 @@ impl Instance {
         }
     }
 
+    /// The name of `call` in this instance's FMI version.
+    pub(crate) fn name(&self, call: Call) -> &'static str {
+        call.name(self.version)
+    }
+
     fn require(&self, allowed: &[Phase], what: &str) -> Result<(), Message> {
         if allowed.contains(&self.phase) {
             Ok(())
@@ -138,21 +186,22 @@ impl Instance {
     }
 
     pub fn setup_experiment(&mut self, tolerance: Option<f64>, start: f64, stop: Option<f64>) -> Outcome {
-        self.require(&[Phase::Instantiated], "fmi2SetupExperiment")?;
+        let setup = self.name(Call::SetupExperiment);
+        self.require(&[Phase::Instantiated], setup)?;
         if !start.is_finite() {
-            return Err(error(format!("fmi2SetupExperiment: startTime = {start} is not finite")));
+            return Err(error(format!("{setup}: startTime = {start} is not finite")));
         }
         if let Some(stop) = stop {
             if !(stop.is_finite() && stop >= start) {
                 return Err(error(format!(
-                    "fmi2SetupExperiment: stopTime = {stop} must be finite and not before startTime = {start}"
+                    "{setup}: stopTime = {stop} must be finite and not before startTime = {start}"
                 )));
             }
         }
         self.t_stop = stop;
         if let Some(tol) = tolerance {
             if !(tol > 0.0 && tol < 1.0) {
-                return Err(error(format!("fmi2SetupExperiment: tolerance = {tol} must lie in (0, 1)")));
+                return Err(error(format!("{setup}: tolerance = {tol} must lie in (0, 1)")));
             }
             self.solver[solver_index(SolverVar::Rtol)] = tol;
         }
@@ -161,7 +210,8 @@ impl Instance {
     }
 
     pub fn enter_initialization(&mut self) -> Outcome {
-        self.require(&[Phase::Instantiated], "fmi2EnterInitializationMode")?;
+        let enter = self.name(Call::EnterInitialization);
+        self.require(&[Phase::Instantiated], enter)?;
         self.phase = Phase::Initialization;
         Ok(Status::Ok)
     }
@@ -185,16 +235,17 @@ impl Instance {
     }
 
     pub fn exit_initialization(&mut self) -> Outcome {
-        self.require(&[Phase::Initialization], "fmi2ExitInitializationMode")?;
-        let x0 = self.initial_state().map_err(|e| error(format!("fmi2ExitInitializationMode: {e}")))?;
+        let exit = self.name(Call::ExitInitialization);
+        self.require(&[Phase::Initialization], exit)?;
+        let x0 = self.initial_state().map_err(|e| error(format!("{exit}: {e}")))?;
         // the integrator runs in time since the start (see Simulator::with_time_origin)
         let mut sim = Simulator::new(self.model, &self.p, &x0, 0.0, self.options())
-            .map_err(|e| error(format!("fmi2ExitInitializationMode: {e}")))?
+            .map_err(|e| error(format!("{exit}: {e}")))?
             .with_time_origin(self.t_start);
-        sim.set_inputs(&self.u).map_err(|e| error(format!("fmi2ExitInitializationMode: {e}")))?;
+        sim.set_inputs(&self.u).map_err(|e| error(format!("{exit}: {e}")))?;
         // the initial state must itself be admissible (an open gap, say)
         if let Err(e) = sim.advance(0.0) {
-            return Err(error(format!("fmi2ExitInitializationMode: the initial state is not admissible: {e}")));
+            return Err(error(format!("{exit}: the initial state is not admissible: {e}")));
         }
         self.sim = Some(sim);
         self.phase = Phase::StepComplete;
@@ -202,7 +253,8 @@ impl Instance {
     }
 
     pub fn terminate(&mut self) -> Outcome {
-        self.require(&[Phase::StepComplete, Phase::StepFailed, Phase::Initialization], "fmi2Terminate")?;
+        let term = self.name(Call::Terminate);
+        self.require(&[Phase::StepComplete, Phase::StepFailed, Phase::Initialization], term)?;
         self.phase = Phase::Terminated;
         Ok(Status::Ok)
     }
@@ -211,26 +263,38 @@ impl Instance {
         if self.phase == Phase::Error {
             // allowed: reset leaves the error state
         }
-        let fresh = Instance::new(self.model);
+        let fresh = Instance::new(self.model, self.version);
         *self = fresh;
         Ok(Status::Ok)
     }
 
     fn role(&self, vr: u32) -> Result<Role, Message> {
         self.layout.role(vr).ok_or_else(|| {
-            error(format!(
-                "unknown value reference {vr} for a Real variable (valid: 0..{})",
-                self.layout.roles.len() - 1
-            ))
+            let last = self.layout.roles.len() - 1;
+            match (self.version, self.layout.time_vr(self.version)) {
+                (_, Some(t)) if t == vr => {
+                    error(format!("value reference {vr} is `time`, the independent variable: it can be read, not set"))
+                }
+                (Version::Fmi2, _) => {
+                    error(format!("unknown value reference {vr} for a Real variable (valid: 0..{last})"))
+                }
+                (Version::Fmi3, Some(t)) => {
+                    error(format!("unknown value reference {vr} for a Float64 variable (valid: 0..{t})"))
+                }
+                (Version::Fmi3, None) => {
+                    error(format!("unknown value reference {vr} for a Float64 variable (valid: 0..{last})"))
+                }
+            }
         })
     }
 
     /// The current state and delayed states for evaluating outputs.
     fn current_outputs(&mut self) -> Result<(Vec<f64>, Vec<f64>), Message> {
+        let get = self.name(Call::GetReal);
         match &mut self.sim {
             Some(sim) if self.phase != Phase::Initialization => Ok((sim.state().to_vec(), sim.outputs())),
             _ => {
-                let x = self.initial_state().map_err(|e| error(format!("fmi2GetReal: {e}")))?;
+                let x = self.initial_state().map_err(|e| error(format!("{get}: {e}")))?;
                 let info = self.model.info();
                 let xd = self.model.constant_history(&x);
                 let mut y = vec![0.0; info.outputs.len()];
@@ -242,14 +306,25 @@ impl Instance {
     }
 
     pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Outcome {
+        let get = self.name(Call::GetReal);
         self.require(
             &[Phase::Initialization, Phase::StepComplete, Phase::StepFailed, Phase::Terminated, Phase::Error],
-            "fmi2GetReal",
+            get,
         )?;
-        let roles: Vec<Role> = vrs.iter().map(|&v| self.role(v)).collect::<Result<_, _>>()?;
-        let need_y = roles.iter().any(|r| matches!(r, Role::State(_) | Role::Output(_)));
+        // `None`: FMI 3.0's independent variable, the time
+        let time_vr = self.layout.time_vr(self.version);
+        let roles: Vec<Option<Role>> = vrs
+            .iter()
+            .map(|&v| if Some(v) == time_vr { Ok(None) } else { self.role(v).map(Some) })
+            .collect::<Result<_, _>>()?;
+        let need_y = roles.iter().any(|r| matches!(r, Some(Role::State(_) | Role::Output(_))));
         let (x, y) = if need_y { self.current_outputs()? } else { (vec![], vec![]) };
+        let now = self.time();
         for (o, r) in out.iter_mut().zip(&roles) {
+            let Some(r) = r else {
+                *o = now;
+                continue;
+            };
             *o = match *r {
                 Role::Param(k) => self.p[k],
                 Role::Solver(s) => self.solver[solver_index(s)],
@@ -263,7 +338,9 @@ impl Instance {
     }
 
     pub fn set_real(&mut self, vrs: &[u32], vals: &[f64]) -> Outcome {
-        self.require(&[Phase::Instantiated, Phase::Initialization, Phase::StepComplete], "fmi2SetReal")?;
+        let set = self.name(Call::SetReal);
+        let exit = self.name(Call::ExitInitialization);
+        self.require(&[Phase::Instantiated, Phase::Initialization, Phase::StepComplete], set)?;
         let info = self.model.info();
         // validate everything before changing anything
         let mut new_p = self.p.clone();
@@ -272,7 +349,7 @@ impl Instance {
             let r = self.role(vr)?;
             let name = self.layout.name(r);
             if !v.is_finite() {
-                return Err(error(format!("fmi2SetReal: {name} (vr {vr}) = {v} is not finite")));
+                return Err(error(format!("{set}: {name} (vr {vr}) = {v} is not finite")));
             }
             let running = self.phase == Phase::StepComplete;
             match r {
@@ -280,17 +357,17 @@ impl Instance {
                     let p = &info.params[k];
                     if running && !p.tunable {
                         return Err(error(format!(
-                            "fmi2SetReal: parameter {name} (vr {vr}) is fixed and cannot change after initialisation"
+                            "{set}: parameter {name} (vr {vr}) is fixed and cannot change after initialisation"
                         )));
                     }
                     if !p.admits(v) {
                         let (min, max) = p.bounds();
-                        return Err(error(format!("fmi2SetReal: {name} = {v} lies outside [{min}, {max}]")));
+                        return Err(error(format!("{set}: {name} = {v} lies outside [{min}, {max}]")));
                     }
                     let (lo, hi) = maglev::dynamics::dde::limits::DELAY;
                     if p.is_delay && v != 0.0 && !(v >= lo && v <= hi) {
                         return Err(error(format!(
-                            "fmi2SetReal: delay {name} = {v} s lies outside [{lo:e}, {hi:e}] s (or 0): the method of steps takes steps no longer than the shortest delay"
+                            "{set}: delay {name} = {v} s lies outside [{lo:e}, {hi:e}] s (or 0): the method of steps takes steps no longer than the shortest delay"
                         )));
                     }
                     new_p[k] = v;
@@ -298,28 +375,22 @@ impl Instance {
                 }
                 Role::Solver(s) => {
                     if running {
-                        return Err(error(format!(
-                            "fmi2SetReal: {name} is fixed and cannot change after initialisation"
-                        )));
+                        return Err(error(format!("{set}: {name} is fixed and cannot change after initialisation")));
                     }
                     let (lo, hi) = s.range();
                     if !(v >= lo && v <= hi) {
                         return Err(error(format!(
-                            "fmi2SetReal: {name} = {v} lies outside [{lo:e}, {hi:e}] (the integrator's limits: they bound the work of a step)"
+                            "{set}: {name} = {v} lies outside [{lo:e}, {hi:e}] (the integrator's limits: they bound the work of a step)"
                         )));
                     }
                 }
                 Role::State(_) | Role::StartOffset(_) => {
                     if running {
-                        return Err(error(format!(
-                            "fmi2SetReal: {name} is a start and can only be set before fmi2ExitInitializationMode"
-                        )));
+                        return Err(error(format!("{set}: {name} is a start and can only be set before {exit}")));
                     }
                 }
                 Role::Output(_) => {
-                    return Err(error(format!(
-                        "fmi2SetReal: {name} (vr {vr}) is a calculated output and cannot be set"
-                    )))
+                    return Err(error(format!("{set}: {name} (vr {vr}) is a calculated output and cannot be set")))
                 }
                 Role::Input(_) => {}
             }
@@ -327,7 +398,7 @@ impl Instance {
         if params_changed {
             let pd = self.model.pd(&new_p);
             if let Some(what) = self.model.info().non_finite(&pd) {
-                return Err(error(format!("fmi2SetReal: these parameter values are refused: {what}")));
+                return Err(error(format!("{set}: these parameter values are refused: {what}")));
             }
         }
         for (&vr, &v) in vrs.iter().zip(vals) {
@@ -345,41 +416,45 @@ impl Instance {
         }
         if let Some(sim) = &mut self.sim {
             if self.phase == Phase::StepComplete {
-                sim.set_inputs(&self.u).map_err(|e| error(format!("fmi2SetReal: {e}")))?;
+                sim.set_inputs(&self.u).map_err(|e| error(format!("{set}: {e}")))?;
                 if params_changed {
-                    sim.set_params(&self.p).map_err(|e| error(format!("fmi2SetReal: {e}")))?;
+                    sim.set_params(&self.p).map_err(|e| error(format!("{set}: {e}")))?;
                 }
             }
         }
         Ok(Status::Ok)
     }
 
+    /// Whether `vr` is `solver.method`'s, else the error naming the valid one.
+    fn method_vr(&self, vr: u32) -> Result<(), Message> {
+        let m = self.layout.method_vr(self.version);
+        if vr == m {
+            Ok(())
+        } else {
+            Err(error(format!("unknown value reference {vr} for an Integer variable (valid: {m}, {METHOD_NAME})")))
+        }
+    }
+
     pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> Outcome {
+        let get_int = self.name(Call::GetInteger);
         self.require(
             &[Phase::Initialization, Phase::StepComplete, Phase::StepFailed, Phase::Terminated, Phase::Error],
-            "fmi2GetInteger",
+            get_int,
         )?;
         for (o, &vr) in out.iter_mut().zip(vrs) {
-            if vr != VR_METHOD {
-                return Err(error(format!(
-                    "unknown value reference {vr} for an Integer variable (valid: {VR_METHOD}, {METHOD_NAME})"
-                )));
-            }
+            self.method_vr(vr)?;
             *o = self.method;
         }
         Ok(Status::Ok)
     }
 
     pub fn set_integer(&mut self, vrs: &[u32], vals: &[i32]) -> Outcome {
-        self.require(&[Phase::Instantiated, Phase::Initialization], "fmi2SetInteger")?;
+        let set_int = self.name(Call::SetInteger);
+        self.require(&[Phase::Instantiated, Phase::Initialization], set_int)?;
         for (&vr, &v) in vrs.iter().zip(vals) {
-            if vr != VR_METHOD {
-                return Err(error(format!(
-                    "unknown value reference {vr} for an Integer variable (valid: {VR_METHOD}, {METHOD_NAME})"
-                )));
-            }
+            self.method_vr(vr)?;
             if !(0..=1).contains(&v) {
-                return Err(error(format!("fmi2SetInteger: {METHOD_NAME} = {v}; use 0 (Dormand-Prince) or 1 (RK4)")));
+                return Err(error(format!("{set_int}: {METHOD_NAME} = {v}; use 0 (Dormand-Prince) or 1 (RK4)")));
             }
         }
         for &v in vals {
@@ -396,35 +471,40 @@ impl Instance {
     }
 
     pub fn do_step(&mut self, t: f64, h: f64) -> Outcome {
+        let step = self.name(Call::DoStep);
+        let setup = self.name(Call::SetupExperiment);
         if self.phase == Phase::StepFailed {
-            return Err(error(format!("fmi2DoStep: the previous step failed at t = {}; the instance can only be terminated, reset or restored", self.time())));
+            return Err(error(format!(
+                "{step}: the previous step failed at t = {}; the instance can only be terminated, reset or restored",
+                self.time()
+            )));
         }
-        self.require(&[Phase::StepComplete], "fmi2DoStep")?;
+        self.require(&[Phase::StepComplete], step)?;
         if !t.is_finite() || !h.is_finite() {
             return Err(error(format!(
-                "fmi2DoStep: currentCommunicationPoint = {t} and communicationStepSize = {h} must be finite"
+                "{step}: currentCommunicationPoint = {t} and communicationStepSize = {h} must be finite"
             )));
         }
         if h <= 0.0 {
-            return Err(error(format!("fmi2DoStep: communicationStepSize = {h} must be positive")));
+            return Err(error(format!("{step}: communicationStepSize = {h} must be positive")));
         }
         let now = self.time();
         if (t - now).abs() > 1e-9 * now.abs().max(1.0) {
-            return Err(error(format!("fmi2DoStep: the step starts at {t} s but the FMU is at {now} s")));
+            return Err(error(format!("{step}: the step starts at {t} s but the FMU is at {now} s")));
         }
         if let Some(stop) = self.t_stop {
             if now + h > stop + 1e-9 * stop.abs().max(1.0) {
                 return Err(error(format!(
-                    "fmi2DoStep: the step from {now} s by {h} s passes the stopTime {stop} s declared in fmi2SetupExperiment"
+                    "{step}: the step from {now} s by {h} s passes the stopTime {stop} s declared in {setup}"
                 )));
             }
         }
         let Some(sim) = self.sim.as_mut() else {
-            return Err(error("fmi2DoStep: the instance has no simulation (a restored state without one?)"));
+            return Err(error(format!("{step}: the instance has no simulation (a restored state without one?)")));
         };
         // a step no integration can follow is a bad argument: refused, the instance as it was
         if let Err(e) = sim.check_interval(sim.time() + h) {
-            return Err(error(format!("fmi2DoStep: communicationStepSize = {h} s: {e}; take shorter steps")));
+            return Err(error(format!("{step}: communicationStepSize = {h} s: {e}; take shorter steps")));
         }
         match sim.advance(sim.time() + h) {
             Ok(()) => {
@@ -436,9 +516,9 @@ impl Instance {
                 self.terminated = true;
                 self.last_step_status = Status::Discard;
                 let text = match &e {
-                    SimError::Invalid(_) => format!("fmi2DoStep: {e}"),
+                    SimError::Invalid(_) => format!("{step}: {e}"),
                     _ => format!(
-                        "fmi2DoStep from t = {} s: {e}; the simulation cannot continue past t = {} s",
+                        "{step} from t = {} s: {e}; the simulation cannot continue past t = {} s",
                         shown(now),
                         shown(sim.time_origin() + sim.time())
                     ),

@@ -176,7 +176,7 @@ mod tests {
     #[test]
     fn status_flags_are_restored_only_as_the_state_machine_leaves_them() {
         let m = maglev::dynamics::models::find("delayed_pd", Some("paper")).unwrap();
-        let mut a = Instance::new(m);
+        let mut a = Instance::new(m, maglev::fmi::Version::Fmi2);
         a.setup_experiment(None, 0.0, None).unwrap();
         a.enter_initialization().unwrap();
         a.exit_initialization().unwrap();
@@ -196,7 +196,7 @@ mod tests {
                         Phase::StepFailed => terminated && status == Status::Discard,
                         _ => (terminated && status == Status::Discard) || (!terminated && status == Status::Ok),
                     };
-                    let mut b = Instance::new(m);
+                    let mut b = Instance::new(m, maglev::fmi::Version::Fmi2);
                     let got = b.restore(&bytes);
                     assert_eq!(got.is_ok(), consistent, "{phase:?} terminated {terminated} {status:?}: {got:?}");
                     accepted += consistent as usize;

@@ -1,19 +1,22 @@
-//! The functions every FMI 2.0 FMU has: version, instantiation (the model
+//! The FMI 2.0 Co-Simulation ABI over [`crate::instance`]. This file: the
+//! functions every FMI 2.0 FMU has: version, instantiation (the model
 //! chosen by its GUID, or loaded from the model file in `resources/`),
 //! logging, the initialisation phases, reset, the getters and setters of
 //! variables, and the directional derivatives.
 
 use std::ffi::{c_char, c_int, CString};
 
-use maglev::dynamics::model::Model;
-use maglev::fmi::LogCategory;
+use maglev::fmi::{LogCategory, Version};
 
-use crate::instance::{error, Instance, Message};
-use crate::status::{LogFilter, Status};
+use crate::instance::{error, Message};
+use crate::status::Status;
 use crate::uri::resource_path;
+pub mod cosim;
+pub mod state;
+
 use crate::{
-    fmi2Boolean, fmi2CallbackFunctions, fmi2Component, fmi2Integer, fmi2Real, fmi2Status, fmi2String,
-    fmi2ValueReference, log_to, quietly, slice, slice_mut, string, with, Component, FMI2_COSIMULATION,
+    calls, fmi2Boolean, fmi2CallbackFunctions, fmi2Component, fmi2Integer, fmi2Real, fmi2Status, fmi2String,
+    fmi2ValueReference, log_to, quietly, slice, slice_mut, string, with, Component, Logger, FMI2_COSIMULATION,
 };
 
 #[no_mangle]
@@ -48,7 +51,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
         Ok(Ok(comp)) => Box::into_raw(comp) as fmi2Component,
         Ok(Err(msg)) => {
             log_to(
-                &callbacks,
+                &Logger::Fmi2(callbacks),
                 &CString::new(name.unwrap_or("")).unwrap_or_default(),
                 Status::Error,
                 LogCategory::StatusError,
@@ -69,65 +72,25 @@ fn instantiate(
     resources: Option<&str>,
     logging_on: bool,
 ) -> Result<Box<Component>, String> {
-    let name = name.filter(|n| !n.is_empty()).ok_or("fmi2Instantiate: instanceName is NULL or empty")?;
+    const WHAT: &str = "fmi2Instantiate";
     if fmu_type != FMI2_COSIMULATION {
-        return Err(format!("fmi2Instantiate: fmuType {fmu_type} requested; this FMU supports Co-Simulation (1) only"));
+        return Err(format!("{WHAT}: fmuType {fmu_type} requested; this FMU supports Co-Simulation (1) only"));
     }
-    let guid = guid.ok_or("fmi2Instantiate: fmuGUID is NULL")?;
     let resources = match resources {
         Some(loc) => match resource_path(loc) {
             Ok(p) if p.is_dir() => Some(p),
             Ok(p) => {
                 return Err(format!(
-                    "fmi2Instantiate: resourceLocation {loc} decodes to {}, which is not a directory",
+                    "{WHAT}: resourceLocation {loc} decodes to {}, which is not a directory",
                     p.display()
                 ))
             }
-            Err(e) => return Err(format!("fmi2Instantiate: {e}")),
+            Err(e) => return Err(format!("{WHAT}: {e}")),
         },
         None => None,
     };
-    let model = match maglev::dynamics::models::ALL.iter().copied().find(|m| m.info().guid == guid) {
-        Some(m) => m,
-        None => model_from_resources(resources.as_deref(), guid)?,
-    };
-    Ok(Box::new(Component {
-        name: CString::new(name).unwrap_or_default(),
-        callbacks: *callbacks,
-        logging_on,
-        enabled: LogFilter::default_on(),
-        inst: Instance::new(model),
-    }))
-}
-
-/// A model file in the FMU's `resources/` whose model has the GUID (an FMU
-/// built from a user's model file, evaluated at run time).
-fn model_from_resources(resources: Option<&std::path::Path>, guid: &str) -> Result<&'static dyn Model, String> {
-    let wrong = |why: String| {
-        format!("fmi2Instantiate: wrong GUID {guid}: it matches no model of this binary and {why} (rebuild the FMU with `maglev fmu build`)")
-    };
-    let dir = resources.ok_or_else(|| wrong("no resourceLocation was given".into()))?;
-    let files = std::fs::read_dir(dir).map_err(|e| wrong(format!("resources/ cannot be read ({e})")))?;
-    let mut tried = Vec::new();
-    for entry in files.flatten() {
-        let path = entry.path();
-        if path.extension().is_some_and(|x| x == "toml") {
-            match maglev::dynamics::runtime::load(&path) {
-                Ok(models) => {
-                    if let Some(m) = models.into_iter().find(|m| m.info().guid == guid) {
-                        return Ok(m);
-                    }
-                    tried.push(format!("{} (other GUIDs)", path.display()));
-                }
-                Err(e) => tried.push(format!("{} ({e})", path.display())),
-            }
-        }
-    }
-    Err(wrong(if tried.is_empty() {
-        "resources/ holds no model file".into()
-    } else {
-        format!("none of {} has it", tried.join(", "))
-    }))
+    let logger = Logger::Fmi2(*callbacks);
+    calls::new_component(WHAT, logger, name, guid, resources.as_deref(), logging_on, Version::Fmi2)
 }
 
 #[no_mangle]
@@ -154,24 +117,7 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
     // SAFETY: `c` is NULL or a live component.
     unsafe {
         with(c, "fmi2SetDebugLogging", |comp| {
-            let mut chosen = Vec::new();
-            for name in names? {
-                let name = name.ok_or_else(|| error("fmi2SetDebugLogging: a category is NULL"))?;
-                chosen.push(
-                    LogCategory::from_name(name)
-                        .ok_or_else(|| error(format!("fmi2SetDebugLogging: unknown log category `{name}`")))?,
-                );
-            }
-            let on = loggingOn != 0;
-            comp.logging_on = on;
-            if chosen.is_empty() {
-                comp.enabled = LogFilter::all(on);
-            } else {
-                for cat in chosen {
-                    comp.enabled.set(cat, on);
-                }
-            }
-            Ok(Status::Ok)
+            calls::set_debug_logging(comp, "fmi2SetDebugLogging", loggingOn != 0, &names?)
         })
     }
 }
