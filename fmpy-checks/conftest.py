@@ -31,6 +31,14 @@ def fmus(fmu_dir):
     return {i: str(fmu_dir / f"{i}.fmu") for i in IDS}
 
 
+@pytest.fixture(scope="session")
+def fmus3():
+    """The FMI 3.0 twins of `fmus` (`maglev fmu build --all --fmi 3`)."""
+    out = pathlib.Path(tempfile.mkdtemp(prefix="maglev-fmpy3-"))
+    subprocess.run([str(maglev_exe()), "fmu", "build", "--all", "--fmi", "3", "--out", str(out)], check=True, capture_output=True)
+    return {i: str(out / f"{i}.fmu") for i in IDS}
+
+
 def rust_reference(model, variant, sets, stop, dt, rtol=1e-9, rk4=None):
     """`maglev simulate` with a tight tolerance (or fixed-step RK4 with step
     `rk4`): time and named columns."""

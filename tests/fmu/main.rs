@@ -5,6 +5,7 @@
 #[path = "../support/mod.rs"]
 mod support;
 
+mod fmi3_abi;
 mod fmi_crate;
 mod fmu_abi;
 mod fmu_physics;

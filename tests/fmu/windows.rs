@@ -9,6 +9,12 @@
 //! each output's largest magnitude, and a state serialised by either binary
 //! restores in the other and continues as the uninterrupted run.
 //!
+//! The FMI 3.0 twins (`--fmi 3`) run in the same driver through the fmi3
+//! functions (`--fmi3`, the resource a native path: `Z:\...\resources\` under
+//! Wine): asserted per FMU, the win64 trajectory equals the linux64 one and
+//! both equal the FMI 2.0 run, bit for bit where the FMI 2.0 platforms agree
+//! bit for bit, and an FMI 3.0 state restores across platforms.
+//!
 //! Needs `x86_64-w64-mingw32-gcc`, Wine (`wine64`) and the win64 library
 //! (`scripts/build-win64`). When one is missing the test says which and
 //! passes, unless `MAGLEV_WIN64_REQUIRED` is set (`scripts/test-all` sets it
@@ -170,6 +176,40 @@ struct Unzipped {
     guid: String,
     dir: PathBuf,
     scenario: Vec<String>,
+    /// FMI 3.0 (the driver's `--fmi3`, binaries in FMI 3.0's platform folders).
+    fmi3: bool,
+}
+
+impl Unzipped {
+    /// The FMI 3.0 twin of this FMI 2.0 FMU, unzipped: the same GUID (its
+    /// instantiation token) and scenario (the Float64 value references are FMI 2.0's).
+    fn twin(&self, fmu3: &Path, into: &Path) -> Unzipped {
+        let dir = into.join(format!("{} fmi3 unzipped", self.id));
+        zip::ZipArchive::new(std::fs::File::open(fmu3).expect("the FMU")).expect("a zip").extract(&dir).expect("unzip");
+        let xml = std::fs::read_to_string(dir.join("modelDescription.xml")).expect("modelDescription.xml");
+        assert!(xml.contains(&format!("instantiationToken=\"{}\"", self.guid)), "{}: the twin's token", self.id);
+        Unzipped { id: self.id.clone(), guid: self.guid.clone(), dir, scenario: self.scenario.clone(), fmi3: true }
+    }
+
+    /// The library of `platform` in this FMU.
+    fn binary(&self, windows: bool) -> PathBuf {
+        let folder = match (self.fmi3, windows) {
+            (false, false) => "linux64",
+            (false, true) => "win64",
+            (true, false) => "x86_64-linux",
+            (true, true) => "x86_64-windows",
+        };
+        self.dir.join("binaries").join(folder).join(format!("{}.{}", self.id, if windows { "dll" } else { "so" }))
+    }
+
+    /// `--fmi3` for an FMI 3.0 FMU.
+    fn version_args(&self) -> Vec<String> {
+        if self.fmi3 {
+            vec!["--fmi3".into()]
+        } else {
+            vec![]
+        }
+    }
 }
 
 fn unzip(fmu: &Path, into: &Path) -> Unzipped {
@@ -206,16 +246,21 @@ fn unzip(fmu: &Path, into: &Path) -> Unzipped {
     }
     assert!(disturbed && !outputs.is_empty(), "{id}: no state output");
     scenario.extend(["-o".into(), outputs.join(",")]);
-    Unzipped { id, guid: md.guid, dir, scenario }
+    Unzipped { id, guid: md.guid, dir, scenario, fmi3: false }
 }
 
 impl Tools {
     /// The linux64 binary in the native driver.
     fn linux(&self, f: &Unzipped, extra: &[String]) -> Result<String, String> {
         let mut cmd = Command::new(&self.linux_driver);
-        let so = f.dir.join(format!("binaries/linux64/{}.so", f.id));
-        let uri = format!("file://{}", percent(f.dir.join("resources").to_str().expect("UTF-8")));
-        cmd.arg(so).arg(&f.guid).arg(uri).arg(STEPS.to_string()).arg(DT.to_string()).args(&f.scenario).args(extra);
+        let resources = f.dir.join("resources");
+        let resource = if f.fmi3 {
+            format!("{}/", resources.to_str().expect("UTF-8"))
+        } else {
+            format!("file://{}", percent(resources.to_str().expect("UTF-8")))
+        };
+        cmd.arg(f.binary(false)).arg(&f.guid).arg(resource).arg(STEPS.to_string()).arg(DT.to_string());
+        cmd.args(&f.scenario).args(f.version_args()).args(extra);
         let (ok, out, err) = run::limited(cmd, LIMIT_S);
         if ok {
             Ok(out)
@@ -227,11 +272,15 @@ impl Tools {
     /// The win64 binary in the mingw driver under Wine, with a Windows resource URI.
     fn windows(&self, f: &Unzipped, uri: Option<&str>, extra: &[String]) -> Result<String, String> {
         let mut cmd = Command::new(&self.wine);
-        let dll = f.dir.join(format!("binaries/win64/{}.dll", f.id));
+        let dll = f.binary(true);
         let resources = f.dir.join("resources");
-        let uri = uri
-            .map(str::to_string)
-            .unwrap_or_else(|| format!("file:///Z:{}", percent(resources.to_str().expect("UTF-8"))));
+        let uri = uri.map(str::to_string).unwrap_or_else(|| {
+            if f.fmi3 {
+                format!("{}\\", wine_path(&resources))
+            } else {
+                format!("file:///Z:{}", percent(resources.to_str().expect("UTF-8")))
+            }
+        });
         cmd.env("WINEPREFIX", &self.prefix)
             .env("WINEDEBUG", "-all")
             // no Mono or Gecko installers when the prefix is made
@@ -243,6 +292,7 @@ impl Tools {
             .arg(STEPS.to_string())
             .arg(DT.to_string())
             .args(&f.scenario)
+            .args(f.version_args())
             .args(extra);
         let (ok, out, err) = run::limited(cmd, LIMIT_S);
         if ok {
@@ -285,9 +335,21 @@ fn win64_binaries_equal_linux64_under_wine() {
     let mut fmus = built(&["--all"]);
     fmus.extend(built(&[user_model.to_str().expect("UTF-8")]));
     assert!(fmus.len() >= 7, "{fmus:?}");
+    let out3 = tools.work.join("fmi3 fmus with space");
+    let built3 = |args: &[&str]| {
+        let dll = tools.dll.to_str().expect("UTF-8").to_string();
+        let mut a = vec!["fmu", "build", "--fmi", "3", "--platforms", "linux64,win64", "--binary-win64", &dll];
+        a.extend_from_slice(&["--out", out3.to_str().expect("UTF-8")]);
+        a.extend_from_slice(args);
+        let (ok, _, err) = run::maglev_in(Path::new(env!("CARGO_MANIFEST_DIR")), &a);
+        assert!(ok, "maglev fmu build --fmi 3 {args:?}: {err}");
+    };
+    built3(&["--all"]);
+    built3(&[user_model.to_str().expect("UTF-8")]);
 
     for fmu in &fmus {
         let f = unzip(fmu, &tools.work);
+        let f3 = f.twin(&out3.join(fmu.file_name().expect("an FMU file")), &tools.work);
         let state = |who: &str| tools.work.join(format!("{}.{who}.state", f.id)).to_str().expect("UTF-8").to_string();
         let (l_state, w_state) = (state("linux"), state("windows"));
         let linux = parse(&tools.linux(&f, &save(SAVE_AT, &l_state)).unwrap_or_else(|e| panic!("{}: {e}", f.id)));
@@ -324,6 +386,27 @@ fn win64_binaries_equal_linux64_under_wine() {
             l_bytes.len(),
             if l_bytes == w_bytes { "bit-identical" } else { "differing in rounding" }
         );
+
+        // the FMI 3.0 twin: the same runs through the fmi3 functions
+        let state3 =
+            |who: &str| tools.work.join(format!("{}.{who}.fmi3.state", f.id)).to_str().expect("UTF-8").to_string();
+        let (l3_state, w3_state) = (state3("linux"), state3("windows"));
+        let linux3 =
+            parse(&tools.linux(&f3, &save(SAVE_AT, &l3_state)).unwrap_or_else(|e| panic!("{} fmi3: {e}", f.id)));
+        let windows3 = parse(
+            &tools
+                .windows(&f3, None, &save(SAVE_AT, &wine_path(Path::new(&w3_state))))
+                .unwrap_or_else(|e| panic!("{} fmi3 on Windows: {e}", f.id)),
+        );
+        assert_eq!(linux3, linux, "{}: FMI 3.0 on linux64 is the FMI 2.0 run, bit for bit", f.id);
+        assert_eq!(windows3, windows, "{}: FMI 3.0 on win64 is the FMI 2.0 run, bit for bit", f.id);
+        let on_windows3 = parse(
+            &tools
+                .windows(&f3, None, &restore(&wine_path(Path::new(&l3_state)), SAVE_AT))
+                .unwrap_or_else(|e| panic!("{}: restoring the Linux FMI 3.0 state on Windows: {e}", f.id)),
+        );
+        assert_eq!(on_windows3, on_windows, "{}: the Linux state continued on Windows through FMI 3.0", f.id);
+        assert_eq!(std::fs::read(&l3_state).expect("the state"), l_bytes, "{}: the same state bytes", f.id);
     }
 }
 

@@ -71,6 +71,22 @@ pub fn fmu_dir() -> &'static Path {
     })
 }
 
+/// The FMI 3.0 FMUs of this build (`--fmi 3`), built once per test process.
+pub fn fmu3_dir() -> &'static Path {
+    static DIR: OnceLock<PathBuf> = OnceLock::new();
+    DIR.get_or_init(|| {
+        let out = std::env::temp_dir().join(format!("maglev-fmus3-{}", std::process::id()));
+        let exe = env!("CARGO_BIN_EXE_maglev");
+        let st = std::process::Command::new(exe)
+            .args(["fmu", "build", "--all", "--fmi", "3", "--out"])
+            .arg(&out)
+            .status()
+            .unwrap();
+        assert!(st.success(), "maglev fmu build --all --fmi 3 failed (is maglev-fmu built?)");
+        out
+    })
+}
+
 /// Unzips `<id>.fmu` into a fresh folder and returns it.
 pub fn unzip(id: &str) -> PathBuf {
     let fmu = fmu_dir().join(format!("{id}.fmu"));

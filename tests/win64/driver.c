@@ -1,21 +1,26 @@
-/* A minimal FMI 2.0 Co-Simulation master for comparing the FMU library across
- * platforms: the same source is compiled for Linux (dlopen) and for win64
- * (LoadLibrary, run under Wine), so two runs differ only in the binary under
- * test. Test-only; see tests/fmu/windows.rs.
+/* A minimal FMI 2.0 and FMI 3.0 Co-Simulation master for comparing the FMU
+ * library across platforms: the same source is compiled for Linux (dlopen)
+ * and for win64 (LoadLibrary, run under Wine), so two runs differ only in the
+ * binary under test. Test-only; see tests/fmu/windows.rs.
  *
- * driver LIBRARY GUID RESOURCE_URI STEPS DT [options]
- *   -s VR=VALUE        fmi2SetReal before initialization (parameters, starts)
- *   -i K:VR=VALUE      fmi2SetReal at communication point K (inputs)
+ * driver LIBRARY GUID RESOURCE STEPS DT [options]
+ *   --fmi3             drive the fmi3 functions: GUID is the instantiation
+ *                      token and RESOURCE the native resource path (FMI 2.0:
+ *                      the resource URI)
+ *   -s VR=VALUE        set a real before initialization (parameters, starts)
+ *   -i K:VR=VALUE      set a real at communication point K (inputs)
  *   -o VR,VR,...       the reals printed at every communication point
  *   --save K FILE      serialize the FMU state at communication point K
  *   --restore FILE K   after initialization, restore FILE and go on from K
  *
  * Communication point k is at t = k * DT. Every printed line is
  * "k t v1 v2 ..." with 17 significant digits; a step that does not return
- * fmi2OK prints "status S at k" and ends the run (exit code 0: the status is
- * part of the result). Usage and ABI failures exit with 2.
+ * OK prints "status S at k" and ends the run (exit code 0: the status is
+ * part of the result); FMI 3.0 adds its terminateSimulation flag and
+ * lastSuccessfulTime to that line. Usage and ABI failures exit with 2.
  */
 #include <stdarg.h>
+#include <stdbool.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -51,6 +56,11 @@ static void logger(void *env, const char *name, fmi2Status status, const char *c
     vfprintf(stderr, fmt, ap);
     va_end(ap);
     fputc('\n', stderr);
+}
+
+static void logger3(void *env, fmi2Status status, const char *category, const char *message) {
+    (void)env;
+    fprintf(stderr, "[%d %s] %s\n", status, category ? category : "", message ? message : "");
 }
 
 static void die(const char *what) {
@@ -95,6 +105,35 @@ static char *read_file(const char *path, size_t *n) {
     return buf;
 }
 
+/* The calls the run makes, with either version's functions behind them. */
+static int fmi3;
+static fmi2Status (*set_real2)(fmi2Component, const fmi2ValueReference *, size_t, const double *);
+static fmi2Status (*get_real2)(fmi2Component, const fmi2ValueReference *, size_t, double *);
+static fmi2Status (*do_step2)(fmi2Component, double, double, int);
+static fmi2Status (*set_real3)(fmi2Component, const fmi2ValueReference *, size_t, const double *, size_t);
+static fmi2Status (*get_real3)(fmi2Component, const fmi2ValueReference *, size_t, double *, size_t);
+static fmi2Status (*do_step3)(fmi2Component, double, double, bool, bool *, bool *, bool *, double *);
+
+static fmi2Status set_real(fmi2Component c, const fmi2ValueReference *vr, size_t n, const double *v) {
+    return fmi3 ? set_real3(c, vr, n, v, n) : set_real2(c, vr, n, v);
+}
+
+static fmi2Status get_real(fmi2Component c, const fmi2ValueReference *vr, size_t n, double *v) {
+    return fmi3 ? get_real3(c, vr, n, v, n) : get_real2(c, vr, n, v);
+}
+
+/* One step; FMI 3.0's out-arguments are printed with a failed step's status. */
+static fmi2Status do_step(fmi2Component c, double t, double dt, char *detail, size_t room) {
+    bool event = false, terminate = false, early = false;
+    double last = -1.0;
+    fmi2Status st;
+    detail[0] = 0;
+    if (!fmi3) return do_step2(c, t, dt, 1);
+    st = do_step3(c, t, dt, true, &event, &terminate, &early, &last);
+    if (st) snprintf(detail, room, " terminateSimulation %d lastSuccessfulTime %.17g", terminate ? 1 : 0, last);
+    return st;
+}
+
 int main(int argc, char **argv) {
     Set pre[MAXN], at[MAXN];
     fmi2ValueReference out[MAXN];
@@ -110,7 +149,9 @@ int main(int argc, char **argv) {
     dt = atof(argv[5]);
     for (i = 6; i < argc; i++) {
         Set s;
-        if (!strcmp(argv[i], "-s") && i + 1 < argc) {
+        if (!strcmp(argv[i], "--fmi3")) {
+            fmi3 = 1;
+        } else if (!strcmp(argv[i], "-s") && i + 1 < argc) {
             if (npre == MAXN || sscanf(argv[++i], "%u=%lf", &s.vr, &s.value) != 2) die("bad -s");
             pre[npre++] = s;
         } else if (!strcmp(argv[i], "-i") && i + 1 < argc) {
@@ -145,31 +186,54 @@ int main(int argc, char **argv) {
         return 2;
     }
     {
-        fmi2Component (*instantiate)(const char *, int, const char *, const char *, const fmi2CallbackFunctions *,
-                                     int, int) = need("fmi2Instantiate");
-        fmi2Status (*setup)(fmi2Component, int, double, double, int, double) = need("fmi2SetupExperiment");
-        fmi2Status (*enter)(fmi2Component) = need("fmi2EnterInitializationMode");
-        fmi2Status (*exit_init)(fmi2Component) = need("fmi2ExitInitializationMode");
-        fmi2Status (*set_real)(fmi2Component, const fmi2ValueReference *, size_t, const double *) =
-            need("fmi2SetReal");
-        fmi2Status (*get_real)(fmi2Component, const fmi2ValueReference *, size_t, double *) = need("fmi2GetReal");
-        fmi2Status (*do_step)(fmi2Component, double, double, int) = need("fmi2DoStep");
-        fmi2Status (*get_state)(fmi2Component, fmi2FMUstate *) = need("fmi2GetFMUstate");
-        fmi2Status (*set_state)(fmi2Component, fmi2FMUstate) = need("fmi2SetFMUstate");
-        fmi2Status (*free_state)(fmi2Component, fmi2FMUstate *) = need("fmi2FreeFMUstate");
-        fmi2Status (*state_size)(fmi2Component, fmi2FMUstate, size_t *) = need("fmi2SerializedFMUstateSize");
-        fmi2Status (*serialize)(fmi2Component, fmi2FMUstate, char *, size_t) = need("fmi2SerializeFMUstate");
+        const char *v = fmi3 ? "fmi3" : "fmi2";
+        char name[64];
+#define NEED(suffix2, suffix3) (snprintf(name, sizeof name, "%s%s", v, fmi3 ? suffix3 : suffix2), need(name))
+        fmi2Status (*exit_init)(fmi2Component) = NEED("ExitInitializationMode", "ExitInitializationMode");
+        fmi2Status (*get_state)(fmi2Component, fmi2FMUstate *) = NEED("GetFMUstate", "GetFMUState");
+        fmi2Status (*set_state)(fmi2Component, fmi2FMUstate) = NEED("SetFMUstate", "SetFMUState");
+        fmi2Status (*free_state)(fmi2Component, fmi2FMUstate *) = NEED("FreeFMUstate", "FreeFMUState");
+        fmi2Status (*state_size)(fmi2Component, fmi2FMUstate, size_t *) =
+            NEED("SerializedFMUstateSize", "SerializedFMUStateSize");
+        fmi2Status (*serialize)(fmi2Component, fmi2FMUstate, char *, size_t) =
+            NEED("SerializeFMUstate", "SerializeFMUState");
         fmi2Status (*deserialize)(fmi2Component, const char *, size_t, fmi2FMUstate *) =
-            need("fmi2DeSerializeFMUstate");
-        fmi2Status (*terminate)(fmi2Component) = need("fmi2Terminate");
-        void (*free_instance)(fmi2Component) = need("fmi2FreeInstance");
+            NEED("DeSerializeFMUstate", "DeserializeFMUState");
+        fmi2Status (*terminate)(fmi2Component) = NEED("Terminate", "Terminate");
+        void (*free_instance)(fmi2Component) = NEED("FreeInstance", "FreeInstance");
+#undef NEED
 
-        c = instantiate("driver", 1, argv[2], argv[3], &cb, 0, 0);
-        if (!c) die("fmi2Instantiate returned NULL");
-        if (setup(c, 0, 0.0, 0.0, 0, 0.0)) die("fmi2SetupExperiment failed");
-        for (i = 0; i < npre; i++)
-            if (set_real(c, &pre[i].vr, 1, &pre[i].value)) die("fmi2SetReal (-s) failed");
-        if (enter(c) || exit_init(c)) die("initialization failed");
+        if (fmi3) {
+            fmi2Component (*instantiate)(const char *, const char *, const char *, bool, bool, bool, bool,
+                                         const fmi2ValueReference *, size_t, void *,
+                                         void (*)(void *, fmi2Status, const char *, const char *), void *) =
+                need("fmi3InstantiateCoSimulation");
+            fmi2Status (*enter)(fmi2Component, bool, double, double, bool, double) =
+                need("fmi3EnterInitializationMode");
+            set_real3 = need("fmi3SetFloat64");
+            get_real3 = need("fmi3GetFloat64");
+            do_step3 = need("fmi3DoStep");
+            c = instantiate("driver", argv[2], argv[3], false, false, false, false, NULL, 0, NULL, logger3, NULL);
+            if (!c) die("fmi3InstantiateCoSimulation returned NULL");
+            if (enter(c, false, 0.0, 0.0, false, 0.0)) die("fmi3EnterInitializationMode failed");
+            for (i = 0; i < npre; i++)
+                if (set_real(c, &pre[i].vr, 1, &pre[i].value)) die("fmi3SetFloat64 (-s) failed");
+        } else {
+            fmi2Component (*instantiate)(const char *, int, const char *, const char *,
+                                         const fmi2CallbackFunctions *, int, int) = need("fmi2Instantiate");
+            fmi2Status (*setup)(fmi2Component, int, double, double, int, double) = need("fmi2SetupExperiment");
+            fmi2Status (*enter)(fmi2Component) = need("fmi2EnterInitializationMode");
+            set_real2 = need("fmi2SetReal");
+            get_real2 = need("fmi2GetReal");
+            do_step2 = need("fmi2DoStep");
+            c = instantiate("driver", 1, argv[2], argv[3], &cb, 0, 0);
+            if (!c) die("fmi2Instantiate returned NULL");
+            if (setup(c, 0, 0.0, 0.0, 0, 0.0)) die("fmi2SetupExperiment failed");
+            for (i = 0; i < npre; i++)
+                if (set_real(c, &pre[i].vr, 1, &pre[i].value)) die("fmi2SetReal (-s) failed");
+            if (enter(c)) die("initialization failed");
+        }
+        if (exit_init(c)) die("initialization failed");
         if (restore_file) {
             size_t n;
             char *bytes = read_file(restore_file, &n);
@@ -180,6 +244,7 @@ int main(int argc, char **argv) {
         }
         for (k = from_k; k <= steps; k++) {
             double t = (double)k * dt;
+            char detail[128];
             fmi2Status st;
             for (i = 0; i < nat; i++)
                 if (at[i].k == k && set_real(c, &at[i].vr, 1, &at[i].value)) die("fmi2SetReal (-i) failed");
@@ -198,9 +263,9 @@ int main(int argc, char **argv) {
                 free(bytes);
             }
             if (k == steps) break;
-            st = do_step(c, t, dt, 1);
+            st = do_step(c, t, dt, detail, sizeof detail);
             if (st) {
-                printf("status %d at %ld\n", st, k);
+                printf("status %d at %ld%s\n", st, k, detail);
                 break;
             }
         }

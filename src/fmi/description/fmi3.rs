@@ -48,7 +48,11 @@ fn attr(name: &str, value: Option<String>) -> String {
 /// The FMI 3.0 modelDescription.xml.
 pub(super) fn write(model: &dyn Model, layout: &Layout, vars: &[Variable]) -> String {
     let info = model.info();
-    let types = super::types(layout);
+    let mut types = super::types(layout);
+    // `time`'s type (by declaredType, which more readers know than a unit on the variable)
+    let time_type = super::TypeDef { unit: "s".into(), quantity: units::quantity("s"), min: None, max: None };
+    let time_key = time_type.key();
+    types.insert(time_key.clone(), time_type);
     let mut x = String::new();
     // writing into a String cannot fail
     let mut w = |s: String| x.push_str(&s);
@@ -127,7 +131,8 @@ pub(super) fn write(model: &dyn Model, layout: &Layout, vars: &[Variable]) -> St
     }
     if let Some(t) = layout.time_vr(Version::Fmi3) {
         w(format!(
-            "    <Float64 name=\"{TIME_NAME}\" valueReference=\"{t}\" description=\"simulation time\" causality=\"independent\" variability=\"continuous\" quantity=\"Time\" unit=\"s\"/>\n"
+            "    <Float64 name=\"{TIME_NAME}\" valueReference=\"{t}\" description=\"simulation time\" causality=\"independent\" variability=\"continuous\" declaredType=\"{}\"/>\n",
+            esc(&time_key)
         ));
     }
     w(format!(
