@@ -81,8 +81,10 @@ def test_trajectory_equals_the_fmi2_twin(fmus, fmus3, fmu_id):
     names = [n for n in a.dtype.names if n != "time"]
     moved = False
     for n in names:
-        scale = max(np.abs(a[n]).max(), 1e-300)
-        assert np.abs(a[n] - b[n]).max() <= 1e-12 * scale, n
+        same = a[n] == b[n]  # an infinite critical delay equals only itself
+        if not same.all():
+            scale = max(np.abs(a[n][np.isfinite(a[n])]).max(initial=0.0), 1e-300)
+            assert np.abs(a[n] - b[n])[~same].max() <= 1e-12 * scale, n
         moved |= np.ptp(a[n]) > 0
     assert moved, "the disturbed start moves the trajectory"
 

@@ -10,10 +10,11 @@
 //! - [`report`]: the reproduction of the four papers and the stability charts.
 //!
 //! The command line (`src/cli`) is a thin shell over these. Without the
-//! default feature `tools` only `dynamics` and the FMI variable layout are
-//! built: what the FMU runtime (`maglev-fmu`) needs.
+//! default feature `tools`, and with the feature `analysis`, only
+//! `dynamics`, `analysis` and the FMI variable layout are built: what the
+//! FMU runtime (`maglev-fmu`) needs, its stability outputs included.
 
-#[cfg(feature = "tools")]
+#[cfg(feature = "analysis")]
 pub mod analysis;
 #[cfg(feature = "tools")]
 pub mod api;

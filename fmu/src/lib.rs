@@ -95,7 +95,13 @@ impl Component {
         if self.logging_on && self.enabled.is_on(LogCategory::Calls) {
             self.log(Status::Ok, LogCategory::Calls, what);
         }
+        // the call's warnings (a stability output that cannot be had, say)
+        let notes = std::mem::take(&mut self.inst.notes);
+        for n in &notes {
+            self.log(n.status, n.category, &n.text);
+        }
         match r {
+            Ok(Status::Ok) if !notes.is_empty() => Status::Warning.code(),
             Ok(s) => s.code(),
             Err(m) => {
                 // A physical fault (fmi2Discard) is logged with status fmi2Warning: importers

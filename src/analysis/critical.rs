@@ -101,8 +101,8 @@ pub struct Critical {
 /// What a critical-delay search looks for: the smallest value of the delay
 /// (index `delay` into the parameters, s) in `range` at which the response
 /// to the forcing frequency (index `forcing`, Hz) loses stability, bracketed
-/// on `samples` equal steps and refined to `tol` (s), with the multipliers
-/// of discretisation `d`.
+/// on `samples` equal steps (equal ratios over more than three decades) and
+/// refined to `tol` (s), with the multipliers of discretisation `d`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Search {
     pub forcing: usize,
@@ -138,10 +138,22 @@ pub fn critical_delay(model: &dyn Model, p: &[f64], search: &Search) -> Result<O
         Ok(full - 1.0)
     };
     let samples = samples.max(1);
+    // over more than three decades the grid is geometric, as the equilibrium's
+    // scan (hopf::Tracker::crossings): its first bracket then holds the first
+    // crossing rather than one of many a coarse linear step spans
+    let geometric = lo > 0.0 && hi / lo > 1e3;
+    let at = |k: usize| {
+        let s = k as f64 / samples as f64;
+        if geometric {
+            lo * (hi / lo).powf(s)
+        } else {
+            lo + (hi - lo) * s
+        }
+    };
     let (mut a, mut fa) = (lo, sign(lo)?);
     let mut bracket = None;
     for k in 1..=samples {
-        let b = lo + (hi - lo) * k as f64 / samples as f64;
+        let b = at(k);
         let fb = sign(b)?;
         if fa < 0.0 && fb >= 0.0 {
             bracket = Some((a, fa, b, fb));

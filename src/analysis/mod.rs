@@ -15,6 +15,7 @@ pub mod hopf;
 pub mod hopf_curve;
 pub mod hurwitz;
 pub mod lu;
+pub mod margin;
 pub mod orbit;
 pub mod region;
 pub mod ride;

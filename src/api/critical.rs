@@ -97,8 +97,8 @@ impl CriticalRequest {
         let (samples, nodes) = (self.samples, self.nodes);
         // the equilibrium's Hopf point: none in the range is an answer, a range the
         // sampling cannot resolve is an error
-        let eq = match Tracker::new(model, p, &self.delay)?.crossings(lo, hi, samples.max(10)) {
-            Ok(v) => v.into_iter().next(),
+        let eq = match Tracker::new(model, p, &self.delay)?.first_crossing(lo, hi, samples.max(10)) {
+            Ok(first) => first,
             Err(e @ HopfError::Unresolved { .. }) => return Err(e.into()),
             Err(_) => None,
         };

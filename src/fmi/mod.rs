@@ -91,7 +91,24 @@ pub enum Role {
     /// start set for the state), a parameter: the way SSP tools, which set
     /// only parameters and inputs, start a model disturbed.
     StartOffset(usize),
+    /// The linear stability of the equilibrium at the parameters in force
+    /// (`analysis::margin`), an output recomputed when they change.
+    Stability(StabilityVar),
 }
+
+/// The stability outputs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StabilityVar {
+    /// `stability.rightmost`: the real part of the rightmost characteristic root, 1/s.
+    Rightmost,
+    /// `stability.critical_delay.<d>`: the smallest value of delay `k` (an
+    /// index into the model's delays) at which the equilibrium loses
+    /// stability, s; +inf where none.
+    CriticalDelay(usize),
+}
+
+/// What the stability outputs' names begin with.
+pub const STABILITY_PREFIX: &str = "stability.";
 
 /// The name of state `name`'s start-offset parameter.
 pub fn start_offset_name(state: &str) -> String {
@@ -218,6 +235,8 @@ impl Layout {
         roles.extend((0..info.inputs.len()).map(Role::Input));
         // last, so that the other value references stay as they were
         roles.extend((0..info.n_states()).map(Role::StartOffset));
+        roles.push(Role::Stability(StabilityVar::Rightmost));
+        roles.extend((0..info.n_delays()).map(|k| Role::Stability(StabilityVar::CriticalDelay(k))));
         Layout { info, roles }
     }
 
@@ -239,6 +258,10 @@ impl Layout {
             Role::Output(k) => i.outputs[k].name.into(),
             Role::Input(k) => i.inputs[k].name.into(),
             Role::StartOffset(k) => start_offset_name(i.states[k].name).into(),
+            Role::Stability(StabilityVar::Rightmost) => format!("{STABILITY_PREFIX}rightmost").into(),
+            Role::Stability(StabilityVar::CriticalDelay(k)) => {
+                format!("{STABILITY_PREFIX}critical_delay.{}", i.params[i.delays[k]].name).into()
+            }
         }
     }
 
@@ -250,6 +273,8 @@ impl Layout {
             Role::State(k) | Role::StartOffset(k) => i.states[k].unit,
             Role::Output(k) => i.outputs[k].unit,
             Role::Input(k) => i.inputs[k].unit,
+            Role::Stability(StabilityVar::Rightmost) => "1/s",
+            Role::Stability(StabilityVar::CriticalDelay(_)) => "s",
         }
     }
 

@@ -247,6 +247,9 @@ pub fn documentation(model: &dyn Model, version: Version) -> Result<String, Desc
                     info.states[k].name
                 ),
             ),
+            Role::Stability(v) => {
+                ("output (stability)".into(), String::new(), super::description::stability_description(info, v))
+            }
         };
         h.push_str(&format!(
             "<tr><td>{vr}</td><td><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",

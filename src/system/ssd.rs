@@ -27,7 +27,7 @@ fn connectors(c: &crate::system::vehicle::Component) -> Vec<(String, &'static st
         let name = layout.name(r).to_string();
         let kind = match r {
             Role::Input(_) => "input",
-            Role::State(_) | Role::Output(_) => "output",
+            Role::State(_) | Role::Output(_) | Role::Stability(_) => "output",
             Role::Param(_) | Role::StartOffset(_) if bound.contains(name.as_str()) => "parameter",
             _ => continue,
         };

@@ -13,6 +13,7 @@ mod floquet;
 mod hopf;
 mod hopf_curve;
 mod ihb;
+mod margin;
 mod orbit;
 mod spectrum;
 mod winding;

@@ -419,20 +419,18 @@ fn wide_ranges_find_the_first_crossing_or_say_why_they_cannot() {
         assert!(err.contains("0.047290615"), "{range:?}: the first crossing is listed: {err}");
         assert!(!err.contains("no Hopf crossing"), "{err}");
     }
-    let (ok, _, err) = maglev(&[
-        "analyze",
-        "critical-delay",
-        "aero_lift",
-        "--delay",
-        "t_p",
-        "--range",
-        "0.001",
-        "1e6",
-        "--set",
-        "H=25000",
-    ]);
-    assert!(!ok && !err.contains("no Hopf point"), "{err}");
-    assert!(err.contains("cannot resolve") && err.contains("0.010009471"), "{err}");
+    // a critical delay is the first crossing, which needs no root beyond it:
+    // the equilibrium's (its spectral scan stops there) and the forced
+    // response's (a geometric grid over nine decades), 0.01 s both, as over
+    // the narrow range
+    let wide =
+        ["analyze", "critical-delay", "aero_lift", "--delay", "t_p", "--range", "0.001", "1e6", "--set", "H=25000"];
+    let (ok, out, err) = maglev(&wide);
+    assert!(ok, "{err}");
+    assert!(out.contains("t_p = 0.010009471 s") && out.contains("t_p = 0.010009754 s"), "{out}");
+    let mut narrow = wide;
+    narrow[7] = "0.1";
+    assert_eq!(maglev(&narrow).1, out);
     // a resolvable range over three decades still answers as before
     let (ok, out, _) = maglev(&["analyze", "hopf", "delayed_pd", "--param", "tau", "--range", "0.001", "1", "--json"]);
     assert!(ok);

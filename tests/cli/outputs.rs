@@ -218,3 +218,29 @@ fn model_files_that_are_not_regular_files_are_refused_promptly() {
         }
     }
 }
+
+/// `fmu build --fmi`: 2 (the default) or 3 (also written 2.0, 3.0), into
+/// FMI 3.0's platform folder; anything else is one line naming both.
+#[test]
+fn fmu_build_takes_the_fmi_version() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = |args: &[&str]| run::maglev_in(dir.path(), args);
+    for (v, fmi, folder) in [("3", "3.0", "x86_64-linux"), ("3.0", "3.0", "x86_64-linux"), ("2", "2.0", "linux64")] {
+        let out_dir = format!("v{v}");
+        let (ok, out, err) = m(&["fmu", "build", "beam_mode", "--fmi", v, "--platforms", "linux64", "--out", &out_dir]);
+        assert!(ok, "{v}: {err}");
+        let file = std::fs::File::open(dir.path().join(out.trim())).unwrap();
+        let mut zip = zip::ZipArchive::new(file).unwrap();
+        assert!(zip.by_name(&format!("binaries/{folder}/beam_mode.so")).is_ok(), "{v}");
+        let mut xml = String::new();
+        std::io::Read::read_to_string(&mut zip.by_name("modelDescription.xml").unwrap(), &mut xml).unwrap();
+        assert!(xml.contains(&format!("fmiVersion=\"{fmi}\"")), "{v}");
+    }
+    for bad in ["4", "1.0", "three"] {
+        let (ok, _, err) = m(&["fmu", "build", "beam_mode", "--fmi", bad, "--out", "x"]);
+        assert!(
+            !ok && err.contains(&format!("unknown FMI version `{bad}` (known: 2 for FMI 2.0, 3 for FMI 3.0)")),
+            "{err}"
+        );
+    }
+}

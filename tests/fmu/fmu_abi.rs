@@ -38,7 +38,11 @@ fn every_fmu_runs_two_instances_and_restores_its_state_bit_identically() {
         assert_eq!(a.get_all(), b.get_all(), "{id}: two instances with the same inputs agree");
         if !id.starts_with("aero_lift") {
             for (x, y) in first.iter().zip(a.get_all()) {
-                assert!((x - y).abs() <= 1e-9 * x.abs().max(1e-6), "{id}: the equilibrium drifts ({x} -> {y})");
+                // (an infinite critical delay equals only itself)
+                assert!(
+                    *x == y || (x - y).abs() <= 1e-9 * x.abs().max(1e-6),
+                    "{id}: the equilibrium drifts ({x} -> {y})"
+                );
             }
         }
         // state: save at 0.05 s, run to 0.1 s, restore, run again

@@ -161,8 +161,17 @@ fn deviation(a: &Trajectory, b: &Trajectory) -> f64 {
     let cols = a.rows.first().map_or(0, Vec::len);
     let mut worst = 0.0f64;
     for c in 0..cols {
-        let scale = a.rows.iter().chain(&b.rows).map(|r| r[c].abs()).fold(f64::MIN_POSITIVE, f64::max);
+        let scale = a
+            .rows
+            .iter()
+            .chain(&b.rows)
+            .map(|r| r[c].abs())
+            .filter(|v| v.is_finite())
+            .fold(f64::MIN_POSITIVE, f64::max);
         for (ra, rb) in a.rows.iter().zip(&b.rows) {
+            if ra[c] == rb[c] {
+                continue; // an infinite critical delay equals only itself
+            }
             assert!(ra[c].is_finite() && rb[c].is_finite(), "column {c}: {} / {}", ra[c], rb[c]);
             worst = worst.max((ra[c] - rb[c]).abs() / scale);
         }

@@ -19,6 +19,7 @@
  * part of the result); FMI 3.0 adds its terminateSimulation flag and
  * lastSuccessfulTime to that line. Usage and ABI failures exit with 2.
  */
+#include <math.h>
 #include <stdarg.h>
 #include <stdbool.h>
 #include <stdio.h>
@@ -250,7 +251,12 @@ int main(int argc, char **argv) {
                 if (at[i].k == k && set_real(c, &at[i].vr, 1, &at[i].value)) die("fmi2SetReal (-i) failed");
             if (get_real(c, out, (size_t)nout, values)) die("fmi2GetReal failed");
             printf("%ld %.17g", k, t);
-            for (i = 0; i < nout; i++) printf(" %.17g", values[i]);
+            /* infinities and NaN spelt alike on both platforms (msvcrt writes 1.#INF) */
+            for (i = 0; i < nout; i++) {
+                if (isinf(values[i])) printf(values[i] > 0 ? " inf" : " -inf");
+                else if (isnan(values[i])) printf(" NaN");
+                else printf(" %.17g", values[i]);
+            }
             printf("\n");
             if (k == save_k) {
                 fmi2FMUstate s = NULL;

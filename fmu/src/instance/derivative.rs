@@ -34,6 +34,12 @@ impl Instance {
         for &k in unknowns {
             match self.role(k)? {
                 r @ (Role::Output(_) | Role::State(_)) => uin.push(r),
+                r @ Role::Stability(_) => {
+                    return Err(error(format!(
+                        "{dd}: {} (vr {k}) depends on no input; it has no directional derivative",
+                        self.layout.name(r)
+                    )))
+                }
                 r => return Err(error(format!("{dd}: unknown {} (vr {k}) is not an output", self.layout.name(r)))),
             }
         }

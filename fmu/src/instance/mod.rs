@@ -5,11 +5,12 @@
 mod derivative;
 mod state;
 
+use maglev::analysis::margin;
 use maglev::dynamics::dde::{Method, Options, SimError, Simulator};
 use maglev::dynamics::equilibrium::{equilibrium_pd, EquilibriumError};
 use maglev::dynamics::model::{At, Model};
 use maglev::dynamics::number::shown;
-use maglev::fmi::{Layout, LogCategory, Role, SolverVar, Version, METHOD_NAME};
+use maglev::fmi::{Layout, LogCategory, Role, SolverVar, StabilityVar, Version, METHOD_NAME};
 
 use crate::status::Status;
 
@@ -105,6 +106,10 @@ pub fn error(text: impl Into<String>) -> Message {
     Message { status: Status::Error, category: LogCategory::StatusError, text: text.into() }
 }
 
+pub fn warning(text: impl Into<String>) -> Message {
+    Message { status: Status::Warning, category: LogCategory::StatusWarning, text: text.into() }
+}
+
 /// The state of one instance.
 pub struct Instance {
     pub model: &'static dyn Model,
@@ -127,6 +132,10 @@ pub struct Instance {
     sim: Option<Simulator<'static>>,
     terminated: bool,
     last_step_status: Status,
+    /// The stability outputs and the parameters they were computed at.
+    stability: Option<(Vec<f64>, Vec<f64>)>,
+    /// Warnings for the importer's log, taken by the ABI layer after each call.
+    pub notes: Vec<Message>,
 }
 
 fn solver_index(s: SolverVar) -> usize {
@@ -169,7 +178,49 @@ impl Instance {
             sim: None,
             terminated: false,
             last_step_status: Status::Ok,
+            stability: None,
+            notes: Vec::new(),
         }
+    }
+
+    /// The stability outputs at the parameters in force ([`Layout`]'s
+    /// `Role::Stability` order: the rightmost root's real part, then each
+    /// delay's margin), computed when those parameters differ from the ones
+    /// they were last computed at; a value that cannot be had is NaN, and
+    /// why goes to the log as a warning.
+    fn stability(&mut self) -> &[f64] {
+        if self.stability.as_ref().is_none_or(|(at, _)| *at != self.p) {
+            let (model, p) = (self.model, &self.p);
+            let mut values = Vec::new();
+            match margin::rightmost(model, p) {
+                Some(re) => values.push(re),
+                None => {
+                    values.push(f64::NAN);
+                    self.notes.push(warning(
+                        "stability.rightmost is NaN: the equilibrium or its linearisation does not exist at the parameters in force",
+                    ));
+                }
+            }
+            for &d in model.info().delays {
+                let m = margin::delay_margin(model, p, d);
+                if let margin::DelayMargin::Unknown(why) = &m {
+                    let name = model.info().params[d].name;
+                    self.notes.push(warning(format!("stability.critical_delay.{name} is NaN: {why}")));
+                }
+                values.push(m.value());
+            }
+            self.stability = Some((p.clone(), values));
+        }
+        self.stability.as_ref().map(|(_, v)| v.as_slice()).unwrap_or_default()
+    }
+
+    /// The value of a stability output.
+    fn stability_value(&mut self, v: StabilityVar) -> f64 {
+        let k = match v {
+            StabilityVar::Rightmost => 0,
+            StabilityVar::CriticalDelay(k) => 1 + k,
+        };
+        self.stability()[k]
     }
 
     /// The name of `call` in this instance's FMI version.
@@ -249,6 +300,8 @@ impl Instance {
         }
         self.sim = Some(sim);
         self.phase = Phase::StepComplete;
+        // the stability outputs at the parameters the run starts with (their cost is initialisation's)
+        self.stability();
         Ok(Status::Ok)
     }
 
@@ -332,6 +385,7 @@ impl Instance {
                 Role::Output(k) => y[k],
                 Role::Input(k) => self.u[k],
                 Role::StartOffset(k) => self.x_offset[k],
+                Role::Stability(v) => self.stability_value(v),
             };
         }
         Ok(Status::Ok)
@@ -389,7 +443,7 @@ impl Instance {
                         return Err(error(format!("{set}: {name} is a start and can only be set before {exit}")));
                     }
                 }
-                Role::Output(_) => {
+                Role::Output(_) | Role::Stability(_) => {
                     return Err(error(format!("{set}: {name} (vr {vr}) is a calculated output and cannot be set")))
                 }
                 Role::Input(_) => {}
@@ -411,7 +465,7 @@ impl Instance {
                 }
                 Role::Input(k) => self.u[k] = v,
                 Role::StartOffset(k) => self.x_offset[k] = v,
-                Role::Output(_) => {}
+                Role::Output(_) | Role::Stability(_) => {}
             }
         }
         if let Some(sim) = &mut self.sim {
@@ -421,6 +475,10 @@ impl Instance {
                     sim.set_params(&self.p).map_err(|e| error(format!("{set}: {e}")))?;
                 }
             }
+        }
+        // a parameter changed between steps: the stability outputs follow now, not inside a step
+        if params_changed && self.phase == Phase::StepComplete {
+            self.stability();
         }
         Ok(Status::Ok)
     }

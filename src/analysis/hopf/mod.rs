@@ -303,6 +303,24 @@ impl<'m> Tracker<'m> {
     /// over which the number of unstable roots changes without a tracked
     /// crossing is subdivided.
     pub fn crossings(&self, lo: f64, hi: f64, samples: usize) -> Result<Vec<HopfPoint>, HopfError> {
+        self.scan_range(lo, hi, samples, false)
+    }
+
+    /// The Hopf crossing of smallest parameter in `[lo, hi]` (`None` where
+    /// there is none): the scan of [`Tracker::crossings`] stopped at the
+    /// first sample interval with a crossing, so that a range holding many
+    /// crossings (a delay over seconds) costs what its first one costs.
+    pub fn first_crossing(&self, lo: f64, hi: f64, samples: usize) -> Result<Option<HopfPoint>, HopfError> {
+        match self.scan_range(lo, hi, samples, true) {
+            Ok(found) => Ok(found.into_iter().next()),
+            Err(HopfError::NoCrossing { .. }) => Ok(None),
+            Err(e) => Err(e),
+        }
+    }
+
+    /// The crossings in `[lo, hi]` (sorted): all of them, or (`first_only`)
+    /// those of the first sample interval that has any.
+    fn scan_range(&self, lo: f64, hi: f64, samples: usize, first_only: bool) -> Result<Vec<HopfPoint>, HopfError> {
         if !(lo.is_finite() && hi.is_finite() && hi > lo) {
             return Err(HopfError::BadRange(lo, hi));
         }
@@ -370,6 +388,9 @@ impl<'m> Tracker<'m> {
                     break 'samples;
                 }
                 self.scan(a, b, &prev, &next, 0, &mut found)?;
+                if first_only && !found.is_empty() {
+                    break 'samples;
+                }
                 prev = next;
                 a = b;
             }

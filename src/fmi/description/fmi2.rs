@@ -24,6 +24,7 @@ fn variability(v: super::Variability) -> Variability {
     match v {
         super::Variability::Fixed => Variability::Fixed,
         super::Variability::Tunable => Variability::Tunable,
+        super::Variability::Discrete => Variability::Discrete,
         super::Variability::Continuous => Variability::Continuous,
     }
 }
@@ -130,6 +131,10 @@ pub(super) fn write(model: &dyn Model, layout: &Layout, vars: &[Variable]) -> Re
             Role::State(_) => outputs.push(unknown(vec![])),
             Role::Output(k) => {
                 outputs.push(unknown(super::output_dependencies(layout, k).into_iter().map(index_of).collect()));
+                initial_unknowns.push(unknown(vec![]));
+            }
+            Role::Stability(_) => {
+                outputs.push(unknown(vec![]));
                 initial_unknowns.push(unknown(vec![]));
             }
             _ => {}

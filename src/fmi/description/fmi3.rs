@@ -29,6 +29,7 @@ fn variability(v: Variability) -> &'static str {
     match v {
         Variability::Fixed => "fixed",
         Variability::Tunable => "tunable",
+        Variability::Discrete => "discrete",
         Variability::Continuous => "continuous",
     }
 }
@@ -155,6 +156,10 @@ pub(super) fn write(model: &dyn Model, layout: &Layout, vars: &[Variable]) -> St
             Role::Output(k) => {
                 let deps = super::output_dependencies(layout, k);
                 let _ = writeln!(outputs, "    <Output valueReference=\"{}\" dependencies=\"{}\"/>", v.vr, list(&deps));
+                let _ = writeln!(initial_unknowns, "    <InitialUnknown valueReference=\"{}\"/>", v.vr);
+            }
+            Role::Stability(_) => {
+                let _ = writeln!(outputs, "    <Output valueReference=\"{}\" dependencies=\"\"/>", v.vr);
                 let _ = writeln!(initial_unknowns, "    <InitialUnknown valueReference=\"{}\"/>", v.vr);
             }
             _ => {}

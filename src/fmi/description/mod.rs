@@ -9,7 +9,7 @@ mod fmi3;
 
 use std::collections::BTreeMap;
 
-use super::{units, Layout, Role, Version};
+use super::{units, Layout, Role, StabilityVar, Version};
 use crate::dynamics::model::Model;
 
 /// Errors building a model description.
@@ -55,6 +55,7 @@ pub(crate) enum Causality {
 pub(crate) enum Variability {
     Fixed,
     Tunable,
+    Discrete,
     Continuous,
 }
 
@@ -196,6 +197,13 @@ pub(crate) fn variables(model: &dyn Model, layout: &Layout) -> Result<Vec<Variab
                     info.states[k].name
                 ),
             ),
+            Role::Stability(v) => (
+                Causality::Output,
+                Variability::Discrete,
+                Some(Initial::Calculated),
+                None,
+                stability_description(info, v),
+            ),
         };
         vars.push(Variable {
             role: r,
@@ -210,6 +218,17 @@ pub(crate) fn variables(model: &dyn Model, layout: &Layout) -> Result<Vec<Variab
         });
     }
     Ok(vars)
+}
+
+/// What a stability output reports.
+pub(crate) fn stability_description(info: &crate::dynamics::model::ModelInfo, v: StabilityVar) -> String {
+    match v {
+        StabilityVar::Rightmost => "linear stability of the equilibrium at the parameters in force: the real part of the rightmost characteristic root (negative: stable); recomputed at initialisation and when a parameter changes, never inside a step (as `maglev analyze stability`)".into(),
+        StabilityVar::CriticalDelay(k) => {
+            let d = info.params[info.delays[k]].name;
+            format!("the smallest value of the delay {d}, the other parameters as in force, at which the equilibrium loses stability (+inf: at none; the lowest value of {d}: unstable already there); recomputed at initialisation and when a parameter changes (as `maglev analyze critical-delay --delay {d}`)")
+        }
+    }
 }
 
 /// The description of `solver.method`.
