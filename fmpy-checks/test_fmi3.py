@@ -52,6 +52,10 @@ def test_model_description_as_fmpy_reads_it(fmus, fmus3):
     assert len(vrs) == len(set(vrs)), "FMI 3.0 value references are unique across types"
     gap_type = names["gap"].declaredType
     assert gap_type.unit == "m" and gap_type.displayUnit == "mm" and gap_type.quantity == "Length"
+    assert names["stability.rightmost"].declaredType.quantity == "GrowthRate"
+    md_pd = read_model_description(fmus3["delayed_pd_paper"])
+    tau_c = {v.name: v for v in md_pd.modelVariables}["stability.critical_delay.tau"]
+    assert tau_c.declaredType.quantity == "Time" and tau_c.variability == "discrete" and tau_c.causality == "output"
     assert names["kp"].variability == "tunable" and names["N"].variability == "fixed"
     outputs = {u.variable.name: u.dependencies for u in md.outputs}
     assert outputs["delta"] == [], "a state has no direct feedthrough"

@@ -372,7 +372,7 @@ mod tests {
                     BinOp::Sub => l - r,
                     BinOp::Mul => l * r,
                     BinOp::Div => l / r,
-                    BinOp::Pow => l.powf(r),
+                    BinOp::Pow => libm::pow(l, r),
                 }
             }
             _ => f64::NAN,

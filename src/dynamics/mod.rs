@@ -8,6 +8,7 @@ pub mod dde;
 pub mod equilibrium;
 pub mod history;
 pub mod interrupt;
+pub mod math;
 pub mod model;
 pub mod models;
 pub mod number;

@@ -11,6 +11,8 @@
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
 use nalgebra::DMatrix;
+
+use crate::dynamics::math;
 pub use num_complex::Complex64 as C64;
 
 /// A ring the multilinear forms can be evaluated over (f64, complex, dual numbers).
@@ -55,6 +57,7 @@ impl Field for C64 {
     }
 }
 
+/// The f64 functions are [`math`]'s: the same bits on every platform.
 impl Scalar for f64 {
     fn cst(c: f64) -> Self {
         c
@@ -63,40 +66,40 @@ impl Scalar for f64 {
         f64::powi(self, n)
     }
     fn powf(self, e: f64) -> Self {
-        f64::powf(self, e)
+        math::powf(self, e)
     }
     fn pow(self, e: Self) -> Self {
-        f64::powf(self, e)
+        math::powf(self, e)
     }
     fn sqrt(self) -> Self {
         f64::sqrt(self)
     }
     fn exp(self) -> Self {
-        f64::exp(self)
+        math::exp(self)
     }
     fn ln(self) -> Self {
-        f64::ln(self)
+        math::ln(self)
     }
     fn sin(self) -> Self {
-        f64::sin(self)
+        math::sin(self)
     }
     fn cos(self) -> Self {
-        f64::cos(self)
+        math::cos(self)
     }
     fn tan(self) -> Self {
-        f64::tan(self)
+        math::tan(self)
     }
     fn atan(self) -> Self {
-        f64::atan(self)
+        math::atan(self)
     }
     fn sinh(self) -> Self {
-        f64::sinh(self)
+        math::sinh(self)
     }
     fn cosh(self) -> Self {
-        f64::cosh(self)
+        math::cosh(self)
     }
     fn tanh(self) -> Self {
-        f64::tanh(self)
+        math::tanh(self)
     }
     fn abs(self) -> Self {
         f64::abs(self)

@@ -194,8 +194,8 @@ impl Frame {
                 Ins::Neg(x) => -r[x as usize],
                 Ins::Recip(x) => 1.0 / r[x as usize],
                 Ins::PowI(x, n) => r[x as usize].powi(n),
-                Ins::PowF(x, e) => r[x as usize].powf(e),
-                Ins::Pow(x, y) => r[x as usize].powf(r[y as usize]),
+                Ins::PowF(x, e) => crate::dynamics::math::powf(r[x as usize], e),
+                Ins::Pow(x, y) => crate::dynamics::math::powf(r[x as usize], r[y as usize]),
                 // f64's own sign (as the generated code's `signum`), the rest as the generator evaluates
                 Ins::Fun(maglev_gen::sym::Fun::Sign, x) => r[x as usize].signum(),
                 Ins::Fun(f, x) => f.apply(r[x as usize]),

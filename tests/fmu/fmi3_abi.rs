@@ -64,6 +64,7 @@ syms! {
     fmi3GetBoolean: unsafe extern "C" fn(I, *const u32, usize, *mut bool, usize) -> Status;
     fmi3DoStep: unsafe extern "C" fn(I, f64, f64, bool, *mut bool, *mut bool, *mut bool, *mut f64) -> Status;
     fmi3Terminate: unsafe extern "C" fn(I) -> Status;
+    fmi3Reset: unsafe extern "C" fn(I) -> Status;
 }
 
 /// An unzipped FMI 3.0 FMU and its library.
@@ -196,6 +197,14 @@ fn fmi3_value_references_time_and_array_sizes() {
         assert_eq!((api.fmi3DoStep)(i, 7.0, 1e-3, true, &mut e, &mut term, &mut early, &mut last), ERROR);
         assert!(!term && last == 5.0 + 1e-3);
         assert_eq!((api.fmi3Terminate)(i), OK);
+        // fmi3Reset: as newly instantiated, initialisable again from the start
+        assert_eq!((api.fmi3Reset)(i), OK);
+        assert_eq!((api.fmi3DoStep)(i, 0.0, 1e-3, true, &mut e, &mut term, &mut early, &mut last), ERROR);
+        assert!(log.last().contains("not allowed in state `instantiated`"), "{}", log.last());
+        assert_eq!((api.fmi3EnterInitializationMode)(i, false, 0.0, 0.0, false, 0.0), OK);
+        assert_eq!((api.fmi3ExitInitializationMode)(i), OK);
+        assert_eq!((api.fmi3GetFloat64)(i, &time, 1, t.as_mut_ptr(), 1), OK);
+        assert_eq!(t[0], 0.0);
         (api.fmi3FreeInstance)(i);
     }
 }

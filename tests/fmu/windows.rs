@@ -5,9 +5,11 @@
 //! in the same FMI master (`tests/win64/driver.c`), compiled natively for the
 //! `.so` and with mingw-w64 for the `.dll`, which runs under Wine with a
 //! Windows resource URI (`file:///Z:/...`, a space in the path as `%20`).
-//! Asserted per FMU: the win64 trajectory equals the linux64 one to 1e-12 of
-//! each output's largest magnitude, and a state serialised by either binary
-//! restores in the other and continues as the uninterrupted run.
+//! Asserted per FMU: the win64 trajectory equals the linux64 one bit for bit
+//! (the models' elementary functions are `libm`'s on both, not each
+//! platform's C library's), the states saved at the same point are the same
+//! bytes, and a state serialised by either binary restores in the other and
+//! continues as the uninterrupted run.
 //!
 //! The FMI 3.0 twins (`--fmi 3`) run in the same driver through the fmi3
 //! functions (`--fmi3`, the resource a native path: `Z:\...\resources\` under
@@ -34,8 +36,10 @@ const DT: f64 = 1e-3;
 const SAVE_AT: usize = 1000;
 /// Inputs step here.
 const INPUT_AT: usize = 500;
-/// Relative agreement of the two platforms' trajectories.
-const REL: f64 = 1e-12;
+/// Relative agreement of the two platforms' trajectories: none allowed, the
+/// models' elementary functions are the same code on both
+/// (`maglev::dynamics::math`), so are the bits.
+const REL: f64 = 0.0;
 /// Seconds one driver run may take (Wine's first start makes its prefix).
 const LIMIT_S: u64 = 240;
 
@@ -375,7 +379,7 @@ fn win64_binaries_equal_linux64_under_wine() {
         // a Linux state continued on Windows, and back
         let l_bytes = std::fs::read(&l_state).expect("the Linux state");
         let w_bytes = std::fs::read(&w_state).expect("the Windows state");
-        assert_eq!(l_bytes.len(), w_bytes.len(), "{}: state sizes", f.id);
+        assert_eq!(l_bytes, w_bytes, "{}: the two platforms' states are the same bytes", f.id);
         let on_windows = parse(
             &tools
                 .windows(&f, None, &restore(&wine_path(Path::new(&l_state)), SAVE_AT))

@@ -675,7 +675,7 @@ pub mod aero_lift {
             let _1 = s.powi(2);
             let _2 = s__t_p.powi(2);
             let _3 = 6.283185307179586 * f * t;
-            let _4 = _3.sin();
+            let _4 = crate::dynamics::math::sin(_3);
             let _5 = mu0 * A;
             let _6 = 1.0 / _5;
             let _7 = m * g + F_L0;
@@ -805,7 +805,7 @@ pub mod aero_lift {
                     + ds__t_d * kd * _70 - s__t_p * s * _16 * kp * _69
                     + _1 * _20 * _18 * _17 * _68 - ds__t_d * s * _16 * kd * _69);
             out_[12] = _4 * _23;
-            out_[13] = _23 * H * 6.283185307179586 * t * _3.cos();
+            out_[13] = _23 * H * 6.283185307179586 * t * crate::dynamics::math::cos(_3);
         }
         /// Nonzeros of dy/du (outputs by inputs) in the order of `INFO.jac_yu_pattern`.
         #[allow(unused_variables)]
@@ -874,8 +874,9 @@ pub mod aero_lift {
             let _1 = s.abs();
             let _2 = s__t_p.abs();
             out_[0] = ds.abs();
-            out_[1] = (H.abs() * (6.283185307179586 * f * t).sin().abs() + F_lift.abs()
-                + mu11.abs() * _2 + mu12.abs() * _1 + mu21.abs() * _0
+            out_[1] = (H.abs()
+                * crate::dynamics::math::sin(6.283185307179586 * f * t).abs()
+                + F_lift.abs() + mu11.abs() * _2 + mu12.abs() * _1 + mu21.abs() * _0
                 + mu31.abs() * _2.powi(2) + _2 * _1 * mu32.abs()
                 + mu33.abs() * _1.powi(2) + _0 * _2 * mu41.abs() + _0 * _1 * mu42.abs()
                 + mu51.abs() * _0.powi(2)) * (1.0 / m).abs();
@@ -1667,7 +1668,7 @@ pub mod aero_lift {
             let _16 = _8.powi(2);
             let _17 = _11 * _16;
             let _18 = 6.283185307179586 * f * t;
-            let _19 = _18.sin();
+            let _19 = crate::dynamics::math::sin(_18);
             let _20 = 1.0 / _0.powi(2);
             let _21 = v.powi(2);
             let _22 = 0.125 * _21 * A_v * 0.5 * rho;
@@ -1692,7 +1693,7 @@ pub mod aero_lift {
             out_[10] = _15 * (_26 - _14 * _11 * _9 * _7 * _4 * _1 * _26);
             out_[11] = _15 * (_27 - _14 * _11 * _9 * _7 * _4 * _1 * _27);
             out_[12] = _19 * _15;
-            out_[13] = _15 * H * 6.283185307179586 * t * _18.cos();
+            out_[13] = _15 * H * 6.283185307179586 * t * crate::dynamics::math::cos(_18);
         }
         /// Nonzeros of dy/du (outputs by inputs) in the order of `INFO.jac_yu_pattern`.
         #[allow(unused_variables)]
@@ -1813,7 +1814,8 @@ pub mod aero_lift {
             out_[0] = ds.abs();
             out_[1] = (1.0 / m).abs()
                 * (F_lift.abs() + m.abs() * g.abs() + F_L0.abs()
-                    + H.abs() * (6.283185307179586 * f * t).sin().abs()
+                    + H.abs()
+                        * crate::dynamics::math::sin(6.283185307179586 * f * t).abs()
                     + mu0.abs() * A.abs() * N.abs().powi(2)
                         * (I0.abs() + kp.abs() * s__t_p.abs() + kd.abs() * ds__t_d.abs())
                             .powi(2) * (1.0 / (4.0 * (delta0 + s).powi(2))).abs());

@@ -323,7 +323,7 @@ pub mod rail_step {
             let _0 = 0.01 * T_r;
             let _1 = 1.0 / _0;
             let _2 = t - t_step;
-            let _3 = (_2 * _1).tanh();
+            let _3 = crate::dynamics::math::tanh(_2 * _1);
             let _4 = 1.0 + _3;
             let _5 = 1.0 / T_r;
             let _6 = 1.0 - _3.powi(2);
@@ -361,7 +361,8 @@ pub mod rail_step {
             let h = pd_[0];
             let t_step = pd_[1];
             let T_r = pd_[2];
-            out_[0] = (0.5 * h.abs() * (1.0 + ((t - t_step) / (0.01 * T_r)).tanh().abs())
+            out_[0] = (0.5 * h.abs()
+                * (1.0 + crate::dynamics::math::tanh((t - t_step) / (0.01 * T_r)).abs())
                 + r.abs()) * (1.0 / T_r).abs();
         }
         fn bilinear(&self, at_: At<'_>, a_: &[C64], b_: &[C64], out_: &mut [C64]) {

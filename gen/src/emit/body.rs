@@ -9,6 +9,10 @@ use std::fmt::Write;
 use crate::spec::Resolved;
 use crate::sym::{Fun, Graph, Id, Node, Var};
 
+/// The module of the elementary functions the f64 code calls: the same bits
+/// on every platform (`maglev::dynamics::math`, over the `libm` crate).
+const MATH: &str = "crate::dynamics::math";
+
 #[derive(Clone, Copy, PartialEq)]
 pub(super) enum Mode {
     /// Generic over `T: Scalar`: literals are `T::cst(..)`.
@@ -270,16 +274,23 @@ impl<'a> Body<'a> {
                 (format!("{} / {e}", lit(1.0, self.mode).0), Prec::Mul)
             }
             Node::PowI(x, n) => (format!("{}.powi({n})", self.wrap(self.expr(x), Prec::Atom)), Prec::Atom),
-            Node::PowF(x, b) => {
-                (format!("{}.powf({:?})", self.wrap(self.expr(x), Prec::Atom), f64::from_bits(b)), Prec::Atom)
-            }
+            Node::PowF(x, b) => match self.mode {
+                Mode::Generic => {
+                    (format!("{}.powf({:?})", self.wrap(self.expr(x), Prec::Atom), f64::from_bits(b)), Prec::Atom)
+                }
+                Mode::F64 => (format!("{MATH}::powf({}, {:?})", self.expr(x).0, f64::from_bits(b)), Prec::Atom),
+            },
             Node::Pow(a, b) => {
-                let a = self.wrap(self.expr(a), Prec::Atom);
                 let b = self.expr(b).0;
                 match self.mode {
-                    Mode::Generic => (format!("{a}.pow({b})"), Prec::Atom),
-                    Mode::F64 => (format!("{a}.powf({b})"), Prec::Atom),
+                    Mode::Generic => (format!("{}.pow({b})", self.wrap(self.expr(a), Prec::Atom)), Prec::Atom),
+                    Mode::F64 => (format!("{MATH}::powf({}, {b})", self.expr(a).0), Prec::Atom),
                 }
+            }
+            // in f64 the transcendental functions by path: an f64's own methods
+            // are the platform C library's, whose last bits differ by platform
+            Node::Fun(f, x) if self.mode == Mode::F64 && !matches!(f, Fun::Sqrt | Fun::Abs | Fun::Sign) => {
+                (format!("{MATH}::{}({})", f.method(), self.expr(x).0), Prec::Atom)
             }
             Node::Fun(f, x) => {
                 let e = self.wrap(self.expr(x), Prec::Atom);

@@ -88,18 +88,21 @@ impl Fun {
         }
     }
 
+    /// The function at `x`, by the `libm` crate (the same bits on every
+    /// platform, as the generated code's `maglev::dynamics::math`); `sqrt`
+    /// and `abs` are exact everywhere.
     pub fn apply(self, x: f64) -> f64 {
         match self {
             Fun::Sqrt => x.sqrt(),
-            Fun::Exp => x.exp(),
-            Fun::Ln => x.ln(),
-            Fun::Sin => x.sin(),
-            Fun::Cos => x.cos(),
-            Fun::Tan => x.tan(),
-            Fun::Atan => x.atan(),
-            Fun::Sinh => x.sinh(),
-            Fun::Cosh => x.cosh(),
-            Fun::Tanh => x.tanh(),
+            Fun::Exp => libm::exp(x),
+            Fun::Ln => libm::log(x),
+            Fun::Sin => libm::sin(x),
+            Fun::Cos => libm::cos(x),
+            Fun::Tan => libm::tan(x),
+            Fun::Atan => libm::atan(x),
+            Fun::Sinh => libm::sinh(x),
+            Fun::Cosh => libm::cosh(x),
+            Fun::Tanh => libm::tanh(x),
             Fun::Abs => x.abs(),
             Fun::Sign => {
                 if x > 0.0 {
@@ -331,7 +334,7 @@ impl Graph {
             return self.recip(s);
         }
         if let Some(c) = self.as_const(a) {
-            return self.cst(c.powf(e));
+            return self.cst(libm::pow(c, e));
         }
         self.intern(Node::PowF(a, e.to_bits()))
     }
@@ -428,8 +431,8 @@ impl Graph {
             Node::Neg(a) => -self.eval_memo(a, env, memo),
             Node::Recip(a) => 1.0 / self.eval_memo(a, env, memo),
             Node::PowI(a, n) => self.eval_memo(a, env, memo).powi(n),
-            Node::PowF(a, b) => self.eval_memo(a, env, memo).powf(f64::from_bits(b)),
-            Node::Pow(a, b) => self.eval_memo(a, env, memo).powf(self.eval_memo(b, env, memo)),
+            Node::PowF(a, b) => libm::pow(self.eval_memo(a, env, memo), f64::from_bits(b)),
+            Node::Pow(a, b) => libm::pow(self.eval_memo(a, env, memo), self.eval_memo(b, env, memo)),
             Node::Fun(f, a) => f.apply(self.eval_memo(a, env, memo)),
             // a profile's harmonics come from the parameters at run time; the
             // expressions evaluated here (of parameters only) cannot hold one

@@ -126,7 +126,12 @@ pub(crate) fn type_of(layout: &Layout, r: Role) -> TypeDef {
         _ => (None, None),
     };
     let unit = layout.unit(r).to_string();
-    TypeDef { quantity: units::quantity(&unit), unit, min, max }
+    let quantity = match r {
+        // the real part of a characteristic root: the rate at which a disturbance grows (1/s)
+        Role::Stability(StabilityVar::Rightmost) => Some("GrowthRate"),
+        _ => units::quantity(&unit),
+    };
+    TypeDef { quantity, unit, min, max }
 }
 
 /// Every type definition of the layout, by name.
