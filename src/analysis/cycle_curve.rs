@@ -48,6 +48,7 @@ use nalgebra::{DMatrix, DVector};
 use crate::analysis::branch::{self, Branch, BranchError, SpecialKind, TRIVIAL_TOLERANCE};
 use crate::analysis::continuation::{self, Curve, Evaluation, Flow, Options as StepOptions};
 use crate::analysis::floquet::{Discretisation, PeriodicSystem};
+use crate::analysis::harmonic::series::{pad_to, tail};
 use crate::analysis::harmonic::{self, Balance, Extra, Response};
 use crate::dynamics::model::{Model, C64};
 use crate::dynamics::params::with;
@@ -494,30 +495,6 @@ impl Curve for Defining<'_, '_> {
         sc[m + 2] = self.scales[1];
         sc
     }
-}
-
-/// Coefficients of `a` (with `from` harmonics) padded to `to` harmonics.
-fn pad_to(a: &[DVector<f64>], from: usize, to: usize) -> Vec<DVector<f64>> {
-    a.iter()
-        .map(|c| {
-            let mut g = DVector::<f64>::zeros(2 * to + 1);
-            let k = from.min(to);
-            g.rows_mut(0, k + 1).copy_from(&c.rows(0, k + 1));
-            g.rows_mut(to + 1, k).copy_from(&c.rows(from + 1, k));
-            g
-        })
-        .collect()
-}
-
-/// Relative size of the highest two harmonics of a response.
-fn tail(r: &Response) -> f64 {
-    let n = r.harmonics;
-    let mut worst: f64 = 0.0;
-    for (c, amp) in r.coefficients.iter().zip(&r.amplitude) {
-        let top = (n.saturating_sub(1).max(1)..=n).map(|k| c[k].hypot(c[n + k])).fold(0.0, f64::max);
-        worst = worst.max(top / amp.max(1e-300));
-    }
-    worst
 }
 
 /// The point of the curve on the hyperplane `w . (z - guess) = 0` (P2

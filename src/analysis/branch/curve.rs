@@ -8,6 +8,7 @@ use super::events::margin;
 use super::start::Start;
 use super::{End, Family, Options, Raw};
 use crate::analysis::continuation::{self, Curve, Evaluation, Flow, Options as StepOptions};
+use crate::analysis::harmonic::series::{pad_to, tail};
 use crate::analysis::harmonic::{self, Balance, Extra, Response};
 use crate::analysis::hopf::HopfPoint;
 use crate::dynamics::model::Model;
@@ -91,30 +92,6 @@ fn extend(c: DVector<f64>) -> DVector<f64> {
     let mut v = DVector::<f64>::zeros(c.len() + 1);
     v.rows_mut(0, c.len()).copy_from(&c);
     v
-}
-
-/// Relative size of the highest two harmonics of a response.
-pub(super) fn tail(r: &Response) -> f64 {
-    let n = r.harmonics;
-    let mut worst: f64 = 0.0;
-    for (c, amp) in r.coefficients.iter().zip(&r.amplitude) {
-        let top = (n.saturating_sub(1).max(1)..=n).map(|k| c[k].hypot(c[n + k])).fold(0.0, f64::max);
-        worst = worst.max(top / amp.max(1e-300));
-    }
-    worst
-}
-
-/// Coefficients of `a` (with `from` harmonics) padded to `to` harmonics.
-pub(super) fn pad_to(a: &[DVector<f64>], from: usize, to: usize) -> Vec<DVector<f64>> {
-    a.iter()
-        .map(|c| {
-            let mut g = DVector::<f64>::zeros(2 * to + 1);
-            let m = from.min(to);
-            g.rows_mut(0, m + 1).copy_from(&c.rows(0, m + 1));
-            g.rows_mut(to + 1, m).copy_from(&c.rows(from + 1, m));
-            g
-        })
-        .collect()
 }
 
 /// The orbits from `start` to where the branch ends within `(lo, hi)`, and

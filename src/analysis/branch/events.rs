@@ -3,7 +3,7 @@
 //! model's domain, detected between orbits and located on orbits solved
 //! between them.
 
-use super::curve::pad_to;
+use crate::analysis::harmonic::series::pad_to;
 
 use super::{analyse_all, End, Family, OrbitPoint, Raw};
 

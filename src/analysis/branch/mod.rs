@@ -49,8 +49,8 @@ use crate::analysis::harmonic::{self, IhbError, Response};
 use crate::analysis::hopf::HopfPoint;
 use crate::dynamics::model::{Model, C64};
 
+use crate::analysis::harmonic::series::tail;
 use crate::dynamics::params::with;
-use curve::tail;
 use events::margin;
 
 /// Largest `|mu - 1|` of the trivial multiplier for which an orbit's
@@ -424,7 +424,7 @@ fn analyse_all(
 
 #[cfg(test)]
 mod tests {
-    use super::curve::pad_to;
+    use crate::analysis::harmonic::series::pad_to;
     use nalgebra::DVector;
 
     #[test]

@@ -6,7 +6,8 @@
 use nalgebra::DVector;
 
 use super::events::{margin, margin_at};
-use super::{curve::tail, BranchError, Options, Raw};
+use super::{BranchError, Options, Raw};
+use crate::analysis::harmonic::series::tail;
 use crate::analysis::harmonic::{self, Balance};
 use crate::analysis::hopf::HopfPoint;
 use crate::dynamics::model::Model;

@@ -1,8 +1,9 @@
 //! Fourier series `x = C(theta) A` with `C = [1, cos theta, ..., cos N
 //! theta, sin theta, ..., sin N theta]` (Wu et al. 2021, eq. (16)): the
-//! time-delay action matrix, the series' extrema, padding to more harmonics.
+//! time-delay action matrix, the series' extrema, padding to more harmonics,
+//! and the truncation error of a response's series (`tail`).
 
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, DVector};
 
 use super::Response;
 
@@ -114,6 +115,33 @@ pub(crate) fn pad(r: &Response, n: usize) -> Vec<Vec<f64>> {
             let m = k.min(n);
             g[..=m].copy_from_slice(&c[..=m]);
             g[n + 1..=n + m].copy_from_slice(&c[k + 1..=k + m]);
+            g
+        })
+        .collect()
+}
+
+/// Relative size of the highest two harmonics of a response: the truncation
+/// error of its series, which the branches and curves of orbits keep below
+/// their `tail` option by adding harmonics.
+pub(crate) fn tail(r: &Response) -> f64 {
+    let n = r.harmonics;
+    let mut worst: f64 = 0.0;
+    for (c, amp) in r.coefficients.iter().zip(&r.amplitude) {
+        let top = (n.saturating_sub(1).max(1)..=n).map(|k| c[k].hypot(c[n + k])).fold(0.0, f64::max);
+        worst = worst.max(top / amp.max(1e-300));
+    }
+    worst
+}
+
+/// Coefficients of `a` (with `from` harmonics) padded with zeros, or cut, to
+/// `to` harmonics.
+pub(crate) fn pad_to(a: &[DVector<f64>], from: usize, to: usize) -> Vec<DVector<f64>> {
+    a.iter()
+        .map(|c| {
+            let mut g = DVector::<f64>::zeros(2 * to + 1);
+            let m = from.min(to);
+            g.rows_mut(0, m + 1).copy_from(&c.rows(0, m + 1));
+            g.rows_mut(to + 1, m).copy_from(&c.rows(from + 1, m));
             g
         })
         .collect()
