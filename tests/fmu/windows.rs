@@ -283,7 +283,23 @@ impl Tools {
     }
 
     /// The win64 binary in the mingw driver under Wine, with a Windows resource URI.
+    /// Wine's own transport can fail between runs (a client meets its
+    /// wineserver while that shuts down after the previous run: "wine client
+    /// error: ... Connection reset by peer"); such a run, which never reached
+    /// the FMU, is run again, at most twice. The driver's result is deterministic.
     fn windows(&self, f: &Unzipped, uri: Option<&str>, extra: &[String]) -> Result<String, String> {
+        let mut last = Err(String::new());
+        for _ in 0..3 {
+            last = self.windows_once(f, uri, extra);
+            match &last {
+                Err(e) if e.contains("wine client error") => continue,
+                _ => break,
+            }
+        }
+        last
+    }
+
+    fn windows_once(&self, f: &Unzipped, uri: Option<&str>, extra: &[String]) -> Result<String, String> {
         let mut cmd = Command::new(&self.wine);
         let dll = f.binary(true);
         let resources = f.dir.join("resources");
