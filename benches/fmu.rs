@@ -12,6 +12,9 @@
 
 #[path = "../tests/support/fmi.rs"]
 mod common;
+#[allow(dead_code)]
+#[path = "../tests/support/scratch.rs"]
+mod scratch;
 
 use std::time::Instant;
 

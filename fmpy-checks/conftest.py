@@ -20,8 +20,8 @@ def maglev_exe():
 
 
 @pytest.fixture(scope="session")
-def fmu_dir():
-    out = pathlib.Path(tempfile.mkdtemp(prefix="maglev-fmpy-"))
+def fmu_dir(tmp_path_factory):
+    out = tmp_path_factory.mktemp("fmus")
     subprocess.run([str(maglev_exe()), "fmu", "build", "--all", "--out", str(out)], check=True, capture_output=True)
     return out
 
@@ -32,9 +32,9 @@ def fmus(fmu_dir):
 
 
 @pytest.fixture(scope="session")
-def fmus3():
+def fmus3(tmp_path_factory):
     """The FMI 3.0 twins of `fmus` (`maglev fmu build --all --fmi 3`)."""
-    out = pathlib.Path(tempfile.mkdtemp(prefix="maglev-fmpy3-"))
+    out = tmp_path_factory.mktemp("fmus3")
     subprocess.run([str(maglev_exe()), "fmu", "build", "--all", "--fmi", "3", "--out", str(out)], check=True, capture_output=True)
     return {i: str(out / f"{i}.fmu") for i in IDS}
 

@@ -6,7 +6,6 @@ problem, and fmpy's simulation of each FMU with its `_in.csv` reproduces its
 import os
 import subprocess
 import sys
-import tempfile
 
 import numpy as np
 import pytest
@@ -18,8 +17,8 @@ from conftest import IDS, maglev_exe
 
 
 @pytest.fixture(scope="module")
-def tree():
-    root = tempfile.mkdtemp(prefix="maglev-xc-")
+def tree(tmp_path_factory):
+    root = str(tmp_path_factory.mktemp("cross-check"))
     subprocess.run([str(maglev_exe()), "fmu", "cross-check", "--out", root], check=True, capture_output=True)
     return root
 

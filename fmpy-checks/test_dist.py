@@ -34,20 +34,22 @@ def glibc_needed(path):
     return max(versions) if versions else (0,)
 
 
-def bare_env(bindir):
-    """An environment whose PATH is `bindir` alone: no cargo, no rustc."""
+def bare_env(bindir, home):
+    """An environment whose PATH is `bindir` alone (no cargo, no rustc) and
+    whose HOME is the empty folder `home`."""
     env = {k: v for k, v in os.environ.items() if not k.startswith(("CARGO", "RUST", "MAGLEV_", "VIRTUAL_ENV"))}
     env["PATH"] = str(bindir)
-    env["HOME"] = tempfile.mkdtemp(prefix="maglev-home-")
+    home.mkdir(parents=True, exist_ok=True)
+    env["HOME"] = str(home)
     return env
 
 
 @pytest.fixture(scope="module")
-def venv():
+def venv(tmp_path_factory):
     """A fresh venv with the wheel installed, offline: numpy, its one
     dependency, from the pinned copy scripts/setup keeps in .venv/wheels."""
     assert len(WHEELS) == 1, WHEELS
-    d = pathlib.Path(tempfile.mkdtemp(prefix="maglev-wheel-"))
+    d = tmp_path_factory.mktemp("wheel")
     subprocess.run([sys.executable, "-m", "venv", str(d / "venv")], check=True)
     py = d / "venv" / "bin" / "python"
     subprocess.run(
@@ -71,8 +73,8 @@ def test_wheel_is_manylinux_2_17_and_carries_the_cli_and_both_fmu_libraries():
     assert "manylinux_2_17_x86_64" in out, out
 
 
-def test_installed_wheel_builds_every_fmu_without_rust(venv):
-    env = bare_env(venv / "venv" / "bin")
+def test_installed_wheel_builds_every_fmu_without_rust(venv, tmp_path):
+    env = bare_env(venv / "venv" / "bin", tmp_path / "home")
     work = venv / "work"
     work.mkdir(exist_ok=True)
     v = subprocess.run(["maglev", "--version"], cwd=work, env=env, capture_output=True, text=True, check=True).stdout
@@ -98,8 +100,8 @@ def test_installed_wheel_builds_every_fmu_without_rust(venv):
         assert validate_fmu(str(f)) == [], f.name
 
 
-def test_installed_wheel_python_builds_fmus_and_analyses(venv):
-    env = bare_env(venv / "venv" / "bin")
+def test_installed_wheel_python_builds_fmus_and_analyses(venv, tmp_path):
+    env = bare_env(venv / "venv" / "bin", tmp_path / "home")
     work = venv / "py"
     work.mkdir(exist_ok=True)
     code = (
@@ -118,9 +120,10 @@ def test_installed_wheel_python_builds_fmus_and_analyses(venv):
     assert lines[1] == "True", lines
 
 
-def test_linux_archive_works_unpacked_anywhere():
+def test_linux_archive_works_unpacked_anywhere(tmp_path):
     assert len(TARBALLS) == 1, TARBALLS
-    d = pathlib.Path(tempfile.mkdtemp(prefix="maglev-tar-"))
+    d = tmp_path / "unpacked"
+    d.mkdir()
     with tarfile.open(TARBALLS[0]) as t:
         t.extractall(d, filter="data")
     (top,) = [p for p in d.iterdir() if p.is_dir()]
@@ -131,7 +134,7 @@ def test_linux_archive_works_unpacked_anywhere():
     assert glibc_needed(top / "bin" / "libmaglev_fmu.so") <= (2, 17)
     empty = d / "nothing"
     empty.mkdir()
-    r = subprocess.run([str(exe), "fmu", "build", "delayed_pd", "--out", "x"], cwd=d, env=bare_env(empty), capture_output=True, text=True)
+    r = subprocess.run([str(exe), "fmu", "build", "delayed_pd", "--out", "x"], cwd=d, env=bare_env(empty, tmp_path / "home"), capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     built = sorted((d / "x").glob("*.fmu"))
     assert [f.name for f in built] == ["delayed_pd_paper.fmu", "delayed_pd_physical.fmu"], built

@@ -4,7 +4,6 @@ worker, and refuses a bad grid before it sends a task."""
 
 import os
 import subprocess
-import tempfile
 
 import numpy as np
 import pandas as pd
@@ -136,8 +135,8 @@ def test_a_simulate_sweep_reports_faults(cluster):
 
 
 @pytest.fixture(scope="module")
-def delayed_pd_fmu():
-    out = tempfile.mkdtemp(prefix="maglev-sweep-")
+def delayed_pd_fmu(tmp_path_factory):
+    out = str(tmp_path_factory.mktemp("sweep"))
     subprocess.run([str(CLI), "fmu", "build", "delayed_pd", "--out", out, "--platforms", "linux64"], check=True,
                    capture_output=True)
     return os.path.join(out, "delayed_pd_paper.fmu")

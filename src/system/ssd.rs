@@ -123,11 +123,12 @@ generationTool=\"maglev {}\">",
 /// Writes the SSP archive `path`: `SystemStructure.ssd` and one FMU per
 /// distinct model under `resources/`.
 pub fn write_ssp(sys: &System, binaries: &Binaries, path: &Path) -> Result<PathBuf, PackageError> {
-    let tmp = std::env::temp_dir().join(format!("maglev-ssp-{}-{}", std::process::id(), unique()));
+    let tmp = Scratch(std::env::temp_dir().join(format!("maglev-ssp-{}-{}", std::process::id(), unique())));
+    let tmp = &tmp.0;
     let mut fmus = BTreeMap::new();
     for c in &sys.components {
         if let std::collections::btree_map::Entry::Vacant(e) = fmus.entry(source(c)) {
-            e.insert(build_fmu(c.model, Version::Fmi2, binaries, &tmp)?);
+            e.insert(build_fmu(c.model, Version::Fmi2, binaries, tmp)?);
         }
     }
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
@@ -148,8 +149,17 @@ pub fn write_ssp(sys: &System, binaries: &Binaries, path: &Path) -> Result<PathB
         std::io::Write::write_all(&mut zip, &bytes).map_err(ioerr)?;
     }
     zip.finish().map_err(zerr)?;
-    let _ = std::fs::remove_dir_all(&tmp);
     Ok(path.to_path_buf())
+}
+
+/// A folder of intermediate files, removed when it drops: on success and on
+/// every early return with an error alike.
+struct Scratch(PathBuf);
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
 }
 
 fn unique() -> u64 {

@@ -73,18 +73,21 @@ struct Fmu3 {
     dir: PathBuf,
     token: CString,
     xml: String,
+    /// The unzipped folder, removed after the library (declared last).
+    _unzipped: tempfile::TempDir,
 }
 
 impl Fmu3 {
     fn load(id: &str) -> Fmu3 {
         let fmu = crate::support::fmi::fmu3_dir().join(format!("{id}.fmu"));
-        let dir = tempfile::Builder::new().prefix(&format!("{id} fmi3 ")).tempdir().unwrap().keep();
+        let unzipped = crate::support::scratch::dir(&format!("{id} fmi3 "));
+        let dir = unzipped.path().to_path_buf();
         zip::ZipArchive::new(std::fs::File::open(&fmu).unwrap()).unwrap().extract(&dir).unwrap();
         let xml = std::fs::read_to_string(dir.join("modelDescription.xml")).unwrap();
         let at = xml.find("instantiationToken=\"").unwrap() + 20;
         let token = CString::new(&xml[at..at + xml[at..].find('"').unwrap()]).unwrap();
         let api = Api::load(&dir.join(format!("binaries/x86_64-linux/{id}.so")));
-        Fmu3 { api, dir, token, xml }
+        Fmu3 { api, dir, token, xml, _unzipped: unzipped }
     }
 
     /// The value reference of a variable, from the model description.

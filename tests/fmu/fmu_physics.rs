@@ -35,7 +35,7 @@ fn communication_step_does_not_change_the_trajectory() {
 #[test]
 fn fmu_matches_maglev_simulate_at_a_1000x_tighter_tolerance() {
     let fmu = delayed_pd_run(1e-3, &[]);
-    let csv = std::env::temp_dir().join(format!("maglev-ref-{}.csv", std::process::id()));
+    let csv = crate::support::scratch::root().join("maglev-ref.csv");
     let st = std::process::Command::new(env!("CARGO_BIN_EXE_maglev"))
         .args([
             "simulate",

@@ -105,7 +105,8 @@ fn make_tools() -> Result<Tools, String> {
     }
     let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/win64");
     let s = |f: &str| src.join(f).to_str().expect("a UTF-8 source path").to_string();
-    let work = tempfile::Builder::new().prefix("maglev win64 ").tempdir().map_err(|e| e.to_string())?.keep();
+    // removed by the last test to end (`Done`): the Wine prefix alone is 0.7 GB
+    let work = crate::support::scratch::dir("win64 ").keep();
     let bin = work.join("bin");
     std::fs::create_dir_all(&bin).map_err(|e| e.to_string())?;
     let mingw = "x86_64-w64-mingw32-gcc";
@@ -128,6 +129,24 @@ fn make_tools() -> Result<Tools, String> {
         win_driver: bin.join("driver.exe"),
         work,
     })
+}
+
+/// Tests that use the tools; the last of them to end removes the work folder.
+const USERS: usize = 2;
+
+/// Held by each test that uses the tools: when the last of the `USERS` ends,
+/// passed or failed, the work folder (Wine prefix, FMUs, states) goes.
+struct Done;
+
+impl Drop for Done {
+    fn drop(&mut self) {
+        static ENDED: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+        if ENDED.fetch_add(1, std::sync::atomic::Ordering::SeqCst) + 1 == USERS {
+            if let Ok(t) = tools() {
+                let _ = std::fs::remove_dir_all(&t.work);
+            }
+        }
+    }
 }
 
 /// `Z:\...`: a path of the Linux file system as Wine's programs see it.
@@ -346,6 +365,7 @@ fn tail(t: &Trajectory, from_k: usize) -> Trajectory {
 
 #[test]
 fn win64_binaries_equal_linux64_under_wine() {
+    let _done = Done;
     let Some(tools) = tools_or_skip() else { return };
     eprintln!("win64 library {} under {}", tools.dll.display(), tools.wine.display());
     // a space in every path: the URIs carry %20
@@ -436,6 +456,9 @@ fn win64_binaries_equal_linux64_under_wine() {
         );
         assert_eq!(on_windows3, on_windows, "{}: the Linux state continued on Windows through FMI 3.0", f.id);
         assert_eq!(std::fs::read(&l3_state).expect("the state"), l_bytes, "{}: the same state bytes", f.id);
+        for d in [&f.dir, &f3.dir] {
+            let _ = std::fs::remove_dir_all(d);
+        }
     }
 }
 
@@ -443,6 +466,7 @@ fn win64_binaries_equal_linux64_under_wine() {
 /// refused with the reason, through the importer's logger.
 #[test]
 fn win64_binary_refuses_a_posix_resource_uri() {
+    let _done = Done;
     let Some(tools) = tools_or_skip() else { return };
     let out = tools.work.join("fmus");
     let user_model = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/delayed_oscillator.toml");

@@ -47,7 +47,7 @@ fn cli_gen_prints_the_code_and_fails_on_bad_files() {
     let code = String::from_utf8(out.stdout).unwrap();
     assert_eq!(code, maglev_gen::generate_file("models/beam_mode.toml").unwrap().code);
 
-    let dir = std::env::temp_dir().join(format!("maglev-gen-bad-{}", std::process::id()));
+    let dir = crate::support::scratch::root().join("gen-bad");
     std::fs::create_dir_all(&dir).unwrap();
     let bad = dir.join("bad.toml");
     std::fs::write(&bad, "[model]\nname = \"x\"\ndescription = \"\"\nsource = \"\"\n[[state]]\nname = \"q\"\nunit = \"m\"\n[dynamics]\nequations = [\"der(q) = 1 +\"]\n").unwrap();

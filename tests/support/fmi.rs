@@ -59,11 +59,12 @@ pub struct Callbacks {
     env: *mut c_void,
 }
 
-/// The FMUs of this build, built once per test process.
+/// The FMUs of this build, built once per test process (a child process
+/// builds its own: one process never rewrites what another reads).
 pub fn fmu_dir() -> &'static Path {
     static DIR: OnceLock<PathBuf> = OnceLock::new();
     DIR.get_or_init(|| {
-        let out = std::env::temp_dir().join(format!("maglev-fmus-{}", std::process::id()));
+        let out = super::scratch::root().join(format!("fmus {}", std::process::id()));
         let exe = env!("CARGO_BIN_EXE_maglev");
         let st = std::process::Command::new(exe).args(["fmu", "build", "--all", "--out"]).arg(&out).status().unwrap();
         assert!(st.success(), "maglev fmu build --all failed (is maglev-fmu built? run the tests with --workspace)");
@@ -75,7 +76,7 @@ pub fn fmu_dir() -> &'static Path {
 pub fn fmu3_dir() -> &'static Path {
     static DIR: OnceLock<PathBuf> = OnceLock::new();
     DIR.get_or_init(|| {
-        let out = std::env::temp_dir().join(format!("maglev-fmus3-{}", std::process::id()));
+        let out = super::scratch::root().join(format!("fmus3 {}", std::process::id()));
         let exe = env!("CARGO_BIN_EXE_maglev");
         let st = std::process::Command::new(exe)
             .args(["fmu", "build", "--all", "--fmi", "3", "--out"])
@@ -87,19 +88,19 @@ pub fn fmu3_dir() -> &'static Path {
     })
 }
 
-/// Unzips `<id>.fmu` into a fresh folder and returns it.
-pub fn unzip(id: &str) -> PathBuf {
+/// Unzips `<id>.fmu` into a fresh scratch folder, removed when the guard drops.
+pub fn unzip(id: &str) -> tempfile::TempDir {
     let fmu = fmu_dir().join(format!("{id}.fmu"));
-    let dir = tempfile::Builder::new().prefix(&format!("{id} unzipped ")).tempdir().unwrap().keep();
+    let dir = super::scratch::dir(&format!("{id} unzipped "));
     let mut z = zip::ZipArchive::new(std::fs::File::open(&fmu).unwrap()).unwrap();
-    z.extract(&dir).unwrap();
+    z.extract(dir.path()).unwrap();
     dir
 }
 
 /// Builds the FMU of a model file's text (`<id>.toml`, model name `id`) with
 /// `maglev fmu build` and unzips it; the folder lives as long as the TempDir.
 pub fn build_from_text(id: &str, text: &str) -> (tempfile::TempDir, Fmu) {
-    let tmp = tempfile::Builder::new().prefix(&format!("{id} from text ")).tempdir().unwrap();
+    let tmp = super::scratch::dir(&format!("{id} from text "));
     let file = tmp.path().join(format!("{id}.toml"));
     std::fs::write(&file, text).unwrap();
     let out = tmp.path().join("fmus");
@@ -201,11 +202,17 @@ pub struct Fmu {
     pub api: Api,
     /// name -> value reference of the Real variables
     pub vrs: std::collections::HashMap<String, u32>,
+    /// The unzipped folder, when the Fmu owns it (`load`): removed after the
+    /// library (declared last, dropped last).
+    unzipped: Option<tempfile::TempDir>,
 }
 
 impl Fmu {
     pub fn load(id: &str) -> Fmu {
-        Fmu::open(id, unzip(id))
+        let dir = unzip(id);
+        let mut fmu = Fmu::open(id, dir.path().to_path_buf());
+        fmu.unzipped = Some(dir);
+        fmu
     }
 
     /// An FMU unzipped into `dir`, its model identifier `id`.
@@ -222,7 +229,7 @@ impl Fmu {
                 vrs.insert(attr("name"), attr("valueReference").parse().unwrap());
             }
         }
-        Fmu { id: id.to_string(), guid: guid(&dir), dir, api, vrs }
+        Fmu { id: id.to_string(), guid: guid(&dir), dir, api, vrs, unzipped: None }
     }
 
     pub fn vr(&self, name: &str) -> u32 {
@@ -390,12 +397,12 @@ pub fn isolated(module: &str, name: &str, limit_s: u64) {
     };
     let name = path.as_str();
     let exe = std::env::current_exe().expect("the test binary");
-    let log =
-        std::env::temp_dir().join(format!("maglev-isolated-{}-{}.log", name.replace(':', "_"), std::process::id()));
+    let log = super::scratch::root().join(format!("isolated {}.log", name.replace(':', "_")));
     let out = std::fs::File::create(&log).expect("a log file");
     let err = out.try_clone().expect("a log file");
     let mut child = std::process::Command::new(exe)
         .args([name, "--exact", "--ignored", "--test-threads", "1"])
+        .env(super::scratch::INHERITED, super::scratch::root())
         .stdout(out)
         .stderr(err)
         .spawn()

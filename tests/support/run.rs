@@ -16,7 +16,10 @@ pub fn maglev_in(cwd: &Path, args: &[&str]) -> (bool, String, String) {
 }
 
 /// Runs `cmd` (stdin closed) and kills it after `limit_s` seconds, which
-/// fails the test: (success, stdout, stderr).
+/// fails the test: (success, stdout, stderr). A failure that printed nothing
+/// (a signal, or a full disk that took the message with it) is described in
+/// the stderr returned: the exit status and the space left where the test
+/// writes.
 pub fn limited(mut cmd: Command, limit_s: u64) -> (bool, String, String) {
     let dir = tempfile::tempdir().expect("a temp dir");
     let (o, e) = (dir.path().join("out"), dir.path().join("err"));
@@ -40,5 +43,18 @@ pub fn limited(mut cmd: Command, limit_s: u64) -> (bool, String, String) {
         std::thread::sleep(Duration::from_millis(10));
     };
     let read = |p: &Path| String::from_utf8_lossy(&std::fs::read(p).unwrap_or_default()).to_string();
-    (status.success(), read(&o), read(&e))
+    let mut err = read(&e);
+    if !status.success() && err.trim().is_empty() {
+        err = format!("(nothing on stderr; {status}; space left: {})", space_left(dir.path()));
+    }
+    (status.success(), read(&o), err)
+}
+
+/// `df`'s line for the file system of `dir` (where the test writes), or why
+/// there is none.
+pub fn space_left(dir: &Path) -> String {
+    match Command::new("df").arg("-h").arg(dir).output() {
+        Ok(out) => String::from_utf8_lossy(&out.stdout).lines().last().unwrap_or("").to_string(),
+        Err(e) => format!("df does not run: {e}"),
+    }
 }
