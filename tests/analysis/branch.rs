@@ -516,3 +516,80 @@ fn a_period_doubled_branch_rejoins_at_the_other_end_of_its_bubble() {
         assert!((got - expect).abs() < bound, "mu = {}: amplitude^2 {got} vs a + R = {expect}", q.param);
     }
 }
+
+/// aero_lift (Wu et al. 2021) at t_d = 34 ms: the cycles born stable at the
+/// Hopf point in t_p grow and fold at t_p_F, where they meet the unstable
+/// cycles of the branch's return (which run towards a homoclinic orbit).
+/// Bracketed by simulation (Dormand-Prince on the model, no harmonic
+/// balance): from the same start, a stable orbit of the branch at t_p_F - d
+/// (d at least a tenth of the way back to the Hopf point, where orbits
+/// attract by a few per cent a period) disturbed outwards by 2 %, a run at
+/// t_p_F - d settles back on that orbit (its amplitude to 2e-5, a thousandth
+/// of the disturbance; measured 2e-6), while a run at t_p_F + d, where no cycle is left
+/// nearby, leaves it: the oscillation outgrows the fold's amplitude by half,
+/// or the gap closes (measured: the magnet falls away after 106 s).
+#[test]
+fn a_fold_of_cycles_is_bracketed_by_simulations_that_stay_and_leave() {
+    let m = model("aero_lift", Some("paper"));
+    let p = params(m, &[("t_d", 0.034)]);
+    let h = hopf(m, &p, "t_p", 0.005, 0.015);
+    let b = from_hopf(m, &h, &Options::new((0.005, 0.015)), |_| {}).unwrap();
+    let folds: Vec<_> = b.special.iter().filter(|s| s.kind == SpecialKind::Fold).collect();
+    assert_eq!(folds.len(), 1, "{:?}", b.special);
+    let (fold, after) = (folds[0].param, folds[0].after);
+    // the last stable orbit a tenth of the way back to the Hopf point
+    let o = b.points[..=after]
+        .iter()
+        .rev()
+        .find(|q| q.stable && q.param < fold - 0.1 * (fold - h.critical))
+        .expect("a stable orbit")
+        .clone();
+    let d = fold - o.param;
+    assert!(d < 0.3 * (fold - h.critical), "d = {d:e} of {:e}", fold - h.critical);
+    let fold_amp = b.points[after].response.amplitude[0].max(b.points[after + 1].response.amplitude[0]);
+    let t_p = m.info().param("t_p").unwrap();
+    let r = o.response.clone();
+    let past = move |t: f64, out: &mut [f64]| {
+        for (i, v) in r.at(t).into_iter().enumerate() {
+            out[i] = r.mean[i] + 1.02 * (v - r.mean[i]);
+        }
+    };
+    let period = o.response.period();
+    // the amplitude of the gap over each period, for `periods` periods, or why the run stopped
+    let run = |value: f64, periods: usize| -> Result<Vec<f64>, String> {
+        let q = with(&p, t_p, value);
+        let opts = SimOptions { rtol: 1e-10, atol: 1e-13, h_max: period / 200.0, ..SimOptions::default() };
+        let mut sim = Simulator::with_past(m, &q, &past, 0.0, 400, opts).map_err(|e| e.to_string())?;
+        let mut amps = Vec::with_capacity(periods);
+        let spp = 400;
+        for k in 0..periods {
+            let (mut hi, mut lo) = (f64::NEG_INFINITY, f64::INFINITY);
+            for j in 1..=spp {
+                sim.advance((k * spp + j) as f64 * period / spp as f64).map_err(|e| e.to_string())?;
+                hi = hi.max(sim.state()[0]);
+                lo = lo.min(sim.state()[0]);
+            }
+            amps.push(0.5 * (hi - lo));
+        }
+        Ok(amps)
+    };
+    let periods = 600;
+    let stay = run(o.param, periods).expect("below the fold the run goes on");
+    let leave = run(fold + d, periods);
+    eprintln!(
+        "fold at t_p = {fold:.12} s (amplitude {fold_amp:.4e} m), d = {d:.3e} s; orbit amplitude {:.6e} m",
+        o.response.amplitude[0]
+    );
+    eprintln!("below: last amplitudes {:?}", &stay[periods - 3..]);
+    eprintln!("above: {:?}", leave.as_ref().map(|a| a.iter().step_by(20).collect::<Vec<_>>()));
+    let settled = stay[periods - 1];
+    assert!(
+        (settled - o.response.amplitude[0]).abs() < 2e-5 * o.response.amplitude[0],
+        "below the fold: settles at {settled:e} m, the orbit's amplitude {:e} m",
+        o.response.amplitude[0]
+    );
+    match leave {
+        Ok(a) => assert!(a.iter().any(|&v| v > 1.5 * fold_amp), "above the fold the run stays: {a:?}"),
+        Err(why) => assert!(why.contains("gap"), "above the fold the run stops: {why}"),
+    }
+}
