@@ -83,7 +83,7 @@ fn main() {
         }
         let stability = best(&mut || {
             std::hint::black_box(maglev::analysis::margin::rightmost(model, &p));
-            for &d in info.delays {
+            for d in info.delay_params() {
                 std::hint::black_box(maglev::analysis::margin::delay_margin(model, &p, d));
             }
         });

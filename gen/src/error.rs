@@ -29,8 +29,10 @@ pub enum ErrorKind {
     DelayOfNonState(String),
     #[error("`{0}` is not a declared delay; declare it under [[delay]] (unit s)")]
     NotADelay(String),
-    #[error("a delayed value is written `{0}(t - tau)` with `tau` a declared delay")]
+    #[error("a delayed value is written `{0}(t - tau)` with `tau` a declared delay, or a positive combination of declared delays (`{0}(t - 2*tau)`, `{0}(t - tau_s - tau_a)`)")]
     BadDelayArgument(String),
+    #[error("{0}")]
+    BadDelay(String),
     #[error("derived constants depend on each other in a cycle: {0}")]
     CyclicDerived(String),
     #[error("division by zero in a constant expression")]

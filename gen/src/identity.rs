@@ -53,7 +53,18 @@ pub fn canonical(r: &Resolved, d: &Derivs) -> String {
         let _ = writeln!(s, "profile {} points: {}", p.name, bits.join(", "));
     }
     let _ = writeln!(s, "equilibrium_exact: {}", r.equilibrium_exact);
-    let _ = writeln!(s, "delays: {:?}", r.delays);
+    // a declared delay as its parameter index (the form before delays were
+    // combinations: their models keep their identity), any other by its
+    // terms' bits
+    let delays: Vec<String> = r
+        .delays
+        .iter()
+        .map(|d| match d.as_slice() {
+            [(i, c)] if *c == 1.0 => i.to_string(),
+            _ => d.iter().map(|(i, c)| format!("{i}*{:016x}", c.to_bits())).collect::<Vec<_>>().join("+"),
+        })
+        .collect();
+    let _ = writeln!(s, "delays: [{}]", delays.join(", "));
     for p in &r.params {
         // Values by their bits: the rendered description may round.
         let bits = |v: Option<f64>| v.map(|v| format!("{:016x}", v.to_bits())).unwrap_or_else(|| "-".into());

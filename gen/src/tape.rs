@@ -126,7 +126,8 @@ pub struct TapeModel {
     pub outputs: Vec<Quantity>,
     /// `(name, message)` of every constraint.
     pub constraints: Vec<(String, String)>,
-    pub delays: Vec<usize>,
+    /// Each delay's `(parameter index, factor)` terms.
+    pub delays: Vec<Vec<(usize, f64)>>,
     pub equation_src: Vec<String>,
     pub equilibrium_exact: bool,
     pub jac_v_pattern: Vec<(usize, usize)>,

@@ -73,9 +73,12 @@ pub fn delay_margin(model: &dyn Model, p: &[f64], param: usize) -> DelayMargin {
         return DelayMargin::Unstable(lo);
     }
     // a delay that does not enter the linearisation changes no root
-    let k = info.delays.iter().position(|&d| d == param);
-    let enters = match (k, crate::analysis::spectrum::Linearization::of(model, &at_lo)) {
-        (Some(k), Ok(lin)) => lin.a.get(k + 1).is_some_and(|a| a.iter().any(|v| *v != 0.0)),
+    let enters = match crate::analysis::spectrum::Linearization::of(model, &at_lo) {
+        Ok(lin) => info
+            .delays
+            .iter()
+            .enumerate()
+            .any(|(k, d)| d.factor(param) > 0.0 && lin.a.get(k + 1).is_some_and(|a| a.iter().any(|v| *v != 0.0))),
         _ => true,
     };
     if !enters || hi <= lo {

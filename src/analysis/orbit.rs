@@ -165,7 +165,7 @@ pub fn monodromy_fd(model: &dyn Model, p: &[f64], x0: &[f64], period: f64) -> Re
 /// Newton shooting from a guess `(x0, period)`; the section fixes state `section`.
 pub fn shoot(model: &dyn Model, p: &[f64], guess: &[f64], period: f64, section: usize) -> Result<Orbit, OrbitError> {
     let info = model.info();
-    if info.n_delays() > 0 && info.delays.iter().any(|&i| p[i] > 0.0) {
+    if info.n_delays() > 0 && info.delay_values(p).iter().any(|&tau| tau > 0.0) {
         return Err(OrbitError::Delayed(info.full_name()));
     }
     let n = info.n_states();

@@ -194,6 +194,35 @@ impl ParamInfo {
     }
 }
 
+/// A delay of the equations, `x(t - tau)`: tau is a positive combination
+/// `sum c_j p_j` of declared delay parameters (`x(t - tau)`, `x(t - 2*tau)`,
+/// `x(t - (tau_s + tau_a))`), so it is never negative where they are not.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Delay {
+    /// `(parameter index, factor > 0)`, by parameter index.
+    pub terms: &'static [(usize, f64)],
+}
+
+impl Delay {
+    /// The delay's value (s) at the parameters `p`.
+    pub fn value(&self, p: &[f64]) -> f64 {
+        self.terms.iter().map(|&(i, c)| c * p.get(i).copied().unwrap_or(0.0)).sum()
+    }
+
+    /// d(tau)/d(p_param): the factor of that parameter, 0 when it does not enter.
+    pub fn factor(&self, param: usize) -> f64 {
+        self.terms.iter().filter(|t| t.0 == param).map(|t| t.1).sum()
+    }
+
+    /// The delay is its parameter, written `x(t - tau)`: that parameter's index.
+    pub fn plain(&self) -> Option<usize> {
+        match self.terms {
+            [(i, c)] if *c == 1.0 => Some(*i),
+            _ => None,
+        }
+    }
+}
+
 /// A named quantity with a unit.
 #[derive(Clone, Copy, Debug)]
 pub struct QuantityInfo {
@@ -259,8 +288,10 @@ pub struct ModelInfo {
     pub inputs: &'static [InputInfo],
     pub outputs: &'static [QuantityInfo],
     pub constraints: &'static [ConstraintInfo],
-    /// Parameter index of each delay.
-    pub delays: &'static [usize],
+    /// The distinct delays the model's expressions write (`x(t - tau)`,
+    /// `x(t - 2*tau)`), in order of first appearance; a declared delay that
+    /// no expression writes is none of them.
+    pub delays: &'static [Delay],
     /// Source text of each equation.
     pub equations: &'static [&'static str],
     /// Whether [`Model::equilibrium`] is exact (else a Newton guess).
@@ -280,6 +311,31 @@ impl ModelInfo {
     }
     pub fn n_delays(&self) -> usize {
         self.delays.len()
+    }
+    /// The value (s) of every delay at the parameters `p`.
+    pub fn delay_values(&self, p: &[f64]) -> Vec<f64> {
+        self.delays.iter().map(|d| d.value(p)).collect()
+    }
+    /// The `k`-th delay as the equations write it: `tau`, `2*tau`, `tau_s + tau_a`.
+    pub fn delay_label(&self, k: usize) -> String {
+        let term = |&(i, c): &(usize, f64)| {
+            let name = self.params.get(i).map_or("?", |p| p.name);
+            if c == 1.0 {
+                name.to_string()
+            } else {
+                format!("{c}*{name}")
+            }
+        };
+        self.delays.get(k).map_or_else(String::new, |d| d.terms.iter().map(term).collect::<Vec<_>>().join(" + "))
+    }
+    /// The indices of the declared delay parameters, in declaration order.
+    pub fn delay_params(&self) -> Vec<usize> {
+        (0..self.params.len()).filter(|&i| self.params[i].is_delay).collect()
+    }
+    /// The largest d(tau_k)/d(p_param) over the delays: how fast the delays
+    /// move with the parameter (0: it is not in any delay).
+    pub fn delay_rate(&self, param: usize) -> f64 {
+        self.delays.iter().map(|d| d.factor(param)).fold(0.0, f64::max)
     }
     /// Length of the stacked argument `v`.
     pub fn n_stacked(&self) -> usize {

@@ -77,9 +77,9 @@ impl ModelInfo {
 
     /// Index, in the parameter vector, of the delay `name`.
     pub fn delay(&self, name: &str) -> Result<usize, UnknownName> {
-        self.param_index(name)
-            .filter(|i| self.delays.contains(i))
-            .ok_or_else(|| self.unknown(NameKind::Delay, name, self.delays.iter().map(|&i| self.params[i].name)))
+        self.param_index(name).filter(|&i| self.params[i].is_delay).ok_or_else(|| {
+            self.unknown(NameKind::Delay, name, self.delay_params().into_iter().map(|i| self.params[i].name))
+        })
     }
 
     /// Index of the derived constant `name` in the `pd` slice (after the parameters).

@@ -47,7 +47,7 @@ use std::sync::Mutex;
 use maglev_gen::tape::{Leaf, Op, Program, TapeModel};
 
 use crate::dynamics::model::{
-    At, ConstraintInfo, Field, InputInfo, Model, ModelInfo, ParamInfo, ProfileInfo, QuantityInfo, Scalar, C64,
+    At, ConstraintInfo, Delay, Field, InputInfo, Model, ModelInfo, ParamInfo, ProfileInfo, QuantityInfo, Scalar, C64,
 };
 
 /// Why a model file could not be loaded.
@@ -310,7 +310,7 @@ fn info_of(t: &TapeModel) -> &'static ModelInfo {
         constraints: leak(
             t.constraints.iter().map(|(n, m)| ConstraintInfo { name: leak_str(n), message: leak_str(m) }).collect(),
         ),
-        delays: leak(t.delays.clone()),
+        delays: leak(t.delays.iter().map(|d| Delay { terms: leak(d.clone()) }).collect()),
         equations: leak(t.equation_src.iter().map(|e| leak_str(e)).collect()),
         equilibrium_exact: t.equilibrium_exact,
         jac_v_pattern: leak(t.jac_v_pattern.clone()),

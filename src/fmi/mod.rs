@@ -101,9 +101,9 @@ pub enum Role {
 pub enum StabilityVar {
     /// `stability.rightmost`: the real part of the rightmost characteristic root, 1/s.
     Rightmost,
-    /// `stability.critical_delay.<d>`: the smallest value of delay `k` (an
-    /// index into the model's delays) at which the equilibrium loses
-    /// stability, s; +inf where none.
+    /// `stability.critical_delay.<d>`: the smallest value of the `k`-th
+    /// declared delay parameter (`ModelInfo::delay_params`) at which the
+    /// equilibrium loses stability, s; +inf where none.
     CriticalDelay(usize),
 }
 
@@ -236,7 +236,7 @@ impl Layout {
         // last, so that the other value references stay as they were
         roles.extend((0..info.n_states()).map(Role::StartOffset));
         roles.push(Role::Stability(StabilityVar::Rightmost));
-        roles.extend((0..info.n_delays()).map(|k| Role::Stability(StabilityVar::CriticalDelay(k))));
+        roles.extend((0..info.delay_params().len()).map(|k| Role::Stability(StabilityVar::CriticalDelay(k))));
         Layout { info, roles }
     }
 
@@ -260,7 +260,7 @@ impl Layout {
             Role::StartOffset(k) => start_offset_name(i.states[k].name).into(),
             Role::Stability(StabilityVar::Rightmost) => format!("{STABILITY_PREFIX}rightmost").into(),
             Role::Stability(StabilityVar::CriticalDelay(k)) => {
-                format!("{STABILITY_PREFIX}critical_delay.{}", i.params[i.delays[k]].name).into()
+                format!("{STABILITY_PREFIX}critical_delay.{}", i.params[i.delay_params()[k]].name).into()
             }
         }
     }

@@ -8,6 +8,7 @@ mod support;
 mod branch;
 mod critical;
 mod cycle_curve;
+mod delays;
 mod equilibria;
 mod floquet;
 mod hopf;

@@ -505,7 +505,7 @@ fn settings_beyond_the_integrators_limits_are_refused_case() {
             .find(|m| maglev::fmi::model_identifier(m.info()) == id)
             .unwrap()
             .info();
-        for &k in info.delays {
+        for k in info.delay_params() {
             let name = info.params[k].name;
             for bad in [1e-12, 1e-7, 1e6] {
                 let st = a.set(name, bad);

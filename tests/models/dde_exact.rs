@@ -34,7 +34,7 @@ static INFO: ModelInfo = ModelInfo {
     inputs: &[],
     outputs: &[],
     constraints: &[],
-    delays: &[0],
+    delays: &[Delay { terms: &[(0, 1.0)] }],
     equations: &["der(x) = -x(t - tau)"],
     equilibrium_exact: true,
     jac_v_pattern: &[(0, 1)],

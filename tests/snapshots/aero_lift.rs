@@ -21,7 +21,7 @@ pub mod aero_lift {
     impl AeroLiftPaper {
         /// Names, units, defaults and sparsity patterns.
         pub const INFO: ModelInfo = ModelInfo {
-            guid: "{32594fb5-f0cf-5a79-637f-d98fc0e9256f}",
+            guid: "{3024e6fe-02e3-ce0f-47b8-eb1753779787}",
             name: "aero_lift",
             variant: "paper",
             type_name: "AeroLiftPaper",
@@ -369,7 +369,7 @@ pub mod aero_lift {
                     message: "the magnet fell away from the guideway: the clearance grew beyond gap_limit times the working gap",
                 },
             ],
-            delays: &[16, 17],
+            delays: &[Delay { terms: &[(16, 1.0)] }, Delay { terms: &[(17, 1.0)] }],
             equations: &[
                 "der(s) = ds",
                 "der(ds) = (H*sin(2*pi*f*t) + F_lift - (mu11*s(t - t_p) + mu12*s + mu21*ds(t - t_d) + mu31*s(t - t_p)^2 + mu32*s*s(t - t_p) + mu33*s^2 + mu41*s(t - t_p)*ds(t - t_d) + mu42*s*ds(t - t_d) + mu51*ds(t - t_d)^2))/m",
@@ -940,7 +940,7 @@ pub mod aero_lift {
     impl AeroLiftFull {
         /// Names, units, defaults and sparsity patterns.
         pub const INFO: ModelInfo = ModelInfo {
-            guid: "{0ebff532-d57b-c97d-8344-23eecd4e3411}",
+            guid: "{9708b654-8ab4-44e7-5ec8-838abadd6461}",
             name: "aero_lift",
             variant: "full",
             type_name: "AeroLiftFull",
@@ -1288,7 +1288,7 @@ pub mod aero_lift {
                     message: "the magnet fell away from the guideway: the clearance grew beyond gap_limit times the working gap",
                 },
             ],
-            delays: &[16, 17],
+            delays: &[Delay { terms: &[(16, 1.0)] }, Delay { terms: &[(17, 1.0)] }],
             equations: &[
                 "der(s) = ds",
                 "der(ds) = (m*g + F_L0 + H*sin(2*pi*f*t) + F_lift - mu0*A*N^2*(I0 + kp*s(t - t_p) + kd*ds(t - t_d))^2/(4*(delta0 + s)^2))/m",

@@ -22,7 +22,7 @@ pub mod delayed_pd {
     impl DelayedPdPaper {
         /// Names, units, defaults and sparsity patterns.
         pub const INFO: ModelInfo = ModelInfo {
-            guid: "{a825ac78-c643-795c-80cd-8d9d244d1276}",
+            guid: "{044fe155-24f7-095f-bbc8-14d5c5f08ea0}",
             name: "delayed_pd",
             variant: "paper",
             type_name: "DelayedPdPaper",
@@ -266,7 +266,7 @@ pub mod delayed_pd {
                     message: "the magnet fell away from the guideway: the air gap grew beyond gap_limit times the working gap",
                 },
             ],
-            delays: &[11],
+            delays: &[Delay { terms: &[(11, 1.0)] }],
             equations: &[
                 "der(za) = dza",
                 "der(dza) = ddza",
@@ -749,7 +749,7 @@ pub mod delayed_pd {
     impl DelayedPdPhysical {
         /// Names, units, defaults and sparsity patterns.
         pub const INFO: ModelInfo = ModelInfo {
-            guid: "{edafb09f-a81f-de5c-1c27-4b57559082d2}",
+            guid: "{57418995-17d0-018f-c06c-a0901b33a262}",
             name: "delayed_pd",
             variant: "physical",
             type_name: "DelayedPdPhysical",
@@ -993,7 +993,7 @@ pub mod delayed_pd {
                     message: "the magnet fell away from the guideway: the air gap grew beyond gap_limit times the working gap",
                 },
             ],
-            delays: &[11],
+            delays: &[Delay { terms: &[(11, 1.0)] }],
             equations: &[
                 "der(za) = dza",
                 "der(dza) = ddza",

@@ -18,7 +18,7 @@ pub mod rail_step {
     impl RailStep {
         /// Names, units, defaults and sparsity patterns.
         pub const INFO: ModelInfo = ModelInfo {
-            guid: "{86018007-82f7-ae25-6888-52944c422973}",
+            guid: "{dc5a4c03-117a-fdbe-0486-145576526901}",
             name: "rail_step",
             variant: "",
             type_name: "RailStep",
@@ -156,7 +156,11 @@ pub mod rail_step {
                 },
             ],
             constraints: &[],
-            delays: &[3, 4, 5],
+            delays: &[
+                Delay { terms: &[(3, 1.0)] },
+                Delay { terms: &[(4, 1.0)] },
+                Delay { terms: &[(5, 1.0)] },
+            ],
             equations: &["der(r) = (h*(1 + tanh((t - t_step)/(0.01*T_r)))/2 - r)/T_r"],
             equilibrium_exact: true,
             jac_v_pattern: &[(0, 0)],

@@ -49,8 +49,8 @@ impl Instance {
                 let x = sim.state().to_vec();
                 let n = x.len();
                 let mut xd = vec![0.0; n * info.n_delays()];
-                for (k, &pi) in info.delays.iter().enumerate() {
-                    sim.state_at(sim.time() - self.p[pi], &mut xd[k * n..(k + 1) * n]);
+                for (k, d) in info.delays.iter().enumerate() {
+                    sim.state_at(sim.time() - d.value(&self.p), &mut xd[k * n..(k + 1) * n]);
                 }
                 (x, xd, sim.time_origin() + sim.time())
             }

@@ -201,7 +201,7 @@ impl Instance {
                     ));
                 }
             }
-            for &d in model.info().delays {
+            for d in model.info().delay_params() {
                 let m = margin::delay_margin(model, p, d);
                 if let margin::DelayMargin::Unknown(why) = &m {
                     let name = model.info().params[d].name;

@@ -42,7 +42,11 @@ impl Leaves<'_> {
         match v {
             Var::Time => "t".into(),
             Var::State(i) => r.states[i].name.clone(),
-            Var::Delayed { delay, state } => format!("{}__{}", r.states[state].name, r.params[r.delays[delay]].name),
+            // x(t - tau) is `x__tau`; another combination of delays `x__d<k>`
+            Var::Delayed { delay, state } => match r.delays[delay].as_slice() {
+                [(i, c)] if *c == 1.0 => format!("{}__{}", r.states[state].name, r.params[*i].name),
+                _ => format!("{}__d{delay}", r.states[state].name),
+            },
             Var::Input(i) => r.inputs[i].name.clone(),
             Var::Param(i) => r.params[i].name.clone(),
             Var::Derived(j) => r.derived[j].name.clone(),

@@ -190,7 +190,19 @@ fn model_info(r: &Resolved, d: &Derivs, ty: &str) -> Vec<(&'static str, Value)> 
         ("inputs", Value::SliceTrailing(inputs)),
         ("outputs", Value::SliceTrailing(r.outputs.iter().map(quantity).collect())),
         ("constraints", Value::SliceTrailing(constraints)),
-        ("delays", Value::Slice(r.delays.iter().map(|&k| Value::Usize(k)).collect())),
+        (
+            "delays",
+            Value::Slice(
+                r.delays
+                    .iter()
+                    .map(|d| {
+                        let terms =
+                            d.iter().map(|&(i, c)| Value::Tuple(vec![Value::Usize(i), Value::F64(c)])).collect();
+                        Value::Struct("Delay", vec![("terms", Value::Slice(terms))])
+                    })
+                    .collect(),
+            ),
+        ),
         ("equations", Value::SliceTrailing(r.equation_src.iter().map(|e| Value::str(e)).collect())),
         ("equilibrium_exact", Value::Bool(r.equilibrium_exact)),
         ("jac_v_pattern", pattern2(&d.jac_v)),

@@ -22,7 +22,7 @@ pub(super) enum Sym {
 
 pub(super) struct Scope {
     pub(super) names: HashMap<String, Sym>,
-    /// delay name -> delay index
+    /// delay name -> its parameter index
     pub(super) delays: HashMap<String, usize>,
 }
 
@@ -221,19 +221,95 @@ impl Lowerer<'_> {
             return Err(self.err(name_span.start, ErrorKind::BadDelayArgument(name.to_string())));
         }
         let arg = &args[0];
-        let AstKind::Bin(BinOp::Sub, l, r) = &arg.kind else {
-            return Err(self.err(arg.span.start, ErrorKind::BadDelayArgument(name.to_string())));
-        };
-        if !matches!(&l.kind, AstKind::Ident(t) if t == "t") {
+        let lin = self.linear(arg, name)?;
+        let bad = |why: &str| self.err(arg.span.start, ErrorKind::BadDelay(format!("`{name}(t - ...)`: {why}")));
+        if lin.t != 1.0 || lin.terms.is_empty() {
             return Err(self.err(arg.span.start, ErrorKind::BadDelayArgument(name.to_string())));
         }
-        let AstKind::Ident(dname) = &r.kind else {
-            return Err(self.err(r.span.start, ErrorKind::BadDelayArgument(name.to_string())));
-        };
-        match self.scope.delays.get(dname) {
-            Some(&k) => Ok(self.graph.var(Var::Delayed { delay: k, state })),
-            None => Err(self.err(r.span.start, ErrorKind::NotADelay(dname.clone()))),
+        if lin.c != 0.0 {
+            return Err(bad("a delay is a combination of declared delays, without a constant (declare it as a delay)"));
         }
+        let mut terms = Vec::new();
+        for (&i, &c) in &lin.terms {
+            // x(t - c tau): the coefficient of tau in the argument is -c
+            if !(-c > 0.0 && (-c).is_finite()) {
+                return Err(bad(&format!(
+                    "the delay `{}` enters with the factor {}; every factor must be positive, so that the delay is never negative",
+                    self.param_name(i),
+                    -c
+                )));
+            }
+            terms.push((i, -c));
+        }
+        let delay = self.graph.delay(terms);
+        Ok(self.graph.var(Var::Delayed { delay, state }))
+    }
+
+    /// The name of the delay parameter `i`.
+    fn param_name(&self, i: usize) -> String {
+        self.scope.delays.iter().find(|(_, &k)| k == i).map(|(n, _)| n.clone()).unwrap_or_default()
+    }
+
+    /// A delayed value's argument as `t_coef t + c + sum coef_i tau_i`:
+    /// numbers, `t` and declared delays under `+ - * /`, a product or
+    /// quotient with a number on one side.
+    fn linear(&self, a: &Ast, state: &str) -> Result<Linear, GenError> {
+        let not_linear = || self.err(a.span.start, ErrorKind::BadDelayArgument(state.to_string()));
+        Ok(match &a.kind {
+            AstKind::Num(v) => Linear { c: *v, ..Linear::default() },
+            AstKind::Ident(n) if n == "t" => Linear { t: 1.0, ..Linear::default() },
+            AstKind::Ident(n) => match self.scope.delays.get(n) {
+                Some(&i) => Linear { terms: [(i, 1.0)].into(), ..Linear::default() },
+                None => return Err(self.err(a.span.start, ErrorKind::NotADelay(n.clone()))),
+            },
+            AstKind::Neg(x) => self.linear(x, state)?.scaled(-1.0),
+            AstKind::Bin(BinOp::Add, l, r) => self.linear(l, state)?.plus(self.linear(r, state)?, 1.0),
+            AstKind::Bin(BinOp::Sub, l, r) => self.linear(l, state)?.plus(self.linear(r, state)?, -1.0),
+            AstKind::Bin(BinOp::Mul, l, r) => {
+                let (l, r) = (self.linear(l, state)?, self.linear(r, state)?);
+                match (l.constant(), r.constant()) {
+                    (Some(k), _) => r.scaled(k),
+                    (_, Some(k)) => l.scaled(k),
+                    _ => return Err(not_linear()),
+                }
+            }
+            AstKind::Bin(BinOp::Div, l, r) => match self.linear(r, state)?.constant() {
+                Some(k) if k != 0.0 => self.linear(l, state)?.scaled(1.0 / k),
+                _ => return Err(not_linear()),
+            },
+            _ => return Err(not_linear()),
+        })
+    }
+}
+
+/// `t t_coef + c + sum_i terms[i] tau_i`, a delayed value's argument.
+#[derive(Default)]
+struct Linear {
+    t: f64,
+    c: f64,
+    /// parameter index -> coefficient
+    terms: std::collections::BTreeMap<usize, f64>,
+}
+
+impl Linear {
+    fn constant(&self) -> Option<f64> {
+        (self.t == 0.0 && self.terms.values().all(|&v| v == 0.0)).then_some(self.c)
+    }
+    fn scaled(mut self, k: f64) -> Linear {
+        self.t *= k;
+        self.c *= k;
+        self.terms.values_mut().for_each(|v| *v *= k);
+        self.terms.retain(|_, v| *v != 0.0);
+        self
+    }
+    fn plus(mut self, o: Linear, sign: f64) -> Linear {
+        self.t += sign * o.t;
+        self.c += sign * o.c;
+        for (i, v) in o.terms {
+            *self.terms.entry(i).or_insert(0.0) += sign * v;
+        }
+        self.terms.retain(|_, v| *v != 0.0);
+        self
     }
 }
 

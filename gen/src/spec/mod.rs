@@ -116,8 +116,9 @@ pub struct Resolved {
     pub profiles: Vec<Profile>,
     /// Constraints `expr > 0`: (name, message, expression).
     pub constraints: Vec<(String, String, Id)>,
-    /// Parameter index of each delay.
-    pub delays: Vec<usize>,
+    /// Each delay of `Var::Delayed`: `(parameter index, factor)` terms
+    /// (`graph.delays`), in the order the equations first write them.
+    pub delays: Vec<Vec<(usize, f64)>>,
     /// Source text of each equation, in state order.
     pub equation_src: Vec<String>,
     pub rhs: Vec<Id>,
@@ -437,7 +438,7 @@ fn resolve_variant(loc: &Locator, spec: &FileSpec, variant: Option<&VariantSpec>
         scope.names.insert(p.name.clone(), Sym::Param(i));
     }
     for (k, p) in spec.delay.iter().enumerate() {
-        scope.delays.insert(p.name.get_ref().clone(), k);
+        scope.delays.insert(p.name.get_ref().clone(), spec.parameter.len() + k);
     }
     for d in &derived_specs {
         scope.names.insert(d.name.get_ref().clone(), Sym::Derived);
@@ -451,7 +452,6 @@ fn resolve_variant(loc: &Locator, spec: &FileSpec, variant: Option<&VariantSpec>
     for (k, p) in spec.profile.iter().enumerate() {
         scope.names.insert(p.name.get_ref().clone(), Sym::Profile(k));
     }
-    let delays: Vec<usize> = (0..spec.delay.len()).map(|k| spec.parameter.len() + k).collect();
 
     // ---- derived constants: parse, order by dependency, lower
     let mut derived_ast = Vec::new();
@@ -595,6 +595,17 @@ fn resolve_variant(loc: &Locator, spec: &FileSpec, variant: Option<&VariantSpec>
 
     // ---- equations (variant replaces by state)
     let mut eq_by_state: HashMap<String, (String, usize, Id)> = HashMap::new();
+    // the states whose equations the variant replaces: the delays only their
+    // base equations write (`x(t - 2*tau)`) are not delays of the variant
+    // (the nodes those equations leave in the graph are reached from no root)
+    let replaced: HashSet<String> = variant
+        .map(|v| {
+            v.equations
+                .iter()
+                .filter_map(|e| split_equation(loc, e.get_ref(), 0).ok().map(|(name, ..)| name.to_string()))
+                .collect()
+        })
+        .unwrap_or_default();
     let mut lower_equations = |eqs: &[S<String>], graph: &mut Graph, replace: bool| -> Result<(), GenError> {
         let mut seen_here = HashSet::new();
         for e in eqs {
@@ -610,15 +621,19 @@ fn resolve_variant(loc: &Locator, spec: &FileSpec, variant: Option<&VariantSpec>
             }
             let ast =
                 parse_expr(expr).map_err(|er| loc.err(base + expr_off + er.offset, ErrorKind::Syntax(er.message)))?;
+            let delays_before = graph.delays.len();
             let mut lw = Lowerer {
                 loc,
                 scope: &scope,
-                graph,
+                graph: &mut *graph,
                 derived_index: &derived_index,
                 base: base + expr_off,
                 ctx: Ctx::Dynamic,
             };
             let id = lw.lower(&ast)?;
+            if !replace && replaced.contains(name) {
+                graph.delays.truncate(delays_before);
+            }
             eq_by_state.insert(name.to_string(), (e.get_ref().trim().to_string(), base, id));
         }
         Ok(())
@@ -782,7 +797,7 @@ fn resolve_variant(loc: &Locator, spec: &FileSpec, variant: Option<&VariantSpec>
         output_exprs,
         profiles,
         constraints,
-        delays,
+        delays: graph.delays.clone(),
         equation_src,
         rhs,
         equilibrium,

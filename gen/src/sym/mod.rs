@@ -146,11 +146,26 @@ pub struct Graph {
     diff_memo: HashMap<(Id, Var), Id>,
     /// Definitions of derived constants, `Var::Derived(j)` = `derived[j]`.
     pub derived: Vec<Id>,
+    /// The delay of `Var::Delayed { delay: k, .. }`: `delays[k]`, a positive
+    /// combination `(parameter index, factor)` of delay parameters, by index.
+    pub delays: Vec<Vec<(usize, f64)>>,
 }
 
 impl Graph {
     pub fn new() -> Self {
         Self::default()
+    }
+
+    /// The index of the delay `terms` (sorted by parameter, factors > 0),
+    /// registered on first use: equal combinations share one delay.
+    pub fn delay(&mut self, terms: Vec<(usize, f64)>) -> usize {
+        match self.delays.iter().position(|d| *d == terms) {
+            Some(k) => k,
+            None => {
+                self.delays.push(terms);
+                self.delays.len() - 1
+            }
+        }
     }
 
     pub fn node(&self, id: Id) -> Node {

@@ -65,7 +65,7 @@ pub(crate) fn margin(model: &dyn Model, p: &[f64], r: &Response) -> Option<(f64,
     }
     let pd = model.pd(p);
     let u = info.default_inputs(p);
-    let taus: Vec<f64> = info.delays.iter().map(|&i| p[i]).collect();
+    let taus: Vec<f64> = info.delay_values(p);
     let samples = (16 * r.harmonics).max(256);
     let period = r.period();
     let mut out = vec![0.0; nc];

@@ -179,7 +179,7 @@ impl<'a> PeriodicSystem<'a> {
     pub fn along(model: &'a dyn Model, p: &[f64], period: f64, x: impl Fn(f64) -> Vec<f64> + Sync + 'a) -> Self {
         let info = model.info();
         let n = info.n_states();
-        let delays: Vec<f64> = info.delays.iter().map(|&i| p[i]).collect();
+        let delays: Vec<f64> = info.delay_values(p);
         let pd = model.pd(p);
         let u = info.default_inputs(p);
         let taus = delays.clone();

@@ -141,7 +141,7 @@ impl<'m> Balance<'m> {
         let m = self.thetas.len();
         let pd = self.model.pd(p);
         let u = info.default_inputs(p);
-        let phis: Vec<f64> = info.delays.iter().map(|&i| omega * p[i]).collect();
+        let phis: Vec<f64> = info.delay_values(p).iter().map(|tau| omega * tau).collect();
         let unknowns = ns * nb;
         let mut r = DVector::<f64>::zeros(unknowns);
         let mut scale: f64 = 0.0;
@@ -231,7 +231,7 @@ impl Balance<'_> {
         let m = self.thetas.len();
         let pd = self.model.pd(p);
         let u = info.default_inputs(p);
-        let taus: Vec<f64> = info.delays.iter().map(|&i| p[i]).collect();
+        let taus: Vec<f64> = info.delay_values(p);
         let w = 2.0 / m as f64;
         let dot = |c: &[f64], v: &DVector<f64>| c.iter().zip(v.as_slice()).map(|(x, y)| x * y).sum::<f64>();
         // Gamma(omega tau_k) A_i, as in `eval`

@@ -356,18 +356,19 @@ impl<'m> Tracker<'m> {
         let mut prev = first.clone();
         // (the sample where the roots stop being trustworthy, and why)
         let mut stop = why.map(|why| (mus[0], why));
-        let is_delay = info.params[self.index].is_delay;
+        // d(tau_k)/d(mu) at most: 1 for a delay written `t - tau`, 2 where `t - 2*tau`
+        let rate = info.delay_rate(self.index);
         let mut steps = 0usize;
         'samples: for w in mus.windows(2) {
             // in a delay, steps of at most MAX_TURN radians of the fastest root
-            // near the axis: its factor exp(-lambda tau) turns by omega per
-            // unit of tau, and two crossings of opposite sense inside one step
+            // near the axis: its factor exp(-lambda tau) turns by omega * rate per
+            // unit of the parameter, and two crossings of opposite sense inside one step
             // would cancel in the unstable count
             let mut a = w[0];
             while a < w[1] && stop.is_none() {
                 let fastest = fastest_near_axis(&prev, a);
                 let b = match fastest {
-                    Some(omega) if is_delay && (w[1] - a) * omega > MAX_TURN => a + MAX_TURN / omega,
+                    Some(omega) if rate > 0.0 && (w[1] - a) * omega * rate > MAX_TURN => a + MAX_TURN / (omega * rate),
                     _ => w[1],
                 };
                 steps += 1;

@@ -156,7 +156,7 @@ impl Linearization {
         if a.iter().any(|m| m.iter().any(|v| !v.is_finite())) {
             return Err(crate::dynamics::equilibrium::EquilibriumError::NonFinite { model: info.full_name() });
         }
-        Ok(Linearization { a, delays: info.delays.iter().map(|&i| p[i]).collect() })
+        Ok(Linearization { a, delays: info.delay_values(p) })
     }
 
     pub fn n(&self) -> usize {

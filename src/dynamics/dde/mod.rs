@@ -204,7 +204,7 @@ impl<'m> Simulator<'m> {
     ) -> Result<Self, SimError> {
         let info = model.info();
         let n = info.n_states();
-        let tau_max = info.delays.iter().map(|&i| p.get(i).copied().unwrap_or(0.0)).fold(0.0, f64::max);
+        let tau_max = info.delays.iter().map(|d| d.value(p)).fold(0.0, f64::max);
         let mut x0 = vec![0.0; n];
         past(t0, &mut x0);
         let mut sim = Simulator::new(model, p, &x0, t0, opts)?;
@@ -237,7 +237,7 @@ impl<'m> Simulator<'m> {
     }
 
     fn delays(&self) -> Vec<f64> {
-        self.model.info().delays.iter().map(|&i| self.p[i]).collect()
+        self.model.info().delay_values(&self.p)
     }
 
     /// The longest past a later step may read: each delay as it is, a
@@ -245,17 +245,18 @@ impl<'m> Simulator<'m> {
     /// within [`limits::DELAY`]. `None`: the model has no delays.
     fn past_needed(&self) -> Option<f64> {
         let info = self.model.info();
-        info.delays
-            .iter()
-            .map(|&i| {
+        // each delay parameter at the most it may take, then each delay
+        let most: Vec<f64> = (0..info.params.len())
+            .map(|i| {
                 let p = &info.params[i];
-                if p.tunable {
+                if p.is_delay && p.tunable {
                     p.bounds().1.min(limits::DELAY.1).max(self.p[i])
                 } else {
                     self.p[i]
                 }
             })
-            .max_by(f64::total_cmp)
+            .collect();
+        info.delays.iter().map(|d| d.value(&most).min(limits::DELAY.1.max(d.value(&self.p)))).max_by(f64::total_cmp)
     }
 
     fn set_breakpoints(&mut self) {
@@ -359,8 +360,8 @@ impl<'m> Simulator<'m> {
     fn fill_delayed(&mut self, ts: f64, xs: &[f64]) {
         let n = self.x.len();
         let info = self.model.info();
-        for (k, &pi) in info.delays.iter().enumerate() {
-            let tau = self.p[pi];
+        for (k, d) in info.delays.iter().enumerate() {
+            let tau = d.value(&self.p);
             let out = &mut self.xd[k * n..(k + 1) * n];
             if tau == 0.0 {
                 out.copy_from_slice(xs);
@@ -523,6 +524,12 @@ fn check_params(model: &dyn Model, p: &[f64], pd: &[f64]) -> Result<(), SimError
         }
         if pi.is_delay && v != 0.0 {
             within(&format!("delay {}", pi.name), v, limits::DELAY, " s")?;
+        }
+    }
+    for (k, d) in model.info().delays.iter().enumerate() {
+        let v = d.value(p);
+        if d.plain().is_none() && v != 0.0 {
+            within(&format!("delay {}", model.info().delay_label(k)), v, limits::DELAY, " s")?;
         }
     }
     if let Some(what) = model.info().non_finite(pd) {

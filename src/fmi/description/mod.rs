@@ -230,7 +230,7 @@ pub(crate) fn stability_description(info: &crate::dynamics::model::ModelInfo, v:
     match v {
         StabilityVar::Rightmost => "linear stability of the equilibrium at the parameters in force: the real part of the rightmost characteristic root (negative: stable); recomputed at initialisation and when a parameter changes, never inside a step (as `maglev analyze stability`)".into(),
         StabilityVar::CriticalDelay(k) => {
-            let d = info.params[info.delays[k]].name;
+            let d = info.params[info.delay_params()[k]].name;
             format!("the smallest value of the delay {d}, the other parameters as in force, at which the equilibrium loses stability (+inf: at none; the lowest value of {d}: unstable already there); recomputed at initialisation and when a parameter changes (as `maglev analyze critical-delay --delay {d}`)")
         }
     }
