@@ -300,3 +300,49 @@ fn a_tunable_delay_that_grows_reads_the_past_it_had() {
     assert_ne!(i.set("tau", 2.5), OK);
     assert!(i.log.last().contains("outside [0, 2]"), "{}", i.log.last());
 }
+
+/// A delay written as a combination of declared delays, in an FMU:
+/// `q(t - tau/2)` with tau = 2 T is the oscillator delayed by T, against the
+/// method of steps, also when tau grows during the run (the FMU keeps the
+/// past that the combination needs at tau's declared maximum); and
+/// `stability.critical_delay.tau` of Hayes' equation written with
+/// `x(t - 2*tau)` is half Hayes' closed form T_c = arccos(-a/b) /
+/// sqrt(b^2 - a^2).
+#[test]
+fn a_combined_delay_runs_and_reports_its_margin_in_the_fmu() {
+    let text = include_str!("../data/delayed_oscillator.toml")
+        .replace("value = 0.1\nunit = \"s\"", "value = 0.2\nunit = \"s\"\ntunable = true\nmax = 4.0")
+        .replace("q(t - tau)", "q(t - tau/2)");
+    assert!(text.contains("q(t - tau/2)"), "the oscillator's delayed state");
+    let (_tmp, fmu) = build_from_text("osc", &text);
+    for (tau1, t_switch, t_end) in [(1.5f64, 1.0f64, 3.0f64), (2.0, 0.5, 4.0), (0.05, 1.0, 2.0)] {
+        let i = fmu.instantiate("combined");
+        i.init(&[("q", 1e-3), ("solver.rtol", 1e-10), ("solver.atol", 1e-14)]);
+        let h: f64 = 1e-3;
+        let mut t = 0.0;
+        let n_switch = (t_switch / h).round() as usize;
+        for n in 0..(t_end / h).round() as usize {
+            if n == n_switch {
+                assert_eq!(i.set("tau", 2.0 * tau1), OK, "{}", i.log.last());
+            }
+            assert_eq!(i.step(t, h), OK, "{}", i.log.last());
+            t = (n + 1) as f64 * h;
+        }
+        let reference = oscillator_with_switched_delay(0.1, tau1, t_switch, t_end, 5e-4);
+        let fmu_q = i.get("q");
+        assert!(
+            (fmu_q - reference).abs() < 1e-6 * 1e-3,
+            "tau/2 0.1 -> {tau1} s at {t_switch} s: q({t_end}) = {fmu_q} by the FMU, {reference} by the method of steps"
+        );
+    }
+
+    let hayes = include_str!("../data/hayes.toml").replace("x(t - tau)", "x(t - 2*tau)");
+    let (_tmp2, fmu) = build_from_text("hayes", &hayes);
+    for (a, b) in [(-1.0f64, -2.0f64), (0.5, -3.0)] {
+        let i = fmu.instantiate("margin");
+        i.init(&[("a", a), ("b", b)]);
+        let exact = f64::acos(-a / b) / (b * b - a * a).sqrt() / 2.0;
+        let got = i.get("stability.critical_delay.tau");
+        assert!((got - exact).abs() < 1e-9 * exact, "a = {a}, b = {b}: {got} vs {exact}");
+    }
+}
