@@ -152,24 +152,7 @@ impl<'m> Balance<'m> {
         let mut x = vec![0.0; ns];
         let mut xd = vec![0.0; ns * nk];
         let mut f = vec![0.0; ns];
-        // the delayed coefficients Gamma(omega tau_k) A_i (eq. (19)), once:
-        // C(theta_j - phi) A_i = C(theta_j) Gamma(phi) A_i
-        let n = self.n;
-        let delayed: Vec<Vec<DVector<f64>>> = phis
-            .iter()
-            .map(|&phi| {
-                a.iter()
-                    .map(|ai| {
-                        let mut g = ai.clone();
-                        for k in 1..=n {
-                            let (sn, cs) = (k as f64 * phi).sin_cos();
-                            (g[k], g[n + k]) = (ai[k] * cs - ai[n + k] * sn, ai[k] * sn + ai[n + k] * cs);
-                        }
-                        g
-                    })
-                    .collect()
-            })
-            .collect();
+        let delayed = self.delayed(&phis, a);
         for j in 0..m {
             let t = self.thetas[j] / omega;
             let (c, d) = (&self.basis[j], &self.dbasis[j]);
@@ -225,20 +208,13 @@ impl Balance<'_> {
     /// delayed series). A central difference of the residual is exact only
     /// to about 1e-10 of it, which is the noise floor of anything made of
     /// this column (the fold of cycles' test function).
-    pub(crate) fn omega_column(&self, p: &[f64], omega: f64, a: &[DVector<f64>]) -> DVector<f64> {
-        let info = self.model.info();
-        let (ns, nk, nb, n) = (info.n_states(), info.n_delays(), self.nb(), self.n);
-        let m = self.thetas.len();
-        let pd = self.model.pd(p);
-        let u = info.default_inputs(p);
-        let taus: Vec<f64> = info.delay_values(p);
-        let w = 2.0 / m as f64;
-        let dot = |c: &[f64], v: &DVector<f64>| c.iter().zip(v.as_slice()).map(|(x, y)| x * y).sum::<f64>();
-        // Gamma(omega tau_k) A_i, as in `eval`
-        let delayed: Vec<Vec<DVector<f64>>> = taus
-            .iter()
-            .map(|&tau| {
-                let phi = omega * tau;
+    /// The delayed coefficients Gamma(phi_k) A_i of every delay's phase
+    /// `phi_k = omega tau_k` (eq. (19)): C(theta - phi) A_i = C(theta) Gamma(phi) A_i,
+    /// each harmonic's cosine and sine rotated by k phi.
+    fn delayed(&self, phis: &[f64], a: &[DVector<f64>]) -> Vec<Vec<DVector<f64>>> {
+        let n = self.n;
+        phis.iter()
+            .map(|&phi| {
                 a.iter()
                     .map(|ai| {
                         let mut g = ai.clone();
@@ -250,7 +226,20 @@ impl Balance<'_> {
                     })
                     .collect()
             })
-            .collect();
+            .collect()
+    }
+
+    pub(crate) fn omega_column(&self, p: &[f64], omega: f64, a: &[DVector<f64>]) -> DVector<f64> {
+        let info = self.model.info();
+        let (ns, nk, nb) = (info.n_states(), info.n_delays(), self.nb());
+        let m = self.thetas.len();
+        let pd = self.model.pd(p);
+        let u = info.default_inputs(p);
+        let taus: Vec<f64> = info.delay_values(p);
+        let w = 2.0 / m as f64;
+        let dot = |c: &[f64], v: &DVector<f64>| c.iter().zip(v.as_slice()).map(|(x, y)| x * y).sum::<f64>();
+        let phis: Vec<f64> = taus.iter().map(|tau| omega * tau).collect();
+        let delayed = self.delayed(&phis, a);
         let mut col = DVector::<f64>::zeros(ns * nb);
         let (mut x, mut xd, mut dxd) = (vec![0.0; ns], vec![0.0; ns * nk], vec![0.0; ns * nk]);
         for j in 0..m {
