@@ -19,6 +19,7 @@ BAUTIN = ROOT / "tests" / "data" / "bautin_normal_form.toml"
 BT = ROOT / "tests" / "data" / "bogdanov_takens.toml"
 ROSSLER = ROOT / "tests" / "data" / "rossler.toml"
 UNFOLDING = ROOT / "tests" / "data" / "bautin_unfolding.toml"
+COMBINED = ROOT / "tests" / "data" / "hayes_combined.toml"
 
 
 def test_models_equal_the_cli():
@@ -65,7 +66,17 @@ CASES = [
       "--start-range", "-0.5", "0.5"]),
     (lambda: maglev.equilibria("delayed_pd", "kd", range=(10, 1000)),
      ["analyze", "equilibria", "delayed_pd", "--param", "kd", "--range", "10", "1000"]),
+    (lambda: maglev.critical_delay(str(COMBINED), "tau", range=(0.01, 5), variant="sum"),
+     ["analyze", "critical-delay", COMBINED, "--delay", "tau", "--range", "0.01", "5", "--variant", "sum"]),
 ]
+
+
+def test_a_combined_delay_is_hayes_critical_delay_less_the_other():
+    """x(t - tau - tau_s): tau_c = T_c - tau_s, T_c = arccos(-a/b) / sqrt(b^2 - a^2) (Hayes 1950)."""
+    a, b, tau_s = -1.0, -2.0, 0.1
+    r = maglev.critical_delay(str(COMBINED), "tau", range=(0.01, 5), variant="sum")
+    exact = np.arccos(-a / b) / np.sqrt(b * b - a * a) - tau_s
+    assert abs(r.critical - exact) < 1e-9 * exact, (r.critical, exact)
 
 
 @pytest.mark.parametrize("call,args", CASES, ids=[" ".join(map(str, a[1:3])) for _, a in CASES])
