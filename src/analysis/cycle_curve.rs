@@ -164,6 +164,35 @@ pub struct CyclePoint {
     pub multiplier: Option<C64>,
 }
 
+/// A codimension-two point met on a curve.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum CycleSpecialKind {
+    /// The curve's projection onto (P1, P2) has a cusp ([`cusps`]).
+    Cusp,
+}
+
+impl CycleSpecialKind {
+    /// The name (`cusp`).
+    pub fn name(self) -> &'static str {
+        match self {
+            CycleSpecialKind::Cusp => "cusp",
+        }
+    }
+}
+
+/// A codimension-two point of a curve, at its point `after`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CycleSpecial {
+    pub kind: CycleSpecialKind,
+    pub p1: f64,
+    pub p2: f64,
+    /// s.
+    pub period: f64,
+    pub after: usize,
+    pub detail: String,
+}
+
 /// A curve of cycle bifurcations, ordered along P2 increasing at its start.
 #[derive(Clone, Debug)]
 pub struct CycleCurve {
@@ -173,6 +202,8 @@ pub struct CycleCurve {
     /// The point of the branch in P1 the curve starts from.
     pub start: branch::SpecialPoint,
     pub points: Vec<CyclePoint>,
+    /// Codimension-two points met, in the order of `points`.
+    pub special: Vec<CycleSpecial>,
     /// Why the curve ends at its first and at its last point.
     pub ends: [String; 2],
 }
@@ -814,5 +845,53 @@ pub fn from_branch(
     let (back, back_why) = halves.remove(0);
     let (fwd, fwd_why) = halves.remove(0);
     let points: Vec<CyclePoint> = back.into_iter().skip(1).rev().chain(fwd).collect();
-    Ok(CycleCurve { kind, p1_index: i1, p2_index: p2, start: sp, points, ends: [back_why, fwd_why] })
+    let special = cusps(kind, &points);
+    Ok(CycleCurve { kind, p1_index: i1, p2_index: p2, start: sp, points, special, ends: [back_why, fwd_why] })
+}
+
+/// The cos of the angle between two successive steps of the curve in the
+/// (P1, P2) plane below which it is a cusp: the steps turn by more than 120
+/// degrees. At an ordinary turning point of the curve in one parameter the
+/// other goes on, and the steps turn by little.
+pub const CUSP_COS: f64 = -0.5;
+
+/// Where the curve's projection onto (P1, P2) has a cusp: both parameters
+/// turn back at one point (the steps before and after it, each parameter
+/// scaled by its span over the curve, at more than 120 degrees). On a fold
+/// curve this is a cusp of cycles, where the two folds of the one-parameter
+/// branches meet and vanish; on a period-doubling curve, where two period
+/// doublings do. Detected, not refined: located at the point where the
+/// steps turn, to within a step of the curve.
+fn cusps(kind: Kind, points: &[CyclePoint]) -> Vec<CycleSpecial> {
+    let span = |f: fn(&CyclePoint) -> f64| {
+        let (lo, hi) = points.iter().map(f).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+        (hi - lo).max(f64::MIN_POSITIVE)
+    };
+    let (s1, s2) = (span(|q| q.p1), span(|q| q.p2));
+    let step = |a: &CyclePoint, b: &CyclePoint| ((b.p1 - a.p1) / s1, (b.p2 - a.p2) / s2);
+    let mut out = Vec::new();
+    for k in 1..points.len().saturating_sub(1) {
+        let (u, v) = (step(&points[k - 1], &points[k]), step(&points[k], &points[k + 1]));
+        let (nu, nv) = (u.0.hypot(u.1), v.0.hypot(v.1));
+        if nu == 0.0 || nv == 0.0 {
+            continue;
+        }
+        let cos = (u.0 * v.0 + u.1 * v.1) / (nu * nv);
+        if cos < CUSP_COS {
+            let q = &points[k];
+            out.push(CycleSpecial {
+                kind: CycleSpecialKind::Cusp,
+                p1: q.p1,
+                p2: q.p2,
+                period: q.period,
+                after: k,
+                detail: format!(
+                    "both parameters turn back (the steps turn by {:.0} degrees): the two {}s of the one-parameter branches meet and vanish",
+                    cos.acos().to_degrees(),
+                    kind.name()
+                ),
+            });
+        }
+    }
+    out
 }

@@ -82,6 +82,17 @@ pub struct CycleCurveStart {
     pub hopf: f64,
 }
 
+/// A codimension-two point met on the curve (`special`): its kind (`cusp`),
+/// both parameters by name, the period (s) and what it means.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CycleCurveSpecial {
+    pub kind: cycle_curve::CycleSpecialKind,
+    #[serde(flatten)]
+    pub params: BTreeMap<String, f64>,
+    pub period: f64,
+    pub detail: String,
+}
+
 /// A curve of cycle bifurcations in two parameters.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct CycleCurveSummary {
@@ -95,6 +106,8 @@ pub struct CycleCurveSummary {
     pub start_range: [f64; 2],
     pub start: CycleCurveStart,
     pub points: Vec<CycleCurvePoint>,
+    /// Codimension-two points met on the curve.
+    pub special: Vec<CycleCurveSpecial>,
     /// Why the curve ends at its first and at its last point.
     pub ends: [String; 2],
 }
@@ -169,6 +182,16 @@ impl CycleCurveRequest {
                     harmonics: q.harmonics,
                     accuracy: q.accuracy,
                     multiplier: q.multiplier.map(pair),
+                })
+                .collect(),
+            special: c
+                .special
+                .iter()
+                .map(|s| CycleCurveSpecial {
+                    kind: s.kind,
+                    params: named(s.p1, s.p2),
+                    period: s.period,
+                    detail: s.detail.clone(),
                 })
                 .collect(),
             ends: c.ends,

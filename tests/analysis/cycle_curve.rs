@@ -5,6 +5,18 @@ use maglev::analysis::cycle_curve::{from_branch, Kind, Options};
 use maglev::analysis::hopf::Tracker;
 use maglev::dynamics::model::Model;
 
+/// aero_lift's Hopf point in t_p at `t_d` (s) and the branch from it, without multipliers.
+fn aero_lift_branch(t_d: f64) -> (maglev::analysis::hopf::HopfPoint, maglev::analysis::branch::Branch) {
+    let m = maglev::dynamics::models::find("aero_lift", None).unwrap();
+    let info = m.info();
+    let p = maglev::dynamics::params::with(&info.default_params(), info.param("t_d").unwrap(), t_d);
+    let h = Tracker::new(m, &p, "t_p").unwrap().crossings(0.002, 0.02, 40).unwrap().remove(0);
+    let mut o = BranchOptions::new((0.002, 0.02));
+    o.nodes = 0;
+    let b = from_hopf(m, &h, &o, |_| {}).unwrap();
+    (h, b)
+}
+
 fn load(file: &str) -> &'static maglev::dynamics::runtime::RuntimeModel {
     let path = format!("{}/tests/data/{file}", env!("CARGO_MANIFEST_DIR"));
     maglev::dynamics::runtime::load(std::path::Path::new(&path)).unwrap().remove(0)
@@ -36,6 +48,7 @@ fn fold_of_cycles_curve_of_the_bautin_normal_form() {
         (lo, hi) = (lo.min(q.p2), hi.max(q.p2));
     }
     assert_eq!((lo, hi), (0.05, 2.0), "{:?}", c.ends);
+    assert!(c.special.is_empty(), "a parabola has no cusp: {:?}", c.special);
 }
 
 /// The same curve through coordinates where nothing is linear
@@ -117,14 +130,7 @@ fn fold_of_cycles_curve_of_aero_lift_meets_its_bautin_point() {
     let m = maglev::dynamics::models::find("aero_lift", None).unwrap();
     let info = m.info();
     let td = info.param("t_d").unwrap();
-    let fold_at = |tdv: f64| {
-        let p = maglev::dynamics::params::with(&info.default_params(), td, tdv);
-        let h = Tracker::new(m, &p, "t_p").unwrap().crossings(0.002, 0.02, 40).unwrap().remove(0);
-        let mut o = BranchOptions::new((0.002, 0.02));
-        o.nodes = 0;
-        let b = from_hopf(m, &h, &o, |_| {}).unwrap();
-        (h, b)
-    };
+    let fold_at = aero_lift_branch;
     let (_, b36) = fold_at(0.036);
     let mut opts = Options::new((0.034, 0.0365));
     opts.nodes = 12;
@@ -198,4 +204,46 @@ fn fold_of_cycles_curve_of_delayed_pd_between_its_bautin_point_and_the_guideway(
     let bautin = hc.bautin.iter().find(|x| x.kind == maglev::analysis::hopf_curve::CodimTwo::Bautin).unwrap();
     eprintln!("end ({}, {}) vs Bautin ({}, {})", first.p1, first.p2, bautin.p1, bautin.p2);
     assert!((first.p1 - bautin.p1).abs() < 1e-5 * bautin.p1 && (first.p2 - bautin.p2).abs() < 1e-5 * bautin.p2);
+}
+
+/// aero_lift in (t_p, t_d) again: above t_d = 36 ms the fold-of-cycles curve
+/// runs up to t_d = 37.0 ms, where both parameters turn back and it goes on
+/// with longer periods (1.0 to 1.9 s): a cusp of cycles, reported as the
+/// curve's special point. Checked the other way, by the one-parameter
+/// branches in t_p on either side: at t_d = 36.9 ms the branch folds (and
+/// the fold lies on the curve, to 1e-9), at 37.1 ms it has no fold. (The
+/// second fold below the cusp, the curve's slower orbits past it, the
+/// branch at 36.9 ms does not reach: it stops before, its period rising at
+/// a nearly fixed t_p, as towards a homoclinic orbit.)
+#[test]
+fn fold_of_cycles_curve_of_aero_lift_has_a_cusp_where_the_branches_fold_no_more() {
+    use maglev::analysis::branch::SpecialKind;
+    use maglev::analysis::cycle_curve::CycleSpecialKind;
+    let m = maglev::dynamics::models::find("aero_lift", None).unwrap();
+    let info = m.info();
+    let td = info.param("t_d").unwrap();
+    let branch_at = |tdv: f64| aero_lift_branch(tdv).1;
+    let mut opts = Options::new((0.0355, 0.0375));
+    opts.nodes = 0;
+    let c = from_branch(m, &branch_at(0.036), Kind::Fold, td, &opts, |_| {}).unwrap();
+    let cusps: Vec<_> = c.special.iter().filter(|s| s.kind == CycleSpecialKind::Cusp).collect();
+    eprintln!("{} points; special {:?}; ends {:?}", c.points.len(), c.special, c.ends);
+    assert_eq!(cusps.len(), 1, "{:?}", c.special);
+    let cusp = cusps[0];
+    assert!(cusp.p2 > 0.0369 && cusp.p2 < 0.0371, "the cusp at t_d = {}", cusp.p2);
+    // past the cusp the curve's orbits are slower than every orbit before it
+    let before = c.points[..cusp.after].iter().map(|q| q.period).fold(0.0, f64::max);
+    assert!(c.points[cusp.after + 1..].iter().all(|q| q.period > before), "periods past the cusp");
+    let folds = |tdv: f64| -> Vec<f64> {
+        branch_at(tdv).special.iter().filter(|s| s.kind == SpecialKind::Fold).map(|s| s.param).collect()
+    };
+    let below = folds(0.0369);
+    assert_eq!(below.len(), 1, "t_d = 36.9 ms: {below:?}");
+    assert!(folds(0.0371).is_empty(), "t_d = 37.1 ms: {:?}", folds(0.0371));
+    // the fold below the cusp is the curve's point at t_d = 36.9 ms
+    opts.range = (0.0355, 0.0369);
+    let upto = from_branch(m, &branch_at(0.036), Kind::Fold, td, &opts, |_| {}).unwrap();
+    let last = upto.points.last().unwrap();
+    assert_eq!(last.p2, 0.0369, "{:?}", upto.ends);
+    assert!((last.p1 - below[0]).abs() < 1e-9 * below[0], "t_p {} (curve) vs {} (branch)", last.p1, below[0]);
 }

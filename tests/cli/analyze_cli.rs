@@ -746,10 +746,11 @@ fn cycle_curve_json_csv_and_errors() {
     let (ok, out, err) = maglev(&args.iter().map(String::as_str).collect::<Vec<_>>());
     assert!(ok, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
-    for k in ["model", "variant", "kind", "params", "range", "start_range", "start", "points", "ends"] {
+    for k in ["model", "variant", "kind", "params", "range", "start_range", "start", "points", "special", "ends"] {
         assert!(v.get(k).is_some(), "missing {k}");
     }
     assert_eq!(v["kind"], "fold");
+    assert_eq!(v["special"], serde_json::json!([]), "the parabola b1 = -b2^2/4 has no cusp");
     let pts = v["points"].as_array().unwrap();
     for q in pts {
         let (b1, b2) = (q["b1"].as_f64().unwrap(), q["b2"].as_f64().unwrap());

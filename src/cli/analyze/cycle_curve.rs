@@ -166,5 +166,15 @@ fn table(s: &CycleCurveSummary, unit: &dyn Fn(&str) -> &'static str) {
         sayln!("  {:>18.10e} {:>18.10e} {:>14.9} {:>4} {:>24}", q.params[p1], q.params[p2], q.period, q.harmonics, mu);
     }
     sayln!("  N: harmonics; critical multiplier: by collocation of the variational equation (-: not trusted)");
+    for sp in &s.special {
+        sayln!(
+            "  {} at {p1} = {}, {p2} = {} (period {:.6} s): {}",
+            sp.kind.name(),
+            shown(sp.params[p1]),
+            shown(sp.params[p2]),
+            sp.period,
+            sp.detail
+        );
+    }
     sayln!("  {} points; the curve ends: {}; {}", s.points.len(), s.ends[0], s.ends[1]);
 }
