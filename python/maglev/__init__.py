@@ -415,12 +415,13 @@ def hopf_curve(model, params, range=None, set=None, variant=None):
 
 def cycle_curve(model, kind, params, range=None, start_range=None, set=None, hopf=None, ignore_constraints=None,
                 nodes=None, variant=None):
-    """The curve of folds of cycles (``kind="fold"``) or period doublings
-    (``kind="period-doubling"``) in two parameters ``params = (p1, p2)``:
-    the first such point of the branch in ``p1`` (from its Hopf point within
-    ``start_range``) continued with ``p2`` within ``range``, each point with
-    its period and its critical Floquet multiplier by collocation
-    (``maglev analyze cycle-curve``)."""
+    """The curve of folds of cycles (``kind="fold"``), period doublings
+    (``kind="period-doubling"``) or torus points (``kind="torus"``) in two
+    parameters ``params = (p1, p2)``: the first such point of the branch in
+    ``p1`` (from its Hopf point within ``start_range``) continued with ``p2``
+    within ``range``, each point with its period and its critical Floquet
+    multiplier by collocation, on a torus curve also the angle (rad) of the
+    critical pair (``maglev analyze cycle-curve``)."""
     m = _model(model, variant)
     req = _request(kind=kind, params=params, range=range, start_range=start_range, hopf=hopf,
                    ignore_constraints=ignore_constraints, nodes=nodes)

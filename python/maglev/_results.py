@@ -87,6 +87,7 @@ def units(r):
         out["range"] = _unit_of(m, r["params"][1])
         out["start_range"] = _unit_of(m, r["params"][0])
         out["harmonics"] = "1"
+        out["angle"] = "rad"
     if "delay" in r:  # a critical delay
         out.update({"critical": "s", "range": "s", "equilibrium_critical": "s"})
     if k == "frequency_response":
@@ -196,6 +197,9 @@ def plot(r, ax=None, state=None):
         p1, p2 = r["params"]
         ax.plot([p[p1] for p in r["points"]], [p[p2] for p in r["points"]], "-", color="C3",
                 label=f"{r['kind']} of cycles" if r["kind"] == "fold" else r["kind"])
+        for sp in r.get("special", []):
+            ax.plot([sp[p1]], [sp[p2]], "o", color="black", ms=5)
+            ax.annotate(sp["kind"], (sp[p1], sp[p2]), textcoords="offset points", xytext=(5, 5), fontsize=9)
         ax.set_xlabel(_label(p1, u.get(p1, "")))
         ax.set_ylabel(_label(p2, u.get(p2, "")))
     elif k == "hopf_curve":

@@ -20,6 +20,7 @@ BT = ROOT / "tests" / "data" / "bogdanov_takens.toml"
 ROSSLER = ROOT / "tests" / "data" / "rossler.toml"
 UNFOLDING = ROOT / "tests" / "data" / "bautin_unfolding.toml"
 COMBINED = ROOT / "tests" / "data" / "hayes_combined.toml"
+TORUS = ROOT / "tests" / "data" / "torus_curve.toml"
 
 
 def test_models_equal_the_cli():
@@ -64,6 +65,9 @@ CASES = [
     (lambda: maglev.cycle_curve(str(UNFOLDING), "fold", ("b1", "b2"), range=(0.05, 2), start_range=(-0.5, 0.5)),
      ["analyze", "cycle-curve", UNFOLDING, "--kind", "fold", "--params", "b1", "b2", "--range", "0.05", "2",
       "--start-range", "-0.5", "0.5"]),
+    (lambda: maglev.cycle_curve(str(TORUS), "torus", ("mu", "nu"), range=(0.25, 2.25), start_range=(-1.5, 0.5)),
+     ["analyze", "cycle-curve", TORUS, "--kind", "torus", "--params", "mu", "nu", "--range", "0.25", "2.25",
+      "--start-range", "-1.5", "0.5"]),
     (lambda: maglev.equilibria("delayed_pd", "kd", range=(10, 1000)),
      ["analyze", "equilibria", "delayed_pd", "--param", "kd", "--range", "10", "1000"]),
     (lambda: maglev.critical_delay(str(COMBINED), "tau", range=(0.01, 5), variant="sum"),
@@ -77,6 +81,15 @@ def test_a_combined_delay_is_hayes_critical_delay_less_the_other():
     r = maglev.critical_delay(str(COMBINED), "tau", range=(0.01, 5), variant="sum")
     exact = np.arccos(-a / b) / np.sqrt(b * b - a * a) - tau_s
     assert abs(r.critical - exact) < 1e-9 * exact, (r.critical, exact)
+
+
+def test_a_torus_curve_is_nu_equal_to_the_square_of_the_cycle_and_carries_its_angle():
+    """tests/data/torus_curve.toml: tori where nu = (mu + 1)^2, the pair at theta = 2 pi w (mu + 1), w = 0.3."""
+    c = maglev.cycle_curve(str(TORUS), "torus", ("mu", "nu"), range=(0.25, 2.25), start_range=(-1.5, 0.5))
+    for q in c.points:
+        assert abs(q.mu - (np.sqrt(q.nu) - 1)) < 1e-10
+        assert abs(q.angle - 2 * np.pi * 0.3 * np.sqrt(q.nu)) < 1e-9
+    assert [s.kind for s in c.special] == ["resonance-1:4", "resonance-1:3"]
 
 
 @pytest.mark.parametrize("call,args", CASES, ids=[" ".join(map(str, a[1:3])) for _, a in CASES])

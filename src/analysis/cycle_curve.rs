@@ -43,7 +43,7 @@
 
 use std::cell::RefCell;
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{ComplexField, DMatrix, DVector};
 
 use crate::analysis::branch::{self, Branch, BranchError, SpecialKind, TRIVIAL_TOLERANCE};
 use crate::analysis::continuation::{self, Curve, Evaluation, Flow, Options as StepOptions};
@@ -61,6 +61,8 @@ pub enum Kind {
     Fold,
     /// A multiplier at -1.
     PeriodDoubling,
+    /// A complex pair `exp(+-i theta)` on the unit circle (Neimark-Sacker).
+    Torus,
 }
 
 impl Kind {
@@ -69,6 +71,7 @@ impl Kind {
         match self {
             Kind::Fold => "fold",
             Kind::PeriodDoubling => "period-doubling",
+            Kind::Torus => "torus",
         }
     }
 
@@ -76,14 +79,16 @@ impl Kind {
         match self {
             Kind::Fold => SpecialKind::Fold,
             Kind::PeriodDoubling => SpecialKind::PeriodDoubling,
+            Kind::Torus => SpecialKind::Torus,
         }
     }
 
-    /// The critical multiplier.
-    fn critical(self) -> f64 {
+    /// The critical multiplier, `theta` its angle on a torus curve.
+    fn critical(self, theta: f64) -> C64 {
         match self {
-            Kind::Fold => 1.0,
-            Kind::PeriodDoubling => -1.0,
+            Kind::Fold => C64::new(1.0, 0.0),
+            Kind::PeriodDoubling => C64::new(-1.0, 0.0),
+            Kind::Torus => C64::from_polar(1.0, theta),
         }
     }
 }
@@ -158,10 +163,14 @@ pub struct CyclePoint {
     /// Size of the highest two harmonics relative to the amplitude.
     pub accuracy: f64,
     /// The critical Floquet multiplier by collocation (the nontrivial one
-    /// nearest +1 on a fold curve, -1 on a period-doubling curve); None when
-    /// not computed or not trusted (the trivial one off by more than
-    /// [`TRIVIAL_TOLERANCE`]).
+    /// nearest +1 on a fold curve, -1 on a period-doubling curve,
+    /// `exp(i angle)` on a torus curve, there with its imaginary part
+    /// positive); None when not computed or not trusted (the trivial one off
+    /// by more than [`TRIVIAL_TOLERANCE`]).
     pub multiplier: Option<C64>,
+    /// On a torus curve, the angle `theta` in `[0, pi]` of the critical pair
+    /// `exp(+-i theta)` by the defining system (rad); None on other curves.
+    pub angle: Option<f64>,
 }
 
 /// A codimension-two point met on a curve.
@@ -170,14 +179,44 @@ pub struct CyclePoint {
 pub enum CycleSpecialKind {
     /// The curve's projection onto (P1, P2) has a cusp ([`cusps`]).
     Cusp,
+    /// On a torus curve, the critical pair at `+1` (`theta = 0`): where the
+    /// curve meets a fold curve. Ends the curve; not refined.
+    #[serde(rename = "resonance-1:1")]
+    Resonance1,
+    /// The critical pair at `-1` (`theta = pi`): where the curve meets a
+    /// period-doubling curve. Ends the curve; not refined.
+    #[serde(rename = "resonance-1:2")]
+    Resonance2,
+    /// The critical pair at `exp(+-2 pi i / 3)`, solved on the defining
+    /// system with `theta` fixed.
+    #[serde(rename = "resonance-1:3")]
+    Resonance3,
+    /// The critical pair at `+-i`, solved on the defining system with
+    /// `theta` fixed.
+    #[serde(rename = "resonance-1:4")]
+    Resonance4,
 }
 
 impl CycleSpecialKind {
-    /// The name (`cusp`).
+    /// The name (`cusp`, `resonance-1:1` .. `resonance-1:4`).
     pub fn name(self) -> &'static str {
         match self {
             CycleSpecialKind::Cusp => "cusp",
+            CycleSpecialKind::Resonance1 => "resonance-1:1",
+            CycleSpecialKind::Resonance2 => "resonance-1:2",
+            CycleSpecialKind::Resonance3 => "resonance-1:3",
+            CycleSpecialKind::Resonance4 => "resonance-1:4",
         }
+    }
+}
+
+/// The angle of `theta` folded into `[0, pi]`: `exp(+-i theta)` is one pair.
+pub fn folded_angle(theta: f64) -> f64 {
+    let t = theta.rem_euclid(2.0 * std::f64::consts::PI);
+    if t > std::f64::consts::PI {
+        2.0 * std::f64::consts::PI - t
+    } else {
+        t
     }
 }
 
@@ -222,6 +261,8 @@ struct Defining<'a, 'm> {
     scales: [f64; 2],
     /// The borders `b`, `c` of the bordered system, renewed between points.
     borders: RefCell<(DVector<f64>, DVector<f64>)>,
+    /// The same for a torus curve's complex Hill matrix.
+    cborders: RefCell<(DVector<C64>, DVector<C64>)>,
 }
 
 /// Residual (balance and phase) and Jacobian `(m + 1) x (m + 3)` in
@@ -246,6 +287,7 @@ impl<'a, 'm> Defining<'a, 'm> {
             state,
             scales: [1.0, 1.0],
             borders: RefCell::new((DVector::zeros(k), DVector::zeros(k))),
+            cborders: RefCell::new((DVector::zeros(k), DVector::zeros(k))),
         }
     }
 
@@ -254,6 +296,21 @@ impl<'a, 'm> Defining<'a, 'm> {
         match kind {
             Kind::Fold => ns * (2 * n + 1) + 1,
             Kind::PeriodDoubling => ns * 2 * n,
+            Kind::Torus => ns * (2 * n + 1),
+        }
+    }
+
+    /// The number of unknowns: `(A, omega, P1, P2)`, and `theta` on a torus curve.
+    fn dim(&self) -> usize {
+        self.m() + 3 + usize::from(self.kind == Kind::Torus)
+    }
+
+    /// The angle `theta` of a torus curve's point (0 on other curves).
+    fn theta(&self, z: &DVector<f64>) -> f64 {
+        if self.kind == Kind::Torus {
+            z[self.m() + 3]
+        } else {
+            0.0
         }
     }
 
@@ -275,11 +332,14 @@ impl<'a, 'm> Defining<'a, 'm> {
         harmonic::unflat(&z.rows(0, m).into_owned(), self.ns(), self.bal.nb())
     }
 
-    fn pack(&self, a: &[DVector<f64>], omega: f64, p1: f64, p2: f64) -> DVector<f64> {
+    /// The unknowns from the coefficients and `rest` = `(omega, P1, P2)`,
+    /// `theta` after them on a torus curve (ignored on the others).
+    fn pack(&self, a: &[DVector<f64>], rest: &[f64]) -> DVector<f64> {
         let m = self.m();
-        let mut z = DVector::<f64>::zeros(m + 3);
+        let mut z = DVector::<f64>::zeros(self.dim());
         z.rows_mut(0, m).copy_from(&harmonic::flat(a));
-        (z[m], z[m + 1], z[m + 2]) = (omega, p1, p2);
+        let k = (self.dim() - m).min(rest.len());
+        z.rows_mut(m, k).copy_from_slice(&rest[..k]);
         z
     }
 
@@ -434,52 +494,142 @@ impl<'a, 'm> Defining<'a, 'm> {
                 };
                 Some((k, d))
             }
+            Kind::Torus => None,
         }
     }
 
-    /// The bordered system's solutions: `v`, `g` and `w`.
-    fn bordered(&self, k: &DMatrix<f64>) -> Option<(DVector<f64>, f64, DVector<f64>)> {
-        let (b, c) = &*self.borders.borrow();
-        let s = k.nrows();
-        let mut mm = DMatrix::<f64>::zeros(s + 1, s + 1);
-        mm.view_mut((0, 0), (s, s)).copy_from(k);
-        mm.view_mut((0, s), (s, 1)).copy_from(b);
-        mm.view_mut((s, 0), (1, s)).copy_from(&c.transpose());
-        let mut e = DVector::<f64>::zeros(s + 1);
-        e[s] = 1.0;
-        let lu = mm.clone().lu();
-        let x = lu.solve(&e)?;
-        let y = mm.transpose().lu().solve(&e)?;
-        let ok = x.iter().chain(y.iter()).all(|v| v.is_finite());
-        ok.then(|| (x.rows(0, s).into_owned(), x[s], y.rows(0, s).into_owned()))
+    /// A torus curve's Hill matrix `K(theta)` at `z` and its derivative in theta.
+    fn hill(&self, z: &DVector<f64>) -> Option<(DMatrix<C64>, DMatrix<C64>)> {
+        let m = self.m();
+        let (k, dk) = self.bal.hill(&self.params(z), z[m], &self.coefficients(z), self.theta(z));
+        k.iter().all(|v| v.is_finite()).then_some((k, dk))
     }
 
     /// The borders from the singular vectors of `K`'s smallest singular value.
     fn init_borders(&self, z: &DVector<f64>) -> Option<()> {
+        if self.kind == Kind::Torus {
+            *self.cborders.borrow_mut() = null_vectors(self.hill(z)?.0)?;
+            return Some(());
+        }
         let m = self.m();
         let (q, a) = (self.params(z), self.coefficients(z));
         let full = self.full(&self.bal, &q, z[m], &a, Some(self.phase_index()))?;
         let (k, _) = self.test_matrix(z, &full, None)?;
-        let svd = k.svd(true, true);
-        let (u, vt) = (svd.u?, svd.v_t?);
-        let kmin = svd.singular_values.iter().enumerate().min_by(|x, y| x.1.total_cmp(y.1))?.0;
-        *self.borders.borrow_mut() = (u.column(kmin).into_owned(), vt.row(kmin).transpose());
+        *self.borders.borrow_mut() = null_vectors(k)?;
         Some(())
     }
 
     /// The borders renewed to the null vectors at the point `z`.
     fn renew_borders(&self, z: &DVector<f64>) {
+        if self.kind == Kind::Torus {
+            let Some((k, _)) = self.hill(z) else { return };
+            let renewed = {
+                let (b, c) = &*self.cborders.borrow();
+                bordered(&k, b, c).and_then(|(v, _, w)| renewed(&v, &w))
+            };
+            if let Some(r) = renewed {
+                *self.cborders.borrow_mut() = r;
+            }
+            return;
+        }
         let m = self.m();
         let (q, a) = (self.params(z), self.coefficients(z));
         let Some(full) = self.full(&self.bal, &q, z[m], &a, Some(self.phase_index())) else { return };
         let Some((k, _)) = self.test_matrix(z, &full, None) else { return };
-        if let Some((v, _, w)) = self.bordered(&k) {
-            let (nv, nw) = (v.norm(), w.norm());
-            if nv > 0.0 && nw > 0.0 && nv.is_finite() && nw.is_finite() {
-                *self.borders.borrow_mut() = (w / nw, v / nv);
-            }
+        let renewed = {
+            let (b, c) = &*self.borders.borrow();
+            bordered(&k, b, c).and_then(|(v, _, w)| renewed(&v, &w))
+        };
+        if let Some(r) = renewed {
+            *self.borders.borrow_mut() = r;
         }
     }
+
+    /// A torus curve's residual and Jacobian at `z`: the balance and phase
+    /// (`full`), then `Re g` and `Im g` of the complex bordered system of
+    /// `K(theta)`. `g_z = -w^T (dK/dz) v`: in the coefficients by
+    /// [`Balance::hill_gradient`], in theta exactly, in omega and the
+    /// parameters by central differences of `w^T K v`.
+    fn evaluate_torus(&self, z: &DVector<f64>, q: &[f64], a: &[DVector<f64>], full: Full) -> Option<Evaluation> {
+        let m = self.m();
+        let (omega, theta) = (z[m], self.theta(z));
+        let (k, dk) = self.hill(z)?;
+        let (v, g, w) = {
+            let (b, c) = &*self.cborders.borrow();
+            bordered(&k, b, c)?
+        };
+        let mut gz = DVector::<C64>::zeros(m + 4);
+        gz.rows_mut(0, m).copy_from(&(-self.bal.hill_gradient(q, omega, a, theta, &v, &w)));
+        let wkv = |q: &[f64], omega: f64| w.dot(&(self.bal.hill(q, omega, a, theta).0 * &v));
+        let h = 1e-6 * omega;
+        gz[m] = -(wkv(q, omega + h) - wkv(q, omega - h)) / (2.0 * h);
+        for (c, (&i, s)) in [self.i1, self.i2].iter().zip(self.scales).enumerate() {
+            let h = 1e-6 * q[i].abs().max(1e-6 * s).max(1e-12);
+            gz[m + 1 + c] = -(wkv(&with(q, i, q[i] + h), omega) - wkv(&with(q, i, q[i] - h), omega)) / (2.0 * h);
+        }
+        gz[m + 3] = -w.dot(&(dk * &v));
+        if gz.iter().any(|x| !x.is_finite()) {
+            return None;
+        }
+        // scaled as on the other curves (see evaluate)
+        let sc = self.scales(z);
+        let size = gz.iter().zip(sc.iter()).map(|(g, s)| g.re.abs().max(g.im.abs()) * s).fold(0.0, f64::max);
+        if !(size > 0.0 && size.is_finite()) {
+            return None;
+        }
+        let unit = full.scale.max(1e-300) / size;
+        let mut residual = DVector::<f64>::zeros(m + 3);
+        residual.rows_mut(0, m + 1).copy_from(&full.r);
+        (residual[m + 1], residual[m + 2]) = (g.re * unit, g.im * unit);
+        let mut jacobian = DMatrix::<f64>::zeros(m + 3, m + 4);
+        jacobian.view_mut((0, 0), (m + 1, m + 3)).copy_from(&full.j);
+        for c in 0..m + 4 {
+            (jacobian[(m + 1, c)], jacobian[(m + 2, c)]) = (gz[c].re * unit, gz[c].im * unit);
+        }
+        Some(Evaluation { residual, jacobian, tolerance: 1e-11 * full.scale.max(1e-300) })
+    }
+}
+
+/// The bordered system `[K b; c^T 0] [v; g] = [0; 1]` and its transpose
+/// `[K b; c^T 0]^T [w; h] = [0; 1]`: `v`, `g` and `w` (plain transposes,
+/// no conjugation: `dg = -w^T dK v`).
+fn bordered<T: ComplexField + Copy>(
+    k: &DMatrix<T>,
+    b: &DVector<T>,
+    c: &DVector<T>,
+) -> Option<(DVector<T>, T, DVector<T>)> {
+    let s = k.nrows();
+    let mut mm = DMatrix::<T>::zeros(s + 1, s + 1);
+    mm.view_mut((0, 0), (s, s)).copy_from(k);
+    mm.view_mut((0, s), (s, 1)).copy_from(b);
+    mm.view_mut((s, 0), (1, s)).copy_from(&c.transpose());
+    let mut e = DVector::<T>::zeros(s + 1);
+    e[s] = T::one();
+    let x = mm.clone().lu().solve(&e)?;
+    let y = mm.transpose().lu().solve(&e)?;
+    let ok = x.iter().chain(y.iter()).all(|v| v.is_finite());
+    ok.then(|| (x.rows(0, s).into_owned(), x[s], y.rows(0, s).into_owned()))
+}
+
+/// Borders `(b, c)` from the singular vectors of `K`'s smallest singular
+/// value: `K v ~ 0` for `v = conj(c)`, `w^T K ~ 0` for `w = conj(b)`.
+fn null_vectors<T: ComplexField<RealField = f64> + Copy>(k: DMatrix<T>) -> Option<(DVector<T>, DVector<T>)> {
+    let svd = k.svd(true, true);
+    let (u, vt) = (svd.u?, svd.v_t?);
+    let kmin = svd.singular_values.iter().enumerate().min_by(|x, y| x.1.total_cmp(y.1))?.0;
+    Some((u.column(kmin).into_owned(), vt.row(kmin).transpose()))
+}
+
+/// Borders renewed to the bordered system's solutions `v`, `w`:
+/// `(conj(w), conj(v))` normalised, so that `w^T b` and `c^T v` are real
+/// and positive.
+fn renewed<T: ComplexField<RealField = f64> + Copy>(
+    v: &DVector<T>,
+    w: &DVector<T>,
+) -> Option<(DVector<T>, DVector<T>)> {
+    let (nv, nw) = (v.norm(), w.norm());
+    (nv > 0.0 && nw > 0.0 && nv.is_finite() && nw.is_finite())
+        .then(|| (w.conjugate().unscale(nw), v.conjugate().unscale(nv)))
 }
 
 impl Curve for Defining<'_, '_> {
@@ -495,8 +645,14 @@ impl Curve for Defining<'_, '_> {
         }
         let a = self.coefficients(z);
         let full = self.full(&self.bal, &q, omega, &a, Some(self.phase_index()))?;
+        if self.kind == Kind::Torus {
+            return self.evaluate_torus(z, &q, &a, full);
+        }
         let (k, _) = self.test_matrix(z, &full, None)?;
-        let (v, g, w) = self.bordered(&k)?;
+        let (v, g, w) = {
+            let (b, c) = &*self.borders.borrow();
+            bordered(&k, b, c)?
+        };
         let (_, dk) = self.test_matrix(z, &full, Some(&v))?;
         let gz = -(dk?.transpose() * &w);
         // g in the units of the balance's residual, scaled so that the
@@ -519,11 +675,15 @@ impl Curve for Defining<'_, '_> {
 
     fn scales(&self, z: &DVector<f64>) -> DVector<f64> {
         let m = self.m();
-        let mut sc = DVector::<f64>::zeros(m + 3);
+        let mut sc = DVector::<f64>::zeros(self.dim());
         harmonic::coefficient_scales(&self.coefficients(z), &mut sc);
         sc[m] = z[m].abs().max(1e-300);
         sc[m + 1] = self.scales[0];
         sc[m + 2] = self.scales[1];
+        if self.kind == Kind::Torus {
+            // theta in radians
+            sc[m + 3] = 1.0;
+        }
         sc
     }
 }
@@ -545,15 +705,17 @@ fn solve_at(sys: &Defining, guess: &DVector<f64>, w: &DVector<f64>) -> Option<DV
     Some(z)
 }
 
-/// A fold or period doubling of a branch in the parameter `i1` (the other
-/// parameters `base`), solved on its defining system from a nearby orbit
-/// (coefficients `a` with `n` harmonics, `omega`, at `p1`; the phase fixed
-/// by `state`), P1's scale `scale`: the parameter, the period and the
-/// orbit's coefficients. The defining system makes the period as exact as
-/// the parameter, where an extremum of the parameter along the branch
+/// A fold, period doubling or torus point of a branch in the parameter `i1`
+/// (the other parameters `base`), solved on its defining system from a
+/// nearby orbit (coefficients `a` with `n` harmonics, `omega`, at `p1`; the
+/// phase fixed by `state`; a torus point from the angle `theta` of its
+/// multiplier, unused for the other kinds), P1's scale `scale`: the
+/// parameter and the period. The defining system makes the period as exact
+/// as the parameter, where an extremum of the parameter along the branch
 /// (flat there) fixes the amplitude, and so the period, only to the square
 /// root of the orbits' accuracy. None for a model of one parameter (the
 /// system is written in two, the second held) or where Newton fails.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn refine(
     model: &dyn Model,
     kind: Kind,
@@ -562,17 +724,25 @@ pub(crate) fn refine(
     (a, omega, n): (&[DVector<f64>], f64, usize),
     p1: f64,
     scale: f64,
-) -> Option<(f64, f64, Vec<DVector<f64>>)> {
+    theta: f64,
+) -> Option<Refined> {
     let i2 = (0..model.info().params.len()).find(|&i| i != i1)?;
     let mut sys = Defining::new(model, kind, n, base, [i1, i2], state);
     sys.scales = [scale, base[i2].abs().max(1e-6)];
-    let z = sys.pack(a, omega, p1, base[i2]);
+    let z = sys.pack(a, &[omega, p1, base[i2], theta]);
     sys.init_borders(&z)?;
     let m = sys.m();
-    let mut w = DVector::<f64>::zeros(m + 3);
+    let mut w = DVector::<f64>::zeros(sys.dim());
     w[m + 2] = 1.0;
     let y = solve_at(&sys, &z, &w)?;
-    Some((y[m + 1], 2.0 * std::f64::consts::PI / y[m], sys.coefficients(&y)))
+    Some(Refined { param: y[m + 1], period: 2.0 * std::f64::consts::PI / y[m] })
+}
+
+/// A special point of a branch solved on its defining system ([`refine`]).
+pub(crate) struct Refined {
+    pub(crate) param: f64,
+    /// s.
+    pub(crate) period: f64,
 }
 
 /// The curve of the first point of `kind` on `branch` (a branch in P1)
@@ -639,12 +809,17 @@ pub fn from_branch(
     };
     let sys = make(n);
     let a0: Vec<DVector<f64>> = r0.coefficients.iter().map(|c| DVector::from_column_slice(c)).collect();
-    let guess = sys.pack(&a0, r0.omega, sp.param, v2);
+    // a torus point: the angle of its multiplier (collocated on the branch)
+    let theta0 = match kind {
+        Kind::Torus => sp.multiplier.map(|z| z.arg().abs()).ok_or_else(not_solved)?,
+        _ => 0.0,
+    };
+    let guess = sys.pack(&a0, &[r0.omega, sp.param, v2, theta0]);
     // Newton on the square system with P2 fixed: the hyperplane P2 = v2
     let m = sys.m();
     // the unit vector along P2 in a system's unknowns
     let along_p2 = |sys: &Defining| {
-        let mut e = DVector::<f64>::zeros(sys.m() + 3);
+        let mut e = DVector::<f64>::zeros(sys.dim());
         e[sys.m() + 2] = 1.0;
         e
     };
@@ -663,8 +838,12 @@ pub fn from_branch(
             .map(|mu| mu.nontrivial())
             .filter(|(t, _)| (t - 1.0).norm() <= TRIVIAL_TOLERANCE)
             .and_then(|(_, rest)| {
-                rest.into_iter().min_by(|x, y| (x - kind.critical()).norm().total_cmp(&(y - kind.critical()).norm()))
-            });
+                // on a torus curve the member of the pair above the real axis
+                let target = kind.critical(folded_angle(sys.theta(z)));
+                let off = |x: &C64| (if kind == Kind::Torus && x.im < 0.0 { x.conj() } else { *x } - target).norm();
+                rest.into_iter().min_by(|x, y| off(x).total_cmp(&off(y)))
+            })
+            .map(|x| if kind == Kind::Torus && x.im < 0.0 { x.conj() } else { x });
         CyclePoint {
             p1: z[m + 1],
             p2: z[m + 2],
@@ -673,6 +852,7 @@ pub fn from_branch(
             harmonics: sys.bal.n,
             amplitude: r.amplitude,
             multiplier,
+            angle: (kind == Kind::Torus).then(|| folded_angle(sys.theta(z))),
         }
     };
     let amp_start = harmonic::finish(model, start[m], n, sys.coefficients(&start)).amplitude[state];
@@ -697,6 +877,8 @@ pub fn from_branch(
     };
     let mut halves: Vec<(Vec<CyclePoint>, String)> = Vec::new();
     let mut found = 0usize;
+    // strong resonances met on a torus curve, each at its point of the curve
+    let mut resonances: Vec<(CycleSpecialKind, CyclePoint)> = Vec::new();
     for dir in [-1.0, 1.0] {
         let mut n_here = n;
         let mut sys = make(n_here);
@@ -708,6 +890,8 @@ pub fn from_branch(
         let mut towards = &e2 * dir;
         let mut pts: Vec<CyclePoint> = Vec::new();
         let why: String;
+        // the last point's theta, across changes of the harmonics
+        let mut prev_theta: Option<f64> = None;
         loop {
             let mut stop: Option<String> = None;
             let mut more_harmonics = false;
@@ -726,11 +910,26 @@ pub fn from_branch(
                     _ => false,
                 };
                 let secant = last.as_ref().map(|(prev, _)| (y - prev).component_div(&sc));
-                last = Some((y.clone(), secant));
+                let before = last.replace((y.clone(), secant)).map(|(p, _)| p);
                 sys.renew_borders(y);
                 let mm = sys.m();
                 let r = harmonic::finish(model, y[mm], sys.bal.n, sys.coefficients(y));
-                if reversed {
+                let ends_at = if kind == Kind::Torus {
+                    let theta = sys.theta(y);
+                    if let Some(t0) = prev_theta {
+                        for (rk, z) in strong_resonances(&sys, before.as_ref(), t0, y) {
+                            resonances.push((rk, point(&sys, &z)));
+                        }
+                    }
+                    prev_theta = Some(theta);
+                    resonance_end(folded_angle(theta))
+                } else {
+                    None
+                };
+                if let Some((rk, text)) = ends_at {
+                    resonances.push((rk, point(&sys, y)));
+                    stop = Some(text.into());
+                } else if reversed {
                     // a smooth curve followed in small steps never does: the
                     // defining system is singular here (a codimension-two point)
                     stop = Some(format!(
@@ -756,6 +955,7 @@ pub fn from_branch(
                     stop = Some(match kind {
                         Kind::Fold => "the cycles shrink to the equilibrium: the curve ends at a generalised-Hopf (Bautin) point of the Hopf curve".into(),
                         Kind::PeriodDoubling => "the cycles shrink to the equilibrium (a Hopf point with a root at half its frequency?)".into(),
+                        Kind::Torus => "the cycles shrink to the equilibrium: the curve ends at a double-Hopf (Hopf-Hopf) point of the Hopf curve".into(),
                     });
                 } else {
                     found += 1;
@@ -794,7 +994,7 @@ pub fn from_branch(
                 let next = make(n_new);
                 let lift = |y: &DVector<f64>| {
                     let mm = sys.m();
-                    next.pack(&pad_to(&sys.coefficients(y), n_here, n_new), y[mm], y[mm + 1], y[mm + 2])
+                    next.pack(&pad_to(&sys.coefficients(y), n_here, n_new), y.rows(mm, y.len() - mm).as_slice())
                 };
                 let z_new = lift(from);
                 let t_new = lift(&(from + &secant)) - &z_new;
@@ -845,7 +1045,9 @@ pub fn from_branch(
     let (back, back_why) = halves.remove(0);
     let (fwd, fwd_why) = halves.remove(0);
     let points: Vec<CyclePoint> = back.into_iter().skip(1).rev().chain(fwd).collect();
-    let special = cusps(kind, &points);
+    let mut special = cusps(kind, &points);
+    special.extend(resonances.into_iter().map(|(rk, q)| resonance(rk, q, &points)));
+    special.sort_by_key(|s| s.after);
     Ok(CycleCurve { kind, p1_index: i1, p2_index: p2, start: sp, points, special, ends: [back_why, fwd_why] })
 }
 
@@ -894,4 +1096,95 @@ fn cusps(kind: Kind, points: &[CyclePoint]) -> Vec<CycleSpecial> {
         }
     }
     out
+}
+
+/// The angle of the critical pair within which a torus curve ends at a
+/// 1:1 or 1:2 resonance (rad): there the pair meets at +1 or -1 and the
+/// defining system, singular at theta = 0 for the trivial multiplier and
+/// branching onto the period-doubling curve at theta = pi, no longer
+/// follows one pair.
+pub const RESONANCE_END: f64 = 0.02;
+
+/// Whether a torus curve ends at a strong resonance at the folded angle
+/// `angle`, and why.
+fn resonance_end(angle: f64) -> Option<(CycleSpecialKind, &'static str)> {
+    if angle < RESONANCE_END {
+        Some((
+            CycleSpecialKind::Resonance1,
+            "the critical pair reaches +1: a 1:1 resonance, where the torus curve meets a fold curve",
+        ))
+    } else if angle > std::f64::consts::PI - RESONANCE_END {
+        Some((
+            CycleSpecialKind::Resonance2,
+            "the critical pair reaches -1: a 1:2 resonance, where the torus curve meets a period-doubling curve",
+        ))
+    } else {
+        None
+    }
+}
+
+/// The 1:3 and 1:4 resonances between a torus curve's points with angles
+/// `t0` and `y`'s, each solved on the defining system with theta fixed (the
+/// hyperplane theta = const), from the point between `before` (the previous
+/// point, when of the same system) and `y`.
+fn strong_resonances(
+    sys: &Defining,
+    before: Option<&DVector<f64>>,
+    t0: f64,
+    y: &DVector<f64>,
+) -> Vec<(CycleSpecialKind, DVector<f64>)> {
+    use std::f64::consts::PI;
+    let (m, t1) = (sys.m(), sys.theta(y));
+    let mut out = Vec::new();
+    for (rk, alpha) in [(CycleSpecialKind::Resonance3, 2.0 * PI / 3.0), (CycleSpecialKind::Resonance4, PI / 2.0)] {
+        // the values of theta whose folded angle is alpha, near the step
+        let k0 = (t1 / (2.0 * PI)).round() as i64;
+        let crossed = (k0 - 1..=k0 + 1)
+            .flat_map(|k| [alpha + 2.0 * PI * k as f64, -alpha + 2.0 * PI * k as f64])
+            .find(|&c| (c - t0) * (c - t1) <= 0.0 && t0 != t1);
+        let Some(c) = crossed else { continue };
+        let mut guess = match before {
+            Some(b) if b.len() == y.len() => b + (y - b) * ((c - t0) / (t1 - t0)),
+            _ => y.clone(),
+        };
+        guess[m + 3] = c;
+        let mut e = DVector::<f64>::zeros(sys.dim());
+        e[m + 3] = 1.0;
+        if let Some(z) = solve_at(sys, &guess, &e) {
+            out.push((rk, z));
+        }
+        sys.renew_borders(y);
+    }
+    out
+}
+
+/// A resonance met at the curve's point `q`, placed after the point of
+/// `points` before it.
+fn resonance(kind: CycleSpecialKind, q: CyclePoint, points: &[CyclePoint]) -> CycleSpecial {
+    let nearest = (0..points.len())
+        .min_by(|&a, &b| {
+            let d = |k: usize| ((points[k].p1 - q.p1).abs(), (points[k].p2 - q.p2).abs());
+            let (da, db) = (d(a), d(b));
+            (da.0 + da.1).total_cmp(&(db.0 + db.1))
+        })
+        .unwrap_or(0);
+    let angle = q.angle.unwrap_or(0.0);
+    // the point before: the nearest one or its predecessor, by the angle
+    let after = match points.get(nearest).and_then(|p| p.angle) {
+        Some(a) if nearest > 0 && points[nearest - 1].angle.is_some_and(|b| (b - angle) * (a - angle) <= 0.0) => {
+            nearest - 1
+        }
+        _ => nearest,
+    };
+    let detail = match kind {
+        CycleSpecialKind::Resonance1 | CycleSpecialKind::Resonance2 => {
+            "where the curve ends (detected, not refined)".to_string()
+        }
+        _ => format!(
+            "the critical pair at exp(+-{:.6} i): the invariant torus may lock onto a cycle of {} times the period",
+            angle,
+            if kind == CycleSpecialKind::Resonance3 { 3 } else { 4 }
+        ),
+    };
+    CycleSpecial { kind, p1: q.p1, p2: q.p2, period: q.period, after, detail }
 }

@@ -1,5 +1,5 @@
 //! A curve of cycle bifurcations in two parameters: the first fold of
-//! cycles or period doubling of the branch in P1 continued in (P1, P2)
+//! cycles, period doubling or torus point of the branch in P1 continued in (P1, P2)
 //! (`maglev analyze cycle-curve`, `maglev.cycle_curve`).
 
 use std::collections::BTreeMap;
@@ -19,7 +19,7 @@ use crate::dynamics::model::Model;
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct CycleCurveRequest {
-    /// `fold` (of cycles) or `period-doubling`.
+    /// `fold` (of cycles), `period-doubling` or `torus` (Neimark-Sacker).
     pub kind: Kind,
     /// The two parameters: the branch is followed in the first, the curve in both.
     pub params: (String, String),
@@ -59,7 +59,9 @@ impl Default for CycleCurveRequest {
 /// One point of the curve (`points`): both parameters by name, the period
 /// (s), the half peak-to-peak amplitude of every state, the harmonics and
 /// the orbit's estimated relative error, and the critical Floquet
-/// multiplier by collocation `[re, im]` (null where it is not trusted).
+/// multiplier by collocation `[re, im]` (null where it is not trusted), and
+/// on a torus curve the angle theta of the critical pair `exp(+-i theta)`
+/// by the defining system (rad; null on the other curves).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct CycleCurvePoint {
     #[serde(flatten)]
@@ -69,6 +71,7 @@ pub struct CycleCurvePoint {
     pub harmonics: usize,
     pub accuracy: f64,
     pub multiplier: Option<[f64; 2]>,
+    pub angle: Option<f64>,
 }
 
 /// The point of the branch in the first parameter the curve starts from (`start`).
@@ -82,7 +85,8 @@ pub struct CycleCurveStart {
     pub hopf: f64,
 }
 
-/// A codimension-two point met on the curve (`special`): its kind (`cusp`),
+/// A codimension-two point met on the curve (`special`): its kind (`cusp`,
+/// on a torus curve `resonance-1:1` .. `resonance-1:4`),
 /// both parameters by name, the period (s) and what it means.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct CycleCurveSpecial {
@@ -182,6 +186,7 @@ impl CycleCurveRequest {
                     harmonics: q.harmonics,
                     accuracy: q.accuracy,
                     multiplier: q.multiplier.map(pair),
+                    angle: q.angle,
                 })
                 .collect(),
             special: c

@@ -302,7 +302,8 @@ fn torus_and_period_doubling_points_of_a_normal_form() {
         let sp: Vec<_> = b.special.iter().filter(|s| s.kind != SpecialKind::Constraint).collect();
         assert_eq!(sp.len(), 1, "w = {w}: {sp:?}");
         assert_eq!(sp[0].kind, kind, "w = {w}");
-        assert!(sp[0].param.abs() < 1e-8, "w = {w}: at mu = {}", sp[0].param);
+        // on its defining system (the torus, the period doubling), to the orbits' accuracy
+        assert!(sp[0].param.abs() < 1e-10, "w = {w}: at mu = {}", sp[0].param);
         let z = sp[0].multiplier.unwrap();
         let expect = num_complex::Complex64::from_polar(1.0, 2.0 * std::f64::consts::PI * w);
         // the pair's member with the sign of the computed one

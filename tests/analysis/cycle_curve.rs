@@ -247,3 +247,101 @@ fn fold_of_cycles_curve_of_aero_lift_has_a_cusp_where_the_branches_fold_no_more(
     assert_eq!(last.p2, 0.0369, "{:?}", upto.ends);
     assert!((last.p1 - below[0]).abs() < 1e-9 * below[0], "t_p {} (curve) vs {} (branch)", last.p1, below[0]);
 }
+
+/// A curve of torus points in closed form (tests/data/torus_curve.toml): the
+/// transverse pair exp(2 pi ((mu + 1)^2 - nu +- i w (mu + 1))) of the cycle
+/// r^2 = mu + 1 is on the unit circle where nu = (mu + 1)^2, at the angle
+/// theta = 2 pi w (mu + 1); with w = 0.3 the 1:4 resonance lies at
+/// mu + 1 = 5/6 and the 1:3 resonance at mu + 1 = 10/9.
+#[test]
+fn torus_curve_in_closed_form() {
+    use maglev::analysis::cycle_curve::CycleSpecialKind;
+    use std::f64::consts::PI;
+    let m = load("torus_curve.toml");
+    let info = m.info();
+    let p = info.default_params();
+    let w = p[info.param("w").unwrap()];
+    let h = Tracker::new(m, &p, "mu").unwrap().crossings(-1.5, 0.5, 40).unwrap().remove(0);
+    assert!((h.critical + 1.0).abs() < 1e-9, "{}", h.critical);
+    let b = from_hopf(m, &h, &BranchOptions::new((-1.5, 0.5)), |_| {}).unwrap();
+    // the branch's torus point, on its defining system: nu = 0.49 at mu = -0.3
+    let sp = b.special.iter().find(|s| s.kind == maglev::analysis::branch::SpecialKind::Torus).unwrap();
+    assert!((sp.param + 0.3).abs() < 1e-10, "torus at mu = {}", sp.param);
+    let i2 = info.param("nu").unwrap();
+    let t = std::time::Instant::now();
+    let c = from_branch(m, &b, Kind::Torus, i2, &Options::new((0.25, 2.25)), |_| {}).unwrap();
+    eprintln!("{} points in {:?}; ends {:?}", c.points.len(), t.elapsed(), c.ends);
+    assert!(c.points.len() > 20);
+    let mut worst = [0.0f64; 4];
+    for q in &c.points {
+        let r2 = q.p2.sqrt();
+        worst[0] = worst[0].max((q.p1 - (r2 - 1.0)).abs());
+        worst[1] = worst[1].max((q.period - 2.0 * PI).abs());
+        let theta = 2.0 * PI * w * r2;
+        worst[2] = worst[2].max((q.angle.unwrap() - theta).abs());
+        // the second method: the collocated multiplier
+        worst[3] = worst[3].max((q.multiplier.unwrap() - num_complex::Complex64::from_polar(1.0, theta)).norm());
+    }
+    eprintln!(
+        "worst: mu {:.1e}, period {:.1e}, angle {:.1e}, multiplier {:.1e}",
+        worst[0], worst[1], worst[2], worst[3]
+    );
+    assert!(worst[0] < 1e-10 && worst[1] < 1e-9 && worst[2] < 1e-9 && worst[3] < 1e-6, "{worst:?}");
+    let (first, last) = (c.points.first().unwrap(), c.points.last().unwrap());
+    assert_eq!((first.p2, last.p2), (0.25, 2.25), "{:?}", c.ends);
+    let kinds: Vec<_> = c.special.iter().map(|s| s.kind).collect();
+    assert_eq!(kinds, [CycleSpecialKind::Resonance4, CycleSpecialKind::Resonance3], "{:?}", c.special);
+    for (s, r2) in c.special.iter().zip([5.0 / 6.0, 10.0 / 9.0]) {
+        assert!((s.p2 - r2 * r2).abs() < 1e-9 && (s.p1 - (r2 - 1.0)).abs() < 1e-9, "{s:?}");
+        let (a, b) = (&c.points[s.after], &c.points[s.after + 1]);
+        assert!((a.p2 - s.p2) * (b.p2 - s.p2) < 0.0, "{s:?} not between {} and {}", a.p2, b.p2);
+    }
+}
+
+/// A curve of torus points of a delay equation in closed form
+/// (tests/data/torus_delay.toml): the transverse root i Omega with
+/// Omega = w + b sin(Omega tau) makes a torus point at
+/// mu = nu - 1 + b cos(Omega tau), the critical pair at theta = 2 pi Omega;
+/// the 1:4 resonance at tau = 2 pi/3, the 1:3 resonance at tau = 3 asin(7/9).
+/// Exercises the Hill matrix's delayed blocks, exp(-i theta tau / T).
+#[test]
+fn torus_curve_of_a_delay_equation_in_closed_form() {
+    use maglev::analysis::cycle_curve::CycleSpecialKind;
+    use std::f64::consts::PI;
+    let m = load("torus_delay.toml");
+    let info = m.info();
+    let p = info.default_params();
+    let [nu, w, b] = ["nu", "w", "b"].map(|n| p[info.param(n).unwrap()]);
+    // Omega by its contraction, and the torus point's mu
+    let omega = |tau: f64| (0..200).fold(w, |o, _| w + b * (o * tau).sin());
+    let mu_at = |tau: f64| nu - 1.0 + b * (omega(tau) * tau).cos();
+    let h = Tracker::new(m, &p, "mu").unwrap().crossings(-1.5, 0.5, 40).unwrap().remove(0);
+    let mut bo = BranchOptions::new((-1.5, 0.5));
+    bo.nodes = 16;
+    let br = from_hopf(m, &h, &bo, |_| {}).unwrap();
+    let sp = br.special.iter().find(|s| s.kind == maglev::analysis::branch::SpecialKind::Torus).unwrap();
+    assert!((sp.param - mu_at(1.0)).abs() < 1e-10, "torus at mu = {} vs {}", sp.param, mu_at(1.0));
+    let i2 = info.param("tau").unwrap();
+    let mut o = Options::new((0.1, 3.0));
+    o.nodes = 16;
+    let t = std::time::Instant::now();
+    let c = from_branch(m, &br, Kind::Torus, i2, &o, |_| {}).unwrap();
+    eprintln!("{} points in {:?}; ends {:?}", c.points.len(), t.elapsed(), c.ends);
+    assert!(c.points.len() > 20);
+    let mut worst = [0.0f64; 3];
+    for q in &c.points {
+        worst[0] = worst[0].max((q.p1 - mu_at(q.p2)).abs());
+        let theta = 2.0 * PI * omega(q.p2);
+        worst[1] = worst[1].max((q.angle.unwrap() - theta).abs());
+        worst[2] = worst[2].max((q.multiplier.unwrap() - num_complex::Complex64::from_polar(1.0, theta)).norm());
+    }
+    eprintln!("worst: mu {:.1e}, angle {:.1e}, multiplier {:.1e}", worst[0], worst[1], worst[2]);
+    assert!(worst[0] < 1e-9 && worst[1] < 1e-9 && worst[2] < 1e-5, "{worst:?}");
+    let (first, last) = (c.points.first().unwrap(), c.points.last().unwrap());
+    assert_eq!((first.p2, last.p2), (0.1, 3.0), "{:?}", c.ends);
+    let kinds: Vec<_> = c.special.iter().map(|s| s.kind).collect();
+    assert_eq!(kinds, [CycleSpecialKind::Resonance4, CycleSpecialKind::Resonance3], "{:?}", c.special);
+    for (s, tau) in c.special.iter().zip([2.0 * PI / 3.0, 3.0 * (7.0f64 / 9.0).asin()]) {
+        assert!((s.p2 - tau).abs() < 1e-9 && (s.p1 - mu_at(tau)).abs() < 1e-9, "{s:?} vs tau = {tau}");
+    }
+}

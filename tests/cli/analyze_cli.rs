@@ -760,7 +760,7 @@ fn cycle_curve_json_csv_and_errors() {
     assert!((v["start"]["param"].as_f64().unwrap() + 0.25).abs() < 1e-9, "{}", v["start"]);
     let text = std::fs::read_to_string(&csv).unwrap();
     let rows: Vec<&str> = text.lines().collect();
-    assert_eq!(rows[0], "b1,b2,period,harmonics,accuracy,amplitude.x,amplitude.y,multiplier.re,multiplier.im");
+    assert_eq!(rows[0], "b1,b2,period,harmonics,accuracy,amplitude.x,amplitude.y,multiplier.re,multiplier.im,angle");
     assert_eq!(rows.len(), pts.len() + 1);
     let args = with(&["--kind", "fold", "--range", "0.05", "2"]);
     let (ok, out, err) = maglev(&args.iter().map(String::as_str).collect::<Vec<_>>());
@@ -768,8 +768,8 @@ fn cycle_curve_json_csv_and_errors() {
     assert!(out.starts_with("fold-of-cycles curve of bautin_unfolding in (b1, b2)"), "{out}");
     assert!(out.contains("the curve ends: b2 leaves its range; b2 leaves its range"), "{out}");
     for (extra, says) in [
-        (vec!["--kind", "torus"], "curves of torus (Neimark-Sacker) points are not continued yet"),
-        (vec!["--kind", "flip"], "`flip` is not a curve of cycle bifurcations: fold or period-doubling"),
+        (vec!["--kind", "torus", "--range", "0.05", "2"], "has no torus to start from"),
+        (vec!["--kind", "flip"], "`flip` is not a curve of cycle bifurcations: fold, period-doubling or torus"),
         (vec!["--kind", "period-doubling", "--range", "0.05", "2"], "has no period-doubling to start from"),
         (vec!["--kind", "fold", "--range", "2", "3"], "--range LO HI = (2, 3) must contain b2's value 1"),
         (vec!["--kind", "fold", "--range", "3", "2"], "LO < HI"),
@@ -796,4 +796,51 @@ fn cycle_curve_json_csv_and_errors() {
     // a torus point has no branch of periodic orbits to switch onto, and says so
     let (ok, _, err) = maglev(&["analyze", "branch", file, "--param", "b1", "--from", "torus"]);
     assert!(!ok && err.contains("gives birth to an invariant torus"), "{err}");
+}
+
+/// `analyze cycle-curve --kind torus`: the angle column of the table and the
+/// CSV, and the strong resonances, on tests/data/torus_curve.toml (tori where
+/// nu = (mu + 1)^2, the critical pair at theta = 2 pi w (mu + 1), w = 0.3).
+#[test]
+fn torus_curve_table_csv_and_resonances() {
+    let file = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/torus_curve.toml");
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("torus.csv");
+    let (ok, out, err) = maglev(&[
+        "analyze",
+        "cycle-curve",
+        file,
+        "--kind",
+        "torus",
+        "--params",
+        "mu",
+        "nu",
+        "--range",
+        "0.25",
+        "2.25",
+        "--start-range",
+        "-1.5",
+        "0.5",
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    assert!(out.starts_with("torus (Neimark-Sacker) curve of torus_curve in (mu, nu)"), "{out}");
+    assert!(out.contains("angle [rad]") && out.contains("angle: theta of the critical pair"), "{out}");
+    // the 1:4 resonance at mu + 1 = 5/6, the 1:3 at mu + 1 = 10/9
+    assert!(out.contains("resonance-1:4 at mu = -0.16666666"), "{out}");
+    assert!(out.contains("resonance-1:3 at mu = 0.11111111"), "{out}");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut rows = text.lines();
+    let head: Vec<&str> = rows.next().unwrap().split(',').collect();
+    let (inu, iangle) =
+        (head.iter().position(|h| *h == "nu").unwrap(), head.iter().position(|h| *h == "angle").unwrap());
+    let mut n = 0;
+    for row in rows {
+        let f: Vec<f64> = row.split(',').map(|x| x.parse().unwrap()).collect();
+        let theta = 2.0 * std::f64::consts::PI * 0.3 * f[inu].sqrt();
+        assert!((f[iangle] - theta).abs() < 1e-9, "{row}");
+        n += 1;
+    }
+    assert!(n > 20, "{text}");
 }

@@ -391,10 +391,10 @@ pub(super) fn locate(fam: &Family, raws: &[Raw], special: &mut [SpecialPoint], n
     // the branch): the same parameter, the period as exact as it
     // (cycle_curve::refine); kept only where it lies within `window` of
     // the orbit it started from (the local step of the branch)
-    let refined = |kind: Kind, r: &Raw, window: f64| -> Option<(f64, f64)> {
+    let refined = |kind: Kind, r: &Raw, window: f64, theta: f64| -> Option<(f64, f64)> {
         let ix = (fam.index, fam.state);
-        match cycle_curve::refine(fam.model, kind, fam.p, ix, (&r.a, r.omega, r.n), r.mu, scale) {
-            Some((mu, period, _)) if (mu - r.mu).abs() <= window && period.is_finite() => Some((mu, period)),
+        match cycle_curve::refine(fam.model, kind, fam.p, ix, (&r.a, r.omega, r.n), r.mu, scale, theta) {
+            Some(x) if (x.param - r.mu).abs() <= window && x.period.is_finite() => Some((x.param, x.period)),
             _ => None,
         }
     };
@@ -407,7 +407,10 @@ pub(super) fn locate(fam: &Family, raws: &[Raw], special: &mut [SpecialPoint], n
                     let window = (b.mu - a.mu).abs();
                     (sp.param, sp.period) = match sp.kind {
                         SpecialKind::PeriodDoubling => {
-                            refined(Kind::PeriodDoubling, &r, window).unwrap_or_else(|| located(&r))
+                            refined(Kind::PeriodDoubling, &r, window, 0.0).unwrap_or_else(|| located(&r))
+                        }
+                        SpecialKind::Torus => {
+                            refined(Kind::Torus, &r, window, z.arg().abs()).unwrap_or_else(|| located(&r))
                         }
                         _ => located(&r),
                     };
@@ -423,8 +426,8 @@ pub(super) fn locate(fam: &Family, raws: &[Raw], special: &mut [SpecialPoint], n
         {
             let window = (b.mu - a.mu).abs() + (c.mu - b.mu).abs();
             let vertex = fam.fold_point([a, b, c]);
-            let from_vertex = vertex.as_ref().and_then(|r| refined(Kind::Fold, r, window));
-            if let Some(v) = from_vertex.or_else(|| refined(Kind::Fold, b, window)) {
+            let from_vertex = vertex.as_ref().and_then(|r| refined(Kind::Fold, r, window, 0.0));
+            if let Some(v) = from_vertex.or_else(|| refined(Kind::Fold, b, window, 0.0)) {
                 (sp.param, sp.period) = v;
             } else if let Some(r) = &vertex {
                 (sp.param, sp.period) = located(r);

@@ -6,7 +6,7 @@ use nalgebra::{DMatrix, DVector};
 
 use super::series::extremum;
 use super::{IhbError, Response};
-use crate::dynamics::model::{At, Model};
+use crate::dynamics::model::{At, Model, C64};
 
 /// The Galerkin form of the balance with `n` harmonics: residual and
 /// Jacobian of `omega x' - f(t, x, x(t - tau_k), u, p)` tested against `C^T`
@@ -32,6 +32,8 @@ pub(crate) struct Balance<'m> {
     sin2: Vec<Vec<f64>>,
     /// `sum_j w C(theta_j)^T C'(theta_j)`: the derivative term's block.
     derivative: DMatrix<f64>,
+    /// `sum_j w C(theta_j)^T C(theta_j)`: the mass matrix, `diag(2, 1, .., 1)`.
+    mass: DMatrix<f64>,
 }
 
 /// Residual, its Jacobian in the coefficients, and the scale of the terms.
@@ -69,17 +71,25 @@ impl<'m> Balance<'m> {
                 }
             }
         }
-        Balance { model, n, thetas, basis, dbasis, cos2, sin2, derivative }
+        let mut mass = DMatrix::<f64>::zeros(nb, nb);
+        for c in &basis {
+            for q in 0..nb {
+                for s in 0..nb {
+                    mass[(q, s)] += w * c[q] * c[s];
+                }
+            }
+        }
+        Balance { model, n, thetas, basis, dbasis, cos2, sin2, derivative, mass }
     }
 
     pub(crate) fn nb(&self) -> usize {
         2 * self.n + 1
     }
 
-    /// `sum_j w C(theta_j)^T g_j C(theta_j)` from the values `g_j`, subtracted
-    /// (times `sign`) into the block of `jm` at (`row`, `col`), its columns
-    /// rotated by `Gamma(phi)` when `phi` is given.
-    fn add_block(&self, jm: &mut DMatrix<f64>, row: usize, col: usize, g: &[f64], sign: f64, phi: Option<f64>) {
+    /// `sum_j w C(theta_j)^T g_j C(theta_j)` from the values `g_j`, its
+    /// columns rotated by `Gamma(phi)` when `phi` is given; None where every
+    /// `g_j` is zero.
+    fn block(&self, g: &[f64], phi: Option<f64>) -> Option<DMatrix<f64>> {
         let n = self.n;
         let w = 2.0 / self.thetas.len() as f64;
         let mut gc = vec![0.0; 2 * n + 1];
@@ -93,7 +103,7 @@ impl<'m> Balance<'m> {
             }
         }
         if gc.iter().chain(&gs).all(|&v| v == 0.0) {
-            return;
+            return None;
         }
         // sin of a negative order is minus that of the positive one
         let s_of = |k: i64| if k >= 0 { gs[k as usize] } else { -gs[(-k) as usize] };
@@ -127,13 +137,13 @@ impl<'m> Balance<'m> {
                 }
             }
         }
-        let mut view = jm.view_mut((row, col), (nb, nb));
-        view += b * (sign * w);
+        b *= w;
+        Some(b)
     }
 
-    /// At coefficients `a` (state-major, `[a0, a1..aN, b1..bN]` per state),
-    /// angular frequency `omega` and parameters `p`; `jac` only when asked.
-    pub(crate) fn eval(&self, p: &[f64], omega: f64, a: &[DVector<f64>], jac: bool) -> Evaluated {
+    /// The residual at every point and, with `jac`, the Jacobian of `f` in
+    /// `(x, x(t - tau_k))` there.
+    fn sample(&self, p: &[f64], omega: f64, a: &[DVector<f64>], jac: bool) -> Sampled {
         let info = self.model.info();
         let ns = info.n_states();
         let nk = info.n_delays();
@@ -142,13 +152,10 @@ impl<'m> Balance<'m> {
         let pd = self.model.pd(p);
         let u = info.default_inputs(p);
         let phis: Vec<f64> = info.delay_values(p).iter().map(|tau| omega * tau).collect();
-        let unknowns = ns * nb;
-        let mut r = DVector::<f64>::zeros(unknowns);
+        let mut r = DVector::<f64>::zeros(ns * nb);
         let mut scale: f64 = 0.0;
         let w = 2.0 / m as f64;
-        // the Jacobian's entries at every point: g[(row, col)][j]
         let mut g = if jac { vec![vec![0.0; m]; ns * ns * (nk + 1)] } else { Vec::new() };
-        let dot = |c: &[f64], v: &DVector<f64>| c.iter().zip(v.as_slice()).map(|(x, y)| x * y).sum::<f64>();
         let mut x = vec![0.0; ns];
         let mut xd = vec![0.0; ns * nk];
         let mut f = vec![0.0; ns];
@@ -181,6 +188,16 @@ impl<'m> Balance<'m> {
                 }
             }
         }
+        Sampled { r, scale, g, phis }
+    }
+
+    /// At coefficients `a` (state-major, `[a0, a1..aN, b1..bN]` per state),
+    /// angular frequency `omega` and parameters `p`; `jac` only when asked.
+    pub(crate) fn eval(&self, p: &[f64], omega: f64, a: &[DVector<f64>], jac: bool) -> Evaluated {
+        let info = self.model.info();
+        let (ns, nk, nb) = (info.n_states(), info.n_delays(), self.nb());
+        let s = self.sample(p, omega, a, jac);
+        let unknowns = ns * nb;
         let mut jm = if jac { DMatrix::<f64>::zeros(unknowns, unknowns) } else { DMatrix::zeros(0, 0) };
         if jac {
             for i in 0..ns {
@@ -188,16 +205,169 @@ impl<'m> Balance<'m> {
                 let mut view = jm.view_mut((i * nb, i * nb), (nb, nb));
                 view += &self.derivative * omega;
                 for l in 0..ns {
-                    self.add_block(&mut jm, i * nb, l * nb, &g[i * ns * (nk + 1) + l], -1.0, None);
-                    for (k, &phi) in phis.iter().enumerate() {
-                        let e = i * ns * (nk + 1) + (k + 1) * ns + l;
-                        self.add_block(&mut jm, i * nb, l * nb, &g[e], -1.0, Some(phi));
+                    for k in 0..=nk {
+                        let phi = k.checked_sub(1).map(|d| s.phis[d]);
+                        if let Some(b) = self.block(&s.g[i * ns * (nk + 1) + k * ns + l], phi) {
+                            let mut view = jm.view_mut((i * nb, l * nb), (nb, nb));
+                            view -= b;
+                        }
                     }
                 }
             }
         }
-        Evaluated { r, jac: jm, scale }
+        Evaluated { r: s.r, jac: jm, scale: s.scale }
     }
+
+    /// The Hill matrix `K(theta)` of the orbit and its derivative in `theta`:
+    /// the Galerkin form, on the same harmonics and points, of the
+    /// variational equation `omega v' = J_0 v + sum_k J_k v(phi - phi_k)`
+    /// (phase `phi = omega t`) for a Floquet solution
+    /// `v = exp(i nu phi) p(phi)`, `p` of period `2 pi`, `nu = theta / (2 pi)`:
+    ///
+    /// ```text
+    /// omega (p' + i nu p) - J_0 p - sum_k exp(-i nu phi_k) J_k p(phi - phi_k) = 0,
+    /// K(theta) = omega D + i nu omega M - B_0 - sum_k exp(-i nu phi_k) B_k Gamma(phi_k),
+    /// ```
+    ///
+    /// `M = sum_j w C^T C` the mass matrix and `B` the blocks of
+    /// [`Balance::eval`]'s Jacobian, which is `K(0)`. `K(theta)` is singular
+    /// where `exp(i theta)` is a Floquet multiplier of the orbit (to the
+    /// accuracy of its harmonics); always at `theta = 0`, the trivial one.
+    pub(crate) fn hill(&self, p: &[f64], omega: f64, a: &[DVector<f64>], theta: f64) -> (DMatrix<C64>, DMatrix<C64>) {
+        let info = self.model.info();
+        let (ns, nk, nb) = (info.n_states(), info.n_delays(), self.nb());
+        let s = self.sample(p, omega, a, true);
+        let nu = theta / (2.0 * std::f64::consts::PI);
+        let size = ns * nb;
+        let mut k = DMatrix::<C64>::zeros(size, size);
+        let mut dk = DMatrix::<C64>::zeros(size, size);
+        let i = C64::new(0.0, 1.0);
+        for r in 0..ns {
+            for q in 0..nb {
+                for c in 0..nb {
+                    let d = self.derivative[(q, c)] * omega;
+                    let mass = self.mass[(q, c)];
+                    k[(r * nb + q, r * nb + c)] += C64::new(d, nu * omega * mass);
+                    dk[(r * nb + q, r * nb + c)] += i * (omega * mass / (2.0 * std::f64::consts::PI));
+                }
+            }
+            for l in 0..ns {
+                for t in 0..=nk {
+                    let phi = t.checked_sub(1).map(|d| s.phis[d]);
+                    let Some(b) = self.block(&s.g[r * ns * (nk + 1) + t * ns + l], phi) else { continue };
+                    let ph = phi.unwrap_or(0.0);
+                    let c = C64::from_polar(1.0, -nu * ph);
+                    // d/dtheta of -c B: i phi / (2 pi) c B
+                    let dc = i * (ph / (2.0 * std::f64::consts::PI)) * c;
+                    for q in 0..nb {
+                        for col in 0..nb {
+                            k[(r * nb + q, l * nb + col)] -= c * b[(q, col)];
+                            dk[(r * nb + q, l * nb + col)] += dc * b[(q, col)];
+                        }
+                    }
+                }
+            }
+        }
+        (k, dk)
+    }
+
+    /// The gradient in the coefficients `a` of `w^T K(theta) v`
+    /// ([`Balance::hill`]), for fixed complex `v`, `w` in `K`'s space.
+    ///
+    /// `K` depends on `a` only through the Jacobian `J(y_j)` of `f` at the
+    /// orbit's points `y_j = (x, x(t - tau_k))(phi_j)`: with `U_j` the
+    /// samples of `v` (its delayed parts times `exp(-i nu phi_k)`) and `W_j`
+    /// those of `w`, `w^T K v` holds `-sum_j w W_j^T J(y_j) U_j`, whose
+    /// derivative in `y` is `-(J'(y_j)[U_j])^T W_j` by the symmetry of second
+    /// derivatives; `J'(y)[U]` is the central difference of `J` along the
+    /// real and the imaginary part of `U`. Each `y_j` moves with `a` through
+    /// the basis at `phi_j` and at `phi_j - phi_k`.
+    pub(crate) fn hill_gradient(
+        &self,
+        p: &[f64],
+        omega: f64,
+        a: &[DVector<f64>],
+        theta: f64,
+        v: &DVector<C64>,
+        w: &DVector<C64>,
+    ) -> DVector<C64> {
+        let info = self.model.info();
+        let (ns, nk, nb, n) = (info.n_states(), info.n_delays(), self.nb(), self.n);
+        let m = self.thetas.len();
+        let stacked = ns * (nk + 1);
+        let pd = self.model.pd(p);
+        let u = info.default_inputs(p);
+        let phis: Vec<f64> = info.delay_values(p).iter().map(|tau| omega * tau).collect();
+        let nu = theta / (2.0 * std::f64::consts::PI);
+        let factors: Vec<C64> = phis.iter().map(|ph| C64::from_polar(1.0, -nu * ph)).collect();
+        let parts = |f: fn(&C64) -> f64| -> Vec<DVector<f64>> { unflat(&v.map(|z| f(&z)), ns, nb) };
+        let (vr, vi) = (parts(|z| z.re), parts(|z| z.im));
+        let (delayed, dvr, dvi) = (self.delayed(&phis, a), self.delayed(&phis, &vr), self.delayed(&phis, &vi));
+        let wgt = 2.0 / m as f64;
+        let size = v.iter().map(|z| z.norm()).fold(0.0, f64::max).max(1e-300);
+        let rel = a.iter().map(|c| c.amax()).fold(0.0, f64::max).max(1e-300);
+        let h = 1e-5 * rel / size;
+        let mut grad = DVector::<C64>::zeros(ns * nb);
+        let (mut y, mut ur, mut ui) = (vec![0.0; stacked], vec![0.0; stacked], vec![0.0; stacked]);
+        let mut wj = vec![C64::new(0.0, 0.0); ns];
+        let mut shifted = vec![vec![0.0; nb]; nk];
+        for j in 0..m {
+            let t = self.thetas[j] / omega;
+            let c = &self.basis[j];
+            for l in 0..ns {
+                y[l] = dot(c, &a[l]);
+                ur[l] = dot(c, &vr[l]);
+                ui[l] = dot(c, &vi[l]);
+                wj[l] = (0..nb).map(|q| w[l * nb + q] * c[q]).sum();
+            }
+            for k in 0..nk {
+                let f = factors[k];
+                for l in 0..ns {
+                    let e = (k + 1) * ns + l;
+                    y[e] = dot(c, &delayed[k][l]);
+                    let z = f * C64::new(dot(c, &dvr[k][l]), dot(c, &dvi[k][l]));
+                    (ur[e], ui[e]) = (z.re, z.im);
+                }
+                // the basis at phi_j - phi_k
+                shifted[k][0] = 1.0;
+                for kk in 1..=n {
+                    let (sn, cs) = (kk as f64 * (self.thetas[j] - phis[k])).sin_cos();
+                    (shifted[k][kk], shifted[k][n + kk]) = (cs, sn);
+                }
+            }
+            let jac_at = |dir: &[f64], s: f64| {
+                let ys: Vec<f64> = y.iter().zip(dir).map(|(a, b)| a + s * b).collect();
+                self.model.jacobian_v(At { t, x: &ys[..ns], xd: &ys[ns..], u: &u, pd: &pd })
+            };
+            let dj_r = (jac_at(&ur, h) - jac_at(&ur, -h)) / (2.0 * h);
+            let dj_i = (jac_at(&ui, h) - jac_at(&ui, -h)) / (2.0 * h);
+            for e in 0..stacked {
+                let q: C64 = (0..ns).map(|i| wj[i] * C64::new(dj_r[(i, e)], dj_i[(i, e)])).sum();
+                if q == C64::new(0.0, 0.0) {
+                    continue;
+                }
+                let (l, basis) = if e < ns { (e, c) } else { (e % ns, &shifted[e / ns - 1]) };
+                for s in 0..nb {
+                    grad[l * nb + s] -= q * (wgt * basis[s]);
+                }
+            }
+        }
+        grad
+    }
+}
+
+/// What [`Balance::sample`] gives: the residual, the scale of its terms, the
+/// Jacobian entries at every point `g[i * ns * (nk + 1) + col][j]` (empty
+/// unless asked), and the delays' phases `omega tau_k`.
+struct Sampled {
+    r: DVector<f64>,
+    scale: f64,
+    g: Vec<Vec<f64>>,
+    phis: Vec<f64>,
+}
+
+fn dot(c: &[f64], v: &DVector<f64>) -> f64 {
+    c.iter().zip(v.as_slice()).map(|(x, y)| x * y).sum::<f64>()
 }
 
 impl Balance<'_> {
@@ -237,7 +407,6 @@ impl Balance<'_> {
         let u = info.default_inputs(p);
         let taus: Vec<f64> = info.delay_values(p);
         let w = 2.0 / m as f64;
-        let dot = |c: &[f64], v: &DVector<f64>| c.iter().zip(v.as_slice()).map(|(x, y)| x * y).sum::<f64>();
         let phis: Vec<f64> = taus.iter().map(|tau| omega * tau).collect();
         let delayed = self.delayed(&phis, a);
         let mut col = DVector::<f64>::zeros(ns * nb);
@@ -384,6 +553,64 @@ pub(crate) fn coefficient_scales(a: &[DVector<f64>], sc: &mut DVector<f64>) {
 mod tests {
     use super::*;
 
+    /// An orbit-like set of coefficients of aero_lift (two delays).
+    fn aero_lift_coefficients(m: &dyn Model, nb: usize) -> Vec<DVector<f64>> {
+        (0..m.info().n_states())
+            .map(|i| {
+                DVector::from_fn(nb, |k, _| if k == 0 { 1e-2 * (i + 1) as f64 } else { 1e-3 / (k * k + i + 1) as f64 })
+            })
+            .collect()
+    }
+
+    /// `K(0)` is the balance's Jacobian, and `dK/dtheta` the difference
+    /// quotient of `K` in theta.
+    #[test]
+    fn hill_matrix_at_zero_is_the_jacobian_and_its_theta_derivative_is_exact() {
+        let m = crate::dynamics::models::find("aero_lift", None).unwrap();
+        let p = m.info().default_params();
+        let bal = Balance::new(m, 4);
+        let a = aero_lift_coefficients(m, bal.nb());
+        let omega = 11.0;
+        let jac = bal.eval(&p, omega, &a, true).jac;
+        let (k0, _) = bal.hill(&p, omega, &a, 0.0);
+        let err = k0.iter().zip(jac.iter()).map(|(z, x)| (z - x).norm()).fold(0.0, f64::max);
+        assert!(err <= 1e-14 * jac.amax(), "K(0) - J: {err:e}");
+        let theta = 1.3;
+        let (_, dk) = bal.hill(&p, omega, &a, theta);
+        let h = 1e-4;
+        let diff =
+            (bal.hill(&p, omega, &a, theta + h).0 - bal.hill(&p, omega, &a, theta - h).0) / C64::new(2.0 * h, 0.0);
+        let err = dk.iter().zip(diff.iter()).map(|(x, y)| (x - y).norm()).fold(0.0, f64::max);
+        let size = dk.iter().map(|z| z.norm()).fold(0.0, f64::max);
+        assert!(err <= 1e-7 * size, "dK/dtheta off by {err:e} of {size:e}");
+    }
+
+    /// The gradient of `w^T K(theta) v` in the coefficients against the
+    /// difference quotient along a direction, on a model with two delays.
+    #[test]
+    fn hill_gradient_equals_the_difference_quotient() {
+        let m = crate::dynamics::models::find("aero_lift", None).unwrap();
+        let p = m.info().default_params();
+        let bal = Balance::new(m, 4);
+        let nb = bal.nb();
+        let a = aero_lift_coefficients(m, nb);
+        let (omega, theta) = (11.0, 2.1);
+        let size = a.len() * nb;
+        let v = DVector::from_fn(size, |i, _| C64::new((0.3 * i as f64).sin(), (0.7 * i as f64).cos()));
+        let w = DVector::from_fn(size, |i, _| C64::new((1.1 * i as f64).cos(), (0.2 * i as f64 + 1.0).sin()));
+        let d = DVector::from_fn(size, |i, _| 1e-3 * (0.9 * i as f64 + 0.4).sin());
+        let s = |e: f64| {
+            let ae: Vec<DVector<f64>> = (0..a.len()).map(|i| &a[i] + d.rows(i * nb, nb) * e).collect();
+            w.dot(&(bal.hill(&p, omega, &ae, theta).0 * &v))
+        };
+        let h = 1e-2;
+        let rich = ((s(h) - s(-h)) * 4.0 / (2.0 * h) - (s(2.0 * h) - s(-2.0 * h)) / (4.0 * h)) / 3.0;
+        let grad = bal.hill_gradient(&p, omega, &a, theta, &v, &w);
+        let along: C64 = grad.iter().zip(d.iter()).map(|(g, x)| g * x).sum();
+        assert!((along - rich).norm() <= 1e-6 * rich.norm(), "gradient {along} vs difference {rich}");
+        assert!(rich.norm() > 0.0);
+    }
+
     /// The exact omega column against Richardson-extrapolated central
     /// differences of the residual, on a model with two delays.
     #[test]
@@ -393,11 +620,7 @@ mod tests {
         let n = 5;
         let bal = Balance::new(m, n);
         let nb = bal.nb();
-        let a: Vec<DVector<f64>> = (0..m.info().n_states())
-            .map(|i| {
-                DVector::from_fn(nb, |k, _| if k == 0 { 1e-2 * (i + 1) as f64 } else { 1e-3 / (k * k + i + 1) as f64 })
-            })
-            .collect();
+        let a = aero_lift_coefficients(m, nb);
         let omega = 11.0;
         let exact = bal.omega_column(&p, omega, &a);
         let diff = |h: f64| column(&bal, &p, omega, &a, Extra::Omega { forcing: None }, h);

@@ -1,5 +1,5 @@
-//! `maglev analyze cycle-curve`: a curve of folds of cycles or period
-//! doublings in two parameters.
+//! `maglev analyze cycle-curve`: a curve of folds of cycles, period
+//! doublings or torus (Neimark-Sacker) points in two parameters.
 
 use std::fmt::Write as _;
 use std::io::IsTerminal as _;
@@ -16,8 +16,8 @@ use crate::cli::{distinct_from_inputs, print_json, range, sayln, stdout_taken, w
 pub struct Args {
     #[command(flatten)]
     pub model: ModelArgs,
-    /// The bifurcation: `fold` (of cycles) or `period-doubling`.
-    #[arg(long, value_name = "fold|period-doubling", value_parser = kind)]
+    /// The bifurcation: `fold` (of cycles), `period-doubling` or `torus`.
+    #[arg(long, value_name = "fold|period-doubling|torus", value_parser = kind)]
     pub kind: Kind,
     /// The two parameters P1 P2: the first such point of the branch in P1 is continued in both.
     #[arg(long, num_args = 2, value_names = ["P1", "P2"])]
@@ -51,12 +51,8 @@ pub struct Args {
 
 /// `--kind`'s value by its serialised name.
 fn kind(text: &str) -> Result<Kind, String> {
-    serde_json::from_value(serde_json::Value::String(text.into())).map_err(|_| match text {
-        "torus" => "`torus`: curves of torus (Neimark-Sacker) points are not continued yet; \
-                        `analyze branch` locates each such point in one parameter (fold or period-doubling)"
-            .to_string(),
-        _ => format!("`{text}` is not a curve of cycle bifurcations: fold or period-doubling"),
-    })
+    serde_json::from_value(serde_json::Value::String(text.into()))
+        .map_err(|_| format!("`{text}` is not a curve of cycle bifurcations: fold, period-doubling or torus"))
 }
 
 impl Args {
@@ -112,6 +108,7 @@ fn title(k: Kind) -> &'static str {
     match k {
         Kind::Fold => "fold-of-cycles",
         Kind::PeriodDoubling => "period-doubling",
+        Kind::Torus => "torus (Neimark-Sacker)",
     }
 }
 
@@ -122,14 +119,15 @@ fn write_csv(path: &str, s: &CycleCurveSummary) -> Result<(), CliError> {
     for st in &states {
         let _ = write!(text, ",amplitude.{st}");
     }
-    text.push_str(",multiplier.re,multiplier.im\n");
+    text.push_str(",multiplier.re,multiplier.im,angle\n");
     for q in &s.points {
         let _ = write!(text, "{},{},{},{},{:e}", q.params[p1], q.params[p2], q.period, q.harmonics, q.accuracy);
         for st in &states {
             let _ = write!(text, ",{}", q.amplitude[*st]);
         }
         let (re, im) = q.multiplier.map_or((String::new(), String::new()), |z| (z[0].to_string(), z[1].to_string()));
-        let _ = writeln!(text, ",{re},{im}");
+        let angle = q.angle.map_or(String::new(), |a| a.to_string());
+        let _ = writeln!(text, ",{re},{im},{angle}");
     }
     write_output(path, &text)
 }
@@ -149,13 +147,15 @@ fn table(s: &CycleCurveSummary, unit: &dyn Fn(&str) -> &'static str) {
         s.start.period,
         shown(s.start.hopf)
     );
+    let torus = s.kind == Kind::Torus;
     sayln!(
-        "  {:>18} {:>18} {:>14} {:>4} {:>24}",
+        "  {:>18} {:>18} {:>14} {:>4} {:>24}{}",
         format!("{p1} [{}]", unit(p1)),
         format!("{p2} [{}]", unit(p2)),
         "period [s]",
         "N",
-        "critical multiplier"
+        "critical multiplier",
+        if torus { format!(" {:>14}", "angle [rad]") } else { String::new() }
     );
     let k = s.points.len().div_ceil(40).max(1);
     for (i, q) in s.points.iter().enumerate() {
@@ -163,9 +163,20 @@ fn table(s: &CycleCurveSummary, unit: &dyn Fn(&str) -> &'static str) {
             continue;
         }
         let mu = q.multiplier.map_or("-".to_string(), |z| format!("{:.9} {:+.1e}i", z[0], z[1]));
-        sayln!("  {:>18.10e} {:>18.10e} {:>14.9} {:>4} {:>24}", q.params[p1], q.params[p2], q.period, q.harmonics, mu);
+        let angle = q.angle.map_or(String::new(), |a| format!(" {a:>14.10}"));
+        sayln!(
+            "  {:>18.10e} {:>18.10e} {:>14.9} {:>4} {:>24}{angle}",
+            q.params[p1],
+            q.params[p2],
+            q.period,
+            q.harmonics,
+            mu
+        );
     }
     sayln!("  N: harmonics; critical multiplier: by collocation of the variational equation (-: not trusted)");
+    if torus {
+        sayln!("  angle: theta of the critical pair exp(+-i theta), by the defining system");
+    }
     for sp in &s.special {
         sayln!(
             "  {} at {p1} = {}, {p2} = {} (period {:.6} s): {}",
