@@ -365,6 +365,63 @@ fn a_branch_towards_a_homoclinic_orbit_ends_there() {
     assert!(settle(end - 2e-4).is_infinite(), "b1 = {}: no escape", end - 2e-4);
 }
 
+/// Next to aero_lift's cusp of cycles (t_d = 36.8 ms, the cusp at 37.0 ms)
+/// the branch in t_p folds twice within 8.5e-8 s of t_p, the second fold
+/// giving back stable orbits (a window of stable, slow oscillations), and
+/// only then does its period grow without bound. The homoclinic test ended
+/// it before between the folds (at a period of 0.986 s), where the
+/// parameter moves as little as towards a homoclinic orbit but turns and
+/// does not converge. The second fold is checked a second way: the
+/// fold-of-cycles curve started from it and followed down to t_d = 36.7 ms
+/// is the second fold of the branch there. That fold is flatter than the
+/// branch's steps (the sampled t_p does not turn), found by its multiplier
+/// through +1 and solved on the fold's defining system: located by the
+/// multiplier alone, its period was 3 % off (1.302 s against 1.342 s).
+#[test]
+fn a_branch_by_a_cusp_of_cycles_passes_both_folds_before_its_homoclinic_end() {
+    let m = model("aero_lift", None);
+    let info = m.info();
+    let td = info.param("t_d").unwrap();
+    let branch_at = |tdv: f64| {
+        let p = with(&info.default_params(), td, tdv);
+        let h = hopf(m, &p, "t_p", 0.0088, 0.0092);
+        from_hopf(m, &h, &Options::new((0.0088, 0.0092)), |_| {}).unwrap()
+    };
+    let b = branch_at(0.0368);
+    let folds: Vec<_> = b.special.iter().filter(|s| s.kind == SpecialKind::Fold).collect();
+    assert_eq!(folds.len(), 2, "{:?}; ends {:?}", b.special, b.end);
+    let (f1, f2) = (folds[0], folds[1]);
+    assert!(f2.param < f1.param && f1.param - f2.param < 1e-7, "folds at {} and {}", f1.param, f2.param);
+    assert!(f2.period > f1.period, "periods {} and {}", f1.period, f2.period);
+    let End::Homoclinic(end, period) = b.end else { panic!("{:?}", b.end) };
+    assert!(end > f2.param && end < f1.param && period > f2.period, "end {end} (period {period})");
+    // beyond the second fold the orbits are stable again
+    let after: Vec<_> = b.points.iter().filter(|o| o.response.period() > f2.period).collect();
+    assert!(!after.is_empty() && after.iter().any(|o| o.stable), "no stable orbit past the second fold");
+    // the second fold on the fold-of-cycles curve from it, down to t_d = 36.7 ms
+    let mut second = b.clone();
+    second.special.retain(|s| s.kind != SpecialKind::Fold || s.after == f2.after);
+    let mut opts = maglev::analysis::cycle_curve::Options::new((0.0367, 0.0370));
+    opts.nodes = 0;
+    let c = maglev::analysis::cycle_curve::from_branch(
+        m,
+        &second,
+        maglev::analysis::cycle_curve::Kind::Fold,
+        td,
+        &opts,
+        |_| {},
+    )
+    .unwrap();
+    let low = c.points.first().unwrap();
+    assert_eq!(low.p2, 0.0367, "{:?}", c.ends);
+    let b3 = branch_at(0.0367);
+    let there: Vec<_> = b3.special.iter().filter(|s| s.kind == SpecialKind::Fold).collect();
+    assert_eq!(there.len(), 2, "t_d = 36.7 ms: {there:?}");
+    let f = there[1];
+    assert!((low.p1 - f.param).abs() < 1e-9 * f.param, "t_p {} (curve) vs {} (branch)", low.p1, f.param);
+    assert!((low.period - f.period).abs() < 1e-8 * f.period, "period {} (curve) vs {} (branch)", low.period, f.period);
+}
+
 /// Times at which `y` (state 1) crosses zero upwards, linearly interpolated
 /// between samples `dt` apart, over `span` seconds after `settle`.
 fn upward_crossings(mut sim: Simulator, settle: f64, span: f64, dt: f64) -> Vec<f64> {

@@ -208,13 +208,12 @@ fn fold_of_cycles_curve_of_delayed_pd_between_its_bautin_point_and_the_guideway(
 
 /// aero_lift in (t_p, t_d) again: above t_d = 36 ms the fold-of-cycles curve
 /// runs up to t_d = 37.0 ms, where both parameters turn back and it goes on
-/// with longer periods (1.0 to 1.9 s): a cusp of cycles, reported as the
-/// curve's special point. Checked the other way, by the one-parameter
-/// branches in t_p on either side: at t_d = 36.9 ms the branch folds (and
-/// the fold lies on the curve, to 1e-9), at 37.1 ms it has no fold. (The
-/// second fold below the cusp, the curve's slower orbits past it, the
-/// branch at 36.9 ms does not reach: it stops before, its period rising at
-/// a nearly fixed t_p, as towards a homoclinic orbit.)
+/// with longer periods: a cusp of cycles, reported as the curve's special
+/// point. Checked the other way, by the one-parameter branches in t_p on
+/// either side: at t_d = 36.9 ms the branch folds twice, the first fold on
+/// the curve before the cusp (to 1e-9), the second the slower one past it
+/// (tests/analysis/branch.rs checks that one on the curve at 36.7 ms); at
+/// 37.1 ms it has no fold.
 #[test]
 fn fold_of_cycles_curve_of_aero_lift_has_a_cusp_where_the_branches_fold_no_more() {
     use maglev::analysis::branch::SpecialKind;
@@ -238,7 +237,7 @@ fn fold_of_cycles_curve_of_aero_lift_has_a_cusp_where_the_branches_fold_no_more(
         branch_at(tdv).special.iter().filter(|s| s.kind == SpecialKind::Fold).map(|s| s.param).collect()
     };
     let below = folds(0.0369);
-    assert_eq!(below.len(), 1, "t_d = 36.9 ms: {below:?}");
+    assert_eq!(below.len(), 2, "t_d = 36.9 ms: {below:?}");
     assert!(folds(0.0371).is_empty(), "t_d = 37.1 ms: {:?}", folds(0.0371));
     // the fold below the cusp is the curve's point at t_d = 36.9 ms
     opts.range = (0.0355, 0.0369);

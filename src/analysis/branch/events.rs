@@ -412,6 +412,9 @@ pub(super) fn locate(fam: &Family, raws: &[Raw], special: &mut [SpecialPoint], n
                         SpecialKind::Torus => {
                             refined(Kind::Torus, &r, window, z.arg().abs()).unwrap_or_else(|| located(&r))
                         }
+                        // a real multiplier through +1 where the sampled parameter did not
+                        // turn (a fold flatter than the steps): the fold's own system
+                        SpecialKind::Fold => refined(Kind::Fold, &r, window, 0.0).unwrap_or_else(|| located(&r)),
                         _ => located(&r),
                     };
                     sp.multiplier = Some(z);

@@ -235,7 +235,14 @@ pub const HOMOCLINIC_PERIODS: f64 = 2.0;
 /// *Elements of Applied Bifurcation Theory*, sec. 6.2): each further period
 /// costs an exponentially smaller step in the parameter. At a fold of
 /// cycles the parameter turns quadratically in the arc length, so over a
-/// window of ordinary steps it moves by far more than the span.
+/// window of ordinary steps it moves by far more than the span. Nor does
+/// the parameter turn within the window, and its steps shrink at every
+/// orbit (it converges): near a cusp of cycles the two folds of a branch lie
+/// so close that the parameter spans less than that between them, with the
+/// period rising, and a test without these ended aero_lift's branch at
+/// t_d = 36.8 ms between its two folds, 0.38 ms of the period short of the
+/// second one and of the window of stable orbits beyond it (where the
+/// period then does grow without bound, each step smaller).
 pub fn unbounded_period(recent: &[(f64, f64)], width: f64, hopf_period: f64) -> bool {
     if recent.len() < HOMOCLINIC_WINDOW {
         return false;
@@ -243,8 +250,13 @@ pub fn unbounded_period(recent: &[(f64, f64)], width: f64, hopf_period: f64) -> 
     let w = &recent[recent.len() - HOMOCLINIC_WINDOW..];
     let rising = w.windows(2).all(|p| p[1].1 > p[0].1);
     let (lo, hi) = w.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.0), b.max(p.0)));
+    let steps: Vec<f64> = w.windows(2).map(|p| p[1].0 - p[0].0).collect();
+    let one_way = steps.iter().all(|d| *d >= 0.0) || steps.iter().all(|d| *d <= 0.0);
+    let shrinking = steps.windows(2).all(|d| d[1].abs() <= d[0].abs());
     let last = w[w.len() - 1].1;
     rising
+        && one_way
+        && shrinking
         && last >= HOMOCLINIC_GROWTH * w[0].1
         && last >= HOMOCLINIC_PERIODS * hopf_period
         && hi - lo <= HOMOCLINIC_SPAN * width
@@ -424,6 +436,7 @@ fn analyse_all(
 
 #[cfg(test)]
 mod tests {
+    use super::unbounded_period;
     use crate::analysis::harmonic::series::pad_to;
     use nalgebra::DVector;
 
@@ -435,5 +448,31 @@ mod tests {
         assert_eq!(p[0].as_slice(), &[1.0, 2.0, 3.0, 0.0, 4.0, 5.0, 0.0]);
         let back = pad_to(&p, 3, 2);
         assert_eq!(back[0].as_slice(), a[0].as_slice());
+    }
+
+    /// Towards a homoclinic orbit `|mu - mu_h| = exp(-lambda T)` (Kuznetsov,
+    /// sec. 6.2): the period rises while the parameter converges, each step
+    /// smaller; the test fires. Through a fold at the same tiny scale (the
+    /// parameter turning within the window), or with steps that grow (just
+    /// past a fold), it does not.
+    #[test]
+    fn unbounded_period_needs_a_parameter_that_converges() {
+        let (mu_h, lambda, width, hopf) = (1.0, 2.0, 1.0, 1.0);
+        let towards = |ts: &[f64]| -> Vec<(f64, f64)> { ts.iter().map(|&t| (mu_h + (-lambda * t).exp(), t)).collect() };
+        let ts = [6.0, 6.4, 6.8, 7.2, 7.6];
+        assert!(unbounded_period(&towards(&ts), width, hopf));
+        // the same from below
+        let below: Vec<(f64, f64)> = towards(&ts).into_iter().map(|(m, t)| (2.0 * mu_h - m, t)).collect();
+        assert!(unbounded_period(&below, width, hopf));
+        // a fold inside the window: the parameter turns
+        let mut turned = towards(&ts);
+        turned[4].0 = turned[3].0 + 0.5 * (turned[3].0 - turned[2].0).abs();
+        assert!(!unbounded_period(&turned, width, hopf));
+        // steps that grow, as just past a fold
+        let grown: Vec<(f64, f64)> = ts.iter().enumerate().map(|(k, &t)| (mu_h + 1e-6 * (k * k) as f64, t)).collect();
+        assert!(!unbounded_period(&grown, width, hopf));
+        // and the old conditions still hold: a period that does not rise
+        let flat: Vec<(f64, f64)> = towards(&ts).into_iter().map(|(m, _)| (m, 6.0)).collect();
+        assert!(!unbounded_period(&flat, width, hopf));
     }
 }
