@@ -4,11 +4,15 @@
 import os
 import pathlib
 import subprocess
+import sys
 import tempfile
 
 import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "tests" / "support"))
+from pytest_temp import _temporary_files_in_the_base_temp  # noqa: E402,F401 (an autouse fixture)
+
 IDS = ["aero_lift_paper", "aero_lift_full", "beam_mode", "car_body", "cascade_pid", "delayed_pd_paper", "delayed_pd_physical", "irregularity", "rail_step"]
 
 
@@ -17,25 +21,6 @@ def maglev_exe():
     if not exe.exists():
         raise RuntimeError(f"{exe} is missing: run `cargo build --release --workspace` (scripts/test-all does)")
     return exe
-
-
-@pytest.fixture(scope="session", autouse=True)
-def _temporary_files_in_the_base_temp(tmp_path_factory):
-    """Every temporary folder made in this process or its subprocesses
-    (fmpy's `extract` among them: an unzipped FMU is 11 MB) goes under
-    pytest's base temp, which a passing run removes
-    (`-o tmp_path_retention_policy=failed`)."""
-    import tempfile
-
-    before = (tempfile.tempdir, os.environ.get("TMPDIR"))
-    tempfile.tempdir = str(tmp_path_factory.mktemp("tmp"))
-    os.environ["TMPDIR"] = tempfile.tempdir
-    yield
-    tempfile.tempdir = before[0]
-    if before[1] is None:
-        os.environ.pop("TMPDIR", None)
-    else:
-        os.environ["TMPDIR"] = before[1]
 
 
 @pytest.fixture(scope="session")

@@ -1,27 +1,13 @@
 """Fixtures of the Python package's tests."""
 
 import os
+import pathlib
+import sys
 
 import pytest
 
-
-@pytest.fixture(scope="session", autouse=True)
-def _temporary_files_in_the_base_temp(tmp_path_factory):
-    """Every temporary folder made in this process or its subprocesses
-    (fmpy's `extract` among them: an unzipped FMU is 11 MB) goes under
-    pytest's base temp, which a passing run removes
-    (`-o tmp_path_retention_policy=failed`)."""
-    import tempfile
-
-    before = (tempfile.tempdir, os.environ.get("TMPDIR"))
-    tempfile.tempdir = str(tmp_path_factory.mktemp("tmp"))
-    os.environ["TMPDIR"] = tempfile.tempdir
-    yield
-    tempfile.tempdir = before[0]
-    if before[1] is None:
-        os.environ.pop("TMPDIR", None)
-    else:
-        os.environ["TMPDIR"] = before[1]
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "tests" / "support"))
+from pytest_temp import _temporary_files_in_the_base_temp  # noqa: E402,F401 (an autouse fixture)
 
 
 @pytest.fixture(scope="session")

@@ -31,10 +31,8 @@ impl Args {
             let states = names(&mut i.states.iter().map(|q| format!("{} [{}]", q.name, q.unit)));
             sayln!("  states ({}): {states}", i.n_states());
             let p = i.default_params();
-            let delays = names(&mut (0..i.n_delays()).map(|k| match i.delays[k].plain() {
-                Some(j) => format!("{} = {} s", i.params[j].name, i.params[j].value),
-                None => format!("{} = {} s", i.delay_label(k), i.delays[k].value(&p)),
-            }));
+            let delays =
+                names(&mut (0..i.n_delays()).map(|k| format!("{} = {} s", i.delay_label(k), i.delays[k].value(&p))));
             sayln!("  delays ({}): {}", i.n_delays(), if delays.is_empty() { "none".into() } else { delays });
             let params = names(
                 &mut i.params.iter().filter(|p| !p.is_delay).map(|p| format!("{} = {} {}", p.name, p.value, p.unit)),
