@@ -171,6 +171,12 @@ pub struct CyclePoint {
     /// On a torus curve, the angle `theta` in `[0, pi]` of the critical pair
     /// `exp(+-i theta)` by the defining system (rad); None on other curves.
     pub angle: Option<f64>,
+    /// The largest of the other nontrivial multipliers by collocation (not
+    /// the critical one, nor on a torus curve its conjugate); where it
+    /// crosses the unit circle the curve meets another bifurcation
+    /// ([`crossings`]). None where the multipliers are not computed or not
+    /// trusted.
+    pub leading: Option<C64>,
 }
 
 /// A codimension-two point met on a curve.
@@ -195,10 +201,24 @@ pub enum CycleSpecialKind {
     /// `theta` fixed.
     #[serde(rename = "resonance-1:4")]
     Resonance4,
+    /// Another real multiplier through +1 on a period-doubling curve, or a
+    /// multiplier -1 on a fold curve: the curve meets the other kind
+    /// (MatCont's LPPD). Detected, not refined ([`crossings`]).
+    FoldFlip,
+    /// A complex pair through the unit circle on a fold curve, or a real
+    /// multiplier through +1 on a torus curve (LPNS). Detected, not refined.
+    FoldTorus,
+    /// A complex pair through the unit circle on a period-doubling curve, or
+    /// a multiplier -1 on a torus curve (PDNS). Detected, not refined.
+    FlipTorus,
+    /// A second complex pair through the unit circle on a torus curve
+    /// (NSNS). Detected, not refined.
+    TorusTorus,
 }
 
 impl CycleSpecialKind {
-    /// The name (`cusp`, `resonance-1:1` .. `resonance-1:4`).
+    /// The name (`cusp`, `resonance-1:1` .. `resonance-1:4`, `fold-flip`,
+    /// `fold-torus`, `flip-torus`, `torus-torus`).
     pub fn name(self) -> &'static str {
         match self {
             CycleSpecialKind::Cusp => "cusp",
@@ -206,6 +226,10 @@ impl CycleSpecialKind {
             CycleSpecialKind::Resonance2 => "resonance-1:2",
             CycleSpecialKind::Resonance3 => "resonance-1:3",
             CycleSpecialKind::Resonance4 => "resonance-1:4",
+            CycleSpecialKind::FoldFlip => "fold-flip",
+            CycleSpecialKind::FoldTorus => "fold-torus",
+            CycleSpecialKind::FlipTorus => "flip-torus",
+            CycleSpecialKind::TorusTorus => "torus-torus",
         }
     }
 }
@@ -830,20 +854,14 @@ pub fn from_branch(
         let m = sys.m();
         let q = sys.params(z);
         let r = harmonic::finish(model, z[m], sys.bal.n, sys.coefficients(z));
-        let multiplier = (opts.nodes > 0)
+        let (multiplier, leading) = (opts.nodes > 0)
             .then(|| {
                 PeriodicSystem::of(model, &q, &r).multipliers(Discretisation::Chebyshev { nodes: opts.nodes }).ok()
             })
             .flatten()
             .map(|mu| mu.nontrivial())
             .filter(|(t, _)| (t - 1.0).norm() <= TRIVIAL_TOLERANCE)
-            .and_then(|(_, rest)| {
-                // on a torus curve the member of the pair above the real axis
-                let target = kind.critical(folded_angle(sys.theta(z)));
-                let off = |x: &C64| (if kind == Kind::Torus && x.im < 0.0 { x.conj() } else { *x } - target).norm();
-                rest.into_iter().min_by(|x, y| off(x).total_cmp(&off(y)))
-            })
-            .map(|x| if kind == Kind::Torus && x.im < 0.0 { x.conj() } else { x });
+            .map_or((None, None), |(_, rest)| critical_and_leading(kind, folded_angle(sys.theta(z)), rest));
         CyclePoint {
             p1: z[m + 1],
             p2: z[m + 2],
@@ -853,6 +871,7 @@ pub fn from_branch(
             amplitude: r.amplitude,
             multiplier,
             angle: (kind == Kind::Torus).then(|| folded_angle(sys.theta(z))),
+            leading,
         }
     };
     let amp_start = harmonic::finish(model, start[m], n, sys.coefficients(&start)).amplitude[state];
@@ -1046,6 +1065,7 @@ pub fn from_branch(
     let (fwd, fwd_why) = halves.remove(0);
     let points: Vec<CyclePoint> = back.into_iter().skip(1).rev().chain(fwd).collect();
     let mut special = cusps(kind, &points);
+    special.extend(crossings(kind, &points));
     special.extend(resonances.into_iter().map(|(rk, q)| resonance(rk, q, &points)));
     special.sort_by_key(|s| s.after);
     Ok(CycleCurve { kind, p1_index: i1, p2_index: p2, start: sp, points, special, ends: [back_why, fwd_why] })
@@ -1187,4 +1207,81 @@ fn resonance(kind: CycleSpecialKind, q: CyclePoint, points: &[CyclePoint]) -> Cy
         ),
     };
     CycleSpecial { kind, p1: q.p1, p2: q.p2, period: q.period, after, detail }
+}
+
+/// The critical multiplier among the nontrivial ones `rest` (nearest +1, -1
+/// or `exp(i angle)`; on a torus curve the member of the pair above the real
+/// axis) and the largest of the others (on a torus curve without the
+/// critical one's conjugate).
+fn critical_and_leading(kind: Kind, angle: f64, mut rest: Vec<C64>) -> (Option<C64>, Option<C64>) {
+    let up = |x: C64| if kind == Kind::Torus && x.im < 0.0 { x.conj() } else { x };
+    let target = kind.critical(angle);
+    let nearest = |rest: &[C64], to: C64| {
+        (0..rest.len()).min_by(|&a, &b| (rest[a] - to).norm().total_cmp(&(rest[b] - to).norm()))
+    };
+    let Some(k) =
+        (0..rest.len()).min_by(|&a, &b| (up(rest[a]) - target).norm().total_cmp(&(up(rest[b]) - target).norm()))
+    else {
+        return (None, None);
+    };
+    let critical = rest.remove(k);
+    if kind == Kind::Torus {
+        if let Some(j) = nearest(&rest, critical.conj()) {
+            rest.remove(j);
+        }
+    }
+    let leading = rest.into_iter().max_by(|a, b| a.norm().total_cmp(&b.norm()));
+    (Some(up(critical)), leading)
+}
+
+/// Where the largest non-critical multiplier of two successive points lies
+/// on either side of the unit circle: the curve meets another bifurcation,
+/// named by the kind of the curve and where the multiplier crosses (+1, -1,
+/// or as a complex pair). Detected, not refined: placed by linear
+/// interpolation of the log of the multiplier's modulus between the two
+/// points.
+fn crossings(kind: Kind, points: &[CyclePoint]) -> Vec<CycleSpecial> {
+    let mut out = Vec::new();
+    for (k, w) in points.windows(2).enumerate() {
+        let (Some(a), Some(b)) = (w[0].leading, w[1].leading) else { continue };
+        // ln |mu|: a multiplier exp(lambda T) moves with its exponent
+        let (fa, fb) = (a.norm().ln(), b.norm().ln());
+        if fa * fb >= 0.0 || !(fa.is_finite() && fb.is_finite()) {
+            continue;
+        }
+        let s = fa / (fa - fb);
+        let z = a + (b - a) * s;
+        let complex = a.im.abs() > 1e-6 * a.norm() && b.im.abs() > 1e-6 * b.norm();
+        let (what, other) = if complex {
+            ("a complex pair", "torus")
+        } else if z.re > 0.0 {
+            ("a real multiplier at +1", "fold")
+        } else {
+            ("a real multiplier at -1", "period-doubling")
+        };
+        let special = match (kind, other) {
+            (Kind::Fold, "period-doubling") | (Kind::PeriodDoubling, "fold") => CycleSpecialKind::FoldFlip,
+            (Kind::Fold, "torus") | (Kind::Torus, "fold") => CycleSpecialKind::FoldTorus,
+            (Kind::PeriodDoubling, "torus") | (Kind::Torus, "period-doubling") => CycleSpecialKind::FlipTorus,
+            (Kind::Torus, "torus") => CycleSpecialKind::TorusTorus,
+            // a second +1 on a fold curve, a second -1 on a period-doubling curve
+            _ => continue,
+        };
+        let lerp = |x: f64, y: f64| x + (y - x) * s;
+        out.push(CycleSpecial {
+            kind: special,
+            p1: lerp(w[0].p1, w[1].p1),
+            p2: lerp(w[0].p2, w[1].p2),
+            period: lerp(w[0].period, w[1].period),
+            after: k,
+            detail: format!(
+                "{what} besides the critical one crosses the unit circle ({:.6}{:+.6}i, |mu| {:.6} -> {:.6}): the curve meets a {other} curve (detected, not refined)",
+                z.re,
+                z.im,
+                a.norm(),
+                b.norm()
+            ),
+        });
+    }
+    out
 }

@@ -344,3 +344,39 @@ fn torus_curve_of_a_delay_equation_in_closed_form() {
         assert!((s.p2 - tau).abs() < 1e-9 && (s.p1 - mu_at(tau)).abs() < 1e-9, "{s:?} vs tau = {tau}");
     }
 }
+
+/// A real multiplier through +1 besides the critical pair on a torus curve
+/// (tests/data/torus_fold.toml: a fifth direction z with the multiplier
+/// exp(2 pi (mu + 1 - c)), c = 1.2): a fold-torus point where mu + 1 = c,
+/// at nu = c^2 on the curve, detected between the two points around it.
+#[test]
+fn a_real_multiplier_through_one_on_a_torus_curve_is_a_fold_torus_point() {
+    use maglev::analysis::cycle_curve::CycleSpecialKind;
+    let m = load("torus_fold.toml");
+    let info = m.info();
+    let p = info.default_params();
+    let c0 = p[info.param("c").unwrap()];
+    let h = Tracker::new(m, &p, "mu").unwrap().crossings(-1.5, 0.5, 40).unwrap().remove(0);
+    let b = from_hopf(m, &h, &BranchOptions::new((-1.5, 0.5)), |_| {}).unwrap();
+    let i2 = info.param("nu").unwrap();
+    let c = from_branch(m, &b, Kind::Torus, i2, &Options::new((0.25, 2.25)), |_| {}).unwrap();
+    let kinds: Vec<_> = c.special.iter().map(|s| s.kind).collect();
+    assert_eq!(
+        kinds,
+        [CycleSpecialKind::Resonance4, CycleSpecialKind::Resonance3, CycleSpecialKind::FoldTorus],
+        "{:?}",
+        c.special
+    );
+    let s = &c.special[2];
+    let (a, q) = (&c.points[s.after], &c.points[s.after + 1]);
+    let nu = c0 * c0;
+    assert!(a.p2 < nu && nu < q.p2, "nu = {nu} not between {} and {}", a.p2, q.p2);
+    // the multiplier's exponent is linear in mu: the interpolated mu is c - 1
+    assert!((s.p1 - (c0 - 1.0)).abs() < 1e-9, "{s:?}");
+    assert!((s.p2 - nu).abs() < (q.p2 - a.p2), "{s:?}");
+    // the crossing multiplier itself, by collocation, either side
+    let (la, lq) = (a.leading.unwrap(), q.leading.unwrap());
+    let expect = |mu: f64| (2.0 * std::f64::consts::PI * (mu + 1.0 - c0)).exp();
+    assert!((la.re - expect(a.p1)).abs() < 1e-9 * expect(a.p1) && la.im == 0.0, "{la} vs {}", expect(a.p1));
+    assert!((lq.re - expect(q.p1)).abs() < 1e-9 * expect(q.p1), "{lq} vs {}", expect(q.p1));
+}
