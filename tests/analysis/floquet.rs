@@ -202,3 +202,41 @@ fn multipliers_of_a_sharp_periodic_delay_system_equal_lambert_w() {
     assert!(worst16 > 1e-6, "the test resolves nothing: {worst16:e} at 16 nodes");
     assert!(conv.met && worst < 1e-9 && worst <= conv.error.max(1e-13), "{worst:e} (estimate {:e})", conv.error);
 }
+
+/// Radau's step is accepted only where the trivial multiplier (exactly 1)
+/// says it is right: on aero_lift's slow orbit next to its homoclinic end
+/// (t_d = 34 ms, period 1.6 s, 63 harmonics) at 36 nodes, where the history
+/// is stiff enough for Radau, its first step left the trivial multiplier
+/// 4.4e-5 from 1 and the leading one as far off. The automatic choice now
+/// agrees with RK4 (Richardson-extrapolated) at the same nodes.
+#[test]
+fn the_automatic_integrator_is_as_exact_as_rk4_on_a_slow_orbit() {
+    use maglev::analysis::branch::{from_hopf, Options};
+    use maglev::analysis::floquet::Integrator;
+    use maglev::analysis::hopf::Tracker;
+    let m = models::find("aero_lift", None).unwrap();
+    let info = m.info();
+    let p = maglev::dynamics::params::with(&info.default_params(), info.param("t_d").unwrap(), 0.034);
+    let h = Tracker::new(m, &p, "t_p").unwrap().crossings(0.0088, 0.0095, 40).unwrap().remove(0);
+    let mut o = Options::new((0.0088, 0.0095));
+    o.nodes = 0;
+    let b = from_hopf(m, &h, &o, |_| {}).unwrap();
+    let last = b.points.last().unwrap();
+    assert!(last.response.period() > 1.5, "period {}", last.response.period());
+    let q = maglev::dynamics::params::with(&p, h.param_index, last.param);
+    let sys = PeriodicSystem::of(m, &q, &last.response);
+    let d = Discretisation::Chebyshev { nodes: 36 };
+    let radau = sys.multipliers_by(d, Integrator::Radau).unwrap().nontrivial();
+    let auto = sys.multipliers_by(d, Integrator::Auto).unwrap().nontrivial();
+    let rk4 = sys.multipliers_by(d, Integrator::Rk4).unwrap().nontrivial();
+    eprintln!(
+        "trivial: radau {:.1e}, auto {:.1e}, rk4 {:.1e}",
+        (radau.0 - 1.0).norm(),
+        (auto.0 - 1.0).norm(),
+        (rk4.0 - 1.0).norm()
+    );
+    // the case: Radau's first step is off
+    assert!((radau.0 - 1.0).norm() > 1e-6, "{}", radau.0);
+    assert!((auto.0 - 1.0).norm() < 1e-7, "{}", auto.0);
+    assert!((auto.1[0] - rk4.1[0]).norm() < 1e-8, "{} vs {}", auto.1[0], rk4.1[0]);
+}

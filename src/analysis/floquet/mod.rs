@@ -346,7 +346,7 @@ impl<'a> PeriodicSystem<'a> {
         // A short delay makes the history chain stiff (its eigenvalues grow like
         // nodes^2 / tau): RK4 would need steps far below the coefficients' time
         // scale. There the L-stable Radau IIA method takes the smooth step instead.
-        let stiff = chain.stiffness > 0.0 && 2.0 / chain.stiffness < h_smooth && {
+        let work = (chain.stiffness > 0.0 && 2.0 / chain.stiffness < h_smooth).then(|| {
             // estimated work in dense-product flops: RK4 multiplies by Psi 4 times a
             // step, up to DENSE_MAX as two dense products (`apply_dense`:
             // 2 dim n (dim + nodes (nodes + 1)) flops), above it block-sparse (dim nnz
@@ -364,10 +364,32 @@ impl<'a> PeriodicSystem<'a> {
                 rk4_steps * 4.0 * d * nnz * RK4_FLOP_COST
             };
             let radau = (self.period / (RADAU_STEPS_PER_RK4 * h_smooth)) * 36.0 * d.powi(3) * RADAU_FLOP_COST;
-            rk4 > RADAU_FROM * radau
-        };
-        if integrator == Integrator::Radau || (integrator == Integrator::Auto && stiff) {
+            (rk4, radau)
+        });
+        let stiff = work.is_some_and(|(rk4, radau)| rk4 > RADAU_FROM * radau);
+        if integrator == Integrator::Radau {
             return self.radau(&chain, d, dim, RADAU_STEPS_PER_RK4 * h_smooth);
+        }
+        if let (Integrator::Auto, true, Some((rk4, mut radau))) = (integrator, stiff, work) {
+            // Radau's step has no error estimate of its own: step doubling
+            // gives one (order 5: the finer result's error is about the
+            // difference over 31). Halved while that is cheaper than RK4,
+            // else RK4. On aero_lift's orbit of 1.6 s (63 harmonics) at 36
+            // nodes the first step left the trivial multiplier 4.4e-5 from 1
+            // and every multiplier as far off.
+            let mut h = RADAU_STEPS_PER_RK4 * h_smooth;
+            let mut coarse = self.radau(&chain, d, dim, h)?;
+            loop {
+                (h, radau) = (h / 2.0, 2.0 * radau);
+                if rk4 <= RADAU_FROM * 1.5 * radau {
+                    break;
+                }
+                let fine = self.radau(&chain, d, dim, h)?;
+                if leading_difference(&coarse, &fine, RADAU_COMPARED) / 31.0 <= RADAU_TOLERANCE {
+                    return Ok(fine);
+                }
+                coarse = fine;
+            }
         }
         let mut h_max = h_smooth;
         if chain.stiffness > 0.0 {
@@ -463,6 +485,23 @@ impl PeriodicSystem<'_> {
 /// (28 harmonics, T = 0.73 s): 1054 steps gave a trivial multiplier 9e-6
 /// from 1, 4096 steps 4e-8.
 const STEPS_PER_HARMONIC: f64 = 96.0;
+
+/// The estimated error (absolute) of the largest multipliers at which
+/// Radau's are taken (see `multipliers_by`).
+const RADAU_TOLERANCE: f64 = 1e-10;
+
+/// How many of the largest multipliers Radau's step doubling compares.
+const RADAU_COMPARED: usize = 8;
+
+/// The largest distance from each of the `count` largest multipliers of `a`
+/// to the nearest of `b`'s.
+fn leading_difference(a: &Multipliers, b: &Multipliers, count: usize) -> f64 {
+    a.values
+        .iter()
+        .take(count)
+        .map(|z| b.values.iter().map(|w| (z - w).norm()).fold(f64::INFINITY, f64::min))
+        .fold(0.0, f64::max)
+}
 
 impl PeriodicSystem<'_> {
     /// The highest harmonic of the coefficients `A_k(t)` above 1e-8 of each
