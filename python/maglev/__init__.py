@@ -399,7 +399,9 @@ def branch(model, param, range=None, set=None, ignore_constraints=None, nodes=No
     (``maglev analyze branch``): the one nearest the value, or with
     ``hopf=N`` the N-th of the range (1: the lowest); with
     ``from_="period-doubling"`` the branch of twice the period switched onto
-    at the first period doubling of that branch (``--from``)."""
+    at the first period doubling of that branch (``--from``). ``nodes`` is
+    where the Floquet collocation starts; ``collocation`` says the nodes it
+    was raised to and the estimated error of the multipliers."""
     m = _model(model, variant)
     req = _request(param=param, range=range, hopf=hopf, ignore_constraints=ignore_constraints, nodes=nodes,
                    **{"from": from_})

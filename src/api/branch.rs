@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 use super::{
     around, chosen_hopf, floquet_bounded, floquet_limits, ordered, pair, pairs, required, AnalysisError, StateValues,
 };
+use crate::analysis::branch::resolution::REPORTED;
 use crate::analysis::branch::{self, Branch, End, SpecialKind};
 use crate::analysis::hopf::Direction;
 use crate::dynamics::model::Model;
@@ -26,8 +27,12 @@ pub struct BranchRequest {
     /// Continue past orbits that violate a constraint of the model; the
     /// first violation is still reported.
     pub ignore_constraints: bool,
-    /// Chebyshev nodes of the Floquet collocation (delay models), from 2 to
-    /// `2000 / states - 1`.
+    /// Chebyshev nodes the Floquet collocation (delay models) starts from,
+    /// from 2 to `2000 / states - 1`; raised by half, up to
+    /// [`MAX_AUTO_NODES`](super::floquet::MAX_AUTO_NODES) unless more were asked
+    /// for, until the reported multipliers change by at most 1e-9 from one
+    /// count to the next at the orbits checked
+    /// ([`resolution`](crate::analysis::branch::resolution)).
     pub nodes: usize,
     /// Where the branch is born: at the Hopf point (the default), or at the
     /// first period doubling of the branch from it (`period-doubling`).
@@ -69,7 +74,8 @@ pub struct BranchOrbit {
     /// Half peak-to-peak amplitude of every state.
     pub amplitude: StateValues,
     pub mean: StateValues,
-    /// Nontrivial Floquet multipliers `[re, im]`, largest modulus first.
+    /// The largest nontrivial Floquet multipliers `[re, im]` (at most
+    /// [`REPORTED`](crate::analysis::branch::resolution::REPORTED)), largest modulus first.
     pub multipliers: Vec<[f64; 2]>,
     pub largest: f64,
     /// `|mu - 1|` of the trivial multiplier.
@@ -149,6 +155,29 @@ pub struct BranchStart {
     pub direction: Direction,
 }
 
+/// The collocation of a branch's multipliers (`collocation`; absent for
+/// models without delays, whose multipliers need none).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct BranchCollocation {
+    /// Chebyshev nodes of every orbit's multipliers.
+    pub nodes: usize,
+    /// The estimated error of the reported multipliers and the trivial one
+    /// (absolute; relative above modulus 1), the largest over the orbits
+    /// checked: the collocation's, extrapolated from the changes between
+    /// `nodes / 2`, `2 nodes / 3` and `nodes`, or the trivial multiplier's
+    /// distance from 1 where that is larger.
+    pub error: f64,
+    /// Orbits checked (evenly spread, the longest period, the most
+    /// harmonics, both sides of each change of stability).
+    pub checked: usize,
+    /// Whether `error` is within 1e-9.
+    pub met: bool,
+    /// The largest distance of the trivial multiplier from 1 over the
+    /// orbits checked: an error that more nodes do not remove (the orbit's
+    /// and the time stepping's).
+    pub floor: f64,
+}
+
 /// A branch of periodic orbits.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct BranchSummary {
@@ -160,6 +189,8 @@ pub struct BranchSummary {
     /// For a branch switched onto at a period doubling: that point.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub switched: Option<BranchSpecial>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub collocation: Option<BranchCollocation>,
     pub points: Vec<BranchOrbit>,
     pub special: Vec<BranchSpecial>,
     pub end: BranchEnd,
@@ -195,6 +226,7 @@ impl BranchRequest {
         let mut opts = branch::Options::new((lo, hi));
         opts.ignore_constraints = self.ignore_constraints;
         opts.nodes = self.nodes;
+        opts.max_nodes = floquet_limits(info).0.min(super::floquet::MAX_AUTO_NODES).max(self.nodes);
         let b = match self.origin {
             Origin::Hopf => branch::from_hopf(model, &h, &opts, progress)?,
             Origin::PeriodDoubling => {
@@ -219,7 +251,7 @@ impl BranchRequest {
                 accuracy: o.accuracy,
                 amplitude: info.state_map(&o.response.amplitude),
                 mean: info.state_map(&o.response.mean),
-                multipliers: pairs(&o.multipliers, o.multipliers.len()),
+                multipliers: pairs(&o.multipliers, REPORTED),
                 largest: o.largest,
                 trivial_error: (o.trivial - 1.0).norm(),
                 stable: o.stable,
@@ -241,6 +273,13 @@ impl BranchRequest {
                 direction: h.direction,
             },
             switched: b.switched.as_ref().map(special_of),
+            collocation: b.resolution.error.map(|error| BranchCollocation {
+                nodes: b.resolution.nodes,
+                error,
+                checked: b.resolution.checked,
+                met: b.resolution.met,
+                floor: b.resolution.floor,
+            }),
             points,
             special,
             end: BranchEnd {

@@ -162,6 +162,8 @@ impl CycleCurveRequest {
         bopts.ignore_constraints = self.ignore_constraints;
         // a fold is found by the turning parameter; a period doubling needs the multipliers
         bopts.nodes = if self.kind == Kind::Fold { 0 } else { self.nodes };
+        // they only find the point, which is then solved on its defining system
+        bopts.max_nodes = bopts.nodes;
         let b = branch::from_hopf(model, &h, &bopts, |_| {})?;
         let mut opts = cycle_curve::Options::new((lo, hi));
         opts.nodes = self.nodes;

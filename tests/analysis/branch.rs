@@ -651,3 +651,82 @@ fn a_fold_of_cycles_is_bracketed_by_simulations_that_stay_and_leave() {
         Err(why) => assert!(why.contains("gap"), "above the fold the run stops: {why}"),
     }
 }
+
+/// The multipliers of a rotating wave in closed form (tests/data/rotating_waves.toml):
+/// with `z = (r + u) e^{i Omega t}` the variational equation is, in the
+/// rotating frame, the constant-coefficient delay equation
+/// `u' = E (u(t - tau) - u) + c (u + conj u)`, `E = kappa e^{-i Omega tau}`,
+/// `c = r^2 (alpha + 2 beta r^2)`, so the multipliers are `e^{lambda T}` at
+/// the roots of `D(lambda) = (lambda - G - c)(lambda - conj(E) (e^{-lambda tau} - 1) - conj c) - |c|^2`,
+/// `G = E (e^{-lambda tau} - 1)`. At tau = 10 s the history holds two
+/// periods and 24 nodes leave a multiplier more than 1e-8 off: the branch
+/// raises its nodes until every reported multiplier equals a root's to 1e-9.
+#[test]
+fn a_branch_raises_its_nodes_until_its_multipliers_are_exact() {
+    use num_complex::Complex64 as C;
+    let path = format!("{}/tests/data/rotating_waves.toml", env!("CARGO_MANIFEST_DIR"));
+    let m: &'static dyn Model = maglev::dynamics::runtime::load(std::path::Path::new(&path)).unwrap().remove(0);
+    let tau = 10.0;
+    let p = params(m, &[("tau", tau)]);
+    let info = m.info();
+    let get = |k: &str| p[info.param(k).unwrap()];
+    let (kappa, alpha, beta) = (get("kappa"), C::new(get("a"), get("ai")), C::new(get("br"), get("bi")));
+    let h = Tracker::new(m, &p, "mu")
+        .unwrap()
+        .crossings(-0.6, 0.6, 40)
+        .unwrap()
+        .into_iter()
+        .min_by(|a, b| (a.critical - 0.3).abs().total_cmp(&(b.critical - 0.3).abs()))
+        .unwrap();
+    // the largest distance of a branch's reported multipliers from the closed form's
+    let off = |b: &Branch| -> f64 {
+        let mut worst: f64 = 0.0;
+        for o in &b.points {
+            let r = &o.response;
+            let n = r.harmonics;
+            let rad = r.coefficients[0][1].hypot(r.coefficients[0][n + 1]);
+            let (omega, period) = (r.omega, r.period());
+            let e = kappa * C::new(0.0, -omega * tau).exp();
+            let c = rad * rad * (alpha + 2.0 * beta * rad * rad);
+            let d = |l: C| {
+                let w = (-l * tau).exp();
+                let (g, gc) = (e * (w - 1.0), e.conj() * (w - 1.0));
+                let (dg, dgc) = (-tau * e * w, -tau * e.conj() * w);
+                let (f1, f2) = (l - g - c, l - gc - c.conj());
+                (f1 * f2 - c.norm_sqr(), (1.0 - dg) * f2 + f1 * (1.0 - dgc))
+            };
+            for mu in o.multipliers.iter().take(6) {
+                // Newton from every logarithm of mu; the nearest root's multiplier
+                let mut best = f64::INFINITY;
+                for k in -30..=30 {
+                    let mut l = (mu.ln() + C::new(0.0, 2.0 * std::f64::consts::PI * k as f64)) / period;
+                    for _ in 0..40 {
+                        let (f, df) = d(l);
+                        let step = f / df;
+                        l -= step;
+                        if step.norm() < 1e-15 * l.norm().max(1.0) {
+                            break;
+                        }
+                    }
+                    if d(l).0.norm() < 1e-10 {
+                        best = best.min((mu - (l * period).exp()).norm() / mu.norm().max(1.0));
+                    }
+                }
+                worst = worst.max(best);
+            }
+        }
+        worst
+    };
+    let opts = Options::new((-0.6, 0.6));
+    let b = from_hopf(m, &h, &opts, |_| {}).unwrap();
+    let res = b.resolution;
+    let worst = off(&b);
+    eprintln!("rotating waves at tau = {tau}: {} nodes, estimate {:?}, off by {worst:.1e}", res.nodes, res.error);
+    assert!(res.nodes > 24 && res.met, "{res:?}");
+    assert!(worst < 1e-9, "a reported multiplier is {worst:e} from the closed form");
+    assert!(res.error.unwrap() <= 1e-9 && worst < 100.0 * res.error.unwrap().max(1e-12), "{res:?}");
+    // the same branch at a fixed 24 nodes: the estimate says, and it is so
+    let fixed = from_hopf(m, &h, &Options { max_nodes: 24, ..opts }, |_| {}).unwrap();
+    let worst24 = off(&fixed);
+    assert!(fixed.resolution.error.is_none() && worst24 > 1e-8, "24 nodes: {worst24:e}");
+}

@@ -35,12 +35,14 @@
 
 mod curve;
 pub mod events;
+pub mod resolution;
 mod start;
 mod switch;
 
 pub use switch::period_doubled;
 
 pub use events::{SpecialKind, SpecialPoint};
+pub use resolution::Resolution;
 
 use nalgebra::DVector;
 
@@ -73,9 +75,15 @@ pub struct Options {
     pub max_step: f64,
     /// Orbits at most.
     pub max_points: usize,
-    /// Chebyshev nodes of the Floquet collocation (delay models); 0: no
-    /// multipliers along the branch (when only its end is wanted).
+    /// Chebyshev nodes the Floquet collocation (delay models) starts from;
+    /// 0: no multipliers along the branch (when only its end is wanted).
     pub nodes: usize,
+    /// The nodes are raised by half, up to this many, until the reported
+    /// multipliers change by at most `tolerance` from one count to the next
+    /// at the branch's witnesses ([`resolution`]); not above `nodes`: fixed.
+    pub max_nodes: usize,
+    /// Absolute.
+    pub tolerance: f64,
     /// Continue past orbits that violate a constraint of the model.
     pub ignore_constraints: bool,
     /// The branch ends when the period exceeds this multiple of the Hopf period.
@@ -94,6 +102,8 @@ impl Options {
             max_step: 0.2,
             max_points: 400,
             nodes: 24,
+            max_nodes: 64,
+            tolerance: 1e-9,
             ignore_constraints: false,
             max_period_ratio: 50.0,
         }
@@ -273,6 +283,8 @@ pub struct Branch {
     pub end: End,
     /// For a branch switched onto at a period doubling of another, that point.
     pub switched: Option<SpecialPoint>,
+    /// The collocation nodes of the multipliers and their estimated error.
+    pub resolution: Resolution,
 }
 
 /// The family of orbits being continued: the model, its parameters, the
@@ -285,6 +297,7 @@ struct Family<'a> {
 }
 
 /// A raw orbit of the continuation before its Floquet multipliers.
+#[derive(Clone)]
 struct Raw {
     mu: f64,
     a: Vec<DVector<f64>>,
@@ -319,12 +332,12 @@ pub fn from_hopf(
     let state = start::phase_state(hopf);
     let (raws, end) = curve::follow(model, hopf, state, opts, (lo, hi), start, &mut progress);
     let p = &hopf.params;
-    let (mut points, end) = analysed(model, hopf, &raws, opts.nodes, end)?;
+    let (mut points, end, resolution) = resolution::resolved(model, hopf, &raws, opts, end)?;
     let mut end = end.unwrap_or(End::MaxPoints);
     let mut special = events::special_points(model, &mut points, opts.ignore_constraints, &mut end);
     let fam = Family { model, p, index, state };
-    events::locate(&fam, &raws, &mut special, opts.nodes, &mut end);
-    Ok(Branch { hopf: hopf.clone(), phase_state: state, points, special, end, switched: None })
+    events::locate(&fam, &raws, &mut special, resolution.nodes, &mut end);
+    Ok(Branch { hopf: hopf.clone(), phase_state: state, points, special, end, switched: None, resolution })
 }
 
 /// The multipliers and constraint margins of every orbit (on every core);

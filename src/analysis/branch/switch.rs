@@ -13,7 +13,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::start::Start;
-use super::{analysed, curve, events, Branch, BranchError, End, Family, Options, Raw, SpecialKind};
+use super::{curve, events, Branch, BranchError, End, Family, Options, Raw, SpecialKind};
 use crate::analysis::harmonic::{self, Balance};
 use crate::dynamics::model::Model;
 use crate::dynamics::params::with;
@@ -125,10 +125,10 @@ pub fn period_doubled(
     let first = Raw { mu: q1[index], a: a1, omega: w1, n: n2, seen: None };
     let start = Start { first, n: n2, amp0: 0.0, odd0: Some(odd0) };
     let (raws, end) = curve::follow(model, hopf, state, opts, (lo, hi), start, progress);
-    let (mut points, end) = analysed(model, hopf, &raws, opts.nodes, end)?;
+    let (mut points, end, resolution) = super::resolution::resolved(model, hopf, &raws, opts, end)?;
     let mut end = end.unwrap_or(End::MaxPoints);
     let mut special = events::special_points(model, &mut points, opts.ignore_constraints, &mut end);
     let fam = Family { model, p, index, state };
-    events::locate(&fam, &raws, &mut special, opts.nodes, &mut end);
-    Ok(Branch { hopf: hopf.clone(), phase_state: state, points, special, end, switched: Some(sp) })
+    events::locate(&fam, &raws, &mut special, resolution.nodes, &mut end);
+    Ok(Branch { hopf: hopf.clone(), phase_state: state, points, special, end, switched: Some(sp), resolution })
 }

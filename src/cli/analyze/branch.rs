@@ -30,7 +30,8 @@ pub struct Args {
     /// outside the physical domain); the first violation is still reported.
     #[arg(long)]
     pub ignore_constraints: bool,
-    /// Chebyshev nodes of the Floquet collocation (delay models).
+    /// Chebyshev nodes the Floquet collocation (delay models) starts from;
+    /// raised until the multipliers' estimated error is within 1e-9.
     #[arg(long, default_value_t = BranchRequest::default().nodes)]
     pub nodes: usize,
     /// Where the branch is born: `hopf`, or `period-doubling` (the branch of doubled period
@@ -179,6 +180,26 @@ fn table(s: &BranchSummary, info: &maglev::dynamics::model::ModelInfo, unit: &st
         sayln!("{row} {:>10.6} {:>9.1e} {:>7}", o.largest, o.trivial_error, stable);
     }
     sayln!("  amplitudes: half peak-to-peak; N: harmonics; |mu|max: largest nontrivial Floquet multiplier");
+    if let Some(c) = &s.collocation {
+        let verdict = if c.met {
+            "within 1e-9".to_string()
+        } else if c.error <= c.floor {
+            format!(
+                "NOT within 1e-9: the trivial multiplier is {:.1e} from 1, an error of the orbit and the time stepping that more nodes do not remove",
+                c.floor
+            )
+        } else {
+            "NOT within 1e-9 at the most nodes allowed".to_string()
+        };
+        sayln!(
+            "  multipliers by Chebyshev collocation at {} nodes, estimated error {:.1e} ({verdict}; from {} to {} nodes at {} orbits)",
+            c.nodes,
+            c.error,
+            c.nodes / 2,
+            c.nodes,
+            c.checked
+        );
+    }
     if s.points.iter().any(|o| !o.reliable) {
         sayln!("  ?: multipliers not trusted (trivial multiplier more than 1e-4 from 1: the model is nearly singular on the orbit)");
     }
